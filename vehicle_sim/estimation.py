@@ -1,0 +1,266 @@
+"""State estimation: attitude from gyro/accelerometer/magnetometer and the paper's section V
+position/velocity filter with delayed GPS.
+
+Two parts, joined by plain arrays:
+
+* ``propagate`` (numba, 500 Hz): a Mahony-type complementary filter for attitude (quaternion,
+  body FRD -> NED) with gyro-bias learning, then the IMU-propagated ("onboard-calculated")
+  position and velocity, and a ring buffer of the past states p_{t-k}, v_{t-k}.
+* ``DelayedGpsFilter`` (Python, 5 Hz): the Kalman filter of section V, built on filterpy. Each
+  fix describes the state S_{t-t_p} of t_p ago; it is fused against the buffered state of that
+  time, p_{t+1} = p_t + K (p^gps - p_{t-t_p}), and the same correction, carried forward through
+  the state transition, is applied to every buffered state since t - t_p and to the present state
+  (the paper: "the states of the past have to be updated in the same way"). The covariance lives
+  on the delayed time horizon (as in PX4's ekf2) and is predicted from fix to fix, so with 500 ms
+  delay and a 200 ms period the two or three fixes in flight each meet a consistent covariance.
+  With ``delay_compensation = 0`` the same filter fuses every fix against the present state: the
+  naive filter that the paper warns about.
+
+Estimate layout (``est``, float64, length ``N_EST``):
+0:4 quaternion w, x, y, z (body -> NED); 4:7 gyro bias (rad/s); 7:10 position NED (m);
+10:13 velocity NED (m/s); 13:16 accelerometer bias expressed in NED (m/s^2); 16:19 acceleration
+NED, low-passed (m/s^2); 19 barometric altitude, low-passed (m); 20:23 reference kinematic
+acceleration from GPS (NED m/s^2, for the tilt reference); 23:26 roll, pitch, yaw (rad);
+26:29 body rates (rad/s).
+Ring buffer (``buf``, shape (N_BUF, 7)): position (3), velocity (3), barometric altitude.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from filterpy.kalman import KalmanFilter
+from numba import njit
+
+from .geo import geodetic_to_ned_fast
+from .params import GRAVITY_MPS2, EstimatorParams, SensorParams
+from .sensors import GpsFix
+
+N_EST = 29
+Q0, GBIAS, P, V, ABIAS, ACC, BARO, AREF, EULER, RATES = 0, 4, 7, 10, 13, 16, 19, 20, 23, 26
+N_BUF_COLS = 7
+
+
+def buffer_length(gps_latency_s: float, dt_s: float) -> int:
+    """Ring-buffer rows needed to look back one latency plus a margin."""
+    return int(math.ceil(gps_latency_s / dt_s)) + 64
+
+
+def initial_estimate(pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray, euler_rad: np.ndarray,
+                     buf: np.ndarray) -> np.ndarray:
+    """An estimate that starts at the given state (the vehicle was initialised on the ground)."""
+    est = np.zeros(N_EST)
+    est[Q0:Q0 + 4] = euler_to_quat(euler_rad[0], euler_rad[1], euler_rad[2])
+    est[P:P + 3] = pos_ned_m
+    est[V:V + 3] = vel_ned_mps
+    est[BARO] = -pos_ned_m[2]
+    est[EULER:EULER + 3] = euler_rad
+    buf[:, 0:3] = pos_ned_m
+    buf[:, 3:6] = vel_ned_mps
+    buf[:, 6] = -pos_ned_m[2]
+    return est
+
+
+@njit(cache=True)
+def euler_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
+    cr, sr = math.cos(phi / 2), math.sin(phi / 2)
+    cp, sp = math.cos(theta / 2), math.sin(theta / 2)
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+@njit(cache=True)
+def quat_to_dcm(q: np.ndarray, r: np.ndarray) -> None:
+    """Quaternion (w, x, y, z) -> rotation matrix body -> NED, into ``r`` (3x3)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    r[0, 0] = 1 - 2 * (y * y + z * z)
+    r[0, 1] = 2 * (x * y - w * z)
+    r[0, 2] = 2 * (x * z + w * y)
+    r[1, 0] = 2 * (x * y + w * z)
+    r[1, 1] = 1 - 2 * (x * x + z * z)
+    r[1, 2] = 2 * (y * z - w * x)
+    r[2, 0] = 2 * (x * z - w * y)
+    r[2, 1] = 2 * (y * z + w * x)
+    r[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@njit(cache=True)
+def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
+              ep: EstimatorParams, sp: SensorParams, dt_s: float, r: np.ndarray) -> None:
+    """One 500 Hz estimator step from an IMU sample; stores the new state in the ring buffer."""
+    q = est[Q0:Q0 + 4]
+    quat_to_dcm(q, r)
+    # --- attitude: tilt from the specific force, heading from the magnetometer
+    fx, fy, fz = imu[3], imu[4], imu[5]
+    # expected specific force in NED is a_ref - g; rotate into body
+    en, ee, ed = est[AREF], est[AREF + 1], est[AREF + 2] - GRAVITY_MPS2
+    bx = r[0, 0] * en + r[1, 0] * ee + r[2, 0] * ed
+    by = r[0, 1] * en + r[1, 1] * ee + r[2, 1] * ed
+    bz = r[0, 2] * en + r[1, 2] * ee + r[2, 2] * ed
+    nf = math.sqrt(fx * fx + fy * fy + fz * fz)
+    nb = math.sqrt(bx * bx + by * by + bz * bz)
+    ex = ey = ez = 0.0
+    if nf > 1e-3 and nb > 1e-3 and abs(nf - GRAVITY_MPS2) < 0.5 * GRAVITY_MPS2:
+        fx, fy, fz = fx / nf, fy / nf, fz / nf
+        bx, by, bz = bx / nb, by / nb, bz / nb
+        ex = ep.att_k_acc * (fy * bz - fz * by)
+        ey = ep.att_k_acc * (fz * bx - fx * bz)
+        ez = ep.att_k_acc * (fx * by - fy * bx)
+    mn = r[0, 0] * imu[6] + r[0, 1] * imu[7] + r[0, 2] * imu[8]
+    me = r[1, 0] * imu[6] + r[1, 1] * imu[7] + r[1, 2] * imu[8]
+    if mn * mn + me * me > 1e-8:
+        yaw_err = math.atan2(me, mn) - math.atan2(sp.mag_field_e_gauss, sp.mag_field_n_gauss)
+        yaw_err = math.atan2(math.sin(yaw_err), math.cos(yaw_err))
+        wz_ned = -ep.att_k_mag * yaw_err
+        ex += r[2, 0] * wz_ned
+        ey += r[2, 1] * wz_ned
+        ez += r[2, 2] * wz_ned
+    est[GBIAS] -= ep.att_k_bias * ex * dt_s
+    est[GBIAS + 1] -= ep.att_k_bias * ey * dt_s
+    est[GBIAS + 2] -= ep.att_k_bias * ez * dt_s
+    wx = imu[0] - est[GBIAS]
+    wy = imu[1] - est[GBIAS + 1]
+    wz = imu[2] - est[GBIAS + 2]
+    est[RATES], est[RATES + 1], est[RATES + 2] = wx, wy, wz
+    wx += ex
+    wy += ey
+    wz += ez
+    w0, x0, y0, z0 = q[0], q[1], q[2], q[3]
+    h = 0.5 * dt_s
+    q[0] = w0 + h * (-x0 * wx - y0 * wy - z0 * wz)
+    q[1] = x0 + h * (w0 * wx + y0 * wz - z0 * wy)
+    q[2] = y0 + h * (w0 * wy - x0 * wz + z0 * wx)
+    q[3] = z0 + h * (w0 * wz + x0 * wy - y0 * wx)
+    nq = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    for i in range(4):
+        q[i] /= nq
+    quat_to_dcm(q, r)
+    est[EULER] = math.atan2(r[2, 1], r[2, 2])
+    est[EULER + 1] = -math.asin(max(-1.0, min(1.0, r[2, 0])))
+    est[EULER + 2] = math.atan2(r[1, 0], r[0, 0])
+    # --- strapdown position and velocity
+    fx, fy, fz = imu[3], imu[4], imu[5]
+    for i in range(3):
+        a = r[i, 0] * fx + r[i, 1] * fy + r[i, 2] * fz - est[ABIAS + i]
+        if i == 2:
+            a += GRAVITY_MPS2
+        v_old = est[V + i]
+        est[V + i] = v_old + a * dt_s
+        est[P + i] += 0.5 * (v_old + est[V + i]) * dt_s
+        est[ACC + i] += (a - est[ACC + i]) * min(1.0, dt_s / 0.02)
+    est[BARO] += (imu[9] - est[BARO]) * min(1.0, dt_s / ep.baro_lp_tau_s)
+    k = step % buf.shape[0]
+    for i in range(3):
+        buf[k, i] = est[P + i]
+        buf[k, 3 + i] = est[V + i]
+    buf[k, 6] = est[BARO]
+
+
+@njit(cache=True)
+def apply_correction(est: np.ndarray, buf: np.ndarray, step_from: int, step_now: int,
+                     dx: np.ndarray, dt_s: float) -> None:
+    """Apply a correction found at ``step_from`` to every buffered state up to now.
+
+    dx = (dp(3), dv(3), db(3)); it is carried forward by the transition of the IMU-propagated
+    model: dp(tau) = dp + dv tau - db tau^2 / 2, dv(tau) = dv - db tau.
+    """
+    n = buf.shape[0]
+    for j in range(step_from, step_now + 1):
+        tau = (j - step_from) * dt_s
+        k = j % n
+        for i in range(3):
+            buf[k, i] += dx[i] + dx[3 + i] * tau - 0.5 * dx[6 + i] * tau * tau
+            buf[k, 3 + i] += dx[3 + i] - dx[6 + i] * tau
+    tau = (step_now - step_from) * dt_s
+    for i in range(3):
+        est[P + i] += dx[i] + dx[3 + i] * tau - 0.5 * dx[6 + i] * tau * tau
+        est[V + i] += dx[3 + i] - dx[6 + i] * tau
+        est[ABIAS + i] += dx[6 + i]
+
+
+def transition(dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """F and the exact discrete process noise Q of the 9-state model over dt_s (unit PSDs).
+
+    Returns (F, Qa) where Qa is the noise of a unit-PSD white acceleration on (p, v).
+    """
+    f = np.eye(9)
+    for i in range(3):
+        f[i, 3 + i] = dt_s
+        f[i, 6 + i] = -0.5 * dt_s * dt_s
+        f[3 + i, 6 + i] = -dt_s
+    return f, np.array([[dt_s**3 / 3, dt_s**2 / 2], [dt_s**2 / 2, dt_s]])
+
+
+class DelayedGpsFilter:
+    """Section V's Kalman filter on filterpy: GPS (5 Hz, t_p late) and barometer fused against
+    the buffered IMU-propagated state of the fix's own time.
+
+    State (9): position NED, velocity NED, accelerometer bias NED. Measurement (7): GPS position
+    NED (from latitude/longitude/altitude), GPS velocity NED, barometric altitude.
+    """
+
+    def __init__(self, ep: EstimatorParams, dt_s: float, home: tuple[float, float, float]):
+        self.ep = ep
+        self.dt_s = dt_s
+        self.home_rad = (math.radians(home[0]), math.radians(home[1]), home[2])
+        self.kf = KalmanFilter(dim_x=9, dim_z=7)
+        self.kf.P = np.diag([0.5**2] * 3 + [0.2**2] * 3 + [0.1**2] * 3)
+        self.kf.R = np.diag([ep.gps_pos_sigma_m**2] * 3 + [ep.gps_vel_sigma_mps**2] * 3
+                            + [ep.baro_sigma_m**2])
+        h = np.zeros((7, 9))
+        for i in range(6):
+            h[i, i] = 1.0
+        h[6, 2] = -1.0
+        self.kf.H = h
+        self.step_last: int | None = None
+        self.last_vel: np.ndarray | None = None
+        self.last_vel_t: float | None = None
+        self.innovations: list[np.ndarray] = []
+        self.fused = 0
+
+    @property
+    def delay_compensated(self) -> bool:
+        return self.ep.delay_compensation != 0.0
+
+    def fuse(self, fix: GpsFix, est: np.ndarray, buf: np.ndarray, step_now: int) -> np.ndarray:
+        """Fuse one fix; returns the correction (dp, dv, db) applied."""
+        step_ref = fix.step_measured if self.delay_compensated else step_now
+        step_ref = max(step_ref, step_now - buf.shape[0] + 1)
+        k = step_ref % buf.shape[0]
+        x_prior = np.concatenate([buf[k, 0:6], est[ABIAS:ABIAS + 3]])
+        if self.step_last is not None and step_ref > self.step_last:
+            dt = (step_ref - self.step_last) * self.dt_s
+            f, qa = transition(dt)
+            q = np.zeros((9, 9))
+            for i in range(3):
+                q[np.ix_([i, 3 + i], [i, 3 + i])] = self.ep.acc_noise_psd * qa
+                q[6 + i, 6 + i] = self.ep.acc_bias_walk_psd * dt
+            self.kf.predict(F=f, Q=q)
+        self.step_last = step_ref
+        lat0, lon0, alt0 = self.home_rad
+        n, e, d = geodetic_to_ned_fast(math.radians(fix.lat_deg), math.radians(fix.lon_deg),
+                                       fix.alt_m, lat0, lon0, alt0)
+        z = np.array([n, e, d, *fix.vel_ned_mps, buf[k, 6]])
+        self.kf.x = x_prior.copy()
+        self.kf.update(z)
+        dx = self.kf.x - x_prior
+        self.innovations.append(self.kf.y.copy())
+        apply_correction(est, buf, step_ref, step_now, dx, self.dt_s)
+        self._update_reference_acceleration(fix, est)
+        self.fused += 1
+        return dx
+
+    def _update_reference_acceleration(self, fix: GpsFix, est: np.ndarray) -> None:
+        """Kinematic acceleration from consecutive GPS velocities, low-passed (tilt reference)."""
+        if self.last_vel is not None and fix.t_measured_s > self.last_vel_t:
+            a = (fix.vel_ned_mps - self.last_vel) / (fix.t_measured_s - self.last_vel_t)
+            alpha = 0.15
+            est[AREF:AREF + 3] += alpha * (a - est[AREF:AREF + 3])
+        self.last_vel = fix.vel_ned_mps.copy()
+        self.last_vel_t = fix.t_measured_s
+
+    def position_sigma_m(self) -> float:
+        """1-sigma horizontal position uncertainty on the delayed horizon."""
+        return float(math.sqrt(self.kf.P[0, 0] + self.kf.P[1, 1]))
