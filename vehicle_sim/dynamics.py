@@ -193,10 +193,7 @@ def specific_force_body(x: np.ndarray, wind_ned: np.ndarray, p: VehicleParams,
         fn = (-u1 * (cph * sth * cps + sph * sps) - p.c_d1 * rn * abs(rn)) / m
         fe = (-u1 * (cph * sth * sps - sph * cps) - p.c_d2 * re * abs(re)) / m
         fd = (-u1 * (cph * cth) - p.c_d3 * rd * abs(rd)) / m
-    # world -> body: R^T f
-    out[0] = cth * cps * fn + cth * sps * fe - sth * fd
-    out[1] = (sph * sth * cps - cph * sps) * fn + (sph * sth * sps + cph * cps) * fe + sph * cth * fd
-    out[2] = (cph * sth * cps + sph * sps) * fn + (cph * sth * sps - sph * cps) * fe + cph * cth * fd
+    world_to_body(x, fn, fe, fd, out)
 
 
 @njit(cache=True)
@@ -208,3 +205,16 @@ def body_rates(x: np.ndarray, out: np.ndarray) -> None:
     out[0] = x[9] - sth * x[11]
     out[1] = cph * x[10] + sph * cth * x[11]
     out[2] = -sph * x[10] + cph * cth * x[11]
+
+
+@njit(cache=True)
+def world_to_body(x: np.ndarray, vn: float, ve: float, vd: float, out: np.ndarray) -> None:
+    """Rotate a NED vector into the body frame (FRD) of state ``x``: out = R^T v."""
+    cph, sph = math.cos(x[6]), math.sin(x[6])
+    cth, sth = math.cos(x[7]), math.sin(x[7])
+    cps, sps = math.cos(x[8]), math.sin(x[8])
+    out[0] = cth * cps * vn + cth * sps * ve - sth * vd
+    out[1] = ((sph * sth * cps - cph * sps) * vn + (sph * sth * sps + cph * cps) * ve
+              + sph * cth * vd)
+    out[2] = ((cph * sth * cps + sph * sps) * vn + (cph * sth * sps - sph * cps) * ve
+              + cph * cth * vd)

@@ -66,7 +66,9 @@ def radii_of_curvature(lat_rad: float) -> tuple[float, float]:
 
 
 @njit(cache=True)
-def geodetic_to_ecef_fast(lat_rad: float, lon_rad: float, alt_m: float) -> tuple[float, float, float]:
+def geodetic_to_ecef_fast(
+    lat_rad: float, lon_rad: float, alt_m: float
+) -> tuple[float, float, float]:
     """WGS84 geodetic -> ECEF (m)."""
     s, c = math.sin(lat_rad), math.cos(lat_rad)
     n = WGS84_A_M / math.sqrt(1.0 - WGS84_E2 * s * s)
@@ -140,5 +142,7 @@ def ned_array_to_geodetic(
 ) -> np.ndarray:
     """(N, 3) NED metres -> (N, 3) array of latitude deg, longitude deg, altitude m (pymap3d)."""
     ned = np.asarray(ned_m, dtype=float).reshape(-1, 3)
-    lat, lon, alt = pymap3d.ned2geodetic(ned[:, 0], ned[:, 1], ned[:, 2], lat0_deg, lon0_deg, alt0_m)
+    lat, lon, alt = pymap3d.ned2geodetic(
+        ned[:, 0], ned[:, 1], ned[:, 2], lat0_deg, lon0_deg, alt0_m
+    )
     return np.column_stack([lat, lon, alt])

@@ -100,7 +100,7 @@ class ControllerGains(NamedTuple):
     """
 
     # VI.A position control
-    k_p_xy: float = 0.12                   # rad/m
+    k_p_xy: float = 0.15                   # rad/m
     k_p_z: float = 4.0                     # N/m
     k_ih: float = 0.06                     # rad/(m s), moving away from the target
     k_il: float = 0.015                    # rad/(m s), approaching it
@@ -109,8 +109,8 @@ class ControllerGains(NamedTuple):
     i_xy_limit_rad: float = 0.15
     i_z_limit_n: float = 5.0
     # VI.B velocity and acceleration damping
-    k_v: float = 0.20                      # rad/(m/s)
-    k_a: float = 0.07                      # rad/(m/s^2)
+    k_v: float = 0.25                      # rad/(m/s)
+    k_a: float = 0.10                      # rad/(m/s^2)
     k_v_z: float = 5.0                     # N/(m/s)
     k_a_z: float = 0.5                     # N/(m/s^2)
     alpha_max_rad: float = math.radians(30.0)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .dynamics import body_rates, specific_force_body
+from .dynamics import body_rates, specific_force_body, world_to_body
 from .params import SensorParams, VehicleParams
 
 N_IMU = 10
@@ -53,23 +53,11 @@ def sample_imu(x: np.ndarray, wind_ned: np.ndarray, vp: VehicleParams, sp: Senso
     specific_force_body(x, wind_ned, vp, scratch)
     for i in range(3):
         imu[3 + i] = scratch[i] + sens[3 + i] + sp.accel_noise_mps2 * noise[3 + i]
-    magnetic_field_body(x, sp, scratch)
+    world_to_body(x, sp.mag_field_n_gauss, sp.mag_field_e_gauss, sp.mag_field_d_gauss,
+                  scratch)
     for i in range(3):
         imu[6 + i] = scratch[i] + sp.mag_noise_gauss * noise[6 + i]
-    imu[9] = (vp.ground_down_m - x[2]) + sp.baro_noise_m * noise[9] - vp.ground_down_m
-
-
-@njit(cache=True)
-def magnetic_field_body(x: np.ndarray, sp: SensorParams, out: np.ndarray) -> None:
-    """Earth's field (NED, gauss) rotated into the body frame."""
-    phi, theta, psi = x[6], x[7], x[8]
-    cph, sph = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cps, sps = math.cos(psi), math.sin(psi)
-    fn, fe, fd = sp.mag_field_n_gauss, sp.mag_field_e_gauss, sp.mag_field_d_gauss
-    out[0] = cth * cps * fn + cth * sps * fe - sth * fd
-    out[1] = (sph * sth * cps - cph * sps) * fn + (sph * sth * sps + cph * cps) * fe + sph * cth * fd
-    out[2] = (cph * sth * cps + sph * sps) * fn + (cph * sth * sps - sph * cps) * fe + cph * cth * fd
+    imu[9] = -x[2] + sp.baro_noise_m * noise[9]      # altitude above home (NED origin)
 
 
 @dataclass

@@ -81,7 +81,7 @@ class Scenario:
     seed: int = 0
     home: tuple[float, float, float] = DEFAULT_HOME
     t_pre_s: float = 3.0
-    t_post_s: float = 3.0
+    t_post_s: float = 5.0
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
@@ -183,10 +183,14 @@ class SimResult:
     def real_time_factor(self) -> float:
         return self.simulated_s / max(self.wall_time_s, 1e-9)
 
-    def during_trajectory(self) -> np.ndarray:
-        """Boolean mask of the samples while S_d is being flown."""
+    def during_trajectory(self, settle_s: float | None = None) -> np.ndarray:
+        """Boolean mask of the samples from the start of S_d to ``settle_s`` after its end
+        (default: to the end of the run, i.e. ``t_post_s``): the whole flight, including the
+        arrival at the end point."""
         t = self.t_s - self.t_traj0_s
-        return (t >= 0.0) & (t <= self.scenario.trajectory.duration_s)
+        if settle_s is None:
+            settle_s = self.scenario.t_post_s
+        return (t >= 0.0) & (t <= self.scenario.trajectory.duration_s + settle_s)
 
     def position_error(self) -> np.ndarray:
         """|true position - desired position| (m), 3D."""

@@ -1,0 +1,105 @@
+"""The trajectory controller's terms of section VI.A/B, one by one."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_sim import control as ctl
+from vehicle_sim.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
+
+HOME = np.array([math.radians(53.1467), math.radians(8.1811), 10.0])
+G = DEFAULT_GAINS
+
+
+def step_paper(pos, vel=(0, 0, 0), sd_pos=(0, 0, -10), sd_vel=(0, 0, 0), psi=0.0, gains=G,
+               ctrl=None, acc=(0, 0, 0)):
+    ctrl = np.zeros(ctl.N_CTRL) if ctrl is None else ctrl
+    sd = np.array([*sd_pos, *sd_vel, 0, 0, 0, psi, 0.0])
+    ctl.paper_trajectory_control(np.array(pos, float), np.array(vel, float), np.array(acc, float),
+                                 np.array([0.0, 0.0, psi]), sd, HOME, gains, DEFAULT_VEHICLE,
+                                 ctrl, 0.01)
+    return ctrl
+
+
+def test_tilt_limit_keeps_direction():
+    phi, theta, alpha = ctl.limit_tilt(0.6, -0.8, 0.5)
+    assert alpha == pytest.approx(1.0)
+    assert math.hypot(phi, theta) == pytest.approx(0.5)
+    assert math.atan2(theta, phi) == pytest.approx(math.atan2(-0.8, 0.6))
+    assert ctl.limit_tilt(0.1, 0.1, 0.5)[:2] == (0.1, 0.1)
+
+
+def test_z_loss_formula_and_scaling_of_tilt():
+    assert ctl.z_loss_factor(0.5, 1.0) == 1.0
+    assert ctl.z_loss_factor(1.0, 1.0) == 1.0
+    assert ctl.z_loss_factor(3.0, 1.0) == pytest.approx(1.0 / 3.0)
+    # same horizontal error, once at the right altitude, once 3 m too low
+    level = step_paper(pos=(-5.0, 0.0, -10.0))
+    low = step_paper(pos=(-5.0, 0.0, -7.0))
+    assert low[ctl.Z_LOSS] == pytest.approx(1.0 / (3.0 - (G.e_z_err_m - 1.0)))
+    assert low[ctl.THETA_D] == pytest.approx(level[ctl.THETA_D] * low[ctl.Z_LOSS], rel=1e-6)
+
+
+def test_target_ahead_pitches_nose_down_and_target_right_rolls_right():
+    ahead = step_paper(pos=(-2.0, 0.0, -10.0))          # target 2 m north, facing north
+    assert ahead[ctl.THETA_D] < 0.0 and abs(ahead[ctl.PHI_D]) < 1e-6
+    assert ahead[ctl.THETA_D] == pytest.approx(-G.k_p_xy * 2.0 - G.k_ih * 0 - G.k_il * 2.0 * 0.01,
+                                               rel=1e-3)
+    right = step_paper(pos=(0.0, -2.0, -10.0))          # target 2 m east
+    assert right[ctl.PHI_D] > 0.0 and abs(right[ctl.THETA_D]) < 1e-6
+    # facing east, the same target is straight ahead
+    east = step_paper(pos=(0.0, -2.0, -10.0), psi=math.pi / 2)
+    assert east[ctl.THETA_D] < 0.0 and abs(east[ctl.PHI_D]) < 1e-6
+
+
+def test_asymmetric_integral_picks_k_ih_when_moving_away():
+    assert ctl.asymmetric_integral_rate(2.0, -1.0, 0.3, 0.1) == pytest.approx(0.6)
+    assert ctl.asymmetric_integral_rate(2.0, +1.0, 0.3, 0.1) == pytest.approx(0.2)
+    away = step_paper(pos=(-2.0, 0.0, -10.0), vel=(-1.0, 0.0, 0.0))
+    towards = step_paper(pos=(-2.0, 0.0, -10.0), vel=(1.0, 0.0, 0.0))
+    # d comes from latitude/longitude: metres agree to ~1e-5 relative
+    assert away[ctl.I_XYZ] == pytest.approx(G.k_ih * 2.0 * 0.01, rel=1e-4)
+    assert towards[ctl.I_XYZ] == pytest.approx(G.k_il * 2.0 * 0.01, rel=1e-4)
+
+
+def test_integrals_are_limited():
+    ctrl = np.zeros(ctl.N_CTRL)
+    for _ in range(20000):
+        step_paper(pos=(-50.0, 0.0, 0.0), vel=(-1.0, 0, 0), ctrl=ctrl)
+    assert ctrl[ctl.I_XYZ] == pytest.approx(G.i_xy_limit_rad)
+    assert ctrl[ctl.I_XYZ + 2] == pytest.approx(G.i_z_limit_n)
+
+
+def test_velocity_damping_and_thrust_tilt_compensation_and_limits():
+    still = step_paper(pos=(0.0, 0.0, -10.0))
+    assert still[ctl.THR] == pytest.approx(DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2, rel=1e-6)
+    moving = step_paper(pos=(0.0, 0.0, -10.0), vel=(1.0, 0.0, 0.0))   # desired 0: brake
+    assert moving[ctl.THETA_D] == pytest.approx(G.k_v * 1.0, rel=1e-3)
+    climbing_too_slow = step_paper(pos=(0.0, 0.0, -10.0), sd_vel=(0, 0, -1.0))
+    assert climbing_too_slow[ctl.THR] == pytest.approx(still[ctl.THR] + G.k_v_z * 1.0, rel=1e-6)
+    huge = step_paper(pos=(0.0, 0.0, 50.0))
+    assert huge[ctl.THR] == G.thr_max_n
+    far = step_paper(pos=(-200.0, 0.0, -10.0))
+    assert math.hypot(far[ctl.PHI_D], far[ctl.THETA_D]) == pytest.approx(G.alpha_max_rad)
+
+
+def test_feedforward_inverts_desired_acceleration_exactly():
+    ctrl = np.zeros(ctl.N_CTRL)
+    a = 2.0
+    sd = np.array([0, 0, -10, 0, 0, 0, a, 0, 0, 0.0, 0.25])
+    g0 = G._replace(ff_k_i_xy=0.0, ff_k_i_z=0.0)
+    ctl.feedforward_trajectory_control(np.array([0, 0, -10.0]), np.zeros(3), np.zeros(3),
+                                       np.zeros(3), sd, HOME, g0, DEFAULT_VEHICLE, ctrl, 0.01)
+    assert ctrl[ctl.THETA_D] == pytest.approx(-math.atan2(a, GRAVITY_MPS2), rel=1e-9)
+    assert ctrl[ctl.THR] == pytest.approx(DEFAULT_VEHICLE.mass_kg * math.hypot(a, GRAVITY_MPS2))
+    assert ctrl[ctl.PSI_RATE_D] == 0.25
+
+
+def test_mixer_inverts_rotor_forces():
+    from vehicle_sim.dynamics import rotor_forces
+
+    w = np.empty(4)
+    ctl.mix(15.0, 0.4, -0.3, 0.05, DEFAULT_VEHICLE, w)
+    u = rotor_forces(w, DEFAULT_VEHICLE)
+    assert np.allclose(u, (15.0, 0.4, -0.3, 0.05), rtol=1e-9)
