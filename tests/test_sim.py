@@ -1,0 +1,90 @@
+"""Scheduler and headless API: closed-loop flights per controller mode, determinism, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_sim import trajectory as tj
+from vehicle_sim.params import DEFAULT_GAINS, WindParams
+from vehicle_sim.sim import LOG_COLUMNS, Scenario, run_scenario
+
+def short() -> tj.TrajectoryBuilder:
+    return tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=3)
+
+
+@pytest.mark.parametrize("controller,bound_m", [("paper", 0.6), ("feedforward", 0.05)])
+def test_short_closed_loop_flight_per_controller_mode(controller, bound_m):
+    traj = short().line_by(20, 10, 5).build()
+    res = run_scenario(Scenario(traj, controller=controller, sensing="ideal", t_post_s=6.0))
+    err = res.position_error()[res.during_trajectory()]
+    assert err.max() < bound_m * 3
+    assert err.mean() < bound_m
+    end = res.true_pos[-1]
+    assert np.linalg.norm(end - np.array([20.0, 10.0, -15.0])) < 0.3   # arrived and holds
+    assert np.all(np.abs(res.true_euler[:, 0:2]) <= DEFAULT_GAINS.alpha_max_rad + 0.05)
+
+
+def test_geocentric_circle_keeps_the_nose_on_the_centre():
+    traj = tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=4).circle(
+        (15.0, 0.0), turns=0.5, dir=1, geocentric=True).build()
+    res = run_scenario(Scenario(traj, controller="feedforward", sensing="ideal"))
+    m = res.during_trajectory()
+    rel = np.array([15.0, 0.0]) - res.true_pos[m, 0:2]
+    bearing = np.arctan2(rel[:, 1], rel[:, 0])
+    err = np.degrees(np.abs(np.angle(np.exp(1j * (res.true_euler[m, 2] - bearing)))))
+    assert err.mean() < 2.0
+    assert np.abs(np.linalg.norm(rel, axis=1) - 15.0).max() < 0.2
+
+
+def test_same_seed_same_flight_other_seed_other_flight():
+    traj = short().line_by(10, 0, 0).build()
+    a = run_scenario(Scenario(traj, sensing="full", seed=7, t_post_s=0.5))
+    b = run_scenario(Scenario(traj, sensing="full", seed=7, t_post_s=0.5))
+    c = run_scenario(Scenario(traj, sensing="full", seed=8, t_post_s=0.5))
+    assert np.array_equal(a.log, b.log)
+    assert not np.array_equal(a.log, c.log)
+    assert a.log.shape[1] == len(LOG_COLUMNS)
+
+
+def test_wind_pushes_and_the_integral_brings_it_back():
+    traj = tj.Trajectory([tj.Hold((0.0, 0.0, -10.0), 40.0)])
+    wind = WindParams(steady_e_mps=4.0, gust_sigma_mps=0.5)
+    res = run_scenario(Scenario(traj, controller="paper", sensing="ideal", wind=wind, seed=2))
+    t = res.t_s - res.t_traj0_s
+    late = t > 30
+    assert np.abs(res.true_pos[late, 1]).mean() < 0.5
+    assert np.all(np.isfinite(res.log))
+
+
+def test_take_off_from_the_ground():
+    traj = tj.TrajectoryBuilder((0, 0, 0), climb_rate_mps=1.5, ramp="cos",
+                                t_alter_s=2).line_by(0, 0, 5).build()
+    res = run_scenario(Scenario(traj, controller="feedforward", sensing="ideal", t_pre_s=1.0))
+    assert res.true_pos[0, 2] == 0.0
+    assert res.true_pos[-1, 2] == pytest.approx(-5.0, abs=0.1)
+
+
+@pytest.mark.parametrize("build,field", [
+    (lambda: short().line_by(10, 0, 0, v_cr_mps=-1.0), "v_cr_mps"),
+    (lambda: tj.Circle((0, 0), 0.0, 1, 1, 0.0, -10.0), "radius_m"),
+    (lambda: short().line_to((float("nan"), 0.0, -10.0)), "end_ned"),
+    (lambda: short().line_by(10, 0, 0, ramp="sigmoid"), "ramp"),
+])
+def test_invalid_trajectory_input_names_the_field(build, field):
+    with pytest.raises(ValueError, match=f"^{field}"):
+        build()
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    ({"controller": "pid"}, "controller"),
+    ({"sensing": "perfect"}, "sensing"),
+    ({"seed": 1.5}, "seed"),
+    ({"t_pre_s": -1.0}, "t_pre_s"),
+    ({"home": (95.0, 0.0, 0.0)}, "home"),
+    ({"gains": DEFAULT_GAINS._replace(k_p_xy=math.nan)}, "gains.k_p_xy"),
+])
+def test_invalid_scenario_names_the_field(kwargs, field):
+    traj = short().line_by(10, 0, 0).build()
+    with pytest.raises(ValueError, match=f"^{field}"):
+        run_scenario(Scenario(traj, **kwargs))
