@@ -18,7 +18,8 @@ def fly(delay_compensation, seed=3):
     ep = DEFAULT_ESTIMATOR._replace(delay_compensation=delay_compensation)
     traj = TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="cos", t_alter_s=4).line_by(
         LINE_M, 0, 0).build()
-    return run_scenario(Scenario(traj, controller="feedforward", sensing="full",
+    # "shadow": the controllers fly the true state, so both filters see the very same flight
+    return run_scenario(Scenario(traj, controller="feedforward", sensing="shadow",
                                  seed=seed, estimator=ep))
 
 
@@ -43,7 +44,8 @@ def test_delay_compensated_filter_beats_naive_which_lags_by_v_tp(flights):
 
 
 def test_every_fix_was_fused_against_the_buffered_past(flights):
-    comp, _ = flights
+    comp, naive = flights
+    assert np.array_equal(comp.true_pos, naive.true_pos)      # the same seeded flight
     expected = comp.simulated_s * DEFAULT_SENSORS.gps_rate_hz
     # fixes of the last t_p are still in flight when the run ends
     assert expected - 5 <= comp.gps_fixes_fused <= expected
@@ -84,3 +86,12 @@ def test_attitude_estimate_follows_truth_in_flight(flights):
     yaw_err = np.abs(np.angle(np.exp(1j * (comp.est_euler[m, 2] - comp.true_euler[m, 2]))))
     # a tilt error leaks into the magnetometer heading by about B_down / B_horizontal (~2.4)
     assert np.degrees(yaw_err).max() < 5.0
+
+
+def test_compensated_filter_in_the_loop_keeps_the_flight_on_track():
+    traj = TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="cos", t_alter_s=4).line_by(
+        LINE_M, 0, 0).build()
+    res = run_scenario(Scenario(traj, controller="feedforward", sensing="full", seed=5))
+    m = res.during_trajectory()
+    assert math.sqrt(np.mean(res.estimation_error()[m] ** 2)) < 0.3
+    assert math.sqrt(np.mean(res.position_error()[m] ** 2)) < 0.35

@@ -9,6 +9,7 @@ from vehicle_sim import trajectory as tj
 from vehicle_sim.params import DEFAULT_GAINS, WindParams
 from vehicle_sim.sim import LOG_COLUMNS, Scenario, run_scenario
 
+
 def short() -> tj.TrajectoryBuilder:
     return tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=3)
 

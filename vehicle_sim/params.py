@@ -21,7 +21,7 @@ from typing import NamedTuple
 GRAVITY_MPS2 = 9.80665
 
 CONTROLLER_MODES = ("paper", "feedforward")
-SENSING_MODES = ("ideal", "full")
+SENSING_MODES = ("ideal", "full", "shadow")
 
 
 class VehicleParams(NamedTuple):
@@ -118,9 +118,9 @@ class ControllerGains(NamedTuple):
     thr_max_n: float = 26.0
     e_z_err_m: float = 1.0                 # z_loss threshold e_z^err
     # feedforward mode (beyond the paper)
-    ff_k_p_xy: float = 2.0                 # 1/s^2
-    ff_k_v_xy: float = 3.0                 # 1/s
-    ff_k_i_xy: float = 0.5                 # 1/s^3
+    ff_k_p_xy: float = 4.0                 # 1/s^2
+    ff_k_v_xy: float = 4.5                 # 1/s
+    ff_k_i_xy: float = 1.5                 # 1/s^3
     ff_k_p_z: float = 3.0
     ff_k_v_z: float = 4.0
     ff_k_i_z: float = 1.0

@@ -16,7 +16,6 @@ simulations and with full sensing: estimator in the loop, GPS noise and 500 ms d
 from __future__ import annotations
 
 import json
-import math
 import time
 from dataclasses import dataclass
 
@@ -149,7 +148,7 @@ def format_table(report: dict) -> str:
     """Human-readable table of the report."""
     lines = []
     hdr = (f"{'experiment':<20}{'ctrl':<12}{'sensing':<8}{'pos mean':>9}{'pos rms':>9}"
-           f"{'spd mean':>9}{'dθd max':>9}{'extra':>28}")
+           f"{'spd mean':>9}{'dθd max':>9}  other figures")
     lines.append(hdr)
     lines.append("-" * len(hdr))
     for key, entry in report.items():
@@ -168,7 +167,7 @@ def format_table(report: dict) -> str:
                 lines.append(
                     f"{key:<20}{c:<12}{s:<8}{f['position_error_m']['mean']:>9.3f}"
                     f"{f['position_error_m']['rms']:>9.3f}{f['speed_error_mps']['mean']:>9.3f}"
-                    f"{f['theta_d_max_step_deg']:>9.3f}{extra:>28}")
+                    f"{f['theta_d_max_step_deg']:>9.3f}  {extra.strip()}")
         if "paper_mean_position_error_m" in entry:
             lines.append(f"{'':<20}(paper, Table 1: {entry['paper_mean_position_error_m']:.2f} m)")
     lines.append("")
@@ -295,6 +294,13 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
 
 
 def main(json_out: bool, plots_dir: str | None, seed: int) -> int:
+    """Run, print the table (or JSON) and write the plots; OSError for an unusable plot dir."""
+    if plots_dir:
+        import os
+
+        os.makedirs(plots_dir, exist_ok=True)
+        if not os.access(plots_dir, os.W_OK):
+            raise OSError(f"--plots: directory {plots_dir!r} is not writable")
     report, results = run_all(seed=seed, keep=plots_dir is not None)
     if json_out:
         print(json.dumps(report, indent=2))
@@ -306,6 +312,3 @@ def main(json_out: bool, plots_dir: str | None, seed: int) -> int:
             print(f"plots: {len(paths)} PNGs in {plots_dir}")
     return 0
 
-
-def _finite(x: float) -> bool:
-    return math.isfinite(x)

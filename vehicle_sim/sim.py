@@ -67,7 +67,9 @@ class Scenario:
 
     The trajectory starts after ``t_pre_s`` of hovering at its start point and the run ends
     ``t_post_s`` after it. ``sensing="ideal"`` feeds the controllers the true state (as the
-    paper's simulations); ``"full"`` puts the estimator with noisy, delayed GPS in the loop.
+    paper's simulations); ``"full"`` puts the estimator with noisy, delayed GPS in the loop;
+    ``"shadow"`` runs the full sensors and estimator alongside while the controllers still see
+    the true state, so two filters can be judged on exactly the same flight.
     """
 
     trajectory: Trajectory
@@ -204,7 +206,7 @@ class SimResult:
 
 
 @njit(cache=True)
-def _run_block(step0: int, step1: int, mode: int, ideal: bool, dt_s: float,
+def _run_block(step0: int, step1: int, mode: int, ideal: bool, run_est: bool, dt_s: float,
                x: np.ndarray, w_cmd: np.ndarray, gust: np.ndarray, sens: np.ndarray,
                est: np.ndarray, buf: np.ndarray, ctrl: np.ndarray, sd: np.ndarray,
                log: np.ndarray, noise: np.ndarray, home: np.ndarray,
@@ -264,9 +266,14 @@ def _run_block(step0: int, step1: int, mode: int, ideal: bool, dt_s: float,
                 for i in range(9):
                     lg[1 + i] = x[i]
                 for i in range(3):
-                    lg[10 + i] = pos[i]
-                    lg[13 + i] = vel[i]
-                    lg[16 + i] = euler[i]
+                    if run_est:
+                        lg[10 + i] = est[est_mod.P + i]
+                        lg[13 + i] = est[est_mod.V + i]
+                        lg[16 + i] = est[est_mod.EULER + i]
+                    else:
+                        lg[10 + i] = pos[i]
+                        lg[13 + i] = vel[i]
+                        lg[16 + i] = euler[i]
                     lg[24 + i] = wind[i]
                 lg[19] = ctrl[ctl.PHI_D]
                 lg[20] = ctrl[ctl.THETA_D]
@@ -280,7 +287,7 @@ def _run_block(step0: int, step1: int, mode: int, ideal: bool, dt_s: float,
         for i in range(3):
             gust[i] = a_gust * gust[i] + b_gust * nz[N_IMU_NOISE + i]
         # --- sensors and estimator
-        if not ideal:
+        if run_est:
             sample_imu(x, wind, vp, sp, sens, nz, dt_s, imu, scratch)
             est_mod.propagate(est, buf, s + 1, imu, ep, sp, dt_s, rmat)
 
@@ -321,7 +328,8 @@ def run_scenario(scenario: Scenario) -> SimResult:
     log = np.zeros((n_ctrl, N_LOG))
     lat0, lon0, alt0 = scenario.home
     home = np.array([math.radians(lat0), math.radians(lon0), alt0])
-    ideal = scenario.sensing == "ideal"
+    ideal = scenario.sensing in ("ideal", "shadow")        # controllers fed the true state
+    run_est = scenario.sensing in ("full", "shadow")       # sensors and estimator running
     mode = MODE_PAPER if scenario.controller == "paper" else MODE_FEEDFORWARD
     gps = GpsReceiver(sp, dt, scenario.home, rng)
     kf = est_mod.DelayedGpsFilter(ep, dt, scenario.home)
@@ -329,17 +337,17 @@ def run_scenario(scenario: Scenario) -> SimResult:
     step = 0
     while step < n_steps:
         nxt = n_steps
-        if not ideal:
+        if run_est:
             nxt = min(nxt, gps.next_sample_step(step) if gps.next_sample_step(step) > step
                       else step + gps.period_steps)
             arr = gps.next_arrival_step()
             if arr is not None and arr > step:
                 nxt = min(nxt, arr)
         noise = rng.standard_normal((nxt - step, N_NOISE))
-        _run_block(step, nxt, mode, ideal, dt, x, w_cmd, gust, sens, est, buf, ctrl, sd, log,
-                   noise, home, vp, sp, ep, g, wp)
+        _run_block(step, nxt, mode, ideal, run_est, dt, x, w_cmd, gust, sens, est, buf, ctrl,
+                   sd, log, noise, home, vp, sp, ep, g, wp)
         step = nxt
-        if not ideal:
+        if run_est:
             for fix in gps.pop_arrived(step):
                 kf.fuse(fix, est, buf, step)
             if step % gps.period_steps == 0:
