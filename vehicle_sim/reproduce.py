@@ -298,7 +298,11 @@ def main(json_out: bool, plots_dir: str | None, seed: int) -> int:
     if plots_dir:
         import os
 
-        os.makedirs(plots_dir, exist_ok=True)
+        try:
+            os.makedirs(plots_dir, exist_ok=True)
+        except OSError as exc:
+            raise OSError(f"--plots: cannot create directory {plots_dir!r}: {exc.strerror}") \
+                from exc
         if not os.access(plots_dir, os.W_OK):
             raise OSError(f"--plots: directory {plots_dir!r} is not writable")
     report, results = run_all(seed=seed, keep=plots_dir is not None)
