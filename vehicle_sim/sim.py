@@ -1,11 +1,5 @@
-"""Deterministic scheduler and headless API: runs physics (500 Hz), sensors (500 Hz IMU, 5 Hz
-GPS with latency), the estimator and both control loops (500 Hz attitude, 100 Hz trajectory)
-from one seed, in one process, with no network.
-
-The 500 Hz chain runs in compiled blocks between discrete events (a GPS measurement or a GPS fix
-arriving); the events, the Kalman update (filterpy) and the noise generation run in Python. All
-noise comes from one ``numpy.random.Generator`` seeded by ``Scenario.seed``, drawn in the same
-order every run, so a seed fixes a flight bit for bit.
+"""Headless API: a scenario (vehicle, wind, sensing, controller mode, trajectory) flown by the
+deterministic scheduler of ``core.FlightCore`` from one seed, in one process, with no network.
 
 ``run_scenario(Scenario(...))`` returns a ``SimResult`` of time series at the controller rate.
 """
@@ -17,18 +11,22 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
-from . import control as ctl
-from . import dynamics as dyn
-from . import estimation as est_mod
+from .core import (
+    CONTROL_DIVIDER,
+    CONTROL_DT_S,
+    DEFAULT_HOME,
+    LOG_COLUMNS,
+    PHYSICS_RATE_HZ,
+    FlightCore,
+    sd_rows,
+)
 from .params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
     DEFAULT_SENSORS,
     DEFAULT_VEHICLE,
-    GRAVITY_MPS2,
     NO_WIND,
     SENSING_MODES,
     ControllerGains,
@@ -37,28 +35,10 @@ from .params import (
     VehicleParams,
     WindParams,
     check_finite_params,
-    hover_rotor_speed_radps,
 )
-from .sensors import N_IMU, N_IMU_NOISE, GpsReceiver, initial_sensor_state, sample_imu
 from .trajectory import DesiredState, Trajectory
 
-PHYSICS_RATE_HZ = 500
-CONTROL_DIVIDER = 5            # 100 Hz trajectory controller
-N_NOISE = N_IMU_NOISE + 3      # + wind gust
-DEFAULT_HOME = (53.1467, 8.1811, 10.0)   # WGS84 deg, deg, m (Oldenburg, the paper's OFFIS)
-
-# log columns (one row per 100 Hz controller cycle, taken at the cycle's start)
-LOG_COLUMNS = (
-    "t_s",
-    "true_n", "true_e", "true_d", "true_vn", "true_ve", "true_vd",
-    "true_phi", "true_theta", "true_psi",
-    "est_n", "est_e", "est_d", "est_vn", "est_ve", "est_vd",
-    "est_phi", "est_theta", "est_psi",
-    "phi_d", "theta_d", "thr", "psi_d", "z_loss",
-    "wind_n", "wind_e", "wind_d",
-)
-N_LOG = len(LOG_COLUMNS)
-MODE_PAPER, MODE_FEEDFORWARD = 0, 1
+__all__ = ["LOG_COLUMNS", "Scenario", "SimResult", "run_scenario"]
 
 
 @dataclass
@@ -205,154 +185,25 @@ class SimResult:
         return np.linalg.norm(self.est_pos - self.true_pos, axis=1)
 
 
-@njit(cache=True)
-def _run_block(step0: int, step1: int, mode: int, ideal: bool, run_est: bool, dt_s: float,
-               x: np.ndarray, w_cmd: np.ndarray, gust: np.ndarray, sens: np.ndarray,
-               est: np.ndarray, buf: np.ndarray, ctrl: np.ndarray, sd: np.ndarray,
-               log: np.ndarray, noise: np.ndarray, home: np.ndarray,
-               vp: VehicleParams, sp: SensorParams, ep: EstimatorParams,
-               g: ControllerGains, wp: WindParams) -> None:
-    """Advance from ``step0`` to ``step1`` (500 Hz steps). State arrays are updated in place."""
-    work = np.empty((5, dyn.N_STATE))
-    dx = np.empty(dyn.N_STATE)
-    imu = np.empty(N_IMU)
-    scratch = np.empty(3)
-    rmat = np.empty((3, 3))
-    wind = np.empty(3)
-    pos = np.empty(3)
-    vel = np.empty(3)
-    acc = np.empty(3)
-    euler = np.empty(3)
-    rates = np.empty(3)
-    ctrl_dt = dt_s * CONTROL_DIVIDER
-    a_gust = math.exp(-dt_s / wp.gust_tau_s)
-    b_gust = wp.gust_sigma_mps * math.sqrt(1.0 - a_gust * a_gust)
-    for s in range(step0, step1):
-        nz = noise[s - step0]
-        wind[0] = wp.steady_n_mps + gust[0]
-        wind[1] = wp.steady_e_mps + gust[1]
-        wind[2] = wp.steady_d_mps + gust[2]
-        # --- what the controllers see
-        if ideal:
-            dyn.derivatives(x, w_cmd, wind, vp, dx)
-            dyn.body_rates(x, rates)
-            for i in range(3):
-                pos[i] = x[i]
-                vel[i] = x[3 + i]
-                acc[i] = dx[3 + i]
-                euler[i] = x[6 + i]
-        else:
-            for i in range(3):
-                pos[i] = est[est_mod.P + i]
-                vel[i] = est[est_mod.V + i]
-                acc[i] = est[est_mod.ACC + i]
-                euler[i] = est[est_mod.EULER + i]
-                rates[i] = est[est_mod.RATES + i]
-        # --- 100 Hz trajectory controller
-        if s % CONTROL_DIVIDER == 0:
-            k = s // CONTROL_DIVIDER
-            if k >= sd.shape[0]:
-                k = sd.shape[0] - 1
-            row = sd[k]
-            if mode == MODE_PAPER:
-                ctl.paper_trajectory_control(pos, vel, acc, euler, row, home, g, vp, ctrl,
-                                             ctrl_dt)
-            else:
-                ctl.feedforward_trajectory_control(pos, vel, acc, euler, row, home, g, vp,
-                                                   ctrl, ctrl_dt)
-            if k < log.shape[0]:
-                lg = log[k]
-                lg[0] = s * dt_s
-                for i in range(9):
-                    lg[1 + i] = x[i]
-                for i in range(3):
-                    if run_est:
-                        lg[10 + i] = est[est_mod.P + i]
-                        lg[13 + i] = est[est_mod.V + i]
-                        lg[16 + i] = est[est_mod.EULER + i]
-                    else:
-                        lg[10 + i] = pos[i]
-                        lg[13 + i] = vel[i]
-                        lg[16 + i] = euler[i]
-                    lg[24 + i] = wind[i]
-                lg[19] = ctrl[ctl.PHI_D]
-                lg[20] = ctrl[ctl.THETA_D]
-                lg[21] = ctrl[ctl.THR]
-                lg[22] = ctrl[ctl.PSI_D]
-                lg[23] = ctrl[ctl.Z_LOSS]
-        # --- 500 Hz attitude controller, physics, wind
-        ctl.attitude_control(euler, rates, g, vp, ctrl, dt_s, w_cmd)
-        dyn.clamp_rotor_commands(w_cmd, vp)
-        dyn.rk4_step(x, w_cmd, wind, vp, dt_s, work)
-        for i in range(3):
-            gust[i] = a_gust * gust[i] + b_gust * nz[N_IMU_NOISE + i]
-        # --- sensors and estimator
-        if run_est:
-            sample_imu(x, wind, vp, sp, sens, nz, dt_s, imu, scratch)
-            est_mod.propagate(est, buf, s + 1, imu, ep, sp, dt_s, rmat)
-
-
 def run_scenario(scenario: Scenario) -> SimResult:
     """Fly a scenario headless and return its time series."""
     scenario.validate()
     wall0 = time.perf_counter()
-    dt = 1.0 / PHYSICS_RATE_HZ
-    ctrl_dt = dt * CONTROL_DIVIDER
     traj = scenario.trajectory
     total_s = scenario.t_pre_s + traj.duration_s + scenario.t_post_s
-    n_ctrl = int(math.ceil(total_s / ctrl_dt)) + 1
-    n_steps = (n_ctrl - 1) * CONTROL_DIVIDER + 1
-    t_ctrl = np.arange(n_ctrl) * ctrl_dt
+    n_ctrl = int(math.ceil(total_s / CONTROL_DT_S)) + 1
+    t_ctrl = np.arange(n_ctrl) * CONTROL_DT_S
     sd_state = traj.sample(t_ctrl - scenario.t_pre_s)
-    sd = np.column_stack([sd_state.pos_ned, sd_state.vel_ned, sd_state.acc_ned,
-                          sd_state.yaw_rad, sd_state.yaw_rate_radps])
-    sd = np.ascontiguousarray(sd, dtype=np.float64)
+    sd = sd_rows(sd_state.pos_ned, sd_state.vel_ned, sd_state.acc_ned, sd_state.yaw_rad,
+                 sd_state.yaw_rate_radps)
     if not np.all(np.isfinite(sd)):
         raise ValueError("trajectory: produced a non-finite desired state")
-
-    rng = np.random.default_rng(scenario.seed)
-    vp, sp, ep, g, wp = (scenario.vehicle, scenario.sensors, scenario.estimator,
-                         scenario.gains, scenario.wind)
-    x = dyn.initial_state(tuple(sd[0, 0:3]), float(sd[0, 9]), hover_rotor_speed_radps(vp))
-    if x[2] >= vp.ground_down_m:                       # starting on the ground: rotors idle
-        x[2] = vp.ground_down_m
-        x[dyn.ROTOR:dyn.ROTOR + 4] = vp.rotor_speed_min_radps
-    w_cmd = x[dyn.ROTOR:dyn.ROTOR + 4].copy()
-    gust = rng.normal(0.0, wp.gust_sigma_mps, 3) if wp.gust_sigma_mps > 0 else np.zeros(3)
-    sens = initial_sensor_state(sp, rng)
-    buf = np.zeros((est_mod.buffer_length(sp.gps_latency_s, dt), est_mod.N_BUF_COLS))
-    est = est_mod.initial_estimate(x[0:3].copy(), np.zeros(3), x[6:9].copy(), buf)
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.THR] = vp.mass_kg * GRAVITY_MPS2
-    ctrl[ctl.PSI_D] = sd[0, 9]
-    log = np.zeros((n_ctrl, N_LOG))
-    lat0, lon0, alt0 = scenario.home
-    home = np.array([math.radians(lat0), math.radians(lon0), alt0])
-    ideal = scenario.sensing in ("ideal", "shadow")        # controllers fed the true state
-    run_est = scenario.sensing in ("full", "shadow")       # sensors and estimator running
-    mode = MODE_PAPER if scenario.controller == "paper" else MODE_FEEDFORWARD
-    gps = GpsReceiver(sp, dt, scenario.home, rng)
-    kf = est_mod.DelayedGpsFilter(ep, dt, scenario.home)
-
-    step = 0
-    while step < n_steps:
-        nxt = n_steps
-        if run_est:
-            nxt = min(nxt, gps.next_sample_step(step) if gps.next_sample_step(step) > step
-                      else step + gps.period_steps)
-            arr = gps.next_arrival_step()
-            if arr is not None and arr > step:
-                nxt = min(nxt, arr)
-        noise = rng.standard_normal((nxt - step, N_NOISE))
-        _run_block(step, nxt, mode, ideal, run_est, dt, x, w_cmd, gust, sens, est, buf, ctrl,
-                   sd, log, noise, home, vp, sp, ep, g, wp)
-        step = nxt
-        if run_est:
-            for fix in gps.pop_arrived(step):
-                kf.fuse(fix, est, buf, step)
-            if step % gps.period_steps == 0:
-                gps.measure(step, x[0:3].copy(), x[3:6].copy())
+    core = FlightCore(tuple(sd[0, 0:3]), float(sd[0, 9]), controller=scenario.controller,
+                      sensing=scenario.sensing, vehicle=scenario.vehicle, gains=scenario.gains,
+                      sensors=scenario.sensors, estimator=scenario.estimator,
+                      wind=scenario.wind, seed=scenario.seed, home=scenario.home)
+    log = core.advance(sd)
     if not np.all(np.isfinite(log)):
         raise FloatingPointError("simulation diverged: non-finite state in the log")
     return SimResult(scenario, log, sd_state, scenario.t_pre_s, time.perf_counter() - wall0,
-                     kf.fused)
+                     core.kf.fused)
