@@ -1,22 +1,74 @@
-"""`vehicle-sim` command line."""
+"""`vehicle-sim` command line: the vehicle process (default) and `reproduce`."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
+from .params import CONTROLLER_MODES, SENSING_MODES
+
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="vehicle-sim",
         description="Quadrocopter simulator after Puls & Hein, '3D Trajectory Control for "
-                    "Quadrocopter' (IROS 2010).")
+                    "Quadrocopter' (IROS 2010). Without a subcommand it runs one vehicle that "
+                    "speaks MAVLink 2 like PX4 SITL (to 127.0.0.1:14540 and :14550).")
+    p.add_argument("--udp-out", action="append", metavar="HOST:PORT", default=[],
+                   help="send to HOST:PORT (repeatable; replaces the default links)")
+    p.add_argument("--speed", type=float, default=1.0, metavar="FACTOR",
+                   help="simulated time runs FACTOR x wall time (default 1)")
+    p.add_argument("--home", metavar="LAT,LON,ALT", default=None,
+                   help="home position, WGS84 degrees and metres AMSL")
+    p.add_argument("--wind", metavar="N,E,D", default=None, help="steady wind in m/s (NED)")
+    p.add_argument("--gusts", type=float, default=0.0, metavar="SIGMA",
+                   help="gust standard deviation in m/s (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    p.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
+    p.add_argument("--instance", type=int, default=0,
+                   help="offset ports and sysid by N for several vehicles on one machine")
+    p.add_argument("--state-dir", metavar="DIR", help="where params and missions persist")
+    p.add_argument("--controller", choices=CONTROLLER_MODES, default=None,
+                   help="trajectory controller (default: the TRJ_CTRL_MODE param)")
+    p.add_argument("--sensing", choices=SENSING_MODES, default="full",
+                   help="ideal (true state) or full (estimator in the loop; default)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="stop after S simulated seconds")
+    p.add_argument("--quiet", action="store_true", help="no log lines")
     sub = p.add_subparsers(dest="command")
     rp = sub.add_parser("reproduce", help="re-run the paper's section VII simulations")
     rp.add_argument("--json", action="store_true", help="print the results as JSON")
     rp.add_argument("--plots", metavar="DIR", help="write PNGs in the style of Figs. 5-12")
     rp.add_argument("--seed", type=int, default=1, help="noise seed (default 1)")
     return p
+
+
+def _process_config(args):
+    from .process import ProcessConfig, parse_hostport, parse_triplet
+
+    cfg = ProcessConfig()
+    cfg.udp_out = [parse_hostport(u) for u in args.udp_out]
+    if not (args.speed > 0 and args.speed <= 1000):
+        raise ValueError(f"--speed: must be in (0, 1000] (got {args.speed})")
+    cfg.speed = args.speed
+    if args.home:
+        lat, lon, alt = parse_triplet(args.home, "--home")
+        if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+            raise ValueError(f"--home: latitude/longitude out of range (got {args.home!r})")
+        cfg.home = (lat, lon, alt)
+    if args.wind:
+        cfg.wind_ned_mps = parse_triplet(args.wind, "--wind")
+    if args.gusts < 0:
+        raise ValueError("--gusts: must be >= 0")
+    cfg.gust_sigma_mps = args.gusts
+    if not 1 <= args.sysid + args.instance <= 254:
+        raise ValueError("--sysid: sysid + instance must be in 1..254")
+    if not 0 <= args.instance < 100:
+        raise ValueError("--instance: must be in 0..99")
+    cfg.seed, cfg.sysid, cfg.instance = args.seed, args.sysid, args.instance
+    cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
+    cfg.duration_s, cfg.quiet = args.duration, args.quiet
+    return cfg
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,8 +81,14 @@ def main(argv: list[str] | None = None) -> int:
         except (ValueError, OSError) as exc:
             print(f"vehicle-sim reproduce: error: {exc}", file=sys.stderr)
             return 2
-    build_parser().print_help()
-    return 2
+    try:
+        cfg = _process_config(args)
+    except ValueError as exc:
+        print(f"vehicle-sim: error: {exc}", file=sys.stderr)
+        return 2
+    from .process import main_process
+
+    return main_process(cfg)
 
 
 if __name__ == "__main__":

@@ -66,7 +66,8 @@ def sd_rows(pos_ned: np.ndarray, vel_ned: np.ndarray, acc_ned: np.ndarray, yaw_r
 
 @njit(cache=True)
 def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est: bool,
-               armed: bool, reset_integrators: bool, dt_s: float,
+               armed: bool, reset_integrators: bool, att_override: bool, att_sp: np.ndarray,
+               dt_s: float,
                x: np.ndarray, w_cmd: np.ndarray, gust: np.ndarray, sens: np.ndarray,
                est: np.ndarray, buf: np.ndarray, ctrl: np.ndarray, sd: np.ndarray,
                log: np.ndarray, noise: np.ndarray, home: np.ndarray,
@@ -124,6 +125,13 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
                     ctrl[i] = 0.0
             if not armed:
                 pass
+            elif att_override:
+                # offboard attitude setpoint: roll, pitch, yaw (rad), thrust (N)
+                ctrl[ctl.PHI_D] = att_sp[0]
+                ctrl[ctl.THETA_D] = att_sp[1]
+                ctrl[ctl.PSI_D] = att_sp[2]
+                ctrl[ctl.THR] = att_sp[3]
+                ctrl[ctl.PSI_RATE_D] = 0.0
             elif mode == MODE_PAPER:
                 ctl.paper_trajectory_control(pos, vel, acc, euler, row, home, g, vp, ctrl,
                                              ctrl_dt)
@@ -238,8 +246,15 @@ class FlightCore:
         return -(-self.step // CONTROL_DIVIDER)
 
     def advance(self, sd: np.ndarray, armed: bool = True, reset_integrators: bool = False,
-                log: np.ndarray | None = None) -> np.ndarray:
-        """Fly ``len(sd)`` controller cycles (S_d rows from ``sd_rows``); returns their log rows."""
+                log: np.ndarray | None = None,
+                attitude_sp: np.ndarray | None = None) -> np.ndarray:
+        """Fly ``len(sd)`` controller cycles (S_d rows from ``sd_rows``); returns their log rows.
+
+        ``attitude_sp`` = (roll rad, pitch rad, yaw rad, thrust N) bypasses the trajectory
+        controller (offboard attitude control); the attitude controller flies it.
+        """
+        att_override = attitude_sp is not None
+        att = np.zeros(4) if attitude_sp is None else np.asarray(attitude_sp, dtype=np.float64)
         n = sd.shape[0]
         if log is None:
             log = np.zeros((n, N_LOG))
@@ -257,9 +272,10 @@ class FlightCore:
                     nxt = min(nxt, arr)
             noise = self.rng.standard_normal((nxt - step, N_NOISE))
             _run_block(step, nxt, k0, self.mode, self.ideal, self.run_est, armed,
-                       reset_integrators, self.dt_s, self.x, self.w_cmd, self.gust, self.sens,
-                       self.est, self.buf, self.ctrl, sd, log, noise, self.home_rad,
-                       self.vehicle, self.sensors, self.estimator, self.gains, self.wind)
+                       reset_integrators, att_override, att, self.dt_s, self.x, self.w_cmd,
+                       self.gust, self.sens, self.est, self.buf, self.ctrl, sd, log, noise,
+                       self.home_rad, self.vehicle, self.sensors, self.estimator, self.gains,
+                       self.wind)
             self.step = nxt
             if self.run_est:
                 for fix in gps.pop_arrived(nxt):
@@ -301,3 +317,36 @@ class FlightCore:
 
     def rotor_speeds(self) -> np.ndarray:
         return self.x[dyn.ROTOR:dyn.ROTOR + 4].copy()
+
+    def set_gps_latency(self, latency_s: float) -> None:
+        """Change t_p (s): the receiver's latency and, if needed, the estimator's buffer."""
+        self.sensors = self.sensors._replace(gps_latency_s=latency_s)
+        self.gps.sp = self.sensors
+        self.gps.latency_steps = round(latency_s / self.dt_s)
+        need = est_mod.buffer_length(latency_s, self.dt_s)
+        if need > self.buf.shape[0]:
+            old = self.buf
+            self.buf = np.zeros((need, est_mod.N_BUF_COLS))
+            for j in range(max(0, self.step - old.shape[0] + 1), self.step + 1):
+                self.buf[j % need] = old[j % old.shape[0]]
+
+    def quaternion(self) -> np.ndarray:
+        """Attitude estimate as a quaternion (w, x, y, z), body FRD -> NED."""
+        if not self.run_est:
+            return est_mod.euler_to_quat(self.x[6], self.x[7], self.x[8])
+        return self.est[est_mod.Q0:est_mod.Q0 + 4].copy()
+
+    def true_quaternion(self) -> np.ndarray:
+        return est_mod.euler_to_quat(self.x[6], self.x[7], self.x[8])
+
+    def estimator_converged(self) -> bool:
+        """Pre-arm check: enough GPS fixes fused and the position uncertainty small."""
+        if not self.run_est:
+            return self.t_s >= 0.5
+        return self.kf.fused >= 10 and self.kf.position_sigma_m() < 1.5
+
+    def acceleration_ned(self) -> np.ndarray:
+        return self.est[est_mod.ACC:est_mod.ACC + 3].copy()
+
+    def thrust_n(self) -> float:
+        return float(self.ctrl[ctl.THR])

@@ -1,0 +1,366 @@
+"""Parameter table: names and order, defaults against params.py, validation, persistence, and
+PX4's wire encoding of INT32 in the float field."""
+
+import json
+import math
+import os
+import struct
+
+import pytest
+
+from vehicle_sim import paramstore as ps
+from vehicle_sim.params import (
+    DEFAULT_ESTIMATOR,
+    DEFAULT_GAINS,
+    DEFAULT_SENSORS,
+    ControllerGains,
+)
+from vehicle_sim.paramstore import INT32, PARAM_DEFS, REAL32, ParamError, ParamStore
+from vehicle_sim.trajectory import RAMP_TYPES
+
+REQUIRED = """MIS_TAKEOFF_ALT RTL_RETURN_ALT NAV_ACC_RAD MPC_XY_CRUISE MPC_Z_V_AUTO_UP
+MPC_Z_V_AUTO_DN MPC_LAND_SPEED MPC_TILTMAX_AIR TRJ_THR_MIN TRJ_THR_MAX TRJ_RAMP TRJ_T_ALTER
+TRJ_CTRL_MODE TRJ_KP_XY TRJ_KP_Z TRJ_KIH TRJ_KIL TRJ_KIH_Z TRJ_KIL_Z TRJ_I_XY_LIM
+TRJ_I_Z_LIM TRJ_KV TRJ_KA TRJ_KV_Z TRJ_KA_Z TRJ_EZ_ERR TRJ_FF_KP_XY TRJ_FF_KV_XY
+TRJ_FF_KI_XY TRJ_FF_KP_Z TRJ_FF_KV_Z TRJ_FF_KI_Z TRJ_FF_I_LIM MC_ROLL_P MC_YAW_P
+MC_ROLLRATE_P MC_ROLLRATE_I MC_YAWRATE_P MC_ROLLRATE_MAX MC_YAWRATE_MAX EKF2_GPS_DELAY
+EKF2_GPS_P_NOISE EKF2_GPS_V_NOISE EKF2_BARO_NOISE EKF2_ACC_NOISE EKF2_DELAY_COMP
+COM_OF_LOSS_T COM_OBL_LAND_T COM_DISARM_LAND COM_LOW_BAT_ACT BAT_LOW_THR BAT_CRIT_THR
+BAT_EMERGEN_THR GF_ACTION GF_MAX_HOR_DIST GF_MAX_VER_DIST COM_DL_LOSS_T NAV_DLL_ACT
+BAT1_CAPACITY BAT1_N_CELLS MAV_SYS_ID""".split()
+
+EXPECTED_DEFAULTS = {
+    "MIS_TAKEOFF_ALT": 2.5, "RTL_RETURN_ALT": 30.0, "NAV_ACC_RAD": 0.5, "MPC_XY_CRUISE": 5.0,
+    "MPC_Z_V_AUTO_UP": 2.0, "MPC_Z_V_AUTO_DN": 1.5, "MPC_LAND_SPEED": 0.7,
+    "MPC_TILTMAX_AIR": 30.0, "TRJ_RAMP": RAMP_TYPES.index("cos"), "TRJ_T_ALTER": 3.0,
+    "TRJ_CTRL_MODE": 1, "EKF2_GPS_DELAY": 500.0, "EKF2_DELAY_COMP": 1, "COM_OF_LOSS_T": 0.5,
+    "COM_OBL_LAND_T": 5.0, "COM_DISARM_LAND": 2.0, "COM_LOW_BAT_ACT": 2, "BAT_LOW_THR": 0.15,
+    "BAT_CRIT_THR": 0.07, "BAT_EMERGEN_THR": 0.05, "GF_ACTION": 1, "GF_MAX_HOR_DIST": 0.0,
+    "GF_MAX_VER_DIST": 0.0, "COM_DL_LOSS_T": 10.0, "NAV_DLL_ACT": 0, "BAT1_CAPACITY": 5000.0,
+    "BAT1_N_CELLS": 4, "MAV_SYS_ID": 1,
+}
+
+
+def f32(x: float) -> float:
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+# --- the table ---------------------------------------------------------------------------
+def test_names_fit_mavlink_and_are_sorted_and_unique():
+    names = [d.name for d in PARAM_DEFS]
+    assert all(0 < len(n) <= 16 for n in names)
+    assert names == sorted(names)
+    assert len(set(names)) == len(names)
+    store = ParamStore(None)
+    assert store.names() == names and store.count == len(names)
+    for i, n in enumerate(names):
+        assert store.index_of(n) == i and store.def_at(i).name == n
+
+
+def test_required_parameters_present_with_types():
+    names = set(ParamStore(None).names())
+    assert set(REQUIRED) <= names
+    assert "SIM_SPEED" not in names
+    ints = {"TRJ_RAMP", "TRJ_CTRL_MODE", "EKF2_DELAY_COMP", "COM_LOW_BAT_ACT", "GF_ACTION",
+            "NAV_DLL_ACT", "BAT1_N_CELLS", "MAV_SYS_ID"}
+    for d in PARAM_DEFS:
+        assert d.type == (INT32 if d.name in ints else REAL32), d.name
+        assert d.min <= d.default <= d.max
+        assert d.description and d.mav_type in (6, 9)
+
+
+def test_defaults():
+    store = ParamStore(None)
+    for name, value in EXPECTED_DEFAULTS.items():
+        assert store.get(name) == value, name
+        assert type(store.get(name)) is (int if store.definition(name).type == INT32 else float)
+
+
+def test_fresh_store_reproduces_params_py_defaults():
+    store = ParamStore(None)
+    assert store.controller_gains() == DEFAULT_GAINS
+    assert store.estimator_params() == DEFAULT_ESTIMATOR
+    assert store.sensor_params() == DEFAULT_SENSORS
+    assert store.controller_mode() == "feedforward"
+    assert store.ramp() == "cos"
+    assert store.nav_settings() == {
+        "v_cr_mps": 5.0, "climb_rate_mps": 2.0, "sink_rate_mps": 1.5, "land_speed_mps": 0.7,
+        "ramp": "cos", "t_alter_s": 3.0, "takeoff_alt_m": 2.5, "rtl_return_alt_m": 30.0,
+        "acceptance_radius_m": 0.5,
+    }
+    assert set(store.nav_settings()) == set(ps.NAV_KEYS)
+
+
+def test_every_controller_gain_has_exactly_one_parameter():
+    targets = [d.target.split(".", 1)[1] for d in PARAM_DEFS
+               if d.target.startswith("ControllerGains.")]
+    assert sorted(targets) == sorted(ControllerGains._fields)
+
+
+def test_unit_conversions_into_the_simulator():
+    store = ParamStore(None)
+    store.set("MPC_TILTMAX_AIR", 45)
+    store.set("MC_ROLLRATE_MAX", 180.0)
+    store.set("MC_YAWRATE_MAX", 90.0)
+    store.set("TRJ_KP_XY", 0.2)
+    store.set("EKF2_GPS_DELAY", 200)
+    store.set("EKF2_GPS_P_NOISE", 1.0)
+    store.set("EKF2_DELAY_COMP", 0)
+    store.set("TRJ_CTRL_MODE", 0)
+    store.set("TRJ_RAMP", RAMP_TYPES.index("jerk"))
+    store.set("MPC_XY_CRUISE", 3.0)
+    g = store.controller_gains()
+    assert g.alpha_max_rad == pytest.approx(math.radians(45))
+    assert g.rate_max_radps == pytest.approx(math.pi)
+    assert g.yaw_rate_max_radps == pytest.approx(math.pi / 2)
+    assert g.k_p_xy == 0.2
+    assert store.sensor_params().gps_latency_s == pytest.approx(0.2)
+    est = store.estimator_params()
+    assert est.gps_pos_sigma_m == 1.0 and est.delay_compensation == 0.0
+    assert store.controller_mode() == "paper"
+    assert store.ramp() == "jerk" and store.nav_settings()["ramp"] == "jerk"
+    assert store.nav_settings()["v_cr_mps"] == 3.0
+    assert all(isinstance(v, float) for v in g)
+
+
+def test_base_supplies_unmapped_fields():
+    store = ParamStore(None)
+    base = DEFAULT_SENSORS._replace(gyro_noise_radps=0.01, gps_latency_s=2.0)
+    out = store.sensor_params(base)
+    assert out.gyro_noise_radps == 0.01 and out.gps_latency_s == 0.5
+    est = store.estimator_params(DEFAULT_ESTIMATOR._replace(att_k_acc=0.7))
+    assert est.att_k_acc == 0.7
+
+
+# --- validation --------------------------------------------------------------------------
+@pytest.mark.parametrize("name,value,words", [
+    ("NO_SUCH_PARAM", 1.0, "unknown"),
+    ("MPC_XY_CRUISE", math.nan, "finite"),
+    ("MPC_XY_CRUISE", math.inf, "finite"),
+    ("MPC_XY_CRUISE", 0.0, "outside"),
+    ("MPC_XY_CRUISE", 1e6, "outside"),
+    ("MPC_TILTMAX_AIR", 90.0, "outside"),
+    ("TRJ_RAMP", len(RAMP_TYPES), "outside"),
+    ("TRJ_RAMP", -1, "outside"),
+    ("MAV_SYS_ID", 2.5, "integer"),
+    ("MAV_SYS_ID", math.nan, "finite"),
+    ("MAV_SYS_ID", "3", "number"),
+    ("MAV_SYS_ID", None, "number"),
+    ("EKF2_DELAY_COMP", True, "number"),
+])
+def test_set_rejects_bad_values_naming_the_parameter(name, value, words):
+    store = ParamStore(None)
+    before = store.snapshot()
+    with pytest.raises(ParamError, match=name) as info:
+        store.set(name, value)
+    assert words in str(info.value)
+    assert isinstance(info.value, ValueError)
+    assert store.snapshot() == before
+
+
+def test_int32_values_stored_as_int():
+    store = ParamStore(None)
+    assert store.set("MAV_SYS_ID", 42.0) == 42
+    assert type(store.get("MAV_SYS_ID")) is int
+    assert type(store.set("BAT1_CAPACITY", 4000)) is float
+
+
+def test_ordering_constraints():
+    store = ParamStore(None)
+    with pytest.raises(ParamError, match="TRJ_THR_MIN"):
+        store.set("TRJ_THR_MIN", 30.0)
+    with pytest.raises(ParamError, match="BAT_CRIT_THR"):
+        store.set("BAT_CRIT_THR", 0.2)
+    store.set("TRJ_THR_MAX", 40.0)
+    assert store.set("TRJ_THR_MIN", 30.0) == 30.0
+
+
+def test_float32_round_trips_keep_exact_values():
+    """A ground station writes back float32 copies of what it read; nothing may drift."""
+    store = ParamStore(None)
+    changes = []
+    store.on_change(lambda n, v: changes.append(n))
+    for d in PARAM_DEFS:
+        wire = ps.encode_value(d.type, store.get(d.name))
+        assert store.set(d.name, ps.decode_value(d.type, wire)) == d.default
+    assert changes == []
+    # float32 copies of a bound are the bound (0.01 rounds below 0.01 in float32)
+    assert f32(0.01) < 0.01
+    assert store.set("EKF2_GPS_V_NOISE", f32(0.01)) == 0.01
+    assert store.set("EKF2_GPS_V_NOISE", f32(0.3)) == f32(0.3)
+    assert store.set("EKF2_GPS_V_NOISE", 0.3) == f32(0.3)  # same float32: unchanged
+
+
+def test_index_and_name_errors():
+    store = ParamStore(None)
+    for bad in (-1, store.count, True, 1.0):
+        with pytest.raises(ParamError):
+            store.def_at(bad)
+    with pytest.raises(ParamError, match="NOPE"):
+        store.index_of("NOPE")
+    with pytest.raises(ParamError, match="NOPE"):
+        store.get("NOPE")
+
+
+def test_listeners_and_reset():
+    store = ParamStore(None)
+    seen = []
+    unsubscribe = store.on_change(lambda n, v: seen.append((n, v)))
+    store.set("NAV_ACC_RAD", 2.0)
+    store.set("NAV_ACC_RAD", 2.0)  # unchanged: no event
+    store.set("GF_ACTION", 3)
+    assert seen == [("NAV_ACC_RAD", 2.0), ("GF_ACTION", 3)]
+    store.reset("GF_ACTION")
+    assert seen[-1] == ("GF_ACTION", 1)
+    store.reset()
+    assert seen[-1] == ("NAV_ACC_RAD", 0.5)
+    unsubscribe()
+    store.set("NAV_ACC_RAD", 3.0)
+    assert len(seen) == 4
+    assert ParamStore(None).snapshot() == {**store.snapshot(), "NAV_ACC_RAD": 0.5}
+
+
+def test_battery_settings_fit_battery():
+    from vehicle_sim.battery import Battery
+
+    b = Battery(**ParamStore(None).battery_settings())
+    assert b.capacity_mah == 5000.0 and b.n_cells == 4
+
+
+# --- persistence -------------------------------------------------------------------------
+def test_set_persists_and_reloads(tmp_path):
+    state = tmp_path / "state"
+    store = ParamStore(state)
+    assert store.warnings == [] and not (state / "params.json").exists()
+    store.set("MPC_XY_CRUISE", 7.5)
+    store.set("MAV_SYS_ID", 3)
+    data = json.loads((state / "params.json").read_text())
+    assert data["params"] == {"MPC_XY_CRUISE": 7.5, "MAV_SYS_ID": 3}  # only non-defaults
+    again = ParamStore(state)
+    assert again.get("MPC_XY_CRUISE") == 7.5 and again.get("MAV_SYS_ID") == 3
+    assert type(again.get("MAV_SYS_ID")) is int and again.warnings == []
+    again.reset()
+    assert ParamStore(state).snapshot() == ParamStore(None).snapshot()
+    assert sorted(p.name for p in state.iterdir()) == ["params.json"]  # no temp files left
+
+
+@pytest.mark.parametrize("text", ["{not json", "", "[1, 2]", '{"params": 3}', "\xff\xfe"])
+def test_corrupt_file_starts_from_defaults(tmp_path, text):
+    (tmp_path / "params.json").write_bytes(text.encode("latin-1"))
+    store = ParamStore(tmp_path)
+    assert store.snapshot() == ParamStore(None).snapshot()
+    assert len(store.warnings) == 1 and "params.json" in store.warnings[0]
+    store.set("NAV_ACC_RAD", 1.0)  # the bad file was moved aside, not overwritten
+    assert ParamStore(tmp_path).get("NAV_ACC_RAD") == 1.0
+
+
+def test_unknown_and_invalid_entries_are_ignored_with_warnings(tmp_path):
+    (tmp_path / "params.json").write_text(json.dumps({"format": 1, "params": {
+        "MPC_XY_CRUISE": 6.0, "SIM_SPEED": 2.0, "MAV_SYS_ID": 1.5, "NAV_ACC_RAD": "x",
+        "GF_ACTION": 99, "TRJ_KV": float("nan")}}))
+    store = ParamStore(tmp_path)
+    assert store.get("MPC_XY_CRUISE") == 6.0
+    for name in ("MAV_SYS_ID", "NAV_ACC_RAD", "GF_ACTION", "TRJ_KV"):
+        assert store.get(name) == store.definition(name).default
+    assert len(store.warnings) == 5
+    assert any("SIM_SPEED" in w and "unknown" in w for w in store.warnings)
+
+
+def test_flat_file_and_ordering_violation(tmp_path):
+    (tmp_path / "params.json").write_text(json.dumps(
+        {"TRJ_THR_MIN": 20.0, "TRJ_THR_MAX": 10.0, "MC_ROLL_P": 6.0}))
+    store = ParamStore(tmp_path)
+    assert store.get("MC_ROLL_P") == 6.0
+    assert (store.get("TRJ_THR_MIN"), store.get("TRJ_THR_MAX")) == (2.0, 26.0)
+    assert len(store.warnings) == 1 and "TRJ_THR_MIN" in store.warnings[0]
+
+
+def test_unreadable_file_does_not_crash(tmp_path):
+    (tmp_path / "params.json").mkdir()
+    store = ParamStore(tmp_path)
+    assert store.warnings and store.get("MAV_SYS_ID") == 1
+    store.set("MAV_SYS_ID", 2)  # the automatic save fails: recorded, value kept
+    assert store.get("MAV_SYS_ID") == 2 and len(store.warnings) == 2
+    with pytest.raises(OSError):
+        store.save()
+
+
+def test_save_is_atomic(tmp_path, monkeypatch):
+    store = ParamStore(tmp_path)
+    store.set("NAV_ACC_RAD", 1.0)
+    before = (tmp_path / "params.json").read_text()
+
+    def broken_replace(src, dst):
+        raise OSError("disk on fire")
+
+    monkeypatch.setattr(ps.os, "replace", broken_replace)
+    with pytest.raises(OSError, match="disk on fire"):
+        store.save()
+    store.set("NAV_ACC_RAD", 2.0)
+    assert "disk on fire" in store.warnings[-1]
+    monkeypatch.undo()
+    assert (tmp_path / "params.json").read_text() == before
+    assert os.listdir(tmp_path) == ["params.json"]
+    assert ParamStore(tmp_path).get("NAV_ACC_RAD") == 1.0
+
+
+def test_save_without_state_dir_is_a_no_op():
+    assert ParamStore(None).save() is None
+
+
+# --- wire encoding -----------------------------------------------------------------------
+QNAN_BITS = 0x7FC00001  # exponent all ones, quiet bit set, payload 1
+
+
+@pytest.mark.parametrize("value", [-1, 0, 1, 2**31 - 1, -(2**31), 255, QNAN_BITS, -4194304])
+def test_int32_travels_bit_for_bit(value):
+    wire = ps.encode_value(INT32, value)
+    assert isinstance(wire, float)
+    assert struct.pack("<f", wire) == struct.pack("<i", value)
+    back = ps.decode_value(INT32, wire)
+    assert back == value and type(back) is int
+    assert ps.decode_value(6, ps.encode_value(6, value)) == value  # MAV_PARAM_TYPE_INT32
+
+
+def test_int32_nan_patterns():
+    assert math.isnan(ps.encode_value(INT32, QNAN_BITS))
+    assert math.isnan(ps.encode_value(INT32, -1))  # 0xFFFFFFFF is a NaN too
+    assert ps.encode_value(INT32, 1) == struct.unpack("<f", b"\x01\x00\x00\x00")[0]  # denormal
+
+
+@pytest.mark.parametrize("bits", [0x7F800001, 0x7FBFFFFF, 0xFF800001 - 2**32])
+def test_signalling_nan_patterns_never_corrupt_silently(bits):
+    raw = ps.encode_bytes(INT32, bits)
+    assert ps.decode_bytes(INT32, raw) == bits
+    try:
+        wire = ps.encode_value(INT32, bits)
+    except ValueError as exc:  # this interpreter quiets signalling NaNs in floats
+        assert "encode_bytes" in str(exc)
+    else:
+        assert ps.decode_value(INT32, wire) == bits
+
+
+def test_real32_encoding():
+    assert ps.encode_value(REAL32, 2.5) == 2.5
+    assert ps.decode_value(REAL32, 0.1) == f32(0.1)
+    assert ps.decode_value(9, ps.encode_value(9, 0.7)) == f32(0.7)
+    assert ps.decode_bytes(REAL32, ps.encode_bytes(REAL32, 30.0)) == 30.0
+
+
+@pytest.mark.parametrize("call", [
+    lambda: ps.encode_value("INT64", 1),
+    lambda: ps.encode_value(INT32, 2**31),
+    lambda: ps.encode_value(INT32, 1.5),
+    lambda: ps.encode_value(REAL32, 1e300),
+    lambda: ps.decode_value("x", 0.0),
+    lambda: ps.decode_bytes(INT32, b"\x00\x00"),
+])
+def test_encoding_errors(call):
+    with pytest.raises(ValueError):
+        call()
+
+
+def test_mav_param_type_values_match_pymavlink():
+    mavlink = pytest.importorskip("pymavlink.dialects.v20.common")
+    assert ps.MAV_PARAM_TYPE == {INT32: mavlink.MAV_PARAM_TYPE_INT32,
+                                 REAL32: mavlink.MAV_PARAM_TYPE_REAL32}

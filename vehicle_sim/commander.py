@@ -1,0 +1,811 @@
+"""Flight modes, arming and failsafes: the commander and navigator of the simulated vehicle.
+
+It decides *what* the vehicle should fly and hands the trajectory controller its desired state
+S_d, block by block (``Commander.sample``). It knows nothing of MAVLink: the endpoint maps
+MAVLink commands to these calls and ``CommandResult`` values to MAV_RESULT codes, and the PX4
+custom modes to ``Mode``. Positions are NED metres relative to home, yaw compass radians.
+
+Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
+LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes: offboard setpoint loss
+(hold after ``COM_OF_LOSS_T``, land after a further ``COM_OBL_LAND_T``), low battery
+(``COM_LOW_BAT_ACT``), geofence (``GF_*``), data-link loss (``NAV_DLL_ACT``), and auto-disarm
+after landing or when no takeoff follows arming.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import trajectory as tj
+from .geo import geodetic_to_ned, ned_to_geodetic
+
+
+class Mode(enum.Enum):
+    HOLD = "hold"
+    POSCTL = "posctl"
+    TAKEOFF = "takeoff"
+    MISSION = "mission"
+    RTL = "rtl"
+    LAND = "land"
+    OFFBOARD = "offboard"
+    ORBIT = "orbit"
+
+
+class CommandResult(enum.Enum):
+    ACCEPTED = "accepted"
+    TEMPORARILY_REJECTED = "temporarily_rejected"
+    DENIED = "denied"
+    UNSUPPORTED = "unsupported"
+    FAILED = "failed"
+
+
+class LandedState(enum.Enum):
+    ON_GROUND = 1
+    IN_AIR = 2
+    TAKEOFF = 3
+    LANDING = 4
+
+
+class MissionState(enum.IntEnum):
+    """As MAVLink's MISSION_STATE."""
+
+    UNKNOWN = 0
+    NO_MISSION = 1
+    NOT_STARTED = 2
+    ACTIVE = 3
+    PAUSED = 4
+    COMPLETE = 5
+
+
+@dataclass
+class VehicleStatus:
+    """What the commander needs to know of the vehicle at the start of a block."""
+
+    t_s: float
+    pos_ned: np.ndarray
+    vel_ned: np.ndarray
+    yaw_rad: float
+    on_ground: bool
+    estimator_ok: bool
+    battery_remaining: float = 1.0
+    link_ok: bool = True
+
+
+@dataclass
+class OffboardSetpoint:
+    """One offboard setpoint (NED m, m/s, m/s^2, rad, rad/s); None = not commanded.
+
+    ``body_velocity`` marks ``vel`` as forward/right/down in the body frame.
+    """
+
+    pos: np.ndarray | None = None
+    vel: np.ndarray | None = None
+    acc: np.ndarray | None = None
+    yaw: float | None = None
+    yaw_rate: float | None = None
+    body_velocity: bool = False
+    t_s: float = 0.0
+    attitude: tuple[float, float, float, float] | None = None   # roll, pitch, yaw, thrust 0..1
+
+
+@dataclass
+class Event:
+    """Something the outside world should hear about (STATUSTEXT, MISSION_ITEM_REACHED...)."""
+
+    kind: str            # "text", "mission_current", "mission_reached", "mission_finished"
+    text: str = ""
+    severity: int = 6    # MAV_SEVERITY: 4 warning, 5 notice, 6 info, 2 critical
+    seq: int = -1
+
+
+@dataclass
+class NavSettings:
+    """Trajectory settings of the vehicle (from its params)."""
+
+    v_cr_mps: float = 5.0
+    climb_rate_mps: float = 2.0
+    sink_rate_mps: float = 1.5
+    land_speed_mps: float = 0.7
+    ramp: str = "cos"
+    t_alter_s: float = 3.0
+    takeoff_alt_m: float = 2.5
+    rtl_return_alt_m: float = 30.0
+    acceptance_radius_m: float = 0.5
+    of_loss_timeout_s: float = 0.5
+    of_loss_land_s: float = 5.0
+    disarm_land_s: float = 2.0
+    disarm_preflight_s: float = 10.0
+    low_bat_action: int = 2
+    bat_low_thr: float = 0.15
+    bat_crit_thr: float = 0.07
+    gf_action: int = 1
+    gf_max_hor_dist_m: float = 0.0
+    gf_max_ver_dist_m: float = 0.0
+    dl_loss_action: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
+
+
+class _Source:
+    """A provider of S_d for one mode."""
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        raise NotImplementedError
+
+    def done(self, t_s: float) -> bool:
+        return False
+
+
+class _TrajectorySource(_Source):
+    def __init__(self, traj: tj.Trajectory, t0_s: float) -> None:
+        self.traj = traj
+        self.t0_s = t0_s
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        return self.traj.sample(t - self.t0_s)
+
+    def done(self, t_s: float) -> bool:
+        return t_s - self.t0_s >= self.traj.duration_s
+
+
+class _OrbitSource(_Source):
+    """Endless geocentric circle: re-started turn after turn at cruise speed."""
+
+    def __init__(self, centre_ne: np.ndarray, radius_m: float, speed_mps: float, dir_: int,
+                 down_m: float, start_bearing: float, t0_s: float, yaw_mode: str,
+                 ramp: str, t_alter_s: float) -> None:
+        # one ramped-up first turn then steady turns: model as a long multi-turn circle
+        self.circle = tj.Circle(tuple(centre_ne), radius_m, 1000.0, dir_, start_bearing, down_m,
+                                v_cr_mps=speed_mps, ramp=ramp, t_alter_up_s=t_alter_s,
+                                t_alter_down_s=t_alter_s, yaw_mode=yaw_mode)
+        self.t0_s = t0_s
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        return self.circle.sample(t - self.t0_s)
+
+
+class _OffboardSource(_Source):
+    """Offboard setpoints become S_d; velocity-only setpoints drive a carrot position."""
+
+    def __init__(self, status: VehicleStatus) -> None:
+        self.carrot = status.pos_ned.copy()
+        self.carrot_vel = np.zeros(3)
+        self.yaw = status.yaw_rad
+        self.last_t = status.t_s
+        self.sp: OffboardSetpoint | None = None
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        st = tj.DesiredState.empty(t.size)
+        st.t_s = t.copy()
+        sp = self.sp
+        dt = 0.01
+        for i in range(t.size):
+            pos = vel = acc = None
+            if sp is not None:
+                pos, vel, acc = sp.pos, sp.vel, sp.acc
+                if vel is not None and sp.body_velocity:
+                    c, s = math.cos(status.yaw_rad), math.sin(status.yaw_rad)
+                    vel = np.array([c * vel[0] - s * vel[1], s * vel[0] + c * vel[1], vel[2]])
+                if sp.yaw is not None:
+                    self.yaw = sp.yaw
+                elif sp.yaw_rate is not None:
+                    self.yaw = tj.wrap_angle(self.yaw + sp.yaw_rate * dt)
+            if pos is not None:
+                self.carrot = np.array(pos, dtype=float)
+                self.carrot_vel = np.zeros(3) if vel is None else np.array(vel, dtype=float)
+            elif vel is not None:
+                self.carrot_vel = np.array(vel, dtype=float)
+                self.carrot = self.carrot + self.carrot_vel * dt
+            elif acc is not None:
+                self.carrot_vel = self.carrot_vel + np.array(acc) * dt
+                self.carrot = self.carrot + self.carrot_vel * dt
+            else:
+                self.carrot_vel = np.zeros(3)
+            # the carrot never runs away from the vehicle (no wind-up of the position error)
+            off = self.carrot - status.pos_ned
+            n = float(np.linalg.norm(off))
+            if pos is None and n > 3.0:
+                self.carrot = status.pos_ned + off * (3.0 / n)
+            st.pos_ned[i] = self.carrot
+            st.vel_ned[i] = self.carrot_vel
+            st.acc_ned[i] = acc if acc is not None else 0.0
+            st.yaw_rad[i] = self.yaw
+            st.yaw_rate_radps[i] = (sp.yaw_rate if (sp is not None and sp.yaw is None
+                                                    and sp.yaw_rate is not None) else 0.0)
+        return st
+
+
+class Commander:
+    """Modes, arming, failsafes and the S_d they produce.
+
+    ``settings`` is called whenever fresh settings are needed (so param changes apply to the
+    next leg). ``navigator_factory(items, home, settings)`` builds the mission navigator.
+    """
+
+    def __init__(self, home: tuple[float, float, float],
+                 settings: Callable[[], NavSettings],
+                 navigator_factory: Callable | None = None) -> None:
+        self.home = home
+        self.settings = settings
+        self.navigator_factory = navigator_factory
+        self.armed = False
+        self.mode = Mode.HOLD
+        self.landed_state = LandedState.ON_GROUND
+        self.events: deque[Event] = deque(maxlen=200)
+        self.source: _Source | None = None
+        self.offboard = OffboardSetpoint()
+        self.offboard_last_t: float | None = None
+        self.offboard_lost_t: float | None = None
+        self.mission_items: list = []
+        self.mission_current = 0
+        self.mission_state = MissionState.NO_MISSION
+        self.navigator = None
+        self.roi_ne: np.ndarray | None = None
+        self.speed_override_mps: float | None = None
+        self.climb_override_mps: float | None = None
+        self.sink_override_mps: float | None = None
+        self.ground_since_s: float | None = None
+        self.armed_since_s: float | None = None
+        self.battery_warned = 0
+        self.fence_breached = False
+        self.fence_circles: list[tuple[np.ndarray, float, bool]] = []   # (centre NE, r, incl.)
+        self.fence_polygons: list[tuple[np.ndarray, bool]] = []
+        self.rally_points: list = []
+        self.status: VehicleStatus | None = None
+        self.failsafe: str | None = None
+
+    # ------------------------------------------------------------------ helpers
+    def _say(self, text: str, severity: int = 6) -> None:
+        self.events.append(Event("text", text=text, severity=severity))
+
+    def _nav(self) -> NavSettings:
+        s = self.settings()
+        if self.speed_override_mps is not None:
+            s.v_cr_mps = self.speed_override_mps
+        if self.climb_override_mps is not None:
+            s.climb_rate_mps = self.climb_override_mps
+        if self.sink_override_mps is not None:
+            s.sink_rate_mps = self.sink_override_mps
+        return s
+
+    def _now(self) -> float:
+        return self.status.t_s if self.status is not None else 0.0
+
+    def _builder(self, start: np.ndarray, yaw: float, s: NavSettings,
+                 climb: float | None = None, sink: float | None = None) -> tj.TrajectoryBuilder:
+        return tj.TrajectoryBuilder(tuple(start), yaw_rad=yaw, v_cr_mps=s.v_cr_mps,
+                                    climb_rate_mps=climb or s.climb_rate_mps,
+                                    sink_rate_mps=sink or s.sink_rate_mps, ramp=s.ramp,
+                                    t_alter_s=s.t_alter_s)
+
+    def _hold_here(self) -> None:
+        """Hold where the vehicle will stop (braking distance along its velocity)."""
+        st = self.status
+        if st is None:
+            return
+        v = st.vel_ned.copy()
+        stop = st.pos_ned + v * (np.linalg.norm(v) / (2.0 * 2.5))
+        if st.on_ground:
+            stop = st.pos_ned.copy()
+            stop[2] = LAND_BELOW_GROUND_M * 0.25
+        yaw = self._roi_yaw(stop, st.yaw_rad)
+        self.source = _TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
+
+    def _roi_yaw(self, pos: np.ndarray, default: float) -> float:
+        if self.roi_ne is None:
+            return default
+        d = self.roi_ne - pos[:2]
+        if math.hypot(d[0], d[1]) < 1.0:
+            return default
+        return math.atan2(d[1], d[0])
+
+    def home_ned(self) -> np.ndarray:
+        return np.zeros(3)
+
+    def ned_of(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> np.ndarray:
+        return np.array(geodetic_to_ned(lat_deg, lon_deg, alt_amsl_m, *self.home))
+
+    def geodetic_of(self, pos_ned: np.ndarray) -> tuple[float, float, float]:
+        return ned_to_geodetic(float(pos_ned[0]), float(pos_ned[1]), float(pos_ned[2]),
+                               *self.home)
+
+    # ------------------------------------------------------------------ arming
+    def arm(self, force: bool = False) -> tuple[CommandResult, str]:
+        st = self.status
+        if self.armed:
+            return CommandResult.ACCEPTED, "already armed"
+        if not force:
+            if st is None or not st.estimator_ok:
+                return CommandResult.DENIED, "Arming denied: estimator not converged"
+            if st.battery_remaining < self._nav().bat_crit_thr:
+                return CommandResult.DENIED, "Arming denied: battery critically low"
+            if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
+                return CommandResult.DENIED, "Arming denied: no offboard setpoints"
+        self.armed = True
+        self.armed_since_s = self._now()
+        self.failsafe = None
+        self.fence_breached = False
+        self._say("Armed by external command")
+        if self.mode in (Mode.HOLD, Mode.POSCTL, Mode.LAND, Mode.RTL):
+            if self.mode in (Mode.LAND, Mode.RTL):
+                self.mode = Mode.HOLD
+            self._hold_here()
+        elif self.mode == Mode.MISSION:
+            self._start_mission_navigation()
+        return CommandResult.ACCEPTED, ""
+
+    def disarm(self, force: bool = False) -> tuple[CommandResult, str]:
+        if not self.armed:
+            return CommandResult.ACCEPTED, "already disarmed"
+        st = self.status
+        if not force and st is not None and not st.on_ground:
+            return CommandResult.DENIED, "Disarming denied: not landed"
+        self._disarm("Disarmed by external command")
+        return CommandResult.ACCEPTED, ""
+
+    def _disarm(self, text: str) -> None:
+        self.armed = False
+        self.armed_since_s = None
+        self.landed_state = LandedState.ON_GROUND
+        self._say(text)
+        if self.mode in (Mode.LAND, Mode.RTL, Mode.TAKEOFF, Mode.ORBIT):
+            self.mode = Mode.HOLD
+        if self.mode == Mode.MISSION and self.mission_state == MissionState.COMPLETE:
+            self.mode = Mode.HOLD
+        self.source = None
+
+    # ------------------------------------------------------------------ modes
+    def set_mode(self, mode: Mode) -> tuple[CommandResult, str]:
+        st = self.status
+        if mode == self.mode:
+            return CommandResult.ACCEPTED, ""
+        if mode == Mode.OFFBOARD:
+            if not self._offboard_fresh():
+                return CommandResult.TEMPORARILY_REJECTED, "Offboard: no setpoints arriving"
+            self.mode = Mode.OFFBOARD
+            if st is not None:
+                self.source = _OffboardSource(st)
+                self.source.sp = self.offboard
+            self._say("Switched to offboard")
+            return CommandResult.ACCEPTED, ""
+        if mode == Mode.MISSION:
+            if not self.mission_items:
+                return CommandResult.TEMPORARILY_REJECTED, "Mission: no mission stored"
+            self.mode = Mode.MISSION
+            if self.armed:
+                self._start_mission_navigation()
+            return CommandResult.ACCEPTED, ""
+        if mode == Mode.TAKEOFF:
+            return self.takeoff(None)
+        if mode == Mode.LAND:
+            return self.land()
+        if mode == Mode.RTL:
+            return self.rtl()
+        if mode == Mode.ORBIT:
+            return CommandResult.TEMPORARILY_REJECTED, "Orbit needs DO_ORBIT"
+        # HOLD / POSCTL
+        self.mode = mode
+        if self.armed:
+            self._hold_here()
+        return CommandResult.ACCEPTED, ""
+
+    def takeoff(self, alt_above_home_m: float | None) -> tuple[CommandResult, str]:
+        st = self.status
+        if not self.armed or st is None:
+            return CommandResult.TEMPORARILY_REJECTED, "Takeoff: not armed"
+        s = self._nav()
+        alt = s.takeoff_alt_m if (alt_above_home_m is None or not math.isfinite(
+            alt_above_home_m) or alt_above_home_m <= 0) else alt_above_home_m
+        start = st.pos_ned.copy()
+        if st.on_ground:
+            start[2] = 0.0
+        target = np.array([start[0], start[1], -alt])
+        yaw = st.yaw_rad
+        traj = self._builder(start, yaw, s).line_to(tuple(target)).build()
+        self.source = _TrajectorySource(traj, st.t_s)
+        self.mode = Mode.TAKEOFF
+        self.landed_state = LandedState.TAKEOFF
+        self._say(f"Takeoff to {alt:.1f} m")
+        return CommandResult.ACCEPTED, ""
+
+    def land(self) -> tuple[CommandResult, str]:
+        st = self.status
+        if st is None:
+            return CommandResult.TEMPORARILY_REJECTED, "Land: no position"
+        self.mode = Mode.LAND
+        if self.armed:
+            s = self._nav()
+            start = st.pos_ned + st.vel_ned * 0.3
+            target = np.array([start[0], start[1], LAND_BELOW_GROUND_M])
+            traj = self._builder(start, st.yaw_rad, s, sink=s.land_speed_mps).line_to(
+                tuple(target)).build()
+            self.source = _TrajectorySource(traj, st.t_s)
+            self.landed_state = LandedState.LANDING
+            self._say("Landing at current position")
+        return CommandResult.ACCEPTED, ""
+
+    def rtl(self) -> tuple[CommandResult, str]:
+        st = self.status
+        if st is None:
+            return CommandResult.TEMPORARILY_REJECTED, "RTL: no position"
+        self.mode = Mode.RTL
+        if not self.armed:
+            return CommandResult.ACCEPTED, ""
+        if st.on_ground:
+            self._hold_here()
+            return CommandResult.ACCEPTED, ""
+        s = self._nav()
+        start = st.pos_ned.copy()
+        b = self._builder(start, st.yaw_rad, s)
+        alt = max(-start[2], s.rtl_return_alt_m)
+        if alt > -start[2] + 0.5:
+            b.line_to((start[0], start[1], -alt))
+        yaw_home = math.atan2(-start[1], -start[0]) if math.hypot(start[0], start[1]) > 2 \
+            else st.yaw_rad
+        if math.hypot(start[0], start[1]) > s.acceptance_radius_m:
+            b.line_to((0.0, 0.0, -alt), yaw_rad=yaw_home)
+        b.line_to((0.0, 0.0, LAND_BELOW_GROUND_M), sink_rate_mps=max(
+            s.land_speed_mps, min(s.sink_rate_mps, 0.5 * alt)))
+        self.source = _TrajectorySource(b.build(), st.t_s)
+        self._say(f"RTL: return at {alt:.0f} m above home")
+        return CommandResult.ACCEPTED, ""
+
+    def reposition(self, pos_ned: np.ndarray, yaw_rad: float | None) -> tuple[CommandResult, str]:
+        st = self.status
+        if not self.armed or st is None or st.on_ground:
+            return CommandResult.TEMPORARILY_REJECTED, "Reposition: not flying"
+        if not np.all(np.isfinite(pos_ned)):
+            return CommandResult.DENIED, "Reposition: invalid position"
+        s = self._nav()
+        start = self._current_sd_position(st)
+        yaw = st.yaw_rad if yaw_rad is None or not math.isfinite(yaw_rad) else yaw_rad
+        yaw = self._roi_yaw(pos_ned, yaw)
+        traj = self._builder(start, yaw, s).line_to(tuple(pos_ned), yaw_rad=yaw).build()
+        self.source = _TrajectorySource(traj, st.t_s)
+        self.mode = Mode.HOLD
+        return CommandResult.ACCEPTED, ""
+
+    def orbit(self, centre_ned: np.ndarray, radius_m: float, speed_mps: float,
+              yaw_behaviour: int) -> tuple[CommandResult, str]:
+        st = self.status
+        if not self.armed or st is None or st.on_ground:
+            return CommandResult.TEMPORARILY_REJECTED, "Orbit: not flying"
+        s = self._nav()
+        if not math.isfinite(radius_m) or radius_m == 0:
+            radius_m = max(5.0, float(np.hypot(*(st.pos_ned[:2] - centre_ned[:2]))))
+        dir_ = 1 if radius_m > 0 else -1
+        radius = abs(radius_m)
+        if not math.isfinite(speed_mps) or speed_mps <= 0:
+            speed_mps = min(s.v_cr_mps, 3.0)
+        # MAVLink ORBIT_YAW_BEHAVIOUR: 0 front to centre, 1 hold initial heading,
+        # 2 uncontrolled, 3 front tangent to circle, 4 RC controlled
+        yaw_mode = {0: "centre", 1: "fixed", 3: "tangent"}.get(int(yaw_behaviour), "centre")
+        rel = st.pos_ned[:2] - centre_ned[:2]
+        bearing = math.atan2(rel[1], rel[0]) if np.hypot(*rel) > 0.5 else 0.0
+        entry = np.array([centre_ned[0] + radius * math.cos(bearing),
+                          centre_ned[1] + radius * math.sin(bearing), centre_ned[2]])
+        if np.linalg.norm(entry - st.pos_ned) > 1.0:
+            # fly to the circle first, then orbit
+            yaw = math.atan2(centre_ned[1] - entry[1], centre_ned[0] - entry[0]) \
+                if yaw_mode == "centre" else st.yaw_rad
+            traj = self._builder(st.pos_ned, yaw, s).line_to(tuple(entry), yaw_rad=yaw).build()
+            t_entry = st.t_s + traj.duration_s
+            self.source = _ChainSource(_TrajectorySource(traj, st.t_s), _OrbitSource(
+                centre_ned[:2], radius, speed_mps, dir_, centre_ned[2], bearing, t_entry,
+                yaw_mode, s.ramp, s.t_alter_s), t_entry)
+        else:
+            self.source = _OrbitSource(centre_ned[:2], radius, speed_mps, dir_, entry[2], bearing,
+                                       st.t_s, yaw_mode, s.ramp, s.t_alter_s)
+        self.mode = Mode.ORBIT
+        self._say(f"Orbit: radius {radius:.1f} m at {speed_mps:.1f} m/s")
+        return CommandResult.ACCEPTED, ""
+
+    def change_speed(self, speed_type: int, value_mps: float) -> tuple[CommandResult, str]:
+        if not math.isfinite(value_mps) or value_mps == -1:
+            return CommandResult.ACCEPTED, ""
+        if value_mps <= 0 or value_mps > 20:
+            return CommandResult.DENIED, "Speed out of range (0, 20] m/s"
+        if speed_type in (0, 1):
+            self.speed_override_mps = value_mps
+        elif speed_type == 2:
+            self.climb_override_mps = value_mps
+        elif speed_type == 3:
+            self.sink_override_mps = value_mps
+        else:
+            return CommandResult.DENIED, "Unknown speed type"
+        if self.navigator is not None and hasattr(self.navigator, "change_speed"):
+            self.navigator.change_speed(speed_type, value_mps)
+        return CommandResult.ACCEPTED, ""
+
+    def set_roi(self, roi_ned: np.ndarray | None) -> tuple[CommandResult, str]:
+        self.roi_ne = None if roi_ned is None else np.array(roi_ned[:2], dtype=float)
+        if self.armed and self.mode in (Mode.HOLD, Mode.POSCTL) and self.status is not None \
+                and not self.status.on_ground:
+            self._hold_at_current_sd()
+        return CommandResult.ACCEPTED, ""
+
+    def _hold_at_current_sd(self) -> None:
+        st = self.status
+        pos = self._current_sd_position(st)
+        self.source = _TrajectorySource(
+            tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, st.yaw_rad))]), st.t_s)
+
+    def _current_sd_position(self, st: VehicleStatus) -> np.ndarray:
+        if self.source is not None:
+            return self.source.sample(np.array([st.t_s]), st).pos_ned[0].copy()
+        return st.pos_ned.copy()
+
+    # ------------------------------------------------------------------ offboard
+    def offboard_setpoint(self, sp: OffboardSetpoint) -> None:
+        self.offboard = sp
+        self.offboard_last_t = sp.t_s
+        if isinstance(self.source, _OffboardSource):
+            self.source.sp = sp
+
+    def attitude_override(self) -> tuple[float, float, float, float] | None:
+        """The offboard attitude setpoint to fly instead of S_d, if one is active."""
+        if self.mode == Mode.OFFBOARD and self.armed and self.offboard.attitude is not None:
+            return self.offboard.attitude
+        return None
+
+    def _offboard_fresh(self) -> bool:
+        if self.offboard_last_t is None:
+            return False
+        return self._now() - self.offboard_last_t <= self._nav().of_loss_timeout_s
+
+    # ------------------------------------------------------------------ mission
+    def set_mission(self, items: list) -> None:
+        """Replace the stored mission (after a complete upload)."""
+        self.mission_items = list(items)
+        self.mission_current = 0
+        self.mission_state = MissionState.NOT_STARTED if items else MissionState.NO_MISSION
+        if self.mode == Mode.MISSION:
+            self.navigator = None
+            if self.armed:
+                self.mode = Mode.HOLD
+                self._hold_here()
+        self.events.append(Event("mission_current", seq=0))
+
+    def set_mission_current(self, seq: int) -> bool:
+        if not (0 <= seq < max(1, len(self.mission_items))):
+            return False
+        self.mission_current = seq
+        if self.mission_state == MissionState.COMPLETE:
+            self.mission_state = MissionState.NOT_STARTED
+        if self.mode == Mode.MISSION and self.armed:
+            self._start_mission_navigation()
+        self.events.append(Event("mission_current", seq=seq))
+        return True
+
+    def start_mission(self, first: int | None = None) -> tuple[CommandResult, str]:
+        if not self.mission_items:
+            return CommandResult.DENIED, "Mission: no mission stored"
+        if first is not None and 0 <= first < len(self.mission_items):
+            self.mission_current = first
+        elif self.mission_state == MissionState.COMPLETE:
+            self.mission_current = 0
+        self.mission_state = MissionState.NOT_STARTED
+        self.navigator = None
+        self.mode = Mode.HOLD          # force a fresh start
+        return self.set_mode(Mode.MISSION)
+
+    def _start_mission_navigation(self) -> None:
+        st = self.status
+        if self.navigator_factory is None or st is None:
+            return
+        if self.mission_state == MissionState.COMPLETE:
+            self.mission_current = 0
+        self.navigator = self.navigator_factory(self.mission_items, self.home, self._nav())
+        self.navigator.start(self.mission_current, st.pos_ned.copy(), st.yaw_rad, st.t_s,
+                             st.on_ground)
+        self.source = _MissionSource(self.navigator)
+        self.mission_state = MissionState.ACTIVE
+        if st.on_ground:
+            self.landed_state = LandedState.TAKEOFF
+        self._say(f"Mission started at item {self.mission_current}")
+
+    # ------------------------------------------------------------------ fence
+    def set_fence(self, circles: list, polygons: list) -> None:
+        self.fence_circles = circles
+        self.fence_polygons = polygons
+
+    def _fence_violated(self, pos: np.ndarray) -> str | None:
+        s = self._nav()
+        if s.gf_max_hor_dist_m > 0 and math.hypot(pos[0], pos[1]) > s.gf_max_hor_dist_m:
+            return "maximum distance from home"
+        if s.gf_max_ver_dist_m > 0 and -pos[2] > s.gf_max_ver_dist_m:
+            return "maximum altitude"
+        for centre, r, inclusion in self.fence_circles:
+            inside = math.hypot(pos[0] - centre[0], pos[1] - centre[1]) <= r
+            if inclusion and not inside:
+                return "outside an inclusion circle"
+            if not inclusion and inside:
+                return "inside an exclusion circle"
+        for poly, inclusion in self.fence_polygons:
+            inside = _point_in_polygon(pos[:2], poly)
+            if inclusion and not inside:
+                return "outside an inclusion polygon"
+            if not inclusion and inside:
+                return "inside an exclusion polygon"
+        return None
+
+    # ------------------------------------------------------------------ the loop
+    def update_status(self, status: VehicleStatus) -> None:
+        """Take the vehicle's state at the start of a block; run detectors and failsafes."""
+        self.status = status
+        t = status.t_s
+        s = self._nav()
+        # land detector and auto-disarm
+        if self.armed:
+            if status.on_ground:
+                if self.ground_since_s is None:
+                    self.ground_since_s = t
+                airborne_before = self.landed_state in (LandedState.IN_AIR, LandedState.LANDING)
+                if airborne_before and t - self.ground_since_s > 0.3:
+                    if self.landed_state != LandedState.ON_GROUND:
+                        self._say("Landing detected")
+                    self.landed_state = LandedState.ON_GROUND
+                    if self.navigator is not None and getattr(self.navigator, "landing", False):
+                        self.navigator.notify_landed(t)
+                if self.landed_state == LandedState.ON_GROUND and \
+                        self.mode in (Mode.LAND, Mode.RTL, Mode.MISSION) and \
+                        t - self.ground_since_s > s.disarm_land_s:
+                    self._disarm("Disarmed after landing")
+                    return
+                if self.landed_state in (LandedState.ON_GROUND,) and \
+                        self.mode in (Mode.HOLD, Mode.POSCTL) and self.armed_since_s is not None \
+                        and t - max(self.armed_since_s, self.ground_since_s) > \
+                        s.disarm_preflight_s and s.disarm_preflight_s > 0:
+                    self._disarm("Disarmed: no takeoff")
+                    return
+            else:
+                self.ground_since_s = None
+                if self.landed_state in (LandedState.ON_GROUND, LandedState.TAKEOFF) \
+                        and -status.pos_ned[2] > 0.5:
+                    if self.landed_state == LandedState.ON_GROUND or self.mode != Mode.TAKEOFF:
+                        self.landed_state = LandedState.IN_AIR
+                    self._say("Takeoff detected") if self.mode != Mode.TAKEOFF else None
+        else:
+            self.ground_since_s = None
+            return
+        # mode completions
+        if self.mode == Mode.TAKEOFF and self.source is not None and self.source.done(t):
+            self.landed_state = LandedState.IN_AIR
+            self.mode = Mode.HOLD
+            self._say("Takeoff complete: holding")
+        if self.mode == Mode.MISSION and self.navigator is not None:
+            if getattr(self.navigator, "landing", False) and not status.on_ground:
+                self.landed_state = LandedState.LANDING
+        if self.mode in (Mode.LAND, Mode.RTL) and not status.on_ground:
+            if isinstance(self.source, _TrajectorySource) and -status.pos_ned[2] < 5.0 and \
+                    self.mode == Mode.RTL and status.vel_ned[2] > 0.1:
+                self.landed_state = LandedState.LANDING
+        # offboard loss
+        if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
+            self.failsafe = "offboard"
+            self.offboard_lost_t = t
+            self._say("Failsafe: offboard setpoints lost, holding", 4)
+            self.mode = Mode.HOLD
+            self._hold_here()
+        if self.failsafe == "offboard" and self.mode == Mode.HOLD and \
+                self.offboard_lost_t is not None and t - self.offboard_lost_t > s.of_loss_land_s:
+            self._say("Failsafe: offboard still lost, landing", 4)
+            self.failsafe = "offboard-land"
+            self.land()
+        # battery
+        if not status.on_ground:
+            rem = status.battery_remaining
+            if rem < s.bat_crit_thr and self.battery_warned < 2:
+                self.battery_warned = 2
+                self._say("Failsafe: battery critical, landing", 2)
+                if s.low_bat_action >= 2:
+                    self.land()
+            elif rem < s.bat_low_thr and self.battery_warned < 1:
+                self.battery_warned = 1
+                self._say("Battery low", 4)
+                if s.low_bat_action == 2 and self.mode != Mode.LAND:
+                    self.rtl()
+                elif s.low_bat_action == 3:
+                    self.land()
+            # geofence
+            why = self._fence_violated(status.pos_ned)
+            if why and not self.fence_breached:
+                self.fence_breached = True
+                self._say(f"Geofence breached: {why}", 2)
+                if s.gf_action == 2:
+                    self.mode = Mode.HOLD
+                    self._hold_here()
+                elif s.gf_action == 3:
+                    self.rtl()
+                elif s.gf_action == 4:
+                    self.land()
+            elif not why:
+                self.fence_breached = False
+            if not status.link_ok and s.dl_loss_action and self.failsafe != "datalink":
+                self.failsafe = "datalink"
+                self._say("Failsafe: data link lost", 4)
+                if s.dl_loss_action == 2:
+                    self.rtl()
+                elif s.dl_loss_action == 3:
+                    self.land()
+
+    def sample(self, t: np.ndarray) -> tuple[tj.DesiredState, bool]:
+        """S_d for the block's controller times ``t`` (s); plus whether the integrators must
+        be held at zero (armed but resting on the ground waiting for a climb)."""
+        st = self.status
+        if self.source is None or not self.armed:
+            pos = st.pos_ned.copy() if st is not None else np.zeros(3)
+            if st is not None and st.on_ground:
+                pos[2] = LAND_BELOW_GROUND_M * 0.25
+            src = _TrajectorySource(tj.Trajectory([tj.Hold(pos, 0.0, st.yaw_rad if st else 0.0)]),
+                                    0.0)
+            return src.sample(t, st), True
+        sd = self.source.sample(t, st)
+        if isinstance(self.source, _MissionSource):
+            for ev in self.source.drain_events():
+                self._mission_event(ev)
+        resting = bool(st.on_ground and sd.pos_ned[-1, 2] > -0.05)
+        return sd, resting
+
+    def _mission_event(self, ev) -> None:
+        kind = getattr(ev, "kind", "")
+        seq = int(getattr(ev, "seq", -1))
+        if kind == "current":
+            self.mission_current = seq
+            self.events.append(Event("mission_current", seq=seq))
+        elif kind == "reached":
+            self.events.append(Event("mission_reached", seq=seq))
+        elif kind == "finished":
+            self.mission_state = MissionState.COMPLETE
+            self.events.append(Event("mission_finished", seq=seq))
+            self._say("Mission finished")
+
+
+class _ChainSource(_Source):
+    def __init__(self, first: _Source, second: _Source, t_switch_s: float) -> None:
+        self.first, self.second, self.t_switch_s = first, second, t_switch_s
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        a = self.first.sample(t, status)
+        m = t >= self.t_switch_s
+        if np.any(m):
+            b = self.second.sample(t[m], status)
+            a.pos_ned[m], a.vel_ned[m], a.acc_ned[m] = b.pos_ned, b.vel_ned, b.acc_ned
+            a.yaw_rad[m], a.yaw_rate_radps[m] = b.yaw_rad, b.yaw_rate_radps
+        return a
+
+
+class _MissionSource(_Source):
+    def __init__(self, navigator) -> None:
+        self.navigator = navigator
+        self._events: list = []
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        sd, events = self.navigator.sample(t, status.pos_ned)
+        self._events.extend(events)
+        return sd
+
+    def drain_events(self) -> list:
+        ev, self._events = self._events, []
+        return ev
+
+
+def _point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
+    """Ray casting; ``poly`` (N, 2) NE metres."""
+    inside = False
+    n = len(poly)
+    for i in range(n):
+        a, b = poly[i], poly[(i + 1) % n]
+        if (a[1] > p[1]) != (b[1] > p[1]):
+            x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+            if p[0] < x:
+                inside = not inside
+    return inside

@@ -1,0 +1,372 @@
+"""The vehicle process: the flight stack (``core.FlightCore``), the commander, the parameter
+table, the battery and the MAVLink endpoint, paced against the wall clock at ``--speed``.
+
+Every timestamp the vehicle sends is simulated time. The loop advances the simulation in 100 Hz
+controller cycles up to ``speed * wall time``, hands each block its S_d from the commander,
+reads the sockets between blocks and sends the streams that are due.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import select
+import signal
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .battery import Battery, rotor_power_w
+from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
+from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
+from .geo import ned_to_geodetic
+from .mavlink_endpoint import Link, MavlinkEndpoint
+from .mission import MissionItem
+from .params import GRAVITY_MPS2, WindParams
+from .paramstore import ParamStore
+from .telemetry import Telemetry
+
+PX4_GCS_LOCAL_PORT = 18570       # PX4 SITL instance 0: GCS link local port (remote 14550)
+PX4_API_LOCAL_PORT = 14580       # PX4 SITL instance 0: API/offboard link (remote 14540)
+
+
+@dataclass
+class ProcessConfig:
+    """Everything the command line sets."""
+
+    udp_out: list[tuple[str, int]] = field(default_factory=list)
+    speed: float = 1.0
+    home: tuple[float, float, float] = DEFAULT_HOME
+    wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_sigma_mps: float = 0.0
+    seed: int = 0
+    sysid: int = 1
+    instance: int = 0
+    state_dir: str | None = None
+    controller: str | None = None
+    sensing: str = "full"
+    duration_s: float | None = None      # stop after this much simulated time (tests)
+    quiet: bool = False
+
+    def links(self) -> list[tuple[str, tuple[str, int], int]]:
+        """(name, remote, local bind port) of every link."""
+        n = self.instance
+        if self.udp_out:
+            return [(f"udp-out {h}:{p}", (h, p), 0) for h, p in self.udp_out]
+        return [("api", ("127.0.0.1", 14540 + n), PX4_API_LOCAL_PORT + n),
+                ("gcs", ("127.0.0.1", 14550 + n), PX4_GCS_LOCAL_PORT + n)]
+
+
+class VehicleProcess:
+    """One simulated vehicle on the network."""
+
+    def __init__(self, cfg: ProcessConfig) -> None:
+        self.cfg = cfg
+        self.sysid = cfg.sysid + cfg.instance
+        self.state_dir = Path(cfg.state_dir) if cfg.state_dir else None
+        if self.state_dir is not None:
+            self.state_dir.mkdir(parents=True, exist_ok=True)
+        self.params = ParamStore(self.state_dir)
+        for w in self.params.warnings:
+            self.log(f"params: {w}")
+        if cfg.controller is not None:
+            self.params.set("TRJ_CTRL_MODE", 0 if cfg.controller == "paper" else 1)
+        wind = WindParams(steady_n_mps=cfg.wind_ned_mps[0], steady_e_mps=cfg.wind_ned_mps[1],
+                          steady_d_mps=cfg.wind_ned_mps[2], gust_sigma_mps=cfg.gust_sigma_mps)
+        self.core = FlightCore((0.0, 0.0, 0.0), 0.0, controller=self.params.controller_mode(),
+                               sensing=cfg.sensing, gains=self.params.controller_gains(),
+                               sensors=self.params.sensor_params(),
+                               estimator=self.params.estimator_params(), wind=wind,
+                               seed=cfg.seed, home=cfg.home)
+        self.battery = Battery(**self.params.battery_settings())
+        self.commander = Commander(cfg.home, self.nav_settings, self._make_navigator)
+        self.missions: dict[int, list[MissionItem]] = {0: [], 1: [], 2: []}
+        self._load_missions()
+        self.params.on_change(self._param_changed)
+        links = [Link(name, remote, port) for name, remote, port in cfg.links()]
+        self.endpoint = MavlinkEndpoint(links, self.sysid, self.commander, self.params,
+                                        self.telemetry, self._store_mission, self.missions,
+                                        log=self.log)
+        self._apply_missions()
+        self.last_sd = np.zeros(11)
+        self._tel: Telemetry | None = None
+        self._tel_step = -1
+        self.running = True
+        self.wall0 = time.monotonic()
+
+    # ------------------------------------------------------------------ settings
+    def log(self, text: str) -> None:
+        if not self.cfg.quiet:
+            print(f"[vehicle-sim {self.sysid}] {text}", flush=True)
+
+    def nav_settings(self) -> NavSettings:
+        n = self.params.nav_settings()
+        g = self.params.get
+        return NavSettings(
+            v_cr_mps=n["v_cr_mps"], climb_rate_mps=n["climb_rate_mps"],
+            sink_rate_mps=n["sink_rate_mps"], land_speed_mps=n["land_speed_mps"],
+            ramp=n["ramp"], t_alter_s=n["t_alter_s"], takeoff_alt_m=n["takeoff_alt_m"],
+            rtl_return_alt_m=n["rtl_return_alt_m"], acceptance_radius_m=n["acceptance_radius_m"],
+            of_loss_timeout_s=float(g("COM_OF_LOSS_T")), of_loss_land_s=float(g("COM_OBL_LAND_T")),
+            disarm_land_s=float(g("COM_DISARM_LAND")),
+            disarm_preflight_s=float(g("COM_DISARM_PRFLT")),
+            low_bat_action=int(g("COM_LOW_BAT_ACT")), bat_low_thr=float(g("BAT_LOW_THR")),
+            bat_crit_thr=float(g("BAT_CRIT_THR")), gf_action=int(g("GF_ACTION")),
+            gf_max_hor_dist_m=float(g("GF_MAX_HOR_DIST")),
+            gf_max_ver_dist_m=float(g("GF_MAX_VER_DIST")), dl_loss_action=int(g("NAV_DLL_ACT")))
+
+    def _make_navigator(self, items, home, settings: NavSettings):
+        from .mission import MissionNavigator, NavigatorSettings
+
+        ns = NavigatorSettings(
+            v_cr_mps=settings.v_cr_mps, climb_rate_mps=settings.climb_rate_mps,
+            sink_rate_mps=settings.sink_rate_mps, land_speed_mps=settings.land_speed_mps,
+            ramp=settings.ramp, t_alter_s=settings.t_alter_s,
+            takeoff_alt_m=settings.takeoff_alt_m, rtl_return_alt_m=settings.rtl_return_alt_m,
+            acceptance_radius_m=settings.acceptance_radius_m)
+        return MissionNavigator(items, home[0], home[1], home[2], ns)
+
+    def _param_changed(self, name: str, value) -> None:
+        self.core.gains = self.params.controller_gains()
+        self.core.estimator = self.params.estimator_params()
+        self.core.kf.ep = self.core.estimator
+        self.core.set_controller(self.params.controller_mode())
+        if name == "EKF2_GPS_DELAY":
+            self.core.set_gps_latency(self.params.sensor_params().gps_latency_s)
+
+    # ------------------------------------------------------------------ missions
+    def _missions_path(self) -> Path | None:
+        return self.state_dir / "missions.json" if self.state_dir is not None else None
+
+    def _load_missions(self) -> None:
+        path = self._missions_path()
+        if path is None or not path.exists():
+            return
+        try:
+            data = json.loads(path.read_text())
+            for key, items in data.items():
+                self.missions[int(key)] = [MissionItem(**it) for it in items]
+        except (ValueError, TypeError, KeyError, OSError) as exc:
+            self.log(f"stored missions unreadable ({exc}); starting without")
+            self.missions = {0: [], 1: [], 2: []}
+
+    def _store_mission(self, mission_type: int, items: list) -> None:
+        self.missions[mission_type] = list(items)
+        self._apply_missions()
+        path = self._missions_path()
+        if path is None:
+            return
+        data = {str(k): [it.__dict__ for it in v] for k, v in self.missions.items()}
+        fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=".missions.")
+        with os.fdopen(fd, "w") as fh:
+            json.dump(data, fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+
+    def _apply_missions(self) -> None:
+        c = self.commander
+        if c.mission_items != self.missions[0]:
+            c.set_mission(self.missions[0])
+        circles, polys = [], []
+        items = self.missions.get(1, [])
+        i = 0
+        while i < len(items):
+            it = items[i]
+            if it.command in (5003, 5004):
+                centre = c.ned_of(it.lat_deg, it.lon_deg, self.cfg.home[2])
+                circles.append((centre[:2], float(it.param1), it.command == 5003))
+                i += 1
+            elif it.command in (5001, 5002):
+                n = max(3, int(it.param1))
+                verts = [c.ned_of(v.lat_deg, v.lon_deg, self.cfg.home[2])[:2]
+                         for v in items[i:i + n]]
+                polys.append((np.array(verts), it.command == 5001))
+                i += n
+            else:
+                i += 1
+        c.set_fence(circles, polys)
+        c.rally_points = list(self.missions.get(2, []))
+
+    # ------------------------------------------------------------------ the loop
+    def status(self) -> VehicleStatus:
+        core = self.core
+        gcs_alive = any(ln.last_rx_wall is not None and time.monotonic() - ln.last_rx_wall <
+                        float(self.params.get("COM_DL_LOSS_T")) / max(self.cfg.speed, 1e-3)
+                        for ln in self.endpoint.links)
+        return VehicleStatus(t_s=core.t_s, pos_ned=core.position_ned(),
+                             vel_ned=core.velocity_ned(), yaw_rad=float(core.euler()[2]),
+                             on_ground=core.on_ground(), estimator_ok=core.estimator_converged(),
+                             battery_remaining=self.battery.remaining, link_ok=gcs_alive)
+
+    def step_block(self, n_cycles: int) -> None:
+        """Fly ``n_cycles`` controller cycles with the commander's S_d."""
+        core, c = self.core, self.commander
+        c.update_status(self.status())
+        t = (core.cycle + np.arange(n_cycles)) * CONTROL_DT_S
+        sd, resting = c.sample(t)
+        rows = sd_rows(sd.pos_ned, sd.vel_ned, sd.acc_ned, sd.yaw_rad, sd.yaw_rate_radps)
+        if not np.all(np.isfinite(rows)):
+            self.log("non-finite S_d from the commander: holding")
+            c.set_mode(Mode.HOLD)
+            rows = sd_rows(np.tile(core.position_ned(), (n_cycles, 1)), np.zeros((n_cycles, 3)),
+                           np.zeros((n_cycles, 3)), np.full(n_cycles, core.euler()[2]),
+                           np.zeros(n_cycles))
+        att = c.attitude_override()
+        att_sp = None
+        if att is not None:
+            thr = min(att[3] * 2.0 * core.vehicle.mass_kg * GRAVITY_MPS2, core.gains.thr_max_n)
+            att_sp = np.array([att[0], att[1], att[2], thr])
+        core.advance(rows, armed=c.armed, reset_integrators=resting, attitude_sp=att_sp)
+        if not np.all(np.isfinite(core.x)):
+            raise FloatingPointError("vehicle state became non-finite")
+        power = 5.0
+        if c.armed:
+            power = rotor_power_w(core.rotor_speeds(), core.vehicle.k_thrust_n_per_rad2s2)
+        self.battery.update(n_cycles * CONTROL_DT_S, power)
+        self.last_sd = rows[-1]
+        self._forward_events()
+
+    def _forward_events(self) -> None:
+        ep = self.endpoint
+        while self.commander.events:
+            ev: Event = self.commander.events.popleft()
+            if ev.kind == "text":
+                ep.statustext(ev.text, ev.severity)
+                self.log(ev.text)
+            elif ev.kind == "mission_reached":
+                ep.broadcast(ep.mav.mission_item_reached_encode(ev.seq))
+            elif ev.kind in ("mission_current", "mission_finished"):
+                ep.send_mission_current()
+
+    def telemetry(self) -> Telemetry:
+        """The snapshot the endpoint formats; rebuilt at most once per simulation step."""
+        core = self.core
+        if self._tel is not None and self._tel_step == core.step:
+            return self._tel
+        c = self.commander
+        home = self.cfg.home
+        pos = core.position_ned()
+        lat, lon, alt = ned_to_geodetic(*pos, *home)
+        tpos = core.true_position_ned()
+        tlat, tlon, talt = ned_to_geodetic(*tpos, *home)
+        fix = core.last_fix
+        tel = Telemetry(
+            time_s=core.t_s, armed=c.armed, mode=c.mode.value,
+            landed_state=int(c.landed_state.value), lat_deg=lat, lon_deg=lon, alt_amsl_m=alt,
+            pos_ned_m=pos, vel_ned_mps=core.velocity_ned(), euler_rad=core.euler(),
+            rates_radps=core.body_rates(), quaternion=core.quaternion(),
+            true_lat_deg=tlat, true_lon_deg=tlon, true_alt_amsl_m=talt,
+            true_vel_ned_mps=core.true_velocity_ned(), true_quaternion=core.true_quaternion(),
+            true_rates_radps=core.body_rates(),
+            sd_pos_ned_m=self.last_sd[0:3].copy(), sd_vel_ned_mps=self.last_sd[3:6].copy(),
+            sd_acc_ned_mps2=self.last_sd[6:9].copy(), sd_yaw_rad=float(self.last_sd[9]),
+            sd_yaw_rate_radps=float(self.last_sd[10]),
+            battery_voltage_v=self.battery.voltage_v, battery_current_a=self.battery.current_a,
+            battery_remaining=self.battery.remaining,
+            battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,
+            estimator_ok=core.estimator_converged(),
+            throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
+            home_lat_deg=home[0], home_lon_deg=home[1], home_alt_m=home[2],
+            mission_seq=c.mission_current, mission_total=len(self.missions[0]),
+            mission_state=int(c.mission_state))
+        if fix is not None:
+            tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = fix.lat_deg, fix.lon_deg, fix.alt_m
+            tel.gps_vel_ned_mps = fix.vel_ned_mps
+            tel.gps_fix_type, tel.gps_satellites = 3, 12
+            tel.gps_eph_m = core.sensors.gps_pos_noise_m
+        elif core.sensing == "ideal":
+            tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = lat, lon, alt
+            tel.gps_vel_ned_mps = tel.vel_ned_mps
+            tel.gps_fix_type, tel.gps_satellites = 3, 12
+        if c.landed_state == LandedState.ON_GROUND and not c.armed:
+            tel.landed_state = 1
+        self._tel, self._tel_step = tel, core.step
+        return tel
+
+    def run(self) -> int:
+        """Run until SIGINT/SIGTERM (or ``duration_s``); returns the exit code."""
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._stop)
+        for ln in self.endpoint.links:
+            port = ln.sock.getsockname()[1]
+            self.log(f"link {ln.name}: udp 0.0.0.0:{port} -> {ln.remote[0]}:{ln.remote[1]}")
+        self.log(f"vehicle up: sysid {self.sysid}, home {self.cfg.home[0]:.6f},"
+                 f"{self.cfg.home[1]:.6f},{self.cfg.home[2]:.1f}, speed {self.cfg.speed:g}x, "
+                 f"controller {self.core.controller}, sensing {self.cfg.sensing}")
+        speed = self.cfg.speed
+        max_block = max(1, min(10, int(math.ceil(speed))))
+        socks = self.endpoint.fileno_list()
+        self.wall0 = time.monotonic()
+        sim0 = self.core.t_s
+        try:
+            while self.running:
+                target = sim0 + (time.monotonic() - self.wall0) * speed
+                due = int((target - self.core.t_s) / CONTROL_DT_S)
+                if due > 0:
+                    n = min(due, max_block)
+                    self.step_block(n)
+                    self.endpoint.send_streams(self.core.t_s)
+                    self.endpoint.service_transfers()
+                    if due > 50 * max_block:      # far behind (paused machine): do not sprint
+                        self.wall0 = time.monotonic()
+                        sim0 = self.core.t_s
+                    timeout = 0.0
+                else:
+                    timeout = max(0.0, (CONTROL_DT_S - (target - self.core.t_s)) / speed)
+                readable, _, _ = select.select(socks, [], [], min(timeout, 0.02))
+                if readable:
+                    self.endpoint.poll(readable)
+                if self.cfg.duration_s is not None and self.core.t_s >= self.cfg.duration_s:
+                    break
+        finally:
+            self.endpoint.close()
+            try:
+                self.params.save()
+            except OSError as exc:
+                self.log(f"could not save params: {exc}")
+            self.log("stopped")
+        return 0
+
+    def _stop(self, signum, frame) -> None:
+        self.running = False
+
+
+def parse_triplet(text: str, name: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise ValueError(f"{name}: expected three comma-separated numbers (got {text!r})")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError as exc:
+        raise ValueError(f"{name}: not a number in {text!r}") from exc
+    if not all(math.isfinite(v) for v in vals):
+        raise ValueError(f"{name}: values must be finite (got {text!r})")
+    return vals  # type: ignore[return-value]
+
+
+def parse_hostport(text: str) -> tuple[str, int]:
+    host, sep, port = text.rpartition(":")
+    if not sep or not host:
+        raise ValueError(f"--udp-out: expected HOST:PORT (got {text!r})")
+    try:
+        p = int(port)
+    except ValueError as exc:
+        raise ValueError(f"--udp-out: port must be a number (got {port!r})") from exc
+    if not 0 < p < 65536:
+        raise ValueError(f"--udp-out: port out of range (got {p})")
+    return host, p
+
+
+def main_process(cfg: ProcessConfig) -> int:
+    try:
+        proc = VehicleProcess(cfg)
+    except OSError as exc:
+        print(f"vehicle-sim: error: {exc}", file=sys.stderr)
+        return 2
+    return proc.run()

@@ -1,0 +1,67 @@
+"""Plain data that the vehicle process hands to its MAVLink endpoint: a snapshot of the vehicle.
+
+Units: SI, NED metres relative to home for local positions, WGS84 degrees and metres AMSL for
+global ones, radians for angles. The endpoint only converts these to MAVLink's integer units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Telemetry:
+    time_s: float = 0.0
+    armed: bool = False
+    mode: str = "hold"                    # commander.Mode value
+    landed_state: int = 1                 # MAV_LANDED_STATE
+    # estimate (what the vehicle believes)
+    lat_deg: float = 0.0
+    lon_deg: float = 0.0
+    alt_amsl_m: float = 0.0
+    pos_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    euler_rad: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
+    acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    # ground truth
+    true_lat_deg: float = 0.0
+    true_lon_deg: float = 0.0
+    true_alt_amsl_m: float = 0.0
+    true_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    true_quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
+    true_rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    # desired state S_d
+    sd_pos_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sd_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sd_acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sd_yaw_rad: float = 0.0
+    sd_yaw_rate_radps: float = 0.0
+    # GPS (last fix as the receiver reports it)
+    gps_lat_deg: float = 0.0
+    gps_lon_deg: float = 0.0
+    gps_alt_m: float = 0.0
+    gps_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    gps_fix_type: int = 0
+    gps_satellites: int = 0
+    gps_eph_m: float = 0.5
+    # battery
+    battery_voltage_v: float = 16.8
+    battery_current_a: float = 0.0
+    battery_remaining: float = 1.0
+    battery_consumed_mah: float = 0.0
+    n_cells: int = 4
+    # health
+    estimator_ok: bool = False
+    sensors_ok: bool = True
+    throttle: float = 0.0
+    home_lat_deg: float = 0.0
+    home_lon_deg: float = 0.0
+    home_alt_m: float = 0.0
+    # mission
+    mission_seq: int = 0
+    mission_total: int = 0
+    mission_state: int = 1
