@@ -41,14 +41,6 @@ RESULT_CODE = {
     CommandResult.UNSUPPORTED: M.MAV_RESULT_UNSUPPORTED,
     CommandResult.FAILED: M.MAV_RESULT_FAILED,
 }
-MISSION_ERROR_CODE = {
-    "unsupported": M.MAV_MISSION_UNSUPPORTED, "unsupported_frame": M.MAV_MISSION_UNSUPPORTED_FRAME,
-    "invalid": M.MAV_MISSION_INVALID, "param1": M.MAV_MISSION_INVALID_PARAM1,
-    "param2": M.MAV_MISSION_INVALID_PARAM2, "param3": M.MAV_MISSION_INVALID_PARAM3,
-    "param4": M.MAV_MISSION_INVALID_PARAM4, "x": M.MAV_MISSION_INVALID_PARAM5_X,
-    "y": M.MAV_MISSION_INVALID_PARAM6_Y, "z": M.MAV_MISSION_INVALID_PARAM7,
-    "sequence": M.MAV_MISSION_INVALID_SEQUENCE, "no_space": M.MAV_MISSION_NO_SPACE,
-}
 SENSOR_BITS = (M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCEL
                | M.MAV_SYS_STATUS_SENSOR_3D_MAG | M.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
                | M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
@@ -273,6 +265,7 @@ class MavlinkEndpoint:
             result, text = self._execute(link, peer, command, p, frame)
         except (ValueError, TypeError, OverflowError) as exc:
             result, text = M.MAV_RESULT_DENIED, f"command {command} rejected: {exc}"
+            self.log(text)
         if text:
             self.statustext(text, M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED
                             else M.MAV_SEVERITY_INFO)
@@ -513,24 +506,12 @@ class MavlinkEndpoint:
             if msg.seq > tr.expected:           # out of order: ask again for the expected one
                 self._request_item(link, tr)
             return
-        if msg.frame in (M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_MISSION) and mt == 0 and \
-                msg.command in (16, 17, 18, 19, 21, 22, 36):
-            pass
         item = MissionItem(seq=msg.seq, command=msg.command, frame=msg.frame,
                            param1=msg.param1, param2=msg.param2, param3=msg.param3,
                            param4=msg.param4, lat_deg=lat, lon_deg=lon, alt_m=msg.z,
                            autocontinue=bool(msg.autocontinue))
-        if mt == M.MAV_MISSION_TYPE_MISSION:
-            errors = validate_mission([item])
-            if errors:
-                reason = errors[0][1]
-                code = MISSION_ERROR_CODE.get(getattr(reason, "value", reason),
-                                              M.MAV_MISSION_INVALID)
-                del self.transfers[mt]
-                self._mission_ack(link, peer, code, mt)
-                self.statustext(f"Mission item {msg.seq} rejected", M.MAV_SEVERITY_WARNING)
-                return
-        elif not _finite(msg.param1, msg.param2, msg.param3, msg.param4, msg.z):
+        if mt != M.MAV_MISSION_TYPE_MISSION and not _finite(msg.param1, msg.param2, msg.param3,
+                                                            msg.param4, msg.z):
             del self.transfers[mt]
             self._mission_ack(link, peer, M.MAV_MISSION_INVALID, mt)
             return
@@ -541,6 +522,15 @@ class MavlinkEndpoint:
             self._request_item(link, tr)
             return
         del self.transfers[mt]
+        if mt == M.MAV_MISSION_TYPE_MISSION:
+            errors = validate_mission(tr.items)
+            if errors:
+                seq, reason = errors[0][0], errors[0][1]
+                self._mission_ack(link, peer, int(reason), mt)
+                why = getattr(errors[0], "message", "") or getattr(reason, "name", "")
+                self.statustext(f"Mission rejected: item {seq}: {why}"[:50],
+                                M.MAV_SEVERITY_WARNING)
+                return           # the stored mission stays as it was
         self._store(mt, tr.items)
         self._mission_ack(link, peer, M.MAV_MISSION_ACCEPTED, mt)
 

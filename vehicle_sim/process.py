@@ -230,6 +230,7 @@ class VehicleProcess:
             power = rotor_power_w(core.rotor_speeds(), core.vehicle.k_thrust_n_per_rad2s2)
         self.battery.update(n_cycles * CONTROL_DT_S, power)
         self.last_sd = rows[-1]
+        c.status = self.status()          # commands between blocks see the state after it
         self._forward_events()
 
     def _forward_events(self) -> None:

@@ -1,0 +1,80 @@
+"""Start `vehicle-sim` as a real process on loopback for scripted tests.
+
+Each vehicle gets its own free UDP ports; tests wait for conditions with timeouts measured in
+simulated time where that matters (the vehicle's clock is in its messages), never fixed sleeps.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextmanager
+def vehicle_process(*extra: str, speed: float = 10.0, ports: int = 1, state_dir: str | None = None,
+                    seed: int = 1):
+    """Run a vehicle sending to ``ports`` fresh loopback ports; yields (process, [ports])."""
+    out_ports = [free_udp_port() for _ in range(ports)]
+    cmd = [sys.executable, "-m", "vehicle_sim.cli", "--speed", str(speed), "--seed", str(seed)]
+    for p in out_ports:
+        cmd += ["--udp-out", f"127.0.0.1:{p}"]
+    if state_dir:
+        cmd += ["--state-dir", state_dir]
+    cmd += list(extra)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        yield proc, out_ports
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+class Gcs:
+    """A minimal pymavlink ground station on one port (sysid 255, compid 190)."""
+
+    def __init__(self, port: int) -> None:
+        self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255,
+                                               source_component=190, dialect="common")
+        self.mav = self.conn.mav
+        self.last: dict[str, object] = {}
+
+    def wait(self, msg_type: str | list[str], timeout_s: float = 10.0, cond=None):
+        types = [msg_type] if isinstance(msg_type, str) else msg_type
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            m = self.conn.recv_match(type=types, blocking=True, timeout=0.2)
+            if m is None:
+                continue
+            self.last[m.get_type()] = m
+            if cond is None or cond(m):
+                return m
+        return None
+
+    def heartbeat(self) -> None:
+        self.mav.heartbeat_send(mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID,
+                                0, 0, 0)
+
+    def command(self, command: int, *params: float, timeout_s: float = 5.0):
+        p = list(params) + [0.0] * (7 - len(params))
+        self.mav.command_long_send(1, 1, command, 0, *p)
+        return self.wait("COMMAND_ACK", timeout_s, cond=lambda m: m.command == command)
+
+    def close(self) -> None:
+        self.conn.close()
