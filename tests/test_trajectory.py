@@ -17,7 +17,10 @@ from vehicle_sim.trajectory import (
     SpeedProfile,
     Trajectory,
     TrajectoryBuilder,
+    corner_blend,
+    corner_speed_mps,
     get_ramp,
+    plan_corner,
     wrap_angle,
 )
 
@@ -486,3 +489,184 @@ def test_validation_errors_name_field(make, field):
 def test_builder_rejects_unknown_override():
     with pytest.raises(TypeError, match=r"^speed:"):
         TrajectoryBuilder((0, 0, 0)).line_to((1, 0, 0), speed=3.0)
+
+
+# ------------------------------------------------------------------------------ v_start / v_end
+@pytest.mark.parametrize("name", RAMP_TYPES)
+@pytest.mark.parametrize(
+    "length, v0, ve",
+    [
+        (100.0, 2.0, 3.0),  # long: cruise at v_cr
+        (100.0, 5.0, 0.0),  # start at v_cr: zero-length start ramp
+        (12.0, 1.0, 4.0),  # short: peak lowered
+        (3.0, 4.0, 1.0),  # very short: peak = max(v0, ve), ramp time shortened
+        (2.0, 4.0, 4.0),  # constant speed
+        (0.5, 0.0, 5.0),  # very short, accelerate only
+    ],
+)
+def test_profile_with_start_and_end_speed_ends_exactly_at_L(name, length, v0, ve):
+    prof = SpeedProfile(length, 5.0, name, 3.0, 4.0, v_start_mps=v0, v_end_mps=ve)
+    dur = prof.duration_s
+    assert dur > 0.0
+    eps = 1e-9
+    s, sd, _ = prof.eval(np.array([0.0, dur - eps, dur]))
+    assert s[0] == 0.0 and s[2] == length
+    assert sd[0] == pytest.approx(v0, abs=1e-6 if name != "jump" else 5.0)
+    if name != "jump":
+        assert sd[1] == pytest.approx(ve, abs=1e-6)
+        assert s[1] == pytest.approx(length, abs=1e-6)
+    assert max(v0, ve) - 1e-12 <= prof.v_peak_mps <= 5.0
+    t = np.linspace(0.0, dur, 20001)
+    s, sd, sdd = prof.eval(t)
+    assert np.all(np.diff(s) >= -1e-12)
+    assert np.max(sd) <= prof.v_peak_mps + 1e-12
+    # s_dot integrates to s
+    integ = np.concatenate([[0.0], np.cumsum(0.5 * (sd[1:] + sd[:-1]) * np.diff(t))])
+    assert np.max(np.abs(integ - s)) < 1e-3 * max(length, 1.0) + (0.3 if name == "jump" else 0)
+
+
+def test_profile_zero_ramp_when_start_speed_equals_peak():
+    prof = SpeedProfile(100.0, 5.0, "cos", 3.0, 3.0, v_start_mps=5.0, v_end_mps=2.0)
+    assert prof.t_up_s == 0.0 and prof.t_down_s == 3.0
+    # stop ramp distance 3 * (2 + 0.5 * 3) = 10.5 m -> cruise 89.5 m
+    assert prof.t_cruise_s == pytest.approx(89.5 / 5.0)
+    prof = SpeedProfile(3.0, 5.0, "cos", 3.0, 3.0, v_start_mps=4.0, v_end_mps=1.0)
+    # ramp 4 -> 1 needs 3 * (1 + 0.5 * 3) = 7.5 m > 3 m: ramp time shortened to 1.2 s
+    assert prof.v_peak_mps == 4.0 and prof.t_up_s == 0.0
+    assert prof.t_down_s == pytest.approx(1.2)
+
+
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(v_start_mps=-1.0), "v_start_mps: must be >= 0"),
+        (dict(v_start_mps=6.0), "v_start_mps: must be <= v_cr_mps"),
+        (dict(v_end_mps=np.nan), "v_end_mps: must be finite"),
+        (dict(v_end_mps=np.inf), "v_end_mps:"),
+    ],
+)
+def test_profile_speed_validation(kw, field):
+    with pytest.raises(ValueError) as exc:
+        SpeedProfile(10.0, 5.0, **kw)
+    assert str(exc.value).startswith(field)
+
+
+def test_line_passes_start_end_speed():
+    line = Line((0, 0, 0), (30, 40, 0), v_cr_mps=5.0, t_alter_up_s=2.0, t_alter_down_s=2.0,
+                v_start_mps=2.0, v_end_mps=3.0)
+    st = line.sample(np.array([0.0, line.duration_s - 1e-9]))
+    np.testing.assert_allclose(st.vel_ned[0], [1.2, 1.6, 0.0], atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(st.vel_ned[1]), 3.0, atol=1e-6)
+    np.testing.assert_array_equal(line.sample(np.array([line.duration_s])).pos_ned[0],
+                                  [30, 40, 0])
+
+
+def test_line_yaw_target():
+    target = np.array([10.0, 10.0])
+    line = Line((0, 0, -5), (0, 40, -5), v_cr_mps=5.0, yaw_rad=0.3, yaw_target_ne=target)
+    t = np.arange(0.0, line.duration_s, 1e-3)
+    st = line.sample(t)
+    to_t = np.arctan2(target[1] - st.pos_ned[:, 1], target[0] - st.pos_ned[:, 0])
+    np.testing.assert_allclose(_angdiff(st.yaw_rad, to_t), 0.0, atol=1e-12)
+    fd = np.gradient(np.unwrap(st.yaw_rad), t)
+    np.testing.assert_allclose(fd[1:-1], st.yaw_rate_radps[1:-1], atol=1e-4)
+    assert line.start_yaw_rad == pytest.approx(np.pi / 4)
+    assert line.end_yaw_rad == pytest.approx(np.arctan2(-30.0, 10.0))
+    # on the target (vertical line through it): fallback yaw
+    v = Line((10, 10, 0), (10, 10, -5), yaw_rad=0.3, yaw_target_ne=target)
+    np.testing.assert_allclose(v.sample(np.array([0.0, 1.0])).yaw_rad, 0.3)
+
+
+# ------------------------------------------------------------------------------ corners
+def test_corner_blend_geometry():
+    a, b, c = np.array([0.0, 0.0, -10.0]), np.array([50.0, 0.0, -10.0]), (50.0, 50.0, -20.0)
+    p1, arc, p2 = corner_blend(a, b, c, 10.0)
+    assert arc is not None
+    assert arc.dir == 1 and arc.angle_rad == pytest.approx(np.pi / 2)
+    assert arc.radius_m == pytest.approx(10.0) and arc.tangent_m == pytest.approx(10.0)
+    np.testing.assert_allclose(p1, [40.0, 0.0, -10.0])
+    np.testing.assert_allclose(p2, [50.0, 10.0, -12.0])  # down interpolated along B-C
+    np.testing.assert_allclose(arc.center_ne, [40.0, 10.0])
+    # tangency: centre -> tangent point is perpendicular to each leg
+    assert np.dot(p1[:2] - arc.center_ne, b[:2] - a[:2]) == pytest.approx(0.0, abs=1e-9)
+    assert np.dot(p2[:2] - arc.center_ne, np.array(c[:2]) - b[:2]) == pytest.approx(0.0, abs=1e-9)
+    # left turn, 45 deg
+    p1, arc, p2 = corner_blend((0, 0, 0), (0, 100, 0), (100, 200, 0), 20.0)
+    assert arc.dir == -1 and arc.angle_rad == pytest.approx(np.pi / 4)
+    d = 20.0 * np.tan(np.pi / 8)
+    np.testing.assert_allclose(p1, [0.0, 100.0 - d, 0.0], atol=1e-12)
+    assert np.hypot(*(p1[:2] - arc.center_ne)) == pytest.approx(20.0)
+    assert np.hypot(*(p2[:2] - arc.center_ne)) == pytest.approx(20.0)
+
+
+def test_corner_blend_reduces_radius_and_rejects_straight_or_reversing():
+    # legs of 8 m: tangent distance limited to 4 m (half a leg) -> radius 4 m at 90 deg
+    p1, arc, p2 = corner_blend((0, 0, 0), (8, 0, 0), (8, 8, 0), 10.0)
+    assert arc.tangent_m == pytest.approx(4.0) and arc.radius_m == pytest.approx(4.0)
+    for c in [(100.0, 0.5, 0.0), (0.0, 1.0, 0.0)]:  # 0.57 deg and 178.9 deg turns
+        p1, arc, p2 = corner_blend((0, 0, 0), (50, 0, 0), c, 10.0)
+        assert arc is None
+        np.testing.assert_array_equal(p1, [50, 0, 0])
+        np.testing.assert_array_equal(p2, [50, 0, 0])
+    assert corner_blend((0, 0, 0), (0, 0, -10), (10, 0, -10), 5.0)[1] is None  # vertical leg
+
+
+@pytest.mark.parametrize("radius, v_expect", [(10.0, 5.0), (4.0, np.sqrt(10.0))])
+def test_fly_through_corner_path(radius, v_expect):
+    traj = (
+        TrajectoryBuilder((0.0, 0.0, -10.0), v_cr_mps=5.0, ramp="cos", t_alter_s=3.0)
+        .path([(50.0, 0.0, -10.0), (50.0, 40.0, -10.0), (10.0, 80.0, -10.0)],
+              corner_radius_m=radius, corner_lat_acc_mps2=2.5)
+        .build()
+    )
+    assert [type(s) for s in traj.segments] == [Line, Arc, Line, Arc, Line]
+    assert corner_speed_mps(radius, 5.0, 2.5) == pytest.approx(v_expect)
+    st = traj.sample_at_rate(1000.0)
+    speed = np.linalg.norm(st.vel_ned, axis=1)
+    # never stops between start and end; velocity continuous (no jumps) everywhere
+    inner = (st.t_s > 3.0) & (st.t_s < traj.duration_s - 3.0)
+    assert np.min(speed[inner]) > 0.99 * v_expect
+    assert np.max(np.linalg.norm(np.diff(st.vel_ned, axis=0), axis=1)) < 0.01
+    for k in (1, 3):
+        arc = traj.segments[k]
+        m = st.segment == k
+        # radius respected, constant corner speed <= sqrt(a_lat r), centripetal <= a_lat
+        rel = st.pos_ned[m, :2] - arc.center_ne
+        np.testing.assert_allclose(np.hypot(rel[:, 0], rel[:, 1]), radius, atol=1e-9)
+        np.testing.assert_allclose(speed[m], v_expect, atol=1e-9)
+        assert np.all(speed[m] <= np.sqrt(2.5 * radius) + 1e-9)
+        assert np.max(np.linalg.norm(st.acc_ned[m], axis=1)) <= 2.5 + 1e-9
+        # tangent to both lines: velocity direction continuous at both tangent points
+        t_a, t_b = traj.start_times_s[k], traj.end_times_s[k]
+        before = traj.sample(np.array([t_a - 1e-9, t_b - 1e-9]))
+        after = traj.sample(np.array([t_a, t_b]))
+        np.testing.assert_allclose(before.vel_ned, after.vel_ned, atol=1e-6)
+        np.testing.assert_allclose(before.pos_ned, after.pos_ned, atol=1e-6)
+    np.testing.assert_allclose(st.pos_ned[-1], [10.0, 80.0, -10.0])
+    assert speed[-1] == 0.0
+
+
+def test_plan_corner_speed_respects_climb_limit_and_next_limits():
+    from vehicle_sim.trajectory import SpeedLimits
+
+    plan = plan_corner((0, 0, 0), (50, 0, 0), (50, 50, 0), 20.0, SpeedLimits(8.0, 2.0, 1.5),
+                       SpeedLimits(3.0, 2.0, 1.5), 2.5)
+    assert plan.speed_mps == pytest.approx(3.0)  # next leg flies at 3 m/s
+    # steep climb on the second leg: climb rate 2 m/s over a 1:1 gradient -> 2 m/s horizontal
+    plan = plan_corner((0, 0, 0), (50, 0, 0), (50, 50, -50), 20.0)
+    assert plan.speed_mps == pytest.approx(2.0)
+
+
+def test_path_with_yaw_target_and_without_corners():
+    target = (25.0, 25.0)
+    traj = (
+        TrajectoryBuilder((0.0, 0.0, -5.0), t_alter_s=2.0)
+        .path([(50.0, 0.0, -5.0), (50.0, 50.0, -5.0)], corner_radius_m=8.0, yaw_target_ne=target)
+        .path([(0.0, 50.0, -5.0)])
+        .build()
+    )
+    st = traj.sample_at_rate(200.0)
+    m = st.segment <= 2
+    to_t = np.arctan2(target[1] - st.pos_ned[m, 1], target[0] - st.pos_ned[m, 0])
+    np.testing.assert_allclose(_angdiff(st.yaw_rad[m], to_t), 0.0, atol=1e-9)
+    assert isinstance(traj.segments[-1], Line) and len(traj.segments) == 4

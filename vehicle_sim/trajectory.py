@@ -18,7 +18,9 @@ Conventions
 Speed along every path is shaped by one of the velocity ramp functions of the paper's
 Fig. 5 (``RAMP_TYPES``).  Everything is evaluated analytically (closed-form position,
 velocity and acceleration), so there is no numerical integration drift: a segment ends
-exactly at its end point with zero speed.
+exactly at its end point, with zero speed unless it was given an end speed (``v_end_mps``,
+used to chain a Line -> Arc -> Line fly-through corner at constant speed: ``corner_blend``,
+``plan_corner``, ``corner_leg_segments``, ``TrajectoryBuilder.path``).
 
 Piecewise-defined quantities are right-continuous: at a phase boundary (ramp start, ramp
 end, segment boundary) the value of the phase that *starts* there is returned; at and after
@@ -30,6 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -49,6 +52,14 @@ __all__ = [
     "TrajectoryBuilder",
     "wrap_angle",
     "bearing_rad",
+    "CornerArc",
+    "CornerPlan",
+    "SpeedLimits",
+    "corner_blend",
+    "corner_speed_mps",
+    "horizontal_speed_limit_mps",
+    "plan_corner",
+    "corner_leg_segments",
 ]
 
 RAMP_TYPES: tuple[str, ...] = ("jump", "x", "x2", "-x2", "x3", "cos", "jerk")
@@ -97,6 +108,16 @@ def _check_nonneg(name: str, value: float) -> float:
     v = _check_finite(name, value)
     if v < 0.0:
         raise ValueError(f"{name}: must be >= 0 (got {v})")
+    return v
+
+
+def _check_speed(name: str, value: float, v_max: float) -> float:
+    """Speed in [0, v_max]; values above v_max by a relative 1e-9 (rounding) are clamped."""
+    v = _check_nonneg(name, value)
+    if v > v_max:
+        if v <= v_max * (1.0 + 1e-9):
+            return v_max
+        raise ValueError(f"{name}: must be <= v_cr_mps = {v_max} (got {v})")
     return v
 
 
@@ -223,17 +244,29 @@ def get_ramp(name: str) -> Ramp:
 class SpeedProfile:
     """Arc-length profile s(t) along a path of length ``length_m`` (m).
 
-    Accelerate from rest to ``v_peak_mps`` with ``ramp`` over ``t_alter_up_s``, cruise,
-    then decelerate over ``t_alter_down_s`` with the time-reversed ramp,
-    v = v_peak * r(1 - tau / t_alter_down), arriving exactly at ``length_m`` at rest.
-    The ramp distances are R(1) * v_peak * t_alter.  If the path is too short for both
-    ramps at ``v_cr_mps``, ``v_peak_mps`` is lowered (ramp times kept, no cruise phase).
+    Accelerate from ``v_start_mps`` to ``v_peak_mps`` with ``ramp`` over ``t_alter_up_s``,
+    v = v_start + (v_peak - v_start) * r(tau / t_alter_up), cruise, then decelerate to
+    ``v_end_mps`` over ``t_alter_down_s`` with the time-reversed ramp,
+    v = v_end + (v_peak - v_end) * r(1 - tau / t_alter_down), arriving exactly at
+    ``length_m``.  The ramp distances are t_alter * (v_0 + R(1) * (v_peak - v_0)).  A ramp
+    whose end speeds are equal (v_start == v_peak or v_end == v_peak) has zero duration.
+    The defaults v_start = v_end = 0 give the paper's rest-to-rest profile.  All speeds are
+    path speeds (m/s along the path); 0 <= v_start, v_end <= v_cr.
 
-    For ``ramp="jump"`` the ramp times are ignored (0): speed steps 0 -> v_cr -> 0 and the
-    reported acceleration is 0 everywhere (the steps are discontinuities, not modelled as
-    impulses).  A ramp time of 0 for any ramp behaves the same way for that end.
+    Short paths: if the path is too short for both ramps at ``v_cr_mps``, ``v_peak_mps`` is
+    lowered (ramp times kept, no cruise phase), but never below max(v_start, v_end).  If
+    even that does not fit, v_peak = max(v_start, v_end) and the remaining ramp time(s) are
+    shortened proportionally (same factor for both) so the profile still ends exactly at
+    ``length_m`` with ``v_end_mps`` (the acceleration then exceeds the nominal ramp's).
 
-    A zero-length path has ``duration_s == 0``.
+    For ``ramp="jump"`` the ramp times are ignored (0): speed steps v_start -> v_cr -> v_end
+    and the reported acceleration is 0 everywhere (the steps are discontinuities, not
+    modelled as impulses).  A ramp time of 0 for any ramp behaves the same way for that end.
+
+    A zero-length path has ``duration_s == 0``.  Outside [0, duration_s) the state is
+    clamped to (0, 0, 0) before the start and (L, 0, 0) at and after the end, also when
+    v_start / v_end are non-zero: such a profile is meant to be chained with segments that
+    continue at that speed (``Trajectory`` samples the later segment at a boundary).
     """
 
     def __init__(
@@ -243,30 +276,55 @@ class SpeedProfile:
         ramp: str | Ramp = "cos",
         t_alter_up_s: float = 6.0,
         t_alter_down_s: float = 6.0,
+        v_start_mps: float = 0.0,
+        v_end_mps: float = 0.0,
     ) -> None:
         self.length_m = _check_nonneg("length_m", length_m)
         self.v_cr_mps = _check_positive("v_cr_mps", v_cr_mps)
         self.ramp = _as_ramp(ramp)
+        v0 = _check_speed("v_start_mps", v_start_mps, self.v_cr_mps)
+        ve = _check_speed("v_end_mps", v_end_mps, self.v_cr_mps)
+        self.v_start_mps = v0
+        self.v_end_mps = ve
         t_up = _check_nonneg("t_alter_up_s", t_alter_up_s)
         t_dn = _check_nonneg("t_alter_down_s", t_alter_down_s)
         if self.ramp.is_step:
             t_up = t_dn = 0.0
-        if self.length_m == 0.0:
-            t_up = t_dn = 0.0
-        self.t_up_s = t_up
-        self.t_down_s = t_dn
+        L = self.length_m
         r1 = self.ramp.integral_1
         self._r1 = r1
-        ramp_len_per_v = r1 * (t_up + t_dn)  # ramp distance per unit peak speed
-        if self.length_m == 0.0:
-            self.v_peak_mps = 0.0
-            self.t_cruise_s = 0.0
-        elif ramp_len_per_v * self.v_cr_mps <= self.length_m:
-            self.v_peak_mps = self.v_cr_mps
-            self.t_cruise_s = (self.length_m - ramp_len_per_v * self.v_cr_mps) / self.v_cr_mps
+
+        def ramp_dist(vp: float, t1: float, t2: float) -> float:
+            return t1 * (v0 + r1 * (vp - v0)) + t2 * (ve + r1 * (vp - ve))
+
+        def ramp_times(vp: float) -> tuple[float, float]:
+            return (t_up if vp > v0 else 0.0), (t_dn if vp > ve else 0.0)
+
+        if L == 0.0:
+            vp, t1, t2 = 0.0, 0.0, 0.0
         else:
-            self.v_peak_mps = self.length_m / ramp_len_per_v
+            vp = self.v_cr_mps
+            t1, t2 = ramp_times(vp)
+            if ramp_dist(vp, t1, t2) > L:
+                # lower the peak speed with both ramp times kept (here v_peak > v0, ve)
+                vm = max(v0, ve)
+                den = r1 * (t_up + t_dn)
+                vp = (L - (1.0 - r1) * (t_up * v0 + t_dn * ve)) / den if den > 0 else vm
+                if vp > vm:
+                    t1, t2 = t_up, t_dn
+                else:
+                    vp = vm
+                    t1, t2 = ramp_times(vp)
+                    d = ramp_dist(vp, t1, t2)
+                    if d > L:  # shorten the remaining ramp time(s) proportionally
+                        t1, t2 = t1 * L / d, t2 * L / d
+        self.v_peak_mps = vp
+        self.t_up_s = t1
+        self.t_down_s = t2
+        if L == 0.0 or vp <= 0.0:
             self.t_cruise_s = 0.0
+        else:
+            self.t_cruise_s = max(0.0, (L - ramp_dist(vp, t1, t2)) / vp)
 
     @property
     def duration_s(self) -> float:
@@ -280,6 +338,8 @@ class SpeedProfile:
         """
         t = _times(t)
         v = self.v_peak_mps
+        v0 = self.v_start_mps
+        ve = self.v_end_mps
         L = self.length_m
         t1 = self.t_up_s
         t2 = t1 + self.t_cruise_s
@@ -289,27 +349,29 @@ class SpeedProfile:
         s = np.zeros_like(t)
         sd = np.zeros_like(t)
         sdd = np.zeros_like(t)
+        s1 = t1 * (v0 + r1 * (v - v0))  # distance at the end of the start ramp
 
         if t1 > 0.0:
             m = (t >= 0.0) & (t < t1)
             if np.any(m):
                 u = np.clip(t[m] / t1, 0.0, 1.0)
-                s[m] = v * t1 * rp.integral(u)
-                sd[m] = v * rp.r(u)
-                sdd[m] = (v / t1) * rp.dr(u)
+                s[m] = t1 * (v0 * u + (v - v0) * rp.integral(u))
+                sd[m] = v0 + (v - v0) * rp.r(u)
+                sdd[m] = ((v - v0) / t1) * rp.dr(u)
         m = (t >= t1) & (t < t2)
         if np.any(m):
-            s[m] = v * t1 * r1 + v * (t[m] - t1)
+            s[m] = s1 + v * (t[m] - t1)
             sd[m] = v
         if self.t_down_s > 0.0:
             m = (t >= t2) & (t < t3)
             if np.any(m):
                 td = self.t_down_s
-                u = np.clip(1.0 - (t[m] - t2) / td, 0.0, 1.0)
-                s2 = v * t1 * r1 + v * self.t_cruise_s
-                s[m] = s2 + v * td * (r1 - rp.integral(u))
-                sd[m] = v * rp.r(u)
-                sdd[m] = -(v / td) * rp.dr(u)
+                tau = t[m] - t2
+                u = np.clip(1.0 - tau / td, 0.0, 1.0)
+                s2 = s1 + v * self.t_cruise_s
+                s[m] = s2 + ve * tau + (v - ve) * td * (r1 - rp.integral(u))
+                sd[m] = ve + (v - ve) * rp.r(u)
+                sdd[m] = -((v - ve) / td) * rp.dr(u)
         m = t >= t3
         s[m] = L
         sd[m] = 0.0
@@ -377,6 +439,19 @@ def _path_speed(
     return v
 
 
+def _target_yaw(st: DesiredState, target_ne: np.ndarray, fallback_yaw: float) -> None:
+    """Set ``st.yaw_rad`` / ``st.yaw_rate_radps`` in place so the nose points from the desired
+    positions at ``target_ne``; ``fallback_yaw`` (rate 0) where the point is on the target."""
+    dn = target_ne[0] - st.pos_ned[:, 0]
+    de = target_ne[1] - st.pos_ned[:, 1]
+    q = dn**2 + de**2
+    ok = q > 1e-12
+    st.yaw_rad = wrap_angle(np.where(ok, np.arctan2(de, dn), fallback_yaw))
+    # d/dt atan2(de, dn) with d(dn)/dt = -v_n, d(de)/dt = -v_e
+    num = -dn * st.vel_ned[:, 1] + de * st.vel_ned[:, 0]
+    st.yaw_rate_radps = np.where(ok, num / np.where(ok, q, 1.0), 0.0)
+
+
 class Segment:
     """Base class of trajectory segments.  Subclasses set ``duration_s``,
     ``start_position_ned``, ``start_yaw_rad``, ``end_position_ned`` and ``end_yaw_rad`` and
@@ -401,7 +476,13 @@ class Line(Segment):
     ``sink_rate_mps`` (going down); a vertical line flies at the climb/sink rate, a level
     line at v_cr.  Velocity = s_dot * unit vector, acceleration = s_ddot * unit vector.
     The course omega_d is the constant start bearing (``bearing_rad``; 0 for vertical lines).
-    Yaw is constant ``yaw_rad`` (None -> 0.0), yaw rate 0.
+    Yaw is constant ``yaw_rad`` (None -> 0.0), yaw rate 0, unless ``yaw_target_ne``
+    (north, east m) is given: then the nose points from the desired position at the target
+    (region of interest), with the yaw rate from exact differentiation of that bearing;
+    where the desired point is (horizontally) on the target, ``yaw_rad`` is reported.
+
+    ``v_start_mps`` / ``v_end_mps``: path speed (m/s along the line, <= the line's path
+    speed) at the start / end, for chaining at speed (see ``SpeedProfile``).
     """
 
     def __init__(
@@ -415,9 +496,15 @@ class Line(Segment):
         t_alter_up_s: float = 6.0,
         t_alter_down_s: float = 6.0,
         yaw_rad: float | None = None,
+        v_start_mps: float = 0.0,
+        v_end_mps: float = 0.0,
+        yaw_target_ne: Sequence[float] | None = None,
     ) -> None:
         self.start_position_ned = _check_vec("start_ned", start_ned, 3)
         self.end_position_ned = _check_vec("end_ned", end_ned, 3)
+        self.yaw_target_ne = (
+            None if yaw_target_ne is None else _check_vec("yaw_target_ne", yaw_target_ne, 2)
+        )
         v_cr = _check_positive("v_cr_mps", v_cr_mps)
         climb = _check_positive("climb_rate_mps", climb_rate_mps)
         sink = _check_positive("sink_rate_mps", sink_rate_mps)
@@ -428,11 +515,25 @@ class Line(Segment):
         self.unit = delta / length if length > 0.0 else np.zeros(3)
         horiz = float(np.hypot(self.unit[0], self.unit[1]))
         self.path_speed_mps = _path_speed(horiz, float(self.unit[2]), v_cr, climb, sink)
-        self.profile = SpeedProfile(length, self.path_speed_mps, ramp, t_alter_up_s, t_alter_down_s)
+        self.horizontal_fraction = horiz
+        self.profile = SpeedProfile(
+            length,
+            self.path_speed_mps,
+            ramp,
+            t_alter_up_s,
+            t_alter_down_s,
+            v_start_mps=v_start_mps,
+            v_end_mps=v_end_mps,
+        )
         self.bearing_rad = bearing_rad(self.start_position_ned[:2], self.end_position_ned[:2])
         self.duration_s = self.profile.duration_s
-        self.start_yaw_rad = float(wrap_angle(yaw))
-        self.end_yaw_rad = self.start_yaw_rad
+        self.fixed_yaw_rad = yaw
+        if self.yaw_target_ne is None:
+            self.start_yaw_rad = float(wrap_angle(yaw))
+            self.end_yaw_rad = self.start_yaw_rad
+        else:
+            self.start_yaw_rad = float(self.sample(np.array([-1.0])).yaw_rad[0])
+            self.end_yaw_rad = float(self.sample(np.array([self.duration_s + 1.0])).yaw_rad[0])
 
     def sample(self, t_local: np.ndarray) -> DesiredState:
         """Desired state at segment-local times ``t_local`` (s)."""
@@ -443,9 +544,12 @@ class Line(Segment):
         st.pos_ned = self.start_position_ned + s[:, None] * self.unit
         st.vel_ned = sd[:, None] * self.unit
         st.acc_ned = sdd[:, None] * self.unit
-        st.yaw_rad[:] = self.start_yaw_rad
         # exact end point (no rounding from start + L * unit)
         st.pos_ned[t >= self.duration_s] = self.end_position_ned
+        if self.yaw_target_ne is None:
+            st.yaw_rad[:] = self.start_yaw_rad
+        else:
+            _target_yaw(st, self.yaw_target_ne, self.fixed_yaw_rad)
         return st
 
 
@@ -473,6 +577,9 @@ class Arc(Segment):
       * "target": nose at ``target_ne`` from the desired position, rate by exact
         differentiation of the bearing.  Where the desired point coincides with the target
         the bearing is undefined; yaw 0 and rate 0 are reported there.
+
+    ``v_start_mps`` / ``v_end_mps``: path speed (m/s, <= the arc's path speed) at the start /
+    end (see ``SpeedProfile``); equal to the path speed for a constant-speed corner arc.
     """
 
     def __init__(
@@ -491,6 +598,8 @@ class Arc(Segment):
         yaw_mode: str = "fixed",
         target_ne: Sequence[float] | None = None,
         yaw_rad: float | None = None,
+        v_start_mps: float = 0.0,
+        v_end_mps: float = 0.0,
     ) -> None:
         self.start_position_ned = _check_vec("start_ned", start_ned, 3)
         self.center_ne = _check_vec("center_ne", center_ne, 2)
@@ -521,7 +630,15 @@ class Arc(Segment):
         self._h = horiz_len / length  # horizontal fraction of path length
         self._vz = dz / length  # down fraction of path length
         self.path_speed_mps = _path_speed(self._h, self._vz, v_cr, climb, sink)
-        self.profile = SpeedProfile(length, self.path_speed_mps, ramp, t_alter_up_s, t_alter_down_s)
+        self.profile = SpeedProfile(
+            length,
+            self.path_speed_mps,
+            ramp,
+            t_alter_up_s,
+            t_alter_down_s,
+            v_start_mps=v_start_mps,
+            v_end_mps=v_end_mps,
+        )
         # omega_start: bearing from the start point to the centre
         self.omega_start_rad = bearing_rad(self.start_position_ned[:2], self.center_ne)
         # bearing from centre to the start point
@@ -576,14 +693,7 @@ class Arc(Segment):
             st.yaw_rate_radps = omega_rate
         else:  # target
             assert self.target_ne is not None
-            dn = self.target_ne[0] - st.pos_ned[:, 0]
-            de = self.target_ne[1] - st.pos_ned[:, 1]
-            q = dn**2 + de**2
-            ok = q > 1e-12
-            st.yaw_rad = np.where(ok, np.arctan2(de, dn), 0.0)
-            # d/dt atan2(de, dn) with d(dn)/dt = -v_n, d(de)/dt = -v_e
-            num = -dn * st.vel_ned[:, 1] + de * st.vel_ned[:, 0]
-            st.yaw_rate_radps = np.where(ok, num / np.where(ok, q, 1.0), 0.0)
+            _target_yaw(st, self.target_ne, 0.0)
         st.yaw_rad = wrap_angle(st.yaw_rad)
         return st
 
@@ -694,6 +804,270 @@ class Hold(Segment):
 
 
 # --------------------------------------------------------------------------------------
+# fly-through corners (line - arc - line blends)
+# --------------------------------------------------------------------------------------
+CORNER_MIN_TURN_RAD: float = math.radians(1.0)
+CORNER_MAX_TURN_RAD: float = math.radians(175.0)
+CORNER_MAX_LEG_FRACTION: float = 0.5
+_MIN_CORNER_RADIUS_M = 1e-3
+
+
+@dataclass(frozen=True)
+class CornerArc:
+    """Horizontal arc that rounds the corner B of a path A -> B -> C.
+
+    ``start_ned`` (B', on A-B) and ``end_ned`` (B'', on B-C) are the tangent points (NED m;
+    their down coordinates are interpolated linearly along each leg), ``center_ne`` the
+    centre (north, east m), ``radius_m`` the (possibly reduced) radius, ``angle_rad`` the turn
+    angle (0..pi), ``dir`` +1 for a right (clockwise) turn and -1 for a left turn, and
+    ``tangent_m`` the horizontal distance B -> B' = B -> B'' = r * tan(angle / 2).
+    """
+
+    start_ned: np.ndarray
+    end_ned: np.ndarray
+    center_ne: np.ndarray
+    radius_m: float
+    angle_rad: float
+    dir: int
+    tangent_m: float
+
+    @property
+    def horizontal_length_m(self) -> float:
+        """Horizontal arc length r * angle (m)."""
+        return self.radius_m * self.angle_rad
+
+
+def corner_blend(
+    a_ned: Sequence[float],
+    b_ned: Sequence[float],
+    c_ned: Sequence[float],
+    radius_m: float,
+    max_leg_fraction: float = CORNER_MAX_LEG_FRACTION,
+) -> tuple[np.ndarray, CornerArc | None, np.ndarray]:
+    """Round the corner B of the path A -> B -> C (NED m) with a horizontal arc of radius
+    ``radius_m`` (m) tangent to both legs.
+
+    Returns ``(end_of_first_line_ned, arc, start_of_second_line_ned)``: the path becomes
+    Line(A -> B') + Arc(B' -> B'') + Line(B'' -> C).  The geometry is horizontal; the down
+    coordinates of B' and B'' are interpolated linearly along A-B and B-C.
+
+    * The tangent distance r * tan(turn / 2) may use at most ``max_leg_fraction`` (default
+      one half) of the horizontal length of each leg, so that consecutive corners never
+      overlap and every straight part keeps some length; if it does not fit, the radius is
+      reduced until it does.
+    * No arc (``(B, None, B)``, i.e. stop at B) if the turn is < 1 deg or > 175 deg, if a
+      leg has no horizontal length, or if the (reduced) radius would be < 1 mm.
+    """
+    a = _check_vec("a_ned", a_ned, 3)
+    b = _check_vec("b_ned", b_ned, 3)
+    c = _check_vec("c_ned", c_ned, 3)
+    r = _check_nonneg("radius_m", radius_m)
+    frac = _check_positive("max_leg_fraction", max_leg_fraction)
+    d1 = b[:2] - a[:2]
+    d2 = c[:2] - b[:2]
+    l1 = float(np.hypot(*d1))
+    l2 = float(np.hypot(*d2))
+    none = (b.copy(), None, b.copy())
+    if r <= 0.0 or l1 <= 1e-9 or l2 <= 1e-9:
+        return none
+    u1, u2 = d1 / l1, d2 / l2
+    cross = float(u1[0] * u2[1] - u1[1] * u2[0])  # > 0: right (clockwise) turn
+    dot = float(np.dot(u1, u2))
+    turn = math.atan2(abs(cross), dot)
+    if turn < CORNER_MIN_TURN_RAD or turn > CORNER_MAX_TURN_RAD:
+        return none
+    tan_half = math.tan(0.5 * turn)
+    d_max = frac * min(l1, l2)
+    tangent = r * tan_half
+    if tangent > d_max:
+        tangent = d_max
+        r = tangent / tan_half
+    if r < _MIN_CORNER_RADIUS_M:
+        return none
+    dir_ = 1 if cross > 0 else -1
+    p1 = np.empty(3)
+    p2 = np.empty(3)
+    p1[:2] = b[:2] - tangent * u1
+    p2[:2] = b[:2] + tangent * u2
+    p1[2] = b[2] + (a[2] - b[2]) * (tangent / l1)
+    p2[2] = b[2] + (c[2] - b[2]) * (tangent / l2)
+    # centre: to the right of the flight direction for a right turn, left for a left turn
+    center = p1[:2] + dir_ * r * np.array([-u1[1], u1[0]])
+    arc = CornerArc(p1, p2, center, r, turn, dir_, tangent)
+    return p1.copy(), arc, p2.copy()
+
+
+def corner_speed_mps(radius_m: float, v_cr_mps: float, lat_acc_mps2: float = 2.5) -> float:
+    """Horizontal speed (m/s) through a corner arc of radius ``radius_m`` (m):
+    min(v_cr, sqrt(a_lat_max * r)) so the centripetal acceleration stays <= ``lat_acc_mps2``
+    (m/s^2)."""
+    r = _check_positive("radius_m", radius_m)
+    v = _check_positive("v_cr_mps", v_cr_mps)
+    a = _check_positive("lat_acc_mps2", lat_acc_mps2)
+    return min(v, math.sqrt(a * r))
+
+
+def horizontal_speed_limit_mps(
+    horizontal_m: float,
+    down_m: float,
+    v_cr_mps: float,
+    climb_rate_mps: float,
+    sink_rate_mps: float,
+) -> float:
+    """Largest horizontal speed (m/s) along a straight or helical path that covers
+    ``horizontal_m`` (m) horizontally while changing the down coordinate by ``down_m`` (m),
+    with horizontal speed <= v_cr and vertical speed <= climb rate (up) / sink rate (down),
+    as ``Line`` and ``Arc`` limit their path speed.  0 for a purely vertical path."""
+    h = _check_nonneg("horizontal_m", horizontal_m)
+    dz = _check_finite("down_m", down_m)
+    length = math.hypot(h, dz)
+    if h <= 0.0 or length <= 0.0:
+        return 0.0
+    hf, vf = h / length, dz / length
+    return _path_speed(hf, vf, v_cr_mps, climb_rate_mps, sink_rate_mps) * hf
+
+
+@dataclass(frozen=True)
+class SpeedLimits:
+    """Speed limits of a leg: horizontal cruise ``v_cr_mps``, ``climb_rate_mps``,
+    ``sink_rate_mps`` (all m/s, > 0)."""
+
+    v_cr_mps: float = 5.0
+    climb_rate_mps: float = 2.0
+    sink_rate_mps: float = 1.5
+
+
+class CornerPlan(NamedTuple):
+    """Result of ``plan_corner``: tangent points (NED m), the arc (None: stop at the corner)
+    and the horizontal speed (m/s) flown through the arc (0 without arc)."""
+
+    end_of_first_line_ned: np.ndarray
+    arc: CornerArc | None
+    start_of_second_line_ned: np.ndarray
+    speed_mps: float
+
+
+def plan_corner(
+    prev_ned: Sequence[float],
+    corner_ned: Sequence[float],
+    next_ned: Sequence[float],
+    radius_m: float,
+    limits: SpeedLimits = SpeedLimits(),
+    next_limits: SpeedLimits | None = None,
+    lat_acc_mps2: float = 2.5,
+) -> CornerPlan:
+    """``corner_blend`` plus the corner speed: the horizontal speed through the arc is
+    min(v_cr, sqrt(lat_acc * r)) and no more than any of the three pieces (incoming line,
+    arc, outgoing line) allows with its climb / sink limits.  ``limits`` apply to the
+    incoming line and the arc, ``next_limits`` (default ``limits``) to the outgoing line."""
+    nl = limits if next_limits is None else next_limits
+    p1, arc, p2 = corner_blend(prev_ned, corner_ned, next_ned, radius_m)
+    if arc is None:
+        return CornerPlan(p1, None, p2, 0.0)
+    a = np.asarray(prev_ned, dtype=float)
+    b = np.asarray(corner_ned, dtype=float)
+    c = np.asarray(next_ned, dtype=float)
+    v = corner_speed_mps(arc.radius_m, limits.v_cr_mps, lat_acc_mps2)
+    v = min(v, nl.v_cr_mps)
+    for (h, dz, lim) in (
+        (float(np.hypot(*(b[:2] - a[:2]))), float(b[2] - a[2]), limits),
+        (arc.horizontal_length_m, float(arc.end_ned[2] - arc.start_ned[2]), limits),
+        (float(np.hypot(*(c[:2] - b[:2]))), float(c[2] - b[2]), nl),
+    ):
+        v = min(v, horizontal_speed_limit_mps(h, dz, *_limits_tuple(lim)))
+    if not v > 0.0:
+        return CornerPlan(b.copy(), None, b.copy(), 0.0)
+    return CornerPlan(p1, arc, p2, v)
+
+
+def _limits_tuple(lim: SpeedLimits) -> tuple[float, float, float]:
+    return lim.v_cr_mps, lim.climb_rate_mps, lim.sink_rate_mps
+
+
+def _path_from_horizontal(start: np.ndarray, end: np.ndarray, v_h: float) -> float:
+    """Path speed of a straight line start -> end whose horizontal speed is ``v_h``."""
+    if v_h <= 0.0:
+        return 0.0
+    d = end - start
+    h = float(np.hypot(d[0], d[1]))
+    length = float(np.linalg.norm(d))
+    if h <= 0.0:
+        return 0.0
+    return v_h * length / h
+
+
+def corner_leg_segments(
+    start_ned: Sequence[float],
+    end_ned: Sequence[float],
+    plan: CornerPlan | None = None,
+    v_start_h_mps: float = 0.0,
+    limits: SpeedLimits = SpeedLimits(),
+    ramp: str | Ramp = "cos",
+    t_alter_up_s: float = 6.0,
+    t_alter_down_s: float = 6.0,
+    yaw_rad: float = 0.0,
+    yaw_target_ne: Sequence[float] | None = None,
+) -> list[Segment]:
+    """Segments of one leg of a fly-through path, from ``start_ned`` towards the point
+    ``end_ned`` (NED m), entered at horizontal speed ``v_start_h_mps`` (m/s; the corner speed
+    of the previous corner, 0 from rest).
+
+    * ``plan`` with an arc (from ``plan_corner(start, end, next, ...)``): Line(start -> B')
+      ending at the corner speed, then the Arc(B' -> B'') at that constant speed.
+    * otherwise: Line(start -> end) stopping at ``end``.
+
+    Speeds are horizontal: the lines' path speeds are chosen so the horizontal velocity is
+    continuous through the corner.  The down velocity is continuous too when both legs have
+    the same gradient; otherwise it changes step-wise at B' / B'' (altitude is interpolated
+    linearly along each piece), and the acceleration steps by the centripetal v^2 / r at the
+    tangent points (inherent to line-arc blends).  Yaw: fixed ``yaw_rad``, or pointing at
+    ``yaw_target_ne`` (north, east m) on lines and arcs when given.
+    """
+    s = _check_vec("start_ned", start_ned, 3)
+    e = _check_vec("end_ned", end_ned, 3)
+    v_in = _check_nonneg("v_start_h_mps", v_start_h_mps)
+    lim = _limits_tuple(limits)
+    yaw = _check_finite("yaw_rad", yaw_rad)
+    kw = dict(ramp=ramp, t_alter_up_s=t_alter_up_s, t_alter_down_s=t_alter_down_s)
+    if plan is None or plan.arc is None:
+        line = Line(s, e, *lim, **kw, yaw_rad=yaw, v_start_mps=_path_from_horizontal(s, e, v_in),
+                    yaw_target_ne=yaw_target_ne)
+        return [line]
+    arc = plan.arc
+    v_c = plan.speed_mps
+    line = Line(
+        s,
+        arc.start_ned,
+        *lim,
+        **kw,
+        yaw_rad=yaw,
+        v_start_mps=_path_from_horizontal(s, arc.start_ned, v_in),
+        v_end_mps=_path_from_horizontal(s, arc.start_ned, v_c),
+        yaw_target_ne=yaw_target_ne,
+    )
+    dz = float(arc.end_ned[2] - arc.start_ned[2])
+    length = math.hypot(arc.horizontal_length_m, dz)
+    v_arc = v_c * length / arc.horizontal_length_m
+    seg_arc = Arc(
+        line.end_position_ned,
+        arc.center_ne,
+        arc.angle_rad,
+        arc.dir,
+        v_cr_mps=v_c,
+        **kw,
+        end_down_m=float(arc.end_ned[2]),
+        climb_rate_mps=lim[1],
+        sink_rate_mps=lim[2],
+        yaw_mode="fixed" if yaw_target_ne is None else "target",
+        target_ne=yaw_target_ne,
+        yaw_rad=yaw,
+        v_start_mps=v_arc,
+        v_end_mps=v_arc,
+    )
+    return [line, seg_arc]
+
+
+# --------------------------------------------------------------------------------------
 # trajectory
 # --------------------------------------------------------------------------------------
 class Trajectory:
@@ -715,7 +1089,9 @@ class Trajectory:
         self.segments = segs
         durs = np.array([seg.duration_s for seg in segs], dtype=float)
         self.end_times_s = np.cumsum(durs)
-        self.start_times_s = self.end_times_s - durs
+        # each segment starts exactly where the previous one ends (no rounding gap, which
+        # matters for segments chained at speed)
+        self.start_times_s = np.concatenate([[0.0], self.end_times_s[:-1]])
 
     @property
     def duration_s(self) -> float:
@@ -841,10 +1217,63 @@ class TrajectoryBuilder:
         self._yaw = float(seg.end_yaw_rad)
         return self
 
-    def line_to(self, end_ned: Sequence[float], **overrides) -> TrajectoryBuilder:
-        """Straight line from the current point to ``end_ned`` (NED m)."""
+    def line_to(
+        self,
+        end_ned: Sequence[float],
+        yaw_target_ne: Sequence[float] | None = None,
+        **overrides,
+    ) -> TrajectoryBuilder:
+        """Straight line from the current point to ``end_ned`` (NED m), from rest to rest.
+        ``yaw_target_ne`` (north, east m): point the nose at it (see ``Line``).  Use
+        ``path`` for fly-through corners."""
         p = self._params("line_to", overrides)
-        return self._push(Line(self._pos, end_ned, **p))
+        return self._push(Line(self._pos, end_ned, **p, yaw_target_ne=yaw_target_ne))
+
+    def path(
+        self,
+        points: Sequence[Sequence[float]],
+        corner_radius_m: float = 0.0,
+        corner_lat_acc_mps2: float = 2.5,
+        yaw_target_ne: Sequence[float] | None = None,
+        **overrides,
+    ) -> TrajectoryBuilder:
+        """Fly from the current point through ``points`` (NED m) and stop at the last one.
+
+        With ``corner_radius_m`` > 0 every intermediate point is a fly-through corner:
+        Line + tangent Arc + Line (``plan_corner`` / ``corner_leg_segments``), flown at the
+        constant horizontal corner speed min(v_cr, sqrt(corner_lat_acc_mps2 * r)) (m/s,
+        m/s^2), lines ramping to / from that speed.  The radius is reduced where a leg is
+        too short (tangent distance <= half of each adjacent leg); a turn < 1 deg or
+        > 175 deg stops at the point.  With radius 0 the path stops at every point (like
+        repeated ``line_to``).  Overrides as for ``line_to``; yaw fixed or at
+        ``yaw_target_ne``.
+        """
+        p = self._params("path", overrides)
+        radius = _check_nonneg("corner_radius_m", corner_radius_m)
+        lat_acc = _check_positive("corner_lat_acc_mps2", corner_lat_acc_mps2)
+        limits = SpeedLimits(p["v_cr_mps"], p["climb_rate_mps"], p["sink_rate_mps"])
+        pts = [_check_vec(f"points[{i}]", q, 3) for i, q in enumerate(points)]
+        v_in = 0.0
+        for k, b in enumerate(pts):
+            plan = None
+            if radius > 0.0 and k + 1 < len(pts):
+                plan = plan_corner(self._pos, b, pts[k + 1], radius, limits, None, lat_acc)
+            segs = corner_leg_segments(
+                self._pos,
+                b,
+                plan,
+                v_in,
+                limits,
+                p["ramp"],
+                p["t_alter_up_s"],
+                p["t_alter_down_s"],
+                p["yaw_rad"],
+                yaw_target_ne,
+            )
+            for seg in segs:
+                self._push(seg)
+            v_in = plan.speed_mps if plan is not None and plan.arc is not None else 0.0
+        return self
 
     def line_by(self, d_north: float, d_east: float, d_up: float, **overrides) -> TrajectoryBuilder:
         """Straight line by a relative offset (m north, m east, m UP)."""

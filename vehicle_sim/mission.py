@@ -1,0 +1,1029 @@
+"""MAVLink missions flown "the fixed-wing way": mission items -> trajectory segments.
+
+Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT; no MAVLink import
+here) are turned into legs of ``vehicle_sim.trajectory`` segments (Puls & Hein, IROS 2010,
+section VI.C: lines, arcs and (geocentric) circles flown with a velocity ramp).  One leg
+builder (``_Planner``, a generator of ``_Step``) is shared by
+
+* ``MissionNavigator``: executes a mission online; the vehicle calls ``sample`` at 100 Hz
+  in blocks of increasing times, legs are built lazily when the previous one ends, starting
+  from the previous leg's end point;
+* ``legs_preview``: the whole mission's nominal trajectory offline (ground-station display).
+
+For the same start both produce the same desired state S_d (when the vehicle follows well
+enough that no acceptance gate has to wait, see below).
+
+Conventions: local NED metres relative to home (x north, y east, z down), compass radians
+(0 = north, clockwise positive), times in seconds of the simulator clock.  Geodetic <-> NED
+with ``vehicle_sim.geo`` (pymap3d tangent plane at home).
+
+Frames: 0 GLOBAL / 5 GLOBAL_INT (alt AMSL), 3 GLOBAL_RELATIVE_ALT / 6 ..._INT (alt above
+home), 2 MISSION (no position; DO_*/CONDITION_* and NAV items without position), 1 LOCAL_NED:
+then the position fields hold NED metres relative to home: ``lat_deg`` = x north,
+``lon_deg`` = y east, ``alt_m`` = z DOWN (MAVLink convention for LOCAL_NED).
+Lat/lon 0/0 (or NaN where accepted) on a NAV item means "the current position" (the end of
+the previous leg), as PX4 treats it.
+
+Behaviour per command (decisions where MAVLink leaves room):
+
+* NAV_WAYPOINT: line from the previous end point (3D, v_cr horizontally, climb/sink rate
+  vertically).  If p3 > 0, p1 == 0 and the next NAV item is also a NAV_WAYPOINT the corner
+  is flown through (``trajectory.plan_corner``, radius p3, corner speed
+  min(v_cr, sqrt(corner_lat_acc * r))); otherwise the waypoint stops, waits until the
+  vehicle is within the acceptance radius (p2, or the setting if p2 <= 0; 3D distance), then
+  holds p1 s.  p4 (deg, NaN = keep) sets the yaw for the leg to the waypoint and after.
+* "reached" is reported when the item is complete (PX4 semantics: after the hold time; a
+  fly-through waypoint at the end of its corner arc; a loiter after its turns).
+* NAV_LOITER_TURNS: line to the circle's entry point (nearest point on the circle; north of
+  the centre when the vehicle is at the centre), then |p1| turns of radius |p3|, clockwise
+  if p3 > 0; lat/lon 0 (or NaN) = around the current position, alt NaN = current altitude.
+  Circle speed min(v_cr, sqrt(corner_lat_acc * r)).  With a ROI within 1 m of the centre the
+  circle is geocentric (nose at the centre), with a ROI elsewhere the nose points at the
+  ROI, else the yaw is kept.
+* NAV_LOITER_TIME: like LOITER_TURNS but for p1 s (circle turns chosen so the circle lasts
+  about p1 s); p3 == 0: go to the point and hold p1 s.
+* NAV_LOITER_UNLIM: go to the point and hold forever (online); 0 s hold in the preview.
+* NAV_TAKEOFF: vertical climb at the climb rate to the item altitude (takeoff_alt_m if 0 or
+  NaN) if below it, else complete at once.  Starting on the ground with no NAV_TAKEOFF as
+  first NAV item inserts a takeoff to takeoff_alt_m (no events of its own).
+* NAV_LAND: line to the land point at the current altitude (skipped within the acceptance
+  radius or for lat/lon 0/NaN), then a vertical descent at land_speed_mps to 2 m below the
+  ground (home altitude).  ``wants_land`` is True during the whole land leg, ``landing``
+  from the start of the descent.  The vehicle detects touchdown and calls
+  ``notify_landed``; then "reached" (land item) and "finished" are reported (by the next
+  ``sample``).  NAV_RETURN_TO_LAUNCH: climb vertically to rtl_return_alt_m if lower, line
+  to above home, then land as NAV_LAND.
+* NAV_ARC_WAYPOINT: arc from the previous end point to the item position sweeping p1 deg
+  (> 0 clockwise), flown as a (helical) ``Arc`` that stops at the end.
+* NAV_DELAY: hold p1 s.
+* DO_* / CONDITION_*: take effect when reached (reported "current" and "reached" at the
+  start time of the following leg).  DO_JUMP: jump to seq p1 p2 times (p2 = -1: forever,
+  capped at ``DO_JUMP_FOREVER_CAP`` jumps so the preview is finite).  DO_CHANGE_SPEED: p1 0/1
+  ground speed -> v_cr, 2 climb rate, 3 sink rate; p2 m/s, -1 no change, -2 back to the
+  setting.  CONDITION_YAW: sets the yaw for the following legs (absolute p1 deg, or relative
+  if p4 == 1 with direction p3 -1 ccw / else cw); yaw steps at the next leg start.
+  DO_SET_ROI_LOCATION / DO_SET_ROI (p1 == 3 or a position given; p1 == 0 without position
+  clears) / DO_SET_ROI_NONE: while a ROI is set the nose points at it from the desired
+  position on lines, arcs, circles and holds (overrides waypoint and CONDITION_YAW yaw).
+* End of the mission without land / RTL: hold at the last position, ``finished``.
+
+Acceptance gates (online only): stopping waypoints and takeoffs complete when the
+trajectory has ended *and* the vehicle is within the acceptance radius.  If the vehicle is
+inside when the trajectory ends, the next leg starts exactly at the end time (so the online
+S_d equals the preview); otherwise the desired state holds at the point and the next leg
+starts at the first sample time at which the vehicle is inside.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+from . import trajectory as tj
+from .geo import geodetic_to_ned
+
+__all__ = [
+    "MAV_FRAME_GLOBAL",
+    "MAV_FRAME_LOCAL_NED",
+    "MAV_FRAME_MISSION",
+    "MAV_FRAME_GLOBAL_RELATIVE_ALT",
+    "MAV_FRAME_GLOBAL_INT",
+    "MAV_FRAME_GLOBAL_RELATIVE_ALT_INT",
+    "MAV_CMD_NAV_WAYPOINT",
+    "MAV_CMD_NAV_LOITER_UNLIM",
+    "MAV_CMD_NAV_LOITER_TURNS",
+    "MAV_CMD_NAV_LOITER_TIME",
+    "MAV_CMD_NAV_RETURN_TO_LAUNCH",
+    "MAV_CMD_NAV_LAND",
+    "MAV_CMD_NAV_TAKEOFF",
+    "MAV_CMD_NAV_ARC_WAYPOINT",
+    "MAV_CMD_NAV_DELAY",
+    "MAV_CMD_CONDITION_YAW",
+    "MAV_CMD_DO_JUMP",
+    "MAV_CMD_DO_CHANGE_SPEED",
+    "MAV_CMD_DO_SET_ROI_LOCATION",
+    "MAV_CMD_DO_SET_ROI_NONE",
+    "MAV_CMD_DO_SET_ROI",
+    "SUPPORTED_COMMANDS",
+    "SUPPORTED_FRAMES",
+    "NAV_COMMANDS",
+    "DO_JUMP_FOREVER_CAP",
+    "LAND_BELOW_GROUND_M",
+    "ROI_CENTRE_TOLERANCE_M",
+    "MissionResult",
+    "MissionIssue",
+    "MissionItem",
+    "MissionEvent",
+    "NavigatorSettings",
+    "MissionNavigator",
+    "validate_mission",
+    "legs_preview",
+]
+
+# MAV_FRAME
+MAV_FRAME_GLOBAL = 0
+MAV_FRAME_LOCAL_NED = 1
+MAV_FRAME_MISSION = 2
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+MAV_FRAME_GLOBAL_INT = 5
+MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
+
+# MAV_CMD
+MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_NAV_LOITER_UNLIM = 17
+MAV_CMD_NAV_LOITER_TURNS = 18
+MAV_CMD_NAV_LOITER_TIME = 19
+MAV_CMD_NAV_RETURN_TO_LAUNCH = 20
+MAV_CMD_NAV_LAND = 21
+MAV_CMD_NAV_TAKEOFF = 22
+MAV_CMD_NAV_ARC_WAYPOINT = 36
+MAV_CMD_NAV_DELAY = 93
+MAV_CMD_CONDITION_YAW = 115
+MAV_CMD_DO_JUMP = 177
+MAV_CMD_DO_CHANGE_SPEED = 178
+MAV_CMD_DO_SET_ROI_LOCATION = 195
+MAV_CMD_DO_SET_ROI_NONE = 197
+MAV_CMD_DO_SET_ROI = 201
+
+NAV_COMMANDS: frozenset[int] = frozenset(
+    {
+        MAV_CMD_NAV_WAYPOINT,
+        MAV_CMD_NAV_LOITER_UNLIM,
+        MAV_CMD_NAV_LOITER_TURNS,
+        MAV_CMD_NAV_LOITER_TIME,
+        MAV_CMD_NAV_RETURN_TO_LAUNCH,
+        MAV_CMD_NAV_LAND,
+        MAV_CMD_NAV_TAKEOFF,
+        MAV_CMD_NAV_ARC_WAYPOINT,
+        MAV_CMD_NAV_DELAY,
+    }
+)
+SUPPORTED_COMMANDS: frozenset[int] = NAV_COMMANDS | {
+    MAV_CMD_CONDITION_YAW,
+    MAV_CMD_DO_JUMP,
+    MAV_CMD_DO_CHANGE_SPEED,
+    MAV_CMD_DO_SET_ROI_LOCATION,
+    MAV_CMD_DO_SET_ROI_NONE,
+    MAV_CMD_DO_SET_ROI,
+}
+_GLOBAL_FRAMES = frozenset(
+    {
+        MAV_FRAME_GLOBAL,
+        MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        MAV_FRAME_GLOBAL_INT,
+        MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    }
+)
+_POSITION_FRAMES = _GLOBAL_FRAMES | {MAV_FRAME_LOCAL_NED}
+SUPPORTED_FRAMES: frozenset[int] = _POSITION_FRAMES | {MAV_FRAME_MISSION}
+# commands whose item carries a position (frame must be a position frame)
+_POSITION_COMMANDS = frozenset(
+    {
+        MAV_CMD_NAV_WAYPOINT,
+        MAV_CMD_NAV_LOITER_UNLIM,
+        MAV_CMD_NAV_LOITER_TURNS,
+        MAV_CMD_NAV_LOITER_TIME,
+        MAV_CMD_NAV_LAND,
+        MAV_CMD_NAV_ARC_WAYPOINT,
+        MAV_CMD_DO_SET_ROI_LOCATION,
+    }
+)
+
+#: DO_JUMP with repeat count -1 ("forever") jumps at most this many times.
+DO_JUMP_FOREVER_CAP = 100
+#: the land descent aims this far below the ground (home altitude) so the vehicle presses on.
+LAND_BELOW_GROUND_M = 2.0
+#: a ROI this close (horizontally, m) to a loiter centre makes the circle geocentric.
+ROI_CENTRE_TOLERANCE_M = 1.0
+_MAX_DO_ITEMS_PER_ADVANCE = 100_000
+
+
+class MissionResult(IntEnum):
+    """MAV_MISSION_RESULT values (the MAVLink enum's numbers) used as validation reasons."""
+
+    ACCEPTED = 0
+    ERROR = 1
+    UNSUPPORTED_FRAME = 2
+    UNSUPPORTED = 3
+    NO_SPACE = 4
+    INVALID = 5
+    INVALID_PARAM1 = 6
+    INVALID_PARAM2 = 7
+    INVALID_PARAM3 = 8
+    INVALID_PARAM4 = 9
+    INVALID_PARAM5_X = 10
+    INVALID_PARAM6_Y = 11
+    INVALID_PARAM7 = 12
+    INVALID_SEQUENCE = 13
+    DENIED = 14
+
+    @property
+    def mavlink_name(self) -> str:
+        """The MAVLink enum entry name, e.g. "MAV_MISSION_INVALID_PARAM5_X"."""
+        return "MAV_MISSION_" + self.name
+
+
+_PARAM_RESULT = {
+    1: MissionResult.INVALID_PARAM1,
+    2: MissionResult.INVALID_PARAM2,
+    3: MissionResult.INVALID_PARAM3,
+    4: MissionResult.INVALID_PARAM4,
+    5: MissionResult.INVALID_PARAM5_X,
+    6: MissionResult.INVALID_PARAM6_Y,
+    7: MissionResult.INVALID_PARAM7,
+}
+
+
+class MissionIssue(tuple):
+    """One validation error: a 2-tuple ``(seq, reason)`` (reason a ``MissionResult``) with an
+    extra human-readable ``message`` attribute."""
+
+    def __new__(cls, seq: int, reason: MissionResult, message: str = "") -> MissionIssue:
+        self = super().__new__(cls, (int(seq), MissionResult(reason)))
+        self.message = message
+        return self
+
+    @property
+    def seq(self) -> int:
+        return self[0]
+
+    @property
+    def reason(self) -> MissionResult:
+        return self[1]
+
+    def __repr__(self) -> str:
+        return f"MissionIssue(seq={self.seq}, reason={self.reason.name}, {self.message!r})"
+
+
+@dataclass
+class MissionItem:
+    """One mission item.  ``lat_deg`` / ``lon_deg`` are degrees (already converted from the
+    1e7 integers) in global frames, metres north / east in LOCAL_NED; ``alt_m`` is metres in
+    the frame's altitude reference (AMSL, above home, or z down for LOCAL_NED)."""
+
+    seq: int
+    command: int
+    frame: int
+    param1: float
+    param2: float
+    param3: float
+    param4: float
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+    autocontinue: bool = True
+
+
+class MissionEvent(NamedTuple):
+    """``kind``: "current" (seq became current), "reached" (item complete: for
+    MISSION_ITEM_REACHED) or "finished" (mission over); ``t_s``: simulator time (s)."""
+
+    kind: str
+    seq: int
+    t_s: float
+
+
+class NavigatorSettings(NamedTuple):
+    """Navigator defaults: speeds m/s (``v_cr_mps`` horizontal cruise), ramp name and ramp
+    time ``t_alter_s`` (s), altitudes m above home, acceptance radius m, corner / circle
+    lateral acceleration limit m/s^2."""
+
+    v_cr_mps: float = 5.0
+    climb_rate_mps: float = 2.0
+    sink_rate_mps: float = 1.5
+    land_speed_mps: float = 0.7
+    ramp: str = "cos"
+    t_alter_s: float = 3.0
+    takeoff_alt_m: float = 2.5
+    rtl_return_alt_m: float = 30.0
+    acceptance_radius_m: float = 0.5
+    corner_lat_acc_mps2: float = 2.5
+
+
+# --------------------------------------------------------------------------------------
+# validation
+# --------------------------------------------------------------------------------------
+def _is_int(x: float) -> bool:
+    return math.isfinite(x) and float(x).is_integer()
+
+
+def _latlon_given(it: MissionItem) -> bool:
+    """True unless lat/lon are 0/0 or NaN ("use the current position")."""
+    if math.isnan(it.lat_deg) or math.isnan(it.lon_deg):
+        return False
+    return not (it.lat_deg == 0.0 and it.lon_deg == 0.0)
+
+
+def _roi_kind(it: MissionItem) -> str:
+    """For ROI commands: "location", "none" or "invalid"."""
+    if it.command == MAV_CMD_DO_SET_ROI_LOCATION:
+        return "location"
+    if it.command == MAV_CMD_DO_SET_ROI_NONE:
+        return "none"
+    if it.param1 == 3 or _latlon_given(it):
+        return "location"
+    if it.param1 == 0:
+        return "none"
+    return "invalid"
+
+
+def _item_issues(it: MissionItem, n_items: int) -> list[MissionIssue]:
+    out: list[MissionIssue] = []
+    seq = it.seq
+
+    def bad(k: int, msg: str) -> None:
+        out.append(MissionIssue(seq, _PARAM_RESULT[k], msg))
+
+    if it.command not in SUPPORTED_COMMANDS:
+        return [MissionIssue(seq, MissionResult.UNSUPPORTED, f"command {it.command} unsupported")]
+    if it.frame not in SUPPORTED_FRAMES:
+        return [MissionIssue(seq, MissionResult.UNSUPPORTED_FRAME, f"frame {it.frame}")]
+    vals = [it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
+    for k, v in enumerate(vals, start=1):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            bad(k, f"param{k} is not a number")
+    if out:
+        return out
+    for k, v in enumerate(vals, start=1):
+        if math.isinf(v):
+            bad(k, f"param{k} is infinite")
+    if out:
+        return out
+    cmd = it.command
+    p1, p2, p3, p4 = it.param1, it.param2, it.param3, it.param4
+    needs_pos = cmd in _POSITION_COMMANDS or (
+        cmd == MAV_CMD_DO_SET_ROI and _roi_kind(it) == "location"
+    )
+    if needs_pos and it.frame not in _POSITION_FRAMES:
+        return [MissionIssue(seq, MissionResult.UNSUPPORTED_FRAME, "position needs a frame")]
+
+    # position (params 5..7)
+    optional_pos = cmd in (
+        MAV_CMD_NAV_LOITER_UNLIM,
+        MAV_CMD_NAV_LOITER_TURNS,
+        MAV_CMD_NAV_LOITER_TIME,
+        MAV_CMD_NAV_LAND,
+    )
+    if needs_pos:
+        pos_used = not optional_pos or _latlon_given(it)
+        if pos_used:
+            if math.isnan(it.lat_deg):
+                bad(5, "x / latitude is NaN")
+            elif it.frame in _GLOBAL_FRAMES and abs(it.lat_deg) > 90.0:
+                bad(5, "latitude out of range")
+            if math.isnan(it.lon_deg):
+                bad(6, "y / longitude is NaN")
+            elif it.frame in _GLOBAL_FRAMES and abs(it.lon_deg) > 180.0:
+                bad(6, "longitude out of range")
+        if math.isnan(it.alt_m) and cmd in (
+            MAV_CMD_NAV_WAYPOINT,
+            MAV_CMD_NAV_ARC_WAYPOINT,
+            MAV_CMD_DO_SET_ROI_LOCATION,
+            MAV_CMD_DO_SET_ROI,
+        ):
+            bad(7, "altitude is NaN")
+
+    def nonneg(k: int, v: float, what: str) -> None:
+        if math.isnan(v) or v < 0.0:
+            bad(k, f"{what} must be >= 0 (got {v})")
+
+    if cmd == MAV_CMD_NAV_WAYPOINT:
+        nonneg(1, p1, "hold time")
+        if math.isnan(p2):
+            bad(2, "acceptance radius is NaN")
+        if math.isnan(p3):
+            bad(3, "pass radius is NaN")
+    elif cmd == MAV_CMD_NAV_LOITER_TURNS:
+        if math.isnan(p1) or p1 <= 0.0:
+            bad(1, f"turns must be > 0 (got {p1})")
+        if math.isnan(p3) or p3 == 0.0:
+            bad(3, f"radius must be non-zero (got {p3})")
+    elif cmd == MAV_CMD_NAV_LOITER_TIME:
+        nonneg(1, p1, "loiter time")
+        if math.isnan(p3):
+            bad(3, "radius is NaN")
+    elif cmd == MAV_CMD_NAV_TAKEOFF:
+        if not math.isnan(it.alt_m) and it.frame in (
+            MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        ) and it.alt_m < 0.0:
+            bad(7, "takeoff altitude below home")
+    elif cmd == MAV_CMD_NAV_ARC_WAYPOINT:
+        if math.isnan(p1) or p1 == 0.0 or abs(p1) >= 360.0:
+            bad(1, f"arc angle must be in (-360, 0) or (0, 360) deg (got {p1})")
+    elif cmd == MAV_CMD_NAV_DELAY:
+        nonneg(1, p1, "delay (time-of-day delays unsupported)")
+    elif cmd == MAV_CMD_DO_JUMP:
+        if not _is_int(p1) or not 0 <= p1 < n_items:
+            bad(1, f"jump target {p1} is not a mission seq")
+        if not _is_int(p2) or p2 < -1:
+            bad(2, f"repeat count must be an integer >= -1 (got {p2})")
+    elif cmd == MAV_CMD_DO_CHANGE_SPEED:
+        if p1 not in (0, 1, 2, 3):
+            bad(1, f"speed type {p1} unsupported")
+        if not (p2 > 0.0 or p2 in (-1.0, -2.0)):
+            bad(2, f"speed must be > 0, -1 or -2 (got {p2})")
+    elif cmd == MAV_CMD_CONDITION_YAW:
+        if math.isnan(p1):
+            bad(1, "yaw angle is NaN")
+        if math.isnan(p2) or p2 < 0.0:
+            bad(2, "yaw rate must be >= 0")
+        if p3 not in (-1, 0, 1):
+            bad(3, "direction must be -1, 0 or 1")
+        if p4 not in (0, 1):
+            bad(4, "relative must be 0 or 1")
+    elif cmd == MAV_CMD_DO_SET_ROI:
+        if _roi_kind(it) == "invalid":
+            bad(1, f"ROI mode {p1} unsupported")
+    return out
+
+
+def validate_mission(items: Sequence[MissionItem]) -> list[MissionIssue]:
+    """Check a mission before accepting an upload.  Returns the errors, empty if the
+    mission is fine.  Each is a ``MissionIssue`` = ``(seq, reason)`` with
+    ``reason`` a ``MissionResult`` (MAV_MISSION_RESULT number) and a ``message``:
+
+    * unsupported command -> UNSUPPORTED; unsupported frame (or a frame without position for
+      a command that needs one) -> UNSUPPORTED_FRAME;
+    * non-finite (inf; NaN where a value is needed) or invalid param k -> INVALID_PARAMk
+      (k = 5 / 6 / 7 for x-latitude / y-longitude / z-altitude; latitude outside +-90 deg ->
+      INVALID_PARAM5_X, longitude outside +-180 deg -> INVALID_PARAM6_Y);
+    * ``items[i].seq != i`` -> INVALID_SEQUENCE.
+
+    NaN is accepted for yaw (param 4 of NAV items: keep the yaw), for lat/lon of
+    LOITER_*/LAND (current position; so are 0/0) and for their altitude (current altitude)
+    and the takeoff altitude (default).  Parameters a command does not use are ignored.
+    """
+    issues: list[MissionIssue] = []
+    n = len(items)
+    for i, it in enumerate(items):
+        if it.seq != i:
+            issues.append(MissionIssue(it.seq, MissionResult.INVALID_SEQUENCE, f"expected {i}"))
+            continue
+        issues.extend(_item_issues(it, n))
+    return issues
+
+
+# --------------------------------------------------------------------------------------
+# leg builder (shared by the online navigator and the offline preview)
+# --------------------------------------------------------------------------------------
+@dataclass
+class _Step:
+    """A piece of the mission timeline: ``segments`` flown from the step start.
+
+    ``pre_events`` are (kind, seq) reported at the step start, ``post_events`` at its end.
+    ``gate`` = (point NED, radius m): online, the step ends only once the vehicle is within
+    the radius.  ``forever``: online the step never ends by itself (desired state holds its
+    end).  ``land``: a land / RTL step, ``descent_index`` its descent segment."""
+
+    seq: int
+    segments: list[tj.Segment]
+    pre_events: list[tuple[str, int]] = field(default_factory=list)
+    post_events: list[tuple[str, int]] = field(default_factory=list)
+    gate: tuple[np.ndarray, float] | None = None
+    forever: bool = False
+    land: bool = False
+    descent_index: int | None = None
+    v_out: float = 0.0  # horizontal speed at the end (> 0 after a fly-through corner arc)
+
+
+@dataclass
+class _Cursor:
+    """Mission execution state that DO_* items change (copied for look-ahead)."""
+
+    idx: int
+    v_cr: float
+    climb: float
+    sink: float
+    yaw: float
+    roi_ned: np.ndarray | None = None
+    jumps: dict[int, int] = field(default_factory=dict)
+
+
+class _Planner:
+    """Builds the mission's steps lazily (``steps`` is a generator)."""
+
+    def __init__(
+        self,
+        items: Sequence[MissionItem],
+        home: tuple[float, float, float],
+        settings: NavigatorSettings,
+    ) -> None:
+        self.items = list(items)
+        self.home = (float(home[0]), float(home[1]), float(home[2]))
+        self.s = settings
+
+    # ---------------------------------------------------------------- geometry helpers
+    def _to_ned(self, it: MissionItem, cur: np.ndarray) -> np.ndarray:
+        """Item position in NED m; lat/lon 0/0 or NaN -> current horizontal position, alt NaN
+        -> current down."""
+        if it.frame == MAV_FRAME_LOCAL_NED:
+            n = cur[0] if math.isnan(it.lat_deg) else it.lat_deg
+            e = cur[1] if math.isnan(it.lon_deg) else it.lon_deg
+            d = cur[2] if math.isnan(it.alt_m) else it.alt_m
+            return np.array([n, e, d], dtype=float)
+        lat0, lon0, alt0 = self.home
+        if math.isnan(it.alt_m):
+            alt_amsl = None
+        elif it.frame in (MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT):
+            alt_amsl = it.alt_m
+        else:
+            alt_amsl = alt0 + it.alt_m
+        if _latlon_given(it):
+            n, e, d = geodetic_to_ned(
+                it.lat_deg, it.lon_deg, alt0 if alt_amsl is None else alt_amsl, lat0, lon0, alt0
+            )
+            p = np.array([n, e, d])
+        else:
+            p = np.array([cur[0], cur[1], 0.0 if alt_amsl is None else alt0 - alt_amsl])
+        if alt_amsl is None:
+            p[2] = cur[2]
+        return p
+
+    def _alt_above_home(self, it: MissionItem) -> float:
+        if it.frame == MAV_FRAME_LOCAL_NED:
+            return -it.alt_m
+        if it.frame in (MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT):
+            return it.alt_m - self.home[2]
+        return it.alt_m
+
+    def _limits(self, cur: _Cursor) -> tj.SpeedLimits:
+        return tj.SpeedLimits(cur.v_cr, cur.climb, cur.sink)
+
+    def _kw(self) -> dict:
+        t = self.s.t_alter_s
+        return dict(ramp=self.s.ramp, t_alter_up_s=t, t_alter_down_s=t)
+
+    def _roi_ne(self, cur: _Cursor) -> np.ndarray | None:
+        return None if cur.roi_ned is None else cur.roi_ned[:2].copy()
+
+    def _hold_yaw(self, cur: _Cursor, pos: np.ndarray) -> float:
+        roi = self._roi_ne(cur)
+        if roi is not None and float(np.hypot(*(roi - pos[:2]))) > 1e-6:
+            return tj.bearing_rad(pos[:2], roi)
+        return cur.yaw
+
+    def _line(self, cur: _Cursor, a: np.ndarray, b: np.ndarray, v_cr: float | None = None,
+              climb: float | None = None, sink: float | None = None) -> tj.Line:
+        return tj.Line(
+            a,
+            b,
+            v_cr_mps=cur.v_cr if v_cr is None else v_cr,
+            climb_rate_mps=cur.climb if climb is None else climb,
+            sink_rate_mps=cur.sink if sink is None else sink,
+            **self._kw(),
+            yaw_rad=cur.yaw,
+            yaw_target_ne=self._roi_ne(cur),
+        )
+
+    def _hold(self, cur: _Cursor, pos: np.ndarray, duration: float) -> tj.Hold:
+        return tj.Hold(pos, duration, self._hold_yaw(cur, pos))
+
+    # ---------------------------------------------------------------- DO items
+    def _advance(self, cur: _Cursor) -> tuple[int | None, list[tuple[str, int]]]:
+        """Execute DO_* / CONDITION_* items from ``cur.idx`` on; return the index of the next
+        NAV item (None at the end of the mission) and the events of the executed items."""
+        events: list[tuple[str, int]] = []
+        for _ in range(_MAX_DO_ITEMS_PER_ADVANCE):
+            if cur.idx >= len(self.items):
+                return None, events
+            it = self.items[cur.idx]
+            if it.command in NAV_COMMANDS:
+                return cur.idx, events
+            events += [("current", it.seq), ("reached", it.seq)]
+            nxt = cur.idx + 1
+            if it.command == MAV_CMD_DO_JUMP:
+                repeat = int(it.param2)
+                if repeat < 0:
+                    repeat = DO_JUMP_FOREVER_CAP
+                done = cur.jumps.get(cur.idx, 0)
+                if done < repeat:
+                    cur.jumps[cur.idx] = done + 1
+                    nxt = int(it.param1)
+            elif it.command == MAV_CMD_DO_CHANGE_SPEED:
+                v = it.param2
+                kind = int(it.param1)
+                name = {0: "v_cr", 1: "v_cr", 2: "climb", 3: "sink"}[kind]
+                default = {"v_cr": self.s.v_cr_mps, "climb": self.s.climb_rate_mps,
+                           "sink": self.s.sink_rate_mps}[name]
+                if v > 0.0:
+                    setattr(cur, name, float(v))
+                elif v == -2.0:
+                    setattr(cur, name, default)
+            elif it.command == MAV_CMD_CONDITION_YAW:
+                ang = math.radians(it.param1)
+                if it.param4 == 1:
+                    sign = -1.0 if it.param3 == -1 else 1.0
+                    cur.yaw = float(tj.wrap_angle(cur.yaw + sign * ang))
+                else:
+                    cur.yaw = float(tj.wrap_angle(ang))
+            elif it.command in (
+                MAV_CMD_DO_SET_ROI_LOCATION,
+                MAV_CMD_DO_SET_ROI_NONE,
+                MAV_CMD_DO_SET_ROI,
+            ):
+                if _roi_kind(it) == "location":
+                    cur.roi_ned = self._to_ned(it, np.zeros(3))
+                else:
+                    cur.roi_ned = None
+            cur.idx = nxt
+        return None, events  # runaway DO loop: end of mission
+
+    def _next_waypoint(self, cur: _Cursor) -> tuple[MissionItem | None, _Cursor]:
+        """Look-ahead: the next NAV item after the current one and the cursor state then."""
+        c = copy.deepcopy(cur)
+        c.idx += 1
+        idx, _ = self._advance(c)
+        return (None if idx is None else self.items[idx]), c
+
+    # ---------------------------------------------------------------- steps
+    def steps(
+        self, seq: int, pos_ned: Sequence[float], yaw_rad: float, on_ground: bool
+    ) -> Iterator[_Step]:
+        """Generate the mission's steps from item ``seq`` with the vehicle at ``pos_ned``."""
+        s = self.s
+        pos = np.asarray(pos_ned, dtype=float).reshape(3).copy()
+        cur = _Cursor(seq, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, float(yaw_rad))
+        v_in = 0.0  # horizontal speed at the end of the previous step (fly-through corners)
+        first = True
+        last_seq = seq
+        while True:
+            idx, events = self._advance(cur)
+            if first and on_ground and idx is not None and (
+                self.items[idx].command != MAV_CMD_NAV_TAKEOFF
+            ):
+                target = pos.copy()
+                target[2] = -s.takeoff_alt_m
+                if pos[2] > target[2]:
+                    step = _Step(seq, [self._line(cur, pos, target)], events,
+                                 gate=(target, self._acc()))
+                else:
+                    step = _Step(seq, [], events)
+                yield self._finish_step(step, cur, pos)
+                pos = np.asarray(step.segments[-1].end_position_ned, dtype=float).copy()
+                cur.yaw = float(step.segments[-1].end_yaw_rad)
+                events = []
+            first = False
+            if idx is None:
+                yield self._finish_step(
+                    _Step(last_seq, [], events + [("finished", last_seq)], forever=True), cur, pos
+                )
+                return
+            it = self.items[idx]
+            last_seq = it.seq
+            events.append(("current", it.seq))
+            built = self._nav_steps(it, cur, pos, v_in)
+            built[0].pre_events = events + built[0].pre_events
+            for st in built:
+                st = self._finish_step(st, cur, pos)
+                yield st
+                pos = np.asarray(st.segments[-1].end_position_ned, dtype=float).copy()
+                # continue with the yaw the last segment ended with (no unasked yaw steps)
+                cur.yaw = float(st.segments[-1].end_yaw_rad)
+                if st.land:
+                    return
+            v_in = built[-1].v_out
+            cur.idx = idx + 1
+
+    def _acc(self, p2: float = 0.0) -> float:
+        return float(p2) if p2 > 0.0 else self.s.acceptance_radius_m
+
+    def _finish_step(self, st: _Step, cur: _Cursor, pos: np.ndarray) -> _Step:
+        """Give a step without motion a 0 s hold at ``pos`` (each step has >= 1 segment)."""
+        if not st.segments:
+            st.segments = [self._hold(cur, pos, 0.0)]
+        return st
+
+    def _apply_item_yaw(self, it: MissionItem, cur: _Cursor) -> None:
+        if not math.isnan(it.param4):
+            cur.yaw = float(tj.wrap_angle(math.radians(it.param4)))
+
+    def _nav_steps(
+        self, it: MissionItem, cur: _Cursor, pos: np.ndarray, v_in: float
+    ) -> list[_Step]:
+        s = self.s
+        cmd = it.command
+        seq = it.seq
+        reached = [("reached", seq)]
+        if cmd == MAV_CMD_NAV_WAYPOINT:
+            self._apply_item_yaw(it, cur)
+            target = self._to_ned(it, pos)
+            nxt, ncur = (None, None)
+            if it.param3 > 0.0 and it.param1 == 0.0:
+                nxt, ncur = self._next_waypoint(cur)
+            if nxt is not None and nxt.command == MAV_CMD_NAV_WAYPOINT:
+                c_pt = self._to_ned(nxt, target)
+                plan = tj.plan_corner(
+                    pos, target, c_pt, it.param3, self._limits(cur), self._limits(ncur),
+                    s.corner_lat_acc_mps2,
+                )
+                if plan.arc is not None:
+                    segs = tj.corner_leg_segments(
+                        pos, target, plan, v_in, self._limits(cur), s.ramp, s.t_alter_s,
+                        s.t_alter_s, cur.yaw, self._roi_ne(cur),
+                    )
+                    return [_Step(seq, segs, post_events=reached, v_out=plan.speed_mps)]
+            segs = tj.corner_leg_segments(
+                pos, target, None, v_in, self._limits(cur), s.ramp, s.t_alter_s, s.t_alter_s,
+                cur.yaw, self._roi_ne(cur),
+            )
+            gate = (target, self._acc(it.param2))
+            if it.param1 > 0.0:
+                return [
+                    _Step(seq, segs, gate=gate),
+                    _Step(seq, [self._hold(cur, target, it.param1)], post_events=reached),
+                ]
+            return [_Step(seq, segs, post_events=reached, gate=gate)]
+
+        if cmd == MAV_CMD_NAV_TAKEOFF:
+            self._apply_item_yaw(it, cur)
+            alt = it.alt_m
+            alt = s.takeoff_alt_m if (math.isnan(alt) or alt == 0.0) else self._alt_above_home(it)
+            target = pos.copy()
+            target[2] = -alt
+            if pos[2] > target[2]:  # below the takeoff altitude: climb
+                return [_Step(seq, [self._line(cur, pos, target)], post_events=reached,
+                              gate=(target, self._acc()))]
+            return [_Step(seq, [], post_events=reached)]
+
+        if cmd in (MAV_CMD_NAV_LOITER_UNLIM, MAV_CMD_NAV_LOITER_TIME, MAV_CMD_NAV_LOITER_TURNS):
+            self._apply_item_yaw(it, cur)
+            centre = self._to_ned(it, pos)
+            radius = abs(it.param3) if cmd != MAV_CMD_NAV_LOITER_UNLIM else 0.0
+            if radius <= 0.0:
+                line = self._line(cur, pos, centre)
+                gate = (centre, self._acc())
+                if cmd == MAV_CMD_NAV_LOITER_UNLIM:
+                    return [_Step(seq, [line], gate=gate),
+                            _Step(seq, [self._hold(cur, centre, 0.0)], forever=True)]
+                return [_Step(seq, [line], gate=gate),
+                        _Step(seq, [self._hold(cur, centre, it.param1)], post_events=reached)]
+            dir_ = 1 if it.param3 > 0 else -1
+            rel = pos[:2] - centre[:2]
+            b = tj.bearing_rad(centre[:2], pos[:2]) if float(np.hypot(*rel)) > 1e-9 else 0.0
+            entry = np.array(
+                [centre[0] + radius * math.cos(b), centre[1] + radius * math.sin(b), centre[2]]
+            )
+            line = self._line(cur, pos, entry)
+            v_circ = tj.corner_speed_mps(radius, cur.v_cr, s.corner_lat_acc_mps2)
+            if cmd == MAV_CMD_NAV_LOITER_TURNS:
+                turns = abs(it.param1)
+            else:
+                r1 = tj.get_ramp(s.ramp).integral_1
+                t_ramps = 0.0 if tj.get_ramp(s.ramp).is_step else 2.0 * s.t_alter_s
+                length = v_circ * max(it.param1 - (1.0 - r1) * t_ramps, 0.0)
+                turns = length / (2.0 * math.pi * radius)
+            steps = [_Step(seq, [line])]
+            if turns > 1e-9:
+                roi = self._roi_ne(cur)
+                kw = dict(v_cr_mps=v_circ, **self._kw(), yaw_rad=cur.yaw)
+                if roi is not None and float(np.hypot(*(roi - centre[:2]))) <= (
+                    ROI_CENTRE_TOLERANCE_M
+                ):
+                    circ = tj.GeocentricCircle(centre[:2], radius, turns, dir_, b, centre[2], **kw)
+                elif roi is not None:
+                    circ = tj.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw,
+                                     yaw_mode="target", target_ne=roi)
+                else:
+                    circ = tj.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw)
+                steps.append(_Step(seq, [circ]))
+            steps[-1].post_events = reached
+            return steps
+
+        if cmd == MAV_CMD_NAV_DELAY:
+            return [_Step(seq, [self._hold(cur, pos, it.param1)], post_events=reached)]
+
+        if cmd == MAV_CMD_NAV_ARC_WAYPOINT:
+            end = self._to_ned(it, pos)
+            ang = math.radians(abs(it.param1))
+            dir_ = 1 if it.param1 > 0 else -1
+            chord = end[:2] - pos[:2]
+            c_len = float(np.hypot(*chord))
+            if c_len < 1e-6:
+                return [_Step(seq, [self._line(cur, pos, end)], post_events=reached)]
+            r = c_len / (2.0 * math.sin(0.5 * ang))
+            u = chord / c_len
+            right = np.array([-u[1], u[0]])
+            centre = 0.5 * (pos[:2] + end[:2]) + dir_ * r * math.cos(0.5 * ang) * right
+            roi = self._roi_ne(cur)
+            arc = tj.Arc(
+                pos, centre, ang, dir_,
+                v_cr_mps=tj.corner_speed_mps(r, cur.v_cr, s.corner_lat_acc_mps2),
+                **self._kw(), end_down_m=float(end[2]), climb_rate_mps=cur.climb,
+                sink_rate_mps=cur.sink, yaw_mode="fixed" if roi is None else "target",
+                target_ne=roi, yaw_rad=cur.yaw,
+            )
+            return [_Step(seq, [arc], post_events=reached, gate=(end, self._acc()))]
+
+        if cmd in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_RETURN_TO_LAUNCH):
+            segs: list[tj.Segment] = []
+            p = pos.copy()
+            if cmd == MAV_CMD_NAV_LAND:
+                self._apply_item_yaw(it, cur)
+                if _latlon_given(it):
+                    tgt = self._to_ned(it, p)
+                    tgt[2] = p[2]
+                    if float(np.hypot(*(tgt[:2] - p[:2]))) > s.acceptance_radius_m:
+                        segs.append(self._line(cur, p, tgt))
+                        p = tgt
+            else:
+                if -p[2] < s.rtl_return_alt_m:
+                    up = p.copy()
+                    up[2] = -s.rtl_return_alt_m
+                    segs.append(self._line(cur, p, up))
+                    p = up
+                home = np.array([0.0, 0.0, p[2]])
+                if float(np.hypot(*p[:2])) > s.acceptance_radius_m:
+                    segs.append(self._line(cur, p, home))
+                    p = home
+            ground = p.copy()
+            ground[2] = LAND_BELOW_GROUND_M
+            descent = self._line(cur, p, ground, sink=s.land_speed_mps, climb=s.land_speed_mps)
+            segs.append(descent)
+            return [_Step(seq, segs, land=True, forever=True, descent_index=len(segs) - 1)]
+
+        raise ValueError(f"command {cmd}: unsupported")  # pragma: no cover - validated
+
+
+# --------------------------------------------------------------------------------------
+# online navigator
+# --------------------------------------------------------------------------------------
+class MissionNavigator:
+    """Executes a mission online.
+
+    ``items`` must pass ``validate_mission`` (else ValueError).  Home = (lat deg, lon deg,
+    alt m AMSL); NED frame relative to home.  Call ``start`` once (again to restart at
+    another seq), then ``sample`` with consecutive blocks of increasing times.
+
+    Attributes: ``current_seq`` (item being executed), ``finished`` (mission over:
+    touchdown after land / RTL, or end of the item list), ``wants_land`` (a NAV_LAND /
+    RTL leg is active: the vehicle should arm its touchdown detector), ``landing`` (the
+    vertical land descent has started; the vehicle then calls ``notify_landed`` on
+    touchdown).
+    """
+
+    def __init__(
+        self,
+        items: Sequence[MissionItem],
+        home_lat_deg: float,
+        home_lon_deg: float,
+        home_alt_m: float,
+        settings: NavigatorSettings | None = None,
+    ) -> None:
+        issues = validate_mission(items)
+        if issues:
+            raise ValueError(f"items: invalid mission: {issues}")
+        self.items = list(items)
+        self.settings = NavigatorSettings() if settings is None else settings
+        self._planner = _Planner(
+            self.items, (home_lat_deg, home_lon_deg, home_alt_m), self.settings
+        )
+        self._gen: Iterator[_Step] | None = None
+        self._step: _Step | None = None
+        self._traj: tj.Trajectory | None = None
+        self._t0 = 0.0
+        self._seg_offset = 0
+        self._waiting = False
+        self._queued: list[MissionEvent] = []
+        self.current_seq = 0
+        self.finished = False
+        self.wants_land = False
+        self.landing = False
+
+    def start(
+        self, seq: int, pos_ned: np.ndarray, yaw_rad: float, t_s: float, on_ground: bool
+    ) -> None:
+        """Start (or restart) the mission at item ``seq`` at time ``t_s`` (s) with the vehicle
+        at ``pos_ned`` (NED m), yaw ``yaw_rad`` (compass rad), ``on_ground`` True if landed
+        (a takeoff is inserted if the first NAV item is not NAV_TAKEOFF)."""
+        if not 0 <= seq <= len(self.items):
+            raise ValueError(f"seq: must be in 0..{len(self.items)} (got {seq})")
+        self._gen = self._planner.steps(seq, pos_ned, yaw_rad, on_ground)
+        self._queued = []
+        self.current_seq = int(seq)
+        self.finished = self.wants_land = self.landing = False
+        self._seg_offset = 0
+        self._step = None
+        self._enter(next(self._gen), float(t_s))
+
+    def _enter(self, step: _Step, t0: float) -> None:
+        if self._step is not None:
+            self._seg_offset += len(self._step.segments)
+        self._step = step
+        self._traj = tj.Trajectory(step.segments)
+        self._t0 = t0
+        self._waiting = False
+        self.wants_land = step.land
+        self._emit(step.pre_events, t0)
+
+    def _emit(self, evs: list[tuple[str, int]], t: float) -> None:
+        for kind, seq in evs:
+            if kind == "current":
+                self.current_seq = seq
+            elif kind == "finished":
+                self.finished = True
+            self._queued.append(MissionEvent(kind, seq, float(t)))
+
+    def _gate_ok(self, pos: np.ndarray) -> bool:
+        assert self._step is not None
+        if self._step.gate is None:
+            return True
+        pt, r = self._step.gate
+        return float(np.linalg.norm(pos - pt)) <= r
+
+    def sample(
+        self, t_s: np.ndarray, pos_ned: np.ndarray
+    ) -> tuple[tj.DesiredState, list[MissionEvent]]:
+        """Desired state at the (increasing) times ``t_s`` (s) and the events that happened
+        up to the last of them.  ``pos_ned``: the vehicle's current estimated position (NED
+        m), used for the acceptance gates."""
+        if self._step is None:
+            raise RuntimeError("sample: call start() first")
+        t = np.atleast_1d(np.asarray(t_s, dtype=float)).reshape(-1)
+        pos = np.asarray(pos_ned, dtype=float).reshape(3)
+        n = t.size
+        out = tj.DesiredState.empty(n)
+        out.t_s = t.copy()
+        i = 0
+        while i < n:
+            assert self._step is not None and self._traj is not None
+            step = self._step
+            end = math.inf if step.forever else self._t0 + self._traj.duration_s
+            j = i + int(np.searchsorted(t[i:], end, side="left"))
+            if j > i or step.forever:
+                jj = n if step.forever else j
+                self._fill(out, slice(i, jj), t[i:jj])
+                i = jj
+            if step.land and step.descent_index is not None and not self.landing and i > 0:
+                t_desc = self._t0 + float(self._traj.start_times_s[step.descent_index])
+                if t[i - 1] >= t_desc:
+                    self.landing = True
+            if i >= n:
+                break
+            # the step ended at `end` <= t[i]
+            if not self._gate_ok(pos):
+                self._waiting = True
+                self._fill(out, slice(i, n), t[i:])
+                break
+            t_next = t[i] if self._waiting else end
+            self._emit(step.post_events, t_next)
+            assert self._gen is not None
+            self._enter(next(self._gen), t_next)
+        events, self._queued = self._queued, []
+        return out, events
+
+    def _fill(self, out: tj.DesiredState, sl: slice, t: np.ndarray) -> None:
+        assert self._traj is not None
+        st = self._traj.sample(t - self._t0)
+        out.pos_ned[sl] = st.pos_ned
+        out.vel_ned[sl] = st.vel_ned
+        out.acc_ned[sl] = st.acc_ned
+        out.yaw_rad[sl] = st.yaw_rad
+        out.yaw_rate_radps[sl] = st.yaw_rate_radps
+        out.segment[sl] = st.segment + self._seg_offset
+
+    def notify_landed(self, t_s: float) -> bool:
+        """The vehicle reports touchdown at ``t_s`` (s).  If the land descent has started, the
+        land (or RTL) item is "reached" and the mission "finished": ``finished`` is True at
+        once, the two events are delivered by the next ``sample`` (the single event channel).
+        Returns True then, False (ignored) otherwise."""
+        step = self._step
+        if step is None or not step.land or not self.landing or self.finished:
+            return False
+        self._emit([("reached", step.seq), ("finished", step.seq)], t_s)
+        return True
+
+
+# --------------------------------------------------------------------------------------
+# offline preview
+# --------------------------------------------------------------------------------------
+def legs_preview(
+    items: Sequence[MissionItem],
+    home: tuple[float, float, float],
+    settings: NavigatorSettings | None = None,
+    start_pos_ned: Sequence[float] = (0.0, 0.0, 0.0),
+    start_seq: int = 0,
+    yaw_rad: float = 0.0,
+    on_ground: bool = False,
+) -> tj.Trajectory:
+    """The whole mission's nominal trajectory (time 0 = mission start), built by the same
+    leg builder as ``MissionNavigator``: DO_JUMP unrolled (forever capped at
+    ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
+    satisfied on time, ending with the land descent (at 2 m below ground) or the final hold.
+    ``home`` = (lat deg, lon deg, alt m AMSL).  ``MissionNavigator.start(start_seq,
+    start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t."""
+    issues = validate_mission(items)
+    if issues:
+        raise ValueError(f"items: invalid mission: {issues}")
+    s = NavigatorSettings() if settings is None else settings
+    planner = _Planner(items, home, s)
+    segs: list[tj.Segment] = []
+    for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
+        segs.extend(step.segments)
+    return tj.Trajectory(segs)
