@@ -54,17 +54,31 @@ class Gcs:
                                                source_component=190, dialect="common")
         self.mav = self.conn.mav
         self.last: dict[str, object] = {}
+        self.backlog: list = []          # what arrived while waiting for the last COMMAND_ACK
 
-    def wait(self, msg_type: str | list[str], timeout_s: float = 10.0, cond=None):
+    def wait(self, msg_type: str | list[str], timeout_s: float = 10.0, cond=None,
+             backlog: bool = False, keep: list | None = None):
+        """The next message of a type (and condition) within a wall-clock timeout, or None.
+
+        ``backlog``: first look at what arrived while the last ``command`` waited for its ACK.
+        ``keep``: a list that collects every other message seen meanwhile.
+        """
         types = [msg_type] if isinstance(msg_type, str) else msg_type
+        if backlog:
+            for i, m in enumerate(self.backlog):
+                if m.get_type() in types and (cond is None or cond(m)):
+                    del self.backlog[: i + 1]
+                    return m
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            m = self.conn.recv_match(type=types, blocking=True, timeout=0.2)
+            m = self.conn.recv_match(blocking=True, timeout=0.2)
             if m is None:
                 continue
             self.last[m.get_type()] = m
-            if cond is None or cond(m):
+            if m.get_type() in types and (cond is None or cond(m)):
                 return m
+            if keep is not None:
+                keep.append(m)
         return None
 
     def heartbeat(self) -> None:
@@ -74,7 +88,9 @@ class Gcs:
     def command(self, command: int, *params: float, timeout_s: float = 5.0):
         p = list(params) + [0.0] * (7 - len(params))
         self.mav.command_long_send(1, 1, command, 0, *p)
-        return self.wait("COMMAND_ACK", timeout_s, cond=lambda m: m.command == command)
+        self.backlog = []
+        return self.wait("COMMAND_ACK", timeout_s, cond=lambda m: m.command == command,
+                         keep=self.backlog)
 
     def close(self) -> None:
         self.conn.close()
