@@ -1,0 +1,172 @@
+"""Flights of the vehicle process over loopback (pymavlink ground station): a fixed-wing-style
+mission, offboard control and its failsafe, orbit, RTL. Run at --speed 20; every bound is a
+physical one (metres, degrees) checked on the vehicle's own messages."""
+
+import math
+import os
+import time
+
+import pytest
+from vehicle_harness import Gcs, vehicle_process
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+M = mavutil.mavlink
+NAN = float("nan")
+LAT, LON, ALT = 53.1467, 8.1811, 10.0
+REL = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+DLAT = 1.0 / 111_250.0          # about 1 m of latitude
+DLON = DLAT / math.cos(math.radians(LAT))
+
+
+def armable(gcs):
+    assert gcs.wait("SYS_STATUS", 30, cond=lambda m: m.onboard_control_sensors_health
+                    & M.MAV_SYS_STATUS_PREARM_CHECK) is not None
+
+
+def upload(gcs, items):
+    gcs.mav.mission_count_send(1, 1, len(items), 0)
+    while True:
+        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
+        assert m is not None, "upload stalled"
+        if m.get_type() == "MISSION_ACK":
+            return m.type
+        fr, cmd, p1, p2, p3, p4, n, e, alt = items[m.seq]
+        x = int(round((LAT + n * DLAT) * 1e7)) if fr != M.MAV_FRAME_MISSION else 0
+        y = int(round((LON + e * DLON) * 1e7)) if fr != M.MAV_FRAME_MISSION else 0
+        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4, x, y, alt, 0)
+
+
+def fly_until_disarmed(gcs, timeout_s, on_msg=None):
+    deadline = time.monotonic() + timeout_s
+    seen_armed = False
+    while time.monotonic() < deadline:
+        m = gcs.conn.recv_match(blocking=True, timeout=0.2)
+        if m is None:
+            continue
+        if on_msg:
+            on_msg(m)
+        if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1:
+            armed = bool(m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+            seen_armed |= armed
+            if seen_armed and not armed:
+                return True
+    return False
+
+
+@pytest.fixture
+def vehicle():
+    with vehicle_process(speed=20.0) as (proc, ports):
+        gcs = Gcs(ports[0])
+        assert gcs.wait("HEARTBEAT", 20) is not None
+        yield proc, gcs
+        gcs.close()
+
+
+def test_fixed_wing_style_mission_with_corner_and_geocentric_loiter(vehicle):
+    proc, gcs = vehicle
+    items = [
+        (REL, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, NAN, 0, 0, 10.0),
+        (REL, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 8.0, NAN, 60, 0, 15.0),     # fly-through, r 8 m
+        (REL, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, NAN, 60, 50, 15.0),
+        (REL, M.MAV_CMD_DO_SET_ROI_LOCATION, 0, 0, 0, 0, 30, 50, 0.0),
+        (REL, M.MAV_CMD_NAV_LOITER_TURNS, 1, 0, 15.0, 0, 30, 50, 15.0),  # geocentric circle
+        (M.MAV_FRAME_MISSION, M.MAV_CMD_DO_SET_ROI_NONE, 0, 0, 0, 0, 0, 0, 0),
+        (REL, M.MAV_CMD_NAV_LAND, 0, 0, 0, NAN, 0, 0, 0.0),
+    ]
+    assert upload(gcs, items) == M.MAV_MISSION_ACCEPTED
+    armable(gcs)
+    assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 4, 4).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    reached, states, track = set(), [], []
+    heading_err = []
+
+    def watch(m):
+        t = m.get_type()
+        if t == "MISSION_ITEM_REACHED":
+            reached.add(m.seq)
+        elif t == "MISSION_CURRENT":
+            states.append(m.mission_state)
+        elif t == "GLOBAL_POSITION_INT":
+            n = (m.lat / 1e7 - LAT) / DLAT
+            e = (m.lon / 1e7 - LON) / DLON
+            track.append((n, e, m.relative_alt / 1000.0, m.hdg / 100.0))
+
+    assert fly_until_disarmed(gcs, 120, watch), "mission did not end landed and disarmed"
+    assert reached >= {0, 1, 2, 4, 6}
+    assert 5 in states                                  # MISSION_STATE_COMPLETE
+    n, e, alt, _ = track[-1]
+    assert math.hypot(n, e) < 2.0 and alt < 0.5        # landed at home
+    # the corner at waypoint 1 was flown through: the track never came within 2 m of it
+    assert min(math.hypot(tn - 60, te) for tn, te, _, _ in track) > 2.0
+    # while circling the ROI at 15 m, the nose pointed at it
+    for tn, te, talt, hdg in track:
+        r = math.hypot(tn - 30, te - 50)
+        if abs(r - 15.0) < 1.0 and talt > 14:
+            want = math.degrees(math.atan2(50 - te, 30 - tn)) % 360
+            heading_err.append(abs((hdg - want + 180) % 360 - 180))
+    assert len(heading_err) > 20
+    assert sum(heading_err) / len(heading_err) < 10.0
+
+
+def test_offboard_goto_then_setpoint_loss_holds_then_lands(vehicle):
+    proc, gcs = vehicle
+    armable(gcs)
+    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 5).result == 0
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 4600)
+
+    def stream(target, seconds):
+        end = time.monotonic() + seconds
+        best = 1e9
+        while time.monotonic() < end:
+            gcs.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_LOCAL_NED, 0x09F8,
+                                                       *target, 0, 0, 0, 0, 0, 0, 0.0, 0.0)
+            m = gcs.wait("LOCAL_POSITION_NED", 0.05)
+            if m is not None:
+                best = math.dist((m.x, m.y, m.z), target)
+                if best < 0.3:
+                    return best
+        return best
+
+    stream((0.0, 0.0, -5.0), 0.3)
+    assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == M.MAV_RESULT_ACCEPTED
+    for target in ((10.0, 0.0, -6.0), (10.0, 10.0, -8.0)):
+        assert stream(target, 8.0) < 0.3, f"offboard goto {target} not reached"
+    # stop streaming: hold after COM_OF_LOSS_T, then land after COM_OBL_LAND_T, then disarm
+    hb = gcs.wait("HEARTBEAT", 10, cond=lambda m: (m.custom_mode >> 16) & 0xFF == 4)
+    assert hb is not None, "no failsafe hold after the setpoints stopped"
+    txt = gcs.wait("STATUSTEXT", 10, cond=lambda m: "landing" in m.text)
+    assert txt is not None
+    assert fly_until_disarmed(gcs, 60)
+
+
+def test_orbit_and_rtl_land_near_home(vehicle):
+    proc, gcs = vehicle
+    armable(gcs)
+    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 10).result == 0
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 9500)
+    centre = (LAT + 30 * DLAT, LON)
+    ack = gcs.command(M.MAV_CMD_DO_ORBIT, 12.0, 3.0, 0, NAN, centre[0], centre[1], ALT + 10)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    hb = gcs.wait("HEARTBEAT", 5, cond=lambda m: m.custom_mode == (3 << 16) | (1 << 24))
+    assert hb is not None, "not in POSCTL/ORBIT"
+    on_circle = []
+    deadline = time.monotonic() + 6
+    while time.monotonic() < deadline:
+        m = gcs.wait("GLOBAL_POSITION_INT", 1)
+        n = (m.lat / 1e7 - LAT) / DLAT
+        e = (m.lon / 1e7 - LON) / DLON
+        r = math.hypot(n - 30, e)
+        if abs(r - 12) < 1.0:
+            want = math.degrees(math.atan2(-e, 30 - n)) % 360
+            on_circle.append(abs((m.hdg / 100 - want + 180) % 360 - 180))
+    assert len(on_circle) > 5 and max(on_circle) < 10
+    assert gcs.command(M.MAV_CMD_NAV_RETURN_TO_LAUNCH).result == M.MAV_RESULT_ACCEPTED
+    last = {}
+    assert fly_until_disarmed(gcs, 120, lambda m: last.update({m.get_type(): m}))
+    g = last["GLOBAL_POSITION_INT"]
+    dist = math.hypot((g.lat / 1e7 - LAT) / DLAT, (g.lon / 1e7 - LON) / DLON)
+    assert dist < 2.0
