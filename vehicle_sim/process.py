@@ -8,6 +8,7 @@ reads the sockets between blocks and sends the streams that are due.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
@@ -24,7 +25,7 @@ import numpy as np
 from .battery import Battery, rotor_power_w
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
 from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
-from .geo import ned_to_geodetic
+from .geo import ned_to_geodetic_fast
 from .mavlink_endpoint import Link, MavlinkEndpoint
 from .mission import MissionItem
 from .params import GRAVITY_MPS2, WindParams
@@ -72,6 +73,7 @@ class VehicleProcess:
         if self.state_dir is not None:
             self.state_dir.mkdir(parents=True, exist_ok=True)
         self.params = ParamStore(self.state_dir)
+        self._nav_cache: NavSettings | None = None
         for w in self.params.warnings:
             self.log(f"params: {w}")
         if cfg.controller is not None:
@@ -105,6 +107,12 @@ class VehicleProcess:
             print(f"[vehicle-sim {self.sysid}] {text}", flush=True)
 
     def nav_settings(self) -> NavSettings:
+        """The commander's settings from the params (cached until a param changes); a copy."""
+        if self._nav_cache is None:
+            self._nav_cache = self._build_nav_settings()
+        return copy.copy(self._nav_cache)
+
+    def _build_nav_settings(self) -> NavSettings:
         n = self.params.nav_settings()
         g = self.params.get
         return NavSettings(
@@ -132,6 +140,7 @@ class VehicleProcess:
         return MissionNavigator(items, home[0], home[1], home[2], ns)
 
     def _param_changed(self, name: str, value) -> None:
+        self._nav_cache = None
         self.core.gains = self.params.controller_gains()
         self.core.estimator = self.params.estimator_params()
         self.core.kf.ep = self.core.estimator
@@ -253,9 +262,11 @@ class VehicleProcess:
         c = self.commander
         home = self.cfg.home
         pos = core.position_ned()
-        lat, lon, alt = ned_to_geodetic(*pos, *home)
+        h = core.home_rad
+        lat, lon, alt = ned_to_geodetic_fast(pos[0], pos[1], pos[2], h[0], h[1], h[2])
         tpos = core.true_position_ned()
-        tlat, tlon, talt = ned_to_geodetic(*tpos, *home)
+        tlat, tlon, talt = ned_to_geodetic_fast(tpos[0], tpos[1], tpos[2], h[0], h[1], h[2])
+        lat, lon, tlat, tlon = (math.degrees(v) for v in (lat, lon, tlat, tlon))
         fix = core.last_fix
         tel = Telemetry(
             time_s=core.t_s, armed=c.armed, mode=c.mode.value,
@@ -301,15 +312,19 @@ class VehicleProcess:
                  f"{self.cfg.home[1]:.6f},{self.cfg.home[2]:.1f}, speed {self.cfg.speed:g}x, "
                  f"controller {self.core.controller}, sensing {self.cfg.sensing}")
         speed = self.cfg.speed
-        max_block = max(1, min(10, int(math.ceil(speed))))
+        by_speed = max(2, min(10, int(math.ceil(speed))))      # 20 ms of simulation at least
         socks = self.endpoint.fileno_list()
         self.wall0 = time.monotonic()
         sim0 = self.core.t_s
         try:
             while self.running:
+                # a block never spans more than one period of the fastest stream
+                fastest = max((r for ln in self.endpoint.links for r in ln.rates_hz.values()),
+                              default=1.0)
+                max_block = max(1, min(by_speed, int(1.0 / (fastest * CONTROL_DT_S) + 1e-9)))
                 target = sim0 + (time.monotonic() - self.wall0) * speed
-                due = int((target - self.core.t_s) / CONTROL_DT_S)
-                if due > 0:
+                due = int((target - self.core.t_s) / CONTROL_DT_S + 1e-9)
+                if due >= max_block or (due > 0 and self.endpoint.transfers):
                     n = min(due, max_block)
                     self.step_block(n)
                     self.endpoint.send_streams(self.core.t_s)
@@ -319,7 +334,9 @@ class VehicleProcess:
                         sim0 = self.core.t_s
                     timeout = 0.0
                 else:
-                    timeout = max(0.0, (CONTROL_DT_S - (target - self.core.t_s)) / speed)
+                    # sleep until a whole block is due (or a datagram arrives)
+                    ahead = self.core.t_s + max_block * CONTROL_DT_S - target
+                    timeout = max(0.0, ahead / speed)
                 readable, _, _ = select.select(socks, [], [], min(timeout, 0.02))
                 if readable:
                     self.endpoint.poll(readable)
