@@ -170,3 +170,57 @@ def test_orbit_and_rtl_land_near_home(vehicle):
     g = last["GLOBAL_POSITION_INT"]
     dist = math.hypot((g.lat / 1e7 - LAT) / DLAT, (g.lon / 1e7 - LON) / DLON)
     assert dist < 2.0
+
+
+def test_offboard_velocity_body_velocity_and_attitude_setpoints(vehicle):
+    proc, gcs = vehicle
+    armable(gcs)
+    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 6).result == 0
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5600)
+
+    def stream(sim_seconds, send):
+        """Send a setpoint every 50 ms of simulated time for ``sim_seconds``; last LPN."""
+        start = gcs.wait("LOCAL_POSITION_NED", 2)
+        last = start
+        while last.time_boot_ms - start.time_boot_ms < sim_seconds * 1000:
+            send()
+            m = gcs.wait("LOCAL_POSITION_NED", 0.1)
+            last = m or last
+        return start, last
+
+    def vel_ned():
+        gcs.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_LOCAL_NED, 0x09C7, 0, 0,
+                                                   0, 2.0, 0, 0, 0, 0, 0, 0, 0)
+
+    stream(0.3, vel_ned)
+    assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == M.MAV_RESULT_ACCEPTED
+    stream(3.0, vel_ned)                         # settle on 2 m/s north
+    a, b = stream(4.0, vel_ned)
+    assert (b.x - a.x) / ((b.time_boot_ms - a.time_boot_ms) / 1000) == pytest.approx(2.0,
+                                                                                    abs=0.3)
+    assert abs(b.vy) < 0.3 and abs(b.z + 6) < 0.5
+
+    def body_vel():                              # 1.5 m/s forward while turning at 0.3 rad/s
+        gcs.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_BODY_NED, 0x05C7, 0, 0,
+                                                   0, 1.5, 0, 0, 0, 0, 0, 0, 0.3)
+
+    att0 = gcs.wait("ATTITUDE", 2)
+    stream(3.0, body_vel)
+    att1 = gcs.wait("ATTITUDE", 2)
+    turned = (att1.yaw - att0.yaw + math.pi) % (2 * math.pi) - math.pi
+    assert turned > 0.5
+
+    def attitude():                              # 5 degrees nose down, hover thrust
+        q = [math.cos(math.radians(-2.5)), 0.0, math.sin(math.radians(-2.5)), 0.0]
+        gcs.mav.set_attitude_target_send(0, 1, 1, 0b00000111, q, 0, 0, 0, 0.52)
+
+    a, b = stream(2.0, attitude)
+    pitch = gcs.wait("ATTITUDE", 2).pitch
+    assert math.degrees(pitch) == pytest.approx(-5.0, abs=1.5)
+    speed_gain = math.hypot(b.vx, b.vy) - math.hypot(a.vx, a.vy)
+    assert speed_gain > 0.5                      # it accelerates along its nose
+    # a NaN in a used field is refused and does not reach the vehicle
+    gcs.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_LOCAL_NED, 0x09C7, 0, 0, 0,
+                                               NAN, 0, 0, 0, 0, 0, 0, 0)
+    assert gcs.wait("STATUSTEXT", 5, cond=lambda m: "NaN" in m.text) is not None
