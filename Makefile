@@ -21,6 +21,7 @@ test: install
 
 bench: install
 	$(BIN)/python benchmarks/bench_paper.py
+	$(BIN)/python benchmarks/bench_vehicle.py
 
 lint: install
 	$(BIN)/ruff check vehicle_sim gcs tests benchmarks
