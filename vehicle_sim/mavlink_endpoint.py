@@ -13,10 +13,11 @@ from __future__ import annotations
 import math
 import os
 import socket
-import struct
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+
+import numpy as np
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
@@ -491,13 +492,13 @@ class MavlinkEndpoint:
         self._transfer_link = link
 
     def _on_mission_item_int(self, link: Link, msg, peer: Peer) -> None:
-        self._mission_item(link, msg, peer, msg.x / 1e7, msg.y / 1e7, msg.x, msg.y)
+        scale = 1e4 if msg.frame == M.MAV_FRAME_LOCAL_NED else 1e7   # spec: local x/y * 1e4
+        self._mission_item(link, msg, peer, msg.x / scale, msg.y / scale)
 
     def _on_mission_item(self, link: Link, msg, peer: Peer) -> None:
-        self._mission_item(link, msg, peer, msg.x, msg.y, msg.x, msg.y)
+        self._mission_item(link, msg, peer, msg.x, msg.y)
 
-    def _mission_item(self, link: Link, msg, peer: Peer, lat: float, lon: float, rx,
-                      ry) -> None:
+    def _mission_item(self, link: Link, msg, peer: Peer, lat: float, lon: float) -> None:
         mt = getattr(msg, "mission_type", 0)
         tr = self.transfers.get(mt)
         if tr is None:
@@ -549,8 +550,9 @@ class MavlinkEndpoint:
     def _item_msg(self, peer: Peer, it: MissionItem, mission_type: int, as_int: bool):
         current = 1 if (mission_type == 0 and it.seq == self.commander.mission_current) else 0
         if as_int:
-            x = int(round(it.lat_deg * 1e7)) if _finite(it.lat_deg) else 0
-            y = int(round(it.lon_deg * 1e7)) if _finite(it.lon_deg) else 0
+            scale = 1e4 if it.frame == M.MAV_FRAME_LOCAL_NED else 1e7
+            x = int(round(it.lat_deg * scale)) if _finite(it.lat_deg) else 0
+            y = int(round(it.lon_deg * scale)) if _finite(it.lon_deg) else 0
             return self.mav.mission_item_int_encode(
                 peer.sysid, peer.compid, it.seq, it.frame, it.command, current,
                 int(it.autocontinue), it.param1, it.param2, it.param3, it.param4, x, y,
@@ -619,7 +621,7 @@ class MavlinkEndpoint:
         body = msg.coordinate_frame in (M.MAV_FRAME_BODY_NED, M.MAV_FRAME_BODY_OFFSET_NED,
                                         M.MAV_FRAME_LOCAL_OFFSET_NED, 12)  # 12: BODY_FRD
         self._position_target(m, (msg.x, msg.y, msg.z), (msg.vx, msg.vy, msg.vz),
-                              (msg.afx, msg.afy, msg.afz), msg.yaw, msg.yaw_rate, body, None)
+                              (msg.afx, msg.afy, msg.afz), msg.yaw, msg.yaw_rate, body)
 
     def _on_set_position_target_global_int(self, link: Link, msg, peer: Peer) -> None:
         m = msg.type_mask
@@ -633,9 +635,10 @@ class MavlinkEndpoint:
             pos = tuple(ned)
         self._position_target(m | (0b111 if pos is None else 0), pos or (0.0, 0.0, 0.0),
                               (msg.vx, msg.vy, msg.vz), (msg.afx, msg.afy, msg.afz), msg.yaw,
-                              msg.yaw_rate, False, None)
+                              msg.yaw_rate, False)
 
-    def _position_target(self, m: int, pos, vel, acc, yaw, yaw_rate, body: bool, _) -> None:
+    def _position_target(self, m: int, pos, vel, acc, yaw, yaw_rate, body: bool) -> None:
+        """One SET_POSITION_TARGET_*: the fields the type_mask marks as used must be finite."""
         use_pos = not m & 0b111
         use_vel = not m & 0b111000
         use_acc = not m & 0b111000000
@@ -656,8 +659,6 @@ class MavlinkEndpoint:
             self.statustext("Offboard setpoint rejected: NaN or out of range",
                             M.MAV_SEVERITY_WARNING)
             return
-        import numpy as np
-
         sp = OffboardSetpoint(
             pos=np.array(pos, dtype=float) if use_pos else None,
             vel=np.array(vel, dtype=float) if use_vel else None,
@@ -807,7 +808,3 @@ class MavlinkEndpoint:
         for ln in self.links:
             ln.close()
 
-
-def float_bits(value: float) -> int:
-    """Bits of a float32 as an int (diagnostics)."""
-    return struct.unpack("<i", struct.pack("<f", value))[0]
