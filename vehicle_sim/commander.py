@@ -117,7 +117,7 @@ class NavSettings:
     takeoff_alt_m: float = 2.5
     rtl_return_alt_m: float = 30.0
     acceptance_radius_m: float = 0.5
-    of_loss_timeout_s: float = 0.5
+    of_loss_timeout_s: float = 1.0
     of_loss_land_s: float = 5.0
     disarm_land_s: float = 2.0
     disarm_preflight_s: float = 10.0

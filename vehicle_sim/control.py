@@ -165,6 +165,10 @@ def feedforward_trajectory_control(pos: np.ndarray, vel: np.ndarray, acc: np.nda
     phi_d = math.asin(_clip(-ay, -1.0, 1.0))
     theta_d = math.atan2(ax, zz)
     phi_d, theta_d, alpha = limit_tilt(phi_d, theta_d, g.alpha_max_rad)
+    if alpha > g.alpha_max_rad:
+        # the tilt was cut: keep the vertical component of the thrust (altitude first), so a
+        # large horizontal demand can never turn into a climb
+        thr = min(thr, -fd / max(0.2, math.cos(phi_d) * math.cos(theta_d)))
     thr = _clip(thr, g.thr_min_n, g.thr_max_n)
     e_z = -(sd[2] - pos[2])
     zl = z_loss_factor(-e_z, g.e_z_err_m)

@@ -267,6 +267,9 @@ class MavlinkEndpoint:
         except (ValueError, TypeError, OverflowError) as exc:
             result, text = M.MAV_RESULT_DENIED, f"command {command} rejected: {exc}"
             self.log(text)
+        except Exception as exc:  # noqa: BLE001 - answer every command, even on a bug
+            result, text = M.MAV_RESULT_FAILED, f"command {command} failed: {exc}"
+            self.log(text)
         if text:
             self.statustext(text, M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED
                             else M.MAV_SEVERITY_INFO)
@@ -387,9 +390,6 @@ class MavlinkEndpoint:
         mid = int(p[0])
         if mid == M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
             self._send(link, self._autopilot_version())
-            return M.MAV_RESULT_ACCEPTED
-        if mid == M.MAVLINK_MSG_ID_PROTOCOL_VERSION:
-            self._send(link, self.mav.protocol_version_encode(200, 100, 200, [0] * 8, [0] * 8))
             return M.MAV_RESULT_ACCEPTED
         name = STREAM_NAMES.get(mid)
         if name is None:

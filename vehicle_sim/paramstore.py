@@ -308,7 +308,7 @@ _UNSORTED: tuple[ParamDef, ...] = (
          "1: fuse GPS against the buffered state of its own time; 0: naive filter",
          _E + "delay_compensation"),
     # --- failsafes -----------------------------------------------------------------------
-    _real("COM_OF_LOSS_T", 0.5, 0.0, 60.0, "s", "Offboard setpoint loss time before hold"),
+    _real("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "s", "Offboard setpoint loss time before hold"),
     _real("COM_OBL_LAND_T", 5.0, 0.0, 600.0, "s",
           "Further offboard loss time (after hold) before landing"),
     _real("COM_DISARM_LAND", 2.0, 0.0, 20.0, "s", "Auto-disarm time after landing; 0: off"),
