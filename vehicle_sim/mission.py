@@ -1017,13 +1017,20 @@ def legs_preview(
     ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
     satisfied on time, ending with the land descent (at 2 m below ground) or the final hold.
     ``home`` = (lat deg, lon deg, alt m AMSL).  ``MissionNavigator.start(start_seq,
-    start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t."""
+    start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t.
+
+    The returned trajectory carries ``segment_item_seq``: for each of its segments, the seq of
+    the mission item that segment flies (-1 for an inserted automatic takeoff)."""
     issues = validate_mission(items)
     if issues:
         raise ValueError(f"items: invalid mission: {issues}")
     s = NavigatorSettings() if settings is None else settings
     planner = _Planner(items, home, s)
     segs: list[tj.Segment] = []
+    seqs: list[int] = []
     for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
         segs.extend(step.segments)
-    return tj.Trajectory(segs)
+        seqs.extend([step.seq] * len(step.segments))
+    traj = tj.Trajectory(segs)
+    traj.segment_item_seq = seqs
+    return traj
