@@ -348,5 +348,9 @@ class FlightCore:
     def acceleration_ned(self) -> np.ndarray:
         return self.est[est_mod.ACC:est_mod.ACC + 3].copy()
 
+    def attitude_setpoint(self) -> np.ndarray:
+        """The trajectory controller's output (phi_d, theta_d, psi_d) in rad (NED sign)."""
+        return np.array([self.ctrl[ctl.PHI_D], self.ctrl[ctl.THETA_D], self.ctrl[ctl.PSI_D]])
+
     def thrust_n(self) -> float:
         return float(self.ctrl[ctl.THR])

@@ -64,7 +64,7 @@ DEFAULT_RATES_HZ = {
     "LOCAL_POSITION_NED": 10.0, "GLOBAL_POSITION_INT": 10.0, "GPS_RAW_INT": 5.0,
     "HOME_POSITION": 0.5, "EXTENDED_SYS_STATE": 2.0, "BATTERY_STATUS": 1.0, "ALTITUDE": 5.0,
     "VFR_HUD": 4.0, "POSITION_TARGET_LOCAL_NED": 10.0, "MISSION_CURRENT": 1.0,
-    "HIL_STATE_QUATERNION": 0.0, "TIMESYNC": 0.0,
+    "HIL_STATE_QUATERNION": 0.0, "TIMESYNC": 0.0, "ATTITUDE_TARGET": 10.0,
 }
 STREAM_IDS = {name: getattr(M, f"MAVLINK_MSG_ID_{name}") for name in DEFAULT_RATES_HZ}
 STREAM_NAMES = {v: k for k, v in STREAM_IDS.items()}
@@ -791,6 +791,9 @@ class MavlinkEndpoint:
                                                         p[2], v[0], v[1], v[2], a[0], a[1],
                                                         a[2], tel.sd_yaw_rad,
                                                         tel.sd_yaw_rate_radps)
+        if name == "ATTITUDE_TARGET":
+            return mav.attitude_target_encode(tb, 0b00000111, list(tel.att_sp_q), 0.0, 0.0, 0.0,
+                                              tel.thrust_sp)
         if name == "MISSION_CURRENT":
             return mav.mission_current_encode(tel.mission_seq, tel.mission_total,
                                               tel.mission_state, 0)

@@ -25,6 +25,7 @@ import numpy as np
 from .battery import Battery, rotor_power_w
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
 from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
+from .estimation import euler_to_quat
 from .geo import ned_to_geodetic_fast
 from .mavlink_endpoint import Link, MavlinkEndpoint
 from .mission import MissionItem
@@ -279,6 +280,9 @@ class VehicleProcess:
             sd_pos_ned_m=self.last_sd[0:3].copy(), sd_vel_ned_mps=self.last_sd[3:6].copy(),
             sd_acc_ned_mps2=self.last_sd[6:9].copy(), sd_yaw_rad=float(self.last_sd[9]),
             sd_yaw_rate_radps=float(self.last_sd[10]),
+            att_sp_rad=core.attitude_setpoint(),
+            att_sp_q=euler_to_quat(*core.attitude_setpoint()),
+            thrust_sp=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
             battery_voltage_v=self.battery.voltage_v, battery_current_a=self.battery.current_a,
             battery_remaining=self.battery.remaining,
             battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,

@@ -40,6 +40,10 @@ class Telemetry:
     sd_acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
     sd_yaw_rad: float = 0.0
     sd_yaw_rate_radps: float = 0.0
+    # controller outputs: desired attitude (phi_d, theta_d, psi_d rad, NED) and thrust 0..1
+    att_sp_rad: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    att_sp_q: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
+    thrust_sp: float = 0.0
     # GPS (last fix as the receiver reports it)
     gps_lat_deg: float = 0.0
     gps_lon_deg: float = 0.0
