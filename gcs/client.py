@@ -310,6 +310,14 @@ class VehicleLink:
                     raise LinkError(f"vehicle heartbeats stopped while waiting for {what}")
                 self._cond.wait(0.1)
 
+    def pause(self, wall_s: float) -> None:
+        """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the vehicle went silent."""
+        with self._cond:
+            self._cond.wait(wall_s)
+        hb = self.state.last_heartbeat_wall
+        if hb and time.monotonic() - hb > 3.0:
+            raise LinkError("vehicle heartbeats stopped")
+
     def connect(self, timeout_s: float = 15.0) -> VehicleState:
         """Wait for the vehicle's heartbeat and first position."""
         try:

@@ -218,8 +218,9 @@ class _OffboardSource(_Source):
             st.vel_ned[i] = self.carrot_vel
             st.acc_ned[i] = acc if acc is not None else 0.0
             st.yaw_rad[i] = self.yaw
-            st.yaw_rate_radps[i] = (sp.yaw_rate if (sp is not None and sp.yaw is None
-                                                    and sp.yaw_rate is not None) else 0.0)
+            # a yaw rate is flown as such without a yaw, and fed forward with one
+            st.yaw_rate_radps[i] = (sp.yaw_rate if (sp is not None and sp.yaw_rate is not None)
+                                    else 0.0)
         return st
 
 
