@@ -1,0 +1,452 @@
+"""`gcs`: the ground station's headless command line, a thin layer over the gcs library.
+
+    gcs plan IN [-o OUT] [--check]
+    gcs upload IN
+    gcs download -o OUT
+    gcs param list | get NAME | set NAME VALUE
+    gcs command arm | disarm | takeoff [ALT] | land | rtl | hold | mode NAME
+    gcs fly IN [--offboard] [--tlog PATH] [--summary-json PATH] [--report DIR]
+    gcs report TLOG -o DIR [--plan FILE]
+
+Every command that talks to a vehicle takes --connect URL (pymavlink syntax, default
+udpin:0.0.0.0:14550) and --sysid N. Exit codes: 0 success, 1 a flight that did not complete or
+an infeasible plan with --check, 2 bad input (file, arguments), 3 no vehicle or a refused
+command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+from .client import DEFAULT_URL, CommandError, LinkError, MissionError, ParamError, VehicleLink
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE = 0, 1, 2, 3
+
+
+class InputError(Exception):
+    """Bad file or argument (exit 2)."""
+
+
+def _load(path: str):
+    from .formats import load
+
+    if not os.path.exists(path):
+        raise InputError(f"{path}: no such file")
+    try:
+        return load(path)
+    except (ValueError, KeyError, TypeError, OSError) as exc:
+        raise InputError(str(exc)) from exc
+
+
+def _feasibility(mission):
+    from .feasibility import check
+
+    return check(mission)
+
+
+def _print_table(rows: list[dict], cols: list[tuple[str, str, str]]) -> None:
+    """cols: (key, header, format)."""
+    cells = [[h for _, h, _ in cols]]
+    for r in rows:
+        line = []
+        for key, _, fmt in cols:
+            v = r.get(key, "")
+            if isinstance(v, float) and not math.isfinite(v):
+                v = "-"
+            line.append(format(v, fmt) if (fmt and isinstance(v, int | float)) else str(v))
+        cells.append(line)
+    widths = [max(len(c[i]) for c in cells) for i in range(len(cols))]
+    for i, c in enumerate(cells):
+        print("  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
+                        enumerate(zip(c, widths, strict=True))))
+        if i == 0:
+            print("  ".join("-" * w for w in widths))
+
+
+SEGMENT_COLS = [("index", "#", ""), ("type", "segment", ""), ("length_m", "length m", ".1f"),
+                ("duration_s", "time s", ".1f"), ("v_cr_mps", "v_cr m/s", ".1f"),
+                ("ramp", "ramp", ""), ("t_alter_s", "t_alter s", ".1f"),
+                ("notes", "notes", "")]
+
+
+def cmd_plan(args) -> int:
+    mission = _load(args.input)
+    print(f"{args.input}: {mission.name}")
+    _print_table(mission.segment_table(), SEGMENT_COLS)
+    report = _feasibility(mission)
+    tot = report.totals
+    print(f"total: {tot.get('length_m', math.nan):.1f} m, {tot.get('duration_s', math.nan):.1f} s")
+    for w in report.warnings:
+        print(f"warning: {w}")
+    for e in report.errors:
+        print(f"infeasible: {e}")
+    if args.output:
+        from .formats import save
+
+        try:
+            dropped = save(mission, args.output)
+        except (ValueError, OSError) as exc:
+            raise InputError(str(exc)) from exc
+        print(f"wrote {args.output}")
+        for d in dropped:
+            print(f"  {Path(args.output).suffix} cannot hold: {d}")
+    if args.check:
+        print("feasible" if report.ok else "NOT feasible")
+        return EXIT_OK if report.ok else EXIT_FAILED
+    return EXIT_OK
+
+
+def _link(args, tlog: str | None = None) -> VehicleLink:
+    link = VehicleLink(args.connect, target_sysid=args.sysid, tlog=tlog)
+    try:
+        link.connect(args.timeout)
+    except LinkError:
+        link.close()
+        raise
+    return link
+
+
+def _wire(items):
+    from .client import WireItem
+
+    return [WireItem(it.seq, it.frame, it.command, it.param1, it.param2, it.param3, it.param4,
+                     it.lat_deg, it.lon_deg, it.alt_m, bool(it.autocontinue))
+            for it in items]
+
+
+def cmd_upload(args) -> int:
+    mission = _load(args.input)
+    report = _feasibility(mission)
+    if not report.ok and not args.force:
+        for e in report.errors:
+            print(f"infeasible: {e}", file=sys.stderr)
+        print("gcs upload: refused (the plan is not feasible; --force uploads anyway)",
+              file=sys.stderr)
+        return EXIT_FAILED
+    with _link(args) as link:
+        from .flight import apply_params
+
+        for note in apply_params(link, mission.vehicle_params()):
+            print(f"note: {note}")
+        items = _wire(mission.to_items())
+        link.upload(items, 0, progress=None)
+        fence, rally = _wire(mission.fence_items()), _wire(mission.rally_items())
+        if fence:
+            link.upload(fence, 1)
+        if rally:
+            link.upload(rally, 2)
+        print(f"uploaded {len(items)} mission items"
+              + (f", {len(fence)} fence items" if fence else "")
+              + (f", {len(rally)} rally points" if rally else ""))
+        for d in mission.dropped_for_items():
+            print(f"note: not expressible as mission items: {d}")
+    return EXIT_OK
+
+
+def cmd_download(args) -> int:
+    from .formats import save
+    from .model import Mission
+
+    with _link(args) as link:
+        items = link.download(0)
+        fence = link.download(1)
+        rally = link.download(2)
+        link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
+        home = link.state.home
+    from vehicle_sim.mission import MissionItem
+
+    def conv(ws):
+        return [MissionItem(w.seq, w.command, w.frame, w.param1, w.param2, w.param3, w.param4,
+                            w.lat_deg, w.lon_deg, w.alt_m, w.autocontinue) for w in ws]
+
+    mission = Mission.from_items(conv(items), home, name=f"downloaded from {args.connect}",
+                                 fence_items=conv(fence), rally_items=conv(rally))
+    try:
+        dropped = save(mission, args.output)
+    except (ValueError, OSError) as exc:
+        raise InputError(str(exc)) from exc
+    print(f"downloaded {len(items)} mission items, {len(fence)} fence, {len(rally)} rally"
+          f" -> {args.output}")
+    for d in dropped:
+        print(f"  {Path(args.output).suffix} cannot hold: {d}")
+    return EXIT_OK
+
+
+def cmd_param(args) -> int:
+    with _link(args) as link:
+        if args.action == "list":
+            params = link.param_list()
+            for name, value in params.items():
+                print(f"{name:<17} {value:g}" if isinstance(value, float) else
+                      f"{name:<17} {value}")
+        elif args.action == "get":
+            if not args.name:
+                raise InputError("param get: NAME is missing")
+            value, _ = link.param_get(args.name)
+            print(f"{args.name} = {value:g}" if isinstance(value, float) else
+                  f"{args.name} = {value}")
+        else:
+            if not args.name or args.value is None:
+                raise InputError("param set: NAME and VALUE are needed")
+            try:
+                value = float(args.value)
+            except ValueError:
+                raise InputError(f"param set: VALUE must be a number (got {args.value!r})") \
+                    from None
+            got = link.param_set(args.name, value)
+            print(f"{args.name} = {got:g}" if isinstance(got, float) else f"{args.name} = {got}")
+    return EXIT_OK
+
+
+def cmd_command(args) -> int:
+    with _link(args) as link:
+        a = args.action
+        if a == "arm":
+            link.arm(force=args.force)
+        elif a == "disarm":
+            link.disarm(force=args.force)
+        elif a == "takeoff":
+            link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
+            link.takeoff(float(args.arg) if args.arg else None)
+        elif a == "land":
+            link.land()
+        elif a == "rtl":
+            link.rtl()
+        elif a == "hold":
+            link.hold()
+        elif a == "mode":
+            if not args.arg:
+                raise InputError("command mode: NAME is missing (e.g. HOLD, MISSION, OFFBOARD)")
+            link.set_mode(args.arg)
+        print(f"{a}: accepted")
+    return EXIT_OK
+
+
+class _ProgressPrinter:
+    def __init__(self) -> None:
+        self.last = 0.0
+        self.tty = sys.stdout.isatty()
+
+    def __call__(self, phase: str, link: VehicleLink, info: dict) -> None:
+        now = time.monotonic()
+        if now - self.last < (0.5 if self.tty else 2.0):
+            return
+        self.last = now
+        s = link.state
+        if phase == "mission":
+            where = f"item {max(0, info['seq'])}/{info['total']}"
+        else:
+            where = f"t {info['t']:.1f}/{info['duration']:.1f} s"
+        sd = s.sd_ned
+        err = math.dist(s.local_ned, sd) if all(map(math.isfinite, sd + s.local_ned)) \
+            else math.nan
+        v = math.hypot(s.local_vel[0], s.local_vel[1]) if math.isfinite(s.local_vel[0]) \
+            else math.nan
+        line = (f"[{phase}] {where}  mode {s.mode:<8} alt {s.rel_alt_m:6.1f} m  "
+                f"speed {v:4.1f} m/s  |S_d - S_c| {err:5.2f} m  vehicle t {link.vehicle_now():6.1f}"
+                " s")
+        print(("\r" + line) if self.tty else line, end="" if self.tty else "\n", flush=True)
+
+
+def cmd_fly(args) -> int:
+    mission = _load(args.input)
+    report = _feasibility(mission)
+    if not report.ok:
+        for e in report.errors:
+            print(f"infeasible: {e}", file=sys.stderr)
+        print("gcs fly: refused: the plan is not feasible", file=sys.stderr)
+        return EXIT_FAILED
+    tlog = args.tlog or time.strftime("logs/flight-%Y%m%d-%H%M%S.tlog")
+    from .flight import fly_mission, fly_offboard
+
+    mode = "offboard" if args.offboard else "mission"
+    print(f"flying {args.input} ({mission.name}) in {mode} mode; log {tlog}")
+    progress = _ProgressPrinter()
+    traj = mission.trajectory()
+    with _link(args, tlog=tlog) as link:
+        for msg_id, rate in ((115, 10.0), (83, 10.0)):        # ground truth, attitude target
+            try:
+                link.request_message_interval(msg_id, rate)
+            except CommandError as exc:
+                print(f"note: {exc}")
+        if args.offboard:
+            result = fly_offboard(link, traj, progress=progress)
+        else:
+            result = fly_mission(link, _wire(mission.to_items()), traj.duration_s,
+                                 fence=_wire(mission.fence_items()),
+                                 rally=_wire(mission.rally_items()),
+                                 params=mission.vehicle_params(), progress=progress)
+        if progress.tty:
+            print()
+    for n in result.notes:
+        print(f"note: {n}")
+    summary = _summarize(tlog, mission, mode, result)
+    verdict = "COMPLETED" if summary["completed"] else "NOT COMPLETED"
+    print(f"\n{verdict}: {result.reason}")
+    _print_summary(summary)
+    if args.summary_json:
+        Path(args.summary_json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.summary_json).write_text(json.dumps(summary, indent=2))
+        print(f"summary: {args.summary_json}")
+    if args.report:
+        from .flightlog import FlightLog
+        from .report import write_report
+
+        paths = write_report(FlightLog.read(tlog), summary, args.report,
+                             plan=_plan(mission, mode, result))
+        print(f"report: {len(paths)} files in {args.report}/ (summary.md and plots)")
+    return EXIT_OK if summary["completed"] else EXIT_FAILED
+
+
+def _plan(mission, mode, result):
+    from .metrics import PlannedPath
+
+    pp = mission.planned_path()
+    return PlannedPath(**pp) if isinstance(pp, dict) else pp
+
+
+def _summarize(tlog: str, mission, mode: str, result) -> dict:
+    from .flightlog import FlightLog
+    from .metrics import summarize
+
+    log = FlightLog.read(tlog)
+    summary = summarize(log, _plan(mission, mode, result), mode=mode)
+    summary["completed"] = bool(result.completed and summary.get("completed", True))
+    summary["reason"] = result.reason
+    summary["tlog"] = tlog
+    return summary
+
+
+def _fmt(stat: dict | None, key: str) -> str:
+    if not stat or stat.get(key) is None:
+        return "-"
+    return f"{stat[key]:.3f}"
+
+
+def _print_summary(summary: dict) -> None:
+    print(f"duration {summary.get('duration_s') or math.nan:.1f} s, mode {summary['mode']}")
+    rows = []
+    for name, key in (("tracking error (m)", "tracking_error_m"),
+                      ("path deviation (m)", "path_deviation_m"),
+                      ("heading error (deg)", "heading_error_deg"),
+                      ("estimation error (m)", "estimation_error_m")):
+        st = summary.get(key)
+        rows.append({"figure": name, "mean": _fmt(st, "mean"), "rms": _fmt(st, "rms"),
+                     "max": _fmt(st, "max")})
+    _print_table(rows, [("figure", "figure", ""), ("mean", "mean", ""), ("rms", "rms", ""),
+                        ("max", "max", "")])
+    segs = summary.get("segments") or []
+    if segs:
+        print()
+        srows = [{"index": s.get("index"), "type": s.get("type"),
+                  "track": _fmt(s.get("tracking_error_m"), "rms"),
+                  "path": _fmt(s.get("path_deviation_m"), "rms"),
+                  "heading": _fmt(s.get("heading_error_deg"), "mean")} for s in segs]
+        _print_table(srows, [("index", "#", ""), ("type", "segment", ""),
+                             ("track", "tracking rms m", ""), ("path", "path rms m", ""),
+                             ("heading", "heading mean deg", "")])
+
+
+def cmd_report(args) -> int:
+    from .flightlog import FlightLog
+    from .metrics import summarize
+    from .report import write_report
+
+    if not os.path.exists(args.tlog):
+        raise InputError(f"{args.tlog}: no such file")
+    log = FlightLog.read(args.tlog)
+    plan = None
+    mode = "mission"
+    if args.plan:
+        mission = _load(args.plan)
+        plan = _plan(mission, mode, None)
+    if getattr(log, "offboard_setpoints", None) is not None and len(log.offboard_setpoints):
+        mode = "offboard"
+    summary = summarize(log, plan, mode=mode)
+    summary["tlog"] = args.tlog
+    paths = write_report(log, summary, args.output, plan=plan)
+    _print_summary(summary)
+    print(f"report: {len(paths)} files in {args.output}/")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="gcs", description="Ground station for fixed-wing-style "
+                                "quadrocopter trajectories (Puls & Hein, IROS 2010).")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def vehicle_args(sp):
+        sp.add_argument("--connect", default=DEFAULT_URL, metavar="URL",
+                        help=f"pymavlink connection (default {DEFAULT_URL})")
+        sp.add_argument("--sysid", type=int, default=1, help="the vehicle's system id")
+        sp.add_argument("--timeout", type=float, default=15.0, metavar="S",
+                        help="seconds to wait for the vehicle (default 15)")
+
+    sp = sub.add_parser("plan", help="convert, validate and show a mission file")
+    sp.add_argument("input", metavar="IN")
+    sp.add_argument("-o", "--output", metavar="OUT", help="write to OUT (.toml, .plan, "
+                    ".waypoints)")
+    sp.add_argument("--check", action="store_true", help="exit 1 unless the plan is feasible")
+    sp.set_defaults(fn=cmd_plan)
+    sp = sub.add_parser("upload", help="upload a mission file to the vehicle")
+    sp.add_argument("input", metavar="IN")
+    sp.add_argument("--force", action="store_true", help="upload even if infeasible")
+    vehicle_args(sp)
+    sp.set_defaults(fn=cmd_upload)
+    sp = sub.add_parser("download", help="download the vehicle's mission to a file")
+    sp.add_argument("-o", "--output", metavar="OUT", required=True)
+    vehicle_args(sp)
+    sp.set_defaults(fn=cmd_download)
+    sp = sub.add_parser("param", help="list, get or set vehicle params")
+    sp.add_argument("action", choices=("list", "get", "set"))
+    sp.add_argument("name", nargs="?")
+    sp.add_argument("value", nargs="?")
+    vehicle_args(sp)
+    sp.set_defaults(fn=cmd_param)
+    sp = sub.add_parser("command", help="arm, disarm, takeoff, land, rtl, hold, mode NAME")
+    sp.add_argument("action", choices=("arm", "disarm", "takeoff", "land", "rtl", "hold",
+                                       "mode"))
+    sp.add_argument("arg", nargs="?", help="takeoff altitude (m above home) or mode name")
+    sp.add_argument("--force", action="store_true", help="force arm/disarm")
+    vehicle_args(sp)
+    sp.set_defaults(fn=cmd_command)
+    sp = sub.add_parser("fly", help="fly a mission file: upload or stream, land, report")
+    sp.add_argument("input", metavar="IN")
+    sp.add_argument("--offboard", action="store_true",
+                    help="stream the trajectory as offboard setpoints instead of uploading")
+    sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/flight-*.tlog)")
+    sp.add_argument("--summary-json", metavar="PATH", help="write the flight summary as JSON")
+    sp.add_argument("--report", metavar="DIR", help="write plots and summary.md to DIR")
+    vehicle_args(sp)
+    sp.set_defaults(fn=cmd_fly)
+    sp = sub.add_parser("report", help="plots and summary of a .tlog")
+    sp.add_argument("tlog", metavar="TLOG")
+    sp.add_argument("-o", "--output", metavar="DIR", required=True)
+    sp.add_argument("--plan", metavar="FILE", help="the mission file that was flown")
+    sp.set_defaults(fn=cmd_report)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.fn(args)
+    except InputError as exc:
+        print(f"gcs {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except (LinkError, CommandError, MissionError, ParamError) as exc:
+        print(f"gcs {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_VEHICLE
+    except KeyboardInterrupt:
+        print(f"gcs {args.command}: interrupted", file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
