@@ -491,6 +491,7 @@ class _Step:
     land: bool = False
     descent_index: int | None = None
     v_out: float = 0.0  # horizontal speed at the end (> 0 after a fly-through corner arc)
+    auto_takeoff: bool = False  # the takeoff inserted before a mission started on the ground
 
 
 @dataclass
@@ -662,9 +663,9 @@ class _Planner:
                 target[2] = -s.takeoff_alt_m
                 if pos[2] > target[2]:
                     step = _Step(seq, [self._line(cur, pos, target)], events,
-                                 gate=(target, self._acc()))
+                                 gate=(target, self._acc()), auto_takeoff=True)
                 else:
-                    step = _Step(seq, [], events)
+                    step = _Step(seq, [], events, auto_takeoff=True)
                 yield self._finish_step(step, cur, pos)
                 pos = np.asarray(step.segments[-1].end_position_ned, dtype=float).copy()
                 cur.yaw = float(step.segments[-1].end_yaw_rad)
@@ -1030,7 +1031,7 @@ def legs_preview(
     seqs: list[int] = []
     for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
         segs.extend(step.segments)
-        seqs.extend([step.seq] * len(step.segments))
+        seqs.extend([-1 if step.auto_takeoff else step.seq] * len(step.segments))
     traj = tj.Trajectory(segs)
     traj.segment_item_seq = seqs
     return traj
