@@ -165,8 +165,13 @@ def cmd_download(args) -> int:
         return [MissionItem(w.seq, w.command, w.frame, w.param1, w.param2, w.param3, w.param4,
                             w.lat_deg, w.lon_deg, w.alt_m, w.autocontinue) for w in ws]
 
-    mission = Mission.from_items(conv(items), home, name=f"downloaded from {args.connect}",
-                                 fence_items=conv(fence), rally_items=conv(rally))
+    try:
+        mission = Mission.from_items(conv(items), home, name=f"downloaded from {args.connect}",
+                                     fence=Mission.fence_from_items(conv(fence)),
+                                     rally=Mission.rally_from_items(conv(rally)))
+    except ValueError as exc:
+        raise InputError(f"the vehicle's mission cannot be expressed as a plan: {exc}") \
+            from exc
     try:
         dropped = save(mission, args.output)
     except (ValueError, OSError) as exc:

@@ -150,6 +150,7 @@ class VehicleLink:
         self._listeners: list[Callable] = []
         self._running = True
         self._clock_ref: tuple[float, float] | None = None
+        self._clock_measured = False
         if self.tlog is not None:
             self.mav.set_send_callback(self._record_sent)
         self._rx = threading.Thread(target=self._receive, name="gcs-rx", daemon=True)
@@ -229,8 +230,11 @@ class VehicleLink:
             self._clock_ref = (seconds, now)
         else:
             v0, w0 = self._clock_ref
-            if now - w0 > 2.0:
-                s.speed_factor = max(1e-3, (seconds - v0) / (now - w0))
+            if now - w0 > 0.5:
+                measured = max(1e-3, (seconds - v0) / (now - w0))
+                first = not self._clock_measured
+                s.speed_factor = measured if first else 0.7 * s.speed_factor + 0.3 * measured
+                self._clock_measured = True
                 self._clock_ref = (seconds, now)
         s.vehicle_time_s = seconds
         s.vehicle_time_wall = now
@@ -309,6 +313,11 @@ class VehicleLink:
                 if hb and now - hb > 3.0:
                     raise LinkError(f"vehicle heartbeats stopped while waiting for {what}")
                 self._cond.wait(0.1)
+
+    @property
+    def clock_known(self) -> bool:
+        """True once the vehicle's clock rate (its --speed) has been measured."""
+        return self._clock_measured
 
     def pause(self, wall_s: float) -> None:
         """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the vehicle went silent."""

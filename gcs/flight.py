@@ -92,6 +92,7 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
     """Stream the trajectory from the ground, then land (or hold if it ends in the air)."""
     notes = apply_params(link, params or {})
     _ready(link, ready_timeout_s)
+    link.wait_until(lambda s: link.clock_known, wall_s=5.0, what="the vehicle's clock rate")
     streamer = OffboardStreamer(link, trajectory, rate_hz)
     streamer.start()
     try:

@@ -75,6 +75,7 @@ class VehicleStatus:
     estimator_ok: bool
     battery_remaining: float = 1.0
     link_ok: bool = True
+    wall_s: float = 0.0          # the process's monotonic wall clock (s)
 
 
 @dataclass
@@ -92,6 +93,7 @@ class OffboardSetpoint:
     body_velocity: bool = False
     t_s: float = 0.0
     attitude: tuple[float, float, float, float] | None = None   # roll, pitch, yaw, thrust 0..1
+    wall_s: float = 0.0          # wall clock (monotonic s) when it arrived
 
 
 @dataclass
@@ -131,6 +133,7 @@ class NavSettings:
     extra: dict = field(default_factory=dict)
 
 
+OFFBOARD_WALL_GRACE_S = 0.25
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
 
 
@@ -558,9 +561,15 @@ class Commander:
         return None
 
     def _offboard_fresh(self) -> bool:
+        """Setpoints count as arriving while the last one is younger than COM_OF_LOSS_T of
+        simulated time, or younger than OFFBOARD_WALL_GRACE_S of wall time: clients stream on
+        their wall clock, and at a high --speed a hiccup of theirs must not be a failsafe."""
         if self.offboard_last_t is None:
             return False
-        return self._now() - self.offboard_last_t <= self._nav().of_loss_timeout_s
+        if self._now() - self.offboard_last_t <= self._nav().of_loss_timeout_s:
+            return True
+        st = self.status
+        return st is not None and st.wall_s - self.offboard.wall_s <= OFFBOARD_WALL_GRACE_S
 
     # ------------------------------------------------------------------ mission
     def set_mission(self, items: list) -> None:

@@ -665,7 +665,7 @@ class MavlinkEndpoint:
             acc=np.array(acc, dtype=float) if use_acc else None,
             yaw=float(yaw) if use_yaw else None,
             yaw_rate=float(yaw_rate) if use_rate else None,
-            body_velocity=body, t_s=self.telemetry().time_s)
+            body_velocity=body, t_s=self.telemetry().time_s, wall_s=time.monotonic())
         self.offboard_count += 1
         self.commander.offboard_setpoint(sp)
 
@@ -684,7 +684,8 @@ class MavlinkEndpoint:
         pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         thrust = min(1.0, max(0.0, msg.thrust))
-        sp = OffboardSetpoint(t_s=self.telemetry().time_s, attitude=(roll, pitch, yaw, thrust))
+        sp = OffboardSetpoint(t_s=self.telemetry().time_s, attitude=(roll, pitch, yaw, thrust),
+                              wall_s=time.monotonic())
         self.commander.offboard_setpoint(sp)
 
     # ------------------------------------------------------------------ streams

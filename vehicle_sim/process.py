@@ -212,7 +212,8 @@ class VehicleProcess:
         return VehicleStatus(t_s=core.t_s, pos_ned=core.position_ned(),
                              vel_ned=core.velocity_ned(), yaw_rad=float(core.euler()[2]),
                              on_ground=core.on_ground(), estimator_ok=core.estimator_converged(),
-                             battery_remaining=self.battery.remaining, link_ok=gcs_alive)
+                             battery_remaining=self.battery.remaining, link_ok=gcs_alive,
+                             wall_s=time.monotonic())
 
     def step_block(self, n_cycles: int) -> None:
         """Fly ``n_cycles`` controller cycles with the commander's S_d."""
