@@ -151,6 +151,8 @@ class VehicleLink:
         self._running = True
         self._clock_ref: tuple[float, float] | None = None
         self._clock_measured = False
+        self._clock_lock = threading.Lock()
+        self._last_now = 0.0
         if self.tlog is not None:
             self.mav.set_send_callback(self._record_sent)
         self._rx = threading.Thread(target=self._receive, name="gcs-rx", daemon=True)
@@ -289,11 +291,15 @@ class VehicleLink:
 
     # ------------------------------------------------------------------ waiting
     def vehicle_now(self) -> float:
-        """The vehicle's clock now (s), extrapolated from its last message."""
+        """The vehicle's clock now (s): its last timestamp, extrapolated at the measured speed
+        factor by at most 0.5 s, and never running backwards."""
         s = self.state
         if s.vehicle_time_wall == 0.0:
             return 0.0
-        return s.vehicle_time_s + (time.monotonic() - s.vehicle_time_wall) * s.speed_factor
+        ahead = min(0.5, (time.monotonic() - s.vehicle_time_wall) * s.speed_factor)
+        with self._clock_lock:
+            self._last_now = max(self._last_now, s.vehicle_time_s + ahead)
+            return self._last_now
 
     def wait_until(self, pred: Callable[[VehicleState], bool], wall_s: float | None = None,
                    vehicle_s: float | None = None, what: str = "condition") -> None:

@@ -61,6 +61,9 @@ def fly_mission(link: VehicleLink, items: list[WireItem], planned_s: float,
     link.set_current(0)
     link.set_mode("MISSION")
     link.arm()
+    # the state of the previous mission (COMPLETE, disarmed) must not end this one at once
+    link.wait_until(lambda s: s.armed and s.mission_state != 5, wall_s=10.0,
+                    what="the vehicle to arm and start the mission")
     t0 = link.vehicle_now()
     timeout = 2.0 * planned_s + 120.0
     n = len(items)
@@ -99,6 +102,7 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
         link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream")
         link.set_mode("OFFBOARD")
         link.arm()
+        link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm")
         streamer.begin()
         t0 = streamer.t0_vehicle
         while not streamer.finished:

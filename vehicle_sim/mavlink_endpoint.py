@@ -689,6 +689,12 @@ class MavlinkEndpoint:
         self.commander.offboard_setpoint(sp)
 
     # ------------------------------------------------------------------ streams
+    def send_now(self, name: str) -> None:
+        """Send one stream message on every link now (e.g. a HEARTBEAT after a mode change)."""
+        msg = self._msg(name, self.telemetry())
+        if msg is not None:
+            self.broadcast(msg)
+
     def send_mission_current(self) -> None:
         tel = self.telemetry()
         self.broadcast(self._msg("MISSION_CURRENT", tel))

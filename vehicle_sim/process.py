@@ -243,6 +243,14 @@ class VehicleProcess:
         self.last_sd = rows[-1]
         c.status = self.status()          # commands between blocks see the state after it
         self._forward_events()
+        self._announce_state_change()
+
+    def _announce_state_change(self) -> None:
+        """A HEARTBEAT right away when armed state or mode changed (PX4 shows it promptly)."""
+        key = (self.commander.armed, self.commander.mode)
+        if key != getattr(self, "_last_state_key", None):
+            self._last_state_key = key
+            self.endpoint.send_now("HEARTBEAT")
 
     def _forward_events(self) -> None:
         ep = self.endpoint
