@@ -13,7 +13,19 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The main job: a simulated vehicle on loopback, the paper's 25 m geocentric circle flown by the
+# ground station, its verdict, summary table and plots; the simulator is stopped afterwards.
+RUN_SPEED ?= 4
 run: install
+	@mkdir -p out/run
+	@$(BIN)/vehicle-sim --speed $(RUN_SPEED) --quiet & pid=$$!; \
+	trap 'kill $$pid 2>/dev/null; wait $$pid 2>/dev/null' EXIT INT TERM; \
+	echo "vehicle-sim running at $(RUN_SPEED)x (pid $$pid); flying missions/geocentric_circle_25m.toml"; \
+	$(BIN)/gcs fly missions/geocentric_circle_25m.toml --tlog out/run/flight.tlog \
+	    --summary-json out/run/summary.json --report out/run; status=$$?; \
+	echo "plots and summary.md: out/run/   log: out/run/flight.tlog"; exit $$status
+
+reproduce: install
 	$(BIN)/vehicle-sim reproduce --plots out/reproduce
 
 test: install
@@ -22,6 +34,7 @@ test: install
 bench: install
 	$(BIN)/python benchmarks/bench_paper.py
 	$(BIN)/python benchmarks/bench_vehicle.py
+	$(BIN)/python benchmarks/bench_gcs.py
 
 lint: install
 	$(BIN)/ruff check vehicle_sim gcs tests benchmarks

@@ -273,8 +273,9 @@ def cmd_fly(args) -> int:
     mode = "offboard" if args.offboard else "mission"
     print(f"flying {args.input} ({mission.name}) in {mode} mode; log {tlog}")
     progress = _ProgressPrinter()
-    traj = mission.trajectory()
     with _link(args, tlog=tlog) as link:
+        start = _start_position(link)
+        traj = mission.trajectory(start_pos_ned=start, on_ground=True)
         for msg_id, rate in ((115, 10.0), (83, 10.0)):        # ground truth, attitude target
             try:
                 link.request_message_interval(msg_id, rate)
@@ -291,7 +292,7 @@ def cmd_fly(args) -> int:
             print()
     for n in result.notes:
         print(f"note: {n}")
-    summary = _summarize(tlog, mission, mode, result)
+    summary = _summarize(tlog, mission, mode, result, start)
     verdict = "COMPLETED" if summary["completed"] else "NOT COMPLETED"
     print(f"\n{verdict}: {result.reason}")
     _print_summary(summary)
@@ -304,24 +305,32 @@ def cmd_fly(args) -> int:
         from .report import write_report
 
         paths = write_report(FlightLog.read(tlog), summary, args.report,
-                             plan=_plan(mission, mode, result))
+                             plan=_plan(mission, start))
         print(f"report: {len(paths)} files in {args.report}/ (summary.md and plots)")
     return EXIT_OK if summary["completed"] else EXIT_FAILED
 
 
-def _plan(mission, mode, result):
-    from .metrics import PlannedPath
+def _start_position(link: VehicleLink) -> tuple[float, float, float]:
+    """Where the vehicle stands (NED m from home, on the ground): plans start there, as the
+    vehicle's own navigator starts a mission from where it is."""
+    link.wait_until(lambda s: math.isfinite(s.local_ned[0]), wall_s=10.0,
+                    what="LOCAL_POSITION_NED")
+    n, e, _ = link.state.local_ned
+    if math.hypot(n, e) < 1.0:
+        n, e = 0.0, 0.0                      # at home: plan from home exactly
+    return (round(n, 2), round(e, 2), 0.0)
 
-    pp = mission.planned_path()
-    return PlannedPath(**pp) if isinstance(pp, dict) else pp
+
+def _plan(mission, start=(0.0, 0.0, 0.0)):
+    return mission.planned_path(start_pos_ned=start, on_ground=True)
 
 
-def _summarize(tlog: str, mission, mode: str, result) -> dict:
+def _summarize(tlog: str, mission, mode: str, result, start) -> dict:
     from .flightlog import FlightLog
     from .metrics import summarize
 
     log = FlightLog.read(tlog)
-    summary = summarize(log, _plan(mission, mode, result), mode=mode)
+    summary = summarize(log, _plan(mission, start), mode=mode)
     summary["completed"] = bool(result.completed and summary.get("completed", True))
     summary["reason"] = result.reason
     summary["tlog"] = tlog
@@ -370,7 +379,12 @@ def cmd_report(args) -> int:
     mode = "mission"
     if args.plan:
         mission = _load(args.plan)
-        plan = _plan(mission, mode, None)
+        start = (0.0, 0.0, 0.0)
+        if len(log.est_pos_ned):
+            n, e = float(log.est_pos_ned[0][0]), float(log.est_pos_ned[0][1])
+            if math.hypot(n, e) >= 1.0:
+                start = (round(n, 2), round(e, 2), 0.0)
+        plan = _plan(mission, start)
     if getattr(log, "offboard_setpoints", None) is not None and len(log.offboard_setpoints):
         mode = "offboard"
     summary = summarize(log, plan, mode=mode)

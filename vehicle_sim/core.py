@@ -109,8 +109,8 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
                 euler[i] = x[6 + i]
         else:
             for i in range(3):
-                pos[i] = est[est_mod.P + i]
-                vel[i] = est[est_mod.V + i]
+                pos[i] = est[est_mod.OUT_P + i]
+                vel[i] = est[est_mod.OUT_V + i]
                 acc[i] = est[est_mod.ACC + i]
                 euler[i] = est[est_mod.EULER + i]
                 rates[i] = est[est_mod.RATES + i]
@@ -138,6 +138,11 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
             else:
                 ctl.feedforward_trajectory_control(pos, vel, acc, euler, row, home, g, vp,
                                                    ctrl, ctrl_dt)
+            if armed and reset_integrators and not att_override:
+                # resting on the ground (waiting to climb, or touched down): level, idle
+                ctrl[ctl.PHI_D] = 0.0
+                ctrl[ctl.THETA_D] = 0.0
+                ctrl[ctl.THR] = g.thr_min_n
             if k < log.shape[0]:
                 lg = log[k]
                 lg[0] = s * dt_s
@@ -145,8 +150,8 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
                     lg[1 + i] = x[i]
                 for i in range(3):
                     if run_est:
-                        lg[10 + i] = est[est_mod.P + i]
-                        lg[13 + i] = est[est_mod.V + i]
+                        lg[10 + i] = est[est_mod.OUT_P + i]
+                        lg[13 + i] = est[est_mod.OUT_V + i]
                         lg[16 + i] = est[est_mod.EULER + i]
                     else:
                         lg[10 + i] = pos[i]
@@ -297,10 +302,14 @@ class FlightCore:
 
     def position_ned(self) -> np.ndarray:
         """What the vehicle believes (estimate, or truth with ideal sensing)."""
-        return self.x[0:3].copy() if not self.run_est else self.est[est_mod.P:est_mod.P + 3].copy()
+        if not self.run_est:
+            return self.x[0:3].copy()
+        return self.est[est_mod.OUT_P:est_mod.OUT_P + 3].copy()
 
     def velocity_ned(self) -> np.ndarray:
-        return self.x[3:6].copy() if not self.run_est else self.est[est_mod.V:est_mod.V + 3].copy()
+        if not self.run_est:
+            return self.x[3:6].copy()
+        return self.est[est_mod.OUT_V:est_mod.OUT_V + 3].copy()
 
     def euler(self) -> np.ndarray:
         if not self.run_est:

@@ -21,7 +21,11 @@ Estimate layout (``est``, float64, length ``N_EST``):
 10:13 velocity NED (m/s); 13:16 accelerometer bias expressed in NED (m/s^2); 16:19 acceleration
 NED, low-passed (m/s^2); 19 barometric altitude, low-passed (m); 20:23 reference kinematic
 acceleration from GPS (NED m/s^2, for the tilt reference); 23:26 roll, pitch, yaw (rad);
-26:29 body rates (rad/s).
+26:29 body rates (rad/s); 29:35 the output position and velocity (NED): the filter state seen
+through an output complementary filter, as PX4's ekf2 hands its controllers. It is propagated
+with the same IMU increments and pulled towards the filter state with time constants
+``out_tau_pos_s`` / ``out_tau_vel_s``, so a GPS correction reaches the controllers smoothly
+instead of as a step every 200 ms.
 Ring buffer (``buf``, shape (N_BUF, 7)): position (3), velocity (3), barometric altitude.
 """
 
@@ -37,8 +41,9 @@ from .geo import geodetic_to_ned_fast
 from .params import GRAVITY_MPS2, EstimatorParams, SensorParams
 from .sensors import GpsFix
 
-N_EST = 29
+N_EST = 35
 Q0, GBIAS, P, V, ABIAS, ACC, BARO, AREF, EULER, RATES = 0, 4, 7, 10, 13, 16, 19, 20, 23, 26
+OUT_P, OUT_V = 29, 32
 N_BUF_COLS = 7
 
 
@@ -56,6 +61,8 @@ def initial_estimate(pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray, euler_rad: 
     est[V:V + 3] = vel_ned_mps
     est[BARO] = -pos_ned_m[2]
     est[EULER:EULER + 3] = euler_rad
+    est[OUT_P:OUT_P + 3] = pos_ned_m
+    est[OUT_V:OUT_V + 3] = vel_ned_mps
     buf[:, 0:3] = pos_ned_m
     buf[:, 3:6] = vel_ned_mps
     buf[:, 6] = -pos_ned_m[2]
@@ -150,6 +157,14 @@ def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
         est[V + i] = v_old + a * dt_s
         est[P + i] += 0.5 * (v_old + est[V + i]) * dt_s
         est[ACC + i] += (a - est[ACC + i]) * min(1.0, dt_s / 0.02)
+        # output predictor: same increments, pulled towards the filter state
+        ov_old = est[OUT_V + i]
+        ov = ov_old + a * dt_s
+        ov += (est[V + i] - ov) * min(1.0, dt_s / ep.out_tau_vel_s)
+        est[OUT_V + i] = ov
+        op = est[OUT_P + i] + 0.5 * (ov_old + ov) * dt_s
+        op += (est[P + i] - op) * min(1.0, dt_s / ep.out_tau_pos_s)
+        est[OUT_P + i] = op
     est[BARO] += (imu[9] - est[BARO]) * min(1.0, dt_s / ep.baro_lp_tau_s)
     k = step % buf.shape[0]
     for i in range(3):

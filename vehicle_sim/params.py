@@ -91,6 +91,8 @@ class EstimatorParams(NamedTuple):
     baro_sigma_m: float = 0.15
     baro_lp_tau_s: float = 0.05
     delay_compensation: float = 1.0        # 0.0 = naive filter that ignores t_p
+    out_tau_pos_s: float = 0.08            # output predictor: position time constant
+    out_tau_vel_s: float = 0.08            # output predictor: velocity time constant
 
 
 class ControllerGains(NamedTuple):

@@ -239,7 +239,11 @@ class VehicleProcess:
         power = 5.0
         if c.armed:
             power = rotor_power_w(core.rotor_speeds(), core.vehicle.k_thrust_n_per_rad2s2)
-        self.battery.update(n_cycles * CONTROL_DT_S, power)
+            self.battery.update(n_cycles * CONTROL_DT_S, power)
+        elif self.battery.remaining < 1.0 and core.on_ground():
+            # as PX4 SITL's simulated battery: a fresh pack whenever it is disarmed on the ground
+            self.battery = Battery(**self.params.battery_settings())
+            self.commander.battery_warned = 0
         self.last_sd = rows[-1]
         c.status = self.status()          # commands between blocks see the state after it
         self._forward_events()
