@@ -1,0 +1,122 @@
+"""Benchmark: the paper's flights flown by the ground station against vehicle-sim, in mission
+mode and in offboard mode, with figures beside the paper's own numbers.
+
+* Section VII (simulations, calm air): the 100 m line (Fig. 6: 0.33 m mean position error,
+  0.12 m/s mean speed error), the altitude change (Fig. 10: 0.17 m, 0.04 m/s) and the 25 m
+  geocentric circle (Figs. 11-12: larger error than the line).
+* Section VIII (outdoor experiments, here with 2.5 m/s wind and 0.8 m/s gusts): the 3D line
+  between two points 150 m apart with 90 m altitude difference (Table 2: mean absolute error
+  x 1.99 / y 0.6 / z 0.63 m, velocity 0.27 / 0.15 / 0.47 m/s) and the 30 m geocentric circle
+  (Figs. 14-15).
+
+Figures are the true position (ground truth) against the desired state S_d the vehicle reports,
+from the recorded .tlog; prints a table and writes out/bench/gcs.json. Exits 1 if a flight did
+not complete.
+
+    .venv/bin/python benchmarks/bench_gcs.py
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+from vehicle_harness import vehicle_process  # noqa: E402
+
+from gcs.flightlog import FlightLog  # noqa: E402
+
+SPEED = 20.0
+CALM = [("line_100m", {"pos_mean_m": 0.33, "speed_mean_mps": 0.12}),
+        ("altitude_change", {"alt_mean_m": 0.17, "vz_mean_mps": 0.04}),
+        ("geocentric_circle_25m", {"note": "paper: larger than its line error"})]
+WINDY = [("line_3d_150m_90m", {"x_m": 1.99, "y_m": 0.6, "z_m": 0.63, "vx_mps": 0.27,
+                               "vy_mps": 0.15, "vz_mps": 0.47}),
+         ("geocentric_circle_30m", {"note": "paper: Figs. 14-15, no numbers given"})]
+
+
+def figures(tlog: Path) -> dict:
+    """Per-axis mean absolute errors of truth against S_d while flying (above 1 m)."""
+    log = FlightLog.read(str(tlog))
+    t = log.true_t_s
+    sd_p = np.column_stack([np.interp(t, log.sd_t_s, log.sd_pos_ned[:, i]) for i in range(3)])
+    sd_v = np.column_stack([np.interp(t, log.sd_t_s, log.sd_vel_ned[:, i]) for i in range(3)])
+    fly = (-log.true_pos_ned[:, 2] > 1.0) & (sd_p[:, 2] < -1.0)
+    ep = np.abs(log.true_pos_ned[fly] - sd_p[fly])
+    ev = np.abs(log.true_vel_ned[fly] - sd_v[fly])
+    return {
+        "pos_mean_m": float(np.linalg.norm(log.true_pos_ned[fly] - sd_p[fly], axis=1).mean()),
+        "speed_mean_mps": float(np.linalg.norm(log.true_vel_ned[fly] - sd_v[fly],
+                                               axis=1).mean()),
+        "x_m": float(ep[:, 0].mean()), "y_m": float(ep[:, 1].mean()),
+        "z_m": float(ep[:, 2].mean()), "alt_mean_m": float(ep[:, 2].mean()),
+        "vx_mps": float(ev[:, 0].mean()), "vy_mps": float(ev[:, 1].mean()),
+        "vz_mps": float(ev[:, 2].mean()), "vz_mean_mps": float(ev[:, 2].mean()),
+    }
+
+
+def fly(url: str, name: str, offboard: bool, work: Path) -> dict:
+    tlog = work / f"{name}-{'offboard' if offboard else 'mission'}.tlog"
+    summary = tlog.with_suffix(".json")
+    cmd = [sys.executable, "-m", "gcs.cli", "fly", f"missions/{name}.toml", "--connect", url,
+           "--tlog", str(tlog), "--summary-json", str(summary)]
+    if offboard:
+        cmd.append("--offboard")
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    result = {"completed": out.returncode == 0}
+    if summary.exists():
+        s = json.loads(summary.read_text())
+        result.update({"tracking_rms_m": s["tracking_error_m"]["rms"],
+                       "path_rms_m": s["path_deviation_m"]["rms"],
+                       "heading_mean_deg": (s["heading_error_deg"] or {}).get("mean"),
+                       "estimation_rms_m": (s["estimation_error_m"] or {}).get("rms"),
+                       "duration_s": s["duration_s"]})
+        result.update(figures(tlog))
+    else:
+        result["error"] = out.stderr[-500:]
+    return result
+
+
+def main() -> int:
+    results: dict = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        for conditions, flights, extra in (("calm", CALM, ()),
+                                           ("windy", WINDY, ("--wind", "2.5,0,0", "--gusts",
+                                                             "0.8"))):
+            with vehicle_process(*extra, speed=SPEED, seed=1) as (_, ports):
+                url = f"udpin:127.0.0.1:{ports[0]}"
+                for name, paper in flights:
+                    for offboard in (False, True):
+                        r = fly(url, name, offboard, work)
+                        r["paper"], r["conditions"] = paper, conditions
+                        results[f"{name}/{'offboard' if offboard else 'mission'}"] = r
+    ok = all(r["completed"] for r in results.values())
+    print(f"{'flight':<34}{'done':<6}{'track rms':>10}{'path rms':>10}{'heading':>9}"
+          "   figures (this simulator / paper)")
+    for key, r in results.items():
+        paper = r["paper"]
+        figs = ", ".join(f"{k} {r.get(k, float('nan')):.2f}/{v:.2f}" for k, v in paper.items()
+                         if isinstance(v, float))
+        if "note" in paper:
+            figs = f"pos mean {r.get('pos_mean_m', float('nan')):.2f} m ({paper['note']})"
+        hd = r.get("heading_mean_deg")
+        print(f"{key:<34}{'yes' if r['completed'] else 'NO':<6}"
+              f"{r.get('tracking_rms_m', float('nan')):>10.3f}"
+              f"{r.get('path_rms_m', float('nan')):>10.3f}"
+              f"{(hd if hd is not None else float('nan')):>9.2f}   {figs}")
+    os.makedirs(ROOT / "out" / "bench", exist_ok=True)
+    (ROOT / "out" / "bench" / "gcs.json").write_text(json.dumps(results, indent=2))
+    print("\nwrote out/bench/gcs.json")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
