@@ -134,6 +134,7 @@ class NavSettings:
 
 
 OFFBOARD_WALL_GRACE_S = 0.25
+OFFBOARD_EXTRAPOLATE_S = 0.5
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
 
 
@@ -202,8 +203,19 @@ class _OffboardSource(_Source):
                 elif sp.yaw_rate is not None:
                     self.yaw = tj.wrap_angle(self.yaw + sp.yaw_rate * dt)
             if pos is not None:
-                self.carrot = np.array(pos, dtype=float)
-                self.carrot_vel = np.zeros(3) if vel is None else np.array(vel, dtype=float)
+                # a position with its velocity (and acceleration) is carried forward from
+                # when it arrived, for at most OFFBOARD_EXTRAPOLATE_S: the vehicle keeps to
+                # the streamed trajectory between setpoints that arrive with jitter
+                age = min(max(float(t[i]) - sp.t_s, 0.0), OFFBOARD_EXTRAPOLATE_S)
+                p = np.array(pos, dtype=float)
+                v = np.zeros(3) if vel is None else np.array(vel, dtype=float)
+                if vel is not None:
+                    p = p + v * age
+                    if acc is not None:
+                        p = p + 0.5 * np.asarray(acc, dtype=float) * age * age
+                        v = v + np.asarray(acc, dtype=float) * age
+                self.carrot = p
+                self.carrot_vel = v
             elif vel is not None:
                 self.carrot_vel = np.array(vel, dtype=float)
                 self.carrot = self.carrot + self.carrot_vel * dt
