@@ -82,6 +82,25 @@ def test_report_from_a_tlog_and_download_round_trip(vehicle, tmp_path):
     assert plan["fileType"] == "Plan" and len(plan["mission"]["items"]) >= 3
 
 
+def test_plan_converts_and_upload_sends(vehicle, tmp_path):
+    _, url = vehicle
+    out = run_gcs("plan", "missions/fixed_wing_schedule.toml", "-o", str(tmp_path / "fw.plan"),
+                  "--check")
+    assert out.returncode == 0 and "feasible" in out.stdout, out.stderr
+    plan = json.loads((tmp_path / "fw.plan").read_text())
+    assert plan["mission"]["plannedHomePosition"][:2] == [53.1467, 8.1811]
+    out = run_gcs("plan", str(tmp_path / "fw.plan"), "-o", str(tmp_path / "fw.waypoints"))
+    assert out.returncode == 0
+    assert (tmp_path / "fw.waypoints").read_text().startswith("QGC WPL 110")
+    out = run_gcs("upload", str(tmp_path / "fw.waypoints"), "--connect", url)
+    assert out.returncode == 0 and "uploaded" in out.stdout, out.stderr
+    n = int(out.stdout.split("uploaded ")[1].split()[0])
+    out = run_gcs("download", "-o", str(tmp_path / "back.waypoints"), "--connect", url)
+    assert out.returncode == 0, out.stderr
+    rows = (tmp_path / "back.waypoints").read_text().strip().splitlines()
+    assert len(rows) == 1 + 1 + n                       # header, home row, the items
+
+
 def test_param_and_command_subcommands(vehicle):
     _, url = vehicle
     out = run_gcs("param", "set", "RTL_RETURN_ALT", "35", "--connect", url)
