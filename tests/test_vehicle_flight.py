@@ -224,3 +224,28 @@ def test_offboard_velocity_body_velocity_and_attitude_setpoints(vehicle):
     gcs.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_LOCAL_NED, 0x09C7, 0, 0, 0,
                                                NAN, 0, 0, 0, 0, 0, 0, 0)
     assert gcs.wait("STATUSTEXT", 5, cond=lambda m: "NaN" in m.text) is not None
+
+
+def test_offboard_body_rate_setpoints_turn_the_vehicle(vehicle):
+    proc, gcs = vehicle
+    armable(gcs)
+    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 6).result == 0
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5600)
+
+    def rates():            # attitude ignored (bit 7): yaw at 0.5 rad/s, hover thrust
+        gcs.mav.set_attitude_target_send(0, 1, 1, 1 << 7, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.5,
+                                         0.51)
+
+    for _ in range(5):
+        rates()
+        gcs.wait("ATTITUDE", 0.05)
+    assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == M.MAV_RESULT_ACCEPTED
+    a0 = gcs.wait("ATTITUDE", 2)
+    a1 = a0
+    while a1.time_boot_ms - a0.time_boot_ms < 3000:
+        rates()
+        a1 = gcs.wait("ATTITUDE", 0.1) or a1
+    turned = (a1.yaw - a0.yaw) % (2 * math.pi)
+    assert turned == pytest.approx(1.5, abs=0.4)       # 0.5 rad/s for 3 s
+    assert abs(a1.roll) < 0.1 and abs(a1.pitch) < 0.1

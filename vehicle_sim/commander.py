@@ -94,6 +94,7 @@ class OffboardSetpoint:
     t_s: float = 0.0
     attitude: tuple[float, float, float, float] | None = None   # roll, pitch, yaw, thrust 0..1
     wall_s: float = 0.0          # wall clock (monotonic s) when it arrived
+    attitude_rates: tuple[float, float, float, float] | None = None  # p, q, r rad/s, thrust
 
 
 @dataclass
@@ -277,6 +278,7 @@ class Commander:
         self.rally_points: list = []
         self.status: VehicleStatus | None = None
         self.failsafe: str | None = None
+        self._rate_target: list[float] | None = None
 
     # ------------------------------------------------------------------ helpers
     def _say(self, text: str, severity: int = 6) -> None:
@@ -567,9 +569,28 @@ class Commander:
             self.source.sp = sp
 
     def attitude_override(self) -> tuple[float, float, float, float] | None:
-        """The offboard attitude setpoint to fly instead of S_d, if one is active."""
-        if self.mode == Mode.OFFBOARD and self.armed and self.offboard.attitude is not None:
-            return self.offboard.attitude
+        """The offboard attitude setpoint (roll, pitch, yaw rad, thrust 0..1) to fly instead
+        of S_d, if one is active. Body-rate setpoints are integrated into an attitude target
+        (small-angle: body rates taken as Euler rates), roll and pitch kept within 45 deg."""
+        sp = self.offboard
+        if self.mode != Mode.OFFBOARD or not self.armed:
+            self._rate_target = None
+            return None
+        if sp.attitude is not None:
+            self._rate_target = None
+            return sp.attitude
+        if sp.attitude_rates is not None and self.status is not None:
+            t = self.status.t_s
+            if getattr(self, "_rate_target", None) is None:
+                self._rate_target = [0.0, 0.0, self.status.yaw_rad, t]
+            roll, pitch, yaw, t_last = self._rate_target
+            dt = max(0.0, t - t_last)
+            lim = math.radians(45.0)
+            roll = max(-lim, min(lim, roll + sp.attitude_rates[0] * dt))
+            pitch = max(-lim, min(lim, pitch + sp.attitude_rates[1] * dt))
+            yaw = float(tj.wrap_angle(yaw + sp.attitude_rates[2] * dt))
+            self._rate_target = [roll, pitch, yaw, t]
+            return roll, pitch, yaw, sp.attitude_rates[3]
         return None
 
     def _offboard_fresh(self) -> bool:

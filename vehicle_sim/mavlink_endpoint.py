@@ -670,22 +670,36 @@ class MavlinkEndpoint:
         self.commander.offboard_setpoint(sp)
 
     def _on_set_attitude_target(self, link: Link, msg, peer: Peer) -> None:
-        q = msg.q
-        vals = list(q) + [msg.thrust, msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate]
-        if not _finite(*vals):
-            self.statustext("Attitude setpoint rejected: NaN", M.MAV_SEVERITY_WARNING)
+        """An attitude quaternion (or body rates, when the attitude is ignored) and thrust."""
+        m = msg.type_mask
+        use_att = not m & (1 << 7)
+        use_rates = not m & 0b111
+        use_thrust = not m & (1 << 6)
+        vals = ([*msg.q] if use_att else []) + ([msg.thrust] if use_thrust else []) + (
+            [msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate] if use_rates else [])
+        if not _finite(*vals) or any(abs(v) > 1e3 for v in vals):
+            self.statustext("Attitude setpoint rejected: NaN or out of range",
+                            M.MAV_SEVERITY_WARNING)
             return
-        w, x, y, z = q
-        n = math.sqrt(w * w + x * x + y * y + z * z)
-        if msg.type_mask & (1 << 7) or n < 1e-6:
-            return                                 # attitude ignored: rates-only not supported
-        w, x, y, z = w / n, x / n, y / n, z / n
-        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-        thrust = min(1.0, max(0.0, msg.thrust))
-        sp = OffboardSetpoint(t_s=self.telemetry().time_s, attitude=(roll, pitch, yaw, thrust),
-                              wall_s=time.monotonic())
+        thrust = min(1.0, max(0.0, msg.thrust)) if use_thrust else 0.5
+        now, wall = self.telemetry().time_s, time.monotonic()
+        if use_att:
+            w, x, y, z = msg.q
+            n = math.sqrt(w * w + x * x + y * y + z * z)
+            if n < 1e-6:
+                self.statustext("Attitude setpoint rejected: zero quaternion",
+                                M.MAV_SEVERITY_WARNING)
+                return
+            w, x, y, z = w / n, x / n, y / n, z / n
+            roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+            pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+            yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+            sp = OffboardSetpoint(t_s=now, attitude=(roll, pitch, yaw, thrust), wall_s=wall)
+        elif use_rates:
+            sp = OffboardSetpoint(t_s=now, wall_s=wall, attitude_rates=(
+                msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate, thrust))
+        else:
+            return
         self.commander.offboard_setpoint(sp)
 
     # ------------------------------------------------------------------ streams
