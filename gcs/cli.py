@@ -112,14 +112,6 @@ def _link(args, tlog: str | None = None) -> VehicleLink:
     return link
 
 
-def _wire(items):
-    from .client import WireItem
-
-    return [WireItem(it.seq, it.frame, it.command, it.param1, it.param2, it.param3, it.param4,
-                     it.lat_deg, it.lon_deg, it.alt_m, bool(it.autocontinue))
-            for it in items]
-
-
 def cmd_upload(args) -> int:
     mission = _load(args.input)
     report = _feasibility(mission)
@@ -134,9 +126,9 @@ def cmd_upload(args) -> int:
 
         for note in apply_params(link, mission.vehicle_params()):
             print(f"note: {note}")
-        items = _wire(mission.to_items())
+        items = mission.to_items()
         link.upload(items, 0, progress=None)
-        fence, rally = _wire(mission.fence_items()), _wire(mission.rally_items())
+        fence, rally = mission.fence_items(), mission.rally_items()
         if fence:
             link.upload(fence, 1)
         if rally:
@@ -159,16 +151,10 @@ def cmd_download(args) -> int:
         rally = link.download(2)
         link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
         home = link.state.home
-    from vehicle_sim.mission import MissionItem
-
-    def conv(ws):
-        return [MissionItem(w.seq, w.command, w.frame, w.param1, w.param2, w.param3, w.param4,
-                            w.lat_deg, w.lon_deg, w.alt_m, w.autocontinue) for w in ws]
-
     try:
-        mission = Mission.from_items(conv(items), home, name=f"downloaded from {args.connect}",
-                                     fence=Mission.fence_from_items(conv(fence)),
-                                     rally=Mission.rally_from_items(conv(rally)))
+        mission = Mission.from_items(items, home, name=f"downloaded from {args.connect}",
+                                     fence=Mission.fence_from_items(fence),
+                                     rally=Mission.rally_from_items(rally))
     except ValueError as exc:
         raise InputError(f"the vehicle's mission cannot be expressed as a plan: {exc}") \
             from exc
@@ -284,9 +270,9 @@ def cmd_fly(args) -> int:
         if args.offboard:
             result = fly_offboard(link, traj, progress=progress)
         else:
-            result = fly_mission(link, _wire(mission.to_items()), traj.duration_s,
-                                 fence=_wire(mission.fence_items()),
-                                 rally=_wire(mission.rally_items()),
+            result = fly_mission(link, mission.to_items(), traj.duration_s,
+                                 fence=mission.fence_items(),
+                                 rally=mission.rally_items(),
                                  params=mission.vehicle_params(), progress=progress)
         if progress.tty:
             print()

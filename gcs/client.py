@@ -30,6 +30,8 @@ from dataclasses import dataclass, field
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
+from vehicle_sim.mission import MissionItem  # noqa: E402
+
 from .tlog import TlogWriter  # noqa: E402
 
 M = mavutil.mavlink
@@ -67,25 +69,6 @@ class MissionError(RuntimeError):
 
 class ParamError(RuntimeError):
     """A param could not be read or written."""
-
-
-@dataclass
-class WireItem:
-    """One mission item as it travels (MISSION_ITEM_INT fields; x/y in degrees for global
-    frames)."""
-
-    seq: int
-    frame: int
-    command: int
-    param1: float
-    param2: float
-    param3: float
-    param4: float
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
-    autocontinue: bool = True
-    current: int = 0
 
 
 @dataclass
@@ -505,21 +488,21 @@ class VehicleLink:
         return {m.param_id: self.decode_param(m) for _, m in sorted(got.items())}
 
     # ------------------------------------------------------------------ missions
-    def _item_msg(self, it: WireItem, mission_type: int, as_int: bool):
+    def _item_msg(self, it: MissionItem, mission_type: int, as_int: bool):
         if as_int:
             scale = 1e4 if it.frame == M.MAV_FRAME_LOCAL_NED else 1e7
             x = int(round(it.lat_deg * scale)) if math.isfinite(it.lat_deg) else 0
             y = int(round(it.lon_deg * scale)) if math.isfinite(it.lon_deg) else 0
             return self.mav.mission_item_int_encode(
-                self.target_sysid, 1, it.seq, it.frame, it.command, it.current,
+                self.target_sysid, 1, it.seq, it.frame, it.command, 0,
                 int(it.autocontinue), it.param1, it.param2, it.param3, it.param4, x, y,
                 it.alt_m, mission_type)
         return self.mav.mission_item_encode(
-            self.target_sysid, 1, it.seq, it.frame, it.command, it.current,
+            self.target_sysid, 1, it.seq, it.frame, it.command, 0,
             int(it.autocontinue), it.param1, it.param2, it.param3, it.param4, it.lat_deg,
             it.lon_deg, it.alt_m, mission_type)
 
-    def upload(self, items: list[WireItem], mission_type: int = 0,
+    def upload(self, items: list[MissionItem], mission_type: int = 0,
                progress: Callable[[int, int], None] | None = None) -> None:
         """Upload a mission (or fence / rally list); MissionError on any failure."""
         self._drain(self._mission)
@@ -561,7 +544,7 @@ class VehicleLink:
                 if progress:
                     progress(m.seq, n)
 
-    def download(self, mission_type: int = 0) -> list[WireItem]:
+    def download(self, mission_type: int = 0) -> list[MissionItem]:
         """Download a mission (or fence / rally list)."""
         self._drain(self._mission)
         req = self.mav.mission_request_list_encode(self.target_sysid, 1, mission_type)
@@ -576,7 +559,7 @@ class VehicleLink:
                 continue
         if count is None:
             raise MissionError("download: the vehicle sent no MISSION_COUNT")
-        out: list[WireItem] = []
+        out: list[MissionItem] = []
         use_int = True
         for seq in range(count):
             item = None
@@ -603,9 +586,9 @@ class VehicleLink:
                 lat, lon = item.x / scale, item.y / scale
             else:
                 lat, lon = item.x, item.y
-            out.append(WireItem(item.seq, item.frame, item.command, item.param1, item.param2,
-                                item.param3, item.param4, lat, lon, item.z,
-                                bool(item.autocontinue), item.current))
+            out.append(MissionItem(item.seq, item.command, item.frame, item.param1, item.param2,
+                                   item.param3, item.param4, lat, lon, item.z,
+                                   bool(item.autocontinue)))
         self.send(self.mav.mission_ack_encode(self.target_sysid, 1, M.MAV_MISSION_ACCEPTED,
                                               mission_type))
         return out

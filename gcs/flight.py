@@ -10,9 +10,10 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from vehicle_sim.mission import MissionItem
 from vehicle_sim.trajectory import Trajectory
 
-from .client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink, WireItem
+from .client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
 from .offboard import OffboardStreamer
 
 Progress = Callable[[str, VehicleLink, dict], None]
@@ -45,8 +46,8 @@ def _ready(link: VehicleLink, timeout_s: float) -> None:
                     what="the vehicle to be armable (pre-arm checks)")
 
 
-def fly_mission(link: VehicleLink, items: list[WireItem], planned_s: float,
-                fence: list[WireItem] | None = None, rally: list[WireItem] | None = None,
+def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
+                fence: list[MissionItem] | None = None, rally: list[MissionItem] | None = None,
                 params: dict | None = None, progress: Progress | None = None,
                 ready_timeout_s: float = 60.0) -> FlightResult:
     """Upload, arm, fly the mission on the vehicle, land, disarm."""

@@ -13,7 +13,8 @@ from vehicle_harness import free_udp_port
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
-from gcs.client import CommandError, LinkError, MissionError, VehicleLink, WireItem  # noqa: E402
+from gcs.client import CommandError, LinkError, MissionError, VehicleLink  # noqa: E402
+from vehicle_sim.mission import MissionItem  # noqa: E402
 
 M = mavutil.mavlink
 
@@ -134,7 +135,7 @@ def pair(request, tmp_path):
     fake.join(2)
 
 
-ITEMS = [WireItem(i, 3, 16, 0, 0.5, 0, float("nan"), 53.1467 + 1e-4 * i, 8.1811, 10.0)
+ITEMS = [MissionItem(i, 16, 3, 0, 0.5, 0, float("nan"), 53.1467 + 1e-4 * i, 8.1811, 10.0)
          for i in range(5)]
 
 

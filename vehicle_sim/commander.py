@@ -133,6 +133,13 @@ class NavSettings:
     dl_loss_action: int = 0
     extra: dict = field(default_factory=dict)
 
+    def navigator_settings(self):
+        """The mission navigator's share of these settings (``mission.NavigatorSettings``)."""
+        from .mission import NavigatorSettings
+
+        return NavigatorSettings(**{k: getattr(self, k) for k in NavigatorSettings._fields
+                                    if hasattr(self, k)})
+
 
 OFFBOARD_WALL_GRACE_S = 0.25
 OFFBOARD_EXTRAPOLATE_S = 0.5

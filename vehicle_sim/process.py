@@ -130,15 +130,9 @@ class VehicleProcess:
             gf_max_ver_dist_m=float(g("GF_MAX_VER_DIST")), dl_loss_action=int(g("NAV_DLL_ACT")))
 
     def _make_navigator(self, items, home, settings: NavSettings):
-        from .mission import MissionNavigator, NavigatorSettings
+        from .mission import MissionNavigator
 
-        ns = NavigatorSettings(
-            v_cr_mps=settings.v_cr_mps, climb_rate_mps=settings.climb_rate_mps,
-            sink_rate_mps=settings.sink_rate_mps, land_speed_mps=settings.land_speed_mps,
-            ramp=settings.ramp, t_alter_s=settings.t_alter_s,
-            takeoff_alt_m=settings.takeoff_alt_m, rtl_return_alt_m=settings.rtl_return_alt_m,
-            acceptance_radius_m=settings.acceptance_radius_m)
-        return MissionNavigator(items, home[0], home[1], home[2], ns)
+        return MissionNavigator(items, home[0], home[1], home[2], settings.navigator_settings())
 
     def _param_changed(self, name: str, value) -> None:
         self._nav_cache = None
