@@ -320,7 +320,7 @@ class Commander:
         stop = st.pos_ned + v * (np.linalg.norm(v) / (2.0 * 2.5))
         if st.on_ground:
             stop = st.pos_ned.copy()
-            stop[2] = LAND_BELOW_GROUND_M * 0.25
+            stop[2] = 0.0                      # on the ground: rest there
         yaw = self._roi_yaw(stop, st.yaw_rad)
         self.source = _TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
 
@@ -732,7 +732,8 @@ class Commander:
             self.mode = Mode.HOLD
             self._say("Takeoff complete: holding")
         if self.mode == Mode.MISSION and self.navigator is not None:
-            if getattr(self.navigator, "landing", False) and not status.on_ground:
+            if getattr(self.navigator, "landing", False) and not status.on_ground and \
+                    self.landed_state != LandedState.ON_GROUND:
                 self.landed_state = LandedState.LANDING
         if self.mode in (Mode.LAND, Mode.RTL) and not status.on_ground:
             if isinstance(self.source, _TrajectorySource) and -status.pos_ned[2] < 5.0 and \
@@ -794,7 +795,7 @@ class Commander:
         if self.source is None or not self.armed:
             pos = st.pos_ned.copy() if st is not None else np.zeros(3)
             if st is not None and st.on_ground:
-                pos[2] = LAND_BELOW_GROUND_M * 0.25
+                pos[2] = 0.0
             src = _TrajectorySource(tj.Trajectory([tj.Hold(pos, 0.0, st.yaw_rad if st else 0.0)]),
                                     0.0)
             return src.sample(t, st), True
