@@ -218,3 +218,12 @@ def test_no_vehicle_is_a_clear_error():
             link.connect(0.5)
     finally:
         link.close()
+
+
+def test_params_the_vehicle_lacks_are_skipped_and_named(pair):
+    from gcs.flight import apply_params
+
+    fake, link, _ = pair
+    notes = apply_params(link, {"TRJ_RAMP": 2, "TRJ_T_ALTER": 6.0})
+    assert fake.params["TRJ_RAMP"] == (2, M.MAV_PARAM_TYPE_INT32)
+    assert len(notes) == 1 and notes[0].startswith("TRJ_T_ALTER not set")
