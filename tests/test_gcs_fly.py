@@ -123,7 +123,7 @@ def test_errors_are_clear_and_never_tracebacks(tmp_path):
             (["plan", str(tmp_path / "missing.plan")], 2, "no such file"),
             (["plan", "README.md"], 2, "README.md"),
             (["fly", "missions/line_100m.toml", "--connect", "udpin:127.0.0.1:9",
-              "--timeout", "1"], 3, "no vehicle")):
+              "--timeout", "1", "--tlog", str(tmp_path / "none.tlog")], 3, "no vehicle")):
         out = run_gcs(*args, timeout=60)
         assert out.returncode == code, (args, out.stdout, out.stderr)
         assert needle in out.stderr and "Traceback" not in out.stderr
