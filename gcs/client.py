@@ -410,12 +410,11 @@ class VehicleLink:
             return struct.unpack("<i", struct.pack("<f", msg.param_value))[0]
         return float(msg.param_value)
 
-    def param_get(self, name: str, retries: int = 3, timeout_s: float = 0.5):
-        """(value, MAV_PARAM_TYPE) of a param; ParamError if the vehicle has none."""
+    def _param_exchange(self, name: str, request, retries: int, timeout_s: float):
+        """Send ``request`` until a PARAM_VALUE for ``name`` comes back (or None)."""
         self._drain(self._params)
         for _ in range(retries + 1):
-            self.send(self.mav.param_request_read_encode(self.target_sysid, 1,
-                                                         name.encode(), -1))
+            self.send(request)
             deadline = time.monotonic() + timeout_s
             while time.monotonic() < deadline:
                 try:
@@ -423,8 +422,16 @@ class VehicleLink:
                 except queue.Empty:
                     break
                 if m.param_id == name:
-                    return self.decode_param(m), m.param_type
-        raise ParamError(f"param {name}: the vehicle did not answer (it may not have it)")
+                    return m
+        return None
+
+    def param_get(self, name: str, retries: int = 3, timeout_s: float = 0.5):
+        """(value, MAV_PARAM_TYPE) of a param; ParamError if the vehicle has none."""
+        m = self._param_exchange(name, self.mav.param_request_read_encode(
+            self.target_sysid, 1, name.encode(), -1), retries, timeout_s)
+        if m is None:
+            raise ParamError(f"param {name}: the vehicle did not answer (it may not have it)")
+        return self.decode_param(m), m.param_type
 
     def param_set(self, name: str, value: float, param_type: int | None = None,
                   retries: int = 3, timeout_s: float = 0.5):
@@ -437,23 +444,15 @@ class VehicleLink:
             if float(value) != int(value):
                 raise ParamError(f"param {name}: integer param, got {value}")
             wire = struct.unpack("<f", struct.pack("<i", int(value)))[0]
-        self._drain(self._params)
-        for _ in range(retries + 1):
-            self.send(self.mav.param_set_encode(self.target_sysid, 1, name.encode(), wire,
-                                                param_type))
-            deadline = time.monotonic() + timeout_s
-            while time.monotonic() < deadline:
-                try:
-                    m = self._params.get(timeout=max(0.01, deadline - time.monotonic()))
-                except queue.Empty:
-                    break
-                if m.param_id == name:
-                    got = self.decode_param(m)
-                    if not math.isclose(float(got), float(value), rel_tol=1e-6, abs_tol=1e-6):
-                        raise ParamError(f"param {name}: the vehicle kept {got} "
-                                         f"(refused {value}){self._last_text()}")
-                    return got
-        raise ParamError(f"param {name}: no answer to PARAM_SET")
+        m = self._param_exchange(name, self.mav.param_set_encode(
+            self.target_sysid, 1, name.encode(), wire, param_type), retries, timeout_s)
+        if m is None:
+            raise ParamError(f"param {name}: no answer to PARAM_SET")
+        got = self.decode_param(m)
+        if not math.isclose(float(got), float(value), rel_tol=1e-6, abs_tol=1e-6):
+            raise ParamError(f"param {name}: the vehicle kept {got} "
+                             f"(refused {value}){self._last_text()}")
+        return got
 
     def param_list(self, timeout_s: float = 5.0) -> dict[str, int | float]:
         """All params (re-asking by index for any that went missing)."""

@@ -25,6 +25,16 @@ def armable(gcs):
                     & M.MAV_SYS_STATUS_PREARM_CHECK) is not None
 
 
+def take_off(gcs, alt_m, reached_mm):
+    """Arm, take off to ``alt_m`` above home and wait until it is above ``reached_mm``."""
+    armable(gcs)
+    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + alt_m).result \
+        == 0
+    assert gcs.wait("GLOBAL_POSITION_INT", 60,
+                    cond=lambda m: m.relative_alt > reached_mm) is not None
+
+
 def upload(gcs, items):
     gcs.mav.mission_count_send(1, 1, len(items), 0)
     while True:
@@ -112,10 +122,7 @@ def test_fixed_wing_style_mission_with_corner_and_geocentric_loiter(vehicle):
 
 def test_offboard_goto_then_setpoint_loss_holds_then_lands(vehicle):
     proc, gcs = vehicle
-    armable(gcs)
-    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
-    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 5).result == 0
-    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 4600)
+    take_off(gcs, 5.0, 4600)
 
     def stream(target, seconds):
         end = time.monotonic() + seconds
@@ -144,10 +151,7 @@ def test_offboard_goto_then_setpoint_loss_holds_then_lands(vehicle):
 
 def test_orbit_and_rtl_land_near_home(vehicle):
     proc, gcs = vehicle
-    armable(gcs)
-    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
-    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 10).result == 0
-    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 9500)
+    take_off(gcs, 10.0, 9500)
     centre = (LAT + 30 * DLAT, LON)
     ack = gcs.command(M.MAV_CMD_DO_ORBIT, 12.0, 3.0, 0, NAN, centre[0], centre[1], ALT + 10)
     assert ack.result == M.MAV_RESULT_ACCEPTED
@@ -174,10 +178,7 @@ def test_orbit_and_rtl_land_near_home(vehicle):
 
 def test_offboard_velocity_body_velocity_and_attitude_setpoints(vehicle):
     proc, gcs = vehicle
-    armable(gcs)
-    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
-    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 6).result == 0
-    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5600)
+    take_off(gcs, 6.0, 5600)
 
     def stream(sim_seconds, send):
         """Send a setpoint every 50 ms of simulated time for ``sim_seconds``; last LPN."""
@@ -228,10 +229,7 @@ def test_offboard_velocity_body_velocity_and_attitude_setpoints(vehicle):
 
 def test_offboard_body_rate_setpoints_turn_the_vehicle(vehicle):
     proc, gcs = vehicle
-    armable(gcs)
-    assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
-    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, ALT + 6).result == 0
-    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5600)
+    take_off(gcs, 6.0, 5600)
 
     def rates():            # attitude ignored (bit 7): yaw at 0.5 rad/s, hover thrust
         gcs.mav.set_attitude_target_send(0, 1, 1, 1 << 7, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.5,

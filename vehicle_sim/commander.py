@@ -18,7 +18,7 @@ import enum
 import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -131,7 +131,6 @@ class NavSettings:
     gf_max_hor_dist_m: float = 0.0
     gf_max_ver_dist_m: float = 0.0
     dl_loss_action: int = 0
-    extra: dict = field(default_factory=dict)
 
     def navigator_settings(self):
         """The mission navigator's share of these settings (``mission.NavigatorSettings``)."""
@@ -331,9 +330,6 @@ class Commander:
         if math.hypot(d[0], d[1]) < 1.0:
             return default
         return math.atan2(d[1], d[0])
-
-    def home_ned(self) -> np.ndarray:
-        return np.zeros(3)
 
     def ned_of(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> np.ndarray:
         return np.array(geodetic_to_ned(lat_deg, lon_deg, alt_amsl_m, *self.home))
@@ -722,7 +718,8 @@ class Commander:
                         and -status.pos_ned[2] > 0.5:
                     if self.landed_state == LandedState.ON_GROUND or self.mode != Mode.TAKEOFF:
                         self.landed_state = LandedState.IN_AIR
-                    self._say("Takeoff detected") if self.mode != Mode.TAKEOFF else None
+                    if self.mode != Mode.TAKEOFF:
+                        self._say("Takeoff detected")
         else:
             self.ground_since_s = None
             return

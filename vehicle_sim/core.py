@@ -100,12 +100,10 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
         wind[2] = wp.steady_d_mps + gust[2]
         # --- what the controllers see
         if ideal:
-            dyn.derivatives(x, w_cmd, wind, vp, dx)
             dyn.body_rates(x, rates)
             for i in range(3):
                 pos[i] = x[i]
                 vel[i] = x[3 + i]
-                acc[i] = dx[3 + i]
                 euler[i] = x[6 + i]
         else:
             for i in range(3):
@@ -116,6 +114,11 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
                 rates[i] = est[est_mod.RATES + i]
         # --- 100 Hz trajectory controller
         if s % CONTROL_DIVIDER == 0:
+            if ideal:
+                # the true acceleration is read only here, at 100 Hz
+                dyn.derivatives(x, w_cmd, wind, vp, dx)
+                for i in range(3):
+                    acc[i] = dx[3 + i]
             k = s // CONTROL_DIVIDER - k0
             if k >= sd.shape[0]:
                 k = sd.shape[0] - 1

@@ -98,7 +98,7 @@ class Transfer:
     mission_type: int
     count: int
     peer: Peer
-    addr: tuple
+    link: Link
     items: list = field(default_factory=list)
     expected: int = 0
     last_request_wall: float = 0.0
@@ -221,16 +221,10 @@ class MavlinkEndpoint:
         handler(link, msg, peer)
 
     # ------------------------------------------------------------------ basics
-    def _on_heartbeat(self, link: Link, msg, peer: Peer) -> None:
-        pass
-
     def _on_timesync(self, link: Link, msg, peer: Peer) -> None:
         if msg.tc1 == 0:
             now_ns = int(self.telemetry().time_s * 1e9)
             self._send(link, self.mav.timesync_encode(now_ns, msg.ts1))
-
-    def _on_system_time(self, link: Link, msg, peer: Peer) -> None:
-        pass
 
     # ------------------------------------------------------------------ commands
     def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
@@ -356,8 +350,6 @@ class MavlinkEndpoint:
         if command == M.MAV_CMD_DO_CHANGE_SPEED:
             kind = int(p[0]) if _finite(p[0]) else 1
             res, text = c.change_speed(kind, p[1] if _finite(p[1]) else -1.0)
-            if _finite(p[2]) and p[2] > 0 and kind in (0, 1):
-                pass
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_ORBIT:
             centre = self._position_param(p, frame)
@@ -481,7 +473,7 @@ class MavlinkEndpoint:
             self._store(mt, [])
             self._mission_ack(link, peer, M.MAV_MISSION_ACCEPTED, mt)
             return
-        tr = Transfer(mt, msg.count, peer, link.remote)
+        tr = Transfer(mt, msg.count, peer, link)
         self.transfers[mt] = tr
         self._request_item(link, tr)
 
@@ -489,7 +481,6 @@ class MavlinkEndpoint:
         tr.last_request_wall = time.monotonic()
         self._send(link, self.mav.mission_request_int_encode(tr.peer.sysid, tr.peer.compid,
                                                              tr.expected, tr.mission_type))
-        self._transfer_link = link
 
     def _on_mission_item_int(self, link: Link, msg, peer: Peer) -> None:
         scale = 1e4 if msg.frame == M.MAV_FRAME_LOCAL_NED else 1e7   # spec: local x/y * 1e4
@@ -606,7 +597,7 @@ class MavlinkEndpoint:
             timeout = ITEM_TIMEOUT_S if tr.expected > 0 else DEFAULT_TIMEOUT_S
             if now - tr.last_request_wall < timeout:
                 continue
-            link = getattr(self, "_transfer_link", self.links[0])
+            link = tr.link
             if tr.retries >= MAX_RETRIES:
                 del self.transfers[mt]
                 self._mission_ack(link, tr.peer, M.MAV_MISSION_OPERATION_CANCELLED, mt)
