@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import trajectory as tj
+from . import transition as tr
 from .geo import geodetic_to_ned, ned_to_geodetic
 
 
@@ -143,6 +144,8 @@ class NavSettings:
 OFFBOARD_WALL_GRACE_S = 0.25
 OFFBOARD_EXTRAPOLATE_S = 0.5
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
+SD_NEAR_M = 1.0              # a brake starts from the current S_d when it is this close to the
+SD_NEAR_MPS = 1.0            # vehicle's estimate (position m, velocity m/s), else from the estimate
 
 
 class _Source:
@@ -315,6 +318,13 @@ class Commander:
         st = self.status
         if st is None:
             return
+        brake = self._brake_here()
+        if brake is not None:
+            stop = brake.end_position_ned.copy()
+            yaw = self._roi_yaw(stop, brake.end_yaw_rad)
+            self.source = _TrajectorySource(self._lead(brake, tj.Trajectory([tj.Hold(
+                stop, 0.0, yaw)])), st.t_s)
+            return
         v = st.vel_ned.copy()
         stop = st.pos_ned + v * (np.linalg.norm(v) / (2.0 * 2.5))
         if st.on_ground:
@@ -322,6 +332,36 @@ class Commander:
             stop[2] = 0.0                      # on the ground: rest there
         yaw = self._roi_yaw(stop, st.yaw_rad)
         self.source = _TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
+
+    def _brake_here(self) -> tr.Brake | None:
+        """The lead-in of every trajectory started in flight: a brake from the current S_d
+        state (position, velocity, acceleration, yaw, yaw rate) to rest within the ramp's
+        limits (``transition.plan_brake``), after which the new trajectory starts from rest.
+        The state is the current S_d where it is close to the vehicle (``SD_NEAR_M``,
+        ``SD_NEAR_MPS``), else the estimate; offboard S_d is never used (stale at a loss).
+        None on the ground or at rest: the new trajectory then starts as it always did."""
+        st = self.status
+        if st is None or st.on_ground or not self.armed:
+            return None
+        pos, vel, acc, yaw, rate = st.pos_ned, st.vel_ned, np.zeros(3), st.yaw_rad, 0.0
+        if self.source is not None and not isinstance(self.source, _OffboardSource):
+            sd = self.source.sample(np.array([st.t_s]), st)
+            if isinstance(self.source, _MissionSource):
+                for ev in self.source.drain_events():
+                    self._mission_event(ev)
+            p, v = sd.pos_ned[0], sd.vel_ned[0]
+            if np.linalg.norm(p - st.pos_ned) < SD_NEAR_M and \
+                    np.linalg.norm(v - st.vel_ned) < SD_NEAR_MPS and np.all(np.isfinite(
+                        sd.acc_ned[0])) and math.isfinite(sd.yaw_rate_radps[0]):
+                pos, vel, acc = p, v, sd.acc_ned[0]
+                yaw, rate = float(sd.yaw_rad[0]), float(sd.yaw_rate_radps[0])
+        s = self._nav()
+        return tr.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
+
+    @staticmethod
+    def _lead(brake: tr.Brake | None, traj: tj.Trajectory) -> tj.Trajectory:
+        """``traj`` preceded by ``brake`` (if any)."""
+        return traj if brake is None else tj.Trajectory(tr.with_lead_in(brake, traj.segments))
 
     def _roi_yaw(self, pos: np.ndarray, default: float) -> float:
         if self.roi_ne is None:
@@ -425,13 +465,14 @@ class Commander:
         s = self._nav()
         alt = s.takeoff_alt_m if (alt_above_home_m is None or not math.isfinite(
             alt_above_home_m) or alt_above_home_m <= 0) else alt_above_home_m
-        start = st.pos_ned.copy()
+        brake = self._brake_here()
+        start = st.pos_ned.copy() if brake is None else brake.end_position_ned.copy()
         if st.on_ground:
             start[2] = 0.0
         target = np.array([start[0], start[1], -alt])
-        yaw = st.yaw_rad
+        yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
         traj = self._builder(start, yaw, s).line_to(tuple(target)).build()
-        self.source = _TrajectorySource(traj, st.t_s)
+        self.source = _TrajectorySource(self._lead(brake, traj), st.t_s)
         self.mode = Mode.TAKEOFF
         self.landed_state = LandedState.TAKEOFF
         self._say(f"Takeoff to {alt:.1f} m")
@@ -444,11 +485,13 @@ class Commander:
         self.mode = Mode.LAND
         if self.armed:
             s = self._nav()
-            start = st.pos_ned + st.vel_ned * 0.3
+            brake = self._brake_here()
+            start = st.pos_ned + st.vel_ned * 0.3 if brake is None else brake.end_position_ned
             target = np.array([start[0], start[1], LAND_BELOW_GROUND_M])
-            traj = self._builder(start, st.yaw_rad, s, sink=s.land_speed_mps).line_to(
+            yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
+            traj = self._builder(start, yaw, s, sink=s.land_speed_mps).line_to(
                 tuple(target)).build()
-            self.source = _TrajectorySource(traj, st.t_s)
+            self.source = _TrajectorySource(self._lead(brake, traj), st.t_s)
             self.landed_state = LandedState.LANDING
             self._say("Landing at current position")
         return CommandResult.ACCEPTED, ""
@@ -464,8 +507,9 @@ class Commander:
             self._hold_here()
             return CommandResult.ACCEPTED, ""
         s = self._nav()
-        start = st.pos_ned.copy()
-        b = self._builder(start, st.yaw_rad, s)
+        brake = self._brake_here()
+        start = st.pos_ned.copy() if brake is None else brake.end_position_ned.copy()
+        b = self._builder(start, st.yaw_rad if brake is None else brake.end_yaw_rad, s)
         alt = max(-start[2], s.rtl_return_alt_m)
         if alt > -start[2] + 0.5:
             b.line_to((start[0], start[1], -alt))
@@ -475,7 +519,7 @@ class Commander:
             b.line_to((0.0, 0.0, -alt), yaw_rad=yaw_home)
         b.line_to((0.0, 0.0, LAND_BELOW_GROUND_M), sink_rate_mps=max(
             s.land_speed_mps, min(s.sink_rate_mps, 0.5 * alt)))
-        self.source = _TrajectorySource(b.build(), st.t_s)
+        self.source = _TrajectorySource(self._lead(brake, b.build()), st.t_s)
         self._say(f"RTL: return at {alt:.0f} m above home")
         return CommandResult.ACCEPTED, ""
 
@@ -486,11 +530,12 @@ class Commander:
         if not np.all(np.isfinite(pos_ned)):
             return CommandResult.DENIED, "Reposition: invalid position"
         s = self._nav()
-        start = self._current_sd_position(st)
+        brake = self._brake_here()
+        start = self._current_sd_position(st) if brake is None else brake.end_position_ned
         yaw = st.yaw_rad if yaw_rad is None or not math.isfinite(yaw_rad) else yaw_rad
         yaw = self._roi_yaw(pos_ned, yaw)
         traj = self._builder(start, yaw, s).line_to(tuple(pos_ned), yaw_rad=yaw).build()
-        self.source = _TrajectorySource(traj, st.t_s)
+        self.source = _TrajectorySource(self._lead(brake, traj), st.t_s)
         self.mode = Mode.HOLD
         return CommandResult.ACCEPTED, ""
 
@@ -500,8 +545,10 @@ class Commander:
         if not self.armed or st is None or st.on_ground:
             return CommandResult.TEMPORARILY_REJECTED, "Orbit: not flying"
         s = self._nav()
+        brake = self._brake_here()          # the orbit starts where the vehicle comes to rest
+        here = st.pos_ned if brake is None else brake.end_position_ned
         if not math.isfinite(radius_m) or radius_m == 0:
-            radius_m = max(5.0, float(np.hypot(*(st.pos_ned[:2] - centre_ned[:2]))))
+            radius_m = max(5.0, float(np.hypot(*(here[:2] - centre_ned[:2]))))
         dir_ = 1 if radius_m > 0 else -1
         radius = abs(radius_m)
         if not math.isfinite(speed_mps) or speed_mps <= 0:
@@ -509,19 +556,26 @@ class Commander:
         # MAVLink ORBIT_YAW_BEHAVIOUR: 0 front to centre, 1 hold initial heading,
         # 2 uncontrolled, 3 front tangent to circle, 4 RC controlled
         yaw_mode = {0: "centre", 1: "fixed", 3: "tangent"}.get(int(yaw_behaviour), "centre")
-        rel = st.pos_ned[:2] - centre_ned[:2]
+        rel = here[:2] - centre_ned[:2]
         bearing = math.atan2(rel[1], rel[0]) if np.hypot(*rel) > 0.5 else 0.0
         entry = np.array([centre_ned[0] + radius * math.cos(bearing),
                           centre_ned[1] + radius * math.sin(bearing), centre_ned[2]])
-        if np.linalg.norm(entry - st.pos_ned) > 1.0:
+        if np.linalg.norm(entry - here) > 1.0:
             # fly to the circle first, then orbit
             yaw = math.atan2(centre_ned[1] - entry[1], centre_ned[0] - entry[0]) \
-                if yaw_mode == "centre" else st.yaw_rad
-            traj = self._builder(st.pos_ned, yaw, s).line_to(tuple(entry), yaw_rad=yaw).build()
+                if yaw_mode == "centre" else (st.yaw_rad if brake is None else brake.end_yaw_rad)
+            traj = self._lead(brake, self._builder(here, yaw, s).line_to(
+                tuple(entry), yaw_rad=yaw).build())
             t_entry = st.t_s + traj.duration_s
             self.source = _ChainSource(_TrajectorySource(traj, st.t_s), _OrbitSource(
                 centre_ned[:2], radius, speed_mps, dir_, centre_ned[2], bearing, t_entry,
                 yaw_mode, s.ramp, s.t_alter_s), t_entry)
+        elif brake is not None:
+            t_entry = st.t_s + brake.duration_s
+            self.source = _ChainSource(_TrajectorySource(tj.Trajectory([brake]), st.t_s),
+                                       _OrbitSource(centre_ned[:2], radius, speed_mps, dir_,
+                                                    entry[2], bearing, t_entry, yaw_mode, s.ramp,
+                                                    s.t_alter_s), t_entry)
         else:
             self.source = _OrbitSource(centre_ned[:2], radius, speed_mps, dir_, entry[2], bearing,
                                        st.t_s, yaw_mode, s.ramp, s.t_alter_s)
@@ -555,9 +609,11 @@ class Commander:
 
     def _hold_at_current_sd(self) -> None:
         st = self.status
-        pos = self._current_sd_position(st)
+        brake = self._brake_here()
+        pos = self._current_sd_position(st) if brake is None else brake.end_position_ned
+        yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
         self.source = _TrajectorySource(
-            tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, st.yaw_rad))]), st.t_s)
+            self._lead(brake, tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
 
     def _current_sd_position(self, st: VehicleStatus) -> np.ndarray:
         if self.source is not None:
@@ -649,9 +705,12 @@ class Commander:
             return
         if self.mission_state == MissionState.COMPLETE:
             self.mission_current = 0
+        brake = self._brake_here()         # from the old source, before it is replaced
+        start = st.pos_ned.copy() if brake is None else brake.end_position_ned.copy()
         self.navigator = self.navigator_factory(self.mission_items, self.home, self._nav())
-        self.navigator.start(self.mission_current, st.pos_ned.copy(), st.yaw_rad, st.t_s,
-                             st.on_ground)
+        self.navigator.start(self.mission_current, start,
+                             st.yaw_rad if brake is None else brake.end_yaw_rad, st.t_s,
+                             st.on_ground, lead_in=tr.with_lead_in(brake, []))
         self.source = _MissionSource(self.navigator)
         self.mission_state = MissionState.ACTIVE
         if st.on_ground:

@@ -77,6 +77,7 @@ starts at the first sample time at which the vehicle is inside.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -898,11 +899,14 @@ class MissionNavigator:
         self.landing = False
 
     def start(
-        self, seq: int, pos_ned: np.ndarray, yaw_rad: float, t_s: float, on_ground: bool
+        self, seq: int, pos_ned: np.ndarray, yaw_rad: float, t_s: float, on_ground: bool,
+        lead_in: Sequence[tj.Segment] = (),
     ) -> None:
         """Start (or restart) the mission at item ``seq`` at time ``t_s`` (s) with the vehicle
         at ``pos_ned`` (NED m), yaw ``yaw_rad`` (compass rad), ``on_ground`` True if landed
-        (a takeoff is inserted if the first NAV item is not NAV_TAKEOFF)."""
+        (a takeoff is inserted if the first NAV item is not NAV_TAKEOFF).  ``lead_in``:
+        segments flown first, from ``t_s`` (the brake of a start at speed,
+        ``transition.Brake``); they must end at ``pos_ned``, where the first leg starts."""
         if not 0 <= seq <= len(self.items):
             raise ValueError(f"seq: must be in 0..{len(self.items)} (got {seq})")
         self._gen = self._planner.steps(seq, pos_ned, yaw_rad, on_ground)
@@ -911,7 +915,13 @@ class MissionNavigator:
         self.finished = self.wants_land = self.landing = False
         self._seg_offset = 0
         self._step = None
-        self._enter(next(self._gen), float(t_s))
+        first = next(self._gen)
+        if lead_in:
+            n = len(lead_in)
+            first = dataclasses.replace(
+                first, segments=list(lead_in) + list(first.segments),
+                descent_index=None if first.descent_index is None else first.descent_index + n)
+        self._enter(first, float(t_s))
 
     def _enter(self, step: _Step, t0: float) -> None:
         if self._step is not None:
