@@ -196,7 +196,8 @@ def _land(f):
 
 
 def _hold(f):
-    return f.cmd.set_mode(Mode.HOLD)
+    # a goto flies in HOLD already (as PX4's reposition in LOITER): then position mode
+    return f.cmd.set_mode(Mode.POSCTL if f.cmd.mode == Mode.HOLD else Mode.HOLD)
 
 
 def _goto(f):
