@@ -272,3 +272,48 @@ def test_mission_from_hover_has_no_brake_and_unchanged_timing():
     nav = f.cmd.navigator
     assert not any(isinstance(s, tr.Brake) for s in nav._traj.segments)
     assert isinstance(nav._traj.segments[0], tj.Line)
+
+
+def test_blend_line_only_straight_on_and_with_room_to_stop():
+    b = tr.plan_brake([0, 0, -10], [5.0, 0, 0], [0, 0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
+    kw = dict(v_cr_mps=5.0, climb_rate_mps=2.0, sink_rate_mps=1.5, ramp="cos", t_alter_s=3.0,
+              yaw_rad=0.0)
+    line = tr.blend_line(b, [100.0, 0.5, -10.0], **kw)
+    assert line is not None
+    st = line.sample(np.array([0.0]))
+    assert np.allclose(st.pos_ned[0], [0, 0, -10])
+    assert np.linalg.norm(st.vel_ned[0]) == pytest.approx(5.0)
+    assert tr.blend_line(b, [100.0, 10.0, -10.0], **kw) is None       # a turn: brake
+    assert tr.blend_line(b, [-100.0, 0.0, -10.0], **kw) is None       # behind: brake
+    assert tr.blend_line(b, [5.0, 0.0, -10.0], **kw) is None          # too close to stop
+    turning = tr.plan_brake([0, 0, -10], [5.0, 0, 0], [0, 1.0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
+    assert tr.blend_line(turning, [100.0, 0.0, -10.0], **kw) is None
+
+
+def test_goto_straight_on_at_speed_blends_without_slowing_down():
+    f = Flight(seed=4)
+    f.take_off()
+    f.cruise_on_line()
+    n0 = len(f.log)
+    err, fall = switch_figures(f, lambda: f.cmd.reposition(_ahead(f, 60.0, 0.0), None),
+                               window_s=6.0)
+    speeds = [float(np.linalg.norm(v[:2])) for _, _, _, v in f.log[n0:]]
+    assert min(speeds) > 4.8, f"slowed to {min(speeds):.2f} m/s"
+    assert err < SD_ERR_MAX_M and fall < SWING_TOL_M
+
+
+def test_mission_land_started_at_speed_lands_and_finishes():
+    """A NAV_LAND mission started at speed: brake, go to the point, land; the descent index
+    of the first step accounts for the brake (touchdown completes the mission)."""
+    f = Flight(seed=5)
+    f.take_off()
+    f.cruise_on_line()
+    lat, lon, _ = f.cmd.geodetic_of(_ahead(f, 20.0, 10.0))
+    items = [MissionItem(0, mavlink.MAV_CMD_NAV_LAND, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                         0, 0, 0, float("nan"), lat, lon, 0.0)]
+    f.cmd.set_mission(items)
+    err, fall = switch_figures(f, lambda: f.cmd.start_mission(0), window_s=15.0)
+    assert err < SD_ERR_MAX_M and fall < SWING_TOL_M
+    assert f.fly(120.0, lambda: not f.cmd.armed), "did not land and disarm"
+    assert f.cmd.mission_state.name == "COMPLETE"
+    assert any(e.kind == "mission_finished" for e in f.cmd.events)

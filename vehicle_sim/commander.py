@@ -535,7 +535,11 @@ class Commander:
         yaw = st.yaw_rad if yaw_rad is None or not math.isfinite(yaw_rad) else yaw_rad
         yaw = self._roi_yaw(pos_ned, yaw)
         traj = self._builder(start, yaw, s).line_to(tuple(pos_ned), yaw_rad=yaw).build()
-        self.source = _TrajectorySource(self._lead(brake, traj), st.t_s)
+        # straight on along the flight: blend into the new line at speed instead of braking
+        blend = None if brake is None else tr.blend_line(
+            brake, pos_ned, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s, yaw)
+        traj = tj.Trajectory([blend]) if blend is not None else self._lead(brake, traj)
+        self.source = _TrajectorySource(traj, st.t_s)
         self.mode = Mode.HOLD
         return CommandResult.ACCEPTED, ""
 

@@ -161,3 +161,35 @@ def plan_brake(pos_ned: Sequence[float], vel_ned: Sequence[float], acc_ned: Sequ
 def with_lead_in(brake: Brake | None, segments: Sequence[tj.Segment]) -> list[tj.Segment]:
     """``segments`` preceded by ``brake`` (when there is one)."""
     return ([brake] if brake is not None else []) + list(segments)
+
+
+BLEND_MAX_SIN = 0.02         # new line within about 1.1 deg of the flight direction: blend
+BLEND_MAX_ACC_MPS2 = 0.2     # ... and the state not accelerating more than this (no turn)
+
+
+def blend_line(brake: Brake, end_ned: Sequence[float], v_cr_mps: float, climb_rate_mps: float,
+               sink_rate_mps: float, ramp: str | tj.Ramp, t_alter_s: float,
+               yaw_rad: float) -> tj.Line | None:
+    """A line from the brake's start state straight on to ``end_ned`` (NED m), entered at the
+    current speed instead of stopping first, when the line continues the flight: its
+    direction within ``BLEND_MAX_SIN`` of the velocity, the state not accelerating (below
+    ``BLEND_MAX_ACC_MPS2``), the speed within the line's path speed and the line long enough
+    to come to rest at the end with the ramp. None otherwise (then brake, and start anew).
+    The velocity then changes at most by speed * ``BLEND_MAX_SIN`` across the path."""
+    p0, v0 = brake.start_position_ned, brake.v0
+    end = tj._check_vec("end_ned", end_ned, 3)
+    d = end - p0
+    length, speed = float(np.linalg.norm(d)), float(np.linalg.norm(v0))
+    if length <= 0.0 or speed <= 0.0 or float(np.linalg.norm(brake.a0)) > BLEND_MAX_ACC_MPS2:
+        return None
+    cross = float(np.linalg.norm(np.cross(d / length, v0 / speed)))
+    if cross > BLEND_MAX_SIN or float(np.dot(d, v0)) <= 0.0:
+        return None
+    line = tj.Line(p0, end, v_cr_mps, climb_rate_mps, sink_rate_mps, ramp, t_alter_s, t_alter_s,
+                   yaw_rad=yaw_rad)
+    rp = line.profile.ramp
+    stop_m = 0.0 if rp.is_step else t_alter_s * rp.integral_1 * speed
+    if speed > line.path_speed_mps or length < stop_m:
+        return None
+    return tj.Line(p0, end, v_cr_mps, climb_rate_mps, sink_rate_mps, ramp, t_alter_s, t_alter_s,
+                   yaw_rad=yaw_rad, v_start_mps=speed)
