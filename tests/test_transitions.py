@@ -317,3 +317,13 @@ def test_mission_land_started_at_speed_lands_and_finishes():
     assert f.fly(120.0, lambda: not f.cmd.armed), "did not land and disarm"
     assert f.cmd.mission_state.name == "COMPLETE"
     assert any(e.kind == "mission_finished" for e in f.cmd.events)
+
+
+def test_non_finite_state_gives_no_brake_rather_than_an_error():
+    f = Flight(seed=6)
+    f.take_off()
+    f.cruise_on_line()
+    st = f.cmd.status
+    st.vel_ned = np.array([float("nan"), 0.0, 0.0])
+    f.cmd.source = None                      # no S_d to brake from: the estimate is used
+    assert f.cmd._brake_here() is None

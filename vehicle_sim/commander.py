@@ -356,7 +356,10 @@ class Commander:
                 pos, vel, acc = p, v, sd.acc_ned[0]
                 yaw, rate = float(sd.yaw_rad[0]), float(sd.yaw_rate_radps[0])
         s = self._nav()
-        return tr.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
+        try:
+            return tr.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
+        except ValueError:          # a non-finite state: start as before, from the estimate
+            return None
 
     @staticmethod
     def _lead(brake: tr.Brake | None, traj: tj.Trajectory) -> tj.Trajectory:
