@@ -222,11 +222,12 @@ SWITCHES = {"rtl": _rtl, "land": _land, "hold": _hold, "goto": _goto, "orbit": _
             "mission": _mission}
 
 
-@pytest.mark.parametrize("cruise", ["orbit", "line"])
-@pytest.mark.parametrize("switch", sorted(SWITCHES))
+# Orbit from an orbit is left out: the new orbit starts as orbit-from-a-line does.
+CASES = [(c, s) for c in ("orbit", "line") for s in sorted(SWITCHES) if (c, s) != ("orbit", "orbit")]
+
+
+@pytest.mark.parametrize("cruise,switch", CASES)
 def test_switch_at_speed_keeps_sd_on_the_vehicle_without_swing_back(cruise, switch):
-    if cruise == "orbit" and switch == "orbit":
-        pytest.skip("orbit from an orbit: covered by orbit from a line")
     f = Flight(seed=1)
     f.take_off()
     (f.cruise_on_orbit if cruise == "orbit" else f.cruise_on_line)()
