@@ -223,7 +223,8 @@ SWITCHES = {"rtl": _rtl, "land": _land, "hold": _hold, "goto": _goto, "orbit": _
 
 
 # Orbit from an orbit is left out: the new orbit starts as orbit-from-a-line does.
-CASES = [(c, s) for c in ("orbit", "line") for s in sorted(SWITCHES) if (c, s) != ("orbit", "orbit")]
+CASES = [(c, s) for c in ("orbit", "line") for s in sorted(SWITCHES)
+         if (c, s) != ("orbit", "orbit")]
 
 
 @pytest.mark.parametrize("cruise,switch", CASES)
