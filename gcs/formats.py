@@ -90,15 +90,26 @@ JSON: fileType "Plan", version 1, mission version 2 (firmwareType 12 PX4, vehicl
 quadrotor, cruiseSpeed = hoverSpeed = v_cr, globalPlanAltitudeMode 1, plannedHomePosition
 [lat, lon, alt AMSL], SimpleItems from ``Mission.to_items``), geoFence version 2 (circles,
 polygons) and rallyPoints version 2 ([lat, lon, alt above home]).  Loading reads hoverSpeed
-as v_cr; complex items (survey, corridor scan, structure scan) are refused by name.  Dropped
-on save: the settings other than v_cr (they travel as vehicle params) and per-segment
-ramp / t_alter.
+as v_cr; a survey or corridor scan is read through the simple items QGroundControl stores in
+it (``gcs.qgc_complex``); a structure scan (which stores none) is refused with a message.
+DO_JUMP param1 is the target's doJumpId in the file (seq + 1) and the MAVLink seq in the
+model.  Dropped on save: the settings other than v_cr (they travel as vehicle params) and
+per-segment ramp / t_alter.
+
+Items read from a .plan or WPL file are kept (``Mission.source``): converting between the
+two and uploading gives every item, in order, with its params (speed changes, ROI, DO_JUMP,
+commands the model does not know), and an unedited mission writes its complex items as they
+came (edited: as simple items, listed in what ``save`` returns).  Items the segment model
+cannot say become raw ``Items`` segments.  Only the TOML path normalises (``save`` to .toml
+returns each change as "normalised: ..."; raw items have no TOML form).
 
 QGC WPL 110
 -----------
 Tab separated: header ``QGC WPL 110``, then ``INDEX CURRENT FRAME COMMAND P1 P2 P3 P4 LAT LON
 ALT AUTOCONTINUE``; row 0 is home (frame 0, altitude AMSL) and becomes the mission home.
-Holds no settings, fence or rally points (listed as dropped on save).
+DO_JUMP param1 is the target's row (row 1 = the first item, MAVLink seq 0), as MAVProxy's
+``mavwp`` and QGroundControl number them.  Holds no settings, fence or rally points (listed
+as dropped on save).
 '''
 
 from __future__ import annotations
@@ -113,6 +124,8 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
+
 try:
     import tomllib
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
@@ -126,11 +139,13 @@ from .model import (
     FenceCircle,
     FencePolygon,
     GeoPoint,
+    Items,
     Mission,
     MissionSettings,
     Offset,
     Point,
     Segment,
+    describe_item,
 )
 
 __all__ = ["MissionFileError", "EXTENSIONS", "load", "save", "dumps_toml", "loads_toml"]
@@ -183,7 +198,8 @@ def save(mission: Mission, path: str | os.PathLike[str]) -> list[str]:
     kind = _kind(p)
     try:
         if kind == "toml":
-            text, dropped = dumps_toml(mission), []
+            text = dumps_toml(mission)
+            dropped = [f"normalised: {d}" for d in mission.normalisation()]
         elif kind == "plan":
             text, dropped = _dumps_plan(mission)
         else:
@@ -415,8 +431,17 @@ def _tpoint(p: Point, with_alt: bool = True) -> str:
 
 
 def dumps_toml(m: Mission) -> str:
-    """The mission in the TOML format (lossless)."""
+    """The mission in the TOML format (lossless for missions made of segments; raw items
+    read from a .plan / WPL file have no TOML form: ValueError naming them)."""
     m.validate()
+    for i, seg in enumerate(m.segments):
+        if isinstance(seg, Items):
+            its = ", ".join(f"{it.seq} ({describe_item(it)})" for it in seg.items[:3])
+            raise ValueError(
+                f"segment {i} (items): raw mission items (item {its}"
+                f"{', ...' if len(seg.items) > 3 else ''}) have no TOML form: "
+                f"{m.notes[0] if m.notes else 'the segment model cannot say them'}; "
+                "write .plan or .waypoints instead")
     out = [f"# Mission {m.name!r}: quad-trajectory TOML mission format (see gcs/formats.py).",
            "# Altitudes in metres above home; offsets in metres north / east / up.", "",
            f"name = {_tv(m.name)}", "", "[home]  # WGS84 deg, alt m AMSL",
@@ -488,23 +513,43 @@ def _nan(v: Any) -> float:
 _POSITION_FRAMES = (0, 1, 3, 5, 6)
 
 
+def _plan_item_json(it: MissionItem) -> dict[str, Any]:
+    """A SimpleItem as QGroundControl writes it (doJumpId = seq + 1, home being 0; DO_JUMP
+    param1 = the target's doJumpId)."""
+    p1 = it.param1 + 1 if it.command == mavlink.MAV_CMD_DO_JUMP else it.param1
+    params = [p1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
+    d: dict[str, Any] = {}
+    if it.frame in _POSITION_FRAMES and it.command != 20:
+        d["AMSLAltAboveTerrain"] = None
+        d["Altitude"] = None if math.isnan(it.alt_m) else it.alt_m
+        d["AltitudeMode"] = 2 if it.frame in (0, 5) else 1
+    d.update({"autoContinue": bool(it.autocontinue), "command": it.command,
+              "doJumpId": it.seq + 1, "frame": it.frame,
+              "params": [None if math.isnan(x) else x for x in params],
+              "type": "SimpleItem"})
+    return d
+
+
 def _dumps_plan(m: Mission) -> tuple[str, list[str]]:
     items = m.to_items()
     dropped = _settings_dropped(m, ".plan", ("v_cr_mps", "corner_radius_m"))
     dropped += m.dropped_for_items()
+    cx = {c["first"]: c for c in (m.source.complex if m.source is not None else [])}
+    keep_complex = bool(cx) and not m.edited
+    if cx and not keep_complex:
+        for c in cx.values():
+            dropped.append(f"complex item {c['index']} ({c['kind']}): written as simple items "
+                           "(the mission was edited)")
     js_items = []
-    for it in items:
-        params = [it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
-        d: dict[str, Any] = {}
-        if it.frame in _POSITION_FRAMES and it.command != 20:
-            d["AMSLAltAboveTerrain"] = None
-            d["Altitude"] = it.alt_m
-            d["AltitudeMode"] = 2 if it.frame in (0, 5) else 1
-        d.update({"autoContinue": bool(it.autocontinue), "command": it.command,
-                  "doJumpId": it.seq + 1, "frame": it.frame,
-                  "params": [None if math.isnan(x) else x for x in params],
-                  "type": "SimpleItem"})
-        js_items.append(d)
+    k = 0
+    while k < len(items):
+        c = cx.get(k)
+        if keep_complex and c is not None:
+            js_items.append(c["raw"])
+            k += c["count"]
+            continue
+        js_items.append(_plan_item_json(items[k]))
+        k += 1
     circles, polygons = [], []
     for f in m.fence:
         if isinstance(f, FenceCircle):
@@ -584,26 +629,7 @@ def _loads_plan(text: str, name: str) -> Mission:
             settings = settings.check()
         except ValueError as e:
             raise ValueError(f"mission.hoverSpeed: {e}") from None
-    items: list[MissionItem] = []
-    for k, raw in enumerate(_jlist("mission.items", mis.get("items", []))):
-        where = f"mission.items[{k}]"
-        raw = _jobj(where, raw)
-        typ = raw.get("type")
-        if typ == "ComplexItem":
-            cx = raw.get("complexItemType", "?")
-            raise ValueError(f"{where}: complex item {cx!r} is not supported (convert it to "
-                             "simple waypoints in QGroundControl first)")
-        if typ != "SimpleItem":
-            raise ValueError(f"{where}: type: expected 'SimpleItem' (got {typ!r})")
-        cmd = _jint(f"{where}: command", raw.get("command"))
-        where = f"{where} (command {cmd})"
-        frame = _jint(f"{where}: frame", raw.get("frame"))
-        params = _jlist(f"{where}: params", raw.get("params"), 7)
-        p = [_jnum(f"{where}: params[{j}]", x, allow_null=True) for j, x in enumerate(params)]
-        ac = raw.get("autoContinue", True)
-        if not isinstance(ac, bool):
-            raise ValueError(f"{where}: autoContinue: must be true or false (got {ac!r})")
-        items.append(MissionItem(len(items), cmd, frame, *p, autocontinue=ac))
+    items, complex_items = _plan_items(_jlist("mission.items", mis.get("items", [])), home)
     fence: list[FenceCircle | FencePolygon] = []
     gf = _jobj("geoFence", doc.get("geoFence", {"circles": [], "polygons": []}))
     for k, c in enumerate(_jlist("geoFence.circles", gf.get("circles", []))):
@@ -630,15 +656,78 @@ def _loads_plan(text: str, name: str) -> Mission:
         pt = _jlist(f"rallyPoints.points[{k}]", pt, 3)
         rally.append(GeoPoint(*(_jnum(f"rallyPoints.points[{k}][{j}]", x)
                                 for j, x in enumerate(pt))))
-    return _from_items(items, home, name, settings, fence, rally)
+    m = _from_items(items, home, name, settings, fence, rally, fmt=".plan")
+    assert m.source is not None
+    m.source.complex = complex_items
+    return m
+
+
+def _plan_simple(where: str, raw: Any, seq: int) -> tuple[MissionItem, int | None]:
+    """A SimpleItem object (QGroundControl's MissionItem JSON) -> item, its doJumpId."""
+    raw = _jobj(where, raw)
+    typ = raw.get("type", "SimpleItem")
+    if typ != "SimpleItem":
+        raise ValueError(f"{where}: type: expected 'SimpleItem' (got {typ!r})")
+    cmd = _jint(f"{where}: command", raw.get("command"))
+    where = f"{where} (command {cmd})"
+    frame = _jint(f"{where}: frame", raw.get("frame"))
+    params = _jlist(f"{where}: params", raw.get("params"), 7)
+    p = [_jnum(f"{where}: params[{j}]", x, allow_null=True) for j, x in enumerate(params)]
+    ac = raw.get("autoContinue", True)
+    if not isinstance(ac, bool):
+        raise ValueError(f"{where}: autoContinue: must be true or false (got {ac!r})")
+    jid = raw.get("doJumpId")
+    jump_id = None if jid is None else _jint(f"{where}: doJumpId", jid)
+    return MissionItem(seq, cmd, frame, *p, autocontinue=ac), jump_id
+
+
+def _plan_items(raw_items: list[Any], home: tuple[float, ...]
+                ) -> tuple[list[MissionItem], list[dict[str, Any]]]:
+    """The MAVLink items of a .plan's mission.items (complex items through the items they
+    hold, see ``gcs.qgc_complex``) and the complex items as they came.
+
+    DO_JUMP: in a .plan param1 is the doJumpId of the target SimpleItem; QGroundControl
+    turns it into the target's sequence number (home = 0) and, for PX4 (which keeps no home
+    item), sends seq - 1.  Here param1 becomes that MAVLink seq (item 0 = first item)."""
+    from .qgc_complex import complex_items
+
+    items: list[MissionItem] = []
+    cx: list[dict[str, Any]] = []
+    jump_ids: dict[int, int] = {}
+    for k, raw in enumerate(raw_items):
+        where = f"mission.items[{k}]"
+        raw = _jobj(where, raw)
+        if raw.get("type") == "ComplexItem":
+            kind = raw.get("complexItemType", "?")
+            inner = complex_items(f"{where} ({kind})", raw, home, len(items), _plan_simple)
+            cx.append({"first": len(items), "count": len(inner), "raw": raw,
+                       "kind": str(kind), "index": k})
+            items += inner
+            continue
+        it, jid = _plan_simple(where, raw, len(items))
+        jump_ids[jid if jid is not None else len(items) + 1] = len(items)
+        items.append(it)
+    for it in items:
+        if it.command == mavlink.MAV_CMD_DO_JUMP and not math.isnan(it.param1):
+            target = jump_ids.get(int(it.param1))
+            if target is None:
+                raise ValueError(f"item {it.seq} (DO_JUMP): param1: doJumpId "
+                                 f"{_wnum(it.param1)} is no item of the plan")
+            it.param1 = float(target)
+    return items, cx
 
 
 def _from_items(items: list[MissionItem], home: tuple[float, ...], name: str,
                 settings: MissionSettings, fence: list[FenceCircle | FencePolygon] | None = None,
-                rally: list[Point] | None = None) -> Mission:
+                rally: list[Point] | None = None, fmt: str = "") -> Mission:
+    """The mission of a file's items; it keeps them (``Mission.source``) so that an unedited
+    mission is written and uploaded item for item."""
     h = (float(home[0]), float(home[1]), float(home[2]))
-    return Mission.from_items(items, h, name=name or "imported", settings=settings,
-                              fence=fence or [], rally=rally or [])
+    m = Mission.from_items(items, h, name=name or "imported", settings=settings,
+                           fence=fence or [], rally=rally or [], keep_items=True)
+    assert m.source is not None
+    m.source.fmt = fmt
+    return m
 
 
 # --------------------------------------------------------------------------------------
@@ -667,7 +756,9 @@ def _dumps_wpl(m: Mission) -> tuple[str, list[str]]:
             "\t".join(["0", "1", "0", "16", "0", "0", "0", "0", _wnum(lat), _wnum(lon),
                        _wnum(alt), "1"])]
     for it in items:
-        vals = [it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
+        # DO_JUMP param1: the target's row (row 0 being home), as MAVProxy and QGC number them
+        p1 = it.param1 + 1 if it.command == mavlink.MAV_CMD_DO_JUMP else it.param1
+        vals = [p1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
         rows.append("\t".join([str(it.seq + 1), "0", str(it.frame), str(it.command)]
                               + [_wnum(v) for v in vals] + ["1" if it.autocontinue else "0"]))
     return "\n".join(rows) + "\n", dropped
@@ -728,4 +819,10 @@ def _loads_wpl(text: str, name: str, home: tuple[float, float, float] | None) ->
         hm = (h[8], h[9], h[10])
     items = [MissionItem(k, v[3], v[2], *v[4:11], autocontinue=bool(v[11]))
              for k, (_, v) in enumerate(rows[1:])]
-    return _from_items(items, hm, name, MissionSettings())
+    for (where, _), it in zip(rows[1:], items, strict=True):
+        if it.command == mavlink.MAV_CMD_DO_JUMP:
+            if not (math.isfinite(it.param1) and 1 <= it.param1 <= len(items)):
+                raise ValueError(f"{where} (DO_JUMP): param1: row {_wnum(it.param1)} is no "
+                                 f"mission item (rows 1 to {len(items)})")
+            it.param1 -= 1.0               # the row -> the MAVLink seq (row 1 = seq 0)
+    return _from_items(items, hm, name, MissionSettings(), fmt="QGC WPL")

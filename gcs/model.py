@@ -32,12 +32,14 @@ mission-wide ramp, t_alter, speeds and takeoff altitude travel as vehicle parame
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from vehicle_sim import mission as vm
 from vehicle_sim import trajectory as tj
@@ -62,6 +64,8 @@ __all__ = [
     "Loiter",
     "Land",
     "ReturnToLaunch",
+    "Items",
+    "ItemSource",
     "FenceCircle",
     "FencePolygon",
     "PlannedPath",
@@ -80,9 +84,13 @@ _NAN = float("nan")
 _SPEED_KIND = {"v_cr_mps": 1, "climb_rate_mps": 2, "sink_rate_mps": 3}
 _KIND_FIELD = {0: "v_cr_mps", 1: "v_cr_mps", 2: "climb_rate_mps", 3: "sink_rate_mps"}
 _CMD_NAMES = {
+    v: k[len("MAV_CMD_"):] for k, v in vars(mavlink).items()
+    if k.startswith("MAV_CMD_") and isinstance(v, int) and not k.endswith("ENUM_END")
+}
+_CMD_NAMES.update({
     v: k[len("MAV_CMD_"):] for k, v in vars(vm).items()
     if k.startswith("MAV_CMD_") and isinstance(v, int)
-}
+})
 
 
 # --------------------------------------------------------------------------------------
@@ -412,10 +420,92 @@ class ReturnToLaunch(Segment):
     TYPE: ClassVar[str] = "rtl"
 
 
+@dataclass
+class Items(Segment):
+    """Mission items the model does not interpret (imported from a .plan / WPL file whose
+    items the other segment types cannot say: DO_JUMP, camera items, unknown commands, ...):
+    sent to the vehicle as they are and flown as the vehicle flies them.  ``items`` keep
+    their ``seq`` from the file (DO_JUMP targets refer to it); ``label`` names the NAV
+    command the group ends with."""
+
+    TYPE: ClassVar[str] = "items"
+    items: list[MissionItem] = field(default_factory=list)
+    label: str = ""
+
+    def check(self) -> None:
+        super().check()
+        if self.overrides():
+            raise ValueError("raw items take no overrides (their own DO items set speeds)")
+        if not self.items or not all(isinstance(it, MissionItem) for it in self.items):
+            raise ValueError("items: must be a non-empty list of MissionItem")
+
+
 SEGMENT_TYPES: dict[str, type[Segment]] = {
     c.TYPE: c
-    for c in (Takeoff, Line, Arc, Circle, GeocentricCircle, Loiter, Land, ReturnToLaunch)
+    for c in (Takeoff, Line, Arc, Circle, GeocentricCircle, Loiter, Land, ReturnToLaunch,
+              Items)
 }
+
+
+def _starts_on_takeoff(seg: Segment | None) -> bool:
+    """True if the segment begins with a take-off (a ``Takeoff``, or raw items whose first
+    NAV item is NAV_TAKEOFF): then the vehicle inserts no automatic take-off."""
+    if isinstance(seg, Takeoff):
+        return True
+    if isinstance(seg, Items):
+        for it in seg.items:
+            if _is_nav(it.command):
+                return it.command == vm.MAV_CMD_NAV_TAKEOFF
+    return False
+
+
+def _is_nav(cmd: int) -> bool:
+    """NAV commands: the vehicle's, and MAVLink's NAV range (16..95, MAV_CMD_NAV_LAST)."""
+    return cmd in vm.NAV_COMMANDS or 16 <= cmd <= 95
+
+
+def items_same(a: Sequence[MissionItem], b: Sequence[MissionItem]) -> bool:
+    """Same items in the same order: command, frame, params (NaN equal to NaN), positions
+    and autocontinue (seq ignored)."""
+    if len(a) != len(b):
+        return False
+    return all(_item_key(x) == _item_key(y) for x, y in zip(a, b, strict=True))
+
+
+def _item_key(it: MissionItem) -> tuple:
+    vals = (it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m)
+    return (int(it.command), int(it.frame), bool(it.autocontinue),
+            tuple("nan" if math.isnan(float(v)) else float(v) for v in vals))
+
+
+def _copy_item(it: MissionItem, seq: int) -> MissionItem:
+    return MissionItem(seq, int(it.command), int(it.frame), float(it.param1), float(it.param2),
+                       float(it.param3), float(it.param4), float(it.lat_deg),
+                       float(it.lon_deg), float(it.alt_m), bool(it.autocontinue))
+
+
+def describe_item(it: MissionItem) -> str:
+    """``COMMAND p1 p2 p3 p4 lat lon alt`` for messages."""
+    vals = (it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m)
+    return f"{_cmd_name(it.command)} [{', '.join(_fmt(float(v)) for v in vals)}]"
+
+
+@dataclass
+class ItemSource:
+    """The mission items a .plan / WPL file held (MAVLink seq from 0), kept so that an
+    unedited mission is written, converted and uploaded item for item.
+
+    ``model_items``: what the segment model made of them when loaded (a mission whose
+    ``to_items`` of the model still gives these is unedited); ``owner``: model segment index
+    of each item; ``complex``: QGroundControl complex items as they came (``first`` item
+    index, ``count`` items, ``raw`` JSON object, ``kind`` complexItemType); ``fmt`` the
+    file format the items came from."""
+
+    items: list[MissionItem]
+    model_items: list[MissionItem]
+    owner: list[int]
+    complex: list[dict[str, Any]] = field(default_factory=list)
+    fmt: str = ""
 
 
 # --------------------------------------------------------------------------------------
@@ -462,7 +552,7 @@ class _Resolver:
         self.home = home
         self.settings = settings
         self.prev = np.zeros(3)
-        if first is not None and not isinstance(first, Takeoff):
+        if first is not None and not _starts_on_takeoff(first):
             self.prev[2] = -settings.takeoff_alt_m
 
     def ned(self, p: Point, name: str) -> np.ndarray:
@@ -472,6 +562,33 @@ class _Resolver:
                                             lat0, lon0, alt0))
         base = self.prev if p.ref == "previous" else np.zeros(3)
         return base + np.array([p.north_m, p.east_m, -p.up_m])
+
+    def item_end(self, it: MissionItem, pos: np.ndarray) -> np.ndarray:
+        """Where a raw item leaves the vehicle (NED m) when it starts at ``pos``: the
+        position of NAV items that carry one, the take-off altitude, the ground for land,
+        home for RTL; ``pos`` for everything else."""
+        cmd = it.command
+        if cmd == vm.MAV_CMD_NAV_RETURN_TO_LAUNCH:
+            return np.zeros(3)
+        if not _is_nav(cmd):
+            return pos
+        alt = item_alt_above_home(it, self.home)
+        out = pos.copy()
+        if it.frame == vm.MAV_FRAME_LOCAL_NED:
+            if not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg)):
+                out[:2] = (it.lat_deg, it.lon_deg)
+        elif it.frame in _GLOBAL_FRAMES and vm._latlon_given(it):
+            lat0, lon0, alt0 = self.home
+            n, e, _ = geodetic_to_ned(it.lat_deg, it.lon_deg, alt0, lat0, lon0, alt0)
+            out[:2] = (n, e)
+        if cmd == vm.MAV_CMD_NAV_LAND:
+            out[2] = 0.0
+        elif cmd == vm.MAV_CMD_NAV_TAKEOFF:
+            a = self.settings.takeoff_alt_m if (alt is None or alt == 0.0) else alt
+            out[2] = min(pos[2], -a)
+        elif alt is not None:
+            out[2] = -alt
+        return out
 
     def _above_home(self, name: str, v: np.ndarray) -> None:
         if -v[2] < -1e-6:
@@ -539,10 +656,67 @@ class _Resolver:
             g = _Geo(prev, end)
         elif isinstance(seg, ReturnToLaunch):
             g = _Geo(prev, np.zeros(3))
+        elif isinstance(seg, Items):
+            end = prev.copy()
+            for it in seg.items:
+                end = self.item_end(it, end)
+            g = _Geo(prev, end)
         else:  # pragma: no cover - checked before
             raise ValueError(f"unknown segment {seg!r}")
         self.prev = g.end.copy()
         return g
+
+
+_GLOBAL_FRAMES = (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                  vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
+
+
+def item_alt_above_home(it: MissionItem, home: Sequence[float]) -> float | None:
+    """An item's altitude in metres above home (``home`` = lat, lon, alt m AMSL), None if
+    its frame has no altitude or it is NaN."""
+    if math.isnan(float(it.alt_m)):
+        return None
+    if it.frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT):
+        return float(it.alt_m) - float(home[2])
+    if it.frame in (vm.MAV_FRAME_GLOBAL_RELATIVE_ALT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
+        return float(it.alt_m)
+    if it.frame == vm.MAV_FRAME_LOCAL_NED:
+        return -float(it.alt_m)
+    return None
+
+
+def item_has_position(it: MissionItem) -> bool:
+    """True for items whose lat/lon (or LOCAL_NED x/y) name a place: NAV items and ROI
+    locations with a position given."""
+    roi = it.command in (vm.MAV_CMD_DO_SET_ROI_LOCATION, vm.MAV_CMD_DO_SET_ROI) and \
+        vm._roi_kind(it) == "location"
+    if not (_is_nav(it.command) or roi):
+        return False
+    if it.frame == vm.MAV_FRAME_LOCAL_NED:
+        return not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg))
+    return it.frame in _GLOBAL_FRAMES and vm._latlon_given(it)
+
+
+def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], list[str]]:
+    """``items`` with the commands the vehicle's navigator does not know replaced for the
+    trajectory preview only (same seq): a NAV command with a position becomes a
+    NAV_WAYPOINT there, anything else a DO_CHANGE_SPEED that changes nothing (camera
+    triggers, gimbal, CONDITION_GATE, ...).  Returns the items and what was replaced."""
+    out: list[MissionItem] = []
+    notes: list[str] = []
+    for it in items:
+        if it.command in vm.SUPPORTED_COMMANDS:
+            out.append(it)
+            continue
+        if _is_nav(it.command) and item_has_position(it):
+            out.append(MissionItem(it.seq, vm.MAV_CMD_NAV_WAYPOINT, it.frame, 0.0, 0.0, 0.0,
+                                   _NAN, it.lat_deg, it.lon_deg, it.alt_m, it.autocontinue))
+            notes.append(f"item {it.seq} ({_cmd_name(it.command)}): previewed as a waypoint")
+        else:
+            out.append(MissionItem(it.seq, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION,
+                                   1.0, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, it.autocontinue))
+            notes.append(f"item {it.seq} ({_cmd_name(it.command)}): no motion in the preview")
+    return out, notes
 
 
 # --------------------------------------------------------------------------------------
@@ -606,6 +780,12 @@ class Mission:
     fence: list[FenceCircle | FencePolygon] = field(default_factory=list)
     rally: list[Point] = field(default_factory=list)
     notes: list[str] = field(default_factory=list, compare=False, repr=False)
+    #: the items of the .plan / WPL file this mission was read from (None: made here)
+    source: ItemSource | None = field(default=None, compare=False, repr=False)
+    #: the vehicle's home (lat, lon, alt AMSL) when it differs from ``home`` and the items
+    #: keep their absolute positions: the trajectory is planned from it (NED at its home)
+    flight_home: tuple[float, float, float] | None = field(default=None, compare=False,
+                                                          repr=False)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -797,6 +977,8 @@ class Mission:
 
         rel = vm.MAV_FRAME_GLOBAL_RELATIVE_ALT
         n = len(self.segments)
+        raw_seq: dict[int, int] = {}       # file seq of raw items -> seq here
+        jumps: list[MissionItem] = []
         for i, (seg, g) in enumerate(zip(self.segments, geo, strict=True)):
             eff = self.effective(i)
             speeds_to(i, {k: getattr(eff, k) for k in _SPEED_KIND})
@@ -843,7 +1025,17 @@ class Mission:
                 add(i, vm.MAV_CMD_NAV_LAND, rel, 0, 0, 0, _NAN, (lat, lon, 0.0))
             elif isinstance(seg, ReturnToLaunch):
                 add(i, vm.MAV_CMD_NAV_RETURN_TO_LAUNCH, vm.MAV_FRAME_MISSION)
-        if n and not isinstance(self.segments[-1], (Land, ReturnToLaunch)):
+            elif isinstance(seg, Items):
+                for it in seg.items:
+                    raw_seq[it.seq] = len(items)
+                    items.append(_copy_item(it, len(items)))
+                    owner.append(i)
+                    if it.command == vm.MAV_CMD_DO_JUMP:
+                        jumps.append(items[-1])
+        for it in jumps:                   # DO_JUMP targets follow their items
+            if it.param1 in raw_seq:
+                it.param1 = float(raw_seq[int(it.param1)])
+        if n and not isinstance(self.segments[-1], (Land, ReturnToLaunch, Items)):
             speeds_to(n - 1, {k: getattr(s, k) for k in _SPEED_KIND})
         return items, owner, dropped
 
@@ -860,8 +1052,74 @@ class Mission:
         NAV_LAND; ReturnToLaunch -> NAV_RETURN_TO_LAUNCH.  Speed / climb / sink overrides:
         DO_CHANGE_SPEED (param1 1 / 2 / 3, param2 m/s) before the segment whenever the value
         in force changes, and back to the mission's value after the last segment that
-        overrides it (consecutive segments with the same override share one item)."""
+        overrides it (consecutive segments with the same override share one item).
+        ``Items`` segments give their items as they are.
+
+        A mission read from a .plan / WPL file and not edited since gives the file's items,
+        item for item (``source``)."""
+        built = self._build()[0]
+        src = self.source
+        if src is not None and items_same(built, src.model_items):
+            return [_copy_item(it, k) for k, it in enumerate(src.items)]
+        return built
+
+    @property
+    def edited(self) -> bool:
+        """True if the mission came from a .plan / WPL file and its segments no longer give
+        that file's items (False for missions made here)."""
+        src = self.source
+        return src is not None and not items_same(self._build()[0], src.model_items)
+
+    def model_items(self) -> list[MissionItem]:
+        """The items of the segment model (``to_items`` without the file's own items)."""
         return self._build()[0]
+
+    def normalisation(self) -> list[str]:
+        """What writing this file-read mission through the segment model (TOML) changes in
+        its items, one line per change (empty if nothing, or if not read from a file)."""
+        if self.source is None:
+            return []
+        return diff_items(self.source.items, self._build()[0])
+
+    def moved_to(self, home: Sequence[float], keep_positions: bool = False) -> Mission:
+        """A copy planned from ``home`` (lat, lon, alt m AMSL).  ``keep_positions`` False:
+        every point keeps its offset (m) from home (a plan defined in metres from its home,
+        placed at the new home); True: absolute points keep their lat / lon and offsets
+        from home become absolute points (the flight stays where the file says).  Altitudes
+        stay metres above home.  The file's items (``source``) are not carried over."""
+        h = (float(home[0]), float(home[1]), float(home[2]))
+        old = _Resolver(self.home, self.settings, None)
+
+        def conv(p: Point | None) -> Point | None:
+            if p is None:
+                return None
+            if keep_positions:
+                if isinstance(p, Offset) and p.ref == "home":
+                    lat, lon, alt = self._item_pos(old.ned(p, "p"))
+                    return GeoPoint(lat, lon, alt)
+                return p
+            if isinstance(p, GeoPoint):
+                ned = old.ned(p, "p")
+                return Offset(round(float(ned[0]), 6), round(float(ned[1]), 6), p.alt_m,
+                              "home")
+            return p
+
+        segs = []
+        for seg in self.segments:
+            kw = {f.name: getattr(seg, f.name) for f in fields(seg)}
+            for k in ("to", "exit", "centre", "target", "at"):
+                if k in kw:
+                    kw[k] = conv(kw[k])
+            segs.append(type(seg)(**kw))
+        fence: list[FenceCircle | FencePolygon] = []
+        for f in self.fence:
+            if isinstance(f, FenceCircle):
+                fence.append(FenceCircle(conv(f.centre), f.radius_m, f.inclusion))
+            else:
+                fence.append(FencePolygon([conv(v) for v in f.vertices], f.inclusion))
+        return Mission(self.name, h, MissionSettings(**{
+            f.name: getattr(self.settings, f.name) for f in fields(self.settings)}),
+            segs, fence, [conv(p) for p in self.rally])
 
     def dropped_for_items(self) -> list[str]:
         """Human-readable list of what ``to_items`` cannot express (per-segment ramp /
@@ -869,8 +1127,13 @@ class Mission:
         return self._build()[2]
 
     def segment_of_item(self) -> dict[int, int]:
-        """Mission item seq -> model segment index (DO items belong to their segment)."""
-        return dict(enumerate(self._build()[1]))
+        """Mission item seq (of ``to_items``) -> model segment index (DO items belong to
+        their segment)."""
+        built, owner, _ = self._build()
+        src = self.source
+        if src is not None and items_same(built, src.model_items):
+            return dict(enumerate(src.owner))
+        return dict(enumerate(owner))
 
     def vehicle_params(self) -> dict[str, int | float]:
         """The mission-wide settings as vehicle parameters (PX4 names): TRJ_RAMP (int index
@@ -906,7 +1169,8 @@ class Mission:
         inserted automatic takeoff)."""
         if not self.segments:
             raise ValueError("segments: the mission has no segments")
-        return legs_preview(self.to_items(), self.home, self.navigator_settings(),
+        items, _ = previewable_items(self.to_items())
+        return legs_preview(items, self.flight_home or self.home, self.navigator_settings(),
                             start_pos_ned, on_ground=on_ground)
 
     def planned_path(self, rate_hz: float = 10.0,
@@ -947,7 +1211,7 @@ class Mission:
         recognised here as the first trajectory segment)."""
         seg_of = self.segment_of_item()
         idx = np.array([seg_of.get(int(q), -1) for q in traj.segment_item_seq], dtype=int)
-        if on_ground and self.segments and not isinstance(self.segments[0], Takeoff):
+        if on_ground and self.segments and not _starts_on_takeoff(self.segments[0]):
             idx[0] = -1
         return idx
 
@@ -996,8 +1260,13 @@ class Mission:
     def from_items(cls, items: Sequence[MissionItem], home: Sequence[float],
                    name: str = "imported", settings: MissionSettings | None = None,
                    fence: Sequence[FenceCircle | FencePolygon] = (),
-                   rally: Sequence[Point] = ()) -> Mission:
+                   rally: Sequence[Point] = (), keep_items: bool = False) -> Mission:
         """The inverse of ``to_items``, as faithfully as items allow.
+
+        ``keep_items``: the mission keeps ``items`` as its ``source`` (``to_items`` gives
+        them back item for item while the mission is not edited), and items the segment
+        types cannot say do not raise: the mission is then made of ``Items`` segments (one
+        per NAV item with the DO items before it), named in ``notes``.
 
         Positions become ``GeoPoint``s (LOCAL_NED items ``Offset``s from home); DO_CHANGE_SPEED
         items become overrides of the following segments (a value equal to the mission's
@@ -1008,12 +1277,79 @@ class Mission:
         cannot express raise ValueError naming the item ("item 4 (CONDITION_YAW): ...")."""
         s = (settings or MissionSettings()).check()
         h = (float(home[0]), float(home[1]), float(home[2]))
-        imp = _Importer(list(items), h, s)
-        segs = imp.run()
+        src = [_copy_item(it, k) for k, it in enumerate(items)]
+        imp = _Importer(list(src), h, s)
+        try:
+            segs = imp.run()
+            owner = imp.owner
+            notes = imp.notes
+        except ValueError as e:
+            if not keep_items:
+                raise
+            segs, owner = _raw_segments(src)
+            notes = [f"{e}: the mission is kept as raw items ({len(segs)} segments, one per "
+                     "NAV item), sent and written as they are"]
         m = cls(name=name, home=h, settings=s, segments=segs, fence=list(fence),
                 rally=list(rally))
-        m.notes = imp.notes
+        m.notes = notes
+        if keep_items:
+            m.source = ItemSource(src, m._build()[0], owner)
         return m
+
+
+def _raw_segments(items: list[MissionItem]) -> tuple[list[Segment], list[int]]:
+    """``Items`` segments, one per NAV item with the DO items before it (DO items after the
+    last NAV item join the last segment); the owner segment of each item."""
+    groups: list[list[MissionItem]] = []
+    cur: list[MissionItem] = []
+    for it in items:
+        cur.append(it)
+        if _is_nav(it.command):
+            groups.append(cur)
+            cur = []
+    if cur:
+        if groups:
+            groups[-1].extend(cur)
+        else:
+            groups.append(cur)
+    segs: list[Segment] = []
+    owner: list[int] = []
+    for i, g in enumerate(groups):
+        navs = [it for it in g if _is_nav(it.command)]
+        label = _cmd_name(navs[-1].command) if navs else "DO items"
+        segs.append(Items(items=g, label=label))
+        owner += [i] * len(g)
+    return segs, owner
+
+
+def diff_items(old: Sequence[MissionItem], new: Sequence[MissionItem]) -> list[str]:
+    """Human-readable changes from ``old`` to ``new`` items (removed, added, changed
+    params), naming the items by their seq in ``old`` / ``new``."""
+    a = [_item_key(it) for it in old]
+    b = [_item_key(it) for it in new]
+    out: list[str] = []
+    names = ("param1", "param2", "param3", "param4", "lat", "lon", "alt")
+    for op, i1, i2, j1, j2 in difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes():
+        if op == "equal":
+            continue
+        if op == "replace" and i2 - i1 == j2 - j1:
+            for k in range(i2 - i1):
+                x, y = old[i1 + k], new[j1 + k]
+                if (x.command, x.frame) != (y.command, y.frame):
+                    out.append(f"item {x.seq} ({describe_item(x)}) became "
+                               f"{describe_item(y)} (frame {x.frame} -> {y.frame})")
+                    continue
+                ch = [f"{n} {_fmt(float(u))} -> {_fmt(float(v))}" for n, u, v in
+                      zip(names, a[i1 + k][3], b[j1 + k][3], strict=True) if u != v]
+                if x.autocontinue != y.autocontinue:
+                    ch.append(f"autocontinue {x.autocontinue} -> {y.autocontinue}")
+                out.append(f"item {x.seq} ({_cmd_name(x.command)}): " + ", ".join(ch))
+            continue
+        for it in old[i1:i2]:
+            out.append(f"item {it.seq} ({describe_item(it)}) dropped")
+        for it in new[j1:j2]:
+            out.append(f"new item {it.seq} ({describe_item(it)}) added")
+    return out
 
 
 def _segment_notes(seg: Segment, g: _Geo, segs: list[tj.Segment],
@@ -1055,6 +1391,7 @@ class _Importer:
         self.roi: tuple[Point, np.ndarray, int] | None = None
         self.segs: list[Segment] = []
         self.res: _Resolver | None = None
+        self.owner: list[int] = []
 
     def tag(self, k: int, it: MissionItem) -> str:
         return f"item {k} ({_cmd_name(it.command)})"
@@ -1107,7 +1444,14 @@ class _Importer:
             i = issues[0]
             raise ValueError(f"item {i.seq}: {i.reason.mavlink_name}: {i.message}")
         for k, it in enumerate(self.items):
+            before = len(self.segs)
             self.one(k, it)
+            # DO items belong to the segment they precede; ROI_NONE ends the previous one
+            after_prev = it.command == vm.MAV_CMD_DO_SET_ROI_NONE or (
+                it.command == vm.MAV_CMD_DO_SET_ROI and vm._roi_kind(it) == "none")
+            self.owner.append(before - 1 if after_prev else before)
+        n = len(self.segs)
+        self.owner = [min(max(o, 0), max(n - 1, 0)) for o in self.owner]
         return self.segs
 
     def one(self, k: int, it: MissionItem) -> None:

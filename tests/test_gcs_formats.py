@@ -166,8 +166,10 @@ def test_plan_errors(tmp_path):
     doc["mission"]["items"].insert(2, {"type": "ComplexItem", "complexItemType": "survey",
                                        "version": 5})
     p.write_text(json.dumps(doc))
+    # a survey is read through the items QGroundControl stores in it: here there are none
     with pytest.raises(MissionFileError,
-                       match=r"broken\.plan: mission\.items\[2\]: complex item 'survey'"):
+                       match=r"broken\.plan: mission\.items\[2\] \(survey\): "
+                             r"TransectStyleComplexItem: missing"):
         formats.load(p)
     doc["mission"]["items"][2] = {"type": "SimpleItem", "command": 16, "frame": 3,
                                   "params": [0, 0, 0]}
@@ -175,11 +177,14 @@ def test_plan_errors(tmp_path):
     with pytest.raises(MissionFileError,
                        match=r"mission\.items\[2\] \(command 16\): params: must be a list of 7"):
         formats.load(p)
+    # a command the segment model cannot say is kept as it is (raw items), not refused
     doc["mission"]["items"][2] = {"type": "SimpleItem", "command": 115, "frame": 2,
                                   "params": [90, 10, 1, 0, 0, 0, 0]}
     p.write_text(json.dumps(doc))
-    with pytest.raises(MissionFileError, match=r"broken\.plan: item 2 \(CONDITION_YAW\)"):
-        formats.load(p)
+    kept = formats.load(p).to_items()
+    assert (kept[2].command, kept[2].param1, kept[2].param2) == (115, 90.0, 10.0)
+    with pytest.raises(MissionFileError, match=r"segment \d+ \(items\): raw mission items"):
+        formats.save(formats.load(p), tmp_path / "yaw.toml")
     doc["fileType"] = "Fence"
     p.write_text(json.dumps(doc))
     with pytest.raises(MissionFileError, match="fileType: expected 'Plan'"):
