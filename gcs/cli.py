@@ -95,7 +95,10 @@ def cmd_plan(args) -> int:
             raise InputError(str(exc)) from exc
         print(f"wrote {args.output}")
         for d in dropped:
-            print(f"  {Path(args.output).suffix} cannot hold: {d}")
+            if d.startswith("normalised: "):
+                print(f"  {d}")            # the TOML path's changes to the file's items
+            else:
+                print(f"  {Path(args.output).suffix} cannot hold: {d}")
     if args.check:
         print("feasible" if report.ok else "NOT feasible")
         return EXIT_OK if report.ok else EXIT_FAILED
