@@ -1,17 +1,23 @@
 """`gcs`: the ground station's headless command line, a thin layer over the gcs library.
 
     gcs plan IN [-o OUT] [--check]
-    gcs upload IN
+    gcs upload IN [--keep-home]
     gcs download -o OUT
     gcs param list | get NAME | set NAME VALUE
     gcs command arm | disarm | takeoff [ALT] | land | rtl | hold | mode NAME
-    gcs fly IN [--offboard] [--tlog PATH] [--summary-json PATH] [--report DIR]
+    gcs fly IN [--offboard] [--keep-home] [--tlog PATH] [--summary-json PATH] [--report DIR]
     gcs report TLOG -o DIR [--plan FILE]
 
 Every command that talks to a vehicle takes --connect URL (pymavlink syntax, default
 udpin:0.0.0.0:14550) and --sysid N. Exit codes: 0 success, 1 a flight that did not complete or
 an infeasible plan with --check, 2 bad input (file, arguments), 3 no vehicle or a refused
 command.
+
+A TOML plan is defined in metres from its home: `gcs fly` and `gcs upload` place it at the
+vehicle's home (HOME_POSITION) when that is elsewhere, and say so; --keep-home flies it where
+the file says.  A plan whose first waypoint is farther from the vehicle's home than the
+vehicle's MIS_DIST_1WP (PX4's default 900 m if the vehicle has none) is refused with both
+positions (exit 1, as an infeasible plan).
 """
 
 from __future__ import annotations
@@ -115,6 +121,31 @@ def _link(args, tlog: str | None = None) -> VehicleLink:
     return link
 
 
+def _place(link: VehicleLink, mission, keep_home: bool, cmd: str):
+    """The plan placed at the vehicle (``flight.place_plan``), its notes printed; None (after
+    printing why) if it must not be flown."""
+    from .flight import first_waypoint_limit, place_plan, vehicle_home
+
+    home = vehicle_home(link)
+    limit, note = first_waypoint_limit(link)
+    if note:
+        print(f"note: {note}")
+    placement = place_plan(mission, home, keep_home=keep_home, max_first_wp_m=limit)
+    for n in placement.notes:
+        print(f"note: {n}")
+    if placement.error:
+        print(f"gcs {cmd}: refused: {placement.error}", file=sys.stderr)
+        return None
+    report = _feasibility(placement.mission)
+    if not report.ok:
+        for e in report.errors:
+            print(f"infeasible: {e}", file=sys.stderr)
+        print(f"gcs {cmd}: refused: the plan is not feasible where it is flown",
+              file=sys.stderr)
+        return None
+    return placement
+
+
 def cmd_upload(args) -> int:
     mission = _load(args.input)
     report = _feasibility(mission)
@@ -126,6 +157,12 @@ def cmd_upload(args) -> int:
         return EXIT_FAILED
     with _link(args) as link:
         from .flight import apply_params
+
+        placement = _place(link, mission, args.keep_home, "upload")
+        if placement is None and not args.force:
+            return EXIT_FAILED
+        if placement is not None:
+            mission = placement.mission
 
         for note in apply_params(link, mission.vehicle_params()):
             print(f"note: {note}")
@@ -157,7 +194,7 @@ def cmd_download(args) -> int:
     try:
         mission = Mission.from_items(items, home, name=f"downloaded from {args.connect}",
                                      fence=Mission.fence_from_items(fence),
-                                     rally=Mission.rally_from_items(rally))
+                                     rally=Mission.rally_from_items(rally), keep_items=True)
     except ValueError as exc:
         raise InputError(f"the vehicle's mission cannot be expressed as a plan: {exc}") \
             from exc
@@ -263,6 +300,10 @@ def cmd_fly(args) -> int:
     print(f"flying {args.input} ({mission.name}) in {mode} mode; log {tlog}")
     progress = _ProgressPrinter()
     with _link(args, tlog=tlog) as link:
+        placement = _place(link, mission, args.keep_home, "fly")
+        if placement is None:
+            return EXIT_FAILED
+        mission = placement.mission
         start = _start_position(link)
         traj = mission.trajectory(start_pos_ned=start, on_ground=True)
         for msg_id, rate in ((115, 10.0), (83, 10.0)):        # ground truth, attitude target
@@ -282,6 +323,7 @@ def cmd_fly(args) -> int:
     for n in result.notes:
         print(f"note: {n}")
     summary = _summarize(tlog, mission, mode, result, start)
+    summary.update(placement.summary())
     verdict = "COMPLETED" if summary["completed"] else "NOT COMPLETED"
     print(f"\n{verdict}: {result.reason}")
     _print_summary(summary)
@@ -396,6 +438,11 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--timeout", type=float, default=15.0, metavar="S",
                         help="seconds to wait for the vehicle (default 15)")
 
+    def keep_home_arg(sp):
+        sp.add_argument("--keep-home", action="store_true",
+                        help="fly a TOML plan where the file says instead of placing it at "
+                        "the vehicle's home")
+
     sp = sub.add_parser("plan", help="convert, validate and show a mission file")
     sp.add_argument("input", metavar="IN")
     sp.add_argument("-o", "--output", metavar="OUT", help="write to OUT (.toml, .plan, "
@@ -405,6 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("upload", help="upload a mission file to the vehicle")
     sp.add_argument("input", metavar="IN")
     sp.add_argument("--force", action="store_true", help="upload even if infeasible")
+    keep_home_arg(sp)
     vehicle_args(sp)
     sp.set_defaults(fn=cmd_upload)
     sp = sub.add_parser("download", help="download the vehicle's mission to a file")
@@ -431,6 +479,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/flight-*.tlog)")
     sp.add_argument("--summary-json", metavar="PATH", help="write the flight summary as JSON")
     sp.add_argument("--report", metavar="DIR", help="write plots and summary.md to DIR")
+    keep_home_arg(sp)
     vehicle_args(sp)
     sp.set_defaults(fn=cmd_fly)
     sp = sub.add_parser("report", help="plots and summary of a .tlog")

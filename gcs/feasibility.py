@@ -17,6 +17,9 @@
     (infinite acceleration, discontinuous as in the paper): a warning;
   - ramp and turn combined, from the sampled desired acceleration: atan2(|a_h|, g - a_down);
 
+* every item with a position must be at or above the ground (home's altitude; the land
+  item's altitude is ignored, as the vehicle ignores it): "item 5 (NAV_WAYPOINT): 3.0 m
+  below the ground";
 * climb and sink rates (m/s, from the sampled desired velocity) against ``climb_max_mps`` /
   ``sink_max_mps``, and the 3D speed against ``v_max_mps``;
 * totals: path length (m), duration (s), largest tilt (deg), speed, climb and sink (m/s).
@@ -33,10 +36,20 @@ from typing import Any
 
 import numpy as np
 
+from vehicle_sim import mission as vm
 from vehicle_sim import trajectory as tj
 from vehicle_sim.mission import NavigatorSettings
 
-from .model import Arc, Circle, GeocentricCircle, Line, Mission
+from .model import (
+    Arc,
+    Circle,
+    GeocentricCircle,
+    Line,
+    Mission,
+    _cmd_name,
+    item_alt_above_home,
+    item_has_position,
+)
 
 __all__ = ["G_MPS2", "Limits", "Finding", "SegmentCheck", "Report", "check", "ramp_peak_slope"]
 
@@ -44,6 +57,7 @@ G_MPS2 = 9.81
 _SAMPLE_HZ = 20.0
 _TOL_DEG = 0.05
 _TOL_MPS = 1e-6
+_GROUND_TOL_M = 0.01
 
 
 @dataclass(frozen=True)
@@ -137,10 +151,28 @@ def _label(mission: Mission, i: int, speed: float | None = None, radius: float |
     return f"segment {i} ({typ})"
 
 
+def _below_ground(mission: Mission, rep: Report) -> None:
+    """Flag every item with a position below the ground (home altitude)."""
+    home = mission.flight_home or mission.home
+    seg_of = mission.segment_of_item()
+    for it in mission.to_items():
+        if it.command == vm.MAV_CMD_NAV_LAND or not (
+                item_has_position(it) or it.command == vm.MAV_CMD_NAV_TAKEOFF):
+            continue
+        alt = item_alt_above_home(it, home)
+        if alt is None or alt >= -_GROUND_TOL_M:
+            continue
+        rep.findings.append(Finding(
+            seg_of.get(it.seq), "error", "ground", alt, 0.0,
+            f"item {it.seq} ({_cmd_name(it.command)}): {-alt:.1f} m below the ground "
+            f"(altitude {alt:.1f} m above home, home at {home[2]:g} m AMSL)"))
+
+
 def check(mission: Mission, limits: Limits = Limits()) -> Report:
     """Check ``mission`` against ``limits``; see the module docstring."""
     rep = Report()
     alpha = float(limits.alpha_max_deg)
+    _below_ground(mission, rep)
     try:
         traj = mission.trajectory()
     except ValueError as e:

@@ -1,6 +1,11 @@
 """Flying a planned mission: upload it and let the vehicle fly it (mission mode), or stream its
 trajectory as offboard setpoints (offboard mode). Both start on the ground and end landed and
 disarmed; the outcome is a ``FlightResult`` whose ``completed`` is True only then.
+
+Before either, ``place_plan`` puts the plan where the vehicle is: a plan made of segments (the
+TOML format: metres from its home) is placed at the vehicle's home (HOME_POSITION) unless
+``keep_home``; a plan of absolute items (.plan, WPL) stays where the file says.  Either way
+its first waypoint must lie within the vehicle's MIS_DIST_1WP of the vehicle's home.
 """
 
 from __future__ import annotations
@@ -10,11 +15,21 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from vehicle_sim.geo import geodetic_to_ned
 from vehicle_sim.mission import MissionItem
 from vehicle_sim.trajectory import Trajectory
 
 from .client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
+from .model import Mission, _cmd_name, item_has_position
 from .offboard import OffboardStreamer
+
+#: PX4's MIS_DIST_1WP default (m), used when the vehicle has no such param.  PX4 up to v1.13
+#: (navigator/mission_params.c) defaults to 900 m and refuses a mission whose first waypoint
+#: is farther from home; newer PX4 defaults to 10000 m and only warns.  The ground station
+#: follows the refusing behaviour: the plan is not uploaded.
+PX4_MIS_DIST_1WP_M = 900.0
+#: homes closer than this (m, horizontally and vertically) count as the same place
+SAME_HOME_M = 1.0
 
 Progress = Callable[[str, VehicleLink, dict], None]
 
@@ -39,6 +54,102 @@ def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
         except ParamError as exc:
             notes.append(f"{name} not set ({exc}); the vehicle flies its own setting")
     return notes
+
+
+def vehicle_home(link: VehicleLink, timeout_s: float = 5.0) -> tuple[float, float, float]:
+    """The vehicle's home (lat, lon deg, alt m AMSL) from HOME_POSITION; asked for with
+    MAV_CMD_REQUEST_MESSAGE if none has been seen yet."""
+    if link.state.home is None:
+        try:
+            link.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_HOME_POSITION)
+        except CommandError:
+            pass                         # an older vehicle: wait for its periodic stream
+    link.wait_until(lambda s: s.home is not None, wall_s=timeout_s, what="HOME_POSITION")
+    assert link.state.home is not None
+    return link.state.home
+
+
+def first_waypoint_limit(link: VehicleLink) -> tuple[float, str | None]:
+    """The vehicle's MIS_DIST_1WP (m) and a note if PX4's default had to be assumed."""
+    try:
+        value, _ = link.param_get("MIS_DIST_1WP")
+        return float(value), None
+    except ParamError:
+        return PX4_MIS_DIST_1WP_M, (f"the vehicle has no MIS_DIST_1WP param: using PX4's "
+                                    f"default {PX4_MIS_DIST_1WP_M:g} m")
+
+
+def _ne_m(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float]:
+    """North, east (m) of WGS84 point ``a`` from ``b`` (lat, lon deg)."""
+    n, e, _ = geodetic_to_ned(a[0], a[1], 0.0, b[0], b[1], 0.0)
+    return float(n), float(e)
+
+
+def _fmt_pos(p: tuple[float, ...]) -> str:
+    return f"({p[0]:.7f}, {p[1]:.7f}" + (f", {p[2]:g} m AMSL)" if len(p) > 2 else ")")
+
+
+@dataclass
+class Placement:
+    """Where a plan is flown: the ``mission`` to upload / stream, what was done (``notes``),
+    the file's and the vehicle's homes (lat, lon, alt m AMSL), how far the plan was moved
+    (``moved_m``, 0 if not) and ``error`` (None, or why it must not be flown)."""
+
+    mission: Mission
+    notes: list[str]
+    plan_home: tuple[float, float, float]
+    vehicle_home: tuple[float, float, float]
+    moved_m: float = 0.0
+    error: str | None = None
+
+    def summary(self) -> dict:
+        """Fields for the flight summary JSON."""
+        return {"plan_home": list(self.plan_home), "vehicle_home": list(self.vehicle_home),
+                "placed_at_vehicle_home": self.moved_m > 0.0, "plan_moved_m": self.moved_m}
+
+
+def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bool = False,
+               max_first_wp_m: float = PX4_MIS_DIST_1WP_M) -> Placement:
+    """Put ``mission`` at the vehicle's ``home`` (see the module docstring); refuse it
+    (``error``) if its first waypoint is farther than ``max_first_wp_m`` (MIS_DIST_1WP; <= 0
+    disables the check) from ``home``, naming both positions."""
+    plan_home = tuple(float(x) for x in mission.home)
+    n, e = _ne_m(home, plan_home)
+    dist = math.hypot(n, e)
+    differ = dist > SAME_HOME_M or abs(home[2] - plan_home[2]) > SAME_HOME_M
+    notes: list[str] = []
+    moved = 0.0
+    placed = mission
+    if differ and mission.source is None:
+        if keep_home:
+            placed.flight_home = (float(home[0]), float(home[1]), float(home[2]))
+            notes.append(f"--keep-home: flying the plan where the file says (its home "
+                         f"{_fmt_pos(plan_home)}, {dist:.0f} m from the vehicle's home "
+                         f"{_fmt_pos(home)})")
+        else:
+            placed = mission.moved_to(home)
+            moved = dist
+            notes.append(f"placing the plan at the vehicle's home {_fmt_pos(home)} instead of "
+                         f"the file's home {_fmt_pos(plan_home)}, {dist:.0f} m away (the plan "
+                         "is defined in metres from its home; --keep-home flies it where the "
+                         "file says)")
+    elif differ:
+        placed.flight_home = (float(home[0]), float(home[1]), float(home[2]))
+        notes.append(f"the plan's positions are absolute: flown where the file says (its "
+                     f"home {_fmt_pos(plan_home)}, the vehicle's {_fmt_pos(home)}, {dist:.0f} "
+                     "m apart)")
+    out = Placement(placed, notes, plan_home, (float(home[0]), float(home[1]),
+                                               float(home[2])), moved)
+    first = next((it for it in placed.to_items() if item_has_position(it)
+                  and it.frame != M.MAV_FRAME_LOCAL_NED), None)
+    if first is not None and max_first_wp_m > 0.0:
+        d = math.hypot(*_ne_m((first.lat_deg, first.lon_deg), home))
+        if d > max_first_wp_m:
+            out.error = (f"the first waypoint (item {first.seq}, {_cmd_name(first.command)}) at "
+                         f"{_fmt_pos((first.lat_deg, first.lon_deg))} is {d:.0f} m from the "
+                         f"vehicle's home {_fmt_pos(home)}: farther than MIS_DIST_1WP "
+                         f"{max_first_wp_m:g} m")
+    return out
 
 
 def _ready(link: VehicleLink, timeout_s: float) -> None:

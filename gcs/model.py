@@ -1081,23 +1081,17 @@ class Mission:
             return []
         return diff_items(self.source.items, self._build()[0])
 
-    def moved_to(self, home: Sequence[float], keep_positions: bool = False) -> Mission:
-        """A copy planned from ``home`` (lat, lon, alt m AMSL).  ``keep_positions`` False:
-        every point keeps its offset (m) from home (a plan defined in metres from its home,
-        placed at the new home); True: absolute points keep their lat / lon and offsets
-        from home become absolute points (the flight stays where the file says).  Altitudes
-        stay metres above home.  The file's items (``source``) are not carried over."""
+    def moved_to(self, home: Sequence[float]) -> Mission:
+        """A copy placed at ``home`` (lat, lon, alt m AMSL): every point keeps its offset (m)
+        from home (a plan defined in metres from its home), absolute points become offsets
+        from home; altitudes stay metres above home.  The file's items (``source``) are not
+        carried over."""
         h = (float(home[0]), float(home[1]), float(home[2]))
         old = _Resolver(self.home, self.settings, None)
 
         def conv(p: Point | None) -> Point | None:
             if p is None:
                 return None
-            if keep_positions:
-                if isinstance(p, Offset) and p.ref == "home":
-                    lat, lon, alt = self._item_pos(old.ned(p, "p"))
-                    return GeoPoint(lat, lon, alt)
-                return p
             if isinstance(p, GeoPoint):
                 ned = old.ned(p, "p")
                 return Offset(round(float(ned[0]), 6), round(float(ned[1]), 6), p.alt_m,

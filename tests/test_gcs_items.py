@@ -14,7 +14,6 @@ import pytest
 
 from gcs import formats
 from gcs.formats import MissionFileError
-from gcs.model import Items
 from vehicle_sim.mission import MissionItem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -145,7 +144,7 @@ def test_mixed_plan_items_in_mavlink_numbering():
     assert items[int(jump.param1)].command == 16 and items[int(jump.param1)].param1 == 2.0
     assert [it.command for it in items] == [22, 178, 16, 178, 195, 18, 197, 16, 16, 177, 183,
                                             20]
-    assert all(isinstance(s, Items) for s in m.segments)
+    assert all(s.TYPE == "items" for s in m.segments)
     assert "command 183" in m.notes[0]
     assert m.trajectory().duration_s > 100      # the jump flies the last leg twice
 
@@ -168,7 +167,7 @@ def test_survey_is_read_through_its_items_and_written_as_it_came(tmp_path):
 def test_an_edited_survey_is_written_as_simple_items_and_says_so(tmp_path):
     m = formats.load(DATA / "qgc_survey.plan")
     seg = m.segments[3]
-    assert isinstance(seg, Items)
+    assert seg.TYPE == "items"
     seg.items[-1].alt_m += 5.0                          # edit: a transect 5 m higher
     assert m.edited
     dropped = formats.save(m, tmp_path / "e.plan")

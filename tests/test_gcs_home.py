@@ -1,0 +1,215 @@
+"""Plans at the vehicle's home: a TOML plan is placed at the vehicle's home (--keep-home keeps
+the file's positions), absolute plans whose first waypoint is beyond MIS_DIST_1WP are refused
+with both positions, and the feasibility check flags items below the ground.  The loopback
+part flies against vehicle-sim started at PX4 SITL's home."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from vehicle_harness import vehicle_process
+
+from gcs import formats
+from gcs.feasibility import check
+from gcs.flight import PX4_MIS_DIST_1WP_M, place_plan
+from gcs.model import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
+from vehicle_sim.geo import geodetic_to_ned
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data" / "gcs"
+PX4_HOME = (47.397742, 8.545594, 488.0)
+GCS = [sys.executable, "-m", "gcs.cli"]
+SPEED = 20.0
+
+
+def ne(lat: float, lon: float, home) -> tuple[float, float]:
+    n, e, _ = geodetic_to_ned(lat, lon, 0.0, home[0], home[1], 0.0)
+    return float(n), float(e)
+
+
+def positions(m: Mission, home) -> list[tuple[float, float, float]]:
+    return [(*ne(it.lat_deg, it.lon_deg, home), it.alt_m) for it in m.to_items()
+            if it.command in (16, 18, 21, 22)]
+
+
+# ------------------------------------------------------------------------- unit
+def test_a_toml_plan_is_placed_at_the_vehicles_home():
+    m = formats.load(ROOT / "missions" / "geocentric_circle_25m.toml")
+    m.fence = [FenceCircle(GeoPoint(53.1467, 8.1811), 200.0)]
+    m.rally = [GeoPoint(53.1469, 8.1811, 12.0)]
+    m.validate()
+    p = place_plan(m, PX4_HOME)
+    assert p.error is None and p.moved_m > 600e3
+    assert p.mission.home == PX4_HOME
+    assert any("placing the plan at the vehicle's home (47.3977420, 8.5455940, 488 m AMSL) "
+               "instead of the file's home (53.1467000, 8.1811000, 10 m AMSL)" in n
+               for n in p.notes)
+    want = positions(m, m.home)
+    got = positions(p.mission, PX4_HOME)
+    assert len(got) == len(want)
+    for a, b in zip(got, want, strict=True):
+        assert a == pytest.approx(b, abs=0.01)
+    c = p.mission.point_position(p.mission.fence[0].centre)
+    assert ne(c[0], c[1], PX4_HOME) == pytest.approx((0.0, 0.0), abs=0.01)
+    r = p.mission.point_position(p.mission.rally[0])
+    assert r[2] == pytest.approx(12.0, abs=1e-3)
+    assert p.summary()["placed_at_vehicle_home"] is True
+    # at its own home nothing moves
+    same = place_plan(m, m.home)
+    assert same.mission is m and same.moved_m == 0.0 and not same.notes
+
+
+def test_keep_home_keeps_the_files_positions_and_is_refused_far_away():
+    m = formats.load(ROOT / "missions" / "line_100m.toml")
+    p = place_plan(m, PX4_HOME, keep_home=True, max_first_wp_m=PX4_MIS_DIST_1WP_M)
+    assert p.moved_m == 0.0 and p.mission.home == m.home
+    assert p.error is not None
+    assert "(53.1467000, 8.1811000)" in p.error          # the plan's first waypoint
+    assert "(47.3977420, 8.5455940, 488 m AMSL)" in p.error   # the vehicle's home
+    assert "MIS_DIST_1WP 900 m" in p.error
+    # 300 m away: flown where the file says, planned from the vehicle's home
+    near = (53.1467 + 300 / 111194.9, 8.1811, 10.0)
+    q = place_plan(m, near, keep_home=True)
+    assert q.error is None and q.mission.flight_home == near
+    line_end = q.mission.trajectory().segments[1].end_position_ned
+    assert line_end[0] == pytest.approx(-200.0, abs=0.5)     # 100 m north of the file's home
+
+
+def test_an_absolute_plan_beyond_mis_dist_1wp_is_refused_with_both_positions():
+    m = formats.load(DATA / "qgc_square_orbit.plan")
+    p = place_plan(m, PX4_HOME, max_first_wp_m=900.0)
+    assert p.error and "item 0, NAV_TAKEOFF) at (53.1467000, 8.1811000)" in p.error
+    assert "vehicle's home (47.3977420, 8.5455940, 488 m AMSL)" in p.error
+    assert place_plan(m, PX4_HOME, max_first_wp_m=0.0).error is None   # 0 disables it
+    ok = place_plan(m, m.home, max_first_wp_m=900.0)
+    assert ok.error is None
+
+
+def test_feasibility_flags_items_below_the_ground(tmp_path):
+    m = formats.load(DATA / "mavproxy_orbit.waypoints")
+    assert check(m).ok
+    rows = (DATA / "mavproxy_orbit.waypoints").read_text().splitlines()
+    cols = rows[3].split("\t")
+    assert cols[3] == "16"
+    cols[10] = "-3"                                      # a waypoint 3 m below home
+    rows[3] = "\t".join(cols)
+    p = tmp_path / "low.waypoints"
+    p.write_text("\n".join(rows) + "\n")
+    rep = check(formats.load(p))
+    assert not rep.ok
+    assert any(f.kind == "ground" and "item 1 (NAV_WAYPOINT): 3.0 m below the ground" in
+               f.message for f in rep.findings), rep.errors
+    # frame GLOBAL (AMSL): 4 m AMSL with home at 12.5 m AMSL
+    cols[2], cols[10] = "0", "4"
+    rows[3] = "\t".join(cols)
+    p.write_text("\n".join(rows) + "\n")
+    rep = check(formats.load(p))
+    assert any("8.5 m below the ground" in e for e in rep.errors), rep.errors
+
+
+def test_a_segment_plan_stays_above_ground():
+    m = Mission("x", (53.1467, 8.1811, 10.0), segments=[Takeoff(5.0), Line(Offset(20, 0, 5))])
+    assert not any(f.kind == "ground" for f in check(m).findings)
+
+
+# ------------------------------------------------------------------------- loopback
+def run_gcs(*args, timeout=300):
+    return subprocess.run([*GCS, *args], capture_output=True, text=True, timeout=timeout,
+                          cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def px4_home_vehicle():
+    home = ",".join(f"{x:g}" for x in PX4_HOME)
+    with vehicle_process("--home", home, speed=SPEED, seed=3) as (proc, ports):
+        yield f"udpin:127.0.0.1:{ports[0]}"
+
+
+def wpl_positions(path: Path) -> list[tuple[int, float, float]]:
+    out = []
+    for line in path.read_text().splitlines()[2:]:
+        c = line.split("\t")
+        if c[3] in ("16", "21", "22"):
+            out.append((int(c[3]), float(c[8]), float(c[9])))
+    return out
+
+
+def test_fly_a_toml_plan_at_px4_sitl_home(px4_home_vehicle, tmp_path):
+    url = px4_home_vehicle
+    out = run_gcs("fly", "missions/line_100m.toml", "--connect", url, "--timeout", "60",
+                  "--tlog", str(tmp_path / "f.tlog"), "--summary-json", str(tmp_path / "s.json"))
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+    assert "placing the plan at the vehicle's home (47.3977420, 8.5455940" in out.stdout
+    assert "no MIS_DIST_1WP param: using PX4's default 900 m" in out.stdout
+    s = json.loads((tmp_path / "s.json").read_text())
+    assert s["completed"] is True and s["placed_at_vehicle_home"] is True
+    assert s["vehicle_home"] == list(PX4_HOME) and s["plan_home"] == [53.1467, 8.1811, 10.0]
+    assert s["path_deviation_m"]["rms"] < 0.8
+    out = run_gcs("download", "-o", str(tmp_path / "back.waypoints"), "--connect", url,
+                  "--timeout", "60")
+    assert out.returncode == 0, out.stderr
+    pos = wpl_positions(tmp_path / "back.waypoints")
+    assert [c for c, _, _ in pos] == [22, 16, 21]
+    for _, lat, lon in pos:
+        assert math.hypot(*ne(lat, lon, PX4_HOME)) < 101.0     # near the vehicle's home
+    assert ne(pos[1][1], pos[1][2], PX4_HOME) == pytest.approx((100.0, 0.0), abs=0.05)
+
+
+def test_keep_home_is_refused_by_mis_dist_1wp(px4_home_vehicle, tmp_path):
+    out = run_gcs("fly", "missions/line_100m.toml", "--keep-home", "--connect",
+                  px4_home_vehicle, "--timeout", "60", "--tlog", str(tmp_path / "k.tlog"))
+    assert out.returncode == 1, out.stdout + out.stderr
+    assert "refused: the first waypoint" in out.stderr and "Traceback" not in out.stderr
+    assert "(53.1467000, 8.1811000)" in out.stderr
+    assert "(47.3977420, 8.5455940, 488 m AMSL)" in out.stderr
+    out = run_gcs("upload", str(DATA / "qgc_square_orbit.plan"), "--connect",
+                  px4_home_vehicle, "--timeout", "60")
+    assert out.returncode == 1 and "farther than MIS_DIST_1WP 900 m" in out.stderr, \
+        out.stdout + out.stderr
+
+
+def test_upload_sends_a_plans_items_unchanged(px4_home_vehicle, tmp_path):
+    """A QGroundControl plan (speed change at the default speed, ROI, loiter turns, ROI none,
+    DO_JUMP) placed near the vehicle, uploaded unedited: the vehicle holds every item."""
+    doc = json.loads((DATA / "qgc_mixed.plan").read_text())
+    dlat, dlon = PX4_HOME[0] - 53.1467, PX4_HOME[1] - 8.1811
+    doc["mission"]["plannedHomePosition"] = list(PX4_HOME)
+    for it in doc["mission"]["items"]:
+        if it["frame"] == 3 and it["params"][4]:
+            it["params"][4] += dlat
+            it["params"][5] += dlon
+    doc["mission"]["items"] = [it for it in doc["mission"]["items"] if it["command"] != 183]
+    src = tmp_path / "mixed.plan"
+    src.write_text(json.dumps(doc, indent=4))
+    m = formats.load(src)
+    want = m.to_items()
+    assert want[1].command == 178 and want[1].param2 == 5.0
+    out = run_gcs("upload", str(src), "--connect", px4_home_vehicle, "--timeout", "60")
+    assert out.returncode == 0 and f"uploaded {len(want)} mission items" in out.stdout, \
+        out.stdout + out.stderr
+    out = run_gcs("download", "-o", str(tmp_path / "back.waypoints"), "--connect",
+                  px4_home_vehicle, "--timeout", "60")
+    assert out.returncode == 0, out.stderr
+    got = formats.load(tmp_path / "back.waypoints").to_items()
+    assert len(got) == len(want)
+    for a, b in zip(got, want, strict=True):
+        assert (a.command, a.frame, a.autocontinue) == (b.command, b.frame, b.autocontinue)
+        for u, v in zip((a.param1, a.param2, a.param3, a.param4, a.lat_deg, a.lon_deg, a.alt_m),
+                        (b.param1, b.param2, b.param3, b.param4, b.lat_deg, b.lon_deg, b.alt_m),
+                        strict=True):
+            assert (math.isnan(u) and math.isnan(v)) or u == pytest.approx(v, abs=2e-7)
+
+
+def test_make_run_mission_flies_at_px4_sitl_home(px4_home_vehicle, tmp_path):
+    out = run_gcs("fly", "missions/geocentric_circle_25m.toml", "--connect", px4_home_vehicle,
+                  "--timeout", "60", "--tlog", str(tmp_path / "g.tlog"), "--summary-json",
+                  str(tmp_path / "g.json"), "--report", str(tmp_path / "rep"))
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+    s = json.loads((tmp_path / "g.json").read_text())
+    assert s["completed"] is True and s["heading_error_deg"]["mean"] < 5.0
+    assert (tmp_path / "rep" / "summary.md").exists()
