@@ -125,7 +125,7 @@ def run_gcs(*args, timeout=300):
 
 @pytest.fixture(scope="module")
 def px4_home_vehicle():
-    home = ",".join(f"{x:g}" for x in PX4_HOME)
+    home = ",".join(repr(x) for x in PX4_HOME)
     with vehicle_process("--home", home, speed=SPEED, seed=3) as (proc, ports):
         yield f"udpin:127.0.0.1:{ports[0]}"
 
