@@ -172,13 +172,13 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
     """Check ``mission`` against ``limits``; see the module docstring."""
     rep = Report()
     alpha = float(limits.alpha_max_deg)
-    _below_ground(mission, rep)
     try:
         traj = mission.trajectory()
     except ValueError as e:
         rep.findings.append(Finding(None, "error", "preview", math.nan, math.nan,
                                     f"mission: the vehicle would refuse it: {e}"))
         return rep
+    _below_ground(mission, rep)
     groups = mission.trajectory_segments_by_model(traj)
     st = traj.sample_at_rate(_SAMPLE_HZ)
     model_idx = mission.model_index_of_segments(traj)[st.segment]
