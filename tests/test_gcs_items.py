@@ -208,10 +208,17 @@ def test_plan_file_errors_for_complex_items_and_jumps(tmp_path):
     doc = json.loads((DATA / "qgc_survey.plan").read_text())
     p = tmp_path / "c.plan"
     d = copy.deepcopy(doc)
-    d["mission"]["items"][1]["complexItemType"] = "StructureScan"
+    d["mission"]["items"][1]["complexItemType"] = "fwLandingPattern"
     p.write_text(json.dumps(d))
-    with pytest.raises(MissionFileError, match=r"mission\.items\[1\] \(StructureScan\): a "
-                                               "structure scan stores no mission items"):
+    with pytest.raises(MissionFileError, match=r"mission\.items\[1\] \(fwLandingPattern\): "
+                                               "complex item 'fwLandingPattern' is not "
+                                               "supported"):
+        formats.load(p)
+    ss = json.loads((DATA / "qgc_structure_scan.plan").read_text())
+    ss["mission"]["items"][1]["Layers"] = 0
+    p.write_text(json.dumps(ss))
+    with pytest.raises(MissionFileError, match=r"\(StructureScan\): Layers: must be an "
+                                               "integer >= 1"):
         formats.load(p)
     d = copy.deepcopy(doc)
     d["mission"]["items"][1]["TransectStyleComplexItem"]["Items"][2]["params"] = [1, 2]
@@ -234,3 +241,31 @@ def test_plan_file_errors_for_complex_items_and_jumps(tmp_path):
     with pytest.raises(MissionFileError, match=r"line 12 \(row 10\) \(DO_JUMP\): param1: row 0 "
                                                "is no mission item"):
         formats.load(w)
+
+
+def test_structure_scan_is_read_through_the_items_qgroundcontrol_generates(tmp_path):
+    from vehicle_sim.geo import geodetic_to_ned
+
+    src = DATA / "qgc_structure_scan.plan"
+    m = formats.load(src)
+    items = m.to_items()
+    home = m.home
+    # takeoff, entrance, ROI offset, 2 layers x (5 waypoints + 2 triggers), ROI none, exit, RTL
+    assert [it.command for it in items[:3]] == [22, 16, 196] and len(items) == 20
+    assert [it.command for it in items[-3:]] == [197, 16, 20]
+    assert items[2].lat_deg == 0.0 and items[2].alt_m == 90.0       # yaw offset 90 deg
+    layer = [it for it in items[3:17] if it.command == 16]
+    assert [it.alt_m for it in layer] == [8.0] * 5 + [14.0] * 5      # bottom 5 + 3, + 6
+    trig = [it.param1 for it in items if it.command == 206]
+    assert trig == [5.0, 0.0, 5.0, 0.0]
+    # the structure polygon (30..50 m north, -10..10 m east) moved 10 m out
+    ne = {tuple(round(x, 0) for x in geodetic_to_ned(it.lat_deg, it.lon_deg, 0.0, home[0],
+                                                       home[1], 0.0)[:2]) for it in layer}
+    assert ne == {(20.0, -20.0), (60.0, -20.0), (60.0, 20.0), (20.0, 20.0)}
+    assert m.trajectory().duration_s > 100
+    formats.save(m, tmp_path / "s.plan")
+    a = json.loads(src.read_text())["mission"]["items"]
+    b = json.loads((tmp_path / "s.plan").read_text())["mission"]["items"]
+    assert b == a                                     # written as it came
+    formats.save(m, tmp_path / "s.waypoints")
+    assert keys(formats.load(tmp_path / "s.waypoints").to_items()) == keys(items)
