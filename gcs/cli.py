@@ -121,9 +121,9 @@ def _link(args, tlog: str | None = None) -> VehicleLink:
     return link
 
 
-def _place(link: VehicleLink, mission, keep_home: bool, cmd: str):
+def _place(link: VehicleLink, mission, keep_home: bool, cmd: str, force: bool = False):
     """The plan placed at the vehicle (``flight.place_plan``), its notes printed; None (after
-    printing why) if it must not be flown."""
+    printing why) if it must not be flown, unless ``force``."""
     from .flight import first_waypoint_limit, place_plan, vehicle_home
 
     home = vehicle_home(link)
@@ -134,15 +134,16 @@ def _place(link: VehicleLink, mission, keep_home: bool, cmd: str):
     for n in placement.notes:
         print(f"note: {n}")
     if placement.error:
-        print(f"gcs {cmd}: refused: {placement.error}", file=sys.stderr)
-        return None
+        print(f"gcs {cmd}: {'warning' if force else 'refused'}: {placement.error}",
+              file=sys.stderr)
+        return placement if force else None
     report = _feasibility(placement.mission)
     if not report.ok:
         for e in report.errors:
             print(f"infeasible: {e}", file=sys.stderr)
-        print(f"gcs {cmd}: refused: the plan is not feasible where it is flown",
-              file=sys.stderr)
-        return None
+        print(f"gcs {cmd}: {'warning' if force else 'refused'}: the plan is not feasible "
+              "where it is flown", file=sys.stderr)
+        return placement if force else None
     return placement
 
 
@@ -158,11 +159,10 @@ def cmd_upload(args) -> int:
     with _link(args) as link:
         from .flight import apply_params
 
-        placement = _place(link, mission, args.keep_home, "upload")
-        if placement is None and not args.force:
+        placement = _place(link, mission, args.keep_home, "upload", force=args.force)
+        if placement is None:
             return EXIT_FAILED
-        if placement is not None:
-            mission = placement.mission
+        mission = placement.mission
 
         for note in apply_params(link, mission.vehicle_params()):
             print(f"note: {note}")

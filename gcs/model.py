@@ -1369,6 +1369,9 @@ def _segment_notes(seg: Segment, g: _Geo, segs: list[tj.Segment],
         notes.append("nose on the centre" if seg.target is None else "nose on the target")
     if isinstance(seg, (Land, ReturnToLaunch)):
         notes.append(f"descent at {_fmt(eff.land_speed_mps)} m/s to touchdown")
+    if isinstance(seg, Items):
+        names = [_cmd_name(it.command) for it in seg.items]
+        notes.append(f"raw items {seg.items[0].seq}-{seg.items[-1].seq}: " + ", ".join(names))
     return notes
 
 
