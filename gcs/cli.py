@@ -101,8 +101,8 @@ def cmd_plan(args) -> int:
             raise InputError(str(exc)) from exc
         print(f"wrote {args.output}")
         for d in dropped:
-            if d.startswith("normalised: "):
-                print(f"  {d}")            # the TOML path's changes to the file's items
+            if d.startswith("normalised: ") or d.startswith("complex item "):
+                print(f"  {d}")            # what the TOML path / an edit changed
             else:
                 print(f"  {Path(args.output).suffix} cannot hold: {d}")
     if args.check:

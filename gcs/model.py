@@ -1280,7 +1280,7 @@ class Mission:
         except ValueError as e:
             if not keep_items:
                 raise
-            segs, owner = _raw_segments(src)
+            segs, owner = _raw_segments([_copy_item(it, it.seq) for it in src])
             notes = [f"{e}: the mission is kept as raw items ({len(segs)} segments, one per "
                      "NAV item), sent and written as they are"]
         m = cls(name=name, home=h, settings=s, segments=segs, fence=list(fence),

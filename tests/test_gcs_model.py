@@ -300,3 +300,54 @@ def test_segment_table():
     assert "fly-through corner r=10.0 m" in rows[1]["notes"] and rows[0]["notes"] == ""
     assert "ramp 'x2' cannot be sent" in rows[2]["notes"]
     assert sum(r["duration_s"] for r in rows) == pytest.approx(m.trajectory().duration_s)
+
+
+# ------------------------------------------------------------------------- file items
+def test_kept_items_come_back_item_for_item_until_edited():
+    m = schedule()
+    items = m.to_items()
+    items.insert(1, MissionItem(1, vm.MAV_CMD_DO_CHANGE_SPEED, 2, 1.0, 5.0, -1.0, 0.0, 0.0,
+                                0.0, 0.0))          # a speed change to the default: redundant
+    for k, it in enumerate(items):
+        it.seq = k
+    with_source = Mission.from_items(items, HOME, settings=m.settings, keep_items=True)
+    assert len(with_source.to_items()) == len(items) and not with_source.edited
+    assert len(with_source.model_items()) == len(items) - 1
+    assert with_source.normalisation()[0].startswith("item 1 (DO_CHANGE_SPEED [1, 5, -1")
+    assert with_source.segment_of_item()[1] == 1                # it precedes segment 1
+    with_source.segments[1].to = prev(61)
+    assert with_source.edited and len(with_source.to_items()) == len(items) - 1
+
+
+def test_raw_items_keep_do_jump_targets_when_edited():
+    items = [
+        MissionItem(0, vm.MAV_CMD_NAV_TAKEOFF, 3, 0, 0, 0, math.nan, *HOME[:2], 10.0),
+        MissionItem(1, vm.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, math.nan, 53.1470, 8.1811, 10.0),
+        MissionItem(2, vm.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, math.nan, 53.1470, 8.1815, 10.0),
+        MissionItem(3, vm.MAV_CMD_DO_JUMP, 2, 1, 2, 0, 0, 0, 0, 0),
+        MissionItem(4, vm.MAV_CMD_NAV_LAND, 3, 0, 0, 0, math.nan, 0, 0, 0),
+    ]
+    with pytest.raises(ValueError, match="item 3: MAV_MISSION_UNSUPPORTED|DO_JUMP"):
+        Mission.from_items(items, HOME)                  # the segment model has no jumps
+    m = Mission.from_items(items, HOME, keep_items=True)
+    assert [s.TYPE for s in m.segments] == ["items"] * 4 and "raw items" in m.notes[0]
+    assert m.to_items()[3].param1 == 1.0
+    m.segments.insert(0, Takeoff(5.0))                   # edited: everything moves by one
+    out = m.to_items()
+    assert m.edited and out[4].command == vm.MAV_CMD_DO_JUMP and out[4].param1 == 2.0
+    assert out[2].lat_deg == 53.1470 and out[2].command == vm.MAV_CMD_NAV_WAYPOINT
+    once = [MissionItem(**{**vars(it), "param2": 0.0}) if it.command == vm.MAV_CMD_DO_JUMP
+            else it for it in out]
+    assert legs_preview(out, HOME).duration_s > legs_preview(once, HOME).duration_s + 10
+
+
+def test_moved_to_keeps_every_offset_from_home():
+    m = schedule()
+    m.segments[5].target = GeoPoint(53.1466, 8.1812, 0.0)
+    new = (47.397742, 8.545594, 488.0)
+    moved = m.moved_to(new)
+    assert moved.home == new
+    for a, b in zip(m.geometry(), moved.geometry(), strict=True):
+        for k in ("start", "end", "centre", "target"):
+            if a[k] is not None:
+                assert np.allclose(a[k], b[k], atol=0.01), k
