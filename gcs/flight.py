@@ -10,6 +10,7 @@ its first waypoint must lie within the vehicle's MIS_DIST_1WP of the vehicle's h
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Callable
@@ -92,8 +93,9 @@ def _fmt_pos(p: tuple[float, ...]) -> str:
 @dataclass
 class Placement:
     """Where a plan is flown: the ``mission`` to upload / stream, what was done (``notes``),
-    the file's and the vehicle's homes (lat, lon, alt m AMSL), how far the plan was moved
-    (``moved_m``, 0 if not) and ``error`` (None, or why it must not be flown)."""
+    the file's and the vehicle's homes (lat, lon, alt m AMSL), whether the plan was placed at
+    the vehicle's home (``placed``) and how far it moved horizontally (``moved_m``), and
+    ``error`` (None, or why it must not be flown)."""
 
     mission: Mission
     notes: list[str]
@@ -101,11 +103,12 @@ class Placement:
     vehicle_home: tuple[float, float, float]
     moved_m: float = 0.0
     error: str | None = None
+    placed: bool = False
 
     def summary(self) -> dict:
         """Fields for the flight summary JSON."""
         return {"plan_home": list(self.plan_home), "vehicle_home": list(self.vehicle_home),
-                "placed_at_vehicle_home": self.moved_m > 0.0, "plan_moved_m": self.moved_m}
+                "placed_at_vehicle_home": self.placed, "plan_moved_m": self.moved_m}
 
 
 def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bool = False,
@@ -120,26 +123,31 @@ def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bo
     notes: list[str] = []
     moved = 0.0
     placed = mission
+    at_vehicle_home = False
     if differ and mission.source is None:
         if keep_home:
+            placed = copy.copy(mission)           # the caller's mission stays as it is
             placed.flight_home = (float(home[0]), float(home[1]), float(home[2]))
             notes.append(f"--keep-home: flying the plan where the file says (its home "
                          f"{_fmt_pos(plan_home)}, {dist:.0f} m from the vehicle's home "
                          f"{_fmt_pos(home)})")
         else:
             placed = mission.moved_to(home)
+            at_vehicle_home = True
             moved = dist
             notes.append(f"placing the plan at the vehicle's home {_fmt_pos(home)} instead of "
                          f"the file's home {_fmt_pos(plan_home)}, {dist:.0f} m away (the plan "
                          "is defined in metres from its home; --keep-home flies it where the "
                          "file says)")
     elif differ:
+        placed = copy.copy(mission)
         placed.flight_home = (float(home[0]), float(home[1]), float(home[2]))
         notes.append(f"the plan's positions are absolute: flown where the file says (its "
                      f"home {_fmt_pos(plan_home)}, the vehicle's {_fmt_pos(home)}, {dist:.0f} "
                      "m apart)")
     out = Placement(placed, notes, plan_home, (float(home[0]), float(home[1]),
-                                               float(home[2])), moved)
+                                               float(home[2])), moved,
+                    placed=at_vehicle_home)
     first = next((it for it in placed.to_items() if item_has_position(it)
                   and it.frame != M.MAV_FRAME_LOCAL_NED), None)
     if first is not None and max_first_wp_m > 0.0:
