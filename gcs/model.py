@@ -6,6 +6,11 @@ sink limits), ``Arc``, ``Circle``, ``GeocentricCircle`` (nose / camera on the ce
 target), ``Loiter`` (hold), ``Land`` and ``ReturnToLaunch``.  Every segment may override the
 mission's speed (``v_cr_mps``), climb / sink rate, ramp, t_alter and corner radius.
 
+Missions read from item files (.plan, WPL; ``Mission.from_items(..., keep_items=True)``)
+keep the file's items (``ItemSource``): ``to_items`` gives them back item for item while the
+segments are not edited; items the segment types cannot say (DO_JUMP, camera items, unknown
+commands, ...) make the mission of raw ``Items`` segments, sent as they are.
+
 Conventions
 -----------
 * Local frame: NED metres relative to home (x north, y east, z down; altitude up = -z),
