@@ -164,6 +164,23 @@ def test_survey_is_read_through_its_items_and_written_as_it_came(tmp_path):
     assert len(b) == 3
 
 
+def test_a_corridor_scan_is_read_through_its_items_too(tmp_path):
+    doc = json.loads((DATA / "qgc_survey.plan").read_text())
+    cx = doc["mission"]["items"][1]
+    for k in ("angle", "entryLocation", "flyAlternateTransects", "polygon",
+              "splitConcavePolygons"):
+        del cx[k]
+    cx.update({"complexItemType": "CorridorScan", "CorridorWidth": 30, "EntryPoint": 0,
+               "polyline": cx["TransectStyleComplexItem"]["VisualTransectPoints"][:2],
+               "version": 3})
+    src = tmp_path / "corridor.plan"
+    src.write_text(json.dumps(doc, indent=4))
+    m = formats.load(src)
+    assert keys(m.to_items()) == keys(formats.load(DATA / "qgc_survey.plan").to_items())
+    formats.save(m, tmp_path / "back.plan")
+    assert json.loads((tmp_path / "back.plan").read_text())["mission"]["items"][1] == cx
+
+
 def test_an_edited_survey_is_written_as_simple_items_and_says_so(tmp_path):
     m = formats.load(DATA / "qgc_survey.plan")
     seg = m.segments[3]
