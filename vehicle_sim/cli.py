@@ -19,12 +19,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, default=1.0, metavar="FACTOR",
                    help="simulated time runs FACTOR x wall time (default 1)")
     p.add_argument("--home", metavar="LAT,LON,ALT", default=None,
-                   help="home position, WGS84 degrees and metres AMSL")
+                   help="start position (the local frame's origin and the first home), WGS84 "
+                        "degrees and metres AMSL (default PX4 SITL's: 47.397742,8.545594,488)")
     p.add_argument("--wind", metavar="N,E,D", default=None, help="steady wind in m/s (NED)")
     p.add_argument("--gusts", type=float, default=0.0, metavar="SIGMA",
                    help="gust standard deviation in m/s (default 0)")
     p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
-    p.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
+    p.add_argument("--sysid", type=int, default=None,
+                   help="MAVLink system id for this run (default: the MAV_SYS_ID param, 1)")
     p.add_argument("--instance", type=int, default=0,
                    help="offset ports and sysid by N for several vehicles on one machine")
     p.add_argument("--state-dir", metavar="DIR", help="where params and missions persist")
@@ -61,7 +63,7 @@ def _process_config(args):
     if args.gusts < 0:
         raise ValueError("--gusts: must be >= 0")
     cfg.gust_sigma_mps = args.gusts
-    if not 1 <= args.sysid + args.instance <= 254:
+    if args.sysid is not None and not 1 <= args.sysid + args.instance <= 254:
         raise ValueError("--sysid: sysid + instance must be in 1..254")
     if not 0 <= args.instance < 100:
         raise ValueError("--instance: must be in 0..99")

@@ -3,7 +3,15 @@
 It decides *what* the vehicle should fly and hands the trajectory controller its desired state
 S_d, block by block (``Commander.sample``). It knows nothing of MAVLink: the endpoint maps
 MAVLink commands to these calls and ``CommandResult`` values to MAV_RESULT codes, and the PX4
-custom modes to ``Mode``. Positions are NED metres relative to home, yaw compass radians.
+custom modes to ``Mode``. Positions are NED metres in the local frame, yaw compass radians.
+
+Local origin and home, as PX4 keeps them: ``home`` (the constructor's lat, lon, alt) is the
+origin of the local NED frame (PX4's EKF origin), fixed for the life of the process, so moving
+home never moves the vehicle. The *home position* (RTL target, HOME_POSITION, altitudes
+"above home") is ``home_ned``, a point in that frame: unset (None) until the position estimate
+first becomes valid, then set automatically on the ground while disarmed (again when the
+vehicle has moved away from it) and at arming, unless a DO_SET_HOME with coordinates made it
+manual; it then sticks until DO_SET_HOME "use current position" (PX4 HomePosition.cpp).
 
 Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
 LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes: offboard setpoint loss
@@ -101,7 +109,8 @@ class OffboardSetpoint:
 class Event:
     """Something the outside world should hear about (STATUSTEXT, MISSION_ITEM_REACHED...)."""
 
-    kind: str            # "text", "mission_current", "mission_reached", "mission_finished"
+    kind: str            # "text", "mission_current", "mission_reached", "mission_finished",
+    #                      "home" (the home position changed)
     text: str = ""
     severity: int = 6    # MAV_SEVERITY: 4 warning, 5 notice, 6 info, 2 critical
     seq: int = -1
@@ -285,6 +294,9 @@ class Commander:
         self.status: VehicleStatus | None = None
         self.failsafe: str | None = None
         self._rate_target: list[float] | None = None
+        self.home_ned: np.ndarray | None = None      # home in the local frame; None = unset
+        self.home_yaw_rad = 0.0
+        self.home_manual = False
 
     # ------------------------------------------------------------------ helpers
     def _say(self, text: str, severity: int = 6) -> None:
@@ -338,19 +350,67 @@ class Commander:
         return ned_to_geodetic(float(pos_ned[0]), float(pos_ned[1]), float(pos_ned[2]),
                                *self.home)
 
+    # ------------------------------------------------------------------ home
+    def home_point(self) -> np.ndarray:
+        """Home in the local NED frame (m); the local origin while home is unset."""
+        return self.home_ned.copy() if self.home_ned is not None else np.zeros(3)
+
+    def set_home(self, pos_ned: np.ndarray | None, yaw_rad: float | None = None
+                 ) -> tuple[CommandResult, str]:
+        """DO_SET_HOME: ``pos_ned`` None = the current position estimate (clears a manual home),
+        else that point (NED m), which then sticks as a manual home."""
+        st = self.status
+        if pos_ned is None:
+            if st is None or not st.estimator_ok:
+                return CommandResult.TEMPORARILY_REJECTED, "Set home: no valid position"
+            self.home_manual = False
+            self._set_home(st.pos_ned, st.yaw_rad)
+            return CommandResult.ACCEPTED, ""
+        pos = np.asarray(pos_ned, dtype=float)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            return CommandResult.DENIED, "Set home: invalid position"
+        self.home_manual = True
+        self._set_home(pos, self.home_yaw_rad if yaw_rad is None else yaw_rad)
+        return CommandResult.ACCEPTED, ""
+
+    def _set_home(self, pos_ned: np.ndarray, yaw_rad: float) -> None:
+        self.home_ned = np.array(pos_ned, dtype=float)
+        self.home_yaw_rad = float(yaw_rad)
+        self.events.append(Event("home"))
+
+    def _update_home(self, st: VehicleStatus) -> None:
+        """Automatic home while disarmed on the ground (PX4: when a valid position first
+        exists, and again after moving > 1 m horizontally or > 1.5 m vertically from it)."""
+        if self.armed or self.home_manual or not st.estimator_ok or not st.on_ground:
+            return
+        h = self.home_ned
+        if h is None or math.hypot(st.pos_ned[0] - h[0], st.pos_ned[1] - h[1]) > 1.0 \
+                or abs(st.pos_ned[2] - h[2]) > 1.5:
+            self._set_home(st.pos_ned, st.yaw_rad)
+
     # ------------------------------------------------------------------ arming
+    def prearm_failure(self) -> str:
+        """Why a (not forced) arm would be denied now; "" when it would succeed. The
+        endpoint's SYS_STATUS health bits follow the same checks."""
+        st = self.status
+        if st is None or not st.estimator_ok:
+            return "Arming denied: estimator not converged"
+        if st.battery_remaining < self._nav().bat_crit_thr:
+            return "Arming denied: battery critically low"
+        if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
+            return "Arming denied: no offboard setpoints"
+        return ""
+
     def arm(self, force: bool = False) -> tuple[CommandResult, str]:
         st = self.status
         if self.armed:
             return CommandResult.ACCEPTED, "already armed"
-        if not force:
-            if st is None or not st.estimator_ok:
-                return CommandResult.DENIED, "Arming denied: estimator not converged"
-            if st.battery_remaining < self._nav().bat_crit_thr:
-                return CommandResult.DENIED, "Arming denied: battery critically low"
-            if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
-                return CommandResult.DENIED, "Arming denied: no offboard setpoints"
+        why = "" if force else self.prearm_failure()
+        if why:
+            return CommandResult.DENIED, why
         self.armed = True
+        if not self.home_manual and st is not None and st.estimator_ok:
+            self._set_home(st.pos_ned, st.yaw_rad)       # PX4 sets home at arming
         self.armed_since_s = self._now()
         self.failsafe = None
         self.fence_breached = False
@@ -428,7 +488,7 @@ class Commander:
         start = st.pos_ned.copy()
         if st.on_ground:
             start[2] = 0.0
-        target = np.array([start[0], start[1], -alt])
+        target = np.array([start[0], start[1], self.home_point()[2] - alt])   # above home
         yaw = st.yaw_rad
         traj = self._builder(start, yaw, s).line_to(tuple(target)).build()
         self.source = _TrajectorySource(traj, st.t_s)
@@ -465,15 +525,16 @@ class Commander:
             return CommandResult.ACCEPTED, ""
         s = self._nav()
         start = st.pos_ned.copy()
+        hn, he, hd = self.home_point()
         b = self._builder(start, st.yaw_rad, s)
-        alt = max(-start[2], s.rtl_return_alt_m)
-        if alt > -start[2] + 0.5:
-            b.line_to((start[0], start[1], -alt))
-        yaw_home = math.atan2(-start[1], -start[0]) if math.hypot(start[0], start[1]) > 2 \
-            else st.yaw_rad
-        if math.hypot(start[0], start[1]) > s.acceptance_radius_m:
-            b.line_to((0.0, 0.0, -alt), yaw_rad=yaw_home)
-        b.line_to((0.0, 0.0, LAND_BELOW_GROUND_M), sink_rate_mps=max(
+        alt = max(hd - start[2], s.rtl_return_alt_m)          # above home
+        if alt > hd - start[2] + 0.5:
+            b.line_to((start[0], start[1], hd - alt))
+        dn, de = hn - start[0], he - start[1]
+        yaw_home = math.atan2(de, dn) if math.hypot(dn, de) > 2 else st.yaw_rad
+        if math.hypot(dn, de) > s.acceptance_radius_m:
+            b.line_to((hn, he, hd - alt), yaw_rad=yaw_home)
+        b.line_to((hn, he, LAND_BELOW_GROUND_M), sink_rate_mps=max(
             s.land_speed_mps, min(s.sink_rate_mps, 0.5 * alt)))
         self.source = _TrajectorySource(b.build(), st.t_s)
         self._say(f"RTL: return at {alt:.0f} m above home")
@@ -665,9 +726,11 @@ class Commander:
 
     def _fence_violated(self, pos: np.ndarray) -> str | None:
         s = self._nav()
-        if s.gf_max_hor_dist_m > 0 and math.hypot(pos[0], pos[1]) > s.gf_max_hor_dist_m:
+        h = self.home_point()
+        if s.gf_max_hor_dist_m > 0 and math.hypot(pos[0] - h[0], pos[1] - h[1]) > \
+                s.gf_max_hor_dist_m:
             return "maximum distance from home"
-        if s.gf_max_ver_dist_m > 0 and -pos[2] > s.gf_max_ver_dist_m:
+        if s.gf_max_ver_dist_m > 0 and h[2] - pos[2] > s.gf_max_ver_dist_m:
             return "maximum altitude"
         for centre, r, inclusion in self.fence_circles:
             inside = math.hypot(pos[0] - centre[0], pos[1] - centre[1]) <= r
@@ -687,6 +750,7 @@ class Commander:
     def update_status(self, status: VehicleStatus) -> None:
         """Take the vehicle's state at the start of a block; run detectors and failsafes."""
         self.status = status
+        self._update_home(status)
         t = status.t_s
         s = self._nav()
         # land detector and auto-disarm

@@ -324,6 +324,12 @@ class FlightCore:
         dyn.body_rates(self.x, out)
         return out
 
+    def estimated_body_rates(self) -> np.ndarray:
+        """Body rates (p, q, r rad/s) as the estimator has them (truth with ideal sensing)."""
+        if not self.run_est:
+            return self.body_rates()
+        return self.est[est_mod.RATES:est_mod.RATES + 3].copy()
+
     def on_ground(self) -> bool:
         return bool(dyn.on_ground(self.x, self.vehicle))
 

@@ -23,7 +23,15 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from .commander import Commander, CommandResult, Mode, OffboardSetpoint  # noqa: E402
+from .mavlink_commands import (  # noqa: E402
+    GLOBAL_AMSL_FRAMES,
+    GLOBAL_RELATIVE_FRAMES,
+    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
+    Retransmissions,
+    decode_command_int,
+)
 from .mission import MissionItem, validate_mission  # noqa: E402
+from .offboard_frames import decode_local_ned  # noqa: E402
 from .paramstore import ParamError, ParamStore, decode_value, encode_value  # noqa: E402
 from .telemetry import Telemetry  # noqa: E402
 
@@ -77,6 +85,21 @@ MAX_MISSION_ITEMS = 2000
 
 def _finite(*vals: float) -> bool:
     return all(isinstance(v, int | float) and math.isfinite(v) for v in vals)
+
+
+def _e7(deg: float) -> int:
+    """Degrees as MAVLink degE7, rounded (truncation would bias positions by up to 1 cm)."""
+    return int(round(deg * 1e7))
+
+
+def _scaled(value: float, scale: float) -> int:
+    """A value in MAVLink's integer units (mm, cm/s, ...), rounded."""
+    return int(round(value * scale))
+
+
+def _dop_x100(dop: float) -> int:
+    """HDOP/VDOP as GPS_RAW_INT eph/epv (x100); UINT16_MAX when unknown."""
+    return min(65535, int(round(dop * 100))) if math.isfinite(dop) else 65535
 
 
 def _text(b: bytes | str) -> str:
@@ -150,7 +173,7 @@ class MavlinkEndpoint:
         self.missions = stored_missions            # mission_type -> list[MissionItem]
         self.log = log
         self.transfers: dict[int, Transfer] = {}
-        self.ack_cache: dict[tuple, tuple[int, float, int]] = {}
+        self.retransmissions = Retransmissions()
         self.uid = 0x5155414431000000 + sysid     # non-zero, stable per sysid
         self.rx_count = 0
         self.rx_bad = 0
@@ -229,32 +252,34 @@ class MavlinkEndpoint:
     # ------------------------------------------------------------------ commands
     def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
         p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
-        self._command(link, peer, msg.command, p, None)
+        self._command(link, peer, msg.command, p, None, msg.confirmation)
 
     def _on_command_int(self, link: Link, msg, peer: Peer) -> None:
-        x = msg.x / 1e7 if msg.frame in (M.MAV_FRAME_GLOBAL, M.MAV_FRAME_GLOBAL_INT,
-                                         M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                                         M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else float(msg.x)
-        y = msg.y / 1e7 if msg.frame in (M.MAV_FRAME_GLOBAL, M.MAV_FRAME_GLOBAL_INT,
-                                         M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                                         M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else float(msg.y)
-        if msg.x == 0 and msg.y == 0:
-            x = y = float("nan")
-        p = (msg.param1, msg.param2, msg.param3, msg.param4, x, y, msg.z)
-        self._command(link, peer, msg.command, p, msg.frame)
+        d = decode_command_int(msg.command, msg.frame,
+                               (msg.param1, msg.param2, msg.param3, msg.param4),
+                               msg.x, msg.y, msg.z)
+        if d.error:
+            self.statustext(d.error, M.MAV_SEVERITY_WARNING)
+            self._ack(link, peer, msg.command, MAV_RESULT_UNSUPPORTED_MAV_FRAME)
+            return
+        # COMMAND_INT has no confirmation field: every one is a fresh command
+        self._command(link, peer, msg.command, d.params, d.frame, 0)
 
     def _ack(self, link: Link, peer: Peer, command: int, result: int) -> None:
         self._send(link, self.mav.command_ack_encode(command, result, 0, 0, peer.sysid,
                                                      peer.compid))
 
-    def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None) -> None:
-        key = (peer.sysid, peer.compid, command, tuple(
-            round(v, 6) if _finite(v) else str(v) for v in p))
+    def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None,
+                 confirmation: int) -> None:
+        """Run one command and ACK it. A resend (``confirmation`` > 0) of a command that was
+        just executed and ACCEPTED is only ACKed again; everything else runs (PX4 runs every
+        command, so a fresh repeat of ARM while armed is simply ACCEPTED again)."""
+        src = (peer.sysid, peer.compid)
         now = time.monotonic()
-        cached = self.ack_cache.get(key)
-        if cached is not None and now - cached[1] < 3.0 and command not in (
-                M.MAV_CMD_REQUEST_MESSAGE,):
-            self._ack(link, peer, command, cached[0])          # a retransmission: same answer
+        if command != M.MAV_CMD_REQUEST_MESSAGE and self.retransmissions.is_resend(
+                src, command, confirmation, p, now):
+            self.retransmissions.answered(src, command, confirmation, p, True, now)
+            self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)
             return
         try:
             result, text = self._execute(link, peer, command, p, frame)
@@ -267,16 +292,16 @@ class MavlinkEndpoint:
         if text:
             self.statustext(text, M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED
                             else M.MAV_SEVERITY_INFO)
-        self.ack_cache[key] = (result, now, command)
-        if len(self.ack_cache) > 256:
-            self.ack_cache = {k: v for k, v in self.ack_cache.items() if now - v[1] < 3.0}
+        self.retransmissions.answered(src, command, confirmation, p,
+                                      result == M.MAV_RESULT_ACCEPTED, now)
         self._ack(link, peer, command, result)
 
     def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
+        """Local down (m) of an altitude: above home in the relative frames, else AMSL."""
         tel = self.telemetry()
-        if frame in (M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
-            return -alt
-        return -(alt - tel.home_alt_m)
+        if frame in GLOBAL_RELATIVE_FRAMES:
+            return float(tel.home_ned_m[2]) - alt
+        return -(alt - tel.origin_alt_m)
 
     def _position_param(self, p: tuple, frame: int | None, keep_alt: bool = True):
         """NED of (lat p5, lon p6, alt p7); NaN lat/lon keep the current position."""
@@ -286,7 +311,7 @@ class MavlinkEndpoint:
         if _finite(lat, lon) and not (lat == 0 and lon == 0):
             if not (-90 <= lat <= 90 and -180 <= lon <= 180):
                 raise ValueError("latitude/longitude out of range")
-            ned = self.commander.ned_of(lat, lon, tel.home_alt_m)
+            ned = self.commander.ned_of(lat, lon, tel.origin_alt_m)
         else:
             ned = cur.copy()
         ned = ned.copy()
@@ -372,9 +397,31 @@ class MavlinkEndpoint:
             self._send(link, self._autopilot_version())
             return M.MAV_RESULT_ACCEPTED, ""
         if command == M.MAV_CMD_GET_HOME_POSITION:
-            self._send(link, self._msg("HOME_POSITION", self.telemetry()))
-            return M.MAV_RESULT_ACCEPTED, ""
+            return self._request_message(link, (float(M.MAVLINK_MSG_ID_HOME_POSITION),)), ""
+        if command == M.MAV_CMD_DO_SET_HOME:
+            return self._set_home(p, frame)
         return M.MAV_RESULT_UNSUPPORTED, ""
+
+    def _set_home(self, p: tuple, frame: int | None) -> tuple[int, str]:
+        """DO_SET_HOME (179), as PX4: p1 = 1 the current position, else p5/p6/p7 (lat, lon,
+        alt AMSL, or above the current home in a relative COMMAND_INT frame) must all be
+        finite; p4 yaw (deg, NaN keeps it). No armed or landed check."""
+        c = self.commander
+        yaw = math.radians(p[3]) if _finite(p[3]) else None
+        if _finite(p[0]) and p[0] > 0.5:
+            res, text = c.set_home(None)
+            if res == CommandResult.ACCEPTED and yaw is not None:
+                c.home_yaw_rad = yaw
+        else:
+            lat, lon, alt = p[4], p[5], p[6]
+            if not _finite(lat, lon, alt):
+                return M.MAV_RESULT_DENIED, "Set home: latitude, longitude and altitude needed"
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+                return M.MAV_RESULT_DENIED, "Set home: latitude/longitude out of range"
+            ned = c.ned_of(lat, lon, self.telemetry().origin_alt_m)
+            ned[2] = self._alt_to_ned_down(alt, frame)
+            res, text = c.set_home(ned, yaw)
+        return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
 
     def _request_message(self, link: Link, p: tuple) -> int:
         if not _finite(p[0]):
@@ -608,27 +655,41 @@ class MavlinkEndpoint:
 
     # ------------------------------------------------------------------ offboard
     def _on_set_position_target_local_ned(self, link: Link, msg, peer: Peer) -> None:
-        m = msg.type_mask
-        body = msg.coordinate_frame in (M.MAV_FRAME_BODY_NED, M.MAV_FRAME_BODY_OFFSET_NED,
-                                        M.MAV_FRAME_LOCAL_OFFSET_NED, 12)  # 12: BODY_FRD
-        self._position_target(m, (msg.x, msg.y, msg.z), (msg.vx, msg.vy, msg.vz),
-                              (msg.afx, msg.afy, msg.afz), msg.yaw, msg.yaw_rate, body)
+        """Frames and masks as PX4's receiver reads them (``offboard_frames``): LOCAL_NED and
+        BODY_NED; other frames are refused with a STATUSTEXT (PX4 sends no ACK here)."""
+        tel = self.telemetry()
+        d = decode_local_ned(msg.coordinate_frame, msg.type_mask, (msg.x, msg.y, msg.z),
+                             (msg.vx, msg.vy, msg.vz), (msg.afx, msg.afy, msg.afz), msg.yaw,
+                             msg.yaw_rate, tuple(float(v) for v in tel.euler_rad))
+        if d.error:
+            self.statustext(d.error, M.MAV_SEVERITY_WARNING)
+            return
+        self.offboard_count += 1
+        self.commander.offboard_setpoint(OffboardSetpoint(
+            pos=d.pos_ned_m, vel=d.vel_ned_mps, acc=d.acc_ned_mps2, yaw=d.yaw_rad,
+            yaw_rate=d.yaw_rate_radps, t_s=tel.time_s, wall_s=time.monotonic()))
 
     def _on_set_position_target_global_int(self, link: Link, msg, peer: Peer) -> None:
+        """PX4 reads frames GLOBAL_INT and GLOBAL_RELATIVE_ALT_INT (and their newer non-INT
+        numbers 0 and 3); terrain frames and the rest are refused with a STATUSTEXT."""
+        if msg.coordinate_frame not in GLOBAL_AMSL_FRAMES + GLOBAL_RELATIVE_FRAMES:
+            self.statustext(f"SET_POSITION_TARGET_GLOBAL_INT coordinate frame "
+                            f"{msg.coordinate_frame} unsupported", M.MAV_SEVERITY_WARNING)
+            return
         m = msg.type_mask
         pos = None
         if not m & 0b111:
             lat, lon = msg.lat_int / 1e7, msg.lon_int / 1e7
             if not (-90 <= lat <= 90 and -180 <= lon <= 180) or not _finite(msg.alt):
                 return
-            ned = self.commander.ned_of(lat, lon, self.telemetry().home_alt_m)
+            ned = self.commander.ned_of(lat, lon, self.telemetry().origin_alt_m)
             ned[2] = self._alt_to_ned_down(msg.alt, msg.coordinate_frame)
             pos = tuple(ned)
         self._position_target(m | (0b111 if pos is None else 0), pos or (0.0, 0.0, 0.0),
                               (msg.vx, msg.vy, msg.vz), (msg.afx, msg.afy, msg.afz), msg.yaw,
-                              msg.yaw_rate, False)
+                              msg.yaw_rate)
 
-    def _position_target(self, m: int, pos, vel, acc, yaw, yaw_rate, body: bool) -> None:
+    def _position_target(self, m: int, pos, vel, acc, yaw, yaw_rate) -> None:
         """One SET_POSITION_TARGET_*: the fields the type_mask marks as used must be finite."""
         use_pos = not m & 0b111
         use_vel = not m & 0b111000
@@ -656,7 +717,7 @@ class MavlinkEndpoint:
             acc=np.array(acc, dtype=float) if use_acc else None,
             yaw=float(yaw) if use_yaw else None,
             yaw_rate=float(yaw_rate) if use_rate else None,
-            body_velocity=body, t_s=self.telemetry().time_s, wall_s=time.monotonic())
+            t_s=self.telemetry().time_s, wall_s=time.monotonic())
         self.offboard_count += 1
         self.commander.offboard_setpoint(sp)
 
@@ -740,8 +801,16 @@ class MavlinkEndpoint:
             return mav.heartbeat_encode(M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_PX4, base,
                                         (main << 16) | (sub << 24), status)
         if name == "SYS_STATUS":
+            # the health bits follow the arming checks (PX4 reports its health-and-arming
+            # checks here): the GPS bit, which MAVSDK reads as global/local position OK, only
+            # once the estimator has converged; PREARM_CHECK only when an arm would succeed
             health = SENSOR_BITS if tel.sensors_ok else 0
-            if tel.estimator_ok and not tel.armed:
+            if not tel.estimator_ok:
+                health &= ~(M.MAV_SYS_STATUS_SENSOR_GPS
+                            | M.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL)
+            if not tel.battery_ok:
+                health &= ~M.MAV_SYS_STATUS_SENSOR_BATTERY
+            if tel.prearm_ok and not tel.armed:
                 health |= PREARM_BIT
             present = SENSOR_BITS | PREARM_BIT
             return mav.sys_status_encode(present, present, health, 250,
@@ -759,24 +828,34 @@ class MavlinkEndpoint:
             return mav.local_position_ned_encode(tb, p[0], p[1], p[2], v[0], v[1], v[2])
         if name == "GLOBAL_POSITION_INT":
             v = tel.vel_ned_mps
-            hdg = int((math.degrees(tel.euler_rad[2]) % 360.0) * 100) % 36000
+            hdg = int(round(math.degrees(tel.euler_rad[2]) % 360.0 * 100)) % 36000
             return mav.global_position_int_encode(
-                tb, int(tel.lat_deg * 1e7), int(tel.lon_deg * 1e7), int(tel.alt_amsl_m * 1000),
-                int(-tel.pos_ned_m[2] * 1000), int(v[0] * 100), int(v[1] * 100),
-                int(v[2] * 100), hdg)
+                tb, _e7(tel.lat_deg), _e7(tel.lon_deg), _scaled(tel.alt_amsl_m, 1000),
+                _scaled(tel.alt_above_home_m, 1000), _scaled(v[0], 100), _scaled(v[1], 100),
+                _scaled(v[2], 100), hdg)
         if name == "GPS_RAW_INT":
+            # PX4 (GPS_RAW_INT.hpp): eph/epv are HDOP/VDOP x100; the accuracies travel in
+            # h_acc/v_acc (mm) and vel_acc (mm/s); no fix: eph/epv/vel/cog unknown
             gv = tel.gps_vel_ned_mps
-            vel = int(math.hypot(gv[0], gv[1]) * 100)
-            cog = int((math.degrees(math.atan2(gv[1], gv[0])) % 360.0) * 100) % 36000
-            return mav.gps_raw_int_encode(tu, tel.gps_fix_type, int(tel.gps_lat_deg * 1e7),
-                                          int(tel.gps_lon_deg * 1e7), int(tel.gps_alt_m * 1000),
-                                          int(tel.gps_eph_m * 100), int(tel.gps_eph_m * 150),
-                                          vel, cog, tel.gps_satellites)
+            fix = tel.gps_fix_type >= 2
+            vel = _scaled(math.hypot(gv[0], gv[1]), 100) if fix else 65535
+            cog = (int(round(math.degrees(math.atan2(gv[1], gv[0])) % 360.0 * 100)) % 36000
+                   if fix else 65535)
+            return mav.gps_raw_int_encode(
+                tu, tel.gps_fix_type, _e7(tel.gps_lat_deg), _e7(tel.gps_lon_deg),
+                _scaled(tel.gps_alt_m, 1000), _dop_x100(tel.gps_hdop), _dop_x100(tel.gps_vdop),
+                vel, cog, tel.gps_satellites, _scaled(tel.gps_alt_m, 1000),
+                _scaled(tel.gps_eph_m, 1000) if fix else 0,
+                _scaled(tel.gps_epv_m, 1000) if fix else 0,
+                _scaled(tel.gps_vel_acc_mps, 1000) if fix else 0, 0, 0)
         if name == "HOME_POSITION":
-            return mav.home_position_encode(int(tel.home_lat_deg * 1e7),
-                                            int(tel.home_lon_deg * 1e7),
-                                            int(tel.home_alt_m * 1000), 0.0, 0.0, 0.0,
-                                            [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0, tu)
+            if not tel.home_valid:
+                return None                      # PX4 sends it only once home is valid
+            h, hy = tel.home_ned_m, tel.home_yaw_rad
+            q = [math.cos(hy / 2.0), 0.0, 0.0, math.sin(hy / 2.0)]    # yaw only (v1.14-1.16)
+            return mav.home_position_encode(_e7(tel.home_lat_deg), _e7(tel.home_lon_deg),
+                                            _scaled(tel.home_alt_m, 1000), float(h[0]),
+                                            float(h[1]), float(h[2]), q, 0.0, 0.0, 0.0, tu)
         if name == "EXTENDED_SYS_STATE":
             return mav.extended_sys_state_encode(M.MAV_VTOL_STATE_UNDEFINED, tel.landed_state)
         if name == "BATTERY_STATUS":
@@ -788,9 +867,8 @@ class MavlinkEndpoint:
                                              int(tel.battery_consumed_mah), -1,
                                              int(tel.battery_remaining * 100))
         if name == "ALTITUDE":
-            rel = -tel.pos_ned_m[2]
             return mav.altitude_encode(tu, tel.alt_amsl_m, tel.alt_amsl_m, -tel.pos_ned_m[2],
-                                       rel, float("nan"), float("nan"))
+                                       tel.alt_above_home_m, float("nan"), float("nan"))
         if name == "VFR_HUD":
             v = tel.vel_ned_mps
             gs = math.hypot(v[0], v[1])
@@ -812,9 +890,9 @@ class MavlinkEndpoint:
         if name == "HIL_STATE_QUATERNION":
             v, r = tel.true_vel_ned_mps, tel.true_rates_radps
             return mav.hil_state_quaternion_encode(
-                tu, list(tel.true_quaternion), r[0], r[1], r[2], int(tel.true_lat_deg * 1e7),
-                int(tel.true_lon_deg * 1e7), int(tel.true_alt_amsl_m * 1000), int(v[0] * 100),
-                int(v[1] * 100), int(v[2] * 100), 0, 0, 0, 0, -1000)
+                tu, list(tel.true_quaternion), r[0], r[1], r[2], _e7(tel.true_lat_deg),
+                _e7(tel.true_lon_deg), _scaled(tel.true_alt_amsl_m, 1000), _scaled(v[0], 100),
+                _scaled(v[1], 100), _scaled(v[2], 100), 0, 0, 0, 0, -1000)
         if name == "TIMESYNC":
             return mav.timesync_encode(0, int(tel.time_s * 1e9))
         return None

@@ -24,17 +24,19 @@ import numpy as np
 
 from .battery import Battery, rotor_power_w
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
-from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
+from .core import CONTROL_DT_S, FlightCore, sd_rows
 from .estimation import euler_to_quat
 from .geo import ned_to_geodetic_fast
 from .mavlink_endpoint import Link, MavlinkEndpoint
 from .mission import MissionItem
 from .params import GRAVITY_MPS2, WindParams
 from .paramstore import ParamStore
-from .telemetry import Telemetry
+from .telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
 
 PX4_GCS_LOCAL_PORT = 18570       # PX4 SITL instance 0: GCS link local port (remote 14550)
 PX4_API_LOCAL_PORT = 14580       # PX4 SITL instance 0: API/offboard link (remote 14540)
+#: PX4 SITL's default home (PX4_HOME_LAT/LON/ALT: Zurich), WGS84 deg, deg, m AMSL
+PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
 
 
 @dataclass
@@ -43,11 +45,11 @@ class ProcessConfig:
 
     udp_out: list[tuple[str, int]] = field(default_factory=list)
     speed: float = 1.0
-    home: tuple[float, float, float] = DEFAULT_HOME
+    home: tuple[float, float, float] = PX4_SITL_HOME   # the local frame's origin
     wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gust_sigma_mps: float = 0.0
     seed: int = 0
-    sysid: int = 1
+    sysid: int | None = None             # None: the MAV_SYS_ID param
     instance: int = 0
     state_dir: str | None = None
     controller: str | None = None
@@ -69,7 +71,7 @@ class VehicleProcess:
 
     def __init__(self, cfg: ProcessConfig) -> None:
         self.cfg = cfg
-        self.sysid = cfg.sysid + cfg.instance
+        self.sysid = (cfg.sysid or 1) + cfg.instance       # final once the params are read
         self.state_dir = Path(cfg.state_dir) if cfg.state_dir else None
         if self.state_dir is not None:
             self.state_dir.mkdir(parents=True, exist_ok=True)
@@ -77,6 +79,13 @@ class VehicleProcess:
         self._nav_cache: NavSettings | None = None
         for w in self.params.warnings:
             self.log(f"params: {w}")
+        # the system id: --sysid if given, else MAV_SYS_ID as stored (read once at start, as
+        # PX4 reads it at boot: a change applies at the next start), plus --instance
+        base = cfg.sysid if cfg.sysid is not None else int(self.params.get("MAV_SYS_ID"))
+        if not 1 <= base + cfg.instance <= 254:
+            raise ValueError(f"system id {base} + --instance {cfg.instance} must be in 1..254 "
+                             "(MAV_SYS_ID or --sysid)")
+        self.sysid = base + cfg.instance
         if cfg.controller is not None:
             self.params.set("TRJ_CTRL_MODE", 0 if cfg.controller == "paper" else 1)
         wind = WindParams(steady_n_mps=cfg.wind_ned_mps[0], steady_e_mps=cfg.wind_ned_mps[1],
@@ -142,6 +151,8 @@ class VehicleProcess:
         self.core.set_controller(self.params.controller_mode())
         if name == "EKF2_GPS_DELAY":
             self.core.set_gps_latency(self.params.sensor_params().gps_latency_s)
+        if name == "MAV_SYS_ID" and hasattr(self, "endpoint"):
+            self.endpoint.statustext(f"MAV_SYS_ID {value}: applies at the next start")
 
     # ------------------------------------------------------------------ missions
     def _missions_path(self) -> Path | None:
@@ -225,7 +236,7 @@ class VehicleProcess:
         att = c.attitude_override()
         att_sp = None
         if att is not None:
-            thr = min(att[3] * 2.0 * core.vehicle.mass_kg * GRAVITY_MPS2, core.gains.thr_max_n)
+            thr = min(att[3] * self._full_thrust_n(), core.gains.thr_max_n)
             att_sp = np.array([att[0], att[1], att[2], thr])
         core.advance(rows, armed=c.armed, reset_integrators=resting, attitude_sp=att_sp)
         if not np.all(np.isfinite(core.x)):
@@ -242,6 +253,11 @@ class VehicleProcess:
         c.status = self.status()          # commands between blocks see the state after it
         self._forward_events()
         self._announce_state_change()
+
+    def _full_thrust_n(self) -> float:
+        """The thrust (N) that SET_ATTITUDE_TARGET's thrust 1.0 asks for (0.5 = hover: twice
+        the weight); ATTITUDE_TARGET reports thrust on the same scale."""
+        return 2.0 * self.core.vehicle.mass_kg * GRAVITY_MPS2
 
     def _announce_state_change(self) -> None:
         """A HEARTBEAT right away when armed state or mode changed (PX4 shows it promptly)."""
@@ -261,6 +277,9 @@ class VehicleProcess:
                 ep.broadcast(ep.mav.mission_item_reached_encode(ev.seq))
             elif ev.kind in ("mission_current", "mission_finished"):
                 ep.send_mission_current()
+            elif ev.kind == "home":
+                self._tel = None                  # the snapshot's home is stale
+                ep.send_now("HOME_POSITION")
 
     def telemetry(self) -> Telemetry:
         """The snapshot the endpoint formats; rebuilt at most once per simulation step."""
@@ -268,19 +287,22 @@ class VehicleProcess:
         if self._tel is not None and self._tel_step == core.step:
             return self._tel
         c = self.commander
-        home = self.cfg.home
         pos = core.position_ned()
-        h = core.home_rad
+        h = core.home_rad                          # the local frame's origin
         lat, lon, alt = ned_to_geodetic_fast(pos[0], pos[1], pos[2], h[0], h[1], h[2])
+        hp = c.home_point()
+        hlat, hlon, halt = ned_to_geodetic_fast(hp[0], hp[1], hp[2], h[0], h[1], h[2])
         tpos = core.true_position_ned()
         tlat, tlon, talt = ned_to_geodetic_fast(tpos[0], tpos[1], tpos[2], h[0], h[1], h[2])
-        lat, lon, tlat, tlon = (math.degrees(v) for v in (lat, lon, tlat, tlon))
+        lat, lon, tlat, tlon, hlat, hlon = (math.degrees(v)
+                                            for v in (lat, lon, tlat, tlon, hlat, hlon))
+        full_thrust_n = self._full_thrust_n()
         fix = core.last_fix
         tel = Telemetry(
             time_s=core.t_s, armed=c.armed, mode=c.mode.value,
             landed_state=int(c.landed_state.value), lat_deg=lat, lon_deg=lon, alt_amsl_m=alt,
             pos_ned_m=pos, vel_ned_mps=core.velocity_ned(), euler_rad=core.euler(),
-            rates_radps=core.body_rates(), quaternion=core.quaternion(),
+            rates_radps=core.estimated_body_rates(), quaternion=core.quaternion(),
             true_lat_deg=tlat, true_lon_deg=tlon, true_alt_amsl_m=talt,
             true_vel_ned_mps=core.true_velocity_ned(), true_quaternion=core.true_quaternion(),
             true_rates_radps=core.body_rates(),
@@ -289,24 +311,30 @@ class VehicleProcess:
             sd_yaw_rate_radps=float(self.last_sd[10]),
             att_sp_rad=core.attitude_setpoint(),
             att_sp_q=euler_to_quat(*core.attitude_setpoint()),
-            thrust_sp=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
+            thrust_sp=min(1.0, core.thrust_n() / full_thrust_n) if c.armed else 0.0,
             battery_voltage_v=self.battery.voltage_v, battery_current_a=self.battery.current_a,
             battery_remaining=self.battery.remaining,
             battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,
-            estimator_ok=core.estimator_converged(),
+            estimator_ok=core.estimator_converged(), prearm_ok=not c.prearm_failure(),
+            battery_ok=self.battery.remaining >= self.nav_settings().bat_crit_thr,
             throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
-            home_lat_deg=home[0], home_lon_deg=home[1], home_alt_m=home[2],
+            origin_alt_m=self.cfg.home[2], home_valid=c.home_ned is not None,
+            home_lat_deg=hlat, home_lon_deg=hlon, home_alt_m=halt, home_ned_m=hp,
+            home_yaw_rad=c.home_yaw_rad, alt_above_home_m=float(hp[2] - pos[2]),
             mission_seq=c.mission_current, mission_total=len(self.missions[0]),
             mission_state=int(c.mission_state))
         if fix is not None:
             tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = fix.lat_deg, fix.lon_deg, fix.alt_m
             tel.gps_vel_ned_mps = fix.vel_ned_mps
             tel.gps_fix_type, tel.gps_satellites = 3, 12
-            tel.gps_eph_m = core.sensors.gps_pos_noise_m
+            tel.gps_eph_m = tel.gps_epv_m = core.sensors.gps_pos_noise_m
+            tel.gps_vel_acc_mps = core.sensors.gps_vel_noise_mps
+            tel.gps_hdop, tel.gps_vdop = SIM_GPS_HDOP, SIM_GPS_VDOP
         elif core.sensing == "ideal":
             tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = lat, lon, alt
             tel.gps_vel_ned_mps = tel.vel_ned_mps
             tel.gps_fix_type, tel.gps_satellites = 3, 12
+            tel.gps_hdop, tel.gps_vdop = SIM_GPS_HDOP, SIM_GPS_VDOP
         if c.landed_state == LandedState.ON_GROUND and not c.armed:
             tel.landed_state = 1
         self._tel, self._tel_step = tel, core.step
@@ -395,7 +423,7 @@ def parse_hostport(text: str) -> tuple[str, int]:
 def main_process(cfg: ProcessConfig) -> int:
     try:
         proc = VehicleProcess(cfg)
-    except OSError as exc:
+    except (OSError, ValueError) as exc:
         print(f"vehicle-sim: error: {exc}", file=sys.stderr)
         return 2
     return proc.run()

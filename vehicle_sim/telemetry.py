@@ -1,7 +1,8 @@
 """Plain data that the vehicle process hands to its MAVLink endpoint: a snapshot of the vehicle.
 
-Units: SI, NED metres relative to home for local positions, WGS84 degrees and metres AMSL for
-global ones, radians for angles. The endpoint only converts these to MAVLink's integer units.
+Units: SI, NED metres in the local frame (origin fixed at start; home is a point in it) for
+local positions, WGS84 degrees and metres AMSL for global ones, radians for angles. The endpoint
+only converts these to MAVLink's integer units.
 """
 
 from __future__ import annotations
@@ -9,6 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
+#: dilutions of precision the simulated receiver reports (PX4's SITL GPS, SensorGpsSim, reports
+#: these fixed values for a 3D fix); GPS_RAW_INT sends them x100 as eph/epv
+SIM_GPS_HDOP = 0.7
+SIM_GPS_VDOP = 1.1
 
 
 @dataclass
@@ -24,7 +30,7 @@ class Telemetry:
     pos_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
     vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
     euler_rad: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))   # estimated, body
     quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
     acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
     # ground truth
@@ -40,7 +46,8 @@ class Telemetry:
     sd_acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
     sd_yaw_rad: float = 0.0
     sd_yaw_rate_radps: float = 0.0
-    # controller outputs: desired attitude (phi_d, theta_d, psi_d rad, NED) and thrust 0..1
+    # controller outputs: desired attitude (phi_d, theta_d, psi_d rad, NED) and thrust 0..1 on
+    # the scale SET_ATTITUDE_TARGET thrust is read (0.5 = the vehicle's weight)
     att_sp_rad: np.ndarray = field(default_factory=lambda: np.zeros(3))
     att_sp_q: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
     thrust_sp: float = 0.0
@@ -51,7 +58,11 @@ class Telemetry:
     gps_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
     gps_fix_type: int = 0
     gps_satellites: int = 0
-    gps_eph_m: float = 0.5
+    gps_eph_m: float = 0.5                # horizontal accuracy (1 sigma)
+    gps_epv_m: float = 0.5                # vertical accuracy (1 sigma)
+    gps_vel_acc_mps: float = 0.1
+    gps_hdop: float = float("nan")        # NaN = unknown (no fix)
+    gps_vdop: float = float("nan")
     # battery
     battery_voltage_v: float = 16.8
     battery_current_a: float = 0.0
@@ -61,10 +72,18 @@ class Telemetry:
     # health
     estimator_ok: bool = False
     sensors_ok: bool = True
+    prearm_ok: bool = False               # a (not forced) arm would be accepted now
+    battery_ok: bool = True               # above the critical level
     throttle: float = 0.0
+    # the local frame's origin (alt m AMSL) and the home position (valid once set)
+    origin_alt_m: float = 0.0
+    home_valid: bool = False
     home_lat_deg: float = 0.0
     home_lon_deg: float = 0.0
     home_alt_m: float = 0.0
+    home_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    home_yaw_rad: float = 0.0
+    alt_above_home_m: float = 0.0
     # mission
     mission_seq: int = 0
     mission_total: int = 0

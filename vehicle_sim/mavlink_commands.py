@@ -1,0 +1,105 @@
+"""Decoding of incoming MAVLink commands (no I/O, no vehicle state): COMMAND_INT frames and
+retransmissions of COMMAND_LONG.
+
+* ``decode_command_int`` turns a COMMAND_INT into the seven COMMAND_LONG-style params, or says
+  why its frame cannot be read. PX4 v1.14-v1.16 ignores the frame and misreads local x/y as
+  lat/lon; PX4 main refuses every frame but GLOBAL_INT with COMMAND_UNSUPPORTED_MAV_FRAME
+  (px4-semantics.md §6). This vehicle reads the global frames (AMSL 0/5, relative to home
+  3/6) correctly, accepts MAV_FRAME_MISSION for commands that carry no position, and refuses
+  everything else (local, body, terrain frames) with COMMAND_UNSUPPORTED_MAV_FRAME, rather
+  than misread a local x/y as lat/lon.
+* ``Retransmissions`` recognises a resend as MAVLink defines it: ``confirmation`` > 0, from
+  the same source, of the same command with the same params, shortly after it was answered.
+  Only ACCEPTED answers are remembered, so a refused command is re-evaluated when resent, and
+  a fresh command (``confirmation`` 0) always runs, as PX4 runs every command it receives.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
+M = mavlink
+#: MAV_RESULT_COMMAND_UNSUPPORTED_MAV_FRAME (spec value 9); the common.xml of the pymavlink in
+#: use predates it.
+MAV_RESULT_UNSUPPORTED_MAV_FRAME: int = getattr(
+    M, "MAV_RESULT_COMMAND_UNSUPPORTED_MAV_FRAME", 9)
+#: an int32 x/y of this value means "not set" (spec COMMAND_INT)
+INT32_MAX = 2**31 - 1
+GLOBAL_AMSL_FRAMES = (M.MAV_FRAME_GLOBAL, M.MAV_FRAME_GLOBAL_INT)
+GLOBAL_RELATIVE_FRAMES = (M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
+#: commands whose x/y/z (params 5-7) hold a position or altitude
+POSITIONAL_COMMANDS = frozenset((
+    M.MAV_CMD_NAV_WAYPOINT, M.MAV_CMD_NAV_TAKEOFF, M.MAV_CMD_NAV_LAND, M.MAV_CMD_DO_REPOSITION,
+    M.MAV_CMD_DO_ORBIT, M.MAV_CMD_DO_SET_ROI_LOCATION, M.MAV_CMD_DO_SET_HOME,
+    M.MAV_CMD_NAV_LOITER_UNLIM, M.MAV_CMD_NAV_LOITER_TIME, M.MAV_CMD_NAV_LOITER_TURNS))
+#: resends are looked for this long (wall s) after the answer; MAVSDK and PX4 resend after
+#: 0.5 s, up to 3 times
+RETRANSMISSION_WINDOW_S = 3.0
+
+
+@dataclass(frozen=True)
+class DecodedCommandInt:
+    """A COMMAND_INT as params 1-7 (p5/p6 lat/lon deg or NaN, p7 alt m) and its frame; or
+    ``error`` (a STATUSTEXT) when its frame cannot be read."""
+
+    params: tuple[float, ...] = ()
+    frame: int | None = None
+    error: str = ""
+
+
+def decode_command_int(command: int, frame: int, p1_4: tuple[float, float, float, float],
+                       x: int, y: int, z: float) -> DecodedCommandInt:
+    """COMMAND_INT fields as COMMAND_LONG params: global x/y are degE7 (INT32_MAX, or both 0,
+    = not set -> NaN); the frame tells the altitude reference (AMSL or above home)."""
+    unset = (x == INT32_MAX and y == INT32_MAX) or (x == 0 and y == 0)
+    lat = lon = float("nan")
+    if frame in GLOBAL_AMSL_FRAMES or frame in GLOBAL_RELATIVE_FRAMES:
+        if not unset:
+            lat, lon = x / 1e7, y / 1e7
+        return DecodedCommandInt((*p1_4, lat, lon, z), frame)
+    if frame == M.MAV_FRAME_MISSION and command not in POSITIONAL_COMMANDS:
+        return DecodedCommandInt((*p1_4, lat, lon, float("nan")), None)
+    return DecodedCommandInt(error=f"COMMAND_INT {command}: frame {frame} unsupported")
+
+
+def _param_key(params: tuple[float, ...]) -> tuple:
+    return tuple(round(v, 6) if isinstance(v, float) and math.isfinite(v) else repr(v)
+                 for v in params)
+
+
+class Retransmissions:
+    """The ACCEPTED answers of recent commands, to recognise their resends (MAVLink command
+    protocol: a resend carries ``confirmation`` > 0)."""
+
+    def __init__(self, window_s: float = RETRANSMISSION_WINDOW_S) -> None:
+        self.window_s = window_s
+        self._last: dict[tuple[int, int, int], tuple[tuple, int, float]] = {}
+
+    def is_resend(self, source: tuple[int, int], command: int, confirmation: int,
+                  params: tuple[float, ...], now_s: float) -> bool:
+        """Whether this COMMAND_LONG resends one already executed and ACCEPTED: then only its
+        ACK is to be repeated."""
+        if confirmation <= 0:
+            return False
+        last = self._last.get((*source, command))
+        if last is None:
+            return False
+        key, conf, t = last
+        return key == _param_key(params) and confirmation > conf and now_s - t <= self.window_s
+
+    def answered(self, source: tuple[int, int], command: int, confirmation: int,
+                 params: tuple[float, ...], accepted: bool, now_s: float) -> None:
+        """Record the answer to a command (a resend refreshes the record)."""
+        k = (*source, command)
+        if accepted:
+            self._last[k] = (_param_key(params), confirmation, now_s)
+        else:
+            self._last.pop(k, None)
+        if len(self._last) > 256:
+            self._last = {kk: v for kk, v in self._last.items()
+                          if now_s - v[2] <= self.window_s}

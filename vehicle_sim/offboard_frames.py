@@ -1,0 +1,127 @@
+"""Decoding of SET_POSITION_TARGET_LOCAL_NED (84) into NED setpoints, as PX4's MAVLink receiver
+reads it (``handle_message_set_position_target_local_ned``; px4-semantics.md §5). Pure
+functions: no I/O, no vehicle state beyond the attitude handed in.
+
+This follows PX4, not the wider MAVLink spec, and says so:
+
+* MAV_FRAME_LOCAL_NED (1): position, velocity and acceleration are NED (local origin) as given.
+* MAV_FRAME_BODY_NED (8): a position is never used (PX4 drops it, whatever the mask); the
+  velocity is rotated by the current yaw only (vz unchanged); the acceleration is rotated by
+  the full attitude (body FRD -> NED).
+* Every other frame, LOCAL_OFFSET_NED (7) and BODY_OFFSET_NED (9) included, is refused with
+  PX4's STATUSTEXT "SET_POSITION_TARGET_LOCAL_NED coordinate frame N unsupported" (the spec
+  defines 7 and 9 as offsets from the vehicle; PX4 implements neither).
+* yaw and yaw_rate are absolute NED values in every frame.
+* FORCE (type_mask bit 9) with a used acceleration: the whole message is refused, as PX4 does.
+
+Groups: PX4 makes each ignored axis NaN in frame 1, and drops a whole velocity/acceleration in
+frame 8 when any of its bits is set. The vehicle's offboard source takes whole vectors, so in
+frame 1 a partly ignored position, velocity or acceleration group is refused (clearly, with a
+STATUSTEXT) rather than silently dropped; in frame 8 the PX4 rule applies.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
+M = mavlink
+POS_BITS = 0b000000111
+VEL_BITS = 0b000111000
+ACC_BITS = 0b111000000
+FORCE_BIT = M.POSITION_TARGET_TYPEMASK_FORCE_SET          # 512
+YAW_BIT = M.POSITION_TARGET_TYPEMASK_YAW_IGNORE           # 1024
+YAW_RATE_BIT = M.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE  # 2048
+SUPPORTED_FRAMES = (M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_BODY_NED)
+
+
+@dataclass
+class LocalTarget:
+    """A decoded setpoint in NED (m, m/s, m/s^2, rad, rad/s); None = not commanded. ``error``
+    is the STATUSTEXT to send when the message is refused (then nothing else is set)."""
+
+    pos_ned_m: np.ndarray | None = None
+    vel_ned_mps: np.ndarray | None = None
+    acc_ned_mps2: np.ndarray | None = None
+    yaw_rad: float | None = None
+    yaw_rate_radps: float | None = None
+    error: str = ""
+
+
+def rotation_body_to_ned(roll_rad: float, pitch_rad: float, yaw_rad: float) -> np.ndarray:
+    """R (3x3) taking body FRD vectors to NED (ZYX Euler angles)."""
+    cr, sr = math.cos(roll_rad), math.sin(roll_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    cy, sy = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.array([
+        [cp * cy, sr * sp * cy - cr * sy, cr * sp * cy + sr * sy],
+        [cp * sy, sr * sp * sy + cr * cy, cr * sp * sy - sr * cy],
+        [-sp, sr * cp, cr * cp]])
+
+
+def _group(mask: int, bits: int) -> str:
+    """'used', 'ignored' or 'partial' for one group of three type_mask bits."""
+    m = mask & bits
+    return "used" if m == 0 else ("ignored" if m == bits else "partial")
+
+
+def decode_local_ned(frame: int, type_mask: int, pos: tuple[float, float, float],
+                     vel: tuple[float, float, float], acc: tuple[float, float, float],
+                     yaw: float, yaw_rate: float,
+                     attitude_rad: tuple[float, float, float]) -> LocalTarget:
+    """One SET_POSITION_TARGET_LOCAL_NED as PX4 reads it; ``attitude_rad`` = the vehicle's
+    current (roll, pitch, yaw) estimate, used to rotate body-frame vectors to NED."""
+    if frame not in SUPPORTED_FRAMES:
+        return LocalTarget(error=f"SET_POSITION_TARGET_LOCAL_NED coordinate frame {frame} "
+                                 "unsupported")
+    g_pos, g_vel, g_acc = (_group(type_mask, b) for b in (POS_BITS, VEL_BITS, ACC_BITS))
+    body = frame == M.MAV_FRAME_BODY_NED
+    if body:
+        # PX4: any ignore bit drops the whole body-frame velocity / acceleration; a position
+        # in BODY_NED is never used
+        g_pos = "ignored"
+        g_vel = "used" if g_vel == "used" else "ignored"
+        g_acc = "used" if g_acc == "used" else "ignored"
+    for name, g in (("position", g_pos), ("velocity", g_vel), ("acceleration", g_acc)):
+        if g == "partial":
+            return LocalTarget(error=f"Offboard: partial {name} mask unsupported")
+    if g_acc == "used" and type_mask & FORCE_BIT:
+        return LocalTarget(error="Offboard: force setpoints not supported")
+    used = []
+    if g_pos == "used":
+        used += list(pos)
+    if g_vel == "used":
+        used += list(vel)
+    if g_acc == "used":
+        used += list(acc)
+    use_yaw = not type_mask & YAW_BIT
+    use_rate = not type_mask & YAW_RATE_BIT
+    if use_yaw:
+        used.append(yaw)
+    if use_rate:
+        used.append(yaw_rate)
+    if not all(isinstance(v, int | float) and math.isfinite(v) and abs(v) <= 1e6
+               for v in used):
+        return LocalTarget(error="Offboard setpoint rejected: NaN or out of range")
+    out = LocalTarget(yaw_rad=float(yaw) if use_yaw else None,
+                      yaw_rate_radps=float(yaw_rate) if use_rate else None)
+    if g_pos == "used":
+        out.pos_ned_m = np.array(pos, dtype=float)
+    if g_vel == "used":
+        v = np.array(vel, dtype=float)
+        if body:
+            c, s = math.cos(attitude_rad[2]), math.sin(attitude_rad[2])
+            v = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+        out.vel_ned_mps = v
+    if g_acc == "used":
+        a = np.array(acc, dtype=float)
+        if body:
+            a = rotation_body_to_ned(*attitude_rad) @ a
+        out.acc_ned_mps2 = a
+    return out
