@@ -35,7 +35,7 @@ M = mavutil.mavlink
 SPEED = 10.0
 WPL = Path(__file__).resolve().parent / "data" / "mavproxy_square.waypoints"
 MAVPROXY = Path(sys.executable).parent / "mavproxy.py"
-HOME = (53.1467, 8.1811, 10.0)          # the vehicle's default home (row 0 of the file)
+HOME = (53.1467, 8.1811, 10.0)          # the file's home (row 0); the vehicle starts there
 
 pytestmark = pytest.mark.timeout(90)
 
@@ -193,7 +193,8 @@ def test_mavproxy_loads_qgc_wpl_and_flies_it(tmp_path):
     assert int(last[3]) == M.MAV_CMD_NAV_LAND
     assert (float(rows[0][8]), float(rows[0][9]), float(rows[0][10])) == HOME
 
-    with vehicle_process(speed=SPEED, ports=2) as (proc, (port_mp, port_watch)):
+    with vehicle_process("--home", ",".join(map(str, HOME)), speed=SPEED,
+                         ports=2) as (proc, (port_mp, port_watch)):
         vlog = Output(proc.stdout)
         gcs = Gcs(port_watch)
         mp = MavProxy(port_mp, tmp_path)

@@ -261,7 +261,7 @@ def test_connects_and_becomes_healthy_and_armable():
         assert await d.telemetry.armed() is False
         assert (await d.telemetry.landed_state()) == LandedState.ON_GROUND
         home = await d.home()
-        assert abs(home.absolute_altitude_m - 10.0) < 0.01, home
+        assert abs(home.absolute_altitude_m - 488.0) < 0.5, home       # PX4 SITL's default
         # On discovery MAVSDK asks for AUTOPILOT_VERSION and HOME_POSITION with COMMAND_LONG
         # 512 REQUEST_MESSAGE (its Mission plugin also for GIMBAL_MANAGER_INFORMATION); every
         # one needs a final COMMAND_ACK, ACCEPTED for messages the vehicle has.

@@ -67,7 +67,7 @@ def fly_until_disarmed(gcs, timeout_s, on_msg=None):
 
 @pytest.fixture
 def vehicle():
-    with vehicle_process(speed=20.0) as (proc, ports):
+    with vehicle_process("--home", f"{LAT},{LON},{ALT}", speed=20.0) as (proc, ports):
         gcs = Gcs(ports[0])
         assert gcs.wait("HEARTBEAT", 20) is not None
         yield proc, gcs

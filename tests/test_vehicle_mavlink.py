@@ -239,7 +239,10 @@ def test_arm_takeoff_hold_disarm_refused_in_air_then_land(vehicle):
     assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
     hb = gcs.wait("HEARTBEAT", 5, cond=lambda m: m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
     assert hb is not None and hb.system_status == M.MAV_STATE_ACTIVE
-    ack = gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, 10.0 + 8.0)  # AMSL
+    home = gcs.wait("HOME_POSITION", 10)
+    assert home is not None
+    ack = gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN,
+                      home.altitude / 1000 + 8.0)                          # AMSL
     assert ack.result == M.MAV_RESULT_ACCEPTED
     up = gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 7800)
     assert up is not None, "did not climb to 8 m"
