@@ -1,0 +1,280 @@
+"""Commands over loopback (pymavlink ground station): every fresh command runs, a resend
+(``confirmation`` > 0) of an accepted one runs once, DO_SET_HOME, COMMAND_INT frames, and
+arming the moment MAVSDK's health rule says ready (20 fresh starts)."""
+
+import math
+import os
+import time
+
+import numpy as np
+import pymap3d
+import pytest
+from vehicle_harness import Gcs, vehicle_process
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+from vehicle_sim.mavlink_commands import (  # noqa: E402
+    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
+    Retransmissions,
+    decode_command_int,
+)
+
+M = mavutil.mavlink
+NAN = float("nan")
+ARM = M.MAV_CMD_COMPONENT_ARM_DISARM
+
+
+@pytest.fixture
+def vehicle():
+    with vehicle_process(speed=10.0) as (proc, ports):
+        gcs = Gcs(ports[0])
+        assert gcs.wait("HEARTBEAT", 20) is not None, "no heartbeat from vehicle-sim"
+        yield proc, gcs
+        gcs.close()
+
+
+def command(gcs: Gcs, cmd: int, *params: float, confirmation: int = 0, timeout_s: float = 5.0):
+    p = list(params) + [0.0] * (7 - len(params))
+    gcs.mav.command_long_send(1, 1, cmd, confirmation, *p)
+    gcs.backlog = []
+    return gcs.wait("COMMAND_ACK", timeout_s, cond=lambda m: m.command == cmd,
+                    keep=gcs.backlog)
+
+
+def command_int(gcs: Gcs, cmd: int, frame: int, p1_4=(0, 0, 0, 0), x=0, y=0, z=0.0):
+    gcs.mav.command_int_send(1, 1, frame, cmd, 0, 0, *p1_4, x, y, z)
+    gcs.backlog = []
+    return gcs.wait("COMMAND_ACK", 5.0, cond=lambda m: m.command == cmd, keep=gcs.backlog)
+
+
+def wait_ready(gcs: Gcs):
+    """HOME_POSITION once the vehicle is armable (PREARM_CHECK healthy)."""
+    assert gcs.wait("SYS_STATUS", 30, cond=lambda m: m.onboard_control_sensors_health
+                    & M.MAV_SYS_STATUS_PREARM_CHECK) is not None, "never armable"
+    home = gcs.wait("HOME_POSITION", 10)
+    assert home is not None, "no HOME_POSITION"
+    return home
+
+
+def armed_heartbeat(gcs: Gcs, armed: bool, timeout_s: float = 3.0):
+    return gcs.wait("HEARTBEAT", timeout_s, cond=lambda m: m.get_srcSystem() == 1 and bool(
+        m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED) == armed)
+
+
+def set_param(gcs: Gcs, name: str, value: float) -> None:
+    gcs.mav.param_set_send(1, 1, name.encode(), value, M.MAV_PARAM_TYPE_REAL32)
+    assert gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == name) is not None
+
+
+def upload(gcs: Gcs, items) -> int:
+    """items: (frame, command, p1..p4, lat, lon, alt); the MISSION_ACK type."""
+    gcs.mav.mission_count_send(1, 1, len(items), 0)
+    while True:
+        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
+        assert m is not None, "upload stalled"
+        if m.get_type() == "MISSION_ACK":
+            return m.type
+        fr, cmd, p1, p2, p3, p4, lat, lon, alt = items[m.seq]
+        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4,
+                                      int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 0)
+
+
+# ------------------------------------------------------------------ pure decoding
+def test_command_int_frames_decode_or_refuse():
+    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (-1, 1, 0, NAN),
+                           473977420, 85455940, 500.0)
+    assert d.error == "" and d.params[4:] == pytest.approx((47.397742, 8.545594, 500.0))
+    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                           (0, 0, 0, 0), 2**31 - 1, 2**31 - 1, 10.0)
+    assert math.isnan(d.params[4]) and math.isnan(d.params[5]) and d.frame == 6
+    for frame in (M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_NED,
+                  M.MAV_FRAME_BODY_FRD, M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT):
+        d = decode_command_int(M.MAV_CMD_DO_REPOSITION, frame, (0, 0, 0, 0), 50000, 0, -5.0)
+        assert d.error == f"COMMAND_INT 192: frame {frame} unsupported"
+    # MAV_FRAME_MISSION carries no position: fine for a mode switch, not for a reposition
+    assert decode_command_int(M.MAV_CMD_DO_SET_MODE, M.MAV_FRAME_MISSION, (1, 4, 3, 0), 0, 0,
+                              0.0).error == ""
+    assert decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_MISSION, (0, 0, 0, 0), 0,
+                              0, 0.0).error
+
+
+def test_retransmissions_only_as_mavlink_defines_them():
+    r = Retransmissions(window_s=3.0)
+    src, p = (255, 190), (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert not r.is_resend(src, ARM, 0, p, 0.0)
+    r.answered(src, ARM, 0, p, True, 0.0)
+    assert not r.is_resend(src, ARM, 0, p, 0.1)              # a fresh command always runs
+    assert r.is_resend(src, ARM, 1, p, 0.5)                  # the same one resent
+    assert not r.is_resend((254, 190), ARM, 1, p, 0.5)       # another source
+    assert not r.is_resend(src, ARM, 1, (0.0,) * 7, 0.5)     # other params: a new command
+    assert not r.is_resend(src, ARM, 1, p, 3.5)              # too late
+    r.answered(src, ARM, 0, p, False, 1.0)                   # refusals are not remembered
+    assert not r.is_resend(src, ARM, 1, p, 1.1)
+
+
+# ------------------------------------------------------------------ loopback
+def test_arm_disarm_alternating_follows_every_command(vehicle):
+    _, gcs = vehicle
+    wait_ready(gcs)
+    set_param(gcs, "COM_DISARM_PRFLT", 0.0)       # no auto-disarm between the commands
+    for i in range(10):
+        want = i % 2 == 0
+        t0 = time.monotonic()
+        ack = command(gcs, ARM, 1.0 if want else 0.0)
+        assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED, (i, ack)
+        assert armed_heartbeat(gcs, want) is not None, f"command {i}: armed != {want}"
+        # 1 s apart (wall clock), reading meanwhile (a full socket buffer would drop ACKs)
+        gcs.wait("NO_SUCH_MESSAGE", max(0.0, 1.0 - (time.monotonic() - t0)))
+    # PX4: a repeated ARM while armed is simply ACCEPTED again
+    assert command(gcs, ARM, 1.0).result == M.MAV_RESULT_ACCEPTED
+    assert command(gcs, ARM, 1.0).result == M.MAV_RESULT_ACCEPTED
+    assert armed_heartbeat(gcs, True) is not None
+    assert command(gcs, ARM, 0.0).result == M.MAV_RESULT_ACCEPTED
+
+
+def test_refused_mode_is_accepted_once_the_cause_is_gone(vehicle):
+    _, gcs = vehicle
+    home = wait_ready(gcs)
+    ack = command(gcs, M.MAV_CMD_DO_SET_MODE, 1, 4, 4)            # MISSION, none stored
+    assert ack.result == M.MAV_RESULT_TEMPORARILY_REJECTED
+    lat, lon = home.latitude / 1e7, home.longitude / 1e7
+    rel = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    assert upload(gcs, [(rel, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, NAN, lat, lon, 5.0),
+                        (rel, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, NAN, lat + 1e-4, lon, 5.0)]) == 0
+    ack = command(gcs, M.MAV_CMD_DO_SET_MODE, 1, 4, 4)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    hb = gcs.wait("HEARTBEAT", 3, cond=lambda m: m.custom_mode == (4 << 16) | (4 << 24))
+    assert hb is not None, "HEARTBEAT does not show AUTO.MISSION"
+    # a refused command resent with confirmation 1 is evaluated again (here: still refused,
+    # OFFBOARD without setpoints), never answered from a cache
+    assert command(gcs, M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == \
+        M.MAV_RESULT_TEMPORARILY_REJECTED
+    assert command(gcs, M.MAV_CMD_DO_SET_MODE, 1, 6, 0, confirmation=1).result == \
+        M.MAV_RESULT_TEMPORARILY_REJECTED
+
+
+def test_a_resend_of_an_accepted_command_runs_once(vehicle):
+    _, gcs = vehicle
+    wait_ready(gcs)
+    assert command(gcs, ARM, 1.0).result == M.MAV_RESULT_ACCEPTED
+    texts = []
+    gcs.mav.command_long_send(1, 1, M.MAV_CMD_NAV_TAKEOFF, 0, NAN, NAN, NAN, NAN, NAN, NAN,
+                              NAN)
+    acks = []
+    for conf in (1, 2):          # as if both ACKs were lost: MAVSDK resends, confirmation + 1
+        gcs.mav.command_long_send(1, 1, M.MAV_CMD_NAV_TAKEOFF, conf, NAN, NAN, NAN, NAN, NAN,
+                                  NAN, NAN)
+    deadline = time.monotonic() + 4.0
+    while time.monotonic() < deadline:
+        m = gcs.wait(["COMMAND_ACK", "STATUSTEXT"], 0.5)
+        if m is None:
+            continue
+        if m.get_type() == "COMMAND_ACK" and m.command == M.MAV_CMD_NAV_TAKEOFF:
+            acks.append(m.result)
+        elif m.get_type() == "STATUSTEXT" and m.text.startswith("Takeoff to"):
+            texts.append(m.text)
+    assert acks == [M.MAV_RESULT_ACCEPTED] * 3
+    assert len(texts) == 1, f"takeoff executed {len(texts)} times: {texts}"
+
+
+def test_do_set_home_moves_home_not_the_vehicle_and_rtl_goes_there(vehicle):
+    _, gcs = vehicle
+    home = wait_ready(gcs)
+    lat0, lon0, alt0 = home.latitude / 1e7, home.longitude / 1e7, home.altitude / 1000
+    assert command(gcs, M.MAV_CMD_DO_SET_HOME, 0, 0, 0, NAN, NAN, NAN, alt0).result == \
+        M.MAV_RESULT_DENIED                                    # lat/lon missing
+    lp0 = gcs.wait("LOCAL_POSITION_NED", 5)
+    lat1, lon1, _ = pymap3d.ned2geodetic(20.0, -10.0, 0.0, lat0, lon0, alt0)
+    # COMMAND_INT: a float32 COMMAND_LONG param holds latitude only to about 0.4 m
+    ack = command_int(gcs, M.MAV_CMD_DO_SET_HOME, M.MAV_FRAME_GLOBAL_INT, (0, 0, 0, NAN),
+                      int(round(lat1 * 1e7)), int(round(lon1 * 1e7)), alt0)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    h = gcs.wait("HOME_POSITION", 3, cond=lambda m: abs(m.latitude / 1e7 - lat1) < 1e-6,
+                 backlog=True)
+    assert h is not None, "HOME_POSITION does not follow DO_SET_HOME"
+    assert (h.x - home.x, h.y - home.y) == pytest.approx((20.0, -10.0), abs=0.05)
+    lp = gcs.wait("LOCAL_POSITION_NED", 5)
+    assert math.dist((lp.x, lp.y), (lp0.x, lp0.y)) < 0.5, "the vehicle's position jumped"
+    # the manual home sticks at arming; RTL flies to it and lands there
+    assert command(gcs, ARM, 1.0).result == M.MAV_RESULT_ACCEPTED
+    assert command(gcs, M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN,
+                   alt0 + 6.0).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5000)
+    h = gcs.wait("HOME_POSITION", 5)
+    assert abs(h.latitude / 1e7 - lat1) < 1e-6, "arming replaced the manual home"
+    assert command(gcs, M.MAV_CMD_NAV_RETURN_TO_LAUNCH).result == M.MAV_RESULT_ACCEPTED
+    assert armed_heartbeat(gcs, False, 120) is not None, "RTL did not land and disarm"
+    g = gcs.wait("GLOBAL_POSITION_INT", 5)
+    n, e, _ = pymap3d.geodetic2ned(g.lat / 1e7, g.lon / 1e7, alt0, lat1, lon1, alt0)
+    assert math.hypot(n, e) < 2.0, f"landed {math.hypot(n, e):.1f} m from the new home"
+    # use-current-position: home comes back to where the vehicle stands
+    assert command(gcs, M.MAV_CMD_DO_SET_HOME, 1).result == M.MAV_RESULT_ACCEPTED
+    h = gcs.wait("HOME_POSITION", 3, backlog=True)
+    lp = gcs.wait("LOCAL_POSITION_NED", 5)
+    assert math.dist((h.x, h.y), (lp.x, lp.y)) < 0.5
+
+
+def test_command_int_local_frames_are_refused_not_misread(vehicle):
+    _, gcs = vehicle
+    home = wait_ready(gcs)
+    assert command(gcs, ARM, 1.0).result == M.MAV_RESULT_ACCEPTED
+    alt0 = home.altitude / 1000
+    assert command(gcs, M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN,
+                   alt0 + 5.0).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 4500)
+    # 5 m north as LOCAL_NED x * 1e4 (the spec's scaling); small x/y (read as lat/lon 5
+    # deg by PX4 v1.14-1.16) too: refused with UNSUPPORTED_MAV_FRAME and a STATUSTEXT
+    for x, y in ((50000, 0), (5, 5)):
+        ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_LOCAL_NED, (-1, 1, 0, NAN),
+                          x, y, -5.0)
+        assert ack is not None and ack.result == MAV_RESULT_UNSUPPORTED_MAV_FRAME, ack
+        assert gcs.wait("STATUSTEXT", 3, cond=lambda m: "frame 1 unsupported" in m.text,
+                        backlog=True) is not None
+    # a global relative-altitude COMMAND_INT is read as such: 8 m above home, 5 m north
+    lat, lon, _ = pymap3d.ned2geodetic(5.0, 0.0, 0.0, home.latitude / 1e7,
+                                       home.longitude / 1e7, alt0)
+    ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                      (-1, 1, 0, NAN), int(round(lat * 1e7)), int(round(lon * 1e7)), 8.0)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    lp = gcs.wait("LOCAL_POSITION_NED", 40, cond=lambda m: math.dist(
+        (m.x, m.y, m.z), (home.x + 5.0, home.y, home.z - 8.0)) < 0.4)
+    assert lp is not None, "reposition (COMMAND_INT, relative altitude) not reached"
+    # a mode switch in MAV_FRAME_MISSION (no position) is accepted
+    ack = command_int(gcs, M.MAV_CMD_DO_SET_MODE, M.MAV_FRAME_MISSION, (1, 4, 3, 0))
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+
+
+def _arm_when_mavsdk_says_healthy(seed: int) -> tuple[int, float]:
+    """One fresh start: arm the moment MAVSDK's health rule (SYS_STATUS GPS present and
+    healthy: global/local position OK; a HOME_POSITION received: home OK) holds. The ACK
+    result and the simulated time of the arm."""
+    with vehicle_process(speed=20.0, seed=seed) as (proc, ports):
+        gcs = Gcs(ports[0])
+        try:
+            gps_ok = home_ok = False
+            deadline = time.monotonic() + 30
+            while not (gps_ok and home_ok):
+                assert time.monotonic() < deadline, "never healthy"
+                m = gcs.wait(["SYS_STATUS", "HOME_POSITION"], 1.0)
+                if m is None:
+                    continue
+                if m.get_type() == "SYS_STATUS":
+                    bit = M.MAV_SYS_STATUS_SENSOR_GPS
+                    gps_ok = bool(m.onboard_control_sensors_present & bit
+                                  and m.onboard_control_sensors_health & bit)
+                else:
+                    home_ok = True
+            hil = gcs.last.get("ATTITUDE")
+            ack = command(gcs, ARM, 1.0)
+            assert ack is not None, "no ACK to arm"
+            return ack.result, (hil.time_boot_ms / 1000 if hil else float("nan"))
+        finally:
+            gcs.close()
+
+
+def test_arming_the_moment_health_is_ok_succeeds_in_20_fresh_starts():
+    results = [_arm_when_mavsdk_says_healthy(seed) for seed in range(20)]
+    bad = [(seed, r) for seed, r in enumerate(results) if r[0] != M.MAV_RESULT_ACCEPTED]
+    assert not bad, f"arming denied in {len(bad)} of 20 starts: {bad}"
+    assert np.all(np.isfinite([t for _, t in results]))

@@ -1,0 +1,195 @@
+"""Telemetry of the vehicle process, checked in-process (no UDP peer needed): health bits that
+follow the arming checks, HOME_POSITION only once home is valid, units of GPS_RAW_INT and the
+scaled integers, estimator rates in ATTITUDE, the ATTITUDE_TARGET thrust scale, the default
+home and MAV_SYS_ID."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+from vehicle_harness import free_udp_port
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink.dialects.v20 import common as M  # noqa: E402
+
+from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
+from vehicle_sim.commander import CommandResult, Mode, OffboardSetpoint  # noqa: E402
+from vehicle_sim.mavlink_endpoint import MavlinkEndpoint  # noqa: E402
+from vehicle_sim.process import PX4_SITL_HOME, ProcessConfig, VehicleProcess  # noqa: E402
+from vehicle_sim.telemetry import Telemetry  # noqa: E402
+
+GPS = M.MAV_SYS_STATUS_SENSOR_GPS
+PREARM = M.MAV_SYS_STATUS_PREARM_CHECK
+
+
+def make_vehicle(**kw) -> VehicleProcess:
+    kw.setdefault("udp_out", [("127.0.0.1", free_udp_port())])
+    return VehicleProcess(ProcessConfig(quiet=True, **kw))
+
+
+@pytest.fixture
+def vehicle():
+    v = make_vehicle(seed=3)
+    yield v
+    v.endpoint.close()
+
+
+def endpoint_for(tel: Telemetry) -> MavlinkEndpoint:
+    """An endpoint without links that formats ``tel`` (``_msg`` needs nothing else)."""
+    return MavlinkEndpoint([], 1, None, None, lambda: tel, lambda *a: None, {})
+
+
+def test_health_bits_and_home_follow_the_arming_checks(vehicle):
+    """MAVSDK's rule: global position OK = SYS_STATUS GPS present and healthy, home OK = a
+    HOME_POSITION arrived, armable = PREARM_CHECK. At every step of a fresh start, whenever
+    a MAVSDK user would arm (global position and home OK) the arm checks pass, and the
+    PREARM bit is set exactly when they do."""
+    v, ep = vehicle, vehicle.endpoint
+    seen_ok = False
+    for _ in range(60):                                   # 6 s simulated
+        v.step_block(10)
+        tel = v.telemetry()
+        ss = ep._msg("SYS_STATUS", tel)
+        home = ep._msg("HOME_POSITION", tel)
+        gps_ok = bool(ss.onboard_control_sensors_present & GPS
+                      and ss.onboard_control_sensors_health & GPS)
+        why = v.commander.prearm_failure()
+        assert bool(ss.onboard_control_sensors_health & PREARM) == (why == ""), why
+        if gps_ok and home is not None:
+            seen_ok = True
+            assert why == "", f"health OK at t={tel.time_s:.2f} s but arming denied: {why}"
+        if not tel.estimator_ok:
+            assert not gps_ok and home is None, f"healthy before convergence at {tel.time_s}"
+    assert seen_ok, "never became healthy in 6 s"
+    assert v.commander.arm()[0] == CommandResult.ACCEPTED
+
+
+def test_home_position_is_the_home_point_in_the_local_frame(vehicle):
+    v, ep = vehicle, vehicle.endpoint
+    assert ep._msg("HOME_POSITION", v.telemetry()) is None
+    while not v.telemetry().home_valid:
+        v.step_block(10)
+    tel = v.telemetry()
+    h = ep._msg("HOME_POSITION", tel)
+    # set from the converged estimate: within its error of the start point, x/y/z the same
+    # point in the local frame as latitude/longitude/altitude
+    assert math.hypot(h.x, h.y) < 1.0 and abs(h.z) < 1.0
+    n, e, d = v.commander.ned_of(h.latitude / 1e7, h.longitude / 1e7, h.altitude / 1000)
+    assert (n, e, d) == pytest.approx((h.x, h.y, h.z), abs=0.02)
+    # a manual home 30 m north, 5 m up: the vehicle does not move, HOME_POSITION and the
+    # altitude above home follow
+    before = v.core.position_ned()
+    res, _ = v.commander.set_home(np.array([30.0, 0.0, -5.0]))
+    assert res == CommandResult.ACCEPTED
+    v.step_block(5)
+    tel = v.telemetry()
+    assert np.linalg.norm(v.core.position_ned() - before) < 0.3
+    h = ep._msg("HOME_POSITION", tel)
+    assert (h.x, h.y, h.z) == pytest.approx((30.0, 0.0, -5.0), abs=1e-3)
+    assert h.altitude / 1000 == pytest.approx(PX4_SITL_HOME[2] + 5.0, abs=0.01)
+    gp = ep._msg("GLOBAL_POSITION_INT", tel)
+    assert gp.relative_alt / 1000 == pytest.approx(-5.0 - tel.pos_ned_m[2], abs=0.002)
+    # a manual home sticks at arming (PX4 HomePosition: manual_home); "use current" ends it
+    assert v.commander.arm()[0] == CommandResult.ACCEPTED
+    assert v.commander.home_ned[0] == pytest.approx(30.0)
+    v.commander.disarm()
+    assert v.commander.set_home(None)[0] == CommandResult.ACCEPTED
+    assert np.linalg.norm(v.commander.home_ned - v.core.position_ned()) < 1e-9
+
+
+def test_home_is_set_again_at_arming(vehicle):
+    v, c = vehicle, vehicle.commander
+    while not v.telemetry().home_valid:
+        v.step_block(10)
+    first = c.home_ned.copy()
+    for _ in range(20):
+        v.step_block(10)
+    moved = v.core.position_ned()
+    assert not np.allclose(moved, first)          # the estimate wanders a little
+    assert np.allclose(c.home_ned, first)         # below PX4's 1 m / 1.5 m thresholds
+    assert c.arm()[0] == CommandResult.ACCEPTED
+    assert np.allclose(c.home_ned, c.status.pos_ned)
+
+
+def test_scaled_integers_are_rounded_and_gps_raw_int_has_dops():
+    tel = Telemetry(lat_deg=47.39774259999, lon_deg=8.54559449999, alt_amsl_m=488.0009,
+                    gps_lat_deg=47.39774259999, gps_lon_deg=8.54559449999, gps_alt_m=488.0,
+                    gps_fix_type=3, gps_satellites=12, gps_eph_m=0.5, gps_epv_m=0.5,
+                    gps_vel_acc_mps=0.1, gps_hdop=0.7, gps_vdop=1.1,
+                    vel_ned_mps=np.array([0.0149, -0.0151, 0.0]),
+                    true_lat_deg=47.39774259999, true_lon_deg=8.54559449999,
+                    home_valid=True, home_lat_deg=47.39774259999, home_lon_deg=8.54559449999)
+    ep = endpoint_for(tel)
+    gp = ep._msg("GLOBAL_POSITION_INT", tel)
+    assert (gp.lat, gp.lon, gp.alt) == (473977426, 85455945, 488001)
+    assert (gp.vx, gp.vy) == (1, -2)
+    g = ep._msg("GPS_RAW_INT", tel)
+    assert (g.lat, g.lon) == (473977426, 85455945)
+    assert (g.eph, g.epv) == (70, 110)                      # HDOP, VDOP x 100
+    assert (g.h_acc, g.v_acc, g.vel_acc) == (500, 500, 100)  # mm, mm, mm/s
+    hp = ep._msg("HOME_POSITION", tel)
+    assert (hp.latitude, hp.longitude) == (473977426, 85455945)
+    hil = ep._msg("HIL_STATE_QUATERNION", tel)
+    assert (hil.lat, hil.lon) == (473977426, 85455945)
+    no_fix = Telemetry(gps_fix_type=0)
+    g = endpoint_for(no_fix)._msg("GPS_RAW_INT", no_fix)
+    assert (g.eph, g.epv, g.vel, g.cog) == (65535, 65535, 65535, 65535)
+
+
+def test_attitude_rates_come_from_the_estimator(vehicle):
+    v, ep = vehicle, vehicle.endpoint
+    for _ in range(5):
+        v.step_block(10)
+        tel = v.telemetry()
+        att = ep._msg("ATTITUDE", tel)
+        est = v.core.estimated_body_rates()
+        assert (att.rollspeed, att.pitchspeed, att.yawspeed) == pytest.approx(tuple(est))
+        hil = ep._msg("HIL_STATE_QUATERNION", tel)
+        truth = v.core.body_rates()
+        assert (hil.rollspeed, hil.pitchspeed, hil.yawspeed) == pytest.approx(tuple(truth))
+    # at rest on the ground the truth is zero; the estimate carries gyro noise
+    assert np.all(truth == 0.0) and np.any(est != 0.0)
+
+
+def test_attitude_target_thrust_is_on_the_input_scale(vehicle):
+    v = vehicle
+    c = v.commander
+    while not v.telemetry().estimator_ok:
+        v.step_block(10)
+    sp = OffboardSetpoint(attitude=(0.0, 0.0, 0.0, 0.55), t_s=v.core.t_s)
+    c.offboard_setpoint(sp)
+    assert c.set_mode(Mode.OFFBOARD)[0] == CommandResult.ACCEPTED
+    assert c.arm()[0] == CommandResult.ACCEPTED
+    for _ in range(3):
+        sp.t_s = v.core.t_s
+        v.step_block(10)
+    at = v.endpoint._msg("ATTITUDE_TARGET", v.telemetry())
+    assert at.thrust == pytest.approx(0.55, abs=1e-6)
+
+
+def test_default_home_is_px4_sitl_and_home_flag_sets_it():
+    assert ProcessConfig().home == (47.397742, 8.545594, 488.0)
+    assert _process_config(build_parser().parse_args([])).home == (47.397742, 8.545594, 488.0)
+    cfg = _process_config(build_parser().parse_args(["--home", "53.1467,8.1811,10"]))
+    assert cfg.home == (53.1467, 8.1811, 10.0)
+
+
+def test_mav_sys_id_sets_the_system_id_at_the_next_start(tmp_path):
+    v = make_vehicle(state_dir=str(tmp_path))
+    assert v.sysid == 1
+    v.params.set("MAV_SYS_ID", 7)
+    assert v.endpoint.sysid == 1                     # not before the next start (as PX4)
+    v.params.save()
+    v.endpoint.close()
+    v = make_vehicle(state_dir=str(tmp_path))
+    assert v.sysid == 7 and v.endpoint.mav.srcSystem == 7
+    v.endpoint.close()
+    v = make_vehicle(state_dir=str(tmp_path), instance=2)
+    assert v.sysid == 9                              # --instance offsets it
+    v.endpoint.close()
+    v = make_vehicle(state_dir=str(tmp_path), sysid=3)
+    assert v.sysid == 3                              # --sysid wins for that run
+    v.endpoint.close()
+    with pytest.raises(ValueError, match="MAV_SYS_ID"):
+        make_vehicle(state_dir=str(tmp_path), instance=250)
