@@ -673,8 +673,8 @@ class MavlinkEndpoint:
         """PX4 reads frames GLOBAL_INT and GLOBAL_RELATIVE_ALT_INT (and their newer non-INT
         numbers 0 and 3); terrain frames and the rest are refused with a STATUSTEXT."""
         if msg.coordinate_frame not in GLOBAL_AMSL_FRAMES + GLOBAL_RELATIVE_FRAMES:
-            self.statustext(f"SET_POSITION_TARGET_GLOBAL_INT coordinate frame "
-                            f"{msg.coordinate_frame} unsupported", M.MAV_SEVERITY_WARNING)
+            self.statustext(f"Offboard global: coordinate frame {msg.coordinate_frame} "
+                            "unsupported", M.MAV_SEVERITY_WARNING)
             return
         m = msg.type_mask
         pos = None

@@ -8,9 +8,10 @@ This follows PX4, not the wider MAVLink spec, and says so:
 * MAV_FRAME_BODY_NED (8): a position is never used (PX4 drops it, whatever the mask); the
   velocity is rotated by the current yaw only (vz unchanged); the acceleration is rotated by
   the full attitude (body FRD -> NED).
-* Every other frame, LOCAL_OFFSET_NED (7) and BODY_OFFSET_NED (9) included, is refused with
-  PX4's STATUSTEXT "SET_POSITION_TARGET_LOCAL_NED coordinate frame N unsupported" (the spec
-  defines 7 and 9 as offsets from the vehicle; PX4 implements neither).
+* Every other frame, LOCAL_OFFSET_NED (7) and BODY_OFFSET_NED (9) included, is refused with a
+  STATUSTEXT, as PX4 refuses them ("SET_POSITION_TARGET_LOCAL_NED coordinate frame N
+  unsupported"; shortened here to fit one 50-character STATUSTEXT). The spec defines 7 and 9
+  as offsets from the vehicle; PX4 implements neither.
 * yaw and yaw_rate are absolute NED values in every frame.
 * FORCE (type_mask bit 9) with a used acceleration: the whole message is refused, as PX4 does.
 
@@ -78,8 +79,7 @@ def decode_local_ned(frame: int, type_mask: int, pos: tuple[float, float, float]
     """One SET_POSITION_TARGET_LOCAL_NED as PX4 reads it; ``attitude_rad`` = the vehicle's
     current (roll, pitch, yaw) estimate, used to rotate body-frame vectors to NED."""
     if frame not in SUPPORTED_FRAMES:
-        return LocalTarget(error=f"SET_POSITION_TARGET_LOCAL_NED coordinate frame {frame} "
-                                 "unsupported")
+        return LocalTarget(error=f"Offboard: coordinate frame {frame} unsupported")
     g_pos, g_vel, g_acc = (_group(type_mask, b) for b in (POS_BITS, VEL_BITS, ACC_BITS))
     body = frame == M.MAV_FRAME_BODY_NED
     if body:

@@ -1,0 +1,134 @@
+"""SET_POSITION_TARGET_LOCAL_NED frames read as PX4's receiver reads them (frames 1 and 8;
+7, 9 and the rest refused with PX4's STATUSTEXT; FORCE refused), tested pure and in flight
+with the vehicle at a non-zero yaw."""
+
+import math
+import os
+
+import pytest
+from vehicle_harness import Gcs, vehicle_process
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+from vehicle_sim.offboard_frames import decode_local_ned, rotation_body_to_ned  # noqa: E402
+
+M = mavutil.mavlink
+NAN = float("nan")
+YAW = math.radians(90.0)
+ATT = (0.0, 0.0, YAW)                 # level, nose east
+POS_ONLY, VEL_ONLY, ACC_ONLY = 0x09F8, 0x09C7, 0x0C3F   # as MAVSDK sends them
+BODY_VEL_YAWRATE = 0x05C7
+
+
+def decode(frame, mask, pos=(1.0, 2.0, -3.0), vel=(1.0, 0.0, 0.5), acc=(1.0, 0.0, 0.0),
+           yaw=0.3, yaw_rate=0.0, att=ATT):
+    return decode_local_ned(frame, mask, pos, vel, acc, yaw, yaw_rate, att)
+
+
+def test_local_ned_is_used_as_given_at_any_yaw():
+    d = decode(M.MAV_FRAME_LOCAL_NED, 0x0000 | (1 << 11))
+    assert d.error == ""
+    assert d.pos_ned_m.tolist() == [1.0, 2.0, -3.0]
+    assert d.vel_ned_mps.tolist() == [1.0, 0.0, 0.5]
+    assert d.acc_ned_mps2.tolist() == [1.0, 0.0, 0.0]
+    assert d.yaw_rad == 0.3 and d.yaw_rate_radps is None
+
+
+def test_body_ned_velocity_by_yaw_acceleration_by_attitude_position_dropped():
+    d = decode(M.MAV_FRAME_BODY_NED, VEL_ONLY)
+    assert d.error == "" and d.pos_ned_m is None
+    assert d.vel_ned_mps == pytest.approx([0.0, 1.0, 0.5], abs=1e-12)   # forward = east
+    tilted = (math.radians(10), math.radians(-20), YAW)
+    d = decode(M.MAV_FRAME_BODY_NED, ACC_ONLY, att=tilted)
+    assert d.acc_ned_mps2 == pytest.approx(rotation_body_to_ned(*tilted) @ [1.0, 0.0, 0.0])
+    assert d.acc_ned_mps2[1] > 0.9 and d.acc_ned_mps2[2] > 0.3      # east, and down (nose up)
+    # the velocity is turned by yaw only, even when tilted
+    d = decode(M.MAV_FRAME_BODY_NED, VEL_ONLY, att=tilted)
+    assert d.vel_ned_mps == pytest.approx([0.0, 1.0, 0.5], abs=1e-12)
+    # a position in BODY_NED is never used (PX4), whatever the mask
+    d = decode(M.MAV_FRAME_BODY_NED, POS_ONLY)
+    assert d.error == "" and d.pos_ned_m is None and d.vel_ned_mps is None
+    # any ignore bit drops the whole body velocity (PX4)
+    d = decode(M.MAV_FRAME_BODY_NED, VEL_ONLY | (1 << 5))
+    assert d.vel_ned_mps is None
+    # yaw is absolute in every frame
+    assert decode(M.MAV_FRAME_BODY_NED, POS_ONLY).yaw_rad == 0.3
+
+
+def test_offset_frames_force_and_partial_masks_are_refused():
+    for frame in (M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_OFFSET_NED,
+                  M.MAV_FRAME_BODY_FRD, M.MAV_FRAME_GLOBAL):
+        d = decode(frame, VEL_ONLY)
+        assert d.error == f"Offboard: coordinate frame {frame} unsupported"
+        assert d.pos_ned_m is None and d.vel_ned_mps is None
+    assert "force" in decode(M.MAV_FRAME_LOCAL_NED, ACC_ONLY | (1 << 9)).error
+    assert decode(M.MAV_FRAME_LOCAL_NED, VEL_ONLY | (1 << 9)).error == ""   # no acc used
+    assert "partial position" in decode(M.MAV_FRAME_LOCAL_NED, POS_ONLY | (1 << 2)).error
+    assert "NaN" in decode(M.MAV_FRAME_LOCAL_NED, VEL_ONLY, vel=(NAN, 0, 0)).error
+
+
+# ------------------------------------------------------------------ in flight
+@pytest.fixture
+def vehicle():
+    with vehicle_process(speed=10.0) as (proc, ports):
+        gcs = Gcs(ports[0])
+        assert gcs.wait("HEARTBEAT", 20) is not None
+        yield proc, gcs
+        gcs.close()
+
+
+def stream(gcs, sim_s, frame, mask, pos=(0, 0, 0), vel=(0, 0, 0), acc=(0, 0, 0), yaw=0.0,
+           yaw_rate=0.0):
+    """Send one setpoint every ~50 ms simulated for ``sim_s``; first and last
+    LOCAL_POSITION_NED."""
+    start = gcs.wait("LOCAL_POSITION_NED", 2)
+    last = start
+    while last.time_boot_ms - start.time_boot_ms < sim_s * 1000:
+        gcs.mav.set_position_target_local_ned_send(0, 1, 1, frame, mask, *pos, *vel, *acc, yaw,
+                                                   yaw_rate)
+        last = gcs.wait("LOCAL_POSITION_NED", 0.1) or last
+    return start, last
+
+
+def test_frames_in_flight_at_yaw_90(vehicle):
+    _, gcs = vehicle
+    assert gcs.wait("SYS_STATUS", 30, cond=lambda m: m.onboard_control_sensors_health
+                    & M.MAV_SYS_STATUS_PREARM_CHECK) is not None
+    home = gcs.wait("HOME_POSITION", 10)
+    gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN,
+                       home.altitude / 1000 + 6.0).result == M.MAV_RESULT_ACCEPTED
+    assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5500)
+    lp = gcs.wait("LOCAL_POSITION_NED", 2)
+    here = (lp.x, lp.y, -6.0)
+    stream(gcs, 0.3, M.MAV_FRAME_LOCAL_NED, POS_ONLY, pos=here, yaw=YAW)
+    assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == M.MAV_RESULT_ACCEPTED
+    stream(gcs, 4.0, M.MAV_FRAME_LOCAL_NED, POS_ONLY, pos=here, yaw=YAW)   # turn nose east
+    att = gcs.wait("ATTITUDE", 2)
+    assert abs(att.yaw - YAW) < math.radians(5), f"yaw {math.degrees(att.yaw):.0f} deg"
+
+    # BODY_NED position (5 m "ahead", z 0) is not flown, as PX4 drops it: no dive to z = 0
+    a, b = stream(gcs, 2.0, M.MAV_FRAME_BODY_NED, POS_ONLY, pos=(5.0, 0.0, 0.0), yaw=YAW)
+    assert math.dist((a.x, a.y, a.z), (b.x, b.y, b.z)) < 1.0, (a, b)
+    # LOCAL_OFFSET_NED and BODY_OFFSET_NED are refused with PX4's STATUSTEXT, not flown
+    for frame in (M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_OFFSET_NED):
+        gcs.mav.set_position_target_local_ned_send(0, 1, 1, frame, VEL_ONLY, 0, 0, 0, 1.0, 0,
+                                                   0, 0, 0, 0, 0, 0)
+        txt = gcs.wait("STATUSTEXT", 3, cond=lambda m, f=frame: m.text ==
+                       f"Offboard: coordinate frame {f} unsupported")
+        assert txt is not None, f"frame {frame} not refused"
+    # BODY_NED velocity 1.5 m/s forward (yaw rate 0): flown east
+    stream(gcs, 2.0, M.MAV_FRAME_BODY_NED, BODY_VEL_YAWRATE, vel=(1.5, 0.0, 0.0))
+    a, b = stream(gcs, 2.0, M.MAV_FRAME_BODY_NED, BODY_VEL_YAWRATE, vel=(1.5, 0.0, 0.0))
+    dt = (b.time_boot_ms - a.time_boot_ms) / 1000
+    assert (b.y - a.y) / dt == pytest.approx(1.5, abs=0.3) and abs(b.x - a.x) / dt < 0.3
+    # hold, then BODY_NED acceleration 1 m/s^2 forward: the vehicle speeds up east
+    stream(gcs, 3.0, M.MAV_FRAME_LOCAL_NED, POS_ONLY, pos=(b.x, b.y, -6.0), yaw=YAW)
+    a, b = stream(gcs, 1.5, M.MAV_FRAME_BODY_NED, ACC_ONLY, acc=(1.0, 0.0, 0.0))
+    assert b.vy - a.vy > 0.6 and abs(b.vx - a.vx) < 0.4, (a, b)
+    # FORCE with an acceleration is refused with a STATUSTEXT
+    gcs.mav.set_position_target_local_ned_send(0, 1, 1, M.MAV_FRAME_LOCAL_NED,
+                                               ACC_ONLY | (1 << 9), 0, 0, 0, 0, 0, 0, 1.0, 0,
+                                               0, 0, 0)
+    assert gcs.wait("STATUSTEXT", 3, cond=lambda m: "force" in m.text) is not None
