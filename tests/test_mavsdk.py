@@ -445,3 +445,35 @@ def test_return_to_launch_lands_at_home():
         assert (await d.telemetry.landed_state()) == LandedState.ON_GROUND
 
     fly(scenario)
+
+
+def test_arm_the_moment_health_is_ok_and_set_home():
+    """The first script a MAVSDK user writes: arm as soon as ``health()`` has global position
+    and home OK (not waiting for is_armable). Then ``action.set_home`` moves home (PX4
+    DO_SET_HOME), HOME_POSITION follows, and the vehicle does not move."""
+    async def scenario(d: Drone):
+        await d.wait_for(d.telemetry.subscribe_health(),
+                         lambda h: h.is_global_position_ok and h.is_home_position_ok,
+                         30.0, "global position and home OK")
+        await d.action.arm()                    # raises ActionError if denied
+        await d.wait_for(d.telemetry.subscribe_armed(), lambda a: a, 5.0, "armed")
+        await d.action.disarm()
+        home = await d.home()
+        lat, lon, _ = geodetic_of(25.0, 5.0, 0.0, home)
+        before = await d.telemetry.position_velocity_ned()
+        await d.action.set_home(False, lat, lon, home.absolute_altitude_m + 3.0)
+        new = await d.wait_for(d.telemetry.subscribe_home(),
+                               lambda h: abs(h.latitude_deg - lat) < 1e-5, 10.0, "new home")
+        n, e, dd = ned_of(new.latitude_deg, new.longitude_deg, new.absolute_altitude_m, home)
+        assert (n, e, dd) == pytest.approx((25.0, 5.0, -3.0), abs=0.5), new
+        after = await d.telemetry.position_velocity_ned()
+        assert math.hypot(after.position.north_m - before.position.north_m,
+                          after.position.east_m - before.position.east_m) < 0.5
+        await d.action.set_home(True, 0.0, 0.0, 0.0)           # use the current position
+        back = await d.wait_for(d.telemetry.subscribe_home(),
+                                lambda h: abs(h.latitude_deg - lat) > 1e-5, 10.0, "home back")
+        n, e, _ = ned_of(back.latitude_deg, back.longitude_deg, back.absolute_altitude_m, home)
+        assert math.hypot(n, e) < 1.0
+
+    for _ in range(3):                  # three fresh starts
+        fly(scenario)

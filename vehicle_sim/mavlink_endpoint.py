@@ -399,13 +399,14 @@ class MavlinkEndpoint:
         if command == M.MAV_CMD_GET_HOME_POSITION:
             return self._request_message(link, (float(M.MAVLINK_MSG_ID_HOME_POSITION),)), ""
         if command == M.MAV_CMD_DO_SET_HOME:
-            return self._set_home(p, frame)
+            return self._set_home(p)
         return M.MAV_RESULT_UNSUPPORTED, ""
 
-    def _set_home(self, p: tuple, frame: int | None) -> tuple[int, str]:
+    def _set_home(self, p: tuple) -> tuple[int, str]:
         """DO_SET_HOME (179), as PX4: p1 = 1 the current position, else p5/p6/p7 (lat, lon,
-        alt AMSL, or above the current home in a relative COMMAND_INT frame) must all be
-        finite; p4 yaw (deg, NaN keeps it). No armed or landed check."""
+        alt) must all be finite; p4 yaw (deg, NaN keeps it). No armed or landed check. p7 is
+        AMSL whatever the COMMAND_INT frame: PX4 ignores the frame here, and MAVSDK's
+        ``action.set_home`` relies on that (it sends frame 3 with an AMSL altitude)."""
         c = self.commander
         yaw = math.radians(p[3]) if _finite(p[3]) else None
         if _finite(p[0]) and p[0] > 0.5:
@@ -418,8 +419,7 @@ class MavlinkEndpoint:
                 return M.MAV_RESULT_DENIED, "Set home: latitude, longitude and altitude needed"
             if not (-90 <= lat <= 90 and -180 <= lon <= 180):
                 return M.MAV_RESULT_DENIED, "Set home: latitude/longitude out of range"
-            ned = c.ned_of(lat, lon, self.telemetry().origin_alt_m)
-            ned[2] = self._alt_to_ned_down(alt, frame)
+            ned = c.ned_of(lat, lon, alt)
             res, text = c.set_home(ned, yaw)
         return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
 
