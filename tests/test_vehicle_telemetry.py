@@ -16,11 +16,12 @@ from pymavlink.dialects.v20 import common as M  # noqa: E402
 from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
 from vehicle_sim.commander import CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from vehicle_sim.mavlink_endpoint import MavlinkEndpoint  # noqa: E402
-from vehicle_sim.process import PX4_SITL_HOME, ProcessConfig, VehicleProcess  # noqa: E402
+from vehicle_sim.process import ProcessConfig, VehicleProcess  # noqa: E402
 from vehicle_sim.telemetry import Telemetry  # noqa: E402
 
 GPS = M.MAV_SYS_STATUS_SENSOR_GPS
 PREARM = M.MAV_SYS_STATUS_PREARM_CHECK
+PX4_SITL_HOME = (47.397742, 8.545594, 488.0)     # PX4_HOME_LAT/LON/ALT of PX4 SITL
 
 
 def make_vehicle(**kw) -> VehicleProcess:
@@ -169,8 +170,8 @@ def test_attitude_target_thrust_is_on_the_input_scale(vehicle):
 
 
 def test_default_home_is_px4_sitl_and_home_flag_sets_it():
-    assert ProcessConfig().home == (47.397742, 8.545594, 488.0)
-    assert _process_config(build_parser().parse_args([])).home == (47.397742, 8.545594, 488.0)
+    assert ProcessConfig().home == PX4_SITL_HOME
+    assert _process_config(build_parser().parse_args([])).home == PX4_SITL_HOME
     cfg = _process_config(build_parser().parse_args(["--home", "53.1467,8.1811,10"]))
     assert cfg.home == (53.1467, 8.1811, 10.0)
 
