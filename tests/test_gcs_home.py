@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -144,11 +145,15 @@ def test_fly_a_toml_plan_at_px4_sitl_home(px4_home_vehicle, tmp_path):
     out = run_gcs("fly", "missions/line_100m.toml", "--connect", url, "--timeout", "60",
                   "--tlog", str(tmp_path / "f.tlog"), "--summary-json", str(tmp_path / "s.json"))
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
-    assert "placing the plan at the vehicle's home (47.3977420, 8.5455940" in out.stdout
+    # Home is where the vehicle's estimate put it (PX4 sets home from the estimated position),
+    # within the estimator's error of the --home it was started at.
+    assert "placing the plan at the vehicle's home (47.39774" in out.stdout
     assert "no MIS_DIST_1WP param: using PX4's default 900 m" in out.stdout
     s = json.loads((tmp_path / "s.json").read_text())
     assert s["completed"] is True and s["placed_at_vehicle_home"] is True
-    assert s["vehicle_home"] == list(PX4_HOME) and s["plan_home"] == [53.1467, 8.1811, 10.0]
+    vh = tuple(s["vehicle_home"])
+    assert math.hypot(*ne(vh[0], vh[1], PX4_HOME)) < 1.0 and abs(vh[2] - PX4_HOME[2]) < 1.0
+    assert s["plan_home"] == [53.1467, 8.1811, 10.0]
     assert s["path_deviation_m"]["rms"] < 0.8
     out = run_gcs("download", "-o", str(tmp_path / "back.waypoints"), "--connect", url,
                   "--timeout", "60")
@@ -156,8 +161,8 @@ def test_fly_a_toml_plan_at_px4_sitl_home(px4_home_vehicle, tmp_path):
     pos = wpl_positions(tmp_path / "back.waypoints")
     assert [c for c, _, _ in pos] == [22, 16, 21]
     for _, lat, lon in pos:
-        assert math.hypot(*ne(lat, lon, PX4_HOME)) < 101.0     # near the vehicle's home
-    assert ne(pos[1][1], pos[1][2], PX4_HOME) == pytest.approx((100.0, 0.0), abs=0.05)
+        assert math.hypot(*ne(lat, lon, vh)) < 101.0     # near the vehicle's home
+    assert ne(pos[1][1], pos[1][2], vh) == pytest.approx((100.0, 0.0), abs=0.05)
 
 
 def test_keep_home_is_refused_by_mis_dist_1wp(px4_home_vehicle, tmp_path):
@@ -166,7 +171,10 @@ def test_keep_home_is_refused_by_mis_dist_1wp(px4_home_vehicle, tmp_path):
     assert out.returncode == 1, out.stdout + out.stderr
     assert "refused: the first waypoint" in out.stderr and "Traceback" not in out.stderr
     assert "(53.1467000, 8.1811000)" in out.stderr
-    assert "(47.3977420, 8.5455940, 488 m AMSL)" in out.stderr
+    # The vehicle's home, wherever it re-set itself after the last landing (as PX4 does).
+    m = re.search(r"the vehicle's home \(([-\d.]+), ([-\d.]+), ([-\d.]+) m AMSL\)", out.stderr)
+    assert m, out.stderr
+    assert math.hypot(*ne(float(m[1]), float(m[2]), PX4_HOME)) < 150.0
     out = run_gcs("upload", str(DATA / "qgc_square_orbit.plan"), "--connect",
                   px4_home_vehicle, "--timeout", "60")
     assert out.returncode == 1 and "farther than MIS_DIST_1WP 900 m" in out.stderr, \
