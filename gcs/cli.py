@@ -343,10 +343,12 @@ def cmd_fly(args) -> int:
 
 def _start_position(link: VehicleLink) -> tuple[float, float, float]:
     """Where the vehicle stands (NED m from home, on the ground): plans start there, as the
-    vehicle's own navigator starts a mission from where it is."""
+    vehicle's own navigator starts a mission from where it is. LOCAL_POSITION_NED is in the
+    vehicle's local frame, whose origin is not home once home has moved."""
     link.wait_until(lambda s: math.isfinite(s.local_ned[0]), wall_s=10.0,
                     what="LOCAL_POSITION_NED")
-    n, e, _ = link.state.local_ned
+    hn, he, _ = link.state.home_local_ned
+    n, e = link.state.local_ned[0] - hn, link.state.local_ned[1] - he
     if math.hypot(n, e) < 1.0:
         n, e = 0.0, 0.0                      # at home: plan from home exactly
     return (round(n, 2), round(e, 2), 0.0)

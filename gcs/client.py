@@ -100,6 +100,9 @@ class VehicleState:
     mission_state: int = 0
     reached: set = field(default_factory=set)
     home: tuple[float, float, float] | None = None
+    # home in the vehicle's local NED frame (HOME_POSITION x/y/z, m): the local origin stays
+    # where the vehicle started while home moves (re-set at arming, DO_SET_HOME), as in PX4
+    home_local_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
     texts: deque = field(default_factory=lambda: deque(maxlen=200))
     speed_factor: float = 1.0            # vehicle seconds per wall second (measured)
 
@@ -269,6 +272,8 @@ class VehicleLink:
             s.reached.add(msg.seq)
         elif t == "HOME_POSITION":
             s.home = (msg.latitude / 1e7, msg.longitude / 1e7, msg.altitude / 1000.0)
+            if all(math.isfinite(v) for v in (msg.x, msg.y, msg.z)):
+                s.home_local_ned = (float(msg.x), float(msg.y), float(msg.z))
         elif t == "STATUSTEXT":
             s.texts.append(msg.text)
 

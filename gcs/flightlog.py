@@ -299,6 +299,7 @@ class FlightLog:
     offboard_setpoints: list[OffboardSetpoint] = field(default_factory=list)
     gcs_commands: list[GcsCommand] = field(default_factory=list)
     home: tuple[float, float, float] | None = None
+    home_local_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)   # home in the local frame
     truncated: bool = False
     n_records: int = 0
     n_bad: int = 0
@@ -537,7 +538,8 @@ class _Builder:
                 self._event(t, "true", row)
         elif mid == M.MAVLINK_MSG_ID_HOME_POSITION:
             home = (msg.latitude * 1e-7, msg.longitude * 1e-7, msg.altitude * 1e-3)
-            self._event(t, "home", home)
+            xyz = (msg.x, msg.y, msg.z)
+            self._event(t, "home", (home, xyz if all(map(math.isfinite, xyz)) else (0., 0., 0.)))
         elif mid == M.MAVLINK_MSG_ID_HEARTBEAT:
             if msg.type in (M.MAV_TYPE_GCS, M.MAV_TYPE_ONBOARD_CONTROLLER) or \
                     msg.autopilot == M.MAV_AUTOPILOT_INVALID:
@@ -636,8 +638,8 @@ class _Builder:
             return float(vt[a] + f * (vt[order] - vt[a]))
 
         chunks: dict[int, int] = {}
-        home_at_arm: tuple[float, float, float] | None = None
-        first_home: tuple[float, float, float] | None = None
+        home_at_arm: tuple | None = None            # ((lat, lon, alt), (x, y, z) local)
+        first_home: tuple | None = None
         armed_seen = False
         for order, t_log, name, row in self.untimed:
             t = vclock(order, t_log)
@@ -664,7 +666,9 @@ class _Builder:
                 if name == "hb" and row[0]:
                     armed_seen = True
                 self.rows.setdefault(name, []).append((t, *row))
-        log.home = home_at_arm or first_home
+        chosen = home_at_arm or first_home
+        if chosen is not None:
+            log.home, log.home_local_ned = chosen[0], tuple(float(v) for v in chosen[1])
         if self.upload_done is not None:  # log ended before the vehicle answered
             self.accepted = self.upload_done
         if self.accepted is not None:
@@ -681,11 +685,14 @@ class _Builder:
             return a[order]
 
         a = arr("est", 7)
-        log.est_t_s, log.est_pos_ned, log.est_vel_ned = a[:, 0], a[:, 1:4], a[:, 4:7]
+        # The vehicle's local frame keeps its origin where it started while home moves:
+        # positions are referred to home here, as the ground truth and the plan are.
+        shift = np.asarray(log.home_local_ned, dtype=float)
+        log.est_t_s, log.est_pos_ned, log.est_vel_ned = a[:, 0], a[:, 1:4] - shift, a[:, 4:7]
         a = arr("att", 4)
         log.att_t_s, log.euler = a[:, 0], a[:, 1:4]
         a = arr("sd", 12)
-        log.sd_t_s, log.sd_pos_ned, log.sd_vel_ned = a[:, 0], a[:, 1:4], a[:, 4:7]
+        log.sd_t_s, log.sd_pos_ned, log.sd_vel_ned = a[:, 0], a[:, 1:4] - shift, a[:, 4:7]
         log.sd_acc_ned, log.sd_yaw, log.sd_yaw_rate = a[:, 7:10], a[:, 10], a[:, 11]
         a = arr("att_target", 6)
         log.att_target_t_s, log.thrust = a[:, 0], a[:, 5]

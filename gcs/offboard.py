@@ -1,6 +1,6 @@
 """Offboard streaming: the ground station runs the same trajectory generator as the vehicle and
 streams its desired state S_d (position, velocity, acceleration, yaw, yaw rate; NED metres
-relative to home) as SET_POSITION_TARGET_LOCAL_NED.
+relative to home, sent in the vehicle's local frame) as SET_POSITION_TARGET_LOCAL_NED.
 
 The trajectory is paced by the vehicle's clock (the time_boot_ms of its telemetry, extrapolated
 with the measured speed factor), so a flight against a simulator running at --speed 10 is the
@@ -36,6 +36,9 @@ class OffboardStreamer:
         self.link = link
         self.trajectory = trajectory
         self.rate_hz = rate_hz
+        # the trajectory is NED from home; SET_POSITION_TARGET_LOCAL_NED is in the vehicle's
+        # local frame, where home sits at HOME_POSITION x/y/z
+        self.home_local_ned = np.array(link.state.home_local_ned, dtype=float)
         self.t0_vehicle: float | None = None
         self.sent = 0
         self.samples: list[tuple[float, float]] = []      # (vehicle time, trajectory time)
@@ -70,7 +73,7 @@ class OffboardStreamer:
     def send_once(self) -> None:
         t = self.elapsed_s
         sd = self.trajectory.sample(np.array([t]))
-        p, v, a = sd.pos_ned[0], sd.vel_ned[0], sd.acc_ned[0]
+        p, v, a = sd.pos_ned[0] + self.home_local_ned, sd.vel_ned[0], sd.acc_ned[0]
         vt = self.link.vehicle_now()
         self.link.send(self.link.mav.set_position_target_local_ned_encode(
             int(vt * 1000) & 0xFFFFFFFF, self.link.target_sysid, 1, M.MAV_FRAME_LOCAL_NED,
