@@ -65,6 +65,12 @@ Behaviour per command (decisions where MAVLink leaves room):
   DO_SET_ROI_LOCATION / DO_SET_ROI (p1 == 3 or a position given; p1 == 0 without position
   clears) / DO_SET_ROI_NONE: while a ROI is set the nose points at it from the desired
   position on lines, arcs, circles and holds (overrides waypoint and CONDITION_YAW yaw).
+* NAV_LOITER_TO_ALT: flown as a stopping waypoint (the radius is for fixed wings).
+* Camera / gimbal / servo / gripper / winch / marker items (``PAYLOAD_COMMANDS``, every DO
+  item PX4 accepts for a multicopter): DO items for the navigator; the vehicle drives its
+  simulated camera and gimbal with them (``vehicle_sim.camera``, ``vehicle_sim.gimbal``).
+  Their params are not checked (PX4 stores them as they come); the components ignore values
+  they cannot use.  VTOL items are refused (UNSUPPORTED): this vehicle is no VTOL.
 * End of the mission without land / RTL: hold at the last position, ``finished``.
 
 Acceptance gates (online only): stopping waypoints and takeoffs complete when the
@@ -110,6 +116,9 @@ __all__ = [
     "MAV_CMD_DO_SET_ROI_LOCATION",
     "MAV_CMD_DO_SET_ROI_NONE",
     "MAV_CMD_DO_SET_ROI",
+    "MAV_CMD_NAV_LOITER_TO_ALT",
+    "MAV_CMD_CONDITION_GATE",
+    "PAYLOAD_COMMANDS",
     "SUPPORTED_COMMANDS",
     "SUPPORTED_FRAMES",
     "NAV_COMMANDS",
@@ -150,6 +159,46 @@ MAV_CMD_DO_CHANGE_SPEED = 178
 MAV_CMD_DO_SET_ROI_LOCATION = 195
 MAV_CMD_DO_SET_ROI_NONE = 197
 MAV_CMD_DO_SET_ROI = 201
+MAV_CMD_NAV_LOITER_TO_ALT = 31
+MAV_CMD_CONDITION_GATE = 4501
+
+#: Camera, gimbal, servo, gripper, winch and marker items.  PX4 accepts all of them for a
+#: multicopter (src/modules/mavlink/mavlink_mission.cpp parse_mavlink_mission_item and
+#: navigator/MissionFeasibility/FeasibilityChecker.cpp checkMissionItemValidity).  The
+#: navigator passes them like any DO item ("current" + "reached" at the start of the next
+#: leg); the vehicle hands the camera and gimbal items to ``vehicle_sim.camera`` /
+#: ``vehicle_sim.gimbal``.  Servo, actuator, gripper, winch, DO_SET_HOME, DO_LAND_START,
+#: camera mode/zoom/focus/source and ROI_WPNEXT_OFFSET have no simulated effect.
+PAYLOAD_COMMANDS: frozenset[int] = frozenset(
+    {
+        179,    # DO_SET_HOME (accepted; home stays where it is in this simulator)
+        183,    # DO_SET_SERVO
+        187,    # DO_SET_ACTUATOR
+        189,    # DO_LAND_START
+        196,    # DO_SET_ROI_WPNEXT_OFFSET
+        200,    # DO_CONTROL_VIDEO
+        203,    # DO_DIGICAM_CONTROL
+        204,    # DO_MOUNT_CONFIGURE
+        205,    # DO_MOUNT_CONTROL
+        206,    # DO_SET_CAM_TRIGG_DIST
+        211,    # DO_GRIPPER
+        214,    # DO_SET_CAM_TRIGG_INTERVAL
+        260,    # OBLIQUE_SURVEY
+        530,    # SET_CAMERA_MODE
+        531,    # SET_CAMERA_ZOOM
+        532,    # SET_CAMERA_FOCUS
+        534,    # SET_CAMERA_SOURCE
+        1000,   # DO_GIMBAL_MANAGER_PITCHYAW
+        1001,   # DO_GIMBAL_MANAGER_CONFIGURE
+        2000,   # IMAGE_START_CAPTURE
+        2001,   # IMAGE_STOP_CAPTURE
+        2003,   # DO_TRIGGER_CONTROL
+        2500,   # VIDEO_START_CAPTURE
+        2501,   # VIDEO_STOP_CAPTURE
+        42600,  # DO_WINCH
+        MAV_CMD_CONDITION_GATE,  # a fixed-wing gate: passed at once by a multicopter
+    }
+)
 
 NAV_COMMANDS: frozenset[int] = frozenset(
     {
@@ -162,9 +211,10 @@ NAV_COMMANDS: frozenset[int] = frozenset(
         MAV_CMD_NAV_TAKEOFF,
         MAV_CMD_NAV_ARC_WAYPOINT,
         MAV_CMD_NAV_DELAY,
+        MAV_CMD_NAV_LOITER_TO_ALT,
     }
 )
-SUPPORTED_COMMANDS: frozenset[int] = NAV_COMMANDS | {
+SUPPORTED_COMMANDS: frozenset[int] = NAV_COMMANDS | PAYLOAD_COMMANDS | {
     MAV_CMD_CONDITION_YAW,
     MAV_CMD_DO_JUMP,
     MAV_CMD_DO_CHANGE_SPEED,
@@ -192,6 +242,7 @@ _POSITION_COMMANDS = frozenset(
         MAV_CMD_NAV_LAND,
         MAV_CMD_NAV_ARC_WAYPOINT,
         MAV_CMD_DO_SET_ROI_LOCATION,
+        MAV_CMD_NAV_LOITER_TO_ALT,
     }
 )
 
@@ -383,6 +434,7 @@ def _item_issues(it: MissionItem, n_items: int) -> list[MissionIssue]:
                 bad(6, "longitude out of range")
         if math.isnan(it.alt_m) and cmd in (
             MAV_CMD_NAV_WAYPOINT,
+            MAV_CMD_NAV_LOITER_TO_ALT,
             MAV_CMD_NAV_ARC_WAYPOINT,
             MAV_CMD_DO_SET_ROI_LOCATION,
             MAV_CMD_DO_SET_ROI,
@@ -741,6 +793,16 @@ class _Planner:
                     _Step(seq, [self._hold(cur, target, it.param1)], post_events=reached),
                 ]
             return [_Step(seq, segs, post_events=reached, gate=gate)]
+
+        if cmd == MAV_CMD_NAV_LOITER_TO_ALT:
+            # a multicopter flies it as a stopping waypoint (the loiter radius is for
+            # fixed wings); PX4's p4 here is the exit cross-track flag, not a yaw
+            target = self._to_ned(it, pos)
+            segs = tj.corner_leg_segments(
+                pos, target, None, v_in, self._limits(cur), s.ramp, s.t_alter_s, s.t_alter_s,
+                cur.yaw, self._roi_ne(cur),
+            )
+            return [_Step(seq, segs, post_events=reached, gate=(target, self._acc()))]
 
         if cmd == MAV_CMD_NAV_TAKEOFF:
             self._apply_item_yaw(it, cur)
