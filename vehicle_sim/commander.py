@@ -285,6 +285,10 @@ class Commander:
         self.status: VehicleStatus | None = None
         self.failsafe: str | None = None
         self._rate_target: list[float] | None = None
+        # mission feasibility (mission_checks.check_mission, set by the vehicle):
+        # (items, status, fence) -> the reasons the mission cannot be flown ([] = feasible)
+        self.mission_checker: Callable[[list, VehicleStatus | None, Callable | None],
+                                       list[str]] | None = None
 
     # ------------------------------------------------------------------ helpers
     def _say(self, text: str, severity: int = 6) -> None:
@@ -350,6 +354,9 @@ class Commander:
                 return CommandResult.DENIED, "Arming denied: battery critically low"
             if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
                 return CommandResult.DENIED, "Arming denied: no offboard setpoints"
+            why = self._arm_mission_check()
+            if why:
+                return CommandResult.DENIED, why
         self.armed = True
         self.armed_since_s = self._now()
         self.failsafe = None
@@ -362,6 +369,13 @@ class Commander:
         elif self.mode == Mode.MISSION:
             self._start_mission_navigation()
         return CommandResult.ACCEPTED, ""
+
+    def _arm_mission_check(self) -> str:
+        """PX4 refuses to arm in Mission mode while the mission is infeasible."""
+        if self.mode != Mode.MISSION:
+            return ""
+        errors = self.mission_feasibility()
+        return errors[0] if errors else ""
 
     def disarm(self, force: bool = False) -> tuple[CommandResult, str]:
         if not self.armed:
@@ -400,6 +414,9 @@ class Commander:
         if mode == Mode.MISSION:
             if not self.mission_items:
                 return CommandResult.TEMPORARILY_REJECTED, "Mission: no mission stored"
+            errors = self.mission_feasibility()
+            if errors:
+                return CommandResult.DENIED, errors[0]
             self.mode = Mode.MISSION
             if self.armed:
                 self._start_mission_navigation()
@@ -619,6 +636,16 @@ class Commander:
                 self.mode = Mode.HOLD
                 self._hold_here()
         self.events.append(Event("mission_current", seq=0))
+        for why in self.mission_feasibility():        # as PX4: stored, but reported
+            self._say(why, 2)
+
+    def mission_feasibility(self) -> list[str]:
+        """Why the stored mission cannot be flown from where the vehicle is ([]: it can, or
+        no ``mission_checker``); checked at upload and before Mission mode starts, as PX4."""
+        if self.mission_checker is None or not self.mission_items:
+            return []
+        fence = self._fence_violated if self._nav().gf_action != 0 else None
+        return self.mission_checker(self.mission_items, self.status, fence)
 
     def set_mission_current(self, seq: int) -> bool:
         if not (0 <= seq < max(1, len(self.mission_items))):
@@ -634,6 +661,9 @@ class Commander:
     def start_mission(self, first: int | None = None) -> tuple[CommandResult, str]:
         if not self.mission_items:
             return CommandResult.DENIED, "Mission: no mission stored"
+        errors = self.mission_feasibility()
+        if errors:
+            return CommandResult.DENIED, errors[0]
         if first is not None and 0 <= first < len(self.mission_items):
             self.mission_current = first
         elif self.mission_state == MissionState.COMPLETE:

@@ -65,6 +65,7 @@ DEFAULT_RATES_HZ = {
     "HOME_POSITION": 0.5, "EXTENDED_SYS_STATE": 2.0, "BATTERY_STATUS": 1.0, "ALTITUDE": 5.0,
     "VFR_HUD": 4.0, "POSITION_TARGET_LOCAL_NED": 10.0, "MISSION_CURRENT": 1.0,
     "HIL_STATE_QUATERNION": 0.0, "TIMESYNC": 0.0, "ATTITUDE_TARGET": 10.0,
+    "GIMBAL_DEVICE_ATTITUDE_STATUS": 5.0, "GIMBAL_MANAGER_STATUS": 1.0,
 }
 STREAM_IDS = {name: getattr(M, f"MAVLINK_MSG_ID_{name}") for name in DEFAULT_RATES_HZ}
 STREAM_NAMES = {v: k for k, v in STREAM_IDS.items()}
@@ -156,6 +157,8 @@ class MavlinkEndpoint:
         self.rx_bad = 0
         self.last_mission_current: tuple | None = None
         self.offboard_count = 0
+        # (command, params 1..7) -> handled? : the simulated camera and gimbal (process)
+        self.payload_command: Callable[[int, tuple], bool] | None = None
 
     # ------------------------------------------------------------------ I/O
     def fileno_list(self) -> list[socket.socket]:
@@ -374,6 +377,8 @@ class MavlinkEndpoint:
         if command == M.MAV_CMD_GET_HOME_POSITION:
             self._send(link, self._msg("HOME_POSITION", self.telemetry()))
             return M.MAV_RESULT_ACCEPTED, ""
+        if self.payload_command is not None and self.payload_command(command, p):
+            return M.MAV_RESULT_ACCEPTED, ""
         return M.MAV_RESULT_UNSUPPORTED, ""
 
     def _request_message(self, link: Link, p: tuple) -> int:
@@ -414,6 +419,16 @@ class MavlinkEndpoint:
         return self.mav.autopilot_version_encode(
             CAPABILITIES, FLIGHT_SW_VERSION, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0x26ac, 0x11,
             self.uid)
+
+    def camera_shot(self, t_s: float, lat_deg: float, lon_deg: float, alt_amsl_m: float,
+                    rel_alt_m: float, q: tuple, index: int) -> None:
+        """One image of the simulated camera: CAMERA_TRIGGER and CAMERA_IMAGE_CAPTURED, both
+        from the autopilot component, as PX4 sends them (camera_trigger / camera_capture)."""
+        self.broadcast(self.mav.camera_trigger_encode(int(t_s * 1e6), index))
+        self.broadcast(self.mav.camera_image_captured_encode(
+            int(t_s * 1000) & 0xFFFFFFFF, 0, 1, int(round(lat_deg * 1e7)),
+            int(round(lon_deg * 1e7)), int(round(alt_amsl_m * 1000)),
+            int(round(rel_alt_m * 1000)), [float(v) for v in q], index, 1, b""))
 
     def statustext(self, text: str, severity: int = M.MAV_SEVERITY_INFO) -> None:
         data = text.encode("ascii", "replace")[:50]
@@ -484,6 +499,8 @@ class MavlinkEndpoint:
 
     def _on_mission_item_int(self, link: Link, msg, peer: Peer) -> None:
         scale = 1e4 if msg.frame == M.MAV_FRAME_LOCAL_NED else 1e7   # spec: local x/y * 1e4
+        if msg.frame == M.MAV_FRAME_MISSION:
+            scale = 1.0         # PX4: x / y of a MISSION-frame item are plain numbers (p5, p6)
         self._mission_item(link, msg, peer, msg.x / scale, msg.y / scale)
 
     def _on_mission_item(self, link: Link, msg, peer: Peer) -> None:
@@ -542,6 +559,8 @@ class MavlinkEndpoint:
         current = 1 if (mission_type == 0 and it.seq == self.commander.mission_current) else 0
         if as_int:
             scale = 1e4 if it.frame == M.MAV_FRAME_LOCAL_NED else 1e7
+            if it.frame == M.MAV_FRAME_MISSION:
+                scale = 1.0
             x = int(round(it.lat_deg * scale)) if _finite(it.lat_deg) else 0
             y = int(round(it.lon_deg * scale)) if _finite(it.lon_deg) else 0
             return self.mav.mission_item_int_encode(
@@ -817,6 +836,23 @@ class MavlinkEndpoint:
                 int(v[1] * 100), int(v[2] * 100), 0, 0, 0, 0, -1000)
         if name == "TIMESYNC":
             return mav.timesync_encode(0, int(tel.time_s * 1e9))
+        if name == "GIMBAL_DEVICE_ATTITUDE_STATUS":
+            # PX4 (autopilot-driven gimbal, device id 1): roll / pitch locked to the horizon,
+            # yaw in the vehicle frame unless locked to north
+            flags = (M.GIMBAL_DEVICE_FLAGS_ROLL_LOCK | M.GIMBAL_DEVICE_FLAGS_PITCH_LOCK
+                     | M.GIMBAL_DEVICE_FLAGS_YAW_IN_VEHICLE_FRAME)
+            if tel.gimbal_yaw_lock:
+                flags |= M.GIMBAL_DEVICE_FLAGS_YAW_LOCK
+            r = tel.gimbal_rates_radps
+            return mav.gimbal_device_attitude_status_encode(
+                0, 0, tb, flags, [float(v) for v in tel.gimbal_q], float(r[0]), float(r[1]),
+                float(r[2]), 0, float(tel.euler_rad[2]), float("nan"), 1)
+        if name == "GIMBAL_MANAGER_STATUS":
+            flags = M.GIMBAL_MANAGER_FLAGS_ROLL_LOCK | M.GIMBAL_MANAGER_FLAGS_PITCH_LOCK
+            if tel.gimbal_yaw_lock:
+                flags |= M.GIMBAL_MANAGER_FLAGS_YAW_LOCK
+            sysid, compid = tel.gimbal_primary_control
+            return mav.gimbal_manager_status_encode(tb, flags, 1, sysid, compid, 0, 0)
         return None
 
     def close(self) -> None:

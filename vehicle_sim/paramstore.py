@@ -225,6 +225,8 @@ _UNSORTED: tuple[ParamDef, ...] = (
           "nav.rtl_return_alt_m"),
     _real("NAV_ACC_RAD", 0.5, 0.05, 200.0, "m", "Waypoint acceptance radius",
           "nav.acceptance_radius_m"),
+    _real("MIS_DIST_1WP", 900.0, 0.0, 10000.0, "m",
+          "Mission feasibility: maximal horizontal distance to the first waypoint; 0: off"),
     _real("MPC_XY_CRUISE", 5.0, 0.1, 20.0, "m/s", "Horizontal cruise speed v_cr",
           "nav.v_cr_mps"),
     _real("MPC_Z_V_AUTO_UP", 2.0, 0.1, 8.0, "m/s", "Automatic climb rate", "nav.climb_rate_mps"),

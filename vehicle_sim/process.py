@@ -23,12 +23,15 @@ from pathlib import Path
 import numpy as np
 
 from .battery import Battery, rotor_power_w
+from .camera import Camera
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
 from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
 from .estimation import euler_to_quat
 from .geo import ned_to_geodetic_fast
+from .gimbal import Gimbal
 from .mavlink_endpoint import Link, MavlinkEndpoint
 from .mission import MissionItem
+from .mission_checks import FeasibilitySettings, check_mission
 from .params import GRAVITY_MPS2, WindParams
 from .paramstore import ParamStore
 from .telemetry import Telemetry
@@ -88,6 +91,9 @@ class VehicleProcess:
                                seed=cfg.seed, home=cfg.home)
         self.battery = Battery(**self.params.battery_settings())
         self.commander = Commander(cfg.home, self.nav_settings, self._make_navigator)
+        self.commander.mission_checker = self._check_mission
+        self.camera = Camera()
+        self.gimbal = Gimbal()
         self.missions: dict[int, list[MissionItem]] = {0: [], 1: [], 2: []}
         self._load_missions()
         self.params.on_change(self._param_changed)
@@ -95,6 +101,7 @@ class VehicleProcess:
         self.endpoint = MavlinkEndpoint(links, self.sysid, self.commander, self.params,
                                         self.telemetry, self._store_mission, self.missions,
                                         log=self.log)
+        self.endpoint.payload_command = self._payload_params
         self._apply_missions()
         self.last_sd = np.zeros(11)
         self._tel: Telemetry | None = None
@@ -133,6 +140,16 @@ class VehicleProcess:
         from .mission import MissionNavigator
 
         return MissionNavigator(items, home[0], home[1], home[2], settings.navigator_settings())
+
+    def _check_mission(self, items: list, status: VehicleStatus | None, fence) -> list[str]:
+        """Mission feasibility (``mission_checks``) with the current params and home."""
+        g = self.params.get
+        s = FeasibilitySettings(dist_1wp_m=float(g("MIS_DIST_1WP")),
+                                acceptance_radius_m=float(g("NAV_ACC_RAD")),
+                                takeoff_alt_m=float(g("MIS_TAKEOFF_ALT")))
+        pos = status.pos_ned if status is not None else None
+        landed = status.on_ground if status is not None else True
+        return check_mission(items, tuple(self.commander.home), s, pos, landed, fence).errors
 
     def _param_changed(self, name: str, value) -> None:
         self._nav_cache = None
@@ -240,6 +257,7 @@ class VehicleProcess:
             self.commander.battery_warned = 0
         self.last_sd = rows[-1]
         c.status = self.status()          # commands between blocks see the state after it
+        self._update_payload()
         self._forward_events()
         self._announce_state_change()
 
@@ -259,8 +277,34 @@ class VehicleProcess:
                 self.log(ev.text)
             elif ev.kind == "mission_reached":
                 ep.broadcast(ep.mav.mission_item_reached_encode(ev.seq))
+                self.payload_command(self.commander.mission_items, ev.seq)
             elif ev.kind in ("mission_current", "mission_finished"):
                 ep.send_mission_current()
+
+    def payload_command(self, items: list, seq: int) -> None:
+        """Hand a reached camera / gimbal mission item to the simulated camera or gimbal."""
+        if not 0 <= seq < len(items):
+            return
+        it = items[seq]
+        self._payload_params(it.command, (it.param1, it.param2, it.param3, it.param4,
+                                          it.lat_deg, it.lon_deg, it.alt_m))
+
+    def _payload_params(self, cmd: int, p: tuple) -> bool:
+        """A camera / gimbal command (params 1..7) now; False if it is neither."""
+        t = self.core.t_s
+        return self.camera.command(cmd, p, t) or self.gimbal.command(cmd, p, t)
+
+    def _update_payload(self) -> None:
+        """Advance camera and gimbal to the end of the block; send the shots taken."""
+        core = self.core
+        self.gimbal.update(core.t_s, float(core.euler()[2]))
+        shots = self.camera.update(core.t_s, core.position_ned(), tuple(core.quaternion()))
+        h = core.home_rad
+        for sh in shots:
+            lat, lon, alt = ned_to_geodetic_fast(sh.pos_ned[0], sh.pos_ned[1], sh.pos_ned[2],
+                                                 h[0], h[1], h[2])
+            self.endpoint.camera_shot(sh.t_s, math.degrees(lat), math.degrees(lon), alt,
+                                      -float(sh.pos_ned[2]), sh.q, sh.index)
 
     def telemetry(self) -> Telemetry:
         """The snapshot the endpoint formats; rebuilt at most once per simulation step."""
@@ -298,6 +342,10 @@ class VehicleProcess:
             home_lat_deg=home[0], home_lon_deg=home[1], home_alt_m=home[2],
             mission_seq=c.mission_current, mission_total=len(self.missions[0]),
             mission_state=int(c.mission_state))
+        tel.gimbal_q = self.gimbal.attitude_q()
+        tel.gimbal_rates_radps = self.gimbal.rates_radps.copy()
+        tel.gimbal_yaw_lock = self.gimbal.yaw_lock
+        tel.gimbal_primary_control = self.gimbal.primary_control
         if fix is not None:
             tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = fix.lat_deg, fix.lon_deg, fix.alt_m
             tel.gps_vel_ned_mps = fix.vel_ned_mps

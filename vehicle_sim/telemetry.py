@@ -69,3 +69,8 @@ class Telemetry:
     mission_seq: int = 0
     mission_total: int = 0
     mission_state: int = 1
+    # simulated gimbal: (roll, pitch, yaw relative to the vehicle) as a quaternion (w, x, y, z)
+    gimbal_q: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
+    gimbal_rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    gimbal_yaw_lock: bool = False
+    gimbal_primary_control: tuple[int, int] = (0, 0)
