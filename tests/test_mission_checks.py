@@ -1,0 +1,212 @@
+"""Mission feasibility on the vehicle, as PX4's (issue 7): a plan made for another home, items
+below the ground or outside the fence, a senseless takeoff altitude. Unit tests of
+``vehicle_sim.mission_checks`` and a loopback flight of the vehicle process: the upload is
+accepted (as PX4), the reason is sent as STATUSTEXT, and the mission does not start."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+from vehicle_harness import Gcs, vehicle_process
+
+from vehicle_sim.geo import ned_to_geodetic
+from vehicle_sim.mission import (
+    MAV_CMD_NAV_LAND,
+    MAV_CMD_NAV_TAKEOFF,
+    MAV_CMD_NAV_WAYPOINT,
+    MAV_FRAME_GLOBAL,
+    MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    MissionItem,
+)
+from vehicle_sim.mission_checks import FeasibilitySettings, check_mission
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+M = mavutil.mavlink
+NAN = float("nan")
+ZURICH = (47.397742, 8.545594, 488.0)      # the README's --home example (PX4 SITL's home)
+OLDENBURG = (53.1467, 8.1811, 10.0)
+
+
+def item(seq, cmd, home, n=0.0, e=0.0, alt=10.0, frame=MAV_FRAME_GLOBAL_RELATIVE_ALT):
+    lat, lon, _ = ned_to_geodetic(n, e, 0.0, *home)
+    return MissionItem(seq, cmd, frame, 0.0, 0.0, 0.0, NAN, lat, lon, alt)
+
+
+def plan(home, alts=(10.0, 12.0)):
+    """takeoff, two waypoints 30 m out, land: made for ``home``."""
+    return [item(0, MAV_CMD_NAV_TAKEOFF, home, alt=alts[0]),
+            item(1, MAV_CMD_NAV_WAYPOINT, home, 30.0, 0.0, alts[1]),
+            item(2, MAV_CMD_NAV_WAYPOINT, home, 30.0, 30.0, alts[1]),
+            item(3, MAV_CMD_NAV_LAND, home, 30.0, 30.0, 0.0)]
+
+
+def test_a_plan_for_this_home_is_feasible():
+    res = check_mission(plan(ZURICH), ZURICH)
+    assert res.ok and res.errors == [] and res.reason == ""
+    assert check_mission([], ZURICH).ok
+
+
+def test_first_waypoint_too_far_from_another_home():
+    res = check_mission(plan(OLDENBURG), ZURICH)
+    assert not res.ok
+    assert res.reason.startswith("First waypoint too far away: ")
+    dist_m = int(res.reason.split(": ")[1].split("m")[0])
+    assert 600_000 < dist_m < 700_000 and res.reason.endswith(", 900 max")
+    # MIS_DIST_1WP is the limit; 0 switches the check off (as PX4)
+    # (the first item with a position counts, a takeoff too, as PX4's item_contains_position)
+    near = [item(0, MAV_CMD_NAV_WAYPOINT, ZURICH, 500.5, 0.0, 12.0),
+            item(1, MAV_CMD_NAV_LAND, ZURICH, 500.5, 0.0, 0.0)]
+    assert check_mission(near, ZURICH).ok
+    assert "First waypoint too far away: 500m, 400 max" in check_mission(
+        near, ZURICH, FeasibilitySettings(dist_1wp_m=400.0)).errors
+    far_ok = check_mission(plan(OLDENBURG), ZURICH, FeasibilitySettings(dist_1wp_m=0.0))
+    assert not any("First waypoint" in e for e in far_ok.errors)
+    # measured from the vehicle (newer PX4): far from home but close to the vehicle is fine
+    assert check_mission(near, ZURICH, FeasibilitySettings(dist_1wp_m=400.0),
+                         position_ned=np.array([450.0, 0.0, -10.0]), landed=False).ok
+
+
+def test_items_below_the_ground_are_refused():
+    # the issue's case: a plan with AMSL altitudes of a home 478 m lower, and one 32 km below
+    low = plan(ZURICH)
+    low[1] = item(1, MAV_CMD_NAV_WAYPOINT, ZURICH, 30.0, 0.0, 20.0, frame=MAV_FRAME_GLOBAL)
+    low[2] = item(2, MAV_CMD_NAV_WAYPOINT, ZURICH, 30.0, 30.0, -32_000.0)
+    res = check_mission(low, ZURICH)
+    assert res.errors == ["Mission rejected: Waypoint 2 below home (-468 m)",
+                          "Mission rejected: Waypoint 3 below home (-32000 m)"]
+    # the land item's altitude is not flown (the descent ends on the ground): no error
+    land_low = plan(ZURICH)
+    land_low[3] = item(3, MAV_CMD_NAV_LAND, ZURICH, 30.0, 30.0, -5.0)
+    assert check_mission(land_low, ZURICH).ok
+
+
+def test_takeoff_altitude_and_order():
+    # NAV_ACC_RAD 2 m: a 2.5 m takeoff is reached before the vehicle is 1 m up (PX4's rule)
+    s = FeasibilitySettings(acceptance_radius_m=2.0)
+    assert check_mission(plan(ZURICH, alts=(10.0, 12.0)), ZURICH, s).ok
+    low = check_mission(plan(ZURICH, alts=(2.5, 12.0)), ZURICH, s)
+    assert low.errors == ["Mission rejected: Takeoff altitude too low! (2.5 m)"]
+    # 0 / NaN mean MIS_TAKEOFF_ALT in this simulator
+    dflt = plan(ZURICH, alts=(0.0, 12.0))
+    assert check_mission(dflt, ZURICH, FeasibilitySettings(takeoff_alt_m=10.0)).ok
+    assert not check_mission(dflt, ZURICH, FeasibilitySettings(takeoff_alt_m=1.0)).ok
+    # AMSL takeoff altitude below home
+    amsl = plan(ZURICH)
+    amsl[0] = item(0, MAV_CMD_NAV_TAKEOFF, ZURICH, alt=400.0, frame=MAV_FRAME_GLOBAL)
+    assert check_mission(amsl, ZURICH).reason.startswith("Mission rejected: Takeoff altitude")
+    late = [item(0, MAV_CMD_NAV_WAYPOINT, ZURICH, 30.0, 0.0, 12.0),
+            item(1, MAV_CMD_NAV_TAKEOFF, ZURICH, alt=10.0)]
+    assert "Mission rejected: takeoff not first waypoint item" in check_mission(
+        late, ZURICH).errors
+    lands = [item(0, MAV_CMD_NAV_LAND, ZURICH, alt=0.0)]
+    assert check_mission(lands, ZURICH, landed=True).errors == [
+        "Mission rejected: starts with landing"]
+    assert check_mission(lands, ZURICH, landed=False).ok
+
+
+def test_items_outside_the_fence():
+    def fence(pos):
+        return "maximum distance from home" if math.hypot(pos[0], pos[1]) > 35.0 else None
+
+    res = check_mission(plan(ZURICH), ZURICH, fence=fence)
+    assert res.errors == ["Geofence violation for waypoint 3",
+                          "Geofence violation for waypoint 4"]
+    assert check_mission(plan(ZURICH), ZURICH, fence=lambda p: None).ok
+
+
+def test_takeoff_land_requirement():
+    no_land = plan(ZURICH)[:3]
+    assert check_mission(no_land, ZURICH, FeasibilitySettings(takeoff_land_req=0)).ok
+    assert check_mission(no_land, ZURICH, FeasibilitySettings(takeoff_land_req=2)).errors == [
+        "Mission rejected: Landing waypoint/pattern required."]
+    assert check_mission(no_land, ZURICH, FeasibilitySettings(takeoff_land_req=4)).errors == [
+        "Mission rejected: Add Landing item or remove Takeoff."]
+    assert check_mission(plan(ZURICH), ZURICH, FeasibilitySettings(takeoff_land_req=3)).ok
+
+
+# ---------------------------------------------------------------------------- loopback
+LAT, LON, ALT = ZURICH
+DLAT = 1.0 / 111_250.0
+DLON = DLAT / math.cos(math.radians(LAT))
+
+
+def _upload(gcs, items):
+    """items: (frame, cmd, p1..p4, lat, lon, alt); returns the MISSION_ACK type."""
+    gcs.mav.mission_count_send(1, 1, len(items), 0)
+    while True:
+        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
+        assert m is not None, "upload stalled"
+        if m.get_type() == "MISSION_ACK":
+            return m.type
+        fr, cmd, p1, p2, p3, p4, lat, lon, alt = items[m.seq]
+        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4,
+                                      int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 0)
+
+
+def _plan_for(lat, lon):
+    rel = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    dlon = DLAT / math.cos(math.radians(lat))
+    return [(rel, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, NAN, lat, lon, 10.0),
+            (rel, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, NAN, lat + 30 * DLAT, lon, 10.0),
+            (rel, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, NAN, lat + 30 * DLAT, lon + 30 * dlon,
+             -32_000.0),
+            (rel, M.MAV_CMD_NAV_LAND, 0, 0, 0, NAN, lat, lon, 0.0)]
+
+
+@pytest.mark.timeout(120)
+def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
+    with vehicle_process("--home", f"{LAT},{LON},{ALT}", speed=10.0) as (proc, ports):
+        gcs = Gcs(ports[0])
+        try:
+            assert gcs.wait("HEARTBEAT", 20) is not None
+            assert gcs.wait("SYS_STATUS", 30, cond=lambda m: m.onboard_control_sensors_health
+                            & M.MAV_SYS_STATUS_PREARM_CHECK) is not None
+            texts: list[str] = []
+            # PX4 stores the upload (ACCEPTED) and says why it cannot be flown
+            assert _upload(gcs, _plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
+            st = gcs.wait("STATUSTEXT", 10, cond=lambda m: "First waypoint" in m.text)
+            assert st is not None and st.severity == M.MAV_SEVERITY_CRITICAL
+            assert gcs.wait("STATUSTEXT", 10, cond=lambda m: "below home" in m.text) is not None
+            # it is not started, neither by MISSION_START nor by Mission mode, nor armed in it
+            ack = gcs.command(M.MAV_CMD_MISSION_START, 0, 0)
+            assert ack is not None and ack.result == M.MAV_RESULT_DENIED
+            texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
+            assert any("First waypoint too far away" in t for t in texts), texts
+            ack = gcs.command(M.MAV_CMD_DO_SET_MODE, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4, 4)
+            assert ack.result == M.MAV_RESULT_DENIED
+            hb = gcs.wait("HEARTBEAT", 5, cond=lambda m: m.get_srcSystem() == 1)
+            assert (hb.custom_mode >> 24) & 0xFF != 4, "switched to Mission mode"
+            # a plan for this home but 32 km below it: refused too, for that reason alone
+            assert _upload(gcs, _plan_for(LAT, LON)) == M.MAV_MISSION_ACCEPTED
+            ack = gcs.command(M.MAV_CMD_MISSION_START, 0, 3)   # (not a retransmission)
+            assert ack.result == M.MAV_RESULT_DENIED
+            texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
+            assert any("Waypoint 3 below home" in t for t in texts), texts
+            gp = gcs.wait("GLOBAL_POSITION_INT", 5)
+            assert abs(gp.relative_alt) < 500, "the vehicle took off"
+            hb = gcs.wait("HEARTBEAT", 5, cond=lambda m: m.get_srcSystem() == 1)
+            assert not hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
+            # a feasible plan is taken: Mission mode accepted, arming in it too
+            good = _plan_for(LAT, LON)
+            good[2] = good[2][:8] + (10.0,)
+            assert _upload(gcs, good) == M.MAV_MISSION_ACCEPTED
+            ack = gcs.command(M.MAV_CMD_DO_SET_MODE, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4, 4,
+                              1)   # (p4, unused: not taken for a retransmission)
+            assert ack.result == M.MAV_RESULT_ACCEPTED
+            # in Mission mode (disarmed) an infeasible upload makes arming fail, with the reason
+            assert _upload(gcs, _plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
+            ack = gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+            assert ack.result == M.MAV_RESULT_DENIED
+            texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
+            assert any("First waypoint too far away" in t for t in texts), texts
+            assert _upload(gcs, good) == M.MAV_MISSION_ACCEPTED
+            assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, 1).result \
+                == M.MAV_RESULT_ACCEPTED          # (p2 1: not taken for a retransmission)
+            assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5000)
+        finally:
+            gcs.close()
