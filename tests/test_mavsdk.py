@@ -363,6 +363,67 @@ def test_mission_upload_fly_land_download():
     fly(scenario)
 
 
+def test_mission_with_camera_action_and_gimbal_pitch_is_accepted_and_flown():
+    """MAVSDK's mission plugin turns camera_action TAKE_PHOTO into IMAGE_START_CAPTURE and
+    gimbal_pitch_deg into DO_GIMBAL_MANAGER_CONFIGURE + DO_GIMBAL_MANAGER_PITCHYAW items; PX4
+    takes such a mission. The vehicle must too, fly it, shoot one photo per TAKE_PHOTO
+    waypoint (CAMERA_IMAGE_CAPTURED at that waypoint) and report the pitch."""
+    legs = [(0.0, 0.0, 10.0, MissionItem.VehicleAction.TAKEOFF, MissionItem.CameraAction.NONE),
+            (20.0, 0.0, 10.0, MissionItem.VehicleAction.NONE, MissionItem.CameraAction.TAKE_PHOTO),
+            (20.0, 20.0, 10.0, MissionItem.VehicleAction.NONE,
+             MissionItem.CameraAction.TAKE_PHOTO),
+            (20.0, 20.0, 10.0, MissionItem.VehicleAction.LAND, MissionItem.CameraAction.NONE)]
+
+    async def scenario(d: Drone):
+        await d.wait_ready()
+        home = await d.home()
+        items = []
+        for n, e, alt, action, camera in legs:
+            lat, lon, _ = geodetic_of(n, e, 0.0, home)
+            items.append(MissionItem(
+                latitude_deg=lat, longitude_deg=lon, relative_altitude_m=alt,
+                speed_m_s=MISSION_SPEED, is_fly_through=False, gimbal_pitch_deg=-45.0,
+                gimbal_yaw_deg=0.0, camera_action=camera, loiter_time_s=float("nan"),
+                camera_photo_interval_s=float("nan"), acceptance_radius_m=float("nan"),
+                yaw_deg=float("nan"), camera_photo_distance_m=float("nan"),
+                vehicle_action=action))
+        direct = MavlinkDirectAsync(d.system)
+        images: list[dict] = []
+        gimbal: list[dict] = []
+
+        async def collect(name: str, into: list) -> None:
+            async for m in direct.subscribe_message(name):
+                into.append(json.loads(m.fields_json))
+
+        tasks = [asyncio.create_task(collect("CAMERA_IMAGE_CAPTURED", images)),
+                 asyncio.create_task(collect("GIMBAL_DEVICE_ATTITUDE_STATUS", gimbal))]
+        try:
+            await d.mission.set_return_to_launch_after_mission(False)
+            await d.mission.upload_mission(MissionPlan(items))      # raises if refused
+            await d.action.arm()
+            await d.mission.start_mission()
+            await d.wait_for(d.mission.subscribe_mission_progress(),
+                             lambda p: p.total > 0 and p.current == p.total, 120.0,
+                             "mission progress current == total")
+            await d.wait_disarmed(40.0)
+        finally:
+            for t in tasks:
+                t.cancel()
+            await asyncio.gather(*tasks, return_exceptions=True)
+            direct.destroy()
+        assert [im["image_index"] for im in images] == [0, 1], d.diagnostics()
+        for im, (n, e, *_rest) in zip(images, legs[1:3], strict=True):
+            got = ned_of(im["lat"] / 1e7, im["lon"] / 1e7, im["alt"] / 1e3, home)
+            assert math.hypot(got[0] - n, got[1] - e) < 1.0, f"photo at {got}, not {n}/{e}"
+        pitches = []
+        for g in gimbal:
+            w, x, y, z = g["q"]
+            pitches.append(math.degrees(math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))))
+        assert any(abs(p + 45.0) < 0.5 for p in pitches), pitches[-5:]
+
+    fly(scenario)
+
+
 OFFBOARD_TARGETS = ((10.0, 0.0, -10.0), (10.0, 10.0, -12.0), (0.0, 0.0, -10.0))   # NED m
 
 
