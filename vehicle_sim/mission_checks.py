@@ -22,7 +22,11 @@ Checks (item numbers in the texts count from 1, as PX4's do):
   flown: the land descent always ends on the ground).
 * geofence: every item with a position must lie inside the fence (``GF_MAX_HOR_DIST``,
   ``GF_MAX_VER_DIST``, the fence circles and polygons), as PX4's mission geofence check.
-* ``MIS_TKO_LAND_REQ`` 0..5: a takeoff and / or land item required, as PX4.
+* ``takeoff_land_req`` 0..5: a takeoff and / or land item required, as PX4's
+  ``MIS_TKO_LAND_REQ`` (no such param on this vehicle yet: 0, nothing required).
+
+Params: ``MIS_DIST_1WP`` (default 900 m, PX4's mission_params.c default), ``NAV_ACC_RAD``,
+``MIS_TAKEOFF_ALT``; the fence checks follow ``GF_ACTION`` (0: no fence, no check).
 """
 
 from __future__ import annotations
@@ -64,7 +68,7 @@ _POSITION_ITEMS = frozenset({
 class FeasibilitySettings:
     """The params the checks use (PX4 names): ``dist_1wp_m`` MIS_DIST_1WP (m, <= 0 off),
     ``acceptance_radius_m`` NAV_ACC_RAD (m), ``takeoff_alt_m`` MIS_TAKEOFF_ALT (m above
-    home), ``takeoff_land_req`` MIS_TKO_LAND_REQ."""
+    home), ``takeoff_land_req`` as PX4's MIS_TKO_LAND_REQ."""
 
     dist_1wp_m: float = 900.0
     acceptance_radius_m: float = 0.5
