@@ -103,6 +103,11 @@ def test_takeoff_altitude_and_order():
             item(1, MAV_CMD_NAV_TAKEOFF, ZURICH, alt=10.0)]
     assert "Mission rejected: takeoff not first waypoint item" in check_mission(
         late, ZURICH).errors
+    # a "home row" at the vehicle's position before the takeoff (QGC WPL via MAVProxy) is fine
+    home_row = [item(0, MAV_CMD_NAV_WAYPOINT, ZURICH, alt=0.0)] + plan(ZURICH)
+    for k, it in enumerate(home_row):
+        it.seq = k
+    assert check_mission(home_row, ZURICH).ok
     lands = [item(0, MAV_CMD_NAV_LAND, ZURICH, alt=0.0)]
     assert check_mission(lands, ZURICH, landed=True).errors == [
         "Mission rejected: starts with landing"]

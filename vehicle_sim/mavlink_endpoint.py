@@ -423,7 +423,8 @@ class MavlinkEndpoint:
     def camera_shot(self, t_s: float, lat_deg: float, lon_deg: float, alt_amsl_m: float,
                     rel_alt_m: float, q: tuple, index: int) -> None:
         """One image of the simulated camera: CAMERA_TRIGGER and CAMERA_IMAGE_CAPTURED, both
-        from the autopilot component, as PX4 sends them (camera_trigger / camera_capture)."""
+        from the autopilot component with camera_id 1, as PX4 sends them (camera_trigger,
+        mavlink streams/CAMERA_IMAGE_CAPTURED.hpp: relative_alt = height above the ground)."""
         self.broadcast(self.mav.camera_trigger_encode(int(t_s * 1e6), index))
         self.broadcast(self.mav.camera_image_captured_encode(
             int(t_s * 1000) & 0xFFFFFFFF, 0, 1, int(round(lat_deg * 1e7)),

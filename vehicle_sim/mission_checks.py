@@ -14,7 +14,8 @@ Checks (item numbers in the texts count from 1, as PX4's do):
   Newer PX4 measures from the current position, older from home; on the ground they agree.
 * takeoff: the NAV_TAKEOFF altitude (``MIS_TAKEOFF_ALT`` when the item gives 0 or NaN, this
   simulator's convention) must exceed the acceptance radius ``NAV_ACC_RAD`` by 1 m, and no
-  item with a position may come before it.
+  item with a position may come before it (unlike PX4, items at the vehicle's own position
+  do not count: MAVProxy uploads the home row 0 of a QGC WPL file as a waypoint).
 * "starts with landing": a first item NAV_LAND while the vehicle is on the ground.
 * below ground: PX4 only *warns* "Waypoint N below home" (real terrain can lie below home).
   This simulator's ground is the flat plane at the home altitude, so an item flown below home
@@ -161,8 +162,14 @@ def check_mission(
             has_land = True
             if i == 0 and landed:
                 out.errors.append("Mission rejected: starts with landing")
+        if cmd in _POSITION_ITEMS and cmd != MAV_CMD_NAV_TAKEOFF:
+            # PX4 counts every item with a position; an item at the vehicle's own position
+            # (the "home row" 0 of ArduPilot-style QGC WPL files that MAVProxy uploads as
+            # is) moves nothing, so here it does not count (a deviation from PX4)
+            if ned is not None and math.hypot(ned[0] - here[0], ned[1] - here[1]) > max(
+                    s.acceptance_radius_m, 1.0):
+                first_pos_seen = True
         if cmd in _POSITION_ITEMS:
-            first_pos_seen = True
             if ned is not None and not dist_checked and s.dist_1wp_m > 0.0:
                 dist_checked = True
                 d = float(math.hypot(ned[0] - here[0], ned[1] - here[1]))
