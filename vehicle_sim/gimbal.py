@@ -81,7 +81,7 @@ class Gimbal:
         if cmd == MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW:
             flags = int(p[4]) if p[4] is not None else 0
             if flags & (_FLAG_RETRACT | _FLAG_NEUTRAL):
-                self._centre()
+                self.centre()
                 return True
             if p[0] is not None:
                 self.target_pitch_rad = self._clip(math.radians(p[0]), PITCH_LIMIT_RAD)
@@ -91,7 +91,7 @@ class Gimbal:
         elif cmd == MAV_CMD_DO_MOUNT_CONTROL:
             mode = p[6]
             if mode in (_MOUNT_RETRACT, _MOUNT_NEUTRAL):
-                self._centre()
+                self.centre()
             elif mode == _MOUNT_MAVLINK_TARGETING:
                 if p[0] is not None:
                     self.target_pitch_rad = self._clip(math.radians(p[0]), PITCH_LIMIT_RAD)
@@ -107,7 +107,8 @@ class Gimbal:
             return False
         return True
 
-    def _centre(self) -> None:
+    def centre(self) -> None:
+        """Point the gimbal forward and level (its neutral position)."""
         self.target_roll_rad = self.target_pitch_rad = self.target_yaw_rad = 0.0
         self.yaw_lock = False
 

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .battery import Battery, rotor_power_w
-from .camera import Camera
+from .camera import MAV_CMD_IMAGE_STOP_CAPTURE, Camera
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
 from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
 from .estimation import euler_to_quat
@@ -267,6 +267,19 @@ class VehicleProcess:
         if key != getattr(self, "_last_state_key", None):
             self._last_state_key = key
             self.endpoint.send_now("HEARTBEAT")
+            self._payload_on_mode(self.commander.mode == Mode.MISSION)
+
+    def _payload_on_mode(self, in_mission: bool) -> None:
+        """As PX4's mission on (in)activation: leaving Mission mode pauses the camera
+        trigger, stops interval capture and centres the gimbal; entering it resumes the
+        trigger."""
+        if in_mission == getattr(self, "_payload_in_mission", False):
+            return
+        self._payload_in_mission = in_mission
+        self.camera.paused = not in_mission
+        if not in_mission:
+            self.camera.command(MAV_CMD_IMAGE_STOP_CAPTURE, (), self.core.t_s)
+            self.gimbal.centre()
 
     def _forward_events(self) -> None:
         ep = self.endpoint
