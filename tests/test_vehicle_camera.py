@@ -92,6 +92,10 @@ def test_distance_triggered_survey_leg_and_gimbal_pitch():
                         break
             else:
                 pytest.fail("the mission did not end with a landing")
+            # out of Mission mode (disarmed after the landing) the gimbal centres, as PX4's
+            level = gcs.wait("GIMBAL_DEVICE_ATTITUDE_STATUS", 10,
+                             cond=lambda m: abs(_pitch_deg(m.q)) < 0.5)
+            assert level is not None, "the gimbal did not centre after the mission"
         finally:
             gcs.close()
     # one shot at the start of the leg (p3 = 1), then one every 10 m up to its end
@@ -104,6 +108,7 @@ def test_distance_triggered_survey_leg_and_gimbal_pitch():
            for im in images]
     gaps = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(ned, ned[1:], strict=False)]
     assert all(abs(g - SPACING_M) < 0.3 for g in gaps), f"spacing {gaps}"
+    print(f"shot spacing (m): {[round(g, 3) for g in gaps]}")
     for im, (n, e, d) in zip(images, ned, strict=True):
         assert -1.0 < n < LEG_M + 1.0 and abs(e) < 1.0, f"shot off the line at {n:.1f}/{e:.1f}"
         assert abs(im.relative_alt / 1e3 - 10.0) < 1.0 and abs(-d - im.relative_alt / 1e3) < 0.01
