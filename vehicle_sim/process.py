@@ -290,11 +290,11 @@ class VehicleProcess:
                 self.log(ev.text)
             elif ev.kind == "mission_reached":
                 ep.broadcast(ep.mav.mission_item_reached_encode(ev.seq))
-                self.payload_command(self.commander.mission_items, ev.seq)
+                self._payload_item(self.commander.mission_items, ev.seq)
             elif ev.kind in ("mission_current", "mission_finished"):
                 ep.send_mission_current()
 
-    def payload_command(self, items: list, seq: int) -> None:
+    def _payload_item(self, items: list, seq: int) -> None:
         """Hand a reached camera / gimbal mission item to the simulated camera or gimbal."""
         if not 0 <= seq < len(items):
             return
