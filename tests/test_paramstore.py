@@ -25,7 +25,7 @@ TRJ_I_Z_LIM TRJ_KV TRJ_KA TRJ_KV_Z TRJ_KA_Z TRJ_EZ_ERR TRJ_FF_KP_XY TRJ_FF_KV_XY
 TRJ_FF_KI_XY TRJ_FF_KP_Z TRJ_FF_KV_Z TRJ_FF_KI_Z TRJ_FF_I_LIM MC_ROLL_P MC_YAW_P
 MC_ROLLRATE_P MC_ROLLRATE_I MC_YAWRATE_P MC_ROLLRATE_MAX MC_YAWRATE_MAX EKF2_GPS_DELAY
 EKF2_GPS_P_NOISE EKF2_GPS_V_NOISE EKF2_BARO_NOISE EKF2_ACC_NOISE EKF2_DELAY_COMP
-COM_OF_LOSS_T COM_OBL_LAND_T COM_DISARM_LAND COM_LOW_BAT_ACT BAT_LOW_THR BAT_CRIT_THR
+COM_OF_LOSS_T COM_OBL_RC_ACT COM_DISARM_LAND COM_LOW_BAT_ACT BAT_LOW_THR BAT_CRIT_THR
 BAT_EMERGEN_THR GF_ACTION GF_MAX_HOR_DIST GF_MAX_VER_DIST COM_DL_LOSS_T NAV_DLL_ACT
 BAT1_CAPACITY BAT1_N_CELLS MAV_SYS_ID""".split()
 
@@ -34,9 +34,10 @@ EXPECTED_DEFAULTS = {
     "MPC_Z_V_AUTO_UP": 2.0, "MPC_Z_V_AUTO_DN": 1.5, "MPC_LAND_SPEED": 0.7,
     "MPC_TILTMAX_AIR": 30.0, "TRJ_RAMP": RAMP_TYPES.index("cos"), "TRJ_T_ALTER": 3.0,
     "TRJ_CTRL_MODE": 1, "EKF2_GPS_DELAY": 500.0, "EKF2_DELAY_COMP": 1, "COM_OF_LOSS_T": 1.0,
-    "COM_OBL_LAND_T": 5.0, "COM_DISARM_LAND": 2.0, "COM_LOW_BAT_ACT": 2, "BAT_LOW_THR": 0.15,
-    "BAT_CRIT_THR": 0.07, "BAT_EMERGEN_THR": 0.05, "GF_ACTION": 1, "GF_MAX_HOR_DIST": 0.0,
-    "GF_MAX_VER_DIST": 0.0, "COM_DL_LOSS_T": 10.0, "NAV_DLL_ACT": 0, "BAT1_CAPACITY": 5000.0,
+    # failsafe params with PX4's numbering and defaults (COM_LOW_BAT_ACT as PX4 SITL sets it)
+    "COM_OBL_RC_ACT": 0, "COM_DISARM_LAND": 2.0, "COM_LOW_BAT_ACT": 3, "BAT_LOW_THR": 0.15,
+    "BAT_CRIT_THR": 0.07, "BAT_EMERGEN_THR": 0.05, "GF_ACTION": 2, "GF_MAX_HOR_DIST": 0.0,
+    "GF_MAX_VER_DIST": 0.0, "COM_DL_LOSS_T": 10, "NAV_DLL_ACT": 0, "BAT1_CAPACITY": 5000.0,
     "BAT1_N_CELLS": 4, "MAV_SYS_ID": 1,
 }
 
@@ -62,7 +63,7 @@ def test_required_parameters_present_with_types():
     assert set(REQUIRED) <= names
     assert "SIM_SPEED" not in names
     ints = {"TRJ_RAMP", "TRJ_CTRL_MODE", "EKF2_DELAY_COMP", "COM_LOW_BAT_ACT", "GF_ACTION",
-            "NAV_DLL_ACT", "BAT1_N_CELLS", "MAV_SYS_ID"}
+            "NAV_DLL_ACT", "COM_DL_LOSS_T", "COM_OBL_RC_ACT", "BAT1_N_CELLS", "MAV_SYS_ID"}
     for d in PARAM_DEFS:
         assert d.type == (INT32 if d.name in ints else REAL32), d.name
         assert d.min <= d.default <= d.max
@@ -211,7 +212,7 @@ def test_listeners_and_reset():
     store.set("GF_ACTION", 3)
     assert seen == [("NAV_ACC_RAD", 2.0), ("GF_ACTION", 3)]
     store.reset("GF_ACTION")
-    assert seen[-1] == ("GF_ACTION", 1)
+    assert seen[-1] == ("GF_ACTION", 2)
     store.reset()
     assert seen[-1] == ("NAV_ACC_RAD", 0.5)
     unsubscribe()

@@ -25,6 +25,7 @@ __all__ = [
     "cell_ocv_v",
     "rotor_power_w",
     "Battery",
+    "charge_state",
 ]
 
 CELL_FULL_V = 4.2
@@ -179,3 +180,16 @@ class Battery:
         self.current_a, self.power_limited = self._current(p)  # operating point at the end
         self.power_w = p
         self.elapsed_s += dt
+
+
+def charge_state(remaining: float, low_thr: float, crit_thr: float, emergen_thr: float) -> int:
+    """MAV_BATTERY_CHARGE_STATE of a state of charge ``remaining`` (0..1) against PX4's
+    ``BAT_LOW_THR`` / ``BAT_CRIT_THR`` / ``BAT_EMERGEN_THR`` (fractions; strict comparisons as
+    PX4's battery.cpp): 1 OK, 2 LOW, 3 CRITICAL, 4 EMERGENCY."""
+    if remaining < emergen_thr:
+        return 4
+    if remaining < crit_thr:
+        return 3
+    if remaining < low_thr:
+        return 2
+    return 1

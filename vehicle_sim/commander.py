@@ -6,10 +6,12 @@ MAVLink commands to these calls and ``CommandResult`` values to MAV_RESULT codes
 custom modes to ``Mode``. Positions are NED metres relative to home, yaw compass radians.
 
 Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
-LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes: offboard setpoint loss
-(hold after ``COM_OF_LOSS_T``, land after a further ``COM_OBL_LAND_T``), low battery
-(``COM_LOW_BAT_ACT``), geofence (``GF_*``), data-link loss (``NAV_DLL_ACT``), and auto-disarm
-after landing or when no takeoff follows arming.
+LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes (decided by
+``vehicle_sim.failsafe``, applied here, PX4's parameters and numbering): offboard setpoint loss
+(``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``), low battery (``COM_LOW_BAT_ACT``), geofence
+(``GF_*``), GCS data-link loss (``NAV_DLL_ACT``, ``COM_DL_LOSS_T``), and auto-disarm after a
+landing in any mode (``COM_DISARM_LAND``) or when no takeoff follows arming
+(``COM_DISARM_PRFLT``).
 """
 
 from __future__ import annotations
@@ -23,7 +25,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import trajectory as tj
+from .battery import charge_state
+from .failsafe import (
+    ACTION_WORDS,
+    Action,
+    BatteryMonitor,
+    DataLinkMonitor,
+    Decision,
+    geofence_action,
+    offboard_loss_action,
+)
 from .geo import geodetic_to_ned, ned_to_geodetic
+from .rtl import rtl_destination_ne
+from .speed_change import change_trajectory_speed
 
 
 class Mode(enum.Enum):
@@ -74,8 +88,9 @@ class VehicleStatus:
     on_ground: bool
     estimator_ok: bool
     battery_remaining: float = 1.0
-    link_ok: bool = True
     wall_s: float = 0.0          # the process's monotonic wall clock (s)
+    gcs_heartbeat_t_s: float | None = None     # simulated time of the last GCS HEARTBEAT
+    gcs_heartbeat_wall_s: float | None = None  # wall (monotonic) time of it; None: never
 
 
 @dataclass
@@ -121,16 +136,18 @@ class NavSettings:
     rtl_return_alt_m: float = 30.0
     acceptance_radius_m: float = 0.5
     of_loss_timeout_s: float = 1.0
-    of_loss_land_s: float = 5.0
+    of_loss_action: int = 0          # COM_OBL_RC_ACT
     disarm_land_s: float = 2.0
     disarm_preflight_s: float = 10.0
-    low_bat_action: int = 2
+    low_bat_action: int = 3          # COM_LOW_BAT_ACT (PX4 SITL's value)
     bat_low_thr: float = 0.15
     bat_crit_thr: float = 0.07
-    gf_action: int = 1
+    bat_emergen_thr: float = 0.05
+    gf_action: int = 2
     gf_max_hor_dist_m: float = 0.0
     gf_max_ver_dist_m: float = 0.0
     dl_loss_action: int = 0
+    dl_loss_timeout_s: float = 10.0  # COM_DL_LOSS_T
 
     def navigator_settings(self):
         """The mission navigator's share of these settings (``mission.NavigatorSettings``)."""
@@ -172,15 +189,24 @@ class _OrbitSource(_Source):
 
     def __init__(self, centre_ne: np.ndarray, radius_m: float, speed_mps: float, dir_: int,
                  down_m: float, start_bearing: float, t0_s: float, yaw_mode: str,
-                 ramp: str, t_alter_s: float) -> None:
+                 ramp: str, t_alter_s: float, yaw_rad: float | None = None) -> None:
         # one ramped-up first turn then steady turns: model as a long multi-turn circle
         self.circle = tj.Circle(tuple(centre_ne), radius_m, 1000.0, dir_, start_bearing, down_m,
                                 v_cr_mps=speed_mps, ramp=ramp, t_alter_up_s=t_alter_s,
-                                t_alter_down_s=t_alter_s, yaw_mode=yaw_mode)
+                                t_alter_down_s=t_alter_s, yaw_mode=yaw_mode, yaw_rad=yaw_rad)
+        self.traj = tj.Trajectory([self.circle])
         self.t0_s = t0_s
 
     def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        return self.circle.sample(t - self.t0_s)
+        return self.traj.sample(t - self.t0_s)
+
+    def change_speed(self, t_s: float, speed_mps: float, s: NavSettings) -> bool:
+        """Ramp to the tangential speed ``speed_mps`` from ``t_s`` on (the circle stays)."""
+        new = change_trajectory_speed(self.traj, max(t_s - self.t0_s, 0.0), speed_mps,
+                                      s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s)
+        if new is not None:
+            self.traj = new
+        return new is not None
 
 
 class _OffboardSource(_Source):
@@ -266,7 +292,6 @@ class Commander:
         self.source: _Source | None = None
         self.offboard = OffboardSetpoint()
         self.offboard_last_t: float | None = None
-        self.offboard_lost_t: float | None = None
         self.mission_items: list = []
         self.mission_current = 0
         self.mission_state = MissionState.NO_MISSION
@@ -277,7 +302,6 @@ class Commander:
         self.sink_override_mps: float | None = None
         self.ground_since_s: float | None = None
         self.armed_since_s: float | None = None
-        self.battery_warned = 0
         self.fence_breached = False
         self.fence_circles: list[tuple[np.ndarray, float, bool]] = []   # (centre NE, r, incl.)
         self.fence_polygons: list[tuple[np.ndarray, bool]] = []
@@ -285,6 +309,12 @@ class Commander:
         self.status: VehicleStatus | None = None
         self.failsafe: str | None = None
         self._rate_target: list[float] | None = None
+        self.took_off = False                  # a takeoff since arming (for COM_DISARM_LAND)
+        self.speed_mode: Mode | None = None    # the mode a commanded speed belongs to
+        self.datalink = DataLinkMonitor()
+        self.battery_monitor = BatteryMonitor()
+        # (reason, action, mode before, mode the failsafe set) of the failsafe that may clear
+        self._fs_resume: tuple[str, Action, Mode, Mode] | None = None
 
     # ------------------------------------------------------------------ helpers
     def _say(self, text: str, severity: int = 6) -> None:
@@ -292,6 +322,10 @@ class Commander:
 
     def _nav(self) -> NavSettings:
         s = self.settings()
+        if self.speed_mode is not None and self.speed_mode != self.mode:
+            # as PX4: a commanded speed lasts while its mode stays active
+            self.speed_override_mps = self.climb_override_mps = self.sink_override_mps = None
+            self.speed_mode = None
         if self.speed_override_mps is not None:
             s.v_cr_mps = self.speed_override_mps
         if self.climb_override_mps is not None:
@@ -353,7 +387,13 @@ class Commander:
         self.armed = True
         self.armed_since_s = self._now()
         self.failsafe = None
+        self._fs_resume = None
+        self.took_off = False
         self.fence_breached = False
+        if st is not None:
+            s = self._nav()
+            self.battery_monitor.armed(charge_state(st.battery_remaining, s.bat_low_thr,
+                                                    s.bat_crit_thr, s.bat_emergen_thr))
         self._say("Armed by external command")
         if self.mode in (Mode.HOLD, Mode.POSCTL, Mode.LAND, Mode.RTL):
             if self.mode in (Mode.LAND, Mode.RTL):
@@ -469,15 +509,28 @@ class Commander:
         alt = max(-start[2], s.rtl_return_alt_m)
         if alt > -start[2] + 0.5:
             b.line_to((start[0], start[1], -alt))
-        yaw_home = math.atan2(-start[1], -start[0]) if math.hypot(start[0], start[1]) > 2 \
+        # RTL_TYPE 0 as PX4: the closest of home and the rally points
+        dest = rtl_destination_ne(start[:2], self._rally_ne())
+        rel = dest - start[:2]
+        yaw_home = math.atan2(rel[1], rel[0]) if math.hypot(rel[0], rel[1]) > 2 \
             else st.yaw_rad
-        if math.hypot(start[0], start[1]) > s.acceptance_radius_m:
-            b.line_to((0.0, 0.0, -alt), yaw_rad=yaw_home)
-        b.line_to((0.0, 0.0, LAND_BELOW_GROUND_M), sink_rate_mps=max(
+        if math.hypot(rel[0], rel[1]) > s.acceptance_radius_m:
+            b.line_to((dest[0], dest[1], -alt), yaw_rad=yaw_home)
+        b.line_to((dest[0], dest[1], LAND_BELOW_GROUND_M), sink_rate_mps=max(
             s.land_speed_mps, min(s.sink_rate_mps, 0.5 * alt)))
         self.source = _TrajectorySource(b.build(), st.t_s)
-        self._say(f"RTL: return at {alt:.0f} m above home")
+        where = "home" if math.hypot(dest[0], dest[1]) < 1e-6 else "rally point"
+        self._say(f"RTL: return to {where} at {alt:.0f} m above home")
         return CommandResult.ACCEPTED, ""
+
+    def _rally_ne(self) -> list[np.ndarray]:
+        """North, east (m from home) of the stored rally points with a position."""
+        out = []
+        for it in self.rally_points:
+            lat, lon = getattr(it, "lat_deg", math.nan), getattr(it, "lon_deg", math.nan)
+            if math.isfinite(lat) and math.isfinite(lon) and not (lat == 0 and lon == 0):
+                out.append(self.ned_of(lat, lon, self.home[2])[:2])
+        return out
 
     def reposition(self, pos_ned: np.ndarray, yaw_rad: float | None) -> tuple[CommandResult, str]:
         st = self.status
@@ -506,9 +559,13 @@ class Commander:
         radius = abs(radius_m)
         if not math.isfinite(speed_mps) or speed_mps <= 0:
             speed_mps = min(s.v_cr_mps, 3.0)
-        # MAVLink ORBIT_YAW_BEHAVIOUR: 0 front to centre, 1 hold initial heading,
-        # 2 uncontrolled, 3 front tangent to circle, 4 RC controlled
-        yaw_mode = {0: "centre", 1: "fixed", 3: "tangent"}.get(int(yaw_behaviour), "centre")
+        # MAVLink ORBIT_YAW_BEHAVIOUR: 0 front to centre, 1 hold initial heading (the yaw
+        # when the command arrives), 2 uncontrolled (no yaw setpoint change: the yaw it has
+        # is kept), 3 front tangent to circle, 4 RC controlled: there is no RC here, so the
+        # current heading is held as for 1. Others (5 unchanged) as 0, as PX4 v1.14/1.15.
+        yaw_mode = {0: "centre", 1: "fixed", 2: "fixed", 3: "tangent",
+                    4: "fixed"}.get(int(yaw_behaviour), "centre")
+        yaw_fixed = st.yaw_rad if yaw_mode == "fixed" else None
         rel = st.pos_ned[:2] - centre_ned[:2]
         bearing = math.atan2(rel[1], rel[0]) if np.hypot(*rel) > 0.5 else 0.0
         entry = np.array([centre_ned[0] + radius * math.cos(bearing),
@@ -521,29 +578,56 @@ class Commander:
             t_entry = st.t_s + traj.duration_s
             self.source = _ChainSource(_TrajectorySource(traj, st.t_s), _OrbitSource(
                 centre_ned[:2], radius, speed_mps, dir_, centre_ned[2], bearing, t_entry,
-                yaw_mode, s.ramp, s.t_alter_s), t_entry)
+                yaw_mode, s.ramp, s.t_alter_s, yaw_fixed), t_entry)
         else:
             self.source = _OrbitSource(centre_ned[:2], radius, speed_mps, dir_, entry[2], bearing,
-                                       st.t_s, yaw_mode, s.ramp, s.t_alter_s)
+                                       st.t_s, yaw_mode, s.ramp, s.t_alter_s, yaw_fixed)
         self.mode = Mode.ORBIT
         self._say(f"Orbit: radius {radius:.1f} m at {speed_mps:.1f} m/s")
         return CommandResult.ACCEPTED, ""
 
     def change_speed(self, speed_type: int, value_mps: float) -> tuple[CommandResult, str]:
-        if not math.isfinite(value_mps) or value_mps == -1:
-            return CommandResult.ACCEPTED, ""
-        if value_mps <= 0 or value_mps > 20:
-            return CommandResult.DENIED, "Speed out of range (0, 20] m/s"
-        if speed_type in (0, 1):
-            self.speed_override_mps = value_mps
-        elif speed_type == 2:
-            self.climb_override_mps = value_mps
-        elif speed_type == 3:
-            self.sink_override_mps = value_mps
-        else:
+        """MAV_CMD_DO_CHANGE_SPEED as a command: p1 0/1 horizontal (ground) speed, 2 climb,
+        3 descent rate; ``value_mps`` > 0 sets it, <= 0 (-1, -2) or NaN goes back to the
+        param's value, as PX4's navigator does (the spec's -1 "no change" is not PX4's).
+        The horizontal speed changes at once, ramped over t_alter, in MISSION (rest of the
+        leg and later legs until the next speed item), HOLD (a goto under way and later ones)
+        and ORBIT. PX4's ORBIT ignores DO_CHANGE_SPEED; issue 7 asks for it, so ORBIT ramps
+        to the new tangential speed. The speed lasts while the mode stays (as PX4)."""
+        if speed_type not in (0, 1, 2, 3):
             return CommandResult.DENIED, "Unknown speed type"
-        if self.navigator is not None and hasattr(self.navigator, "change_speed"):
-            self.navigator.change_speed(speed_type, value_mps)
+        if math.isfinite(value_mps) and value_mps > 20:
+            return CommandResult.DENIED, "Speed out of range (0, 20] m/s"
+        value = value_mps if math.isfinite(value_mps) and value_mps > 0 else None
+        self._nav()                    # drops a speed left from another mode
+        if speed_type in (0, 1):
+            self.speed_override_mps = value
+        elif speed_type == 2:
+            self.climb_override_mps = value
+        else:
+            self.sink_override_mps = value
+        self.speed_mode = self.mode
+        s = self._nav()
+        st = self.status
+        if st is None or not self.armed:
+            return CommandResult.ACCEPTED, ""
+        if self.mode == Mode.MISSION and self.navigator is not None and \
+                hasattr(self.navigator, "change_speed"):
+            self.navigator.change_speed(speed_type, s, st.t_s)
+        elif speed_type in (0, 1):
+            src = self.source
+            if isinstance(src, _ChainSource) and isinstance(src.second, _OrbitSource):
+                src = src.second if st.t_s >= src.t_switch_s else src
+                if src is self.source:       # still flying to the circle: orbit at it then
+                    src.second.change_speed(src.t_switch_s, s.v_cr_mps, s)
+            if isinstance(src, _OrbitSource):
+                src.change_speed(st.t_s, s.v_cr_mps, s)
+            elif isinstance(src, _TrajectorySource) and self.mode in (Mode.HOLD, Mode.POSCTL):
+                new = change_trajectory_speed(src.traj, st.t_s - src.t0_s, s.v_cr_mps,
+                                              s.climb_rate_mps, s.sink_rate_mps, s.ramp,
+                                              s.t_alter_s)
+                if new is not None:
+                    src.traj = new
         return CommandResult.ACCEPTED, ""
 
     def set_roi(self, roi_ned: np.ndarray | None) -> tuple[CommandResult, str]:
@@ -689,6 +773,13 @@ class Commander:
         self.status = status
         t = status.t_s
         s = self._nav()
+        # GCS link: announced armed or not, acted on when flying
+        dl = self.datalink.update(t, status.wall_s, status.gcs_heartbeat_t_s,
+                                  status.gcs_heartbeat_wall_s, s.dl_loss_timeout_s,
+                                  s.dl_loss_action, self.mode == Mode.LAND)
+        if dl is not None and not (self.armed and not status.on_ground):
+            self._say(dl.text, dl.severity)
+            dl = None
         # land detector and auto-disarm
         if self.armed:
             if status.on_ground:
@@ -701,19 +792,21 @@ class Commander:
                     self.landed_state = LandedState.ON_GROUND
                     if self.navigator is not None and getattr(self.navigator, "landing", False):
                         self.navigator.notify_landed(t)
-                if self.landed_state == LandedState.ON_GROUND and \
-                        self.mode in (Mode.LAND, Mode.RTL, Mode.MISSION) and \
-                        t - self.ground_since_s > s.disarm_land_s:
+                # COM_DISARM_LAND in every mode, once a takeoff happened since arming;
+                # COM_DISARM_PRFLT otherwise (also after a takeoff aborted on the ground)
+                if self.took_off and self.landed_state == LandedState.ON_GROUND and \
+                        s.disarm_land_s > 0 and t - self.ground_since_s > s.disarm_land_s:
                     self._disarm("Disarmed after landing")
                     return
-                if self.landed_state in (LandedState.ON_GROUND,) and \
-                        self.mode in (Mode.HOLD, Mode.POSCTL) and self.armed_since_s is not None \
-                        and t - max(self.armed_since_s, self.ground_since_s) > \
-                        s.disarm_preflight_s and s.disarm_preflight_s > 0:
+                if not self.took_off and self.landed_state != LandedState.TAKEOFF and \
+                        self.armed_since_s is not None and s.disarm_preflight_s > 0 and \
+                        t - max(self.armed_since_s, self.ground_since_s) > s.disarm_preflight_s:
                     self._disarm("Disarmed: no takeoff")
                     return
             else:
                 self.ground_since_s = None
+                if -status.pos_ned[2] > 0.5:
+                    self.took_off = True
                 if self.landed_state in (LandedState.ON_GROUND, LandedState.TAKEOFF) \
                         and -status.pos_ned[2] > 0.5:
                     if self.landed_state == LandedState.ON_GROUND or self.mode != Mode.TAKEOFF:
@@ -736,54 +829,75 @@ class Commander:
             if isinstance(self.source, _TrajectorySource) and -status.pos_ned[2] < 5.0 and \
                     self.mode == Mode.RTL and status.vel_ned[2] > 0.1:
                 self.landed_state = LandedState.LANDING
-        # offboard loss
+        # offboard loss: a mode fallback, undone when setpoints arrive again (as PX4)
         if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
-            self.failsafe = "offboard"
-            self.offboard_lost_t = t
-            self._say("Failsafe: offboard setpoints lost, holding", 4)
-            self.mode = Mode.HOLD
-            self._hold_here()
-        if self.failsafe == "offboard" and self.mode == Mode.HOLD and \
-                self.offboard_lost_t is not None and t - self.offboard_lost_t > s.of_loss_land_s:
-            self._say("Failsafe: offboard still lost, landing", 4)
-            self.failsafe = "offboard-land"
-            self.land()
+            act = offboard_loss_action(s.of_loss_action)
+            self._apply_failsafe(Decision(act, "offboard", "Failsafe: offboard setpoints lost, "
+                                          + ACTION_WORDS.get(act, "")))
+        elif self._fs_resume is not None and self._fs_resume[0] == "offboard" and \
+                self._offboard_fresh():
+            self._resume(Mode.OFFBOARD, "Offboard setpoints regained")
+        if dl is not None:
+            if dl.clears:
+                self._say(dl.text, dl.severity)
+                fs = self._fs_resume
+                if fs is not None and fs[0] == "datalink" and fs[1] in (Action.HOLD, Action.LAND):
+                    # PX4 v1.14/v1.15: Hold and Land clear when the link returns
+                    self._resume(fs[2], "")
+            else:
+                self._apply_failsafe(dl)
+        if not self.armed or status.on_ground:
+            return
         # battery
-        if not status.on_ground:
-            rem = status.battery_remaining
-            if rem < s.bat_crit_thr and self.battery_warned < 2:
-                self.battery_warned = 2
-                self._say("Failsafe: battery critical, landing", 2)
-                if s.low_bat_action >= 2:
-                    self.land()
-            elif rem < s.bat_low_thr and self.battery_warned < 1:
-                self.battery_warned = 1
-                self._say("Battery low", 4)
-                if s.low_bat_action == 2 and self.mode != Mode.LAND:
-                    self.rtl()
-                elif s.low_bat_action == 3:
-                    self.land()
-            # geofence
-            why = self._fence_violated(status.pos_ned)
-            if why and not self.fence_breached:
-                self.fence_breached = True
-                self._say(f"Geofence breached: {why}", 2)
-                if s.gf_action == 2:
-                    self.mode = Mode.HOLD
-                    self._hold_here()
-                elif s.gf_action == 3:
-                    self.rtl()
-                elif s.gf_action == 4:
-                    self.land()
-            elif not why:
-                self.fence_breached = False
-            if not status.link_ok and s.dl_loss_action and self.failsafe != "datalink":
-                self.failsafe = "datalink"
-                self._say("Failsafe: data link lost", 4)
-                if s.dl_loss_action == 2:
-                    self.rtl()
-                elif s.dl_loss_action == 3:
-                    self.land()
+        s_chg = charge_state(status.battery_remaining, s.bat_low_thr, s.bat_crit_thr,
+                             s.bat_emergen_thr)
+        d = self.battery_monitor.update(s_chg, s.low_bat_action)
+        if d is not None:
+            self._apply_failsafe(d)
+        # geofence
+        why = self._fence_violated(status.pos_ned)
+        if why and not self.fence_breached:
+            self.fence_breached = True
+            self._apply_failsafe(Decision(geofence_action(s.gf_action), "geofence",
+                                          f"Geofence breached: {why}", 2))
+        elif not why:
+            self.fence_breached = False
+
+    def _apply_failsafe(self, d: Decision) -> None:
+        """Carry out a failsafe decision (announce it; switch mode as it says). In Land, only
+        Terminate and Disarm act (nothing else is more severe)."""
+        self._say(d.text, d.severity)
+        act = d.action
+        if act in (Action.NONE, Action.WARN) or not self.armed:
+            return
+        if self.mode == Mode.LAND and act not in (Action.TERMINATE, Action.DISARM):
+            return
+        before = self.mode
+        if act in (Action.HOLD, Action.POSCTL):
+            self.mode = Mode.HOLD if act == Action.HOLD else Mode.POSCTL
+            self._hold_here()
+        elif act == Action.RTL:
+            self.rtl()
+        elif act == Action.LAND:
+            self.land()
+        elif act == Action.TERMINATE:
+            self._disarm("Flight termination: motors off")
+        else:
+            self._disarm("Disarmed by failsafe")
+        self.failsafe = d.reason
+        self._fs_resume = (d.reason, act, before, self.mode) if self.armed else None
+
+    def _resume(self, mode: Mode, text: str) -> None:
+        """Undo the failsafe that may clear: back to ``mode`` if the vehicle is still in the
+        mode the failsafe set (no mode change since)."""
+        fs, self._fs_resume = self._fs_resume, None
+        self.failsafe = None
+        if fs is None or not self.armed or self.mode != fs[3]:
+            return
+        if text:
+            self._say(text)
+        if mode in (Mode.HOLD, Mode.POSCTL, Mode.MISSION, Mode.OFFBOARD, Mode.RTL):
+            self.set_mode(mode)
 
     def sample(self, t: np.ndarray) -> tuple[tj.DesiredState, bool]:
         """S_d for the block's controller times ``t`` (s); plus whether the integrators must

@@ -156,6 +156,8 @@ class MavlinkEndpoint:
         self.rx_bad = 0
         self.last_mission_current: tuple | None = None
         self.offboard_count = 0
+        self.gcs_heartbeat_t_s: float | None = None      # last GCS HEARTBEAT, simulated s
+        self.gcs_heartbeat_wall_s: float | None = None   # and wall (monotonic) s
 
     # ------------------------------------------------------------------ I/O
     def fileno_list(self) -> list[socket.socket]:
@@ -221,6 +223,11 @@ class MavlinkEndpoint:
         handler(link, msg, peer)
 
     # ------------------------------------------------------------------ basics
+    def _on_heartbeat(self, link: Link, msg, peer: Peer) -> None:
+        if msg.type == M.MAV_TYPE_GCS:          # the data link is judged on these only
+            self.gcs_heartbeat_t_s = self.telemetry().time_s
+            self.gcs_heartbeat_wall_s = time.monotonic()
+
     def _on_timesync(self, link: Link, msg, peer: Peer) -> None:
         if msg.tc1 == 0:
             now_ns = int(self.telemetry().time_s * 1e9)
@@ -786,7 +793,8 @@ class MavlinkEndpoint:
                                              M.MAV_BATTERY_TYPE_LIPO, 2500, cells,
                                              int(tel.battery_current_a * 100),
                                              int(tel.battery_consumed_mah), -1,
-                                             int(tel.battery_remaining * 100))
+                                             int(tel.battery_remaining * 100), 0,
+                                             tel.battery_charge_state)
         if name == "ALTITUDE":
             rel = -tel.pos_ned_m[2]
             return mav.altitude_encode(tu, tel.alt_amsl_m, tel.alt_amsl_m, -tel.pos_ned_m[2],

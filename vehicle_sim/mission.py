@@ -81,12 +81,13 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from . import trajectory as tj
 from .geo import geodetic_to_ned
+from .speed_change import change_trajectory_speed
 
 __all__ = [
     "MAV_FRAME_GLOBAL",
@@ -651,6 +652,7 @@ class _Planner:
         s = self.s
         pos = np.asarray(pos_ned, dtype=float).reshape(3).copy()
         cur = _Cursor(seq, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, float(yaw_rad))
+        self.cursor = cur  # a commanded speed change (MissionNavigator.change_speed) edits it
         v_in = 0.0  # horizontal speed at the end of the previous step (fly-through corners)
         first = True
         last_seq = seq
@@ -988,6 +990,31 @@ class MissionNavigator:
         out.yaw_rad[sl] = st.yaw_rad
         out.yaw_rate_radps[sl] = st.yaw_rate_radps
         out.segment[sl] = st.segment + self._seg_offset
+
+    def change_speed(self, speed_type: int, speeds: Any, t_s: float) -> None:
+        """MAV_CMD_DO_CHANGE_SPEED as a command at ``t_s`` (s): ``speeds`` (with ``v_cr_mps``,
+        ``climb_rate_mps``, ``sink_rate_mps``, ``ramp``, ``t_alter_s``) are the speeds to fly
+        now. Legs not built yet use them until the next DO_CHANGE_SPEED item; for a
+        horizontal speed (type 0/1) the leg under way ramps to it at once
+        (``speed_change``)."""
+        cur = getattr(self._planner, "cursor", None)
+        if cur is not None:
+            if speed_type in (0, 1):
+                cur.v_cr = float(speeds.v_cr_mps)
+            elif speed_type == 2:
+                cur.climb = float(speeds.climb_rate_mps)
+            elif speed_type == 3:
+                cur.sink = float(speeds.sink_rate_mps)
+        if speed_type not in (0, 1) or self._traj is None or self._step is None or \
+                self._step.forever:
+            return
+        new = change_trajectory_speed(self._traj, float(t_s) - self._t0,
+                                      float(speeds.v_cr_mps), float(speeds.climb_rate_mps),
+                                      float(speeds.sink_rate_mps), speeds.ramp,
+                                      float(speeds.t_alter_s))
+        if new is not None:
+            self._traj = new
+            self._step.segments = list(new.segments)
 
     def notify_landed(self, t_s: float) -> bool:
         """The vehicle reports touchdown at ``t_s`` (s).  If the land descent has started, the

@@ -307,23 +307,29 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("EKF2_DELAY_COMP", int(DEFAULT_ESTIMATOR.delay_compensation), 0, 1, "",
          "1: fuse GPS against the buffered state of its own time; 0: naive filter",
          _E + "delay_compensation"),
-    # --- failsafes -----------------------------------------------------------------------
-    _real("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "s", "Offboard setpoint loss time before hold"),
-    _real("COM_OBL_LAND_T", 5.0, 0.0, 600.0, "s",
-          "Further offboard loss time (after hold) before landing"),
-    _real("COM_DISARM_LAND", 2.0, 0.0, 20.0, "s", "Auto-disarm time after landing; 0: off"),
-    _real("COM_DISARM_PRFLT", 10.0, 0.0, 60.0, "s",
-          "Auto-disarm time when armed on the ground without taking off; 0: off"),
-    _int("COM_LOW_BAT_ACT", 2, 0, 3, "", "Low battery action: 0 none, 1 warn, 2 RTL, 3 land"),
+    # --- failsafes (PX4 names, numbering and defaults; see vehicle_sim.failsafe) --------
+    _real("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "s", "Offboard setpoint loss time before the "
+          "COM_OBL_RC_ACT failsafe"),
+    _int("COM_OBL_RC_ACT", 0, 0, 7, "", "Offboard loss action: 0 position, 1 altitude, "
+         "2 stabilized (all three: position hold, no RC here), 3 return, 4 land, 5 hold, "
+         "6 terminate, 7 disarm"),
+    _real("COM_DISARM_LAND", 2.0, -1.0, 20.0, "s",
+          "Auto-disarm time after a landing (any mode, after a takeoff); <= 0: off"),
+    _real("COM_DISARM_PRFLT", 10.0, -1.0, 60.0, "s",
+          "Auto-disarm time when armed on the ground without taking off; <= 0: off"),
+    _int("COM_LOW_BAT_ACT", 3, 0, 3, "", "Battery failsafe: 0 warning, 1 return (deprecated), "
+         "2 land at critical, 3 return at critical and land at emergency"),
     _real("BAT_LOW_THR", 0.15, 0.12, 0.5, "", "Low battery threshold (remaining, 0..1)"),
     _real("BAT_CRIT_THR", 0.07, 0.05, 0.25, "", "Critical battery threshold (remaining, 0..1)"),
     _real("BAT_EMERGEN_THR", 0.05, 0.03, 0.1, "",
           "Emergency battery threshold (remaining, 0..1)"),
-    _int("GF_ACTION", 1, 0, 4, "", "Geofence action: 0 none, 1 warn, 2 hold, 3 RTL, 4 land"),
+    _int("GF_ACTION", 2, 0, 5, "", "Geofence action: 0 none, 1 warning, 2 hold, 3 return, "
+         "4 terminate, 5 land"),
     _real("GF_MAX_HOR_DIST", 0.0, 0.0, 10000.0, "m", "Geofence horizontal radius; 0: off"),
     _real("GF_MAX_VER_DIST", 0.0, 0.0, 10000.0, "m", "Geofence height above home; 0: off"),
-    _real("COM_DL_LOSS_T", 10.0, 1.0, 300.0, "s", "Data link loss time before NAV_DLL_ACT"),
-    _int("NAV_DLL_ACT", 0, 0, 3, "", "Data link loss action: 0 none, 1 hold, 2 RTL, 3 land"),
+    _int("COM_DL_LOSS_T", 10, 5, 300, "s", "GCS heartbeat loss time before NAV_DLL_ACT"),
+    _int("NAV_DLL_ACT", 0, 0, 6, "", "GCS link loss action: 0 disabled, 1 hold, 2 return, "
+         "3 land, 5 terminate, 6 disarm (4 is not used: taken as hold)"),
     # --- battery and system --------------------------------------------------------------
     _real("BAT1_CAPACITY", 5000.0, 100.0, 100000.0, "mAh", "Battery capacity"),
     _int("BAT1_N_CELLS", 4, 1, 16, "", "Number of cells in series"),

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .battery import Battery, rotor_power_w
+from .battery import Battery, charge_state, rotor_power_w
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
 from .core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
 from .estimation import euler_to_quat
@@ -121,13 +121,14 @@ class VehicleProcess:
             sink_rate_mps=n["sink_rate_mps"], land_speed_mps=n["land_speed_mps"],
             ramp=n["ramp"], t_alter_s=n["t_alter_s"], takeoff_alt_m=n["takeoff_alt_m"],
             rtl_return_alt_m=n["rtl_return_alt_m"], acceptance_radius_m=n["acceptance_radius_m"],
-            of_loss_timeout_s=float(g("COM_OF_LOSS_T")), of_loss_land_s=float(g("COM_OBL_LAND_T")),
+            of_loss_timeout_s=float(g("COM_OF_LOSS_T")), of_loss_action=int(g("COM_OBL_RC_ACT")),
             disarm_land_s=float(g("COM_DISARM_LAND")),
             disarm_preflight_s=float(g("COM_DISARM_PRFLT")),
             low_bat_action=int(g("COM_LOW_BAT_ACT")), bat_low_thr=float(g("BAT_LOW_THR")),
-            bat_crit_thr=float(g("BAT_CRIT_THR")), gf_action=int(g("GF_ACTION")),
-            gf_max_hor_dist_m=float(g("GF_MAX_HOR_DIST")),
-            gf_max_ver_dist_m=float(g("GF_MAX_VER_DIST")), dl_loss_action=int(g("NAV_DLL_ACT")))
+            bat_crit_thr=float(g("BAT_CRIT_THR")), bat_emergen_thr=float(g("BAT_EMERGEN_THR")),
+            gf_action=int(g("GF_ACTION")), gf_max_hor_dist_m=float(g("GF_MAX_HOR_DIST")),
+            gf_max_ver_dist_m=float(g("GF_MAX_VER_DIST")), dl_loss_action=int(g("NAV_DLL_ACT")),
+            dl_loss_timeout_s=float(g("COM_DL_LOSS_T")))
 
     def _make_navigator(self, items, home, settings: NavSettings):
         from .mission import MissionNavigator
@@ -200,14 +201,13 @@ class VehicleProcess:
     # ------------------------------------------------------------------ the loop
     def status(self) -> VehicleStatus:
         core = self.core
-        gcs_alive = any(ln.last_rx_wall is not None and time.monotonic() - ln.last_rx_wall <
-                        float(self.params.get("COM_DL_LOSS_T")) / max(self.cfg.speed, 1e-3)
-                        for ln in self.endpoint.links)
+        ep = self.endpoint
         return VehicleStatus(t_s=core.t_s, pos_ned=core.position_ned(),
                              vel_ned=core.velocity_ned(), yaw_rad=float(core.euler()[2]),
                              on_ground=core.on_ground(), estimator_ok=core.estimator_converged(),
-                             battery_remaining=self.battery.remaining, link_ok=gcs_alive,
-                             wall_s=time.monotonic())
+                             battery_remaining=self.battery.remaining,
+                             wall_s=time.monotonic(), gcs_heartbeat_t_s=ep.gcs_heartbeat_t_s,
+                             gcs_heartbeat_wall_s=ep.gcs_heartbeat_wall_s)
 
     def step_block(self, n_cycles: int) -> None:
         """Fly ``n_cycles`` controller cycles with the commander's S_d."""
@@ -237,7 +237,7 @@ class VehicleProcess:
         elif self.battery.remaining < 1.0 and core.on_ground():
             # as PX4 SITL's simulated battery: a fresh pack whenever it is disarmed on the ground
             self.battery = Battery(**self.params.battery_settings())
-            self.commander.battery_warned = 0
+            self.commander.battery_monitor.reset()
         self.last_sd = rows[-1]
         c.status = self.status()          # commands between blocks see the state after it
         self._forward_events()
@@ -293,6 +293,7 @@ class VehicleProcess:
             battery_voltage_v=self.battery.voltage_v, battery_current_a=self.battery.current_a,
             battery_remaining=self.battery.remaining,
             battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,
+            battery_charge_state=self._charge_state(),
             estimator_ok=core.estimator_converged(),
             throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
             home_lat_deg=home[0], home_lon_deg=home[1], home_alt_m=home[2],
@@ -311,6 +312,12 @@ class VehicleProcess:
             tel.landed_state = 1
         self._tel, self._tel_step = tel, core.step
         return tel
+
+    def _charge_state(self) -> int:
+        """MAV_BATTERY_CHARGE_STATE of the pack from BAT_LOW_THR/BAT_CRIT_THR/BAT_EMERGEN_THR."""
+        n = self.nav_settings()
+        return charge_state(self.battery.remaining, n.bat_low_thr, n.bat_crit_thr,
+                            n.bat_emergen_thr)
 
     def run(self) -> int:
         """Run until SIGINT/SIGTERM (or ``duration_s``); returns the exit code."""

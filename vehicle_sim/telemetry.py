@@ -57,6 +57,7 @@ class Telemetry:
     battery_current_a: float = 0.0
     battery_remaining: float = 1.0
     battery_consumed_mah: float = 0.0
+    battery_charge_state: int = 1         # MAV_BATTERY_CHARGE_STATE (1 OK .. 4 EMERGENCY)
     n_cells: int = 4
     # health
     estimator_ok: bool = False

@@ -1,0 +1,179 @@
+"""Failsafe decisions, PX4 style: detectors that *return* actions; the commander applies them.
+
+Nothing here switches a mode. Each detector looks at the vehicle's state and its settings and
+returns a ``Decision`` (an ``Action`` with the STATUSTEXT to send), or None. The numbering of
+every action parameter is PX4's (src/modules/commander/commander_params.c, failsafe.cpp):
+
+* ``NAV_DLL_ACT`` (data-link loss): 0 disabled, 1 Hold, 2 Return, 3 Land, 5 Terminate,
+  6 Disarm (there is no 4). The link is judged on GCS HEARTBEATs (MAV_TYPE_GCS) only, and only
+  once one has been seen; it counts as lost after ``COM_DL_LOSS_T`` without one.
+  Clearing follows PX4 v1.14/v1.15: when the link returns, a Hold or Land data-link failsafe
+  clears by itself and the vehicle resumes the mode it was in (e.g. Mission); Return stays
+  until a mode change or disarm. (v1.16+ keeps Hold and Land as well.) Ignored in Land.
+* ``COM_LOW_BAT_ACT``: 0 warning only, 1 Return at critical and emergency (deprecated in PX4,
+  kept), 2 Land at critical and emergency, 3 Return at critical, Land at emergency. LOW only
+  warns. A level that was already reached when the vehicle armed only warns.
+* ``GF_ACTION``: 0 none, 1 warning, 2 Hold, 3 Return, 4 Terminate, 5 Land.
+* ``COM_OBL_RC_ACT`` (offboard loss after ``COM_OF_LOSS_T``): 0 Position, 1 Altitude,
+  2 Stabilized, 3 Return, 4 Land, 5 Hold, 6 Terminate, 7 Disarm. The simulator has no RC and
+  no altitude/stabilized modes: 0, 1 and 2 all become position hold (POSCTL). It is a mode
+  fallback as in PX4: when setpoints arrive again the vehicle returns to Offboard (unless the
+  mode was changed meanwhile).
+
+Not modelled: PX4's ``COM_FAIL_ACT_T`` delay (the action here runs at once), RC loss.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
+
+__all__ = [
+    "Action",
+    "Decision",
+    "ACTION_WORDS",
+    "DLL_WALL_GRACE_S",
+    "datalink_action",
+    "low_battery_action",
+    "geofence_action",
+    "offboard_loss_action",
+    "DataLinkMonitor",
+    "BatteryMonitor",
+]
+
+#: A GCS heartbeat counts as missing only after this much wall time as well (s): ground
+#: stations send heartbeats at 1 Hz of *their* clock, so at a high --speed COM_DL_LOSS_T of
+#: simulated time can pass between two of them.
+DLL_WALL_GRACE_S = 2.5
+
+
+class Action(enum.Enum):
+    """What the commander should do."""
+
+    NONE = "none"
+    WARN = "warn"
+    HOLD = "hold"
+    POSCTL = "posctl"
+    RTL = "rtl"
+    LAND = "land"
+    TERMINATE = "terminate"
+    DISARM = "disarm"
+
+
+@dataclass(frozen=True)
+class Decision:
+    """An action for the commander, the failsafe it comes from and the text to announce."""
+
+    action: Action
+    reason: str                  # "datalink", "battery", "geofence", "offboard"
+    text: str
+    severity: int = mavlink.MAV_SEVERITY_WARNING
+    clears: bool = False         # the failsafe's condition has gone: undo it if it may clear
+
+
+#: How an action is announced ("Failsafe: ..., landing").
+ACTION_WORDS = {Action.HOLD: "holding", Action.POSCTL: "holding position",
+                Action.RTL: "returning", Action.LAND: "landing",
+                Action.TERMINATE: "terminating flight", Action.DISARM: "disarming"}
+
+_DLL_ACTIONS = {0: Action.NONE, 1: Action.HOLD, 2: Action.RTL, 3: Action.LAND,
+                5: Action.TERMINATE, 6: Action.DISARM}
+_GF_ACTIONS = {0: Action.NONE, 1: Action.WARN, 2: Action.HOLD, 3: Action.RTL,
+               4: Action.TERMINATE, 5: Action.LAND}
+_OBL_ACTIONS = {0: Action.POSCTL, 1: Action.POSCTL, 2: Action.POSCTL, 3: Action.RTL,
+                4: Action.LAND, 5: Action.HOLD, 6: Action.TERMINATE, 7: Action.DISARM}
+
+
+def datalink_action(nav_dll_act: int) -> Action:
+    """``NAV_DLL_ACT`` -> action; an unknown value (e.g. 4) is taken as Hold, the safe choice."""
+    return _DLL_ACTIONS.get(int(nav_dll_act), Action.HOLD)
+
+
+def geofence_action(gf_action: int) -> Action:
+    """``GF_ACTION`` -> action; unknown values warn."""
+    return _GF_ACTIONS.get(int(gf_action), Action.WARN)
+
+
+def offboard_loss_action(com_obl_rc_act: int) -> Action:
+    """``COM_OBL_RC_ACT`` -> action; unknown values hold position."""
+    return _OBL_ACTIONS.get(int(com_obl_rc_act), Action.POSCTL)
+
+
+def low_battery_action(com_low_bat_act: int, charge_state: int) -> Action:
+    """``COM_LOW_BAT_ACT`` and a MAV_BATTERY_CHARGE_STATE -> action (PX4 numbering)."""
+    crit = charge_state == mavlink.MAV_BATTERY_CHARGE_STATE_CRITICAL
+    emerg = charge_state >= mavlink.MAV_BATTERY_CHARGE_STATE_EMERGENCY
+    act = int(com_low_bat_act)
+    if not (crit or emerg) or act == 0:
+        return Action.WARN if charge_state >= mavlink.MAV_BATTERY_CHARGE_STATE_LOW \
+            else Action.NONE
+    if act == 1:
+        return Action.RTL
+    if act == 2:
+        return Action.LAND
+    if act == 3:
+        return Action.LAND if emerg else Action.RTL
+    return Action.WARN
+
+
+class DataLinkMonitor:
+    """GCS link loss and regain from GCS HEARTBEAT arrival times."""
+
+    def __init__(self) -> None:
+        self.lost = False
+
+    def update(self, t_s: float, wall_s: float, last_hb_t_s: float | None,
+               last_hb_wall_s: float | None, loss_t_s: float, nav_dll_act: int,
+               in_land: bool) -> Decision | None:
+        """One check. ``t_s``/``wall_s``: now in simulated / wall (monotonic) time (s);
+        ``last_hb_*``: when the last GCS heartbeat arrived (None: never, so never lost);
+        ``loss_t_s``: ``COM_DL_LOSS_T`` (s, simulated). Returns the loss decision once when
+        the link goes (action per ``NAV_DLL_ACT``; none while landing) and a ``clears``
+        decision once when it returns."""
+        if last_hb_t_s is None or last_hb_wall_s is None:
+            return None
+        silent = t_s - last_hb_t_s > loss_t_s and wall_s - last_hb_wall_s > DLL_WALL_GRACE_S
+        if silent and not self.lost:
+            self.lost = True
+            act = Action.NONE if in_land else datalink_action(nav_dll_act)
+            words = f", {ACTION_WORDS[act]}" if act in ACTION_WORDS else ""
+            return Decision(act, "datalink", f"GCS connection lost{words}",
+                            mavlink.MAV_SEVERITY_CRITICAL)
+        if not silent and self.lost:
+            self.lost = False
+            return Decision(Action.NONE, "datalink", "GCS connection regained",
+                            mavlink.MAV_SEVERITY_INFO, clears=True)
+        return None
+
+
+class BatteryMonitor:
+    """Battery warning levels (MAV_BATTERY_CHARGE_STATE) turned into ``COM_LOW_BAT_ACT``
+    actions, each level once. The level at arming is taken as known: only a worse one acts
+    (PX4 only warns about a battery that was already low when it armed)."""
+
+    def __init__(self) -> None:
+        self.level = mavlink.MAV_BATTERY_CHARGE_STATE_OK
+
+    def armed(self, charge_state: int) -> None:
+        """Remember the level at arming."""
+        self.level = max(int(charge_state), mavlink.MAV_BATTERY_CHARGE_STATE_OK)
+
+    def reset(self) -> None:
+        """A fresh pack."""
+        self.level = mavlink.MAV_BATTERY_CHARGE_STATE_OK
+
+    def update(self, charge_state: int, com_low_bat_act: int) -> Decision | None:
+        """A decision when the warning level got worse, else None."""
+        if charge_state <= self.level:
+            return None
+        self.level = charge_state
+        names = {mavlink.MAV_BATTERY_CHARGE_STATE_LOW: "low",
+                 mavlink.MAV_BATTERY_CHARGE_STATE_CRITICAL: "critical",
+                 mavlink.MAV_BATTERY_CHARGE_STATE_EMERGENCY: "dangerously low"}
+        act = low_battery_action(com_low_bat_act, charge_state)
+        words = f", {ACTION_WORDS[act]}" if act in ACTION_WORDS else ""
+        sev = mavlink.MAV_SEVERITY_WARNING if charge_state == \
+            mavlink.MAV_BATTERY_CHARGE_STATE_LOW else mavlink.MAV_SEVERITY_CRITICAL
+        return Decision(act, "battery", f"Battery {names.get(charge_state, 'low')}{words}", sev)
