@@ -1,0 +1,374 @@
+"""Commander unit tests (no process, no MAVLink): commanded speed changes, DO_ORBIT yaw
+behaviours, auto-disarm after landing in any mode, PX4 failsafe actions and RTL to rally
+points. The vehicle "flies" its S_d exactly (the status fed back is the desired state), so
+every test is fast and deterministic; times are simulated seconds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_sim.commander import Commander, Mode, NavSettings, OffboardSetpoint, VehicleStatus
+from vehicle_sim.geo import ned_to_geodetic
+from vehicle_sim.mission import (
+    MAV_CMD_DO_CHANGE_SPEED,
+    MAV_CMD_NAV_WAYPOINT,
+    MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    MAV_FRAME_MISSION,
+    MissionItem,
+    MissionNavigator,
+)
+
+HOME = (47.3977, 8.5456, 488.0)
+BLOCK = 10                      # controller cycles (10 ms) per commander block
+
+
+def make_commander(**settings) -> Commander:
+    def nav() -> NavSettings:
+        s = NavSettings()
+        for k, v in settings.items():
+            setattr(s, k, v)
+        return s
+
+    def factory(items, home, s):
+        return MissionNavigator(items, home[0], home[1], home[2], s.navigator_settings())
+
+    return Commander(HOME, nav, factory)
+
+
+class Flight:
+    """Feeds the commander a vehicle that is exactly where its S_d says."""
+
+    def __init__(self, c: Commander, pos=(0.0, 0.0, 0.0), yaw: float = 0.0) -> None:
+        self.c = c
+        self.t = 0.0
+        self.pos = np.array(pos, dtype=float)
+        self.vel = np.zeros(3)
+        self.yaw = yaw
+        self.on_ground = self.pos[2] >= 0.0
+        self.battery = 1.0
+        self.hb_t: float | None = None       # last GCS heartbeat (sim s); wall = sim here
+        self.log: list[tuple[float, np.ndarray, np.ndarray, float]] = []
+        self.status()
+
+    def status(self) -> VehicleStatus:
+        st = VehicleStatus(t_s=self.t, pos_ned=self.pos.copy(), vel_ned=self.vel.copy(),
+                           yaw_rad=self.yaw, on_ground=self.on_ground, estimator_ok=True,
+                           battery_remaining=self.battery, wall_s=self.t)
+        if self.hb_t is not None:
+            st.gcs_heartbeat_t_s = st.gcs_heartbeat_wall_s = self.hb_t
+        self.c.update_status(st)
+        self.c.status = st
+        return st
+
+    def run(self, seconds: float, heartbeat: bool = False, offboard: OffboardSetpoint | None = None
+            ) -> None:
+        end = self.t + seconds
+        while self.t < end - 1e-9:
+            if heartbeat:
+                self.hb_t = self.t
+            if offboard is not None:
+                offboard.t_s = offboard.wall_s = self.t
+                self.c.offboard_setpoint(offboard)
+            self.status()
+            t = self.t + np.arange(BLOCK) * 0.01
+            sd, _ = self.c.sample(t)
+            for i in range(BLOCK):
+                self.log.append((float(t[i]), sd.pos_ned[i].copy(), sd.vel_ned[i].copy(),
+                                 float(sd.yaw_rad[i])))
+            self.t += BLOCK * 0.01
+            if self.c.armed:
+                self.pos = sd.pos_ned[-1].copy()
+                self.vel = sd.vel_ned[-1].copy()
+                self.yaw = float(sd.yaw_rad[-1])
+            if self.pos[2] >= 0.0:
+                self.pos[2] = 0.0
+                self.vel[:] = 0.0
+            self.on_ground = self.pos[2] >= -0.01
+
+    def hspeed(self) -> np.ndarray:
+        return np.array([math.hypot(v[0], v[1]) for _, _, v, _ in self.log])
+
+    def times(self) -> np.ndarray:
+        return np.array([t for t, _, _, _ in self.log])
+
+
+def airborne(alt: float = 10.0, yaw: float = 0.0, **settings) -> tuple[Commander, Flight]:
+    """A commander armed and holding at ``alt`` m (after a takeoff)."""
+    c = make_commander(**settings)
+    f = Flight(c)
+    assert c.arm()[0].value == "accepted"
+    c.takeoff(alt)
+    f.run(alt / 2.0 + 8.0)
+    assert c.mode == Mode.HOLD and abs(f.pos[2] + alt) < 0.1
+    f.yaw = yaw
+    f.status()
+    return c, f
+
+
+def wp(seq: int, n: float, e: float, alt: float = 10.0) -> MissionItem:
+    lat, lon, _ = ned_to_geodetic(n, e, 0.0, *HOME)
+    return MissionItem(seq, MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0,
+                       math.nan, lat, lon, alt)
+
+
+def speed_item(seq: int, v: float) -> MissionItem:
+    return MissionItem(seq, MAV_CMD_DO_CHANGE_SPEED, MAV_FRAME_MISSION, 1, v, -1, 0, 0, 0, 0)
+
+
+def assert_ramped(f: Flight, t_from: float, v_to: float, t_alter: float = 3.0) -> None:
+    """From ``t_from`` the S_d speed moves to ``v_to`` without a step and gets there within
+    t_alter (plus a block)."""
+    t, v = f.times(), f.hspeed()
+    m = t >= t_from
+    assert np.max(np.abs(np.diff(v[m]))) < 0.1, "speed stepped instead of ramping"
+    at = (t >= t_from + t_alter + 0.2) & (t < t_from + t_alter + 2.0)
+    assert np.allclose(v[at], v_to, atol=0.02), (v[at].min(), v[at].max())
+
+
+# --- 1. DO_CHANGE_SPEED as a command ------------------------------------------------------
+@pytest.mark.parametrize("v_new", [9.0, 2.0])
+def test_change_speed_during_goto_ramps_to_the_new_speed(v_new):
+    c, f = airborne()
+    c.reposition(np.array([300.0, 0.0, -10.0]), None)
+    f.run(8.0)
+    assert f.hspeed()[-1] == pytest.approx(5.0, abs=0.01)
+    t0 = f.t
+    assert c.change_speed(1, v_new)[0].value == "accepted"
+    f.run(6.0)
+    assert_ramped(f, t0, v_new)
+    # the goto still ends at its target, at rest
+    f.run(300.0 / v_new)
+    assert np.allclose(f.pos, [300.0, 0.0, -10.0], atol=0.01)
+    assert f.hspeed()[-1] < 0.01
+
+
+def test_change_speed_in_mission_changes_this_and_later_legs_until_a_speed_item():
+    c, f = airborne()
+    c.set_mission([wp(0, 120, 0), wp(1, 120, 120), speed_item(2, 3.0), wp(3, 0, 120)])
+    c.set_mode(Mode.MISSION)
+    f.run(10.0)
+    assert f.hspeed()[-1] == pytest.approx(5.0, abs=0.01)
+    t0 = f.t
+    c.change_speed(1, 8.0)
+    f.run(6.0)
+    assert_ramped(f, t0, 8.0)
+    # the next leg (120 m east) cruises at 8 m/s
+    while c.mission_current < 1:
+        f.run(1.0)
+    f.run(8.0)
+    assert f.hspeed()[-1] == pytest.approx(8.0, abs=0.01)
+    # after the DO_CHANGE_SPEED item, its 3 m/s
+    while c.mission_current < 3:
+        f.run(1.0)
+    f.run(8.0)
+    assert f.hspeed()[-1] == pytest.approx(3.0, abs=0.01)
+
+
+def test_change_speed_in_orbit_ramps_the_tangential_speed():
+    # PX4's ORBIT ignores DO_CHANGE_SPEED; issue 7 asks for it
+    c, f = airborne()
+    c.orbit(np.array([0.0, 20.0, -10.0]), 20.0, 3.0, 0)
+    f.run(25.0)
+    assert f.hspeed()[-1] == pytest.approx(3.0, abs=0.01)
+    t0 = f.t
+    c.change_speed(1, 4.5)
+    f.run(6.0)
+    assert_ramped(f, t0, 4.5)
+    # still on the circle
+    assert math.hypot(f.pos[0], f.pos[1] - 20.0) == pytest.approx(20.0, abs=0.01)
+
+
+def test_commanded_speed_ends_with_its_mode():
+    c, f = airborne()
+    c.change_speed(1, 9.0)
+    c.rtl()                                  # a new mode: back to MPC_XY_CRUISE (5 m/s)
+    c.set_mode(Mode.HOLD)
+    c.reposition(np.array([100.0, 0.0, -10.0]), None)
+    f.run(10.0)
+    assert f.hspeed()[-1] == pytest.approx(5.0, abs=0.01)
+
+
+# --- 2. DO_ORBIT yaw behaviours -----------------------------------------------------------
+@pytest.mark.parametrize("behaviour", [0, 1, 2, 3, 4])
+def test_orbit_yaw_behaviours(behaviour):
+    yaw0 = 1.0                               # the heading when DO_ORBIT arrives (not north)
+    c, f = airborne(yaw=yaw0)
+    centre = np.array([0.0, 15.0, -10.0])    # the vehicle starts on the circle (r = 15)
+    c.orbit(centre, 15.0, 3.0, behaviour)
+    f.run(20.0)
+    for t, pos, vel, yaw in f.log[-300:]:
+        to_centre = math.atan2(centre[1] - pos[1], centre[0] - pos[0])
+        along = math.atan2(vel[1], vel[0])
+        want = {0: to_centre, 1: yaw0, 2: yaw0, 3: along, 4: yaw0}[behaviour]
+        assert abs(math.remainder(yaw - want, 2 * math.pi)) < 1e-6, (behaviour, t, yaw, want)
+
+
+# --- 3. auto-disarm after landing in every mode --------------------------------------------
+def descend_offboard(c: Commander, f: Flight) -> None:
+    sp = OffboardSetpoint(vel=np.array([0.0, 0.0, 1.0]))
+    f.run(0.5, offboard=sp)
+    assert c.set_mode(Mode.OFFBOARD)[0].value == "accepted"
+    f.run(14.0, offboard=sp)                 # 10 m at 1 m/s, then on the ground
+
+
+def test_auto_disarm_after_landing_in_offboard():
+    c, f = airborne()
+    descend_offboard(c, f)
+    assert f.on_ground and not c.armed, "still armed on the ground in offboard"
+
+
+def test_auto_disarm_after_landing_in_hold_by_goto_to_the_ground():
+    c, f = airborne()
+    c.reposition(np.array([5.0, 0.0, 0.0]), None)
+    f.run(15.0)
+    assert f.on_ground and c.mode == Mode.HOLD and not c.armed
+
+
+def test_auto_disarm_after_landing_off_and_preflight_disarm_any_mode():
+    c, f = airborne(disarm_land_s=0.0)
+    descend_offboard(c, f)
+    assert f.on_ground and c.armed           # COM_DISARM_LAND <= 0: off
+    # armed on the ground in OFFBOARD without taking off: COM_DISARM_PRFLT (10 s)
+    c = make_commander()
+    f = Flight(c)
+    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, 0.0]))
+    f.run(0.5, offboard=sp)
+    c.set_mode(Mode.OFFBOARD)
+    c.arm()
+    f.run(9.0, offboard=sp)
+    assert c.armed
+    f.run(2.0, offboard=sp)
+    assert not c.armed, "no pre-flight auto-disarm in offboard"
+
+
+# --- 4. failsafes -------------------------------------------------------------------------
+def texts(c: Commander) -> list[str]:
+    return [e.text for e in c.events if e.kind == "text"]
+
+
+def test_datalink_loss_hold_resumes_the_mission_when_the_link_returns():
+    c, f = airborne(dl_loss_action=1, dl_loss_timeout_s=5.0)
+    c.set_mission([wp(0, 200, 0), wp(1, 0, 0)])
+    c.set_mode(Mode.MISSION)
+    f.run(4.0, heartbeat=True)
+    assert c.mode == Mode.MISSION
+    f.run(6.0)                               # no GCS heartbeat for > COM_DL_LOSS_T
+    assert c.mode == Mode.HOLD
+    assert any("GCS connection lost" in t for t in texts(c))
+    n_held = f.pos[0]
+    f.run(3.0)
+    assert abs(f.pos[0] - n_held) < 3.0      # braking, then holding
+    f.run(1.0, heartbeat=True)
+    assert any("GCS connection regained" in t for t in texts(c))
+    assert c.mode == Mode.MISSION            # PX4 v1.14/v1.15: Hold clears, mission resumes
+    f.run(5.0, heartbeat=True)
+    assert f.pos[0] > n_held + 10.0
+
+
+def test_datalink_loss_return_stays_after_the_link_returns():
+    c, f = airborne(dl_loss_action=2, dl_loss_timeout_s=5.0)
+    f.run(1.0, heartbeat=True)
+    f.run(7.0)
+    assert c.mode == Mode.RTL
+    f.run(2.0, heartbeat=True)
+    assert c.mode == Mode.RTL
+
+
+def test_datalink_never_seen_is_never_lost():
+    c, f = airborne(dl_loss_action=3, dl_loss_timeout_s=5.0)
+    f.run(20.0)
+    assert c.mode == Mode.HOLD
+    assert not any("GCS connection" in t for t in texts(c))
+
+
+def test_datalink_loss_is_ignored_in_land_and_terminate_disarms():
+    c, f = airborne(dl_loss_action=2, dl_loss_timeout_s=5.0)
+    f.run(1.0, heartbeat=True)
+    c.land()
+    f.run(7.0)
+    assert c.mode == Mode.LAND
+    c, f = airborne(dl_loss_action=5, dl_loss_timeout_s=5.0)
+    f.run(1.0, heartbeat=True)
+    f.run(7.0)
+    assert not c.armed                       # 5: terminate
+
+
+def test_low_battery_actions_follow_px4_numbering():
+    # COM_LOW_BAT_ACT 3: LOW warns, CRITICAL returns, EMERGENCY lands
+    c, f = airborne(low_bat_action=3)
+    f.battery = 0.12
+    f.run(0.5)
+    assert c.mode == Mode.HOLD and any("Battery low" in t for t in texts(c))
+    f.battery = 0.06
+    f.run(0.5)
+    assert c.mode == Mode.RTL
+    f.battery = 0.04                         # below BAT_EMERGEN_THR (0.05)
+    f.run(0.5)
+    assert c.mode == Mode.LAND
+    # 2: land at critical
+    c, f = airborne(low_bat_action=2)
+    f.battery = 0.06
+    f.run(0.5)
+    assert c.mode == Mode.LAND
+    # 0: warnings only
+    c, f = airborne(low_bat_action=0)
+    f.battery = 0.04
+    f.run(0.5)
+    assert c.mode == Mode.HOLD and any("Battery" in t for t in texts(c))
+
+
+def test_geofence_action_numbering():
+    for gf_action, want in ((2, Mode.HOLD), (3, Mode.RTL), (5, Mode.LAND)):
+        c, f = airborne(gf_action=gf_action, gf_max_hor_dist_m=20.0)
+        c.reposition(np.array([40.0, 0.0, -10.0]), None)
+        f.run(8.0)
+        assert c.mode == want, gf_action
+    c, f = airborne(gf_action=4, gf_max_hor_dist_m=20.0)      # 4: terminate
+    c.reposition(np.array([40.0, 0.0, -10.0]), None)
+    f.run(8.0)
+    assert not c.armed
+
+
+@pytest.mark.parametrize("action, want", [(0, Mode.POSCTL), (3, Mode.RTL), (4, Mode.LAND),
+                                          (5, Mode.HOLD)])
+def test_offboard_loss_action_and_return_to_offboard(action, want):
+    c, f = airborne(of_loss_action=action)
+    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -10.0]))
+    f.run(0.5, offboard=sp)
+    c.set_mode(Mode.OFFBOARD)
+    f.run(2.0, offboard=sp)
+    f.run(2.0)                               # setpoints stop: COM_OF_LOSS_T = 1 s
+    assert c.mode == want
+    f.run(1.0, offboard=sp)                  # they resume: a mode fallback clears (PX4)
+    assert c.mode == Mode.OFFBOARD
+
+
+# --- 5. RTL to the nearest rally point -----------------------------------------------------
+def rally(n: float, e: float) -> MissionItem:
+    lat, lon, _ = ned_to_geodetic(n, e, 0.0, *HOME)
+    return MissionItem(0, 5100, MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0, 0, lat, lon, 15.0)
+
+
+def test_rtl_goes_to_the_closest_rally_point():
+    c, f = airborne()
+    c.rally_points = [rally(80.0, 0.0), rally(0.0, -60.0), rally(5.0, 5.0)]
+    c.reposition(np.array([70.0, 10.0, -10.0]), None)
+    f.run(25.0)
+    c.rtl()
+    f.run(80.0)
+    assert f.on_ground
+    assert f.pos[0] == pytest.approx(80.0, abs=0.05) and f.pos[1] == pytest.approx(0.0, abs=0.05)
+
+
+def test_rtl_goes_home_when_it_is_closer_or_the_rally_point_is_near_home():
+    c, f = airborne()
+    c.rally_points = [rally(80.0, 0.0), rally(8.0, 0.0)]   # 8 m from home: ignored
+    c.reposition(np.array([30.0, 0.0, -10.0]), None)
+    f.run(15.0)
+    c.rtl()
+    f.run(80.0)
+    assert f.on_ground and math.hypot(f.pos[0], f.pos[1]) < 0.05
