@@ -115,6 +115,7 @@ def change_trajectory_speed(traj: tj.Trajectory, t_local_s: float, v_cr_mps: flo
     seg = traj.segments[k]
     t_seg = t_local_s - float(traj.start_times_s[k])
     t_in = t_seg
+    before = seg
     if isinstance(seg, _Shifted):          # changed before: change the changed one again
         seg, t_in = seg.inner, t_seg - seg.t_shift_s
     if not isinstance(seg, tj.Line | tj.Arc):
@@ -130,27 +131,32 @@ def change_trajectory_speed(traj: tj.Trajectory, t_local_s: float, v_cr_mps: flo
     new = copy.copy(seg)
     new.profile = prof
     new.duration_s = prof.duration_s
-    # the segment keeps its start time: the part already flown is the same, the re-timed
-    # rest begins at t_seg. A wrapper shifts the local time.
+    # the segment keeps its start time and the part already flown; its re-timed rest
+    # begins at t_seg
     segs = list(traj.segments)
-    segs[k] = _Shifted(new, t_seg)
+    segs[k] = _Shifted(new, t_seg, before)
     return tj.Trajectory(segs)
 
 
 class _Shifted(tj.Segment):
-    """``inner`` flown from local time ``t_shift_s`` on; before that, the original segment's
-    first ``t_shift_s`` are not needed again (callers sample forward in time), so the start
-    state is reported."""
+    """``before`` (the segment as it was) until local time ``t_shift_s``, ``inner`` (its
+    re-timed rest, local time 0 at the change) from then on."""
 
-    def __init__(self, inner: tj.Segment, t_shift_s: float) -> None:
-        self.inner, self.t_shift_s = inner, t_shift_s
+    def __init__(self, inner: tj.Segment, t_shift_s: float, before: tj.Segment) -> None:
+        self.inner, self.t_shift_s, self.before = inner, t_shift_s, before
         self.duration_s = t_shift_s + inner.duration_s
-        self.start_position_ned = inner.start_position_ned
-        self.start_yaw_rad = inner.start_yaw_rad
+        self.start_position_ned = before.start_position_ned
+        self.start_yaw_rad = before.start_yaw_rad
         self.end_position_ned = inner.end_position_ned
         self.end_yaw_rad = inner.end_yaw_rad
-        self.profile = inner.profile
         self.length_m = inner.length_m
 
     def sample(self, t_local: np.ndarray) -> tj.DesiredState:
-        return self.inner.sample(np.asarray(t_local, dtype=float) - self.t_shift_s)
+        t = np.atleast_1d(np.asarray(t_local, dtype=float)).reshape(-1)
+        out = self.inner.sample(t - self.t_shift_s)
+        m = t < self.t_shift_s
+        if np.any(m):
+            b = self.before.sample(t[m])
+            for name in ("pos_ned", "vel_ned", "acc_ned", "yaw_rad", "yaw_rate_radps"):
+                getattr(out, name)[m] = getattr(b, name)
+        return out

@@ -1,0 +1,141 @@
+"""Unit tests of the pure failsafe pieces: PX4 action numbering (vehicle_sim.failsafe), the
+battery charge state (vehicle_sim.battery.charge_state), the RTL destination
+(vehicle_sim.rtl) and the ramped mid-leg speed change (vehicle_sim.speed_change)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+
+from vehicle_sim import trajectory as tj
+from vehicle_sim.battery import charge_state
+from vehicle_sim.failsafe import (
+    DLL_WALL_GRACE_S,
+    Action,
+    BatteryMonitor,
+    DataLinkMonitor,
+    datalink_action,
+    geofence_action,
+    low_battery_action,
+    offboard_loss_action,
+)
+from vehicle_sim.rtl import rtl_destination_ne
+from vehicle_sim.speed_change import RampedProfile, change_trajectory_speed
+
+OK = mavlink.MAV_BATTERY_CHARGE_STATE_OK
+LOW = mavlink.MAV_BATTERY_CHARGE_STATE_LOW
+CRIT = mavlink.MAV_BATTERY_CHARGE_STATE_CRITICAL
+EMERG = mavlink.MAV_BATTERY_CHARGE_STATE_EMERGENCY
+
+
+def test_px4_action_numbering():
+    assert [datalink_action(v) for v in (0, 1, 2, 3, 5, 6)] == [
+        Action.NONE, Action.HOLD, Action.RTL, Action.LAND, Action.TERMINATE, Action.DISARM]
+    assert datalink_action(4) == Action.HOLD          # no 4 in PX4: the safe choice
+    assert [geofence_action(v) for v in range(6)] == [
+        Action.NONE, Action.WARN, Action.HOLD, Action.RTL, Action.TERMINATE, Action.LAND]
+    assert [offboard_loss_action(v) for v in range(8)] == [
+        Action.POSCTL, Action.POSCTL, Action.POSCTL, Action.RTL, Action.LAND, Action.HOLD,
+        Action.TERMINATE, Action.DISARM]
+
+
+@pytest.mark.parametrize("act, low, crit, emerg", [
+    (0, Action.WARN, Action.WARN, Action.WARN),
+    (1, Action.WARN, Action.RTL, Action.RTL),
+    (2, Action.WARN, Action.LAND, Action.LAND),
+    (3, Action.WARN, Action.RTL, Action.LAND),
+])
+def test_low_battery_action_table(act, low, crit, emerg):
+    assert low_battery_action(act, OK) == Action.NONE
+    assert [low_battery_action(act, s) for s in (LOW, CRIT, EMERG)] == [low, crit, emerg]
+
+
+def test_charge_state_thresholds_are_strict():
+    th = (0.15, 0.07, 0.05)
+    assert charge_state(0.15, *th) == OK
+    assert charge_state(0.1499, *th) == LOW
+    assert charge_state(0.07, *th) == LOW
+    assert charge_state(0.0699, *th) == CRIT
+    assert charge_state(0.05, *th) == CRIT
+    assert charge_state(0.0499, *th) == EMERG
+
+
+def test_battery_monitor_acts_once_per_worse_level_and_not_on_a_level_known_at_arming():
+    m = BatteryMonitor()
+    m.armed(CRIT)                                     # armed with a critical battery
+    assert m.update(CRIT, 3) is None
+    d = m.update(EMERG, 3)
+    assert d.action == Action.LAND and "landing" in d.text
+    assert m.update(EMERG, 3) is None
+    m.reset()
+    assert m.update(LOW, 3).action == Action.WARN
+
+
+def test_datalink_monitor_needs_a_heartbeat_and_both_clocks():
+    m = DataLinkMonitor()
+    assert m.update(100.0, 100.0, None, None, 10.0, 2, False) is None     # never seen
+    # 11 s of simulated time but only 1 s of wall time: not lost (a 1 Hz GCS at --speed 10)
+    assert m.update(11.0, 1.0, 0.0, 0.0, 10.0, 2, False) is None
+    d = m.update(11.0, DLL_WALL_GRACE_S + 0.1, 0.0, 0.0, 10.0, 2, False)
+    assert d.action == Action.RTL and d.text.startswith("GCS connection lost")
+    assert m.update(12.0, 4.0, 0.0, 0.0, 10.0, 2, False) is None          # once
+    r = m.update(12.5, 4.5, 12.4, 4.4, 10.0, 2, False)
+    assert r.clears and r.text == "GCS connection regained"
+    m2 = DataLinkMonitor()
+    assert m2.update(20.0, 20.0, 0.0, 0.0, 10.0, 2, True).action == Action.NONE  # in Land
+
+
+def test_rtl_destination_rules():
+    assert np.allclose(rtl_destination_ne((50, 0), []), (0, 0))
+    assert np.allclose(rtl_destination_ne((50, 0), [(40, 0), (0, 45)]), (40, 0))
+    # within 10 m of home: ignored; not more than 2 m better than home: home
+    assert np.allclose(rtl_destination_ne((5, 0), [(9, 0)]), (0, 0))
+    assert np.allclose(rtl_destination_ne((25, 0), [(0, 26)]), (0, 0))
+    assert np.allclose(rtl_destination_ne((25, 0), [(50, 0.5)]), (0, 0))   # 25 vs 25.0
+    assert np.allclose(rtl_destination_ne((25, 0), [(0, float("nan")), (46, 0)]), (46, 0))
+
+
+@pytest.mark.parametrize("ramp", ["cos", "x", "jerk"])
+@pytest.mark.parametrize("v0, v1", [(5.0, 9.0), (5.0, 2.0), (0.0, 4.0)])
+def test_ramped_profile_is_continuous_and_arrives(ramp, v0, v1):
+    p = RampedProfile(200.0, 30.0, v0, v1, ramp, 3.0)
+    assert p.ok
+    t = np.arange(0.0, p.duration_s + 0.5, 0.001)
+    s, sd, sdd = p.eval(t)
+    assert s[0] == pytest.approx(30.0) and sd[0] == pytest.approx(v0)
+    assert np.max(np.abs(np.diff(sd))) < 0.02                         # no speed step
+    assert sd[int(3.0 / 0.001) + 10] == pytest.approx(v1, abs=1e-6)   # v1 after t_alter
+    assert s[-1] == 200.0 and sd[-1] == 0.0
+    # s is the integral of s_dot, s_dot the integral of s_ddot
+    assert np.allclose(np.cumsum(sd[:-1]) * 0.001 + 30.0, s[1:], atol=0.05)
+    assert np.allclose(np.cumsum(sdd[:-1]) * 0.001 + v0, sd[1:], atol=0.05)
+
+
+def test_ramped_profile_lowers_the_speed_on_a_short_rest_and_gives_up_when_ending():
+    p = RampedProfile(40.0, 10.0, 5.0, 10.0, "cos", 3.0)
+    assert p.ok and p.v1 < 10.0
+    s, sd, _ = p.eval(np.array([p.duration_s - 1e-9, p.duration_s]))
+    assert s[1] == 40.0
+    assert not RampedProfile(40.0, 38.0, 5.0, 4.0, "cos", 3.0).ok
+
+
+def test_change_trajectory_speed_keeps_the_path_and_the_past():
+    line = tj.Line((0, 0, -10), (200, 0, -10), v_cr_mps=5.0, t_alter_up_s=3, t_alter_down_s=3)
+    traj = tj.Trajectory([line, tj.Hold((200, 0, -10), 2.0, 0.0)])
+    new = change_trajectory_speed(traj, 10.0, 8.0, 2.0, 1.5, "cos", 3.0)
+    t = np.arange(0.0, 10.0, 0.01)
+    assert np.allclose(new.sample(t).pos_ned, traj.sample(t).pos_ned)   # the past is kept
+    later = new.sample(np.array([14.0]))
+    assert np.linalg.norm(later.vel_ned[0]) == pytest.approx(8.0)
+    assert abs(later.pos_ned[0, 1]) < 1e-9                              # still on the line
+    end = new.sample(np.array([new.duration_s + 1.0]))
+    assert np.allclose(end.pos_ned[0], (200, 0, -10))
+    assert new.duration_s < traj.duration_s
+    # again on the changed one: back to 3 m/s
+    again = change_trajectory_speed(new, 16.0, 3.0, 2.0, 1.5, "cos", 3.0)
+    assert np.linalg.norm(again.sample(np.array([20.0])).vel_ned[0]) == pytest.approx(3.0)
+    # nothing to change on a hold or a vertical line
+    assert change_trajectory_speed(traj, traj.duration_s - 1.0, 8.0, 2, 1.5, "cos", 3) is None
+    up = tj.Trajectory([tj.Line((0, 0, 0), (0, 0, -20))])
+    assert change_trajectory_speed(up, 2.0, 8.0, 2.0, 1.5, "cos", 3.0) is None
