@@ -4,6 +4,7 @@ physical one (metres, degrees) checked on the vehicle's own messages."""
 
 import math
 import os
+import struct
 import time
 
 import pytest
@@ -120,8 +121,20 @@ def test_fixed_wing_style_mission_with_corner_and_geocentric_loiter(vehicle):
     assert sum(heading_err) / len(heading_err) < 10.0
 
 
-def test_offboard_goto_then_setpoint_loss_holds_then_lands(vehicle):
+def set_int_param(gcs, name: str, value: int) -> None:
+    """PARAM_SET of an INT32 (bytewise in the float, as PX4) and wait for its echo."""
+    wire = struct.unpack("<f", struct.pack("<i", value))[0]
+    gcs.mav.param_set_send(1, 1, name.encode(), wire, M.MAV_PARAM_TYPE_INT32)
+    echo = gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == name)
+    assert echo is not None and struct.unpack("<i", struct.pack("<f", echo.param_value))[0] \
+        == value
+
+
+def test_offboard_goto_then_setpoint_loss_lands(vehicle):
     proc, gcs = vehicle
+    # PX4's COM_OBL_RC_ACT 4: land when the setpoints stop (COM_OBL_LAND_T, a hold and then
+    # a land, was not PX4's and is gone)
+    set_int_param(gcs, "COM_OBL_RC_ACT", 4)
     take_off(gcs, 5.0, 4600)
 
     def stream(target, seconds):
@@ -141,11 +154,13 @@ def test_offboard_goto_then_setpoint_loss_holds_then_lands(vehicle):
     assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == M.MAV_RESULT_ACCEPTED
     for target in ((10.0, 0.0, -6.0), (10.0, 10.0, -8.0)):
         assert stream(target, 8.0) < 0.3, f"offboard goto {target} not reached"
-    # stop streaming: hold after COM_OF_LOSS_T, then land after COM_OBL_LAND_T, then disarm
-    hb = gcs.wait("HEARTBEAT", 10, cond=lambda m: (m.custom_mode >> 16) & 0xFF == 4)
-    assert hb is not None, "no failsafe hold after the setpoints stopped"
-    txt = gcs.wait("STATUSTEXT", 10, cond=lambda m: "landing" in m.text)
-    assert txt is not None
+    # stop streaming: land after COM_OF_LOSS_T, then disarm on the ground
+    seen: list = []
+    hb = gcs.wait("HEARTBEAT", 10, cond=lambda m: m.custom_mode == (4 << 16) | (6 << 24),
+                  keep=seen)
+    assert hb is not None, "no failsafe land after the setpoints stopped"
+    assert any(m.get_type() == "STATUSTEXT" and "setpoints lost, landing" in m.text
+               for m in seen) or gcs.wait("STATUSTEXT", 5, cond=lambda m: "lost" in m.text)
     assert fly_until_disarmed(gcs, 60)
 
 
