@@ -1,0 +1,123 @@
+"""Loopback flights (pymavlink ground station) of the MAVLink-visible parts of issue 7:
+DO_CHANGE_SPEED as a command during a goto, DO_ORBIT "hold initial heading", the GCS
+data-link failsafe (NAV_DLL_ACT) on stopped GCS heartbeats and its clearing, and
+BATTERY_STATUS.charge_state. Bounds are physical and read from the vehicle's messages."""
+
+import math
+import os
+import struct
+import time
+
+import pytest
+from test_vehicle_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
+from vehicle_harness import Gcs, vehicle_process
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+M = mavutil.mavlink
+
+
+@pytest.fixture
+def vehicle():
+    with vehicle_process(speed=10.0) as (proc, ports):
+        gcs = Gcs(ports[0])
+        assert gcs.wait("HEARTBEAT", 20) is not None
+        yield proc, gcs
+        gcs.close()
+
+
+def set_param(gcs, name: str, value, int32: bool = True) -> None:
+    wire = struct.unpack("<f", struct.pack("<i", value))[0] if int32 else float(value)
+    kind = M.MAV_PARAM_TYPE_INT32 if int32 else M.MAV_PARAM_TYPE_REAL32
+    gcs.mav.param_set_send(1, 1, name.encode(), wire, kind)
+    assert gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == name) is not None
+
+
+def wait_beating(gcs, timeout_s, cond, msg_type="HEARTBEAT", beat=True):
+    """Wait for a message while sending a GCS heartbeat every 0.5 s (wall), if ``beat``."""
+    deadline = time.monotonic() + timeout_s
+    next_beat = 0.0
+    while time.monotonic() < deadline:
+        if beat and time.monotonic() >= next_beat:
+            gcs.heartbeat()
+            next_beat = time.monotonic() + 0.5
+        m = gcs.wait(msg_type, 0.3, cond=cond)
+        if m is not None:
+            return m
+    return None
+
+
+def mode_is(main, sub):
+    return lambda m: m.get_srcSystem() == 1 and m.custom_mode == (main << 16) | (sub << 24)
+
+
+def test_change_speed_command_speeds_up_a_goto(vehicle):
+    proc, gcs = vehicle
+    take_off(gcs, 10.0, 9500)
+    ack = gcs.command(M.MAV_CMD_DO_REPOSITION, -1, 1, 0, NAN, LAT + 400 * DLAT, LON, ALT + 10)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    cruise = gcs.wait("LOCAL_POSITION_NED", 30, cond=lambda m: m.vx > 4.5)
+    assert cruise is not None, "the goto never reached its 5 m/s cruise"
+    ack = gcs.command(M.MAV_CMD_DO_CHANGE_SPEED, 1, 9.0, -1)    # as MAVSDK set_current_speed
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    fast = gcs.wait("LOCAL_POSITION_NED", 30, cond=lambda m: m.vx > 8.5)
+    assert fast is not None, "DO_CHANGE_SPEED had no effect on the goto"
+    # ramped over t_alter (3 s), not stepped: at least 2 s of simulated time to get there
+    assert fast.time_boot_ms - cruise.time_boot_ms > 2000
+
+
+def test_orbit_hold_initial_heading_keeps_the_heading_it_had(vehicle):
+    proc, gcs = vehicle
+    take_off(gcs, 10.0, 9500)
+    centre = (LAT, LON + 15 * DLON)          # 15 m east: the vehicle is on the circle
+    ack = gcs.command(M.MAV_CMD_DO_ORBIT, 15.0, 2.0, 0, NAN, centre[0], centre[1], ALT + 10)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    # nose to the centre: turning away from north
+    g = gcs.wait("GLOBAL_POSITION_INT", 30, cond=lambda m: 45 < m.hdg / 100 < 135)
+    assert g is not None
+    att = gcs.wait("ATTITUDE", 2)
+    heading0 = math.degrees(att.yaw) % 360
+    ack = gcs.command(M.MAV_CMD_DO_ORBIT, 15.0, 2.0, 1, NAN, centre[0], centre[1], ALT + 10)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    start = gcs.wait("GLOBAL_POSITION_INT", 2)
+    errs, bearings = [], []
+    last = start
+    while last.time_boot_ms - start.time_boot_ms < 15000:
+        last = gcs.wait("GLOBAL_POSITION_INT", 2)
+        assert last is not None
+        if last.time_boot_ms - start.time_boot_ms > 4000:   # the turn it had has stopped
+            errs.append(abs((last.hdg / 100 - heading0 + 180) % 360 - 180))
+        n = (last.lat / 1e7 - centre[0]) / DLAT
+        e = (last.lon / 1e7 - centre[1]) / DLON
+        bearings.append(math.degrees(math.atan2(e, n)))
+    assert max(errs) < 6.0, f"heading left {heading0:.0f} deg by {max(errs):.0f} deg"
+    swept = abs((bearings[-1] - bearings[0] + 180) % 360 - 180)
+    assert swept > 45.0                      # and it did orbit meanwhile
+
+
+def test_datalink_loss_holds_and_the_mission_resumes_when_the_link_returns(vehicle):
+    proc, gcs = vehicle
+    set_param(gcs, "NAV_DLL_ACT", 1)                             # PX4: 1 = Hold
+    set_param(gcs, "COM_DL_LOSS_T", 5)
+    bs = gcs.wait("BATTERY_STATUS", 5)
+    assert bs.charge_state == M.MAV_BATTERY_CHARGE_STATE_OK
+    assert upload(gcs, [(REL, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, NAN, 0, 0, 10.0),
+                        (REL, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, NAN, 500, 0, 10.0)]) == 0
+    gcs.heartbeat()
+    take_off(gcs, 10.0, 9500)
+    assert gcs.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_ACCEPTED
+    assert wait_beating(gcs, 10, mode_is(4, 4)) is not None
+    assert wait_beating(gcs, 10, lambda m: m.vx > 4.0, "LOCAL_POSITION_NED") is not None
+    # the GCS falls silent: "GCS connection lost", Hold
+    txt = wait_beating(gcs, 20, lambda m: "GCS connection lost" in m.text, "STATUSTEXT",
+                       beat=False)
+    assert txt is not None
+    assert wait_beating(gcs, 10, mode_is(4, 3), beat=False) is not None
+    stopped = wait_beating(gcs, 20, lambda m: abs(m.vx) < 0.3, "LOCAL_POSITION_NED", beat=False)
+    assert stopped is not None, "did not hold"
+    # the link returns: regained, and the mission goes on (PX4 v1.14/v1.15)
+    assert wait_beating(gcs, 10, lambda m: "regained" in m.text, "STATUSTEXT") is not None
+    assert wait_beating(gcs, 10, mode_is(4, 4)) is not None
+    moving = wait_beating(gcs, 20, lambda m: m.vx > 3.0, "LOCAL_POSITION_NED")
+    assert moving is not None and moving.x > stopped.x
