@@ -445,3 +445,21 @@ def test_return_to_launch_lands_at_home():
         assert (await d.telemetry.landed_state()) == LandedState.ON_GROUND
 
     fly(scenario)
+
+
+def test_set_current_speed_changes_the_speed_of_a_goto():
+    """action.set_current_speed (DO_CHANGE_SPEED, ground speed) acts on the goto under way."""
+    async def scenario(d: Drone):
+        await d.wait_ready()
+        home = await d.home()
+        await d.take_off(10.0)
+        lat, lon, alt = geodetic_of(300.0, 0.0, -10.0, home)
+        await d.action.goto_location(lat, lon, alt, 0.0)
+        await d.wait_for(d.telemetry.subscribe_position_velocity_ned(),
+                         lambda pv: pv.velocity.north_m_s > 4.5, 30.0, "goto cruise at 5 m/s")
+        await d.action.set_current_speed(9.0)
+        await d.wait_for(d.telemetry.subscribe_position_velocity_ned(),
+                         lambda pv: pv.velocity.north_m_s > 8.5, 15.0,
+                         "9 m/s after set_current_speed")
+
+    fly(scenario)
