@@ -111,6 +111,12 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
                 progress("offboard", link, {"t": streamer.elapsed_s,
                                             "duration": trajectory.duration_s})
             if not link.state.armed and streamer.elapsed_s > 3.0:
+                if link.state.landed_state in (0, 1) and \
+                        trajectory.segments[-1].end_position_ned[2] >= 0.0:
+                    # the stream's own landing touched down and the vehicle disarmed after
+                    # COM_DISARM_LAND (PX4 does so in offboard too) before the stream ended
+                    return FlightResult(True, "offboard", "trajectory flown, landed and "
+                                        "disarmed", t0, link.vehicle_now(), t0, notes)
                 return FlightResult(False, "offboard", "the vehicle disarmed during the stream",
                                     t0, link.vehicle_now(), t0, notes)
             if link.state.mode != "OFFBOARD" and streamer.elapsed_s > 1.0:
