@@ -112,7 +112,8 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
                                             "duration": trajectory.duration_s})
             if not link.state.armed and streamer.elapsed_s > 3.0:
                 if link.state.landed_state in (0, 1) and \
-                        trajectory.segments[-1].end_position_ned[2] >= 0.0:
+                        trajectory.segments[-1].end_position_ned[2] >= 0.0 and \
+                        streamer.elapsed_s >= float(trajectory.start_times_s[-1]):
                     # the stream's own landing touched down and the vehicle disarmed after
                     # COM_DISARM_LAND (PX4 does so in offboard too) before the stream ended
                     return FlightResult(True, "offboard", "trajectory flown, landed and "

@@ -372,3 +372,14 @@ def test_rtl_goes_home_when_it_is_closer_or_the_rally_point_is_near_home():
     c.rtl()
     f.run(80.0)
     assert f.on_ground and math.hypot(f.pos[0], f.pos[1]) < 0.05
+
+
+def test_arming_again_in_offboard_after_an_auto_disarm_flies_the_setpoints():
+    c, f = airborne()
+    descend_offboard(c, f)
+    assert not c.armed and c.mode == Mode.OFFBOARD
+    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -5.0]))
+    f.run(0.5, offboard=sp)
+    assert c.arm()[0].value == "accepted"
+    f.run(8.0, offboard=sp)
+    assert c.armed and f.pos[2] == pytest.approx(-5.0, abs=0.01)

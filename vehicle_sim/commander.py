@@ -401,6 +401,10 @@ class Commander:
             self._hold_here()
         elif self.mode == Mode.MISSION:
             self._start_mission_navigation()
+        elif self.mode == Mode.OFFBOARD and st is not None:
+            # armed again in OFFBOARD (e.g. after an auto-disarm there): fly the setpoints
+            self.source = _OffboardSource(st)
+            self.source.sp = self.offboard
         return CommandResult.ACCEPTED, ""
 
     def disarm(self, force: bool = False) -> tuple[CommandResult, str]:
