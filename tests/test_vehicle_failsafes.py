@@ -1,7 +1,8 @@
 """Loopback flights (pymavlink ground station) of the MAVLink-visible parts of issue 7:
 DO_CHANGE_SPEED as a command during a goto, DO_ORBIT "hold initial heading", the GCS
-data-link failsafe (NAV_DLL_ACT) on stopped GCS heartbeats and its clearing, and
-BATTERY_STATUS.charge_state. Bounds are physical and read from the vehicle's messages."""
+data-link failsafe (NAV_DLL_ACT) on stopped GCS heartbeats and its clearing,
+BATTERY_STATUS.charge_state, and a stored MAV_SYS_ID. Bounds are physical and read from the
+vehicle's messages."""
 
 import math
 import os
@@ -10,7 +11,10 @@ import time
 
 import pytest
 from test_vehicle_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
-from vehicle_harness import Gcs, vehicle_process
+from vehicle_harness import Gcs, free_udp_port, vehicle_process
+
+from vehicle_sim.paramstore import ParamStore
+from vehicle_sim.process import ProcessConfig, VehicleProcess
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
@@ -121,3 +125,17 @@ def test_datalink_loss_holds_and_the_mission_resumes_when_the_link_returns(vehic
     assert wait_beating(gcs, 10, mode_is(4, 4)) is not None
     moving = wait_beating(gcs, 20, lambda m: m.vx > 3.0, "LOCAL_POSITION_NED")
     assert moving is not None and moving.x > stopped.x
+
+
+def test_stored_mav_sys_id_applies_at_the_next_start(tmp_path):
+    store = ParamStore(tmp_path)
+    store.set("MAV_SYS_ID", 7)
+    store.save()
+    for sysid, want in ((1, 7), (3, 3)):
+        cfg = ProcessConfig(udp_out=[("127.0.0.1", free_udp_port())], state_dir=str(tmp_path),
+                            sysid=sysid, quiet=True)
+        proc = VehicleProcess(cfg)
+        try:
+            assert proc.sysid == want and proc.endpoint.sysid == want
+        finally:
+            proc.endpoint.close()

@@ -334,7 +334,8 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _real("BAT1_CAPACITY", 5000.0, 100.0, 100000.0, "mAh", "Battery capacity"),
     _int("BAT1_N_CELLS", 4, 1, 16, "", "Number of cells in series"),
     _real("BAT1_R_INTERNAL", 0.02, 0.0, 1.0, "Ohm", "Battery pack internal resistance"),
-    _int("MAV_SYS_ID", 1, 1, 255, "", "MAVLink system ID"),
+    _int("MAV_SYS_ID", 1, 1, 254, "", "MAVLink system ID, from the next start (--sysid "
+         "other than 1 overrides it)"),
 )
 
 #: All parameters, sorted by name; the MAVLink index of a parameter is its position here.

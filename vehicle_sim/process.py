@@ -77,6 +77,10 @@ class VehicleProcess:
         self._nav_cache: NavSettings | None = None
         for w in self.params.warnings:
             self.log(f"params: {w}")
+        stored_sysid = int(self.params.get("MAV_SYS_ID"))
+        if cfg.sysid == 1 and stored_sysid != 1 and stored_sysid + cfg.instance <= 254:
+            # as PX4, a stored MAV_SYS_ID applies from the next start; --sysid overrides it
+            self.sysid = stored_sysid + cfg.instance
         if cfg.controller is not None:
             self.params.set("TRJ_CTRL_MODE", 0 if cfg.controller == "paper" else 1)
         wind = WindParams(steady_n_mps=cfg.wind_ned_mps[0], steady_e_mps=cfg.wind_ned_mps[1],
