@@ -383,3 +383,16 @@ def test_arming_again_in_offboard_after_an_auto_disarm_flies_the_setpoints():
     assert c.arm()[0].value == "accepted"
     f.run(8.0, offboard=sp)
     assert c.armed and f.pos[2] == pytest.approx(-5.0, abs=0.01)
+
+
+def test_a_mode_command_ends_a_failsafe_that_could_clear():
+    c, f = airborne(of_loss_action=5)
+    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -10.0]))
+    f.run(0.5, offboard=sp)
+    c.set_mode(Mode.OFFBOARD)
+    f.run(2.0, offboard=sp)
+    f.run(2.0)
+    assert c.mode == Mode.HOLD
+    c.set_mode(Mode.HOLD)                    # the same mode, commanded: PX4 counts it
+    f.run(1.0, offboard=sp)
+    assert c.mode == Mode.HOLD

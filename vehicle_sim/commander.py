@@ -429,6 +429,7 @@ class Commander:
 
     # ------------------------------------------------------------------ modes
     def set_mode(self, mode: Mode) -> tuple[CommandResult, str]:
+        self._fs_resume = None       # a mode command ends a failsafe that could clear
         st = self.status
         if mode == self.mode:
             return CommandResult.ACCEPTED, ""
@@ -463,6 +464,7 @@ class Commander:
         return CommandResult.ACCEPTED, ""
 
     def takeoff(self, alt_above_home_m: float | None) -> tuple[CommandResult, str]:
+        self._fs_resume = None       # a mode command ends a failsafe that could clear
         st = self.status
         if not self.armed or st is None:
             return CommandResult.TEMPORARILY_REJECTED, "Takeoff: not armed"
@@ -482,6 +484,7 @@ class Commander:
         return CommandResult.ACCEPTED, ""
 
     def land(self) -> tuple[CommandResult, str]:
+        self._fs_resume = None       # a mode command ends a failsafe that could clear
         st = self.status
         if st is None:
             return CommandResult.TEMPORARILY_REJECTED, "Land: no position"
@@ -498,6 +501,7 @@ class Commander:
         return CommandResult.ACCEPTED, ""
 
     def rtl(self) -> tuple[CommandResult, str]:
+        self._fs_resume = None       # a mode command ends a failsafe that could clear
         st = self.status
         if st is None:
             return CommandResult.TEMPORARILY_REJECTED, "RTL: no position"
