@@ -237,8 +237,11 @@ def test_switch_at_speed_keeps_sd_on_the_vehicle_without_swing_back(cruise, swit
     assert fall < SWING_TOL_M, f"swung back by {fall:.2f} m"
 
 
-def test_offboard_loss_at_speed_brakes_into_hold_then_lands():
+@pytest.mark.parametrize("action,mode", [(0, Mode.POSCTL), (5, Mode.HOLD), (4, Mode.LAND)])
+def test_offboard_loss_at_speed_brakes_into_the_failsafe_mode(action, mode):
+    """COM_OBL_RC_ACT 0 (position), 5 (hold) and 4 (land): each brakes from 5 m/s."""
     f = Flight(seed=2)
+    f.nav.of_loss_action = action
     f.take_off()
     f.offboard_vel = np.array([SPEED_MPS, 0.0, 0.0])
     f.fly(1.0)
@@ -250,14 +253,14 @@ def test_offboard_loss_at_speed_brakes_into_hold_then_lands():
         f.offboard_vel = None
 
     err, fall = switch_figures(f, lose, window_s=12.0)
-    assert f.cmd.mode in (Mode.HOLD, Mode.LAND) and f.cmd.failsafe is not None
+    assert f.cmd.mode == mode and f.cmd.failsafe is not None
     assert err < SD_ERR_MAX_M, f"|S_d - position| reached {err:.2f} m"
     assert fall < SWING_TOL_M, f"swung back by {fall:.2f} m"
-    # the later land failsafe starts from rest: no brake, straight down where it stopped
-    assert f.fly(20.0, lambda: f.cmd.mode == Mode.LAND)
-    p = f.cmd.status.pos_ned.copy()
-    f.fly(3.0)
-    assert np.linalg.norm(f.cmd.status.pos_ned[:2] - p[:2]) < 0.3
+    if mode == Mode.LAND:
+        # it comes down where it stopped, once braked: no drift
+        p = f.cmd.status.pos_ned.copy()
+        f.fly(3.0)
+        assert np.linalg.norm(f.cmd.status.pos_ned[:2] - p[:2]) < 0.3
 
 
 def test_mission_from_hover_has_no_brake_and_unchanged_timing():

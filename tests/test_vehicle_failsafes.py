@@ -24,7 +24,7 @@ M = mavutil.mavlink
 
 @pytest.fixture
 def vehicle():
-    with vehicle_process(speed=10.0) as (proc, ports):
+    with vehicle_process("--home", f"{LAT},{LON},{ALT}", speed=10.0) as (proc, ports):
         gcs = Gcs(ports[0])
         assert gcs.wait("HEARTBEAT", 20) is not None
         yield proc, gcs
@@ -131,7 +131,7 @@ def test_stored_mav_sys_id_applies_at_the_next_start(tmp_path):
     store = ParamStore(tmp_path)
     store.set("MAV_SYS_ID", 7)
     store.save()
-    for sysid, want in ((1, 7), (3, 3)):
+    for sysid, want in ((None, 7), (3, 3)):       # no --sysid: the stored one; --sysid wins
         cfg = ProcessConfig(udp_out=[("127.0.0.1", free_udp_port())], state_dir=str(tmp_path),
                             sysid=sysid, quiet=True)
         proc = VehicleProcess(cfg)

@@ -702,9 +702,9 @@ class Commander:
         # current heading is held as for 1. Others (5 unchanged) as 0, as PX4 v1.14/1.15.
         yaw_mode = {0: "centre", 1: "fixed", 2: "fixed", 3: "tangent",
                     4: "fixed"}.get(int(yaw_behaviour), "centre")
-        # the heading held is the one the vehicle has once braked (continuous yaw)
-        yaw_now = st.yaw_rad if brake is None else brake.end_yaw_rad
-        yaw_fixed = yaw_now if yaw_mode == "fixed" else None
+        # the heading held is the vehicle's own when the command arrives (as PX4 captures it),
+        # not the desired yaw it may still be turning to
+        yaw_fixed = st.yaw_rad if yaw_mode == "fixed" else None
         rel = here[:2] - centre_ned[:2]
         bearing = math.atan2(rel[1], rel[0]) if np.hypot(*rel) > 0.5 else 0.0
         entry = np.array([centre_ned[0] + radius * math.cos(bearing),
@@ -712,7 +712,8 @@ class Commander:
         if np.linalg.norm(entry - here) > 1.0:
             # fly to the circle first, then orbit
             yaw = math.atan2(centre_ned[1] - entry[1], centre_ned[0] - entry[0]) \
-                if yaw_mode == "centre" else (st.yaw_rad if brake is None else brake.end_yaw_rad)
+                if yaw_mode == "centre" else yaw_fixed if yaw_fixed is not None \
+                else (st.yaw_rad if brake is None else brake.end_yaw_rad)
             traj = self._lead(brake, self._builder(here, yaw, s).line_to(
                 tuple(entry), yaw_rad=yaw).build())
             t_entry = st.t_s + traj.duration_s
