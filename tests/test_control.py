@@ -41,6 +41,34 @@ def test_z_loss_formula_and_scaling_of_tilt():
     assert low[ctl.THETA_D] == pytest.approx(level[ctl.THETA_D] * low[ctl.Z_LOSS], rel=1e-6)
 
 
+def step_feedforward(pos, sd_pos=(0, 0, -10), sd_acc=(0, 0, 0), gains=G):
+    ctrl = np.zeros(ctl.N_CTRL)
+    sd = np.array([*sd_pos, 0, 0, 0, *sd_acc, 0.0, 0.0])
+    ctl.feedforward_trajectory_control(np.array(pos, float), np.zeros(3), np.zeros(3),
+                                       np.zeros(3), sd, HOME, gains, DEFAULT_VEHICLE, ctrl, 0.01)
+    return ctrl
+
+
+def test_paper_z_loss_acts_only_when_the_vehicle_is_too_low():
+    # e_z = z_d - z_c with z up: 3 m too high is e_z = -3, no loss of tilt
+    level = step_paper(pos=(-5.0, 0.0, -10.0))
+    high = step_paper(pos=(-5.0, 0.0, -13.0))
+    assert high[ctl.Z_LOSS] == 1.0
+    assert high[ctl.THETA_D] == pytest.approx(level[ctl.THETA_D], rel=1e-6)
+
+
+@pytest.mark.parametrize("down_m, z_loss", [(-7.0, 1.0 / (3.0 - (G.e_z_err_m - 1.0))),
+                                            (-9.5, 1.0), (-12.0, 1.0)])
+def test_feedforward_z_loss_cuts_the_tilt_only_when_too_low(down_m, z_loss):
+    # S_d 10 m up and accelerating north; the vehicle 3 m too low, 0.5 m too low, 2 m too high
+    g0 = G._replace(ff_k_i_xy=0.0, ff_k_i_z=0.0)
+    c = step_feedforward(pos=(0.0, 0.0, down_m), sd_acc=(2.0, 0.0, 0.0), gains=g0)
+    assert c[ctl.Z_LOSS] == pytest.approx(z_loss)
+    assert c[ctl.ALPHA] < G.alpha_max_rad                     # the tilt limit did not act
+    # forward (nose down) by the commanded tilt times z_loss
+    assert c[ctl.THETA_D] == pytest.approx(-c[ctl.ALPHA] * z_loss, rel=1e-9)
+
+
 def test_target_ahead_pitches_nose_down_and_target_right_rolls_right():
     ahead = step_paper(pos=(-2.0, 0.0, -10.0))          # target 2 m north, facing north
     assert ahead[ctl.THETA_D] < 0.0 and abs(ahead[ctl.PHI_D]) < 1e-6

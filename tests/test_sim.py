@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from vehicle_sim import trajectory as tj
+from vehicle_sim.core import CONTROL_DT_S, FlightCore, sd_rows
 from vehicle_sim.params import DEFAULT_GAINS, WindParams
 from vehicle_sim.sim import LOG_COLUMNS, Scenario, run_scenario
 
@@ -24,6 +25,28 @@ def test_short_closed_loop_flight_per_controller_mode(controller, bound_m):
     end = res.true_pos[-1]
     assert np.linalg.norm(end - np.array([20.0, 10.0, -15.0])) < 0.3   # arrived and holds
     assert np.all(np.abs(res.true_euler[:, 0:2]) <= DEFAULT_GAINS.alpha_max_rad + 0.05)
+
+
+@pytest.mark.parametrize("controller", ["paper", "feedforward"])
+def test_z_loss_recovers_altitude_before_the_horizontal_error(controller):
+    """S_d moves off north at v_cr (jump ramp) while the vehicle starts 5 m below it: z_loss
+    cuts the tilt, so the altitude error falls below e_z^err before the horizontal error has
+    stopped growing."""
+    traj = tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="jump", t_alter_s=6).line_by(
+        60, 0, 0).build()
+    t = np.arange(int(6.0 / CONTROL_DT_S)) * CONTROL_DT_S
+    s = traj.sample(t)
+    core = FlightCore((0.0, 0.0, -5.0), 0.0, controller=controller, sensing="ideal", seed=1)
+    log = core.advance(sd_rows(s.pos_ned, s.vel_ned, s.acc_ned, s.yaw_rad, s.yaw_rate_radps))
+    e_z = np.abs(log[:, LOG_COLUMNS.index("true_d")] - s.pos_ned[:, 2])
+    e_h = np.hypot(log[:, LOG_COLUMNS.index("true_n")] - s.pos_ned[:, 0],
+                   log[:, LOG_COLUMNS.index("true_e")] - s.pos_ned[:, 1])
+    z_loss = log[:, LOG_COLUMNS.index("z_loss")]
+    assert z_loss[0] == pytest.approx(1.0 / (5.0 - (DEFAULT_GAINS.e_z_err_m - 1.0)), rel=0.02)
+    t_alt = t[np.argmax(e_z < DEFAULT_GAINS.e_z_err_m)]
+    t_hor = t[np.argmax(e_h)]                        # the horizontal error starts to shrink
+    assert e_z[-1] < DEFAULT_GAINS.e_z_err_m
+    assert t_alt < t_hor - 0.2, (t_alt, t_hor)
 
 
 def test_geocentric_circle_keeps_the_nose_on_the_centre():

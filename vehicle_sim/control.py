@@ -170,8 +170,9 @@ def feedforward_trajectory_control(pos: np.ndarray, vel: np.ndarray, acc: np.nda
         # large horizontal demand can never turn into a climb
         thr = min(thr, -fd / max(0.2, math.cos(phi_d) * math.cos(theta_d)))
     thr = _clip(thr, g.thr_min_n, g.thr_max_n)
-    e_z = -(sd[2] - pos[2])
-    zl = z_loss_factor(-e_z, g.e_z_err_m)
+    # the paper's e_z = z_d - z_c with z up (altitude): positive when the vehicle is too low
+    e_z = pos[2] - sd[2]
+    zl = z_loss_factor(e_z, g.e_z_err_m)
     ctrl[PHI_D] = phi_d * zl
     ctrl[THETA_D] = theta_d * zl
     ctrl[THR] = thr
