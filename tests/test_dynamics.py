@@ -83,6 +83,42 @@ def test_roll_torque_sign_and_yaw_reaction():
     assert dx[11] > 0.0
 
 
+def _torque_free_tumble(seconds):
+    """A tumbling body with spinning rotors and no torque on it: drag, rotor reaction torques
+    and thrust differences off, unequal inertias (so no term drops out by symmetry), rotors 1, 3
+    faster than 2, 4 (a net rotor angular momentum along body z)."""
+    p = DEFAULT_VEHICLE._replace(i_xx_kgm2=0.02, i_yy_kgm2=0.035, i_zz_kgm2=0.055,
+                                 i_rot_kgm2=2.0e-4, c_d1=0.0, c_d2=0.0, c_d3=0.0, c_d4=0.0,
+                                 c_d5=0.0, k_moment_m=0.0, ground_down_m=1e9,
+                                 rotor_speed_min_radps=0.0)
+    x = dyn.initial_state((0.0, 0.0, 0.0), 0.0, 0.0)
+    x[12:16] = (600.0, 400.0, 600.0, 400.0)
+    x[9:12] = (1.2, -0.8, 0.6)
+    history = [x.copy()]
+    for _ in range(int(seconds / 0.1)):
+        fly(x, x[12:16].copy(), 0.1, p)
+        history.append(x.copy())
+    return p, np.array(history)
+
+
+def test_torque_free_rotation_conserves_energy_and_angular_momentum():
+    """Eq. (1) treats its rates (x[9:12]) as body rates; with no torque, Euler's equations then
+    keep the kinetic energy 1/2 w.I w and |H|, H = I w + I_rot Omega_z e_z (rotors' angular
+    momentum along body z, FRD: clockwise seen from above is +z), constant. A sign error in any
+    cross-coupling or gyroscopic term breaks one of the two."""
+    p, hist = _torque_free_tumble(3.0)
+    inertia = np.array([p.i_xx_kgm2, p.i_yy_kgm2, p.i_zz_kgm2])
+    w = hist[:, 9:12]
+    omega_z = hist[:, 12] - hist[:, 13] + hist[:, 14] - hist[:, 15]
+    energy = 0.5 * np.sum(inertia * w * w, axis=1)
+    h = inertia * w
+    h[:, 2] += p.i_rot_kgm2 * omega_z
+    h_norm = np.linalg.norm(h, axis=1)
+    assert np.all(np.ptp(w, axis=0) > 0.05)                  # it really tumbles
+    assert np.ptp(energy) < 1e-7 * energy[0]
+    assert np.ptp(h_norm) < 1e-7 * h_norm[0]
+
+
 def test_rk4_error_at_500hz_is_small_and_far_below_euler():
     """A tilted, spinning, accelerating flight: RK4 at 500 Hz against RK4 at 20 kHz."""
     p = DEFAULT_VEHICLE
