@@ -95,3 +95,44 @@ def test_compensated_filter_in_the_loop_keeps_the_flight_on_track():
     m = res.during_trajectory()
     assert math.sqrt(np.mean(res.estimation_error()[m] ** 2)) < 0.3
     assert math.sqrt(np.mean(res.position_error()[m] ** 2)) < 0.35
+
+
+def _fuse_two_fixes(kf):
+    """Fuse two noise-free fixes 1 m north of the estimate; returns the two corrections."""
+    buf = np.zeros((est_mod.buffer_length(0.5, 0.002), est_mod.N_BUF_COLS))
+    est = est_mod.initial_estimate(np.array([0.0, 0.0, -10.0]), np.zeros(3), np.zeros(3), buf)
+    sp = DEFAULT_SENSORS._replace(gps_pos_noise_m=0.0, gps_vel_noise_mps=0.0)
+    gps = GpsReceiver(sp, 0.002, (53.1467, 8.1811, 10.0), np.random.default_rng(0))
+    out = []
+    for step in (100, 200):
+        fix = gps.measure(step, np.array([1.0, 0.0, -10.0]), np.zeros(3))
+        out.append(kf.fuse(fix, est, buf, step + 250))
+    return out
+
+
+@pytest.mark.parametrize("field, value", [("gps_pos_sigma_m", 3.0), ("gps_vel_sigma_mps", 1.0),
+                                          ("baro_sigma_m", 3.0), ("acc_noise_psd", 2.0)])
+def test_noise_parameters_changed_at_run_time_take_effect(field, value):
+    """EKF2_GPS_P_NOISE / _V_NOISE / BARO_NOISE / ACC_NOISE set in flight (the vehicle process
+    assigns the new parameters to ``kf.ep``) act as if the filter had been built with them."""
+    home = (53.1467, 8.1811, 10.0)
+    changed = DEFAULT_ESTIMATOR._replace(**{field: value})
+    at_run_time = est_mod.DelayedGpsFilter(DEFAULT_ESTIMATOR, 0.002, home)
+    at_run_time.ep = changed
+    built = _fuse_two_fixes(est_mod.DelayedGpsFilter(changed, 0.002, home))
+    default = _fuse_two_fixes(est_mod.DelayedGpsFilter(DEFAULT_ESTIMATOR, 0.002, home))
+    run_time = _fuse_two_fixes(at_run_time)
+    for a, b in zip(run_time, built, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
+    assert not np.allclose(run_time[1], default[1], rtol=1e-6, atol=0.0)
+
+
+def test_larger_gps_noise_set_at_run_time_lowers_the_kalman_gain():
+    home = (53.1467, 8.1811, 10.0)
+    kf = est_mod.DelayedGpsFilter(DEFAULT_ESTIMATOR, 0.002, home)
+    dx_default = _fuse_two_fixes(kf)[0][0]
+    kf = est_mod.DelayedGpsFilter(DEFAULT_ESTIMATOR, 0.002, home)
+    kf.ep = DEFAULT_ESTIMATOR._replace(gps_pos_sigma_m=5.0)
+    dx_noisy = _fuse_two_fixes(kf)[0][0]
+    assert 0.0 < dx_noisy < 0.5 * dx_default
+    assert kf.kf.R[0, 0] == pytest.approx(25.0)

@@ -217,13 +217,11 @@ class DelayedGpsFilter:
     """
 
     def __init__(self, ep: EstimatorParams, dt_s: float, home: tuple[float, float, float]):
-        self.ep = ep
         self.dt_s = dt_s
         self.home_rad = (math.radians(home[0]), math.radians(home[1]), home[2])
         self.kf = KalmanFilter(dim_x=9, dim_z=7)
         self.kf.P = np.diag([0.5**2] * 3 + [0.2**2] * 3 + [0.1**2] * 3)
-        self.kf.R = np.diag([ep.gps_pos_sigma_m**2] * 3 + [ep.gps_vel_sigma_mps**2] * 3
-                            + [ep.baro_sigma_m**2])
+        self.ep = ep                                       # sets R
         h = np.zeros((7, 9))
         for i in range(6):
             h[i, i] = 1.0
@@ -234,6 +232,18 @@ class DelayedGpsFilter:
         self.last_vel_t: float | None = None
         self.innovations: list[np.ndarray] = []
         self.fused = 0
+
+    @property
+    def ep(self) -> EstimatorParams:
+        """The filter's parameters. Setting them (a parameter changed in flight) rebuilds the
+        measurement noise R at once; the process noise Q is built from them at every fix."""
+        return self._ep
+
+    @ep.setter
+    def ep(self, ep: EstimatorParams) -> None:
+        self._ep = ep
+        self.kf.R = np.diag([ep.gps_pos_sigma_m**2] * 3 + [ep.gps_vel_sigma_mps**2] * 3
+                            + [ep.baro_sigma_m**2])
 
     @property
     def delay_compensated(self) -> bool:
