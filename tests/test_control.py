@@ -131,3 +131,33 @@ def test_mixer_inverts_rotor_forces():
     ctl.mix(15.0, 0.4, -0.3, 0.05, DEFAULT_VEHICLE, w)
     u = rotor_forces(w, DEFAULT_VEHICLE)
     assert np.allclose(u, (15.0, 0.4, -0.3, 0.05), rtol=1e-9)
+
+
+def _roll_torque(k_rate_d, rates_seq):
+    """Roll torque (N m) of the 500 Hz rate loop after the given sequence of measured rates,
+    holding level with the rate integral off."""
+    from vehicle_sim.dynamics import rotor_forces
+
+    g = G._replace(k_rate_d=k_rate_d, k_rate_i=0.0)
+    ctrl = np.zeros(ctl.N_CTRL)
+    ctrl[ctl.THR] = DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2
+    w = np.empty(4)
+    for r in rates_seq:
+        ctl.attitude_control(np.zeros(3), np.array([r, 0.0, 0.0]), g, DEFAULT_VEHICLE, ctrl,
+                             0.002, w)
+    return rotor_forces(w, DEFAULT_VEHICLE)[1] * DEFAULT_VEHICLE.arm_length_m, ctrl
+
+
+def test_rate_loop_d_term_acts_on_the_measured_angular_acceleration():
+    """MC_ROLLRATE_D (k_rate_d): torque -I_xx k_d d(p)/dt, the derivative low-passed at
+    DGYRO_CUTOFF_HZ; a constant rate gives no D torque."""
+    seq = (0.0, 0.0, 0.1)                                   # p steps by 0.1 rad/s in 2 ms
+    tau0, _ = _roll_torque(0.0, seq)
+    tau_d, ctrl = _roll_torque(0.5, seq)
+    a_lp = 0.002 / (0.002 + 1.0 / (2 * math.pi * ctl.DGYRO_CUTOFF_HZ))
+    assert ctrl[ctl.ANG_ACC] == pytest.approx(a_lp * 0.1 / 0.002)
+    assert tau_d - tau0 == pytest.approx(-DEFAULT_VEHICLE.i_xx_kgm2 * 0.5 * ctrl[ctl.ANG_ACC],
+                                         rel=1e-6)
+    steady0, _ = _roll_torque(0.0, (0.1,) * 400)
+    steady_d, _ = _roll_torque(0.5, (0.1,) * 400)
+    assert steady_d == pytest.approx(steady0, rel=1e-6, abs=1e-9)

@@ -7,7 +7,8 @@ import pytest
 
 from vehicle_sim import trajectory as tj
 from vehicle_sim.core import CONTROL_DT_S, FlightCore, sd_rows
-from vehicle_sim.params import DEFAULT_GAINS, WindParams
+from vehicle_sim.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2, WindParams
+from vehicle_sim.paramstore import ParamStore
 from vehicle_sim.sim import LOG_COLUMNS, Scenario, run_scenario
 
 
@@ -112,3 +113,24 @@ def test_invalid_scenario_names_the_field(kwargs, field):
     traj = short().line_by(10, 0, 0).build()
     with pytest.raises(ValueError, match=f"^{field}"):
         run_scenario(Scenario(traj, **kwargs))
+
+
+def test_mc_rollrate_d_damps_the_roll_rate_loop():
+    """MC_ROLLRATE_D set in the param table slows the closed rate loop, (1 + k_d) I p_dot =
+    I k_p (p_c - p): a roll step of 0.3 rad takes longer to reach 63 %."""
+    def rise_s(gains):
+        core = FlightCore((0.0, 0.0, -50.0), 0.0, sensing="ideal", gains=gains, seed=1)
+        sd = np.zeros((60, 11))
+        sd[:, 2] = -50.0
+        thr = DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2 / math.cos(0.3)
+        log = core.advance(sd, attitude_sp=np.array([0.3, 0.0, 0.0, thr]))
+        phi = log[:, LOG_COLUMNS.index("true_phi")]
+        return log[np.argmax(phi > 0.63 * 0.3), 0] - log[0, 0], phi
+
+    params = ParamStore()
+    assert params.get("MC_ROLLRATE_D") == 0.0
+    base_s, base_phi = rise_s(params.controller_gains())
+    params.set("MC_ROLLRATE_D", 1.0)
+    damped_s, damped_phi = rise_s(params.controller_gains())
+    assert damped_s >= base_s + 0.02
+    assert np.abs(damped_phi - base_phi).max() > 0.01

@@ -11,7 +11,9 @@ e_z = z_d - z_c is taken with z up (altitude), as in the paper.
 Controller state (``ctrl``, float64, length ``N_CTRL``): 0:3 the integrals I_x, I_y, I_z of
 VI.A (rad, rad, N); 3:6 feedforward-mode integrals (m/s^2, NED); 6:9 rate-loop integrals;
 9 phi_d, 10 theta_d (rad, NED convention), 11 thr (N), 12 psi_d (rad), 13 psi_dot_d (rad/s):
-the outputs handed to the attitude controller; 14 z_loss; 15 alpha before limiting (rad).
+the outputs handed to the attitude controller; 14 z_loss; 15 alpha before limiting (rad);
+16:18 the roll and pitch rates of the previous 500 Hz step (rad/s), 18:20 their derivative,
+low-passed (rad/s^2, the rate loop's D input), 20 1.0 once 16:18 hold a sample.
 
 Desired-state row (``sd``, length 11): position NED (3), velocity NED (3), acceleration NED (3),
 yaw (rad), yaw rate (rad/s).
@@ -27,10 +29,12 @@ from numba import njit
 from .geo import bearing_distance_fast, ned_to_geodetic_fast
 from .params import GRAVITY_MPS2, ControllerGains, VehicleParams
 
-N_CTRL = 16
+N_CTRL = 21
 I_XYZ, I_FF, I_RATE, PHI_D, THETA_D, THR, PSI_D, PSI_RATE_D, Z_LOSS, ALPHA = (
     0, 3, 6, 9, 10, 11, 12, 13, 14, 15)
+LAST_RATE, ANG_ACC, D_VALID = 16, 18, 20
 N_SD = 11
+DGYRO_CUTOFF_HZ = 30.0     # low-pass of the rate derivative (PX4's IMU_DGYRO_CUTOFF default)
 
 
 @njit(cache=True)
@@ -186,8 +190,12 @@ def feedforward_trajectory_control(pos: np.ndarray, vel: np.ndarray, acc: np.nda
 def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
                      vp: VehicleParams, ctrl: np.ndarray, dt_s: float,
                      w_cmd: np.ndarray) -> None:
-    """500 Hz attitude (P on angles -> Euler-rate commands) and rate (PI) control, then the
-    "+" mixer from (u1, u2, u3, u4) to rotor speed commands (rad/s) with saturation.
+    """500 Hz attitude (P on angles -> Euler-rate commands) and rate control, then the "+"
+    mixer from (u1, u2, u3, u4) to rotor speed commands (rad/s) with saturation.
+
+    The roll/pitch rate loop is PID as PX4's: P and I on the rate error, D (``k_rate_d``,
+    MC_ROLLRATE_D) on the measured angular acceleration, i.e. the derivative of the rate
+    low-passed at ``DGYRO_CUTOFF_HZ``, so a setpoint step gives no derivative kick.
     """
     phi, theta, psi = euler[0], euler[1], euler[2]
     dphi_c = _clip(g.k_att * (ctrl[PHI_D] - phi), -g.rate_max_radps, g.rate_max_radps)
@@ -203,8 +211,18 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
     ctrl[I_RATE] = _clip(ctrl[I_RATE] + ep * dt_s, -0.3, 0.3)
     ctrl[I_RATE + 1] = _clip(ctrl[I_RATE + 1] + eq * dt_s, -0.3, 0.3)
     ctrl[I_RATE + 2] = _clip(ctrl[I_RATE + 2] + er * dt_s, -0.3, 0.3)
-    tau_x = vp.i_xx_kgm2 * (g.k_rate * ep + g.k_rate_i * ctrl[I_RATE])
-    tau_y = vp.i_yy_kgm2 * (g.k_rate * eq + g.k_rate_i * ctrl[I_RATE + 1])
+    if ctrl[D_VALID] != 0.0:
+        a_lp = dt_s / (dt_s + 1.0 / (2.0 * math.pi * DGYRO_CUTOFF_HZ))
+        for i in range(2):
+            raw = (rates[i] - ctrl[LAST_RATE + i]) / dt_s
+            ctrl[ANG_ACC + i] += a_lp * (raw - ctrl[ANG_ACC + i])
+    ctrl[LAST_RATE] = rates[0]
+    ctrl[LAST_RATE + 1] = rates[1]
+    ctrl[D_VALID] = 1.0
+    tau_x = vp.i_xx_kgm2 * (g.k_rate * ep + g.k_rate_i * ctrl[I_RATE]
+                            - g.k_rate_d * ctrl[ANG_ACC])
+    tau_y = vp.i_yy_kgm2 * (g.k_rate * eq + g.k_rate_i * ctrl[I_RATE + 1]
+                            - g.k_rate_d * ctrl[ANG_ACC + 1])
     tau_z = vp.i_zz_kgm2 * (g.k_rate_yaw * er + 0.25 * g.k_rate_i * ctrl[I_RATE + 2])
     mix(ctrl[THR], tau_x / vp.arm_length_m, tau_y / vp.arm_length_m, tau_z, vp, w_cmd)
 

@@ -132,7 +132,7 @@ class ControllerGains(NamedTuple):
     k_att_yaw: float = 3.0
     k_rate: float = 30.0                   # 1/s^2 per rad/s (times inertia -> torque)
     k_rate_i: float = 20.0
-    k_rate_d: float = 0.0
+    k_rate_d: float = 0.0                  # D on the angular acceleration (times inertia)
     k_rate_yaw: float = 8.0
     rate_max_radps: float = 3.5
     yaw_rate_max_radps: float = 1.5
