@@ -10,8 +10,15 @@ mode and in offboard mode, with figures beside the paper's own numbers.
   (Figs. 14-15).
 
 Figures are the true position (ground truth) against the desired state S_d the vehicle reports,
-from the recorded .tlog; prints a table and writes out/bench/gcs.json. Exits 1 if a flight did
-not complete.
+from the recorded .tlog; prints a table, writes out/bench/gcs.json and the figures to the "gcs"
+section of benchmarks/RESULTS.md. Exits 1 if a threshold is missed:
+
+* every flight completes, in mission and in offboard mode;
+* tracking error RMS <= 0.40 m and path deviation RMS <= 0.35 m on every flight;
+* circles: mean heading error to the centre <= 2 deg;
+* where the paper gives numbers, position errors at most the paper's: the calm line's mean
+  position error <= 0.33 m (Fig. 6), the altitude change's mean altitude error <= 0.17 m
+  (Fig. 10), the windy 3D line's per-axis position and velocity errors <= Table 2's.
 
     .venv/bin/python benchmarks/bench_gcs.py
 """
@@ -32,6 +39,9 @@ sys.path.insert(0, str(ROOT / "tests"))
 from vehicle_harness import vehicle_process  # noqa: E402
 
 from gcs.flightlog import FlightLog  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from results_md import fmt, markdown_table, write_section  # noqa: E402
 
 SPEED = 20.0
 CALM = [("line_100m", {"pos_mean_m": 0.33, "speed_mean_mps": 0.12}),
@@ -98,7 +108,8 @@ def main() -> int:
                         r = fly(url, name, offboard, work)
                         r["paper"], r["conditions"] = paper, conditions
                         results[f"{name}/{'offboard' if offboard else 'mission'}"] = r
-    ok = all(r["completed"] for r in results.values())
+    checks = gcs_checks(results)
+    ok = all(c[3] for c in checks)
     print(f"{'flight':<34}{'done':<6}{'track rms':>10}{'path rms':>10}{'heading':>9}"
           "   figures (this simulator / paper)")
     for key, r in results.items():
@@ -112,10 +123,67 @@ def main() -> int:
               f"{r.get('tracking_rms_m', float('nan')):>10.3f}"
               f"{r.get('path_rms_m', float('nan')):>10.3f}"
               f"{(hd if hd is not None else float('nan')):>9.2f}   {figs}")
+    print()
+    for name, value, target, passed in checks:
+        print(f"{'PASS' if passed else 'FAIL'}  {name:<58} {fmt(value):>8}  ({target})")
     os.makedirs(ROOT / "out" / "bench", exist_ok=True)
+    for key, r in results.items():           # each flight's checks beside its figures
+        r["checks"] = [{"check": c[0].split(": ", 1)[1], "value": c[1], "target": c[2],
+                        "pass": c[3]} for c in checks if c[0].startswith(key + ": ")]
     (ROOT / "out" / "bench" / "gcs.json").write_text(json.dumps(results, indent=2))
     print("\nwrote out/bench/gcs.json")
+    print(f"wrote {write_section('gcs', results_markdown(results, checks))}")
     return 0 if ok else 1
+
+
+def gcs_checks(results: dict) -> list[tuple[str, float, str, bool]]:
+    """(check, measured, target, passed) for every threshold of the module docstring."""
+    nan = float("nan")
+    checks = []
+    for key, r in results.items():
+        checks.append((f"{key}: completed", r["completed"], "yes", bool(r["completed"])))
+        if not r["completed"]:
+            continue
+        tr, pr = r.get("tracking_rms_m", nan), r.get("path_rms_m", nan)
+        checks.append((f"{key}: tracking RMS (m)", tr, "<= 0.40", tr <= 0.40))
+        checks.append((f"{key}: path deviation RMS (m)", pr, "<= 0.35", pr <= 0.35))
+        if "circle" in key:
+            hd = r.get("heading_mean_deg")
+            hd = nan if hd is None else hd
+            checks.append((f"{key}: heading error to the centre (deg)", hd, "<= 2", hd <= 2.0))
+        for fig, paper in r["paper"].items():
+            if isinstance(paper, float) and (fig.endswith("_m") or r["conditions"] == "windy"):
+                v = r.get(fig, nan)
+                checks.append((f"{key}: {fig} (paper {paper})", v, f"<= {paper}", v <= paper))
+    return checks
+
+
+def results_markdown(results: dict, checks: list) -> str:
+    """The "gcs" section of RESULTS.md: one row per flight, then the thresholds missed."""
+    rows = []
+    for key, r in results.items():
+        name, mode = key.split("/")
+        paper = r["paper"]
+        if "note" in paper:
+            hd = r.get("heading_mean_deg")
+            figs = f"heading to centre {fmt(hd)}°" if hd is not None else paper["note"]
+        else:
+            figs = ", ".join(f"{k} {fmt(r.get(k))} / {v}" for k, v in paper.items())
+        rows.append((f"{name} ({r['conditions']})", mode, "yes" if r["completed"] else "**NO**",
+                     fmt(r.get("tracking_rms_m")), fmt(r.get("path_rms_m")), figs))
+    missed = [c for c in checks if not c[3]]
+    body = ("Ground station (`benchmarks/bench_gcs.py`, vehicle at `--speed 20`, feedforward "
+            "controller, full sensing; section VIII flights with 2.5 m/s wind and 0.8 m/s "
+            "gusts). Errors of the true position / velocity against S_d; figures here / the "
+            "paper's:\n\n"
+            + markdown_table(("flight", "mode", "completed", "tracking rms (m)",
+                              "path rms (m)", "figures (here / paper)"), rows)
+            + f"\nThresholds (see `bench_gcs.py`): {len(checks) - len(missed)} of {len(checks)}"
+            " met.\n")
+    if missed:
+        body += "\n" + markdown_table(("missed", "measured", "target"),
+                                      [(c[0], fmt(c[1]), c[2]) for c in missed])
+    return body
 
 
 if __name__ == "__main__":

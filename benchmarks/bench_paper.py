@@ -2,8 +2,8 @@
 
 Runs every experiment of `vehicle-sim reproduce` (both controller modes, ideal and full
 sensing), checks the figures against issue 2's targets, and measures the real-time factor of
-the full stack on one core. Prints a table; writes JSON to out/bench/paper.json; exits 1 if a
-target is missed.
+the full stack on one core. Prints a table; writes JSON to out/bench/paper.json and the figures
+to the "paper" section of benchmarks/RESULTS.md; exits 1 if a target is missed.
 
     make bench          # or: .venv/bin/python benchmarks/bench_paper.py
 """
@@ -14,13 +14,18 @@ import json
 import os
 import sys
 
+import numpy as np
+
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 if hasattr(os, "sched_setaffinity"):
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})   # one core
 
-from vehicle_sim.reproduce import experiments, figures, run_all  # noqa: E402
+from results_md import fmt, markdown_table, write_section  # noqa: E402
+
+from vehicle_sim.params import DEFAULT_ESTIMATOR  # noqa: E402
+from vehicle_sim.reproduce import PAPER_TABLE1_M, experiments, figures, run_all  # noqa: E402
 from vehicle_sim.sim import Scenario, run_scenario  # noqa: E402
 
 CONTINUOUS = ("x", "x2", "-x2", "x3", "cos", "jerk")
@@ -82,6 +87,16 @@ def main() -> int:
         ff_full.append(figures(line_exp, res)["position_error_m"]["rms"])
     check(f"full sensing: feedforward 100 m line RMS, seeds 1,{','.join(map(str, EXTRA_SEEDS))}"
           " (m)", ff_full, "each <= 0.3", max(ff_full) <= 0.3)
+    est_rms = []
+    for comp in (1.0, 0.0):
+        # "shadow": both filters judged on the very same flight (controllers fly the truth)
+        res = run_scenario(Scenario(line_exp.trajectory(), controller="feedforward",
+                                    sensing="shadow", seed=1,
+                                    estimator=DEFAULT_ESTIMATOR._replace(delay_compensation=comp)))
+        m = res.during_trajectory(settle_s=0.0)
+        est_rms.append(float(np.sqrt(np.mean(res.estimation_error()[m] ** 2))))
+    check("delayed-GPS filter vs naive filter: estimator RMS on the 100 m line (m)", est_rms,
+          "delayed < naive / 5", est_rms[0] < est_rms[1] / 5)
     rtf = report["real_time_factor"]
     check("full stack real-time factor on one core", rtf, ">= 200", rtf >= 200)
 
@@ -92,14 +107,40 @@ def main() -> int:
         print(f"{'PASS' if c['pass'] else 'FAIL'}  {c['check']:<{width}}  {vs}  ({c['target']})")
     print("\nPaper Table 1 (mean absolute position error, paper controller, ideal sensing):")
     print("  ramp   paper   this simulator")
-    for r, paper in (("jump", 1.06), ("x", 0.32), ("x3", 0.33), ("-x2", 0.33), ("x2", 0.33),
-                     ("cos", 0.32)):
+    for r, paper in PAPER_TABLE1_M.items():
         print(f"  {r:<6} {paper:5.2f}   {mean_err('line_' + r):.3f}")
     os.makedirs("out/bench", exist_ok=True)
     with open("out/bench/paper.json", "w") as fh:
         json.dump({"checks": checks, "report": report}, fh, indent=2)
     print("\nwrote out/bench/paper.json")
+    print(f"wrote {write_section('paper', results_markdown(checks, report))}")
     return 0 if all(c["pass"] for c in checks) else 1
+
+
+def results_markdown(checks: list[dict], report: dict) -> str:
+    """The "paper" section of RESULTS.md: every check, then Table 1 and Fig. 10 beside the
+    paper's numbers."""
+    alt = report["altitude_change"]["figures"]["paper"]["ideal"]
+    cos_hover = report["line_cos"]["figures"]["paper"]["ideal"].get("hover_after", {})
+    rows = [(c["check"], fmt(c["value"]), c["target"], "pass" if c["pass"] else "**FAIL**")
+            for c in checks]
+    table1 = [(r, f"{paper:.2f}",
+               fmt(report[f"line_{r}"]["figures"]["paper"]["ideal"]["position_error_m"]["mean"]))
+              for r, paper in PAPER_TABLE1_M.items()]
+    out = ["Simulator core (`benchmarks/bench_paper.py`; figures over the flight, from the "
+           "start of S_d to its end):\n\n",
+           markdown_table(("check", "measured", "target", ""), rows),
+           "\nTable 1 of the paper against this simulator (mean absolute position error, paper "
+           "controller, ideal sensing):\n\n",
+           markdown_table(("ramp", "paper (m)", "this simulator (m)"), table1),
+           f"\nAltitude change (Fig. 10), paper controller, ideal sensing: altitude "
+           f"{fmt(alt['altitude_error_m']['mean'])} m / paper 0.17 m, vertical speed "
+           f"{fmt(alt['vertical_speed_error_mps']['mean'])} m/s / paper 0.04 m/s."]
+    if cos_hover:
+        out.append(f" In the {fmt(cos_hover['duration_s'])} s hover at the end point after the "
+                   f"cos-ramp line (reported apart, not in the figures above) the mean position "
+                   f"error is {fmt(cos_hover['position_error_m']['mean'])} m.")
+    return "".join(out) + "\n"
 
 
 if __name__ == "__main__":

@@ -6,6 +6,9 @@
   20x wall time while streaming to two links.
 * A 500-item mission uploads through MAVSDK (Mission Raw plugin) in under 2 s.
 
+Prints the checks, writes JSON to out/bench/vehicle.json and the figures to the "vehicle"
+section of benchmarks/RESULTS.md; exits 1 if a target is missed.
+
     .venv/bin/python benchmarks/bench_vehicle.py
 """
 
@@ -19,6 +22,9 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 from vehicle_harness import Gcs, vehicle_process  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from results_md import fmt, markdown_table, write_section  # noqa: E402
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
@@ -129,6 +135,11 @@ def main() -> int:
     os.makedirs("out/bench", exist_ok=True)
     with open("out/bench/vehicle.json", "w") as fh:
         json.dump(results, fh, indent=2)
+    rows = [(name, fmt(value), target, "pass" if ok else "**FAIL**")
+            for name, value, target, ok in checks]
+    body = ("Vehicle process (`benchmarks/bench_vehicle.py`):\n\n"
+            + markdown_table(("check", "measured", "target", ""), rows))
+    print(f"wrote {write_section('vehicle', body)}")
     return 0 if all(c[3] for c in checks) else 1
 
 

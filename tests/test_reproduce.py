@@ -1,15 +1,105 @@
-"""`vehicle-sim reproduce`: the paper's section VII table, its JSON and its plots."""
+"""`vehicle-sim reproduce`: the paper's section VII findings, the table, its JSON and its plots.
+
+The findings are checked on the reproduction's own experiments (paper controller, ideal
+sensing, as the paper's simulations), flown through the library: a few seconds in all.
+"""
 
 import json
+import math
 import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-from vehicle_sim.reproduce import experiments
+from vehicle_sim.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
+from vehicle_sim.reproduce import experiments, figures, format_table
+from vehicle_sim.sim import Scenario, run_scenario
 
 CLI = [sys.executable, "-m", "vehicle_sim.cli"]
+CONTINUOUS = ("x", "x2", "-x2", "x3", "cos", "jerk")
+
+
+@pytest.fixture(scope="module")
+def paper_ideal():
+    """Figures of every experiment, paper controller, ideal sensing (key -> figures)."""
+    out = {}
+    for exp in experiments():
+        res = run_scenario(Scenario(exp.trajectory(), controller="paper", sensing="ideal",
+                                    seed=1))
+        out[exp.key] = figures(exp, res)
+    return out
+
+
+def mean_err(figs, key):
+    return figs[key]["position_error_m"]["mean"]
+
+
+def test_jump_error_is_at_least_twice_that_of_every_continuous_ramp(paper_ideal):
+    """Table 1: the jump ramp's error is far above the others', which barely differ."""
+    cont = [mean_err(paper_ideal, f"line_{r}") for r in CONTINUOUS]
+    assert mean_err(paper_ideal, "line_jump") >= 2.0 * max(cont), cont
+    assert max(cont) <= 1.15 * min(cont), cont
+
+
+def test_theta_d_steps_for_x_and_x2_but_is_smooth_for_x3_and_cos(paper_ideal):
+    """Fig. 8: the discontinuous ramps jump, x, x^2, -x^2 make theta_d jump; x^3 and cos not."""
+    step = {r: paper_ideal[f"line_{r}"]["theta_d_max_step_deg"]
+            for r in ("jump", "x", "x2", "-x2", "x3", "cos")}
+    rough = min(step[r] for r in ("jump", "x", "x2", "-x2"))
+    smooth = max(step["x3"], step["cos"])
+    assert rough > 1.0, step                       # degrees within one 10 ms cycle
+    assert smooth < rough / 10.0, step
+
+
+def test_error_falls_as_t_alter_grows(paper_ideal):
+    """Fig. 9: a longer alternation time of the cos ramp gives a lower average error."""
+    sweep = [mean_err(paper_ideal, k) for k in paper_ideal if k.startswith("talter_")]
+    assert len(sweep) == 6
+    assert all(a > b for a, b in zip(sweep, sweep[1:], strict=False)), sweep
+
+
+def test_circle_error_is_greater_than_the_line_error(paper_ideal):
+    """Fig. 12: the geocentric circle's position error exceeds the linear flight's."""
+    assert mean_err(paper_ideal, "geocentric_circle") > mean_err(paper_ideal, "line_cos")
+
+
+def test_delayed_gps_filter_beats_the_naive_one():
+    """Section V: fusing each fix against the buffered state of its own time, not the present."""
+    line = next(e for e in experiments() if e.key == "line_cos")
+    rms, lag = [], []
+    for comp in (1.0, 0.0):
+        res = run_scenario(Scenario(line.trajectory(), controller="feedforward",
+                                    sensing="shadow", seed=1,
+                                    estimator=DEFAULT_ESTIMATOR._replace(
+                                        delay_compensation=comp)))
+        m = res.during_trajectory(settle_s=0.0)
+        rms.append(math.sqrt(np.mean(res.estimation_error()[m] ** 2)))
+        t = res.t_s - res.t_traj0_s
+        cruise = (t > 8.0) & (t < 16.0)                 # 5 m/s between the ramps
+        lag.append(float(np.mean((res.true_pos - res.est_pos)[cruise, 0])))
+    assert rms[0] < 0.3 and rms[0] < rms[1] / 5.0, rms
+    # the naive filter's estimate trails by v t_p
+    assert lag[1] == pytest.approx(5.0 * DEFAULT_SENSORS.gps_latency_s, rel=0.25), lag
+
+
+def test_figures_cover_the_flight_and_report_the_hover_after_it_apart():
+    exp = next(e for e in experiments() if e.key == "line_x")
+    res = run_scenario(Scenario(exp.trajectory(), controller="paper", sensing="full", seed=1))
+    f = figures(exp, res)
+    t = res.t_s - res.t_traj0_s
+    d = exp.trajectory().duration_s
+    err = res.position_error()
+    flight, hover = (t >= 0) & (t <= d), t > d
+    assert f["position_error_m"]["mean"] == pytest.approx(err[flight].mean(), rel=1e-12)
+    assert f["speed_error_mps"]["mean"] == pytest.approx(res.speed_error()[flight].mean())
+    assert f["estimation_error_m"]["max"] == pytest.approx(
+        res.estimation_error()[flight].max())
+    h = f["hover_after"]
+    assert h["duration_s"] == pytest.approx(res.scenario.t_post_s, abs=0.011)
+    assert h["position_error_m"]["mean"] == pytest.approx(err[hover].mean(), rel=1e-12)
+    assert "estimation_error_m" in h and "speed_error_mps" in h
 
 
 @pytest.fixture(scope="module")
@@ -32,10 +122,11 @@ def test_json_has_every_experiment_in_every_mode_and_a_real_time_factor(json_rep
                 assert f["position_error_m"]["mean"] > 0
                 assert f["position_error_m"]["rms"] >= f["position_error_m"]["mean"]
                 assert "theta_d_max_step_deg" in f and "speed_error_mps" in f
+                assert f["hover_after"]["position_error_m"]["mean"] > 0
     circle = report["geocentric_circle"]["figures"]["feedforward"]["ideal"]
     assert circle["heading_error_deg"]["mean"] < 2.0
     assert "estimation_error_m" in report["line_cos"]["figures"]["paper"]["full"]
-    assert report["line_cos"]["paper_mean_position_error_m"] == 0.32
+    assert "altitude_error_m" in report["altitude_change"]["figures"]["paper"]["ideal"]
 
 
 def test_plots_in_the_style_of_figs_5_to_12(json_report):
@@ -58,10 +149,9 @@ def test_unusable_plot_dir_is_a_clear_error():
     assert "/proc/forbidden/x" in out.stderr
 
 
-def test_table_output():
-    from vehicle_sim.reproduce import format_table, run_all
-
-    report, _ = run_all(seed=1)
+def test_table_output(json_report):
+    report, _ = json_report
     table = format_table(report)
-    assert "line_cos" in table and "geocentric_circle" in table
+    for exp in experiments():
+        assert exp.key in table
     assert "(paper, Table 1: 1.06 m)" in table and "real-time factor" in table

@@ -82,22 +82,37 @@ def _stats(e: np.ndarray) -> dict:
 
 
 def figures(exp: Experiment, res: SimResult) -> dict:
-    """The experiment's figures from one run (errors over the time S_d is being flown)."""
-    m = res.during_trajectory()
+    """The experiment's figures from one run, over the flight: from the start of S_d to its
+    end. The hover at the end point after it (``t_post_s``) is reported apart, under
+    ``hover_after``, and not averaged in. The largest theta_d step includes the steps into and
+    out of the flight (the controller cycle before S_d starts and after it ends)."""
+    m = res.during_trajectory(settle_s=0.0)
+    t = res.t_s - res.t_traj0_s
+    duration_s = float(res.scenario.trajectory.duration_s)
+    hover = t > duration_s
     pos_err = res.position_error()[m]
     spd_err = res.speed_error()[m]
     theta_d = res.theta_d[m]
+    idx = np.flatnonzero(m)
+    theta_d_edges = res.theta_d[max(idx[0] - 1, 0):idx[-1] + 2]
     out = {
         "position_error_m": _stats(pos_err),
         "speed_error_mps": _stats(spd_err),
-        "theta_d_max_step_deg": float(np.degrees(np.max(np.abs(np.diff(theta_d))))),
+        "theta_d_max_step_deg": float(np.degrees(np.max(np.abs(np.diff(theta_d_edges))))),
         "theta_d_max_deg": float(np.degrees(np.max(np.abs(theta_d)))),
-        "duration_s": float(res.scenario.trajectory.duration_s),
+        "duration_s": duration_s,
     }
+    if np.any(hover):
+        out["hover_after"] = {"duration_s": float(t[hover][-1] - duration_s),
+                              "position_error_m": _stats(res.position_error()[hover]),
+                              "speed_error_mps": _stats(res.speed_error()[hover])}
     if exp.kind == "altitude":
         out["altitude_error_m"] = _stats(np.abs(res.true_pos[m, 2] - res.sd.pos_ned[m, 2]))
         out["vertical_speed_error_mps"] = _stats(np.abs(res.true_vel[m, 2]
                                                         - res.sd.vel_ned[m, 2]))
+        if np.any(hover):
+            out["hover_after"]["altitude_error_m"] = _stats(
+                np.abs(res.true_pos[hover, 2] - res.sd.pos_ned[hover, 2]))
     if exp.kind == "circle":
         r = exp.params["radius_m"]
         centre = np.array([r, 0.0])
@@ -109,6 +124,8 @@ def figures(exp: Experiment, res: SimResult) -> dict:
         out["radial_error_m"] = _stats(radial)
     if res.scenario.sensing == "full":
         out["estimation_error_m"] = _stats(res.estimation_error()[m])
+        if np.any(hover):
+            out["hover_after"]["estimation_error_m"] = _stats(res.estimation_error()[hover])
     return out
 
 
@@ -147,6 +164,8 @@ def run_all(seed: int = 1, keep: bool = False) -> tuple[dict, dict]:
 def format_table(report: dict) -> str:
     """Human-readable table of the report."""
     lines = []
+    lines.append("figures over the flight (start to end of S_d); the hover at the end point "
+                 "after it apart")
     hdr = (f"{'experiment':<20}{'ctrl':<12}{'sensing':<8}{'pos mean':>9}{'pos rms':>9}"
            f"{'spd mean':>9}{'dθd max':>9}  other figures")
     lines.append(hdr)
@@ -164,6 +183,8 @@ def format_table(report: dict) -> str:
                              f"vz {f['vertical_speed_error_mps']['mean']:.3f} m/s")
                 if "estimation_error_m" in f:
                     extra += f" est {f['estimation_error_m']['rms']:.2f} m"
+                if "hover_after" in f:
+                    extra += f" (hover after: {f['hover_after']['position_error_m']['mean']:.3f} m)"
                 lines.append(
                     f"{key:<20}{c:<12}{s:<8}{f['position_error_m']['mean']:>9.3f}"
                     f"{f['position_error_m']['rms']:>9.3f}{f['speed_error_mps']['mean']:>9.3f}"
