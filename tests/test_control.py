@@ -70,9 +70,10 @@ def test_feedforward_z_loss_cuts_the_tilt_only_when_too_low(down_m, z_loss):
 
 
 def test_target_ahead_pitches_nose_down_and_target_right_rolls_right():
-    ahead = step_paper(pos=(-2.0, 0.0, -10.0))          # target 2 m north, facing north
+    ahead = step_paper(pos=(-1.0, 0.0, -10.0))          # target 1 m north, facing north
     assert ahead[ctl.THETA_D] < 0.0 and abs(ahead[ctl.PHI_D]) < 1e-6
-    assert ahead[ctl.THETA_D] == pytest.approx(-G.k_p_xy * 2.0 - G.k_ih * 0 - G.k_il * 2.0 * 0.01,
+    assert G.k_p_xy * 1.0 < G.alpha_max_rad             # below the tilt limit
+    assert ahead[ctl.THETA_D] == pytest.approx(-G.k_p_xy * 1.0 - G.k_ih * 0 - G.k_il * 1.0 * 0.01,
                                                rel=1e-3)
     right = step_paper(pos=(0.0, -2.0, -10.0))          # target 2 m east
     assert right[ctl.PHI_D] > 0.0 and abs(right[ctl.THETA_D]) < 1e-6
