@@ -60,8 +60,9 @@ def write_section(name: str, body: str, path: Path = RESULTS_MD) -> Path:
     section as needed, with a line saying when and where it was measured."""
     if name not in SECTIONS:
         raise ValueError(f"section {name!r}: expected one of {', '.join(SECTIONS)}")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     stamp = (f"\n_Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on "
-             f"{os.cpu_count()} CPU(s)._\n")
+             f"{os.cpu_count()} CPU(s), load average {load:.1f} when written._\n")
     body = body.rstrip("\n") + "\n" + stamp
     text = path.read_text() if path.exists() else HEADER
     for s in SECTIONS:                      # every section present, in order
@@ -87,5 +88,7 @@ def fmt(value) -> str:
     if isinstance(value, bool) or value is None:
         return str(value)
     if isinstance(value, int | float):
-        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+        if abs(value) < 1:
+            return f"{value:.3g}"
+        return f"{value:.2f}" if abs(value) < 100 else f"{value:.0f}"
     return str(value)

@@ -173,6 +173,7 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
         else:
             for i in range(4):
                 w_cmd[i] = 0.0
+            ctrl[ctl.D_VALID] = 0.0          # the rate derivative starts afresh when armed
         dyn.rk4_step(x, w_cmd, wind, vp, dt_s, work)
         for i in range(3):
             gust[i] = a_gust * gust[i] + b_gust * nz[N_IMU_NOISE + i]
