@@ -158,6 +158,12 @@ def gcs_checks(results: dict) -> list[tuple[str, float, str, bool]]:
     return checks
 
 
+LABELS = {"pos_mean_m": "position (m)", "speed_mean_mps": "speed (m/s)",
+          "alt_mean_m": "altitude (m)", "vz_mean_mps": "climb (m/s)", "x_m": "x (m)",
+          "y_m": "y (m)", "z_m": "z (m)", "vx_mps": "v_x (m/s)", "vy_mps": "v_y (m/s)",
+          "vz_mps": "v_z (m/s)"}
+
+
 def results_markdown(results: dict, checks: list) -> str:
     """The "gcs" section of RESULTS.md: one row per flight, then the thresholds missed."""
     rows = []
@@ -168,7 +174,8 @@ def results_markdown(results: dict, checks: list) -> str:
             hd = r.get("heading_mean_deg")
             figs = f"heading to centre {fmt(hd)}°" if hd is not None else paper["note"]
         else:
-            figs = ", ".join(f"{k} {fmt(r.get(k))} / {v}" for k, v in paper.items())
+            figs = ", ".join(f"{LABELS.get(k, k)} {fmt(r.get(k))} / {v}"
+                             for k, v in paper.items())
         rows.append((f"{name} ({r['conditions']})", mode, "yes" if r["completed"] else "**NO**",
                      fmt(r.get("tracking_rms_m")), fmt(r.get("path_rms_m")), figs))
     missed = [c for c in checks if not c[3]]
