@@ -41,10 +41,39 @@ def test_z_loss_formula_and_scaling_of_tilt():
     assert low[ctl.THETA_D] == pytest.approx(level[ctl.THETA_D] * low[ctl.Z_LOSS], rel=1e-6)
 
 
+def step_feedforward(pos, sd_pos=(0, 0, -10), sd_acc=(0, 0, 0), gains=G):
+    ctrl = np.zeros(ctl.N_CTRL)
+    sd = np.array([*sd_pos, 0, 0, 0, *sd_acc, 0.0, 0.0])
+    ctl.feedforward_trajectory_control(np.array(pos, float), np.zeros(3), np.zeros(3),
+                                       np.zeros(3), sd, HOME, gains, DEFAULT_VEHICLE, ctrl, 0.01)
+    return ctrl
+
+
+def test_paper_z_loss_acts_only_when_the_vehicle_is_too_low():
+    # e_z = z_d - z_c with z up: 3 m too high is e_z = -3, no loss of tilt
+    level = step_paper(pos=(-5.0, 0.0, -10.0))
+    high = step_paper(pos=(-5.0, 0.0, -13.0))
+    assert high[ctl.Z_LOSS] == 1.0
+    assert high[ctl.THETA_D] == pytest.approx(level[ctl.THETA_D], rel=1e-6)
+
+
+@pytest.mark.parametrize("down_m, z_loss", [(-7.0, 1.0 / (3.0 - (G.e_z_err_m - 1.0))),
+                                            (-9.5, 1.0), (-12.0, 1.0)])
+def test_feedforward_z_loss_cuts_the_tilt_only_when_too_low(down_m, z_loss):
+    # S_d 10 m up and accelerating north; the vehicle 3 m too low, 0.5 m too low, 2 m too high
+    g0 = G._replace(ff_k_i_xy=0.0, ff_k_i_z=0.0)
+    c = step_feedforward(pos=(0.0, 0.0, down_m), sd_acc=(2.0, 0.0, 0.0), gains=g0)
+    assert c[ctl.Z_LOSS] == pytest.approx(z_loss)
+    assert c[ctl.ALPHA] < G.alpha_max_rad                     # the tilt limit did not act
+    # forward (nose down) by the commanded tilt times z_loss
+    assert c[ctl.THETA_D] == pytest.approx(-c[ctl.ALPHA] * z_loss, rel=1e-9)
+
+
 def test_target_ahead_pitches_nose_down_and_target_right_rolls_right():
-    ahead = step_paper(pos=(-2.0, 0.0, -10.0))          # target 2 m north, facing north
+    ahead = step_paper(pos=(-1.0, 0.0, -10.0))          # target 1 m north, facing north
     assert ahead[ctl.THETA_D] < 0.0 and abs(ahead[ctl.PHI_D]) < 1e-6
-    assert ahead[ctl.THETA_D] == pytest.approx(-G.k_p_xy * 2.0 - G.k_ih * 0 - G.k_il * 2.0 * 0.01,
+    assert G.k_p_xy * 1.0 < G.alpha_max_rad             # below the tilt limit
+    assert ahead[ctl.THETA_D] == pytest.approx(-G.k_p_xy * 1.0 - G.k_ih * 0 - G.k_il * 1.0 * 0.01,
                                                rel=1e-3)
     right = step_paper(pos=(0.0, -2.0, -10.0))          # target 2 m east
     assert right[ctl.PHI_D] > 0.0 and abs(right[ctl.THETA_D]) < 1e-6
@@ -103,3 +132,33 @@ def test_mixer_inverts_rotor_forces():
     ctl.mix(15.0, 0.4, -0.3, 0.05, DEFAULT_VEHICLE, w)
     u = rotor_forces(w, DEFAULT_VEHICLE)
     assert np.allclose(u, (15.0, 0.4, -0.3, 0.05), rtol=1e-9)
+
+
+def _roll_torque(k_rate_d, rates_seq):
+    """Roll torque (N m) of the 500 Hz rate loop after the given sequence of measured rates,
+    holding level with the rate integral off."""
+    from vehicle_sim.dynamics import rotor_forces
+
+    g = G._replace(k_rate_d=k_rate_d, k_rate_i=0.0)
+    ctrl = np.zeros(ctl.N_CTRL)
+    ctrl[ctl.THR] = DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2
+    w = np.empty(4)
+    for r in rates_seq:
+        ctl.attitude_control(np.zeros(3), np.array([r, 0.0, 0.0]), g, DEFAULT_VEHICLE, ctrl,
+                             0.002, w)
+    return rotor_forces(w, DEFAULT_VEHICLE)[1] * DEFAULT_VEHICLE.arm_length_m, ctrl
+
+
+def test_rate_loop_d_term_acts_on_the_measured_angular_acceleration():
+    """MC_ROLLRATE_D (k_rate_d): torque -I_xx k_d d(p)/dt, the derivative low-passed at
+    DGYRO_CUTOFF_HZ; a constant rate gives no D torque."""
+    seq = (0.0, 0.0, 0.1)                                   # p steps by 0.1 rad/s in 2 ms
+    tau0, _ = _roll_torque(0.0, seq)
+    tau_d, ctrl = _roll_torque(0.5, seq)
+    a_lp = 0.002 / (0.002 + 1.0 / (2 * math.pi * ctl.DGYRO_CUTOFF_HZ))
+    assert ctrl[ctl.ANG_ACC] == pytest.approx(a_lp * 0.1 / 0.002)
+    assert tau_d - tau0 == pytest.approx(-DEFAULT_VEHICLE.i_xx_kgm2 * 0.5 * ctrl[ctl.ANG_ACC],
+                                         rel=1e-6)
+    steady0, _ = _roll_torque(0.0, (0.1,) * 400)
+    steady_d, _ = _roll_torque(0.5, (0.1,) * 400)
+    assert steady_d == pytest.approx(steady0, rel=1e-6, abs=1e-9)

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from vehicle_sim import trajectory as tj
-from vehicle_sim.params import DEFAULT_GAINS, WindParams
+from vehicle_sim.core import CONTROL_DT_S, FlightCore, sd_rows
+from vehicle_sim.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2, WindParams
+from vehicle_sim.paramstore import ParamStore
 from vehicle_sim.sim import LOG_COLUMNS, Scenario, run_scenario
 
 
@@ -24,6 +26,28 @@ def test_short_closed_loop_flight_per_controller_mode(controller, bound_m):
     end = res.true_pos[-1]
     assert np.linalg.norm(end - np.array([20.0, 10.0, -15.0])) < 0.3   # arrived and holds
     assert np.all(np.abs(res.true_euler[:, 0:2]) <= DEFAULT_GAINS.alpha_max_rad + 0.05)
+
+
+@pytest.mark.parametrize("controller", ["paper", "feedforward"])
+def test_z_loss_recovers_altitude_before_the_horizontal_error(controller):
+    """S_d moves off north at v_cr (jump ramp) while the vehicle starts 5 m below it: z_loss
+    cuts the tilt, so the altitude error falls below e_z^err before the horizontal error has
+    stopped growing."""
+    traj = tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="jump", t_alter_s=6).line_by(
+        60, 0, 0).build()
+    t = np.arange(int(6.0 / CONTROL_DT_S)) * CONTROL_DT_S
+    s = traj.sample(t)
+    core = FlightCore((0.0, 0.0, -5.0), 0.0, controller=controller, sensing="ideal", seed=1)
+    log = core.advance(sd_rows(s.pos_ned, s.vel_ned, s.acc_ned, s.yaw_rad, s.yaw_rate_radps))
+    e_z = np.abs(log[:, LOG_COLUMNS.index("true_d")] - s.pos_ned[:, 2])
+    e_h = np.hypot(log[:, LOG_COLUMNS.index("true_n")] - s.pos_ned[:, 0],
+                   log[:, LOG_COLUMNS.index("true_e")] - s.pos_ned[:, 1])
+    z_loss = log[:, LOG_COLUMNS.index("z_loss")]
+    assert z_loss[0] == pytest.approx(1.0 / (5.0 - (DEFAULT_GAINS.e_z_err_m - 1.0)), rel=0.02)
+    t_alt = t[np.argmax(e_z < DEFAULT_GAINS.e_z_err_m)]
+    t_hor = t[np.argmax(e_h)]                        # the horizontal error starts to shrink
+    assert e_z[-1] < DEFAULT_GAINS.e_z_err_m
+    assert t_alt < t_hor - 0.2, (t_alt, t_hor)
 
 
 def test_geocentric_circle_keeps_the_nose_on_the_centre():
@@ -89,3 +113,24 @@ def test_invalid_scenario_names_the_field(kwargs, field):
     traj = short().line_by(10, 0, 0).build()
     with pytest.raises(ValueError, match=f"^{field}"):
         run_scenario(Scenario(traj, **kwargs))
+
+
+def test_mc_rollrate_d_damps_the_roll_rate_loop():
+    """MC_ROLLRATE_D set in the param table slows the closed rate loop, (1 + k_d) I p_dot =
+    I k_p (p_c - p): a roll step of 0.3 rad takes longer to reach 63 %."""
+    def rise_s(gains):
+        core = FlightCore((0.0, 0.0, -50.0), 0.0, sensing="ideal", gains=gains, seed=1)
+        sd = np.zeros((60, 11))
+        sd[:, 2] = -50.0
+        thr = DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2 / math.cos(0.3)
+        log = core.advance(sd, attitude_sp=np.array([0.3, 0.0, 0.0, thr]))
+        phi = log[:, LOG_COLUMNS.index("true_phi")]
+        return log[np.argmax(phi > 0.63 * 0.3), 0] - log[0, 0], phi
+
+    params = ParamStore()
+    assert params.get("MC_ROLLRATE_D") == 0.0
+    base_s, base_phi = rise_s(params.controller_gains())
+    params.set("MC_ROLLRATE_D", 1.0)
+    damped_s, damped_phi = rise_s(params.controller_gains())
+    assert damped_s >= base_s + 0.02
+    assert np.abs(damped_phi - base_phi).max() > 0.01
