@@ -31,13 +31,16 @@ reproduce: install
 test: install
 	$(BIN)/python -m pytest -q
 
+# Every benchmark runs (each exits 1 when a target is missed), writes its section of
+# benchmarks/RESULTS.md, and the README's figures are copied from there.
 bench: install
-	$(BIN)/python benchmarks/bench_paper.py
-	$(BIN)/python benchmarks/bench_vehicle.py
-	$(BIN)/python benchmarks/bench_gcs.py
+	@status=0; for b in paper vehicle gcs; do \
+	    $(BIN)/python benchmarks/bench_$$b.py || status=1; done; \
+	$(BIN)/python benchmarks/update_readme.py; exit $$status
 
 lint: install
 	$(BIN)/ruff check vehicle_sim gcs tests benchmarks
+	$(BIN)/python benchmarks/update_readme.py --check
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

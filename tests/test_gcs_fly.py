@@ -92,7 +92,11 @@ def test_plan_converts_and_upload_sends(vehicle, tmp_path):
     out = run_gcs("plan", str(tmp_path / "fw.plan"), "-o", str(tmp_path / "fw.waypoints"))
     assert out.returncode == 0
     assert (tmp_path / "fw.waypoints").read_text().startswith("QGC WPL 110")
+    # the file's positions are absolute (Oldenburg), the vehicle stands at PX4 SITL's home:
+    # refused by MIS_DIST_1WP with both positions, uploaded as it is with --force
     out = run_gcs("upload", str(tmp_path / "fw.waypoints"), "--connect", url)
+    assert out.returncode == 1 and "farther than MIS_DIST_1WP" in out.stderr, out.stderr
+    out = run_gcs("upload", str(tmp_path / "fw.waypoints"), "--connect", url, "--force")
     assert out.returncode == 0 and "uploaded" in out.stdout, out.stderr
     n = int(out.stdout.split("uploaded ")[1].split()[0])
     out = run_gcs("download", "-o", str(tmp_path / "back.waypoints"), "--connect", url)
