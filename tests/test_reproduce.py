@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from vehicle_sim.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
-from vehicle_sim.reproduce import experiments, figures, format_table
+from vehicle_sim.reproduce import PAPER_TABLE1_M, experiments, figures, format_table
 from vehicle_sim.sim import Scenario, run_scenario
 
 CLI = [sys.executable, "-m", "vehicle_sim.cli"]
@@ -41,6 +41,13 @@ def test_jump_error_is_at_least_twice_that_of_every_continuous_ramp(paper_ideal)
     cont = [mean_err(paper_ideal, f"line_{r}") for r in CONTINUOUS]
     assert mean_err(paper_ideal, "line_jump") >= 2.0 * max(cont), cont
     assert max(cont) <= 1.15 * min(cont), cont
+
+
+def test_continuous_ramp_errors_are_near_table_1(paper_ideal):
+    """Table 1: the continuous ramps' mean position errors are about 0.32-0.33 m."""
+    got = {r: mean_err(paper_ideal, f"line_{r}") for r in PAPER_TABLE1_M if r != "jump"}
+    for r, err in got.items():
+        assert err == pytest.approx(PAPER_TABLE1_M[r], rel=0.2), got
 
 
 def test_theta_d_steps_for_x_and_x2_but_is_smooth_for_x3_and_cos(paper_ideal):
