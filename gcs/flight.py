@@ -160,9 +160,22 @@ def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bo
     return out
 
 
+# Modes whose pre-arm state depends on what the flight itself brings: the setpoint stream
+# (OFFBOARD) or the mission about to replace the stored one (MISSION).
+FLIGHT_DEPENDENT_MODES = ("OFFBOARD", "MISSION")
+
+
 def _ready(link: VehicleLink, timeout_s: float) -> None:
-    link.wait_until(lambda s: s.prearm_ok and not s.armed, wall_s=timeout_s,
-                    what="the vehicle to be armable (pre-arm checks)")
+    """Wait until the vehicle is disarmed and armable. A vehicle left in OFFBOARD or MISSION
+    (by an earlier flight) reports pre-arm failed until it has setpoints or a feasible mission,
+    which this flight is about to give it: there its sensors and home being valid suffice, and
+    the arm's own ACK says if anything else is wrong."""
+    def ready(s) -> bool:
+        if s.armed:
+            return False
+        return s.prearm_ok or (s.health_ok and s.home is not None
+                               and s.mode in FLIGHT_DEPENDENT_MODES)
+    link.wait_until(ready, wall_s=timeout_s, what="the vehicle to be armable (pre-arm checks)")
 
 
 def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,

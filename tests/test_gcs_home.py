@@ -148,7 +148,7 @@ def test_fly_a_toml_plan_at_px4_sitl_home(px4_home_vehicle, tmp_path):
     # Home is where the vehicle's estimate put it (PX4 sets home from the estimated position),
     # within the estimator's error of the --home it was started at.
     assert "placing the plan at the vehicle's home (47.39774" in out.stdout
-    assert "no MIS_DIST_1WP param: using PX4's default 900 m" in out.stdout
+    assert "MIS_DIST_1WP" not in out.stdout       # the vehicle has the param: no fallback note
     s = json.loads((tmp_path / "s.json").read_text())
     assert s["completed"] is True and s["placed_at_vehicle_home"] is True
     vh = tuple(s["vehicle_home"])

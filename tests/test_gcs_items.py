@@ -145,7 +145,8 @@ def test_mixed_plan_items_in_mavlink_numbering():
     assert [it.command for it in items] == [22, 178, 16, 178, 195, 18, 197, 16, 16, 177, 183,
                                             20]
     assert all(s.TYPE == "items" for s in m.segments)
-    assert "command 183" in m.notes[0]
+    # the note names the first item the model cannot say (DO_JUMP here) and what is done
+    assert "command 177 cannot be expressed" in m.notes[0] and "raw items" in m.notes[0]
     assert m.trajectory().duration_s > 100      # the jump flies the last leg twice
 
 

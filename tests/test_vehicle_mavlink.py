@@ -20,7 +20,9 @@ NAN = float("nan")
 @pytest.fixture(scope="module")
 def vehicle(tmp_path_factory):
     state = tmp_path_factory.mktemp("state")
-    with vehicle_process(speed=10.0, state_dir=str(state)) as (proc, ports):
+    # at the site of the module's mission, fence and rally items (the fence must contain it)
+    with vehicle_process("--home", "53.1467,8.1811,10", speed=10.0,
+                         state_dir=str(state)) as (proc, ports):
         gcs = Gcs(ports[0])
         assert gcs.wait("HEARTBEAT", 20) is not None, "no heartbeat from vehicle-sim"
         yield proc, gcs, state

@@ -26,7 +26,7 @@ from pymavlink import mavutil  # noqa: E402
 M = mavutil.mavlink
 NAN = float("nan")
 ALT = 10.0
-HOME = (53.1467, 8.1811, 10.0)  # the vehicle's default home (lat deg, lon deg, alt m AMSL)
+HOME = (53.1467, 8.1811, 10.0)  # the vehicle's start (lat deg, lon deg, alt m AMSL)
 DLAT = 1.0 / 111_250.0          # about 1 m of latitude
 
 
@@ -53,7 +53,8 @@ def _pairs(gcs, sim_s):
                                                               ("full", 0.8, 1.0)])
 def test_rtl_from_an_orbit_at_5mps_brakes_without_swing_back(sensing, err_margin_m,
                                                               fall_max_m):
-    with vehicle_process("--sensing", sensing, speed=20.0) as (proc, ports):
+    with vehicle_process("--sensing", sensing, "--home", ",".join(map(str, HOME)),
+                         speed=20.0) as (proc, ports):
         gcs = Gcs(ports[0])
         try:
             assert gcs.wait("HEARTBEAT", 20) is not None
