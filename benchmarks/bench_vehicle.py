@@ -42,8 +42,12 @@ def cpu_seconds(pid: int) -> float:
 def take_off(gcs: Gcs, alt_m: float) -> None:
     assert gcs.wait("SYS_STATUS", 60, cond=lambda m: m.onboard_control_sensors_health
                     & M.MAV_SYS_STATUS_PREARM_CHECK), "not armable"
+    home = gcs.wait("HOME_POSITION", 30)
+    assert home is not None, "no HOME_POSITION"
     assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0
-    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN, 10 + alt_m).result == 0
+    alt_amsl_m = home.altitude / 1000.0 + alt_m
+    assert gcs.command(M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN,
+                       alt_amsl_m).result == 0
     assert gcs.wait("GLOBAL_POSITION_INT", 120, cond=lambda m: m.relative_alt > alt_m * 950)
 
 

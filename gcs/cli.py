@@ -127,10 +127,12 @@ def _place(link: VehicleLink, mission, keep_home: bool, cmd: str, force: bool = 
     from .flight import first_waypoint_limit, place_plan, vehicle_home
 
     home = vehicle_home(link)
+    home_local = link.state.home_local_ned
     limit, note = first_waypoint_limit(link)
     if note:
         print(f"note: {note}")
     placement = place_plan(mission, home, keep_home=keep_home, max_first_wp_m=limit)
+    placement.vehicle_home_local_ned = home_local
     for n in placement.notes:
         print(f"note: {n}")
     if placement.error:
@@ -312,7 +314,8 @@ def cmd_fly(args) -> int:
             except CommandError as exc:
                 print(f"note: {exc}")
         if args.offboard:
-            result = fly_offboard(link, traj, progress=progress)
+            result = fly_offboard(link, traj, progress=progress,
+                                  home_local_ned=placement.vehicle_home_local_ned)
         else:
             result = fly_mission(link, mission.to_items(), traj.duration_s,
                                  fence=mission.fence_items(),
@@ -322,7 +325,8 @@ def cmd_fly(args) -> int:
             print()
     for n in result.notes:
         print(f"note: {n}")
-    summary = _summarize(tlog, mission, mode, result, start)
+    summary = _summarize(tlog, mission, mode, result, start,
+                         home=(placement.vehicle_home, placement.vehicle_home_local_ned))
     summary.update(placement.summary())
     verdict = "COMPLETED" if summary["completed"] else "NOT COMPLETED"
     print(f"\n{verdict}: {result.reason}")
@@ -335,7 +339,8 @@ def cmd_fly(args) -> int:
         from .flightlog import FlightLog
         from .report import write_report
 
-        paths = write_report(FlightLog.read(tlog), summary, args.report,
+        home = (placement.vehicle_home, placement.vehicle_home_local_ned)
+        paths = write_report(FlightLog.read(tlog, home=home), summary, args.report,
                              plan=_plan(mission, start))
         print(f"report: {len(paths)} files in {args.report}/ (summary.md and plots)")
     return EXIT_OK if summary["completed"] else EXIT_FAILED
@@ -358,11 +363,11 @@ def _plan(mission, start=(0.0, 0.0, 0.0)):
     return mission.planned_path(start_pos_ned=start, on_ground=True)
 
 
-def _summarize(tlog: str, mission, mode: str, result, start) -> dict:
+def _summarize(tlog: str, mission, mode: str, result, start, home=None) -> dict:
     from .flightlog import FlightLog
     from .metrics import summarize
 
-    log = FlightLog.read(tlog)
+    log = FlightLog.read(tlog, home=home)       # the home the plan was placed at
     summary = summarize(log, _plan(mission, start), mode=mode)
     summary["completed"] = bool(result.completed and summary.get("completed", True))
     summary["reason"] = result.reason

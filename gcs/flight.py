@@ -104,6 +104,10 @@ class Placement:
     moved_m: float = 0.0
     error: str | None = None
     placed: bool = False
+    # the vehicle's home in its local NED frame (HOME_POSITION x/y/z) when the plan was placed:
+    # the one reference of the flight (the vehicle re-sets home at arming, as PX4 does, a few
+    # decimetres off by its estimate)
+    vehicle_home_local_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def summary(self) -> dict:
         """Fields for the flight summary JSON."""
@@ -124,7 +128,11 @@ def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bo
     moved = 0.0
     placed = mission
     at_vehicle_home = False
-    if differ and mission.source is None:
+    if mission.source is None and not differ and not keep_home:
+        # the same site: still referred to the vehicle's home exactly (set from its estimate,
+        # so off the file's by decimetres), as the vehicle flies the items from its home
+        placed = mission.moved_to(home)
+    elif differ and mission.source is None:
         if keep_home:
             placed = copy.copy(mission)           # the caller's mission stays as it is
             placed.flight_home = (float(home[0]), float(home[1]), float(home[2]))
@@ -224,12 +232,15 @@ def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
 
 def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None = None,
                  progress: Progress | None = None, rate_hz: float = 50.0,
-                 ready_timeout_s: float = 60.0) -> FlightResult:
-    """Stream the trajectory from the ground, then land (or hold if it ends in the air)."""
+                 ready_timeout_s: float = 60.0,
+                 home_local_ned: tuple[float, float, float] | None = None) -> FlightResult:
+    """Stream the trajectory (NED from home; home at ``home_local_ned`` in the vehicle's
+    local frame, default as HOME_POSITION says now) from the ground, then land (or hold if it
+    ends in the air)."""
     notes = apply_params(link, params or {})
     _ready(link, ready_timeout_s)
     link.wait_until(lambda s: link.clock_known, wall_s=5.0, what="the vehicle's clock rate")
-    streamer = OffboardStreamer(link, trajectory, rate_hz)
+    streamer = OffboardStreamer(link, trajectory, rate_hz, home_local_ned)
     streamer.start()
     try:
         link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream")

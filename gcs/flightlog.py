@@ -382,8 +382,12 @@ class FlightLog:
 
     # ------------------------------------------------------------------ reading
     @classmethod
-    def read(cls, path: str | os.PathLike, sysid: int = 1) -> FlightLog:
-        """Read ``path`` (a .tlog) for the vehicle with MAVLink system id ``sysid``.
+    def read(cls, path: str | os.PathLike, sysid: int = 1,
+             home: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+             ) -> FlightLog:
+        """Read ``path`` (a .tlog) for the vehicle with MAVLink system id ``sysid``. Positions
+        are referred to ``home`` ((lat deg, lon deg, alt m AMSL), (x, y, z) m in the vehicle's
+        local frame) if given, else to the home in force at the first arming.
 
         Raises only for an unreadable file (``OSError``); truncated or corrupt content is
         read as far as it goes (``truncated``, ``n_bad``)."""
@@ -391,7 +395,7 @@ class FlightLog:
         data = p.read_bytes()
         records, truncated, n_bad = _split_records(data)
         log = cls(path=p, sysid=sysid, truncated=truncated, n_bad=n_bad)
-        _Builder(log).build(records)
+        _Builder(log, home).build(records)
         return log
 
 
@@ -467,8 +471,9 @@ def _text(b: bytes | str) -> str:
 class _Builder:
     """Collects the decoded messages of one log into a ``FlightLog``."""
 
-    def __init__(self, log: FlightLog) -> None:
+    def __init__(self, log: FlightLog, home: tuple | None = None) -> None:
         self.log = log
+        self.home_override = home
         self.sysid = log.sysid
         self.rows: dict[str, list] = {}
         # untimed events: (order index, name, payload); vehicle time filled in afterwards
@@ -666,7 +671,7 @@ class _Builder:
                 if name == "hb" and row[0]:
                     armed_seen = True
                 self.rows.setdefault(name, []).append((t, *row))
-        chosen = home_at_arm or first_home
+        chosen = self.home_override or home_at_arm or first_home
         if chosen is not None:
             log.home, log.home_local_ned = chosen[0], tuple(float(v) for v in chosen[1])
         if self.upload_done is not None:  # log ended before the vehicle answered

@@ -30,7 +30,8 @@ class OffboardStreamer:
     before it accepts OFFBOARD); after the end it repeats the last state.
     """
 
-    def __init__(self, link: VehicleLink, trajectory: Trajectory, rate_hz: float = 50.0) -> None:
+    def __init__(self, link: VehicleLink, trajectory: Trajectory, rate_hz: float = 50.0,
+                 home_local_ned: tuple[float, float, float] | None = None) -> None:
         if not (math.isfinite(rate_hz) and rate_hz >= 50.0):
             raise ValueError(f"rate_hz: must be >= 50 (got {rate_hz})")
         self.link = link
@@ -38,7 +39,8 @@ class OffboardStreamer:
         self.rate_hz = rate_hz
         # the trajectory is NED from home; SET_POSITION_TARGET_LOCAL_NED is in the vehicle's
         # local frame, where home sits at HOME_POSITION x/y/z
-        self.home_local_ned = np.array(link.state.home_local_ned, dtype=float)
+        self.home_local_ned = np.array(link.state.home_local_ned if home_local_ned is None
+                                       else home_local_ned, dtype=float)
         self.t0_vehicle: float | None = None
         self.sent = 0
         self.samples: list[tuple[float, float]] = []      # (vehicle time, trajectory time)

@@ -418,3 +418,45 @@ def test_report_copes_with_missing_streams(tmp_path):
     empty = write_report(FlightLog(), summarize(FlightLog()), tmp_path / "empty")
     assert len(empty) == len(REPORT_PNGS) + 1
     assert "n/a" in (tmp_path / "empty" / "summary.md").read_text()
+
+
+def _home_shift_log(path: Path, home_xyz: tuple[float, float, float]) -> None:
+    """A vehicle at rest 2 m north of home, home at ``home_xyz`` in the vehicle's local
+    frame: local positions are home + (2, 0, -5); the truth is 2 m north of home's lat/lon."""
+    w = TlogWriter(path)
+    v = w.vehicle
+    home_lla = ned_to_geodetic(1.0, 1.0, 0.0, *HOME)   # home moved off the local origin
+    rel = np.array([2.0, 0.0, -5.0])
+    local = rel + np.array(home_xyz)
+    lat, lon, alt = ned_to_geodetic(*rel, *home_lla)
+    for k in range(20):
+        vt = BOOT_S + k / RATE_HZ
+        tb = int(round(vt * 1000))
+        w.write(vt, v.home_position_encode(int(round(home_lla[0] * 1e7)),
+                                           int(round(home_lla[1] * 1e7)),
+                                           int(round(home_lla[2] * 1000)), *home_xyz,
+                                           [1, 0, 0, 0], 0, 0, 0, int(vt * 1e6)))
+        w.write(vt, v.local_position_ned_encode(tb, *local, 0, 0, 0))
+        w.write(vt, v.position_target_local_ned_encode(tb, M.MAV_FRAME_LOCAL_NED, 0, *local,
+                                                       0, 0, 0, 0, 0, 0, 0.0, 0.0))
+        w.write(vt, v.hil_state_quaternion_encode(
+            int(round(vt * 1e6)), [1, 0, 0, 0], 0, 0, 0, int(round(lat * 1e7)),
+            int(round(lon * 1e7)), int(round(alt * 1000)), 0, 0, 0, 0, 0, 0, 0, 0))
+    w.close()
+
+
+def test_local_frame_positions_are_referred_to_home(tmp_path):
+    """Home away from the local origin (re-set at arming, DO_SET_HOME): S_d and the estimate
+    (local frame) and the truth (lat/lon against home) all come out relative to home."""
+    path = tmp_path / "shift.tlog"
+    _home_shift_log(path, (1.0, 1.0, 0.0))
+    log = FlightLog.read(path)
+    assert log.home_local_ned == pytest.approx((1.0, 1.0, 0.0))
+    for pos in (log.sd_pos_ned, log.est_pos_ned, log.true_pos_ned):
+        assert pos[-1] == pytest.approx([2.0, 0.0, -5.0], abs=0.02)
+    # a given home (the one a plan was placed at) wins over the log's
+    other = (ned_to_geodetic(0.0, 3.0, 0.0, *HOME), (0.0, 3.0, 0.0))
+    log = FlightLog.read(path, home=other)
+    assert log.home == pytest.approx(other[0]) and log.home_local_ned == (0.0, 3.0, 0.0)
+    assert log.sd_pos_ned[-1] == pytest.approx([3.0, -2.0, -5.0], abs=0.02)
+    assert log.true_pos_ned[-1] == pytest.approx([3.0, -2.0, -5.0], abs=0.02)
