@@ -128,7 +128,8 @@ def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bo
     moved = 0.0
     placed = mission
     at_vehicle_home = False
-    if mission.source is None and not differ and not keep_home:
+    if mission.source is None and not differ and not keep_home and (
+            dist > 1e-3 or abs(home[2] - plan_home[2]) > 1e-3):
         # the same site: still referred to the vehicle's home exactly (set from its estimate,
         # so off the file's by decimetres), as the vehicle flies the items from its home
         placed = mission.moved_to(home)

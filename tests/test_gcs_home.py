@@ -19,7 +19,7 @@ from gcs import formats
 from gcs.feasibility import check
 from gcs.flight import PX4_MIS_DIST_1WP_M, place_plan
 from gcs.model import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
-from vehicle_sim.geo import geodetic_to_ned
+from vehicle_sim.geo import geodetic_to_ned, ned_to_geodetic
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "gcs"
@@ -60,6 +60,20 @@ def test_a_toml_plan_is_placed_at_the_vehicles_home():
     r = p.mission.point_position(p.mission.rally[0])
     assert r[2] == pytest.approx(12.0, abs=1e-3)
     assert p.summary()["placed_at_vehicle_home"] is True
+
+
+def test_a_plan_at_the_same_site_is_referred_to_the_vehicles_own_home():
+    """The vehicle sets home from its estimate, decimetres off the file's home: the plan is
+    still flown from the vehicle's home exactly (as the vehicle flies its items from there),
+    silently, and an identical home leaves the plan as it is."""
+    m = formats.load(ROOT / "missions" / "line_100m.toml")
+    near = ned_to_geodetic(0.3, -0.2, 0.1, *m.home)
+    p = place_plan(m, near)
+    assert p.error is None and not p.notes and p.summary()["placed_at_vehicle_home"] is False
+    assert p.mission.home == pytest.approx(near)
+    for a, b in zip(positions(p.mission, near), positions(m, m.home), strict=True):
+        assert a == pytest.approx(b, abs=0.01)
+    assert place_plan(m, m.home).mission is m
     # at its own home nothing moves
     same = place_plan(m, m.home)
     assert same.mission is m and same.moved_m == 0.0 and not same.notes
