@@ -39,7 +39,7 @@ bench: install
 	$(BIN)/python benchmarks/update_readme.py; exit $$status
 
 lint: install
-	$(BIN)/ruff check vehicle_sim gcs tests benchmarks
+	$(BIN)/ruff check flightplan vehicle_sim gcs tests benchmarks
 	$(BIN)/python benchmarks/update_readme.py --check
 
 clean:

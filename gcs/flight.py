@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from vehicle_sim.geo import geodetic_to_ned
+from flightplan.geodesy import geodetic_to_ned
 from vehicle_sim.mission import MissionItem
 from vehicle_sim.trajectory import Trajectory
 

@@ -36,7 +36,7 @@ import numpy as np
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
-from vehicle_sim.geo import geodetic_to_ned_fast  # noqa: E402
+from flightplan.geodesy import geodetic_array_to_ned  # noqa: E402
 
 __all__ = [
     "FlightLog",
@@ -728,12 +728,7 @@ class _Builder:
         log.true_yaw = log.true_euler[:, 2].copy()
         if a.size and log.home is not None:
             h = log.home
-            lat0, lon0 = math.radians(h[0]), math.radians(h[1])
-            ned = np.empty((a.shape[0], 3))
-            for k in range(a.shape[0]):
-                ned[k] = geodetic_to_ned_fast(math.radians(a[k, 5]), math.radians(a[k, 6]),
-                                              a[k, 7], lat0, lon0, h[2])
-            log.true_pos_ned = ned
+            log.true_pos_ned = geodetic_array_to_ned(a[:, 5:8], h[0], h[1], h[2])
         else:  # no home to refer the truth to: ground truth unusable
             log.true_t_s = np.zeros(0)
             log.true_pos_ned = np.zeros((0, 3))

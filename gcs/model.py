@@ -46,9 +46,9 @@ from typing import Any, ClassVar
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from vehicle_sim import mission as vm
 from vehicle_sim import trajectory as tj
-from vehicle_sim.geo import geodetic_to_ned, ned_to_geodetic
 from vehicle_sim.mission import MissionItem, NavigatorSettings, legs_preview
 from vehicle_sim.paramstore import PARAM_DEFS
 

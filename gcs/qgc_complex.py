@@ -30,7 +30,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from vehicle_sim.geo import geodetic_to_ned, ned_to_geodetic
+from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from vehicle_sim.mission import MissionItem
 
 __all__ = ["TRANSECT_KINDS", "complex_items", "offset_polygon", "structure_scan_items"]

@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
+from flightplan.geodesy import ned_to_geodetic
 from vehicle_sim.commander import Commander, Mode, NavSettings, OffboardSetpoint, VehicleStatus
-from vehicle_sim.geo import ned_to_geodetic
 from vehicle_sim.mission import (
     MAV_CMD_DO_CHANGE_SPEED,
     MAV_CMD_NAV_WAYPOINT,

@@ -15,11 +15,11 @@ from pathlib import Path
 import pytest
 from vehicle_harness import vehicle_process
 
+from flightplan.geodesy import geodetic_to_ned
 from gcs import formats
 from gcs.feasibility import check
 from gcs.flight import PX4_MIS_DIST_1WP_M, place_plan
 from gcs.model import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
-from vehicle_sim.geo import geodetic_to_ned
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "gcs"

@@ -262,7 +262,7 @@ def test_plan_file_errors_for_complex_items_and_jumps(tmp_path):
 
 
 def test_structure_scan_is_read_through_the_items_qgroundcontrol_generates(tmp_path):
-    from vehicle_sim.geo import geodetic_to_ned
+    from flightplan.geodesy import geodetic_to_ned
 
     src = DATA / "qgc_structure_scan.plan"
     m = formats.load(src)

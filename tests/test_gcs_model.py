@@ -123,7 +123,7 @@ def test_offsets_resolve_from_home_and_previous():
 
 
 def test_geopoint_resolves_with_pymap3d():
-    from vehicle_sim.geo import ned_to_geodetic
+    from flightplan.geodesy import ned_to_geodetic
 
     lat, lon, alt = ned_to_geodetic(30.0, -20.0, -15.0, *HOME)
     m = Mission("g", HOME, MissionSettings(), [Line(GeoPoint(lat, lon, alt - HOME[2]))])

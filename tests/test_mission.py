@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim.geo import ned_to_geodetic
+from flightplan.geodesy import ned_to_geodetic
 from vehicle_sim.mission import (
     DO_JUMP_FOREVER_CAP,
     MAV_CMD_CONDITION_YAW,

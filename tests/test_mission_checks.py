@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from vehicle_harness import Gcs, vehicle_process
 
-from vehicle_sim.geo import ned_to_geodetic
+from flightplan.geodesy import ned_to_geodetic
 from vehicle_sim.mission import (
     MAV_CMD_NAV_LAND,
     MAV_CMD_NAV_TAKEOFF,

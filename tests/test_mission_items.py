@@ -9,8 +9,8 @@ import math
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan.geodesy import ned_to_geodetic
 from vehicle_sim.camera import Camera
-from vehicle_sim.geo import ned_to_geodetic
 from vehicle_sim.gimbal import Gimbal
 from vehicle_sim.mission import (
     MAV_FRAME_GLOBAL_RELATIVE_ALT,

@@ -32,6 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
+
 from . import trajectory as tj
 from . import transition as tr
 from .battery import charge_state
@@ -44,7 +46,6 @@ from .failsafe import (
     geofence_action,
     offboard_loss_action,
 )
-from .geo import geodetic_to_ned, ned_to_geodetic
 from .rtl import rtl_destination_ne
 from .speed_change import change_trajectory_speed
 

@@ -1,17 +1,14 @@
-"""WGS84 geodesy: geodetic (latitude, longitude, altitude) <-> local NED, bearing and distance.
+"""Numba-compiled WGS84 geodesy for the simulator's loops: geodetic <-> NED, bearing, distance.
 
-Two layers:
-
-* the reference functions (``geodetic_to_ned``, ``ned_to_geodetic``, ``bearing_distance``) call
-  well-kept libraries, pymap3d for the local tangent plane and GeographicLib for the geodesic
-  inverse problem;
-* the ``*_fast`` functions are numba-compiled versions used inside the 100 Hz control loop and
-  the 5 Hz GPS fusion. The NED conversions are the exact ECEF tangent-plane transformation (the
-  frame pymap3d uses); the bearing/distance uses the WGS84 meridian and prime-vertical radii of
-  curvature at the mid latitude, which is what the paper's controller needs: bearing and distance
-  over a few hundred metres computed "directly from longitudes and latitudes" ([14] of the
-  paper). ``tests/test_geo.py`` shows they agree with pymap3d and GeographicLib to millimetres
-  over the flight areas of this project (< 2 km).
+The reference functions (``geodetic_to_ned``, ``ned_to_geodetic``, ``bearing_distance``) live
+in ``flightplan.geodesy`` (pymap3d, GeographicLib). The ``*_fast`` functions here are
+numba-compiled versions used inside the 100 Hz control loop and the 5 Hz GPS fusion. The NED
+conversions are the exact ECEF tangent-plane transformation (the frame pymap3d uses); the
+bearing/distance uses the WGS84 meridian and prime-vertical radii of curvature at the mid
+latitude, which is what the paper's controller needs: bearing and distance over a few hundred
+metres computed "directly from longitudes and latitudes" ([14] of the paper).
+``tests/test_geo.py`` shows they agree with the reference functions to millimetres over the
+flight areas of this project (< 2 km).
 
 Angles in the ``*_fast`` functions are radians; the reference functions take degrees, as the
 libraries do. Bearings are compass bearings: 0 = north, positive clockwise (towards east).
@@ -21,38 +18,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-import pymap3d
-from geographiclib.geodesic import Geodesic
 from numba import njit
 
-WGS84_A_M = 6378137.0
-WGS84_F = 1.0 / 298.257223563
-WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
-
-
-def geodetic_to_ned(
-    lat_deg: float, lon_deg: float, alt_m: float, lat0_deg: float, lon0_deg: float, alt0_m: float
-) -> tuple[float, float, float]:
-    """WGS84 point -> NED metres relative to the reference point (pymap3d)."""
-    n, e, d = pymap3d.geodetic2ned(lat_deg, lon_deg, alt_m, lat0_deg, lon0_deg, alt0_m)
-    return float(n), float(e), float(d)
-
-
-def ned_to_geodetic(
-    n_m: float, e_m: float, d_m: float, lat0_deg: float, lon0_deg: float, alt0_m: float
-) -> tuple[float, float, float]:
-    """NED metres relative to the reference point -> WGS84 (deg, deg, m) (pymap3d)."""
-    lat, lon, alt = pymap3d.ned2geodetic(n_m, e_m, d_m, lat0_deg, lon0_deg, alt0_m)
-    return float(lat), float(lon), float(alt)
-
-
-def bearing_distance(
-    lat1_deg: float, lon1_deg: float, lat2_deg: float, lon2_deg: float
-) -> tuple[float, float]:
-    """Initial bearing (rad, compass) and geodesic distance (m) from point 1 to point 2."""
-    g = Geodesic.WGS84.Inverse(lat1_deg, lon1_deg, lat2_deg, lon2_deg)
-    return math.radians(g["azi1"]), float(g["s12"])
+from flightplan.geodesy import WGS84_A_M, WGS84_E2
 
 
 @njit(cache=True)
@@ -135,14 +103,3 @@ def bearing_distance_fast(
     dn = (lat2_rad - lat1_rad) * m
     de = (lon2_rad - lon1_rad) * n * math.cos(lat_m)
     return math.atan2(de, dn), math.sqrt(dn * dn + de * de)
-
-
-def ned_array_to_geodetic(
-    ned_m: np.ndarray, lat0_deg: float, lon0_deg: float, alt0_m: float
-) -> np.ndarray:
-    """(N, 3) NED metres -> (N, 3) array of latitude deg, longitude deg, altitude m (pymap3d)."""
-    ned = np.asarray(ned_m, dtype=float).reshape(-1, 3)
-    lat, lon, alt = pymap3d.ned2geodetic(
-        ned[:, 0], ned[:, 1], ned[:, 2], lat0_deg, lon0_deg, alt0_m
-    )
-    return np.column_stack([lat, lon, alt])

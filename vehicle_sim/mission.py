@@ -92,8 +92,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from flightplan.geodesy import geodetic_to_ned
+
 from . import trajectory as tj
-from .geo import geodetic_to_ned
 from .speed_change import change_trajectory_speed
 
 __all__ = [

@@ -38,7 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geo import geodetic_to_ned
+from flightplan.geodesy import geodetic_to_ned
+
 from .mission import (
     MAV_CMD_NAV_ARC_WAYPOINT,
     MAV_CMD_NAV_LAND,
