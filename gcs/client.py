@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
-from vehicle_sim.mission import MissionItem  # noqa: E402
+from flightplan.mission import MissionItem  # noqa: E402
 
 from .tlog import TlogWriter  # noqa: E402
 

@@ -8,7 +8,7 @@
 
   - turns (circles, arcs, fly-through corners): a = v^2 / r with v the horizontal speed
     actually flown there (the vehicle slows curves to sqrt(2.5 m/s^2 * r), see
-    ``vehicle_sim.mission``).  For circles and arcs the speed the plan asks for (the
+    ``flightplan.mission``).  For circles and arcs the speed the plan asks for (the
     segment's v_cr) is checked too: if it needs more than ``alpha_max_deg`` the plan is
     refused ("segment 4 (circle r=3 m at 8 m/s): needs 65.3° tilt, limit 30°"), and if the
     vehicle has to fly slower than asked it is a warning (the timing changes);
@@ -36,9 +36,9 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_sim import mission as vm
-from vehicle_sim import trajectory as tj
-from vehicle_sim.mission import NavigatorSettings
+from flightplan import mission as vm
+from flightplan import trajectory as tj
+from flightplan.mission import NavigatorSettings
 
 from .model import (
     Arc,

@@ -17,8 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from flightplan.geodesy import geodetic_to_ned
-from vehicle_sim.mission import MissionItem
-from vehicle_sim.trajectory import Trajectory
+from flightplan.mission import MissionItem
+from flightplan.trajectory import Trajectory
 
 from .client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
 from .model import Mission, _cmd_name, item_has_position

@@ -131,7 +131,7 @@ try:
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
-from vehicle_sim.mission import MissionItem
+from flightplan.mission import MissionItem
 
 from .model import (
     OVERRIDE_FIELDS,

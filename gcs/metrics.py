@@ -115,11 +115,11 @@ class PlannedPath:
         rate_hz: float = 20.0,
         item_to_segment: Mapping[int, int] | None = None,
     ) -> PlannedPath:
-        """Sample a ``vehicle_sim.trajectory.Trajectory`` at ``rate_hz`` (Hz).  Segment types
+        """Sample a ``flightplan.trajectory.Trajectory`` at ``rate_hz`` (Hz).  Segment types
         come from the segment classes (an Arc / Circle with yaw mode "centre" or "target" is
         "geocentric_..."), targets from their centre / ``target_ne`` / ``yaw_target_ne``.
         ``item_to_segment`` defaults to the first segment of each item of
-        ``traj.segment_item_seq`` (``vehicle_sim.mission.legs_preview``)."""
+        ``traj.segment_item_seq`` (``flightplan.mission.legs_preview``)."""
         st = traj.sample_at_rate(rate_hz)
         types: list[str] = []
         targets: list[np.ndarray | None] = []

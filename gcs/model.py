@@ -27,7 +27,7 @@ Conventions
   segment 0 is home on the ground if segment 0 is a ``Takeoff``, else home at
   ``takeoff_alt_m`` (the vehicle inserts a takeoff when a mission starts on the ground).
 
-The vehicle flies what ``to_items`` produces (``vehicle_sim.mission`` semantics), and
+The vehicle flies what ``to_items`` produces (``flightplan.mission`` semantics), and
 ``trajectory`` is exactly that flight's nominal desired state S_d (``legs_preview``), so the
 ground station's offboard stream and the vehicle's own mission agree.  What standard items
 cannot say (per-segment ramp and t_alter) is listed by ``dropped_for_items``; the
@@ -46,10 +46,10 @@ from typing import Any, ClassVar
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan import mission as vm
+from flightplan import trajectory as tj
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
-from vehicle_sim import mission as vm
-from vehicle_sim import trajectory as tj
-from vehicle_sim.mission import MissionItem, NavigatorSettings, legs_preview
+from flightplan.mission import MissionItem, NavigatorSettings, legs_preview
 from vehicle_sim.paramstore import PARAM_DEFS
 
 __all__ = [

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from vehicle_sim.trajectory import Trajectory
+from flightplan.trajectory import Trajectory
 
 from .client import M, VehicleLink
 

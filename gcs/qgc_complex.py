@@ -31,7 +31,7 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
-from vehicle_sim.mission import MissionItem
+from flightplan.mission import MissionItem
 
 __all__ = ["TRANSECT_KINDS", "complex_items", "offset_polygon", "structure_scan_items"]
 

@@ -12,15 +12,15 @@ import numpy as np
 import pytest
 
 from flightplan.geodesy import ned_to_geodetic
-from vehicle_sim.commander import Commander, Mode, NavSettings, OffboardSetpoint, VehicleStatus
-from vehicle_sim.mission import (
+from flightplan.mission import (
     MAV_CMD_DO_CHANGE_SPEED,
     MAV_CMD_NAV_WAYPOINT,
     MAV_FRAME_GLOBAL_RELATIVE_ALT,
     MAV_FRAME_MISSION,
     MissionItem,
-    MissionNavigator,
 )
+from vehicle_sim.commander import Commander, Mode, NavSettings, OffboardSetpoint, VehicleStatus
+from vehicle_sim.navigator import MissionNavigator
 
 HOME = (47.3977, 8.5456, 488.0)
 BLOCK = 10                      # controller cycles (10 ms) per commander block

@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
+from flightplan.trajectory import TrajectoryBuilder
 from vehicle_sim import estimation as est_mod
 from vehicle_sim.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
 from vehicle_sim.sensors import GpsReceiver
 from vehicle_sim.sim import Scenario, run_scenario
-from vehicle_sim.trajectory import TrajectoryBuilder
 
 LINE_M = 120.0
 

@@ -1,6 +1,6 @@
 """Unit tests of the pure failsafe pieces: PX4 action numbering (vehicle_sim.failsafe), the
 battery charge state (vehicle_sim.battery.charge_state), the RTL destination
-(vehicle_sim.rtl) and the ramped mid-leg speed change (vehicle_sim.speed_change)."""
+(vehicle_sim.rtl) and the ramped mid-leg speed change (flightplan.speed_change)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from vehicle_sim import trajectory as tj
+from flightplan import trajectory as tj
+from flightplan.speed_change import RampedProfile, change_trajectory_speed
 from vehicle_sim.battery import charge_state
 from vehicle_sim.failsafe import (
     DLL_WALL_GRACE_S,
@@ -21,7 +22,6 @@ from vehicle_sim.failsafe import (
     offboard_loss_action,
 )
 from vehicle_sim.rtl import rtl_destination_ne
-from vehicle_sim.speed_change import RampedProfile, change_trajectory_speed
 
 OK = mavlink.MAV_BATTERY_CHARGE_STATE_OK
 LOW = mavlink.MAV_BATTERY_CHARGE_STATE_LOW

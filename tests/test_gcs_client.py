@@ -13,8 +13,8 @@ from vehicle_harness import free_udp_port
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
+from flightplan.mission import MissionItem  # noqa: E402
 from gcs.client import CommandError, LinkError, MissionError, VehicleLink  # noqa: E402
-from vehicle_sim.mission import MissionItem  # noqa: E402
 
 M = mavutil.mavlink
 

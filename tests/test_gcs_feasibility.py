@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from flightplan.mission import legs_preview, validate_mission
 from gcs import formats
 from gcs.feasibility import Limits, check, ramp_peak_slope
 from gcs.model import Circle, Line, Mission, MissionSettings, Offset, Takeoff
-from vehicle_sim.mission import legs_preview, validate_mission
 
 HOME = (53.1467, 8.1811, 10.0)
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
+from flightplan.mission import MissionItem
 from gcs import formats
 from gcs.formats import MissionFileError
-from vehicle_sim.mission import MissionItem
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "gcs"

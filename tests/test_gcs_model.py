@@ -7,6 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from flightplan import mission as vm
+from flightplan import trajectory as tj
+from flightplan.mission import MissionItem, legs_preview
 from gcs.model import (
     Arc,
     Circle,
@@ -21,9 +24,6 @@ from gcs.model import (
     ReturnToLaunch,
     Takeoff,
 )
-from vehicle_sim import mission as vm
-from vehicle_sim import trajectory as tj
-from vehicle_sim.mission import MissionItem, legs_preview
 
 HOME = (53.1467, 8.1811, 10.0)
 

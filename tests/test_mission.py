@@ -1,4 +1,4 @@
-"""Tests for vehicle_sim.mission (mission items -> trajectory legs, online navigator)."""
+"""Tests for flightplan.mission (mission items -> trajectory legs) and vehicle_sim.navigator."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from flightplan.geodesy import ned_to_geodetic
-from vehicle_sim.mission import (
+from flightplan.mission import (
     DO_JUMP_FOREVER_CAP,
     MAV_CMD_CONDITION_YAW,
     MAV_CMD_DO_CHANGE_SPEED,
@@ -30,13 +30,13 @@ from vehicle_sim.mission import (
     MAV_FRAME_MISSION,
     MissionEvent,
     MissionItem,
-    MissionNavigator,
     MissionResult,
     NavigatorSettings,
     legs_preview,
     validate_mission,
 )
-from vehicle_sim.trajectory import Arc, Circle, GeocentricCircle, Line, wrap_angle
+from flightplan.trajectory import Arc, Circle, GeocentricCircle, Line, wrap_angle
+from vehicle_sim.navigator import MissionNavigator
 
 HOME = (47.3977, 8.5456, 488.0)
 NAN = float("nan")

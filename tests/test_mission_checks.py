@@ -13,7 +13,7 @@ import pytest
 from vehicle_harness import Gcs, vehicle_process
 
 from flightplan.geodesy import ned_to_geodetic
-from vehicle_sim.mission import (
+from flightplan.mission import (
     MAV_CMD_NAV_LAND,
     MAV_CMD_NAV_TAKEOFF,
     MAV_CMD_NAV_WAYPOINT,

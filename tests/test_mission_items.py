@@ -10,16 +10,16 @@ import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.geodesy import ned_to_geodetic
-from vehicle_sim.camera import Camera
-from vehicle_sim.gimbal import Gimbal
-from vehicle_sim.mission import (
+from flightplan.mission import (
     MAV_FRAME_GLOBAL_RELATIVE_ALT,
     MAV_FRAME_MISSION,
     MissionItem,
-    MissionNavigator,
     legs_preview,
     validate_mission,
 )
+from vehicle_sim.camera import Camera
+from vehicle_sim.gimbal import Gimbal
+from vehicle_sim.navigator import MissionNavigator
 
 HOME = (47.397742, 8.545594, 488.0)
 NAN = float("nan")

@@ -8,6 +8,7 @@ import struct
 
 import pytest
 
+from flightplan.trajectory import RAMP_TYPES
 from vehicle_sim import paramstore as ps
 from vehicle_sim.params import (
     DEFAULT_ESTIMATOR,
@@ -16,7 +17,6 @@ from vehicle_sim.params import (
     ControllerGains,
 )
 from vehicle_sim.paramstore import INT32, PARAM_DEFS, REAL32, ParamError, ParamStore
-from vehicle_sim.trajectory import RAMP_TYPES
 
 REQUIRED = """MIS_TAKEOFF_ALT RTL_RETURN_ALT NAV_ACC_RAD MPC_XY_CRUISE MPC_Z_V_AUTO_UP
 MPC_Z_V_AUTO_DN MPC_LAND_SPEED MPC_TILTMAX_AIR TRJ_THR_MIN TRJ_THR_MAX TRJ_RAMP TRJ_T_ALTER

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim import trajectory as tj
+from flightplan import trajectory as tj
 from vehicle_sim.core import CONTROL_DT_S, FlightCore, sd_rows
 from vehicle_sim.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2, WindParams
 from vehicle_sim.paramstore import ParamStore

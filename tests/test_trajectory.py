@@ -1,4 +1,4 @@
-"""Tests for vehicle_sim.trajectory (desired state generation, Puls & Hein VI.C / Fig. 5)."""
+"""Tests for flightplan.trajectory (desired state generation, Puls & Hein VI.C / Fig. 5)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim.trajectory import (
+from flightplan.trajectory import (
     RAMP_TYPES,
     Arc,
     Circle,
@@ -647,7 +647,7 @@ def test_fly_through_corner_path(radius, v_expect):
 
 
 def test_plan_corner_speed_respects_climb_limit_and_next_limits():
-    from vehicle_sim.trajectory import SpeedLimits
+    from flightplan.trajectory import SpeedLimits
 
     plan = plan_corner((0, 0, 0), (50, 0, 0), (50, 50, 0), 20.0, SpeedLimits(8.0, 2.0, 1.5),
                        SpeedLimits(3.0, 2.0, 1.5), 2.5)

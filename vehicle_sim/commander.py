@@ -32,10 +32,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flightplan import trajectory as tj
+from flightplan import transition as tr
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
+from flightplan.speed_change import change_trajectory_speed
 
-from . import trajectory as tj
-from . import transition as tr
 from .battery import charge_state
 from .failsafe import (
     ACTION_WORDS,
@@ -47,7 +48,6 @@ from .failsafe import (
     offboard_loss_action,
 )
 from .rtl import rtl_destination_ne
-from .speed_change import change_trajectory_speed
 
 
 class Mode(enum.Enum):
@@ -162,7 +162,7 @@ class NavSettings:
 
     def navigator_settings(self):
         """The mission navigator's share of these settings (``mission.NavigatorSettings``)."""
-        from .mission import NavigatorSettings
+        from flightplan.mission import NavigatorSettings
 
         return NavigatorSettings(**{k: getattr(self, k) for k in NavigatorSettings._fields
                                     if hasattr(self, k)})

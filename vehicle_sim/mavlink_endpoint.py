@@ -22,6 +22,8 @@ import numpy as np
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
+from flightplan.mission import MissionItem, validate_mission  # noqa: E402
+
 from .commander import Commander, CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from .mavlink_commands import (  # noqa: E402
     GLOBAL_AMSL_FRAMES,
@@ -30,7 +32,6 @@ from .mavlink_commands import (  # noqa: E402
     Retransmissions,
     decode_command_int,
 )
-from .mission import MissionItem, validate_mission  # noqa: E402
 from .offboard_frames import decode_local_ned  # noqa: E402
 from .paramstore import ParamError, ParamStore, decode_value, encode_value  # noqa: E402
 from .telemetry import Telemetry  # noqa: E402

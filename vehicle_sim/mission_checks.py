@@ -1,6 +1,6 @@
 """Mission feasibility on the vehicle, as PX4's navigator checks a mission.
 
-``validate_mission`` (``vehicle_sim.mission``) decides whether an upload is *well formed*
+``validate_mission`` (``flightplan.mission``) decides whether an upload is *well formed*
 (MISSION_ACK codes).  This module decides whether a stored mission can be *flown from here*,
 as PX4's FeasibilityChecker (src/modules/navigator/MissionFeasibility/FeasibilityChecker.cpp)
 does.  PX4 accepts the upload (MISSION_ACK ACCEPTED), runs these checks when the mission
@@ -39,8 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flightplan.geodesy import geodetic_to_ned
-
-from .mission import (
+from flightplan.mission import (
     MAV_CMD_NAV_ARC_WAYPOINT,
     MAV_CMD_NAV_LAND,
     MAV_CMD_NAV_LOITER_TIME,

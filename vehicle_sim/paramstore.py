@@ -38,6 +38,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from flightplan.trajectory import RAMP_TYPES
+
 from .params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
@@ -47,7 +49,6 @@ from .params import (
     EstimatorParams,
     SensorParams,
 )
-from .trajectory import RAMP_TYPES
 
 __all__ = [
     "REAL32",

@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from flightplan.mission import MissionItem
+
 from .battery import Battery, charge_state, rotor_power_w
 from .camera import MAV_CMD_IMAGE_STOP_CAPTURE, Camera
 from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
@@ -30,7 +32,6 @@ from .estimation import euler_to_quat
 from .geo import ned_to_geodetic_fast
 from .gimbal import Gimbal
 from .mavlink_endpoint import Link, MavlinkEndpoint
-from .mission import MissionItem
 from .mission_checks import FeasibilitySettings, check_mission
 from .params import GRAVITY_MPS2, WindParams
 from .paramstore import ParamStore
@@ -147,7 +148,7 @@ class VehicleProcess:
             dl_loss_timeout_s=float(g("COM_DL_LOSS_T")))
 
     def _make_navigator(self, items, home, settings: NavSettings):
-        from .mission import MissionNavigator
+        from .navigator import MissionNavigator
 
         return MissionNavigator(items, home[0], home[1], home[2], settings.navigator_settings())
 

@@ -21,8 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flightplan.trajectory import RAMP_TYPES, Trajectory, TrajectoryBuilder, get_ramp
+
 from .sim import Scenario, SimResult, run_scenario
-from .trajectory import RAMP_TYPES, Trajectory, TrajectoryBuilder, get_ramp
 
 ALT_M = 10.0                      # flights start hovering 10 m above home
 T_ALTER_SWEEP_S = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)

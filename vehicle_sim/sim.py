@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flightplan.trajectory import DesiredState, Trajectory
+
 from .core import (
     CONTROL_DIVIDER,
     CONTROL_DT_S,
@@ -36,7 +38,6 @@ from .params import (
     WindParams,
     check_finite_params,
 )
-from .trajectory import DesiredState, Trajectory
 
 __all__ = ["LOG_COLUMNS", "Scenario", "SimResult", "run_scenario"]
 
@@ -68,7 +69,7 @@ class Scenario:
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
         if not isinstance(self.trajectory, Trajectory):
-            raise ValueError("trajectory: must be a vehicle_sim.trajectory.Trajectory")
+            raise ValueError("trajectory: must be a flightplan.trajectory.Trajectory")
         if self.controller not in CONTROLLER_MODES:
             raise ValueError(f"controller: unknown mode {self.controller!r}; expected one of "
                              f"{', '.join(CONTROLLER_MODES)}")
