@@ -50,7 +50,7 @@ from flightplan import mission as vm
 from flightplan import trajectory as tj
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.mission import MissionItem, NavigatorSettings, legs_preview
-from vehicle_sim.paramstore import PARAM_DEFS
+from flightplan.nav_params import NAV_PARAM_BY_NAME
 
 __all__ = [
     "DEFAULT_HOME",
@@ -83,7 +83,6 @@ DEFAULT_HOME: tuple[float, float, float] = (53.1467, 8.1811, 10.0)
 OVERRIDE_FIELDS: tuple[str, ...] = (
     "v_cr_mps", "climb_rate_mps", "sink_rate_mps", "ramp", "t_alter_s", "corner_radius_m",
 )
-_PARAMS = {d.name: d for d in PARAM_DEFS}
 _NAN = float("nan")
 # DO_CHANGE_SPEED speed types (param1) for the three speed fields
 _SPEED_KIND = {"v_cr_mps": 1, "climb_rate_mps": 2, "sink_rate_mps": 3}
@@ -239,7 +238,7 @@ class MissionSettings:
             x = _nonneg(f.name, v)
             pname = _SETTING_PARAM.get(f.name)
             if pname is not None:
-                d = _PARAMS[pname]
+                d = NAV_PARAM_BY_NAME[pname]
                 lo = max(float(d.min), 1e-9) if f.name != "t_alter_s" else float(d.min)
                 if not lo <= x <= float(d.max):
                     raise ValueError(

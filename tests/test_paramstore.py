@@ -365,3 +365,16 @@ def test_mav_param_type_values_match_pymavlink():
     mavlink = pytest.importorskip("pymavlink.dialects.v20.common")
     assert ps.MAV_PARAM_TYPE == {INT32: mavlink.MAV_PARAM_TYPE_INT32,
                                  REAL32: mavlink.MAV_PARAM_TYPE_REAL32}
+
+
+def test_navigation_params_come_from_the_flightplan_table():
+    from flightplan.nav_params import NAV_PARAMS
+    from vehicle_sim.paramstore import PARAM_DEFS
+
+    defs = {d.name: d for d in PARAM_DEFS}
+    for p in NAV_PARAMS:
+        d = defs[p.name]
+        assert (d.type, d.default, d.min, d.max, d.unit, d.description) == (
+            p.type, p.default, p.min, p.max, p.unit, p.description)
+        assert d.target == ("nav." + p.nav_key if p.nav_key else "")
+    assert set(ParamStore().nav_settings()) == {p.nav_key for p in NAV_PARAMS if p.nav_key}

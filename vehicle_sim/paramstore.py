@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from flightplan.nav_params import INT32, NAV_PARAMS, REAL32, NavParam
 from flightplan.trajectory import RAMP_TYPES
 
 from .params import (
@@ -68,8 +69,6 @@ __all__ = [
     "decode_bytes",
 ]
 
-REAL32 = "REAL32"
-INT32 = "INT32"
 PARAM_TYPES: tuple[str, ...] = (REAL32, INT32)
 #: MAVLink MAV_PARAM_TYPE enum values of the two types (MAV_PARAM_TYPE_INT32, _REAL32).
 MAV_PARAM_TYPE: dict[str, int] = {INT32: 6, REAL32: 9}
@@ -214,30 +213,20 @@ def _mapped(name: str, target: str, lo: float, hi: float, unit: str, desc: str,
     return _real(name, default, lo, hi, unit, desc, target, convert)
 
 
+def _nav_def(p: NavParam) -> ParamDef:
+    """The store's entry for a navigation parameter of ``flightplan.nav_params``."""
+    return ParamDef(p.name, p.type, p.default, p.min, p.max, p.unit, p.description,
+                    "nav." + p.nav_key if p.nav_key else "",
+                    "ramp_name" if p.nav_key == "ramp" else "")
+
+
 _G = "ControllerGains."
 _E = "EstimatorParams."
 _S = "SensorParams."
 
 _UNSORTED: tuple[ParamDef, ...] = (
     # --- navigation and trajectory generation -------------------------------------------
-    _real("MIS_TAKEOFF_ALT", 2.5, 0.0, 100.0, "m", "Takeoff altitude above home",
-          "nav.takeoff_alt_m"),
-    _real("RTL_RETURN_ALT", 30.0, 0.0, 150.0, "m", "Return-to-launch altitude above home",
-          "nav.rtl_return_alt_m"),
-    _real("NAV_ACC_RAD", 0.5, 0.05, 200.0, "m", "Waypoint acceptance radius",
-          "nav.acceptance_radius_m"),
-    _real("MIS_DIST_1WP", 900.0, 0.0, 10000.0, "m",
-          "Mission feasibility: maximal horizontal distance to the first waypoint; 0: off"),
-    _real("MPC_XY_CRUISE", 5.0, 0.1, 20.0, "m/s", "Horizontal cruise speed v_cr",
-          "nav.v_cr_mps"),
-    _real("MPC_Z_V_AUTO_UP", 2.0, 0.1, 8.0, "m/s", "Automatic climb rate", "nav.climb_rate_mps"),
-    _real("MPC_Z_V_AUTO_DN", 1.5, 0.1, 8.0, "m/s", "Automatic descent (sink) rate",
-          "nav.sink_rate_mps"),
-    _real("MPC_LAND_SPEED", 0.7, 0.1, 4.0, "m/s", "Landing descent rate", "nav.land_speed_mps"),
-    _int("TRJ_RAMP", RAMP_TYPES.index("cos"), 0, len(RAMP_TYPES) - 1, "",
-         "Speed ramp of Fig. 5, index into " + "/".join(RAMP_TYPES), "nav.ramp", "ramp_name"),
-    _real("TRJ_T_ALTER", 3.0, 0.0, 60.0, "s", "Ramp duration t_alter (accelerate, decelerate)",
-          "nav.t_alter_s"),
+    *(_nav_def(p) for p in NAV_PARAMS),
     _int("TRJ_CTRL_MODE", CONTROLLER_MODES.index("feedforward"), 0, len(CONTROLLER_MODES) - 1,
          "", "Trajectory controller: 0 paper (section VI), 1 feedforward", "mode", "mode_name"),
     # --- trajectory controller, section VI.A/B -----------------------------------------
