@@ -37,6 +37,8 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.geodesy import geodetic_array_to_ned  # noqa: E402
+from flightplan.px4 import px4_mode_name  # noqa: E402
+from flightplan.wire import decode_mission_xy  # noqa: E402
 
 __all__ = [
     "FlightLog",
@@ -50,7 +52,6 @@ __all__ = [
     "LANDED_TAKEOFF",
     "LANDED_LANDING",
     "MISSION_STATE_COMPLETE",
-    "px4_mode_name",
     "interp",
     "interp_angle",
     "step_at",
@@ -67,20 +68,6 @@ _ARMED_FLAG = mavlink.MAV_MODE_FLAG_SAFETY_ARMED  # 128
 _V1, _V2 = 0xFE, 0xFD
 _MAX_CLOCK_JUMP_S = 86400.0  # a "timestamp" further than this from its neighbour is garbage
 
-PX4_MODE_NAMES: dict[tuple[int, int], str] = {
-    (1, 0): "MANUAL", (2, 0): "ALTCTL", (3, 0): "POSCTL", (3, 1): "ORBIT",
-    (4, 0): "AUTO", (4, 1): "AUTO.READY", (4, 2): "AUTO.TAKEOFF", (4, 3): "AUTO.LOITER",
-    (4, 4): "AUTO.MISSION", (4, 5): "AUTO.RTL", (4, 6): "AUTO.LAND",
-    (4, 7): "AUTO.FOLLOW_TARGET", (4, 8): "AUTO.PRECLAND", (5, 0): "ACRO", (6, 0): "OFFBOARD",
-    (7, 0): "STABILIZED",
-}
-
-
-def px4_mode_name(custom_mode: int) -> str:
-    """Name of a PX4 custom mode (main mode in bits 16-23, sub mode in bits 24-31)."""
-    main = (int(custom_mode) >> 16) & 0xFF
-    sub = (int(custom_mode) >> 24) & 0xFF
-    return PX4_MODE_NAMES.get((main, sub), PX4_MODE_NAMES.get((main, 0), f"{main}/{sub}"))
 
 
 class StatusText(NamedTuple):
@@ -597,8 +584,7 @@ class _Builder:
             if self.upload_count is None or not 0 <= msg.seq < self.upload_count:
                 return
             if mid == M.MAVLINK_MSG_ID_MISSION_ITEM_INT:
-                scale = 1e4 if msg.frame == M.MAV_FRAME_LOCAL_NED else 1e7
-                lat, lon = msg.x / scale, msg.y / scale
+                lat, lon = decode_mission_xy(msg.frame, msg.x, msg.y)
             else:
                 lat, lon = float(msg.x), float(msg.y)
             self.upload_items[int(msg.seq)] = UploadedItem(

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flightplan.px4 import px4_mode_name
 from gcs.flightlog import (
     LANDED_IN_AIR,
     LANDED_LANDING,
@@ -37,7 +38,6 @@ from gcs.flightlog import (
     FlightLog,
     interp,
     interp_angle,
-    px4_mode_name,
     step_at,
 )
 

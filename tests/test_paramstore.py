@@ -8,6 +8,7 @@ import struct
 
 import pytest
 
+from flightplan import wire as fw
 from flightplan.trajectory import RAMP_TYPES
 from vehicle_sim import paramstore as ps
 from vehicle_sim.params import (
@@ -182,8 +183,8 @@ def test_float32_round_trips_keep_exact_values():
     changes = []
     store.on_change(lambda n, v: changes.append(n))
     for d in PARAM_DEFS:
-        wire = ps.encode_value(d.type, store.get(d.name))
-        assert store.set(d.name, ps.decode_value(d.type, wire)) == d.default
+        wire = fw.encode_value(d.type, store.get(d.name))
+        assert store.set(d.name, fw.decode_value(d.type, wire)) == d.default
     assert changes == []
     # float32 copies of a bound are the bound (0.01 rounds below 0.01 in float32)
     assert f32(0.01) < 0.01
@@ -315,46 +316,46 @@ QNAN_BITS = 0x7FC00001  # exponent all ones, quiet bit set, payload 1
 
 @pytest.mark.parametrize("value", [-1, 0, 1, 2**31 - 1, -(2**31), 255, QNAN_BITS, -4194304])
 def test_int32_travels_bit_for_bit(value):
-    wire = ps.encode_value(INT32, value)
+    wire = fw.encode_value(INT32, value)
     assert isinstance(wire, float)
     assert struct.pack("<f", wire) == struct.pack("<i", value)
-    back = ps.decode_value(INT32, wire)
+    back = fw.decode_value(INT32, wire)
     assert back == value and type(back) is int
-    assert ps.decode_value(6, ps.encode_value(6, value)) == value  # MAV_PARAM_TYPE_INT32
+    assert fw.decode_value(6, fw.encode_value(6, value)) == value  # MAV_PARAM_TYPE_INT32
 
 
 def test_int32_nan_patterns():
-    assert math.isnan(ps.encode_value(INT32, QNAN_BITS))
-    assert math.isnan(ps.encode_value(INT32, -1))  # 0xFFFFFFFF is a NaN too
-    assert ps.encode_value(INT32, 1) == struct.unpack("<f", b"\x01\x00\x00\x00")[0]  # denormal
+    assert math.isnan(fw.encode_value(INT32, QNAN_BITS))
+    assert math.isnan(fw.encode_value(INT32, -1))  # 0xFFFFFFFF is a NaN too
+    assert fw.encode_value(INT32, 1) == struct.unpack("<f", b"\x01\x00\x00\x00")[0]  # denormal
 
 
 @pytest.mark.parametrize("bits", [0x7F800001, 0x7FBFFFFF, 0xFF800001 - 2**32])
 def test_signalling_nan_patterns_never_corrupt_silently(bits):
-    raw = ps.encode_bytes(INT32, bits)
-    assert ps.decode_bytes(INT32, raw) == bits
+    raw = fw.encode_bytes(INT32, bits)
+    assert fw.decode_bytes(INT32, raw) == bits
     try:
-        wire = ps.encode_value(INT32, bits)
+        wire = fw.encode_value(INT32, bits)
     except ValueError as exc:  # this interpreter quiets signalling NaNs in floats
         assert "encode_bytes" in str(exc)
     else:
-        assert ps.decode_value(INT32, wire) == bits
+        assert fw.decode_value(INT32, wire) == bits
 
 
 def test_real32_encoding():
-    assert ps.encode_value(REAL32, 2.5) == 2.5
-    assert ps.decode_value(REAL32, 0.1) == f32(0.1)
-    assert ps.decode_value(9, ps.encode_value(9, 0.7)) == f32(0.7)
-    assert ps.decode_bytes(REAL32, ps.encode_bytes(REAL32, 30.0)) == 30.0
+    assert fw.encode_value(REAL32, 2.5) == 2.5
+    assert fw.decode_value(REAL32, 0.1) == f32(0.1)
+    assert fw.decode_value(9, fw.encode_value(9, 0.7)) == f32(0.7)
+    assert fw.decode_bytes(REAL32, fw.encode_bytes(REAL32, 30.0)) == 30.0
 
 
 @pytest.mark.parametrize("call", [
-    lambda: ps.encode_value("INT64", 1),
-    lambda: ps.encode_value(INT32, 2**31),
-    lambda: ps.encode_value(INT32, 1.5),
-    lambda: ps.encode_value(REAL32, 1e300),
-    lambda: ps.decode_value("x", 0.0),
-    lambda: ps.decode_bytes(INT32, b"\x00\x00"),
+    lambda: fw.encode_value("INT64", 1),
+    lambda: fw.encode_value(INT32, 2**31),
+    lambda: fw.encode_value(INT32, 1.5),
+    lambda: fw.encode_value(REAL32, 1e300),
+    lambda: fw.decode_value("x", 0.0),
+    lambda: fw.decode_bytes(INT32, b"\x00\x00"),
 ])
 def test_encoding_errors(call):
     with pytest.raises(ValueError):
@@ -363,7 +364,7 @@ def test_encoding_errors(call):
 
 def test_mav_param_type_values_match_pymavlink():
     mavlink = pytest.importorskip("pymavlink.dialects.v20.common")
-    assert ps.MAV_PARAM_TYPE == {INT32: mavlink.MAV_PARAM_TYPE_INT32,
+    assert fw.MAV_PARAM_TYPE == {INT32: mavlink.MAV_PARAM_TYPE_INT32,
                                  REAL32: mavlink.MAV_PARAM_TYPE_REAL32}
 
 

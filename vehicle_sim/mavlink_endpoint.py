@@ -22,7 +22,9 @@ import numpy as np
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
+from flightplan import px4  # noqa: E402
 from flightplan.mission import MissionItem, validate_mission  # noqa: E402
+from flightplan.wire import decode_mission_xy, decode_value, encode_mission_xy, encode_value  # noqa: E402,E501
 
 from .commander import Commander, CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from .mavlink_commands import (  # noqa: E402
@@ -33,16 +35,13 @@ from .mavlink_commands import (  # noqa: E402
     decode_command_int,
 )
 from .offboard_frames import decode_local_ned  # noqa: E402
-from .paramstore import ParamError, ParamStore, decode_value, encode_value  # noqa: E402
+from .paramstore import ParamError, ParamStore  # noqa: E402
 from .telemetry import Telemetry  # noqa: E402
 
 M = mavlink
-PX4_MODES: dict[Mode, tuple[int, int]] = {
-    Mode.POSCTL: (3, 0), Mode.ORBIT: (3, 1), Mode.TAKEOFF: (4, 2), Mode.HOLD: (4, 3),
-    Mode.MISSION: (4, 4), Mode.RTL: (4, 5), Mode.LAND: (4, 6), Mode.OFFBOARD: (6, 0),
-}
+PX4_MODES: dict[Mode, tuple[int, int]] = {m: px4.PX4_MODES[m.name] for m in Mode}
 MODE_OF_PX4 = {v: k for k, v in PX4_MODES.items()}
-MODE_OF_PX4[(4, 1)] = Mode.HOLD          # AUTO.READY
+MODE_OF_PX4[px4.PX4_MODES["READY"]] = Mode.HOLD
 MODE_OF_PX4[(4, 0)] = Mode.HOLD
 RESULT_CODE = {
     CommandResult.ACCEPTED: M.MAV_RESULT_ACCEPTED,
@@ -554,10 +553,7 @@ class MavlinkEndpoint:
                                                              tr.expected, tr.mission_type))
 
     def _on_mission_item_int(self, link: Link, msg, peer: Peer) -> None:
-        scale = 1e4 if msg.frame == M.MAV_FRAME_LOCAL_NED else 1e7   # spec: local x/y * 1e4
-        if msg.frame == M.MAV_FRAME_MISSION:
-            scale = 1.0         # PX4: x / y of a MISSION-frame item are plain numbers (p5, p6)
-        self._mission_item(link, msg, peer, msg.x / scale, msg.y / scale)
+        self._mission_item(link, msg, peer, *decode_mission_xy(msg.frame, msg.x, msg.y))
 
     def _on_mission_item(self, link: Link, msg, peer: Peer) -> None:
         self._mission_item(link, msg, peer, msg.x, msg.y)
@@ -614,11 +610,7 @@ class MavlinkEndpoint:
     def _item_msg(self, peer: Peer, it: MissionItem, mission_type: int, as_int: bool):
         current = 1 if (mission_type == 0 and it.seq == self.commander.mission_current) else 0
         if as_int:
-            scale = 1e4 if it.frame == M.MAV_FRAME_LOCAL_NED else 1e7
-            if it.frame == M.MAV_FRAME_MISSION:
-                scale = 1.0
-            x = int(round(it.lat_deg * scale)) if _finite(it.lat_deg) else 0
-            y = int(round(it.lon_deg * scale)) if _finite(it.lon_deg) else 0
+            x, y = encode_mission_xy(it.frame, it.lat_deg, it.lon_deg)
             return self.mav.mission_item_int_encode(
                 peer.sysid, peer.compid, it.seq, it.frame, it.command, current,
                 int(it.autocontinue), it.param1, it.param2, it.param3, it.param4, x, y,
@@ -827,7 +819,7 @@ class MavlinkEndpoint:
                 base |= M.MAV_MODE_FLAG_SAFETY_ARMED
             status = M.MAV_STATE_ACTIVE if tel.armed else M.MAV_STATE_STANDBY
             return mav.heartbeat_encode(M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_PX4, base,
-                                        (main << 16) | (sub << 24), status)
+                                        px4.pack_custom_mode(main, sub), status)
         if name == "SYS_STATUS":
             # the health bits follow the arming checks (PX4 reports its health-and-arming
             # checks here): the GPS bit, which MAVSDK reads as global/local position OK, only
