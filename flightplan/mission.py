@@ -92,6 +92,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import trajectory as tj
+from .angles import wrap_angle
 from .geodesy import geodetic_to_ned
 
 __all__ = [
@@ -672,9 +673,9 @@ class _Planner:
                 ang = math.radians(it.param1)
                 if it.param4 == 1:
                     sign = -1.0 if it.param3 == -1 else 1.0
-                    cur.yaw = float(tj.wrap_angle(cur.yaw + sign * ang))
+                    cur.yaw = float(wrap_angle(cur.yaw + sign * ang))
                 else:
-                    cur.yaw = float(tj.wrap_angle(ang))
+                    cur.yaw = float(wrap_angle(ang))
             elif it.command in (
                 MAV_CMD_DO_SET_ROI_LOCATION,
                 MAV_CMD_DO_SET_ROI_NONE,
@@ -755,7 +756,7 @@ class _Planner:
 
     def _apply_item_yaw(self, it: MissionItem, cur: _Cursor) -> None:
         if not math.isnan(it.param4):
-            cur.yaw = float(tj.wrap_angle(math.radians(it.param4)))
+            cur.yaw = float(wrap_angle(math.radians(it.param4)))
 
     def _nav_steps(
         self, it: MissionItem, cur: _Cursor, pos: np.ndarray, v_in: float

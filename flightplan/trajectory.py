@@ -36,6 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .angles import wrap_angle
+
 __all__ = [
     "RAMP_TYPES",
     "YAW_MODES",
@@ -50,7 +52,6 @@ __all__ = [
     "Hold",
     "Trajectory",
     "TrajectoryBuilder",
-    "wrap_angle",
     "bearing_rad",
     "CornerArc",
     "CornerPlan",
@@ -71,12 +72,6 @@ ArrayFn = Callable[[np.ndarray], np.ndarray]
 # --------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------
-def wrap_angle(a: np.ndarray | float) -> np.ndarray:
-    """Wrap angle(s) in radians to the interval (-pi, pi]."""
-    a = np.asarray(a, dtype=float)
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
-
-
 def bearing_rad(from_ne: Sequence[float], to_ne: Sequence[float]) -> float:
     """Compass bearing (rad, 0 = north, clockwise positive) from one (north, east) point
     to another.  Returns 0.0 for coincident points."""

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import trajectory as tj
+from .angles import wrap_angle
 
 REST_SPEED_MPS = 0.05       # below this speed (and REST_ACC_MPS2) the state counts as rest
 REST_ACC_MPS2 = 0.05
@@ -78,7 +79,7 @@ class Brake(tj.Segment):
         self.a0 = tj._check_vec("acc_ned", acc_ned, 3)
         self.duration_s = tj._check_nonneg("duration_s", duration_s)
         self.ramp = _brake_shape(ramp)
-        self.start_yaw_rad = float(tj.wrap_angle(tj._check_finite("yaw_rad", yaw_rad)))
+        self.start_yaw_rad = float(wrap_angle(tj._check_finite("yaw_rad", yaw_rad)))
         self.yaw_rate0 = tj._check_finite("yaw_rate_radps", yaw_rate_radps)
         end = self._eval(np.array([1.0]))
         self.end_position_ned = end[0][0].copy()
@@ -100,7 +101,7 @@ class Brake(tj.Segment):
         dh = u * (1.0 - 3.0 * s)
         acc = (-rp.dr(u) / T)[:, None] * self.v0 + dh[:, None] * self.a0 if T > 0 \
             else np.zeros((s.size, 3))
-        yaw = tj.wrap_angle(self.start_yaw_rad + self.yaw_rate0 * T * fp)
+        yaw = wrap_angle(self.start_yaw_rad + self.yaw_rate0 * T * fp)
         rate = self.yaw_rate0 * fv
         return pos, vel, acc, yaw, rate
 

@@ -36,6 +36,7 @@ import numpy as np
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
+from flightplan.angles import quat_to_euler, wrap_angle  # noqa: E402
 from flightplan.geodesy import geodetic_array_to_ned  # noqa: E402
 from flightplan.px4 import px4_mode_name  # noqa: E402
 from flightplan.wire import decode_mission_xy  # noqa: E402
@@ -55,7 +56,6 @@ __all__ = [
     "interp",
     "interp_angle",
     "step_at",
-    "quat_to_euler",
 ]
 
 LANDED_ON_GROUND = 1
@@ -121,21 +121,6 @@ class GcsCommand(NamedTuple):
     params: tuple[float, ...]
 
 
-def quat_to_euler(q: np.ndarray) -> np.ndarray:
-    """Quaternions (N, 4) (w, x, y, z; body -> NED) to ZYX Euler angles (N, 3) (roll, pitch,
-    yaw) in radians, yaw wrapped to (-pi, pi]."""
-    q = np.asarray(q, dtype=float).reshape(-1, 4)
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.column_stack([roll, pitch, yaw])
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
-
-
 def interp(
     t_src: np.ndarray, y_src: np.ndarray, t_dst: np.ndarray, max_gap_s: float = 1.0
 ) -> np.ndarray:
@@ -171,7 +156,7 @@ def interp_angle(
     a = np.asarray(a_src, dtype=float)
     if a.size == 0:
         return interp(t_src, a, t_dst, max_gap_s)
-    return _wrap(interp(t_src, np.unwrap(a, axis=0), t_dst, max_gap_s))
+    return wrap_angle(interp(t_src, np.unwrap(a, axis=0), t_dst, max_gap_s))
 
 
 def step_at(t_src: np.ndarray, v_src: np.ndarray, t_dst: np.ndarray, default=0) -> np.ndarray:

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flightplan.angles import wrap_angle
 from flightplan.px4 import px4_mode_name
 from gcs.flightlog import (
     LANDED_IN_AIR,
@@ -294,7 +295,7 @@ def evaluate(log: FlightLog, plan: PlannedPath | None = None, mode: str = "missi
                 continue
             dn = tgt[0] - pos[m, 0]
             de = tgt[1] - pos[m, 1]
-            e = np.degrees(np.abs(_wrap(yaw[m] - np.arctan2(de, dn))))
+            e = np.degrees(np.abs(wrap_angle(yaw[m] - np.arctan2(de, dn))))
             e[np.hypot(dn, de) < HEADING_MIN_DISTANCE_M] = np.nan
             heading[m] = e
     est_err = np.full(n, np.nan)
@@ -305,10 +306,6 @@ def evaluate(log: FlightLog, plan: PlannedPath | None = None, mode: str = "missi
                       sd_pos_ned=sd, sd_vel_ned=sd_vel, valid=valid, segment=segment,
                       tracking_err_ned=err_ned, tracking_err_m=track, path_dev_m=path_dev,
                       heading_err_deg=heading, est_err_m=est_err, t0_s=t0)
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
 
 
 # ----------------------------------------------------------------------------------------

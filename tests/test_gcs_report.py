@@ -20,9 +20,10 @@ import pytest
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as M  # noqa: E402
 
+from flightplan.angles import wrap_angle
 from flightplan.geodesy import ned_to_geodetic  # noqa: E402
 from flightplan.px4 import px4_mode_name  # noqa: E402
-from flightplan.trajectory import TrajectoryBuilder, wrap_angle  # noqa: E402
+from flightplan.trajectory import TrajectoryBuilder  # noqa: E402
 from gcs.flightlog import FlightLog, interp, interp_angle  # noqa: E402
 from gcs.metrics import PlannedPath, distance_to_path, evaluate, summarize  # noqa: E402
 from gcs.report import REPORT_PNGS, write_report  # noqa: E402

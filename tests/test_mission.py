@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from flightplan.angles import wrap_angle
 from flightplan.geodesy import ned_to_geodetic
 from flightplan.mission import (
     DO_JUMP_FOREVER_CAP,
@@ -35,7 +36,7 @@ from flightplan.mission import (
     legs_preview,
     validate_mission,
 )
-from flightplan.trajectory import Arc, Circle, GeocentricCircle, Line, wrap_angle
+from flightplan.trajectory import Arc, Circle, GeocentricCircle, Line
 from vehicle_sim.navigator import MissionNavigator
 
 HOME = (47.3977, 8.5456, 488.0)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from flightplan.angles import wrap_angle
 from flightplan.trajectory import (
     RAMP_TYPES,
     Arc,
@@ -21,7 +22,6 @@ from flightplan.trajectory import (
     corner_speed_mps,
     get_ramp,
     plan_corner,
-    wrap_angle,
 )
 
 SMOOTH_RAMPS = ("x3", "cos", "jerk")

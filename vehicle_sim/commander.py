@@ -34,6 +34,7 @@ import numpy as np
 
 from flightplan import trajectory as tj
 from flightplan import transition as tr
+from flightplan.angles import wrap_angle
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.speed_change import change_trajectory_speed
 
@@ -247,7 +248,7 @@ class _OffboardSource(_Source):
                 if sp.yaw is not None:
                     self.yaw = sp.yaw
                 elif sp.yaw_rate is not None:
-                    self.yaw = tj.wrap_angle(self.yaw + sp.yaw_rate * dt)
+                    self.yaw = wrap_angle(self.yaw + sp.yaw_rate * dt)
             if pos is not None:
                 # a position with its velocity (and acceleration) is carried forward from
                 # when it arrived, for at most OFFBOARD_EXTRAPOLATE_S: the vehicle keeps to
@@ -825,7 +826,7 @@ class Commander:
             lim = math.radians(45.0)
             roll = max(-lim, min(lim, roll + sp.attitude_rates[0] * dt))
             pitch = max(-lim, min(lim, pitch + sp.attitude_rates[1] * dt))
-            yaw = float(tj.wrap_angle(yaw + sp.attitude_rates[2] * dt))
+            yaw = float(wrap_angle(yaw + sp.attitude_rates[2] * dt))
             self._rate_target = [roll, pitch, yaw, t]
             return roll, pitch, yaw, sp.attitude_rates[3]
         return None
