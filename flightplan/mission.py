@@ -94,6 +94,7 @@ import numpy as np
 from . import trajectory as tj
 from .angles import wrap_angle
 from .geodesy import geodetic_to_ned
+from .nav_params import NAV_PARAMS
 
 __all__ = [
     "MAV_FRAME_GLOBAL",
@@ -340,20 +341,24 @@ class MissionEvent(NamedTuple):
     t_s: float
 
 
-class NavigatorSettings(NamedTuple):
-    """Navigator defaults: speeds m/s (``v_cr_mps`` horizontal cruise), ramp name and ramp
-    time ``t_alter_s`` (s), altitudes m above home, acceptance radius m, corner / circle
-    lateral acceleration limit m/s^2."""
+#: defaults of the navigation params (``flightplan.nav_params``) by navigator-settings key
+_NAV_DEFAULTS: dict[str, float] = {p.nav_key: p.default for p in NAV_PARAMS if p.nav_key}
 
-    v_cr_mps: float = 5.0
-    climb_rate_mps: float = 2.0
-    sink_rate_mps: float = 1.5
-    land_speed_mps: float = 0.7
-    ramp: str = "cos"
-    t_alter_s: float = 3.0
-    takeoff_alt_m: float = 2.5
-    rtl_return_alt_m: float = 30.0
-    acceptance_radius_m: float = 0.5
+
+class NavigatorSettings(NamedTuple):
+    """Navigator settings: speeds m/s (``v_cr_mps`` horizontal cruise), ramp name and ramp
+    time ``t_alter_s`` (s), altitudes m above home, acceptance radius m, corner / circle
+    lateral acceleration limit m/s^2. Defaults: the navigation params' defaults."""
+
+    v_cr_mps: float = _NAV_DEFAULTS["v_cr_mps"]
+    climb_rate_mps: float = _NAV_DEFAULTS["climb_rate_mps"]
+    sink_rate_mps: float = _NAV_DEFAULTS["sink_rate_mps"]
+    land_speed_mps: float = _NAV_DEFAULTS["land_speed_mps"]
+    ramp: str = tj.RAMP_TYPES[_NAV_DEFAULTS["ramp"]]
+    t_alter_s: float = _NAV_DEFAULTS["t_alter_s"]
+    takeoff_alt_m: float = _NAV_DEFAULTS["takeoff_alt_m"]
+    rtl_return_alt_m: float = _NAV_DEFAULTS["rtl_return_alt_m"]
+    acceptance_radius_m: float = _NAV_DEFAULTS["acceptance_radius_m"]
     corner_lat_acc_mps2: float = 2.5
 
 

@@ -38,6 +38,7 @@ from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.angles import quat_to_euler, wrap_angle  # noqa: E402
 from flightplan.geodesy import geodetic_array_to_ned  # noqa: E402
+from flightplan.mission import MissionItem  # noqa: E402
 from flightplan.px4 import px4_mode_name  # noqa: E402
 from flightplan.wire import decode_mission_xy  # noqa: E402
 
@@ -45,7 +46,6 @@ __all__ = [
     "FlightLog",
     "Resampled",
     "StatusText",
-    "UploadedItem",
     "OffboardSetpoint",
     "GcsCommand",
     "LANDED_ON_GROUND",
@@ -76,23 +76,6 @@ class StatusText(NamedTuple):
     t_s: float
     severity: int
     text: str
-
-
-class UploadedItem(NamedTuple):
-    """One MISSION_ITEM_INT (or MISSION_ITEM) the GCS uploaded.  ``lat_deg`` / ``lon_deg``
-    are degrees (x, y / 1e7) in global frames, metres north / east (x, y / 1e4) in
-    MAV_FRAME_LOCAL_NED, as the vehicle reads them; ``alt_m`` is z in the frame's reference."""
-
-    seq: int
-    frame: int
-    command: int
-    param1: float
-    param2: float
-    param3: float
-    param4: float
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
 
 
 class OffboardSetpoint(NamedTuple):
@@ -266,7 +249,7 @@ class FlightLog:
     landed_t_s: np.ndarray = field(default_factory=_e)
     landed_state: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     texts: list[StatusText] = field(default_factory=list)
-    uploaded_items: list[UploadedItem] = field(default_factory=list)
+    uploaded_items: list[MissionItem] = field(default_factory=list)
     uploaded_t_s: float | None = None
     offboard_setpoints: list[OffboardSetpoint] = field(default_factory=list)
     gcs_commands: list[GcsCommand] = field(default_factory=list)
@@ -453,10 +436,10 @@ class _Builder:
         self.timed_vt: list[float] = []
         self.untimed: list[tuple[int, float, str, tuple]] = []
         self.upload_count: int | None = None
-        self.upload_items: dict[int, UploadedItem] = {}
+        self.upload_items: dict[int, MissionItem] = {}
         # a complete upload waiting for the vehicle's MISSION_ACK: (items, log time, order)
-        self.upload_done: tuple[list[UploadedItem], float, int] | None = None
-        self.accepted: tuple[list[UploadedItem], float, int] | None = None
+        self.upload_done: tuple[list[MissionItem], float, int] | None = None
+        self.accepted: tuple[list[MissionItem], float, int] | None = None
 
     # ---- clock
     def _timed(self, name: str, t_log: float, vt: float, row: tuple) -> None:
@@ -572,10 +555,10 @@ class _Builder:
                 lat, lon = decode_mission_xy(msg.frame, msg.x, msg.y)
             else:
                 lat, lon = float(msg.x), float(msg.y)
-            self.upload_items[int(msg.seq)] = UploadedItem(
-                int(msg.seq), int(msg.frame), int(msg.command), float(msg.param1),
+            self.upload_items[int(msg.seq)] = MissionItem(
+                int(msg.seq), int(msg.command), int(msg.frame), float(msg.param1),
                 float(msg.param2), float(msg.param3), float(msg.param4), lat, lon,
-                float(msg.z))
+                float(msg.z), bool(msg.autocontinue))
             if len(self.upload_items) == self.upload_count:
                 items = [self.upload_items[k] for k in range(self.upload_count)]
                 self.upload_done = (items, t, len(self.timed_vt))
