@@ -1,9 +1,10 @@
 """MAVLink missions flown "the fixed-wing way": mission items -> trajectory segments.
 
-Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT; no MAVLink import
-here) are turned into legs of ``flightplan.trajectory`` segments (Puls & Hein, IROS 2010,
-section VI.C: lines, arcs and (geocentric) circles flown with a velocity ramp).  One leg
-builder (``_Planner``, a generator of ``_Step``) is shared by
+Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT by
+``flightplan.wire``; the MAV_CMD / MAV_FRAME numbers are pymavlink's) are turned into legs of
+``flightplan.trajectory`` segments (Puls & Hein, IROS 2010, section VI.C: lines, arcs and
+(geocentric) circles flown with a velocity ramp).  One leg builder (``_Planner``, a generator
+of ``_Step``) is shared by
 
 * ``vehicle_sim.navigator.MissionNavigator``: executes a mission online; the vehicle calls
   ``sample`` at 100 Hz in blocks of increasing times, legs are built lazily when the previous
@@ -90,6 +91,7 @@ from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from . import trajectory as tj
 from .angles import wrap_angle
@@ -137,31 +139,31 @@ __all__ = [
 ]
 
 # MAV_FRAME
-MAV_FRAME_GLOBAL = 0
-MAV_FRAME_LOCAL_NED = 1
-MAV_FRAME_MISSION = 2
-MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
-MAV_FRAME_GLOBAL_INT = 5
-MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
+MAV_FRAME_GLOBAL: int = mavlink.MAV_FRAME_GLOBAL
+MAV_FRAME_LOCAL_NED: int = mavlink.MAV_FRAME_LOCAL_NED
+MAV_FRAME_MISSION: int = mavlink.MAV_FRAME_MISSION
+MAV_FRAME_GLOBAL_RELATIVE_ALT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
+MAV_FRAME_GLOBAL_INT: int = mavlink.MAV_FRAME_GLOBAL_INT
+MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
 
 # MAV_CMD
-MAV_CMD_NAV_WAYPOINT = 16
-MAV_CMD_NAV_LOITER_UNLIM = 17
-MAV_CMD_NAV_LOITER_TURNS = 18
-MAV_CMD_NAV_LOITER_TIME = 19
-MAV_CMD_NAV_RETURN_TO_LAUNCH = 20
-MAV_CMD_NAV_LAND = 21
-MAV_CMD_NAV_TAKEOFF = 22
-MAV_CMD_NAV_ARC_WAYPOINT = 36
-MAV_CMD_NAV_DELAY = 93
-MAV_CMD_CONDITION_YAW = 115
-MAV_CMD_DO_JUMP = 177
-MAV_CMD_DO_CHANGE_SPEED = 178
-MAV_CMD_DO_SET_ROI_LOCATION = 195
-MAV_CMD_DO_SET_ROI_NONE = 197
-MAV_CMD_DO_SET_ROI = 201
-MAV_CMD_NAV_LOITER_TO_ALT = 31
-MAV_CMD_CONDITION_GATE = 4501
+MAV_CMD_NAV_WAYPOINT: int = mavlink.MAV_CMD_NAV_WAYPOINT
+MAV_CMD_NAV_LOITER_UNLIM: int = mavlink.MAV_CMD_NAV_LOITER_UNLIM
+MAV_CMD_NAV_LOITER_TURNS: int = mavlink.MAV_CMD_NAV_LOITER_TURNS
+MAV_CMD_NAV_LOITER_TIME: int = mavlink.MAV_CMD_NAV_LOITER_TIME
+MAV_CMD_NAV_RETURN_TO_LAUNCH: int = mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH
+MAV_CMD_NAV_LAND: int = mavlink.MAV_CMD_NAV_LAND
+MAV_CMD_NAV_TAKEOFF: int = mavlink.MAV_CMD_NAV_TAKEOFF
+MAV_CMD_NAV_ARC_WAYPOINT: int = mavlink.MAV_CMD_NAV_ARC_WAYPOINT
+MAV_CMD_NAV_DELAY: int = mavlink.MAV_CMD_NAV_DELAY
+MAV_CMD_CONDITION_YAW: int = mavlink.MAV_CMD_CONDITION_YAW
+MAV_CMD_DO_JUMP: int = mavlink.MAV_CMD_DO_JUMP
+MAV_CMD_DO_CHANGE_SPEED: int = mavlink.MAV_CMD_DO_CHANGE_SPEED
+MAV_CMD_DO_SET_ROI_LOCATION: int = mavlink.MAV_CMD_DO_SET_ROI_LOCATION
+MAV_CMD_DO_SET_ROI_NONE: int = mavlink.MAV_CMD_DO_SET_ROI_NONE
+MAV_CMD_DO_SET_ROI: int = mavlink.MAV_CMD_DO_SET_ROI
+MAV_CMD_NAV_LOITER_TO_ALT: int = mavlink.MAV_CMD_NAV_LOITER_TO_ALT
+MAV_CMD_CONDITION_GATE: int = mavlink.MAV_CMD_CONDITION_GATE
 
 #: Camera, gimbal, servo, gripper, winch and marker items.  PX4 accepts all of them for a
 #: multicopter (src/modules/mavlink/mavlink_mission.cpp parse_mavlink_mission_item and

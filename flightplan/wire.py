@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import math
 import numbers
-import os
 import struct
 from typing import Any
 
-os.environ.setdefault("MAVLINK20", "1")
-from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink
 
-from .nav_params import INT32, REAL32  # noqa: E402
+from .nav_params import INT32, REAL32
 
 __all__ = [
     "PARAM_TYPES", "MAV_PARAM_TYPE", "mission_xy_scale", "encode_mission_xy",

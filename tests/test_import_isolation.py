@@ -46,3 +46,9 @@ def test_flightplan_imports_neither_side_nor_numba_filterpy_or_sockets():
     assert "flightplan.mission" in res["imported"]
     assert "flightplan.trajectory" in res["imported"]
     assert res["bad"] == [], f"importing flightplan loaded: {res['bad']}"
+
+
+def test_no_vehicle_sim_module_imports_gcs():
+    res = _probe("vehicle_sim", {"gcs"})
+    assert "vehicle_sim.process" in res["imported"]
+    assert res["bad"] == [], f"importing vehicle_sim loaded: {res['bad']}"
