@@ -46,6 +46,7 @@ from typing import Any, ClassVar
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan import fence as fp_fence
 from flightplan import mission as vm
 from flightplan import trajectory as tj
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
@@ -906,56 +907,38 @@ class Mission:
         return self._item_pos(_Resolver(self.home, self.settings, None).ned(q, "point"), q)
 
     def fence_items(self) -> list[MissionItem]:
-        """The geofence as MAVLink fence items (mission_type FENCE): FENCE_CIRCLE_INCLUSION /
-        EXCLUSION (param1 radius m) and FENCE_POLYGON_VERTEX_INCLUSION / EXCLUSION (param1
-        vertex count, one item per vertex), frame GLOBAL."""
-        out: list[MissionItem] = []
+        """The geofence as MAVLink fence items (mission_type FENCE, ``flightplan.fence``)."""
+        shapes: list[fp_fence.GeoCircle | fp_fence.GeoPolygon] = []
         for f in self.fence:
             if isinstance(f, FenceCircle):
                 lat, lon, _ = self.point_position(f.centre)
-                cmd = 5003 if f.inclusion else 5004
-                out.append(MissionItem(len(out), cmd, 0, float(f.radius_m), 0.0, 0.0, 0.0,
-                                       lat, lon, 0.0))
+                shapes.append(fp_fence.GeoCircle(lat, lon, float(f.radius_m), f.inclusion))
             else:
-                cmd = 5001 if f.inclusion else 5002
-                for v in f.vertices:
-                    lat, lon, _ = self.point_position(v)
-                    out.append(MissionItem(len(out), cmd, 0, float(len(f.vertices)), 0.0, 0.0,
-                                           0.0, lat, lon, 0.0))
-        return out
+                verts = tuple(self.point_position(v)[:2] for v in f.vertices)
+                shapes.append(fp_fence.GeoPolygon(verts, f.inclusion))
+        return fp_fence.fence_to_items(shapes)
 
     def rally_items(self) -> list[MissionItem]:
         """Rally points as MAVLink RALLY_POINT items (frame GLOBAL_RELATIVE_ALT)."""
-        out = []
-        for p in self.rally:
-            lat, lon, alt = self.point_position(p)
-            out.append(MissionItem(len(out), 5100, 3, 0.0, 0.0, 0.0, 0.0, lat, lon, alt))
-        return out
+        return fp_fence.rally_to_items([self.point_position(p) for p in self.rally])
 
     @staticmethod
     def fence_from_items(items: Sequence[MissionItem]) -> list[FenceCircle | FencePolygon]:
         """The inverse of ``fence_items``."""
         out: list[FenceCircle | FencePolygon] = []
-        i = 0
-        while i < len(items):
-            it = items[i]
-            if it.command in (5003, 5004):
-                out.append(FenceCircle(GeoPoint(it.lat_deg, it.lon_deg, 0.0), it.param1,
-                                       it.command == 5003))
-                i += 1
-            elif it.command in (5001, 5002):
-                n = max(3, int(it.param1))
-                out.append(FencePolygon([GeoPoint(v.lat_deg, v.lon_deg, 0.0)
-                                         for v in items[i:i + n]], it.command == 5001))
-                i += n
+        for f in fp_fence.fence_from_items(items):
+            if isinstance(f, fp_fence.GeoCircle):
+                out.append(FenceCircle(GeoPoint(f.lat_deg, f.lon_deg, 0.0), f.radius_m,
+                                       f.inclusion))
             else:
-                raise ValueError(f"fence item {it.seq}: unsupported command {it.command}")
+                out.append(FencePolygon([GeoPoint(lat, lon, 0.0) for lat, lon in f.vertices],
+                                        f.inclusion))
         return out
 
     @staticmethod
     def rally_from_items(items: Sequence[MissionItem]) -> list[GeoPoint]:
         """The inverse of ``rally_items`` (altitudes above home)."""
-        return [GeoPoint(it.lat_deg, it.lon_deg, it.alt_m) for it in items]
+        return [GeoPoint(*p) for p in fp_fence.rally_from_items(items)]
 
     def _build(self) -> tuple[list[MissionItem], list[int], list[str]]:
         self.validate()

@@ -42,3 +42,24 @@ def test_px4_custom_mode_packing_and_names():
     assert px4.pack_custom_mode(4, 4) == (4 << 16) | (4 << 24)
     assert px4.px4_mode_name(px4.pack_custom_mode(4, 9)) == "AUTO"
     assert px4.px4_mode_name(px4.pack_custom_mode(9, 1)) == "9/1"
+
+
+def test_fence_and_rally_items_round_trip():
+    from flightplan import fence
+
+    shapes = [fence.GeoCircle(53.1, 8.2, 40.0, True),
+              fence.GeoPolygon(((53.0, 8.0), (53.0, 8.1), (53.1, 8.1), (53.1, 8.0)), False)]
+    items = fence.fence_to_items(shapes)
+    assert [it.command for it in items] == [
+        mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION] + [
+        mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION] * 4
+    assert [it.seq for it in items] == list(range(5)) and items[1].param1 == 4.0
+    assert fence.fence_from_items(items) == shapes
+    bad = [*items, fence.rally_to_items([(53.0, 8.0, 5.0)])[0]]
+    with pytest.raises(ValueError, match="fence item 0: unsupported command 5100"):
+        fence.fence_from_items(bad)
+    assert fence.fence_from_items(bad, strict=False) == shapes
+    pts = [(53.0, 8.0, 5.0), (53.2, 8.3, 12.5)]
+    rally = fence.rally_to_items(pts)
+    assert all(it.frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT for it in rally)
+    assert fence.rally_from_items(rally) == pts

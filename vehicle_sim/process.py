@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flightplan.fence import GeoCircle, fence_from_items
 from flightplan.mission import MissionItem
 
 from .battery import Battery, charge_state, rotor_power_w
@@ -208,22 +209,14 @@ class VehicleProcess:
         if c.mission_items != self.missions[0]:
             c.set_mission(self.missions[0])
         circles, polys = [], []
-        items = self.missions.get(1, [])
-        i = 0
-        while i < len(items):
-            it = items[i]
-            if it.command in (5003, 5004):
-                centre = c.ned_of(it.lat_deg, it.lon_deg, self.cfg.home[2])
-                circles.append((centre[:2], float(it.param1), it.command == 5003))
-                i += 1
-            elif it.command in (5001, 5002):
-                n = max(3, int(it.param1))
-                verts = [c.ned_of(v.lat_deg, v.lon_deg, self.cfg.home[2])[:2]
-                         for v in items[i:i + n]]
-                polys.append((np.array(verts), it.command == 5001))
-                i += n
+        alt0 = self.cfg.home[2]
+        for f in fence_from_items(self.missions.get(1, []), strict=False):
+            if isinstance(f, GeoCircle):
+                centre = c.ned_of(f.lat_deg, f.lon_deg, alt0)
+                circles.append((centre[:2], f.radius_m, f.inclusion))
             else:
-                i += 1
+                verts = [c.ned_of(lat, lon, alt0)[:2] for lat, lon in f.vertices]
+                polys.append((np.array(verts), f.inclusion))
         c.set_fence(circles, polys)
         c.rally_points = list(self.missions.get(2, []))
 
