@@ -462,3 +462,28 @@ def test_local_frame_positions_are_referred_to_home(tmp_path):
     assert log.home == pytest.approx(other[0]) and log.home_local_ned == (0.0, 3.0, 0.0)
     assert log.sd_pos_ned[-1] == pytest.approx([3.0, -2.0, -5.0], abs=0.02)
     assert log.true_pos_ned[-1] == pytest.approx([3.0, -2.0, -5.0], abs=0.02)
+
+
+def test_uploaded_mission_frame_item_keeps_its_x_y_unscaled(tmp_path):
+    """A MISSION-frame item's x/y are plain numbers (its param5/param6), as PX4 and the
+    vehicle read them; the log read them divided by 1e7 before flightplan.wire."""
+    path = tmp_path / "upload.tlog"
+    w = TlogWriter(path)
+    v, g = w.vehicle, w.gcs
+    for k in range(5):
+        w.write(0.1 * k, v.heartbeat_encode(2, 12, 1, MISSION_MODE, 3))
+    w.write(0.5, g.mission_count_encode(1, 1, 2, 0), gcs=True)
+    w.write(0.6, g.mission_item_int_encode(
+        1, 1, 0, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_CMD_NAV_WAYPOINT, 0, 1,
+        0, 0, 0, 0, 531467000, 81811000, 10.0, 0), gcs=True)
+    w.write(0.7, g.mission_item_int_encode(
+        1, 1, 1, M.MAV_FRAME_MISSION, M.MAV_CMD_DO_SET_ROI_NONE, 0, 1,
+        0, 0, 0, 0, 3, 7, 0.0, 0), gcs=True)
+    w.write(0.8, v.mission_ack_encode(255, 190, M.MAV_MISSION_ACCEPTED, 0))
+    for k in range(5):
+        w.write(1.0 + 0.1 * k, v.heartbeat_encode(2, 12, 1, MISSION_MODE, 3))
+    w.close()
+    items = FlightLog.read(path).uploaded_items
+    assert [it.seq for it in items] == [0, 1]
+    assert items[0].lat_deg == pytest.approx(53.1467) and items[0].lon_deg == pytest.approx(8.1811)
+    assert (items[1].lat_deg, items[1].lon_deg) == (3.0, 7.0)
