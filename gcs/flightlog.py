@@ -36,13 +36,16 @@ import numpy as np
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
-from vehicle_sim.geo import geodetic_to_ned_fast  # noqa: E402
+from flightplan.angles import quat_to_euler, wrap_angle  # noqa: E402
+from flightplan.geodesy import geodetic_array_to_ned  # noqa: E402
+from flightplan.mission import MissionItem  # noqa: E402
+from flightplan.px4 import px4_mode_name  # noqa: E402
+from flightplan.wire import decode_mission_xy  # noqa: E402
 
 __all__ = [
     "FlightLog",
     "Resampled",
     "StatusText",
-    "UploadedItem",
     "OffboardSetpoint",
     "GcsCommand",
     "LANDED_ON_GROUND",
@@ -50,11 +53,9 @@ __all__ = [
     "LANDED_TAKEOFF",
     "LANDED_LANDING",
     "MISSION_STATE_COMPLETE",
-    "px4_mode_name",
     "interp",
     "interp_angle",
     "step_at",
-    "quat_to_euler",
 ]
 
 LANDED_ON_GROUND = 1
@@ -67,20 +68,6 @@ _ARMED_FLAG = mavlink.MAV_MODE_FLAG_SAFETY_ARMED  # 128
 _V1, _V2 = 0xFE, 0xFD
 _MAX_CLOCK_JUMP_S = 86400.0  # a "timestamp" further than this from its neighbour is garbage
 
-PX4_MODE_NAMES: dict[tuple[int, int], str] = {
-    (1, 0): "MANUAL", (2, 0): "ALTCTL", (3, 0): "POSCTL", (3, 1): "ORBIT",
-    (4, 0): "AUTO", (4, 1): "AUTO.READY", (4, 2): "AUTO.TAKEOFF", (4, 3): "AUTO.LOITER",
-    (4, 4): "AUTO.MISSION", (4, 5): "AUTO.RTL", (4, 6): "AUTO.LAND",
-    (4, 7): "AUTO.FOLLOW_TARGET", (4, 8): "AUTO.PRECLAND", (5, 0): "ACRO", (6, 0): "OFFBOARD",
-    (7, 0): "STABILIZED",
-}
-
-
-def px4_mode_name(custom_mode: int) -> str:
-    """Name of a PX4 custom mode (main mode in bits 16-23, sub mode in bits 24-31)."""
-    main = (int(custom_mode) >> 16) & 0xFF
-    sub = (int(custom_mode) >> 24) & 0xFF
-    return PX4_MODE_NAMES.get((main, sub), PX4_MODE_NAMES.get((main, 0), f"{main}/{sub}"))
 
 
 class StatusText(NamedTuple):
@@ -89,23 +76,6 @@ class StatusText(NamedTuple):
     t_s: float
     severity: int
     text: str
-
-
-class UploadedItem(NamedTuple):
-    """One MISSION_ITEM_INT (or MISSION_ITEM) the GCS uploaded.  ``lat_deg`` / ``lon_deg``
-    are degrees (x, y / 1e7) in global frames, metres north / east (x, y / 1e4) in
-    MAV_FRAME_LOCAL_NED, as the vehicle reads them; ``alt_m`` is z in the frame's reference."""
-
-    seq: int
-    frame: int
-    command: int
-    param1: float
-    param2: float
-    param3: float
-    param4: float
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
 
 
 class OffboardSetpoint(NamedTuple):
@@ -132,21 +102,6 @@ class GcsCommand(NamedTuple):
     t_s: float
     command: int
     params: tuple[float, ...]
-
-
-def quat_to_euler(q: np.ndarray) -> np.ndarray:
-    """Quaternions (N, 4) (w, x, y, z; body -> NED) to ZYX Euler angles (N, 3) (roll, pitch,
-    yaw) in radians, yaw wrapped to (-pi, pi]."""
-    q = np.asarray(q, dtype=float).reshape(-1, 4)
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.column_stack([roll, pitch, yaw])
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
 
 
 def interp(
@@ -184,7 +139,7 @@ def interp_angle(
     a = np.asarray(a_src, dtype=float)
     if a.size == 0:
         return interp(t_src, a, t_dst, max_gap_s)
-    return _wrap(interp(t_src, np.unwrap(a, axis=0), t_dst, max_gap_s))
+    return wrap_angle(interp(t_src, np.unwrap(a, axis=0), t_dst, max_gap_s))
 
 
 def step_at(t_src: np.ndarray, v_src: np.ndarray, t_dst: np.ndarray, default=0) -> np.ndarray:
@@ -294,7 +249,7 @@ class FlightLog:
     landed_t_s: np.ndarray = field(default_factory=_e)
     landed_state: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     texts: list[StatusText] = field(default_factory=list)
-    uploaded_items: list[UploadedItem] = field(default_factory=list)
+    uploaded_items: list[MissionItem] = field(default_factory=list)
     uploaded_t_s: float | None = None
     offboard_setpoints: list[OffboardSetpoint] = field(default_factory=list)
     gcs_commands: list[GcsCommand] = field(default_factory=list)
@@ -481,10 +436,10 @@ class _Builder:
         self.timed_vt: list[float] = []
         self.untimed: list[tuple[int, float, str, tuple]] = []
         self.upload_count: int | None = None
-        self.upload_items: dict[int, UploadedItem] = {}
+        self.upload_items: dict[int, MissionItem] = {}
         # a complete upload waiting for the vehicle's MISSION_ACK: (items, log time, order)
-        self.upload_done: tuple[list[UploadedItem], float, int] | None = None
-        self.accepted: tuple[list[UploadedItem], float, int] | None = None
+        self.upload_done: tuple[list[MissionItem], float, int] | None = None
+        self.accepted: tuple[list[MissionItem], float, int] | None = None
 
     # ---- clock
     def _timed(self, name: str, t_log: float, vt: float, row: tuple) -> None:
@@ -597,14 +552,13 @@ class _Builder:
             if self.upload_count is None or not 0 <= msg.seq < self.upload_count:
                 return
             if mid == M.MAVLINK_MSG_ID_MISSION_ITEM_INT:
-                scale = 1e4 if msg.frame == M.MAV_FRAME_LOCAL_NED else 1e7
-                lat, lon = msg.x / scale, msg.y / scale
+                lat, lon = decode_mission_xy(msg.frame, msg.x, msg.y)
             else:
                 lat, lon = float(msg.x), float(msg.y)
-            self.upload_items[int(msg.seq)] = UploadedItem(
-                int(msg.seq), int(msg.frame), int(msg.command), float(msg.param1),
+            self.upload_items[int(msg.seq)] = MissionItem(
+                int(msg.seq), int(msg.command), int(msg.frame), float(msg.param1),
                 float(msg.param2), float(msg.param3), float(msg.param4), lat, lon,
-                float(msg.z))
+                float(msg.z), bool(msg.autocontinue))
             if len(self.upload_items) == self.upload_count:
                 items = [self.upload_items[k] for k in range(self.upload_count)]
                 self.upload_done = (items, t, len(self.timed_vt))
@@ -728,12 +682,7 @@ class _Builder:
         log.true_yaw = log.true_euler[:, 2].copy()
         if a.size and log.home is not None:
             h = log.home
-            lat0, lon0 = math.radians(h[0]), math.radians(h[1])
-            ned = np.empty((a.shape[0], 3))
-            for k in range(a.shape[0]):
-                ned[k] = geodetic_to_ned_fast(math.radians(a[k, 5]), math.radians(a[k, 6]),
-                                              a[k, 7], lat0, lon0, h[2])
-            log.true_pos_ned = ned
+            log.true_pos_ned = geodetic_array_to_ned(a[:, 5:8], h[0], h[1], h[2])
         else:  # no home to refer the truth to: ground truth unusable
             log.true_t_s = np.zeros(0)
             log.true_pos_ned = np.zeros((0, 3))

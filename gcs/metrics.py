@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from flightplan.angles import wrap_angle
+from flightplan.px4 import px4_mode_name
 from gcs.flightlog import (
     LANDED_IN_AIR,
     LANDED_LANDING,
@@ -37,7 +39,6 @@ from gcs.flightlog import (
     FlightLog,
     interp,
     interp_angle,
-    px4_mode_name,
     step_at,
 )
 
@@ -115,11 +116,11 @@ class PlannedPath:
         rate_hz: float = 20.0,
         item_to_segment: Mapping[int, int] | None = None,
     ) -> PlannedPath:
-        """Sample a ``vehicle_sim.trajectory.Trajectory`` at ``rate_hz`` (Hz).  Segment types
+        """Sample a ``flightplan.trajectory.Trajectory`` at ``rate_hz`` (Hz).  Segment types
         come from the segment classes (an Arc / Circle with yaw mode "centre" or "target" is
         "geocentric_..."), targets from their centre / ``target_ne`` / ``yaw_target_ne``.
         ``item_to_segment`` defaults to the first segment of each item of
-        ``traj.segment_item_seq`` (``vehicle_sim.mission.legs_preview``)."""
+        ``traj.segment_item_seq`` (``flightplan.mission.legs_preview``)."""
         st = traj.sample_at_rate(rate_hz)
         types: list[str] = []
         targets: list[np.ndarray | None] = []
@@ -294,7 +295,7 @@ def evaluate(log: FlightLog, plan: PlannedPath | None = None, mode: str = "missi
                 continue
             dn = tgt[0] - pos[m, 0]
             de = tgt[1] - pos[m, 1]
-            e = np.degrees(np.abs(_wrap(yaw[m] - np.arctan2(de, dn))))
+            e = np.degrees(np.abs(wrap_angle(yaw[m] - np.arctan2(de, dn))))
             e[np.hypot(dn, de) < HEADING_MIN_DISTANCE_M] = np.nan
             heading[m] = e
     est_err = np.full(n, np.nan)
@@ -305,10 +306,6 @@ def evaluate(log: FlightLog, plan: PlannedPath | None = None, mode: str = "missi
                       sd_pos_ned=sd, sd_vel_ned=sd_vel, valid=valid, segment=segment,
                       tracking_err_ned=err_ned, tracking_err_m=track, path_dev_m=path_dev,
                       heading_err_deg=heading, est_err_m=est_err, t0_s=t0)
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
 
 
 # ----------------------------------------------------------------------------------------

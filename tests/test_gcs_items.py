@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
+from flightplan.mission import MissionItem
 from gcs import formats
 from gcs.formats import MissionFileError
-from vehicle_sim.mission import MissionItem
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "gcs"
@@ -262,7 +262,7 @@ def test_plan_file_errors_for_complex_items_and_jumps(tmp_path):
 
 
 def test_structure_scan_is_read_through_the_items_qgroundcontrol_generates(tmp_path):
-    from vehicle_sim.geo import geodetic_to_ned
+    from flightplan.geodesy import geodetic_to_ned
 
     src = DATA / "qgc_structure_scan.plan"
     m = formats.load(src)

@@ -7,6 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from flightplan import mission as vm
+from flightplan import trajectory as tj
+from flightplan.mission import MissionItem, legs_preview
 from gcs.model import (
     Arc,
     Circle,
@@ -21,9 +24,6 @@ from gcs.model import (
     ReturnToLaunch,
     Takeoff,
 )
-from vehicle_sim import mission as vm
-from vehicle_sim import trajectory as tj
-from vehicle_sim.mission import MissionItem, legs_preview
 
 HOME = (53.1467, 8.1811, 10.0)
 
@@ -123,7 +123,7 @@ def test_offsets_resolve_from_home_and_previous():
 
 
 def test_geopoint_resolves_with_pymap3d():
-    from vehicle_sim.geo import ned_to_geodetic
+    from flightplan.geodesy import ned_to_geodetic
 
     lat, lon, alt = ned_to_geodetic(30.0, -20.0, -15.0, *HOME)
     m = Mission("g", HOME, MissionSettings(), [Line(GeoPoint(lat, lon, alt - HOME[2]))])

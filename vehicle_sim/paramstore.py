@@ -38,6 +38,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from flightplan.nav_params import INT32, NAV_PARAMS, REAL32, NavParam
+from flightplan.trajectory import RAMP_TYPES
+from flightplan.wire import MAV_PARAM_TYPE, PARAM_TYPES
+
 from .params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
@@ -47,13 +51,10 @@ from .params import (
     EstimatorParams,
     SensorParams,
 )
-from .trajectory import RAMP_TYPES
 
 __all__ = [
     "REAL32",
     "INT32",
-    "PARAM_TYPES",
-    "MAV_PARAM_TYPE",
     "MAX_NAME_LEN",
     "PARAMS_FILE",
     "ParamError",
@@ -61,18 +62,8 @@ __all__ = [
     "PARAM_DEFS",
     "NAV_KEYS",
     "ParamStore",
-    "encode_value",
-    "decode_value",
-    "encode_bytes",
-    "decode_bytes",
 ]
 
-REAL32 = "REAL32"
-INT32 = "INT32"
-PARAM_TYPES: tuple[str, ...] = (REAL32, INT32)
-#: MAVLink MAV_PARAM_TYPE enum values of the two types (MAV_PARAM_TYPE_INT32, _REAL32).
-MAV_PARAM_TYPE: dict[str, int] = {INT32: 6, REAL32: 9}
-_TYPE_FROM_MAV: dict[int, str] = {v: k for k, v in MAV_PARAM_TYPE.items()}
 MAX_NAME_LEN = 16  # PARAM_VALUE.param_id is char[16]
 PARAMS_FILE = "params.json"
 FILE_FORMAT = 1
@@ -213,30 +204,20 @@ def _mapped(name: str, target: str, lo: float, hi: float, unit: str, desc: str,
     return _real(name, default, lo, hi, unit, desc, target, convert)
 
 
+def _nav_def(p: NavParam) -> ParamDef:
+    """The store's entry for a navigation parameter of ``flightplan.nav_params``."""
+    return ParamDef(p.name, p.type, p.default, p.min, p.max, p.unit, p.description,
+                    "nav." + p.nav_key if p.nav_key else "",
+                    "ramp_name" if p.nav_key == "ramp" else "")
+
+
 _G = "ControllerGains."
 _E = "EstimatorParams."
 _S = "SensorParams."
 
 _UNSORTED: tuple[ParamDef, ...] = (
     # --- navigation and trajectory generation -------------------------------------------
-    _real("MIS_TAKEOFF_ALT", 2.5, 0.0, 100.0, "m", "Takeoff altitude above home",
-          "nav.takeoff_alt_m"),
-    _real("RTL_RETURN_ALT", 30.0, 0.0, 150.0, "m", "Return-to-launch altitude above home",
-          "nav.rtl_return_alt_m"),
-    _real("NAV_ACC_RAD", 0.5, 0.05, 200.0, "m", "Waypoint acceptance radius",
-          "nav.acceptance_radius_m"),
-    _real("MIS_DIST_1WP", 900.0, 0.0, 10000.0, "m",
-          "Mission feasibility: maximal horizontal distance to the first waypoint; 0: off"),
-    _real("MPC_XY_CRUISE", 5.0, 0.1, 20.0, "m/s", "Horizontal cruise speed v_cr",
-          "nav.v_cr_mps"),
-    _real("MPC_Z_V_AUTO_UP", 2.0, 0.1, 8.0, "m/s", "Automatic climb rate", "nav.climb_rate_mps"),
-    _real("MPC_Z_V_AUTO_DN", 1.5, 0.1, 8.0, "m/s", "Automatic descent (sink) rate",
-          "nav.sink_rate_mps"),
-    _real("MPC_LAND_SPEED", 0.7, 0.1, 4.0, "m/s", "Landing descent rate", "nav.land_speed_mps"),
-    _int("TRJ_RAMP", RAMP_TYPES.index("cos"), 0, len(RAMP_TYPES) - 1, "",
-         "Speed ramp of Fig. 5, index into " + "/".join(RAMP_TYPES), "nav.ramp", "ramp_name"),
-    _real("TRJ_T_ALTER", 3.0, 0.0, 60.0, "s", "Ramp duration t_alter (accelerate, decelerate)",
-          "nav.t_alter_s"),
+    *(_nav_def(p) for p in NAV_PARAMS),
     _int("TRJ_CTRL_MODE", CONTROLLER_MODES.index("feedforward"), 0, len(CONTROLLER_MODES) - 1,
          "", "Trajectory controller: 0 paper (section VI), 1 feedforward", "mode", "mode_name"),
     # --- trajectory controller, section VI.A/B -----------------------------------------
@@ -356,75 +337,6 @@ _ORDERED: tuple[tuple[str, ...], ...] = (
 # --------------------------------------------------------------------------------------
 # wire encoding
 # --------------------------------------------------------------------------------------
-def _type_name(param_type: str | int) -> str:
-    if isinstance(param_type, str) and param_type in PARAM_TYPES:
-        return param_type
-    if isinstance(param_type, int) and not isinstance(param_type, bool):
-        if param_type in _TYPE_FROM_MAV:
-            return _TYPE_FROM_MAV[param_type]
-    raise ValueError(f"param_type: expected 'REAL32', 'INT32', 6 or 9 (got {param_type!r})")
-
-
-def _as_int32(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"value: INT32 needs an integer (got {value!r})")
-    if not isinstance(value, numbers.Integral):
-        if not math.isfinite(value) or value != math.floor(value):
-            raise ValueError(f"value: INT32 needs an integer (got {value!r})")
-    iv = int(value)
-    if not -(2**31) <= iv < 2**31:
-        raise ValueError(f"value: {iv} does not fit in INT32")
-    return iv
-
-
-def encode_bytes(param_type: str | int, value: Number) -> bytes:
-    """The 4 little-endian bytes of PARAM_VALUE/PARAM_SET.param_value for ``value``."""
-    if _type_name(param_type) == INT32:
-        return struct.pack("<i", _as_int32(value))
-    try:
-        return struct.pack("<f", float(value))
-    except OverflowError as exc:
-        raise ValueError(f"value: {value!r} does not fit in REAL32") from exc
-
-
-def decode_bytes(param_type: str | int, raw: bytes) -> Number:
-    """Inverse of ``encode_bytes``: the value carried by 4 little-endian bytes."""
-    if len(raw) != 4:
-        raise ValueError(f"raw: expected 4 bytes (got {len(raw)})")
-    if _type_name(param_type) == INT32:
-        return struct.unpack("<i", raw)[0]
-    return struct.unpack("<f", raw)[0]
-
-
-def encode_value(param_type: str | int, value: Number) -> float:
-    """The float to put in param_value: REAL32 as a float, INT32 bit-for-bit (pack '<i', unpack
-    '<f'), as PX4 does. ``param_type`` is ``"REAL32"``/``"INT32"`` or MAV_PARAM_TYPE 9/6.
-
-    Raises ValueError if ``value`` does not fit the type, or if the INT32's bits form a
-    *signalling* NaN (0x7F800001-0x7FBFFFFF, 0xFF800001-0xFFBFFFFF) and this interpreter
-    quiets it on conversion to float (CPython < 3.14 on common hardware does): the value could
-    then not travel in a Python float; use ``encode_bytes``. Quiet-NaN patterns (e.g. -1)
-    round-trip.
-    """
-    raw = encode_bytes(param_type, value)
-    wire = struct.unpack("<f", raw)[0]
-    if _type_name(param_type) == INT32 and struct.pack("<f", wire) != raw:
-        raise ValueError(f"value: INT32 {int(value)} (0x{int.from_bytes(raw, 'little'):08X}) is "
-                         "a signalling-NaN bit pattern that a Python float cannot carry here; "
-                         "use encode_bytes")
-    return float(value) if _type_name(param_type) == REAL32 else wire
-
-
-def decode_value(param_type: str | int, wire_float: float) -> Number:
-    """Inverse of ``encode_value``: an int for INT32 (pack '<f', unpack '<i'), for REAL32 the
-    float rounded to float32 (what the wire can carry)."""
-    try:
-        raw = struct.pack("<f", float(wire_float))
-    except OverflowError as exc:
-        raise ValueError(f"wire_float: {wire_float!r} does not fit in a float32") from exc
-    return decode_bytes(param_type, raw)
-
-
 def _f32(x: float) -> float:
     """``x`` rounded to float32 (itself if out of float32 range)."""
     try:

@@ -1,13 +1,14 @@
 """MAVLink missions flown "the fixed-wing way": mission items -> trajectory segments.
 
-Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT; no MAVLink import
-here) are turned into legs of ``vehicle_sim.trajectory`` segments (Puls & Hein, IROS 2010,
-section VI.C: lines, arcs and (geocentric) circles flown with a velocity ramp).  One leg
-builder (``_Planner``, a generator of ``_Step``) is shared by
+Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT by
+``flightplan.wire``; the MAV_CMD / MAV_FRAME numbers are pymavlink's) are turned into legs of
+``flightplan.trajectory`` segments (Puls & Hein, IROS 2010, section VI.C: lines, arcs and
+(geocentric) circles flown with a velocity ramp).  One leg builder (``_Planner``, a generator
+of ``_Step``) is shared by
 
-* ``MissionNavigator``: executes a mission online; the vehicle calls ``sample`` at 100 Hz
-  in blocks of increasing times, legs are built lazily when the previous one ends, starting
-  from the previous leg's end point;
+* ``vehicle_sim.navigator.MissionNavigator``: executes a mission online; the vehicle calls
+  ``sample`` at 100 Hz in blocks of increasing times, legs are built lazily when the previous
+  one ends, starting from the previous leg's end point;
 * ``legs_preview``: the whole mission's nominal trajectory offline (ground-station display).
 
 For the same start both produce the same desired state S_d (when the vehicle follows well
@@ -15,7 +16,7 @@ enough that no acceptance gate has to wait, see below).
 
 Conventions: local NED metres relative to home (x north, y east, z down), compass radians
 (0 = north, clockwise positive), times in seconds of the simulator clock.  Geodetic <-> NED
-with ``vehicle_sim.geo`` (pymap3d tangent plane at home).
+with ``flightplan.geodesy`` (pymap3d tangent plane at home).
 
 Frames: 0 GLOBAL / 5 GLOBAL_INT (alt AMSL), 3 GLOBAL_RELATIVE_ALT / 6 ..._INT (alt above
 home), 2 MISSION (no position; DO_*/CONDITION_* and NAV items without position), 1 LOCAL_NED:
@@ -83,18 +84,19 @@ starts at the first sample time at which the vehicle is inside.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from . import trajectory as tj
-from .geo import geodetic_to_ned
-from .speed_change import change_trajectory_speed
+from .angles import wrap_angle
+from .geodesy import geodetic_to_ned
+from .nav_params import NAV_PARAMS
 
 __all__ = [
     "MAV_FRAME_GLOBAL",
@@ -132,37 +134,36 @@ __all__ = [
     "MissionItem",
     "MissionEvent",
     "NavigatorSettings",
-    "MissionNavigator",
     "validate_mission",
     "legs_preview",
 ]
 
 # MAV_FRAME
-MAV_FRAME_GLOBAL = 0
-MAV_FRAME_LOCAL_NED = 1
-MAV_FRAME_MISSION = 2
-MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
-MAV_FRAME_GLOBAL_INT = 5
-MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
+MAV_FRAME_GLOBAL: int = mavlink.MAV_FRAME_GLOBAL
+MAV_FRAME_LOCAL_NED: int = mavlink.MAV_FRAME_LOCAL_NED
+MAV_FRAME_MISSION: int = mavlink.MAV_FRAME_MISSION
+MAV_FRAME_GLOBAL_RELATIVE_ALT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
+MAV_FRAME_GLOBAL_INT: int = mavlink.MAV_FRAME_GLOBAL_INT
+MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
 
 # MAV_CMD
-MAV_CMD_NAV_WAYPOINT = 16
-MAV_CMD_NAV_LOITER_UNLIM = 17
-MAV_CMD_NAV_LOITER_TURNS = 18
-MAV_CMD_NAV_LOITER_TIME = 19
-MAV_CMD_NAV_RETURN_TO_LAUNCH = 20
-MAV_CMD_NAV_LAND = 21
-MAV_CMD_NAV_TAKEOFF = 22
-MAV_CMD_NAV_ARC_WAYPOINT = 36
-MAV_CMD_NAV_DELAY = 93
-MAV_CMD_CONDITION_YAW = 115
-MAV_CMD_DO_JUMP = 177
-MAV_CMD_DO_CHANGE_SPEED = 178
-MAV_CMD_DO_SET_ROI_LOCATION = 195
-MAV_CMD_DO_SET_ROI_NONE = 197
-MAV_CMD_DO_SET_ROI = 201
-MAV_CMD_NAV_LOITER_TO_ALT = 31
-MAV_CMD_CONDITION_GATE = 4501
+MAV_CMD_NAV_WAYPOINT: int = mavlink.MAV_CMD_NAV_WAYPOINT
+MAV_CMD_NAV_LOITER_UNLIM: int = mavlink.MAV_CMD_NAV_LOITER_UNLIM
+MAV_CMD_NAV_LOITER_TURNS: int = mavlink.MAV_CMD_NAV_LOITER_TURNS
+MAV_CMD_NAV_LOITER_TIME: int = mavlink.MAV_CMD_NAV_LOITER_TIME
+MAV_CMD_NAV_RETURN_TO_LAUNCH: int = mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH
+MAV_CMD_NAV_LAND: int = mavlink.MAV_CMD_NAV_LAND
+MAV_CMD_NAV_TAKEOFF: int = mavlink.MAV_CMD_NAV_TAKEOFF
+MAV_CMD_NAV_ARC_WAYPOINT: int = mavlink.MAV_CMD_NAV_ARC_WAYPOINT
+MAV_CMD_NAV_DELAY: int = mavlink.MAV_CMD_NAV_DELAY
+MAV_CMD_CONDITION_YAW: int = mavlink.MAV_CMD_CONDITION_YAW
+MAV_CMD_DO_JUMP: int = mavlink.MAV_CMD_DO_JUMP
+MAV_CMD_DO_CHANGE_SPEED: int = mavlink.MAV_CMD_DO_CHANGE_SPEED
+MAV_CMD_DO_SET_ROI_LOCATION: int = mavlink.MAV_CMD_DO_SET_ROI_LOCATION
+MAV_CMD_DO_SET_ROI_NONE: int = mavlink.MAV_CMD_DO_SET_ROI_NONE
+MAV_CMD_DO_SET_ROI: int = mavlink.MAV_CMD_DO_SET_ROI
+MAV_CMD_NAV_LOITER_TO_ALT: int = mavlink.MAV_CMD_NAV_LOITER_TO_ALT
+MAV_CMD_CONDITION_GATE: int = mavlink.MAV_CMD_CONDITION_GATE
 
 #: Camera, gimbal, servo, gripper, winch and marker items.  PX4 accepts all of them for a
 #: multicopter (src/modules/mavlink/mavlink_mission.cpp parse_mavlink_mission_item and
@@ -342,20 +343,24 @@ class MissionEvent(NamedTuple):
     t_s: float
 
 
-class NavigatorSettings(NamedTuple):
-    """Navigator defaults: speeds m/s (``v_cr_mps`` horizontal cruise), ramp name and ramp
-    time ``t_alter_s`` (s), altitudes m above home, acceptance radius m, corner / circle
-    lateral acceleration limit m/s^2."""
+#: defaults of the navigation params (``flightplan.nav_params``) by navigator-settings key
+_NAV_DEFAULTS: dict[str, float] = {p.nav_key: p.default for p in NAV_PARAMS if p.nav_key}
 
-    v_cr_mps: float = 5.0
-    climb_rate_mps: float = 2.0
-    sink_rate_mps: float = 1.5
-    land_speed_mps: float = 0.7
-    ramp: str = "cos"
-    t_alter_s: float = 3.0
-    takeoff_alt_m: float = 2.5
-    rtl_return_alt_m: float = 30.0
-    acceptance_radius_m: float = 0.5
+
+class NavigatorSettings(NamedTuple):
+    """Navigator settings: speeds m/s (``v_cr_mps`` horizontal cruise), ramp name and ramp
+    time ``t_alter_s`` (s), altitudes m above home, acceptance radius m, corner / circle
+    lateral acceleration limit m/s^2. Defaults: the navigation params' defaults."""
+
+    v_cr_mps: float = _NAV_DEFAULTS["v_cr_mps"]
+    climb_rate_mps: float = _NAV_DEFAULTS["climb_rate_mps"]
+    sink_rate_mps: float = _NAV_DEFAULTS["sink_rate_mps"]
+    land_speed_mps: float = _NAV_DEFAULTS["land_speed_mps"]
+    ramp: str = tj.RAMP_TYPES[_NAV_DEFAULTS["ramp"]]
+    t_alter_s: float = _NAV_DEFAULTS["t_alter_s"]
+    takeoff_alt_m: float = _NAV_DEFAULTS["takeoff_alt_m"]
+    rtl_return_alt_m: float = _NAV_DEFAULTS["rtl_return_alt_m"]
+    acceptance_radius_m: float = _NAV_DEFAULTS["acceptance_radius_m"]
     corner_lat_acc_mps2: float = 2.5
 
 
@@ -675,9 +680,9 @@ class _Planner:
                 ang = math.radians(it.param1)
                 if it.param4 == 1:
                     sign = -1.0 if it.param3 == -1 else 1.0
-                    cur.yaw = float(tj.wrap_angle(cur.yaw + sign * ang))
+                    cur.yaw = float(wrap_angle(cur.yaw + sign * ang))
                 else:
-                    cur.yaw = float(tj.wrap_angle(ang))
+                    cur.yaw = float(wrap_angle(ang))
             elif it.command in (
                 MAV_CMD_DO_SET_ROI_LOCATION,
                 MAV_CMD_DO_SET_ROI_NONE,
@@ -758,7 +763,7 @@ class _Planner:
 
     def _apply_item_yaw(self, it: MissionItem, cur: _Cursor) -> None:
         if not math.isnan(it.param4):
-            cur.yaw = float(tj.wrap_angle(math.radians(it.param4)))
+            cur.yaw = float(wrap_angle(math.radians(it.param4)))
 
     def _nav_steps(
         self, it: MissionItem, cur: _Cursor, pos: np.ndarray, v_in: float
@@ -915,189 +920,6 @@ class _Planner:
             return [_Step(seq, segs, land=True, forever=True, descent_index=len(segs) - 1)]
 
         raise ValueError(f"command {cmd}: unsupported")  # pragma: no cover - validated
-
-
-# --------------------------------------------------------------------------------------
-# online navigator
-# --------------------------------------------------------------------------------------
-class MissionNavigator:
-    """Executes a mission online.
-
-    ``items`` must pass ``validate_mission`` (else ValueError).  Home = (lat deg, lon deg,
-    alt m AMSL); NED frame relative to home.  Call ``start`` once (again to restart at
-    another seq), then ``sample`` with consecutive blocks of increasing times.
-
-    Attributes: ``current_seq`` (item being executed), ``finished`` (mission over:
-    touchdown after land / RTL, or end of the item list), ``wants_land`` (a NAV_LAND /
-    RTL leg is active: the vehicle should arm its touchdown detector), ``landing`` (the
-    vertical land descent has started; the vehicle then calls ``notify_landed`` on
-    touchdown).
-    """
-
-    def __init__(
-        self,
-        items: Sequence[MissionItem],
-        home_lat_deg: float,
-        home_lon_deg: float,
-        home_alt_m: float,
-        settings: NavigatorSettings | None = None,
-    ) -> None:
-        issues = validate_mission(items)
-        if issues:
-            raise ValueError(f"items: invalid mission: {issues}")
-        self.items = list(items)
-        self.settings = NavigatorSettings() if settings is None else settings
-        self._planner = _Planner(
-            self.items, (home_lat_deg, home_lon_deg, home_alt_m), self.settings
-        )
-        self._gen: Iterator[_Step] | None = None
-        self._step: _Step | None = None
-        self._traj: tj.Trajectory | None = None
-        self._t0 = 0.0
-        self._seg_offset = 0
-        self._waiting = False
-        self._queued: list[MissionEvent] = []
-        self.current_seq = 0
-        self.finished = False
-        self.wants_land = False
-        self.landing = False
-
-    def start(
-        self, seq: int, pos_ned: np.ndarray, yaw_rad: float, t_s: float, on_ground: bool,
-        lead_in: Sequence[tj.Segment] = (),
-    ) -> None:
-        """Start (or restart) the mission at item ``seq`` at time ``t_s`` (s) with the vehicle
-        at ``pos_ned`` (NED m), yaw ``yaw_rad`` (compass rad), ``on_ground`` True if landed
-        (a takeoff is inserted if the first NAV item is not NAV_TAKEOFF).  ``lead_in``:
-        segments flown first, from ``t_s`` (the brake of a start at speed,
-        ``transition.Brake``); they must end at ``pos_ned``, where the first leg starts."""
-        if not 0 <= seq <= len(self.items):
-            raise ValueError(f"seq: must be in 0..{len(self.items)} (got {seq})")
-        self._gen = self._planner.steps(seq, pos_ned, yaw_rad, on_ground)
-        self._queued = []
-        self.current_seq = int(seq)
-        self.finished = self.wants_land = self.landing = False
-        self._seg_offset = 0
-        self._step = None
-        first = next(self._gen)
-        if lead_in:
-            n = len(lead_in)
-            first = dataclasses.replace(
-                first, segments=list(lead_in) + list(first.segments),
-                descent_index=None if first.descent_index is None else first.descent_index + n)
-        self._enter(first, float(t_s))
-
-    def _enter(self, step: _Step, t0: float) -> None:
-        if self._step is not None:
-            self._seg_offset += len(self._step.segments)
-        self._step = step
-        self._traj = tj.Trajectory(step.segments)
-        self._t0 = t0
-        self._waiting = False
-        self.wants_land = step.land
-        self._emit(step.pre_events, t0)
-
-    def _emit(self, evs: list[tuple[str, int]], t: float) -> None:
-        for kind, seq in evs:
-            if kind == "current":
-                self.current_seq = seq
-            elif kind == "finished":
-                self.finished = True
-            self._queued.append(MissionEvent(kind, seq, float(t)))
-
-    def _gate_ok(self, pos: np.ndarray) -> bool:
-        assert self._step is not None
-        if self._step.gate is None:
-            return True
-        pt, r = self._step.gate
-        return float(np.linalg.norm(pos - pt)) <= r
-
-    def sample(
-        self, t_s: np.ndarray, pos_ned: np.ndarray
-    ) -> tuple[tj.DesiredState, list[MissionEvent]]:
-        """Desired state at the (increasing) times ``t_s`` (s) and the events that happened
-        up to the last of them.  ``pos_ned``: the vehicle's current estimated position (NED
-        m), used for the acceptance gates."""
-        if self._step is None:
-            raise RuntimeError("sample: call start() first")
-        t = np.atleast_1d(np.asarray(t_s, dtype=float)).reshape(-1)
-        pos = np.asarray(pos_ned, dtype=float).reshape(3)
-        n = t.size
-        out = tj.DesiredState.empty(n)
-        out.t_s = t.copy()
-        i = 0
-        while i < n:
-            assert self._step is not None and self._traj is not None
-            step = self._step
-            end = math.inf if step.forever else self._t0 + self._traj.duration_s
-            j = i + int(np.searchsorted(t[i:], end, side="left"))
-            if j > i or step.forever:
-                jj = n if step.forever else j
-                self._fill(out, slice(i, jj), t[i:jj])
-                i = jj
-            if step.land and step.descent_index is not None and not self.landing and i > 0:
-                t_desc = self._t0 + float(self._traj.start_times_s[step.descent_index])
-                if t[i - 1] >= t_desc:
-                    self.landing = True
-            if i >= n:
-                break
-            # the step ended at `end` <= t[i]
-            if not self._gate_ok(pos):
-                self._waiting = True
-                self._fill(out, slice(i, n), t[i:])
-                break
-            t_next = t[i] if self._waiting else end
-            self._emit(step.post_events, t_next)
-            assert self._gen is not None
-            self._enter(next(self._gen), t_next)
-        events, self._queued = self._queued, []
-        return out, events
-
-    def _fill(self, out: tj.DesiredState, sl: slice, t: np.ndarray) -> None:
-        assert self._traj is not None
-        st = self._traj.sample(t - self._t0)
-        out.pos_ned[sl] = st.pos_ned
-        out.vel_ned[sl] = st.vel_ned
-        out.acc_ned[sl] = st.acc_ned
-        out.yaw_rad[sl] = st.yaw_rad
-        out.yaw_rate_radps[sl] = st.yaw_rate_radps
-        out.segment[sl] = st.segment + self._seg_offset
-
-    def change_speed(self, speed_type: int, speeds: Any, t_s: float) -> None:
-        """MAV_CMD_DO_CHANGE_SPEED as a command at ``t_s`` (s): ``speeds`` (with ``v_cr_mps``,
-        ``climb_rate_mps``, ``sink_rate_mps``, ``ramp``, ``t_alter_s``) are the speeds to fly
-        now. Legs not built yet use them until the next DO_CHANGE_SPEED item; for a
-        horizontal speed (type 0/1) the leg under way ramps to it at once
-        (``speed_change``)."""
-        cur = getattr(self._planner, "cursor", None)
-        if cur is not None:
-            if speed_type in (0, 1):
-                cur.v_cr = float(speeds.v_cr_mps)
-            elif speed_type == 2:
-                cur.climb = float(speeds.climb_rate_mps)
-            elif speed_type == 3:
-                cur.sink = float(speeds.sink_rate_mps)
-        if speed_type not in (0, 1) or self._traj is None or self._step is None or \
-                self._step.forever:
-            return
-        new = change_trajectory_speed(self._traj, float(t_s) - self._t0,
-                                      float(speeds.v_cr_mps), float(speeds.climb_rate_mps),
-                                      float(speeds.sink_rate_mps), speeds.ramp,
-                                      float(speeds.t_alter_s))
-        if new is not None:
-            self._traj = new
-            self._step.segments = list(new.segments)
-
-    def notify_landed(self, t_s: float) -> bool:
-        """The vehicle reports touchdown at ``t_s`` (s).  If the land descent has started, the
-        land (or RTL) item is "reached" and the mission "finished": ``finished`` is True at
-        once, the two events are delivered by the next ``sample`` (the single event channel).
-        Returns True then, False (ignored) otherwise."""
-        step = self._step
-        if step is None or not step.land or not self.landing or self.finished:
-            return False
-        self._emit([("reached", step.seq), ("finished", step.seq)], t_s)
-        return True
 
 
 # --------------------------------------------------------------------------------------
