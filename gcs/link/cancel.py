@@ -1,0 +1,32 @@
+"""Cancellation of long link operations (transfers, param lists, waits, flights)."""
+
+from __future__ import annotations
+
+import threading
+
+from .errors import Cancelled
+
+
+class CancelToken:
+    """A thread-safe cancel flag: ``cancel()`` from any thread (a Ctrl-C handler, a UI, an
+    asyncio task being cancelled); operations given the token stop at their next check and raise
+    ``Cancelled``. Tokens can be chained: a token is cancelled when any of its parents is."""
+
+    def __init__(self, *parents: CancelToken | None) -> None:
+        self._event = threading.Event()
+        self._parents = tuple(p for p in parents if p is not None)
+        self.reason = ""
+
+    def cancel(self, reason: str = "cancelled") -> None:
+        """Cancel every operation watching this token."""
+        self.reason = reason
+        self._event.set()
+
+    @property
+    def cancelled(self) -> bool:
+        return self._event.is_set() or any(p.cancelled for p in self._parents)
+
+    def check(self, what: str = "operation") -> None:
+        """Raise ``Cancelled`` if the token (or a parent) was cancelled."""
+        if self.cancelled:
+            raise Cancelled(f"{what} cancelled")

@@ -1,0 +1,38 @@
+"""MAVLink names and protocol constants shared by the link modules."""
+
+from __future__ import annotations
+
+import os
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+M = mavutil.mavlink
+DEFAULT_URL = "udpin:0.0.0.0:14550"
+PX4_MODES = {
+    "MANUAL": (1, 0), "ALTCTL": (2, 0), "POSCTL": (3, 0), "ORBIT": (3, 1),
+    "READY": (4, 1), "TAKEOFF": (4, 2), "HOLD": (4, 3), "LOITER": (4, 3), "MISSION": (4, 4),
+    "RTL": (4, 5), "LAND": (4, 6), "OFFBOARD": (6, 0), "STABILIZED": (7, 0),
+}
+MODE_NAMES = {v: k for k, v in PX4_MODES.items() if k != "LOITER"}
+RESULT_NAMES = {getattr(M, n): n[len("MAV_RESULT_"):] for n in dir(M)
+                if n.startswith("MAV_RESULT_") and not n.endswith("ENUM_END")}
+MISSION_RESULT_NAMES = {getattr(M, n): n[len("MAV_MISSION_"):] for n in dir(M)
+                        if n.startswith("MAV_MISSION_") and not n.startswith("MAV_MISSION_TYPE")
+                        and isinstance(getattr(M, n), int) and not n.endswith("ENUM_END")}
+MISSION_MSGS = ("MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK", "MISSION_COUNT",
+                "MISSION_ITEM_INT", "MISSION_ITEM")
+# mission protocol timeouts (MAVLink devguide, services/mission)
+DEFAULT_TIMEOUT_S = 1.5
+ITEM_TIMEOUT_S = 0.25
+MAX_RETRIES = 5
+#: the vehicle is taken as silent when its heartbeats stop for this long (wall s)
+HEARTBEAT_LOST_S = 3.0
+
+
+def cmd_name(command: int) -> str:
+    """MAV_CMD name of a command id, without the prefix."""
+    for n in dir(M):
+        if n.startswith("MAV_CMD_") and getattr(M, n) == command:
+            return n[len("MAV_CMD_"):]
+    return f"command {command}"

@@ -1,0 +1,234 @@
+"""One connection and its single reader: every message is dispatched to the state model of its
+system id, to the requests waiting for a reply (``expect``), to state subscribers and to raw
+listeners. Nothing else ever reads the connection, so concurrent callers never take or drop
+each other's replies; each request says which replies are its own (``replies`` module)."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import queue
+import threading
+import time
+from collections.abc import Callable, Iterator
+
+from pymavlink import mavutil
+
+from ..tlog import TlogWriter
+from .constants import M
+from .errors import LinkError
+from .state import StateModel, VehicleState, is_autopilot_heartbeat
+from .subscription import Subscription
+
+log = logging.getLogger(__name__)
+EMPTY_STATE = VehicleState()
+LISTENER_QUEUE = 10000
+
+
+class Waiter:
+    """Replies matching ``match`` that arrived since the waiter was registered."""
+
+    def __init__(self, match: Callable[[object], bool]) -> None:
+        self.match = match
+        self._q: queue.Queue = queue.Queue()
+
+    def offer(self, msg) -> None:
+        try:
+            ok = self.match(msg)
+        except AttributeError:             # a message without the matched fields
+            ok = False
+        if ok:
+            self._q.put(msg)
+
+    def get(self, timeout_s: float, cancel=None, what: str = "request"):
+        """The next matching reply, or None after ``timeout_s`` (wall s); checks ``cancel``
+        (a CancelToken) every 50 ms."""
+        deadline = time.monotonic() + max(0.0, timeout_s)
+        while True:
+            if cancel is not None:
+                cancel.check(what)
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            try:
+                return self._q.get(timeout=min(left, 0.05) if cancel is not None else left)
+            except queue.Empty:
+                continue
+
+
+class LinkCore:
+    """The connection, its reader and heartbeat threads, and the per-sysid state models."""
+
+    def __init__(self, url: str, gcs_sysid: int = 255, gcs_compid: int = 190,
+                 tlog: str | None = None) -> None:
+        self.url = url
+        self.gcs_sysid, self.gcs_compid = gcs_sysid, gcs_compid
+        try:
+            self.conn = mavutil.mavlink_connection(url, source_system=gcs_sysid,
+                                                   source_component=gcs_compid,
+                                                   dialect="common", autoreconnect=True)
+        except Exception as exc:  # noqa: BLE001 - pymavlink raises many kinds
+            raise LinkError(f"cannot open {url!r}: {exc}") from exc
+        self.mav = self.conn.mav
+        self.tlog = TlogWriter(tlog) if tlog else None
+        self._send_lock = threading.Lock()
+        self.cond = threading.Condition()          # notified after every message
+        # copy-on-write containers: readers iterate them without locks
+        self._models: dict[int, StateModel] = {}
+        self.autopilots: tuple[int, ...] = ()     # sysids of autopilots, in order first heard
+        self._waiters: tuple[Waiter, ...] = ()
+        self._subs: tuple[Subscription, ...] = ()
+        self._listeners: tuple[Callable, ...] = ()
+        self._reg_lock = threading.Lock()
+        self._key_locks: dict[tuple, threading.Lock] = {}
+        self._listener_q: queue.Queue = queue.Queue(maxsize=LISTENER_QUEUE)
+        self._listener_thread: threading.Thread | None = None
+        self.listener_drops = 0
+        self.running = True
+        if self.tlog is not None:
+            self.mav.set_send_callback(self._record_sent)
+        self._rx = threading.Thread(target=self._receive, name="gcs-rx", daemon=True)
+        self._hb = threading.Thread(target=self._heartbeats, name="gcs-hb", daemon=True)
+        self._rx.start()
+        self._hb.start()
+
+    # ------------------------------------------------------------------ lifetime
+    def close(self) -> None:
+        self.running = False
+        for sub in self._subs:
+            sub.close()
+        self._rx.join(timeout=2)
+        self._hb.join(timeout=2)
+        if self._listener_thread is not None:
+            self._listener_q.put(None)
+            self._listener_thread.join(timeout=2)
+        try:
+            self.conn.close()
+        except OSError:
+            pass
+        if self.tlog is not None:
+            self.tlog.close()
+
+    def _record_sent(self, msg, *args) -> None:
+        if self.tlog is not None:
+            self.tlog.write(msg.get_msgbuf())
+
+    def send(self, msg) -> None:
+        """Send an encoded message (thread-safe)."""
+        with self._send_lock:
+            self.mav.send(msg)
+
+    def key_lock(self, *key: object) -> threading.Lock:
+        """One lock per key, e.g. (sysid, 'mission', type): serialises what the protocol cannot
+        tell apart (two transfers of one mission type, the same command twice at once)."""
+        with self._reg_lock:
+            return self._key_locks.setdefault(key, threading.Lock())
+
+    # ------------------------------------------------------------------ state
+    def state(self, sysid: int) -> VehicleState:
+        """The latest snapshot of ``sysid`` (an empty one if never heard). Lock-free."""
+        model = self._models.get(sysid)
+        return model.snapshot if model is not None else EMPTY_STATE
+
+    def states(self) -> dict[int, VehicleState]:
+        """The latest snapshot of every autopilot heard, by sysid."""
+        models = self._models
+        return {sid: models[sid].snapshot for sid in self.autopilots}
+
+    def model(self, sysid: int) -> StateModel | None:
+        return self._models.get(sysid)
+
+    # ------------------------------------------------------------------ registration
+    @contextlib.contextmanager
+    def expect(self, match: Callable[[object], bool]) -> Iterator[Waiter]:
+        """Register a waiter for replies matching ``match`` (register *before* sending)."""
+        w = Waiter(match)
+        with self._reg_lock:
+            self._waiters = (*self._waiters, w)
+        try:
+            yield w
+        finally:
+            with self._reg_lock:
+                self._waiters = tuple(x for x in self._waiters if x is not w)
+
+    def add_subscription(self, sub: Subscription) -> None:
+        with self._reg_lock:
+            self._subs = (*self._subs, sub)
+
+    def remove_subscription(self, sub: Subscription) -> None:
+        with self._reg_lock:
+            self._subs = tuple(x for x in self._subs if x is not sub)
+
+    def add_listener(self, fn: Callable) -> None:
+        with self._reg_lock:
+            self._listeners = (*self._listeners, fn)
+            if self._listener_thread is None:
+                self._listener_thread = threading.Thread(target=self._run_listeners,
+                                                         name="gcs-listeners", daemon=True)
+                self._listener_thread.start()
+
+    def _run_listeners(self) -> None:
+        while True:
+            msg = self._listener_q.get()
+            if msg is None or not self.running:
+                return
+            for fn in self._listeners:
+                try:
+                    fn(msg)
+                except Exception:  # noqa: BLE001 - a listener must not stop the others
+                    log.exception("link listener %r failed", fn)
+
+    # ------------------------------------------------------------------ threads
+    def _heartbeats(self) -> None:
+        while self.running:
+            try:
+                self.send(self.mav.heartbeat_encode(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID,
+                                                    0, 0, M.MAV_STATE_ACTIVE))
+            except OSError:
+                pass
+            for _ in range(10):
+                if not self.running:
+                    return
+                time.sleep(0.1)
+
+    def _receive(self) -> None:
+        while self.running:
+            try:
+                msg = self.conn.recv_match(blocking=True, timeout=0.1)
+            except (OSError, ValueError):
+                time.sleep(0.05)
+                continue
+            if msg is None:
+                continue
+            t = msg.get_type()
+            if t == "BAD_DATA":
+                continue
+            if self.tlog is not None:
+                self.tlog.write(msg.get_msgbuf())
+            try:
+                self.dispatch(msg, t)
+            except Exception:  # noqa: BLE001 - the reader must survive any odd message
+                log.exception("link: could not dispatch %s", t)
+
+    def dispatch(self, msg, t: str) -> None:
+        """Route one received message (called by the reader thread only)."""
+        sid = msg.get_srcSystem()
+        model = self._models.get(sid)
+        if model is None:
+            model = StateModel(sid)
+            self._models = {**self._models, sid: model}
+        changed = model.apply(msg, t)
+        if t == "HEARTBEAT" and sid not in self.autopilots and is_autopilot_heartbeat(msg):
+            self.autopilots = (*self.autopilots, sid)
+        for w in self._waiters:
+            w.offer(msg)
+        if changed:
+            for sub in self._subs:
+                sub.notify(sid)
+        if self._listeners:
+            try:
+                self._listener_q.put_nowait(msg)
+            except queue.Full:
+                self.listener_drops += 1
+        with self.cond:
+            self.cond.notify_all()

@@ -1,0 +1,23 @@
+"""Exceptions of the ground-station link."""
+
+from __future__ import annotations
+
+
+class LinkError(RuntimeError):
+    """No vehicle, or the vehicle stopped answering."""
+
+
+class Cancelled(LinkError):
+    """The operation was cancelled by its caller (a ``CancelToken`` or ``link.cancel_all()``)."""
+
+
+class CommandError(RuntimeError):
+    """A command was refused or never acknowledged."""
+
+
+class MissionError(RuntimeError):
+    """A mission transfer failed (with the MAV_MISSION_* reason)."""
+
+
+class ParamError(RuntimeError):
+    """A param could not be read or written."""

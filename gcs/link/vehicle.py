@@ -1,0 +1,273 @@
+"""``VehicleLink``: the blocking face of the ground-station link, for one vehicle of a
+connection (the default: the first autopilot heard, or the sysid asked for). Views on the other
+vehicles of the same connection come from ``link.vehicle(sysid)``; they share its reader.
+
+Timeouts are wall-clock seconds (the protocol's); waits for flight progress can be given in the
+vehicle's own clock (``wait_until(..., vehicle_s=...)``), so a simulator running at --speed 10
+finishes the same flight ten times sooner. Every long operation takes a ``cancel`` token and
+also stops on ``cancel_all()``.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+
+from .cancel import CancelToken
+from .constants import DEFAULT_URL, HEARTBEAT_LOST_S, PX4_MODES, RESULT_NAMES, M, cmd_name
+from .core import LinkCore
+from .errors import Cancelled, CommandError, LinkError
+from .missions import MissionsMixin
+from .params import ParamsMixin
+from .replies import command_ack
+from .state import VehicleState
+from .subscription import Subscription
+
+
+class VehicleLink(ParamsMixin, MissionsMixin):
+    """A connection to a vehicle. Use as a context manager or call ``close()``.
+
+    ``target_sysid``: the vehicle to talk to; None takes the first autopilot heard.
+    """
+
+    def __init__(self, url: str = DEFAULT_URL, target_sysid: int | None = 1,
+                 gcs_sysid: int = 255, gcs_compid: int = 190, tlog: str | None = None,
+                 *, _core: LinkCore | None = None) -> None:
+        self._owns_core = _core is None
+        self._core = LinkCore(url, gcs_sysid, gcs_compid, tlog) if _core is None else _core
+        self._target = target_sysid
+        self._clock_lock = threading.Lock()
+        self._last_now = 0.0
+        self._cancel_all = CancelToken()
+
+    # ------------------------------------------------------------------ plumbing
+    @property
+    def url(self) -> str:
+        return self._core.url
+
+    @property
+    def conn(self):
+        return self._core.conn
+
+    @property
+    def mav(self):
+        return self._core.mav
+
+    @property
+    def tlog(self):
+        return self._core.tlog
+
+    @property
+    def target_sysid(self) -> int:
+        """The sysid commands go to: as asked, else the first autopilot heard (1 until then)."""
+        if self._target is not None:
+            return self._target
+        aps = self._core.autopilots
+        return aps[0] if aps else 1
+
+    def __enter__(self) -> VehicleLink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the connection (a view from ``vehicle()`` leaves it open)."""
+        self._cancel_all.cancel("link closed")
+        if self._owns_core:
+            self._core.close()
+
+    def vehicle(self, sysid: int) -> VehicleLink:
+        """The same connection, talking to vehicle ``sysid`` (shares the reader)."""
+        return VehicleLink(target_sysid=sysid, _core=self._core)
+
+    def send(self, msg) -> None:
+        """Send an encoded message (thread-safe)."""
+        self._core.send(msg)
+
+    def add_listener(self, fn: Callable) -> None:
+        """Call ``fn(msg)`` for every message received on the connection, on a listener thread
+        (not the reader: a slow listener delays no reply)."""
+        self._core.add_listener(fn)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def state(self) -> VehicleState:
+        """The latest immutable snapshot of this vehicle (lock-free)."""
+        return self._core.state(self.target_sysid)
+
+    def vehicles(self) -> dict[int, VehicleState]:
+        """The latest snapshot of every autopilot heard on this connection, by sysid."""
+        return self._core.states()
+
+    def subscribe(self, fn: Callable[[VehicleState], None], rate_hz: float = 10.0
+                  ) -> Subscription:
+        """Call ``fn(snapshot)`` with this vehicle's latest snapshot, at most ``rate_hz`` times a
+        second, on the subscription's own thread. ``close()`` the result to stop."""
+        core = self._core
+        sub = Subscription(fn, lambda: self.state, lambda: self.target_sysid, rate_hz,
+                           on_close=core.remove_subscription)
+        core.add_subscription(sub)
+        return sub
+
+    # ------------------------------------------------------------------ cancellation
+    def cancel_all(self, reason: str = "cancelled") -> None:
+        """Cancel every long operation and wait running on this view now (e.g. from a Ctrl-C
+        handler); later operations run normally."""
+        old, self._cancel_all = self._cancel_all, CancelToken()
+        old.cancel(reason)
+
+    def _token(self, cancel: CancelToken | None) -> CancelToken:
+        return CancelToken(cancel, self._cancel_all)
+
+    # ------------------------------------------------------------------ waiting
+    def vehicle_now(self) -> float:
+        """The vehicle's clock now (s): its last timestamp, extrapolated at the measured speed
+        factor by at most 0.5 s, and never running backwards."""
+        s = self.state
+        if s.vehicle_time_wall == 0.0:
+            return 0.0
+        ahead = min(0.5, (time.monotonic() - s.vehicle_time_wall) * s.speed_factor)
+        with self._clock_lock:
+            self._last_now = max(self._last_now, s.vehicle_time_s + ahead)
+            return self._last_now
+
+    def wait_until(self, pred: Callable[[VehicleState], bool], wall_s: float | None = None,
+                   vehicle_s: float | None = None, what: str = "condition",
+                   cancel: CancelToken | None = None) -> None:
+        """Block until ``pred(state)``; raise LinkError on timeout (wall or vehicle seconds)
+        or when the vehicle's heartbeats stop for 3 s, Cancelled when cancelled."""
+        token = self._token(cancel)
+        w0 = time.monotonic()
+        v0 = self.vehicle_now()
+        cond = self._core.cond
+        with cond:
+            while not pred(self.state):
+                token.check(f"waiting for {what}")
+                now = time.monotonic()
+                if wall_s is not None and now - w0 > wall_s:
+                    raise LinkError(f"timed out after {wall_s:.0f} s waiting for {what}")
+                if vehicle_s is not None and self.vehicle_now() - v0 > vehicle_s:
+                    raise LinkError(f"timed out after {vehicle_s:.0f} s (vehicle time) "
+                                    f"waiting for {what}")
+                hb = self.state.last_heartbeat_wall
+                if hb and now - hb > HEARTBEAT_LOST_S:
+                    raise LinkError(f"vehicle heartbeats stopped while waiting for {what}")
+                cond.wait(0.1)
+
+    @property
+    def clock_known(self) -> bool:
+        """True once the vehicle's clock rate (its --speed) has been measured."""
+        return self.state.clock_known
+
+    def pause(self, wall_s: float, cancel: CancelToken | None = None) -> None:
+        """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the vehicle went silent,
+        Cancelled when cancelled."""
+        token = self._token(cancel)
+        token.check("pause")
+        with self._core.cond:
+            self._core.cond.wait(wall_s)
+        token.check("pause")
+        hb = self.state.last_heartbeat_wall
+        if hb and time.monotonic() - hb > HEARTBEAT_LOST_S:
+            raise LinkError("vehicle heartbeats stopped")
+
+    def connect(self, timeout_s: float = 15.0) -> VehicleState:
+        """Wait for the vehicle's heartbeat and first position."""
+        who = f"sysid {self._target}" if self._target is not None else "any autopilot"
+        try:
+            if self._target is None:
+                self.wait_until(lambda s: bool(self._core.autopilots), wall_s=timeout_s,
+                                what=f"a heartbeat from {who} on {self.url}")
+            self.wait_until(lambda s: s.last_heartbeat_wall > 0, wall_s=timeout_s,
+                            what=f"a heartbeat from {who} on {self.url}")
+        except Cancelled:
+            raise
+        except LinkError:
+            raise LinkError(f"no vehicle ({who}) heard on {self.url} within"
+                            f" {timeout_s:.0f} s: is vehicle-sim running, and sending there?")\
+                from None
+        return self.state
+
+    # ------------------------------------------------------------------ commands
+    def command(self, command: int, *params: float, retries: int = 3, timeout_s: float = 1.0,
+                check: bool = True, cancel: CancelToken | None = None) -> int:
+        """COMMAND_LONG with retransmission until its COMMAND_ACK; returns the MAV_RESULT.
+
+        The ACK is matched by command and sender, so concurrent callers each get their own;
+        the same command to the same vehicle is sent by one caller at a time (an ACK cannot
+        tell two of them apart). ``check``: raise CommandError unless ACCEPTED.
+        """
+        token = self._token(cancel)
+        target = self.target_sysid
+        p = [float(x) for x in params] + [0.0] * (7 - len(params))
+        core = self._core
+        what = cmd_name(command)
+        with core.key_lock(target, "command", command), \
+                core.expect(command_ack(target, command, core.gcs_sysid)) as replies:
+            for attempt in range(retries + 1):
+                self.send(self.mav.command_long_encode(target, 1, command, attempt, *p))
+                deadline = time.monotonic() + timeout_s
+                while True:
+                    ack = replies.get(deadline - time.monotonic(), token, what)
+                    if ack is None:
+                        break
+                    if ack.result == M.MAV_RESULT_IN_PROGRESS:
+                        deadline = time.monotonic() + 3.0
+                        continue
+                    if check and ack.result != M.MAV_RESULT_ACCEPTED:
+                        raise CommandError(f"{what} refused: "
+                                           f"{RESULT_NAMES.get(ack.result, ack.result)}"
+                                           f"{self._last_text()}")
+                    return ack.result
+        raise CommandError(f"{what}: no COMMAND_ACK after {retries + 1} tries")
+
+    def _last_text(self) -> str:
+        texts = self.state.texts
+        return f" ({texts[-1]})" if texts else ""
+
+    def set_mode(self, name: str) -> None:
+        key = name.upper()
+        if key not in PX4_MODES:
+            raise CommandError(f"unknown mode {name!r}; one of {', '.join(sorted(PX4_MODES))}")
+        main, sub = PX4_MODES[key]
+        base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (
+            M.MAV_MODE_FLAG_SAFETY_ARMED if self.state.armed else 0)
+        self.command(M.MAV_CMD_DO_SET_MODE, base, main, sub)
+
+    def arm(self, force: bool = False) -> None:
+        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, 21196 if force else 0)
+
+    def disarm(self, force: bool = False) -> None:
+        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 21196 if force else 0)
+
+    def takeoff(self, alt_above_home_m: float | None = None) -> None:
+        alt = math.nan
+        home = self.state.home
+        if alt_above_home_m is not None and home is not None:
+            alt = home[2] + alt_above_home_m
+        self.command(M.MAV_CMD_NAV_TAKEOFF, math.nan, 0, 0, math.nan, math.nan, math.nan, alt)
+
+    def land(self) -> None:
+        self.command(M.MAV_CMD_NAV_LAND, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
+
+    def rtl(self) -> None:
+        self.command(M.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+
+    def hold(self) -> None:
+        self.set_mode("HOLD")
+
+    def request_message_interval(self, msg_id: int, rate_hz: float) -> None:
+        self.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, 1e6 / rate_hz if rate_hz > 0
+                     else -1)
+
+    def set_current(self, seq: int) -> None:
+        self.command(M.MAV_CMD_DO_SET_MISSION_CURRENT, seq)
+
+    def clear_reached(self) -> None:
+        """Forget the mission items reported reached (from the next snapshot on)."""
+        model = self._core.model(self.target_sysid)
+        if model is not None:
+            model.forget_reached()
