@@ -19,25 +19,25 @@ from __future__ import annotations
 
 from vehicle_sim.mission import MissionItem
 
-from .link import (
-                   DEFAULT_URL,
-                   MISSION_RESULT_NAMES,
-                   MODE_NAMES,
-                   PX4_MODES,
-                   RESULT_NAMES,
-                   AsyncVehicleLink,
-                   Cancelled,
-                   CancelToken,
-                   CommandError,
-                   LinkError,
-                   M,
-                   MissionError,
-                   ParamError,
-                   Subscription,
-                   VehicleLink,
-                   VehicleState,
+from .link.aio import AsyncVehicleLink
+from .link.cancel import CancelToken
+from .link.constants import (
+    DEFAULT_TIMEOUT_S,
+    DEFAULT_URL,
+    ITEM_TIMEOUT_S,
+    MAX_RETRIES,
+    MISSION_MSGS,
+    MISSION_RESULT_NAMES,
+    MODE_NAMES,
+    PX4_MODES,
+    RESULT_NAMES,
+    M,
+    cmd_name,
 )
-from .link.constants import DEFAULT_TIMEOUT_S, ITEM_TIMEOUT_S, MAX_RETRIES, MISSION_MSGS, cmd_name
+from .link.errors import Cancelled, CommandError, LinkError, MissionError, ParamError
+from .link.state import VehicleState
+from .link.subscription import Subscription
+from .link.vehicle import VehicleLink
 
 _cmd_name = cmd_name
 

@@ -32,7 +32,7 @@ class VehicleLink(ParamsMixin, MissionsMixin):
     ``target_sysid``: the vehicle to talk to; None takes the first autopilot heard.
     """
 
-    def __init__(self, url: str = DEFAULT_URL, target_sysid: int | None = 1,
+    def __init__(self, url: str = DEFAULT_URL, target_sysid: int | None = None,
                  gcs_sysid: int = 255, gcs_compid: int = 190, tlog: str | None = None,
                  *, _core: LinkCore | None = None) -> None:
         self._owns_core = _core is None
