@@ -24,6 +24,8 @@ from vehicle_sim.mission import MissionItem  # noqa: E402
 
 M = mavutil.mavlink
 REAL32, INT32 = M.MAV_PARAM_TYPE_REAL32, M.MAV_PARAM_TYPE_INT32
+ALL_SENSORS = (M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+               | M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_PREARM_CHECK)
 
 
 class FakeVehicle:
@@ -42,6 +44,9 @@ class FakeVehicle:
         self.stored: dict[int, list] = {0: [], 1: [], 2: []}
         self.cancels: list[tuple[int, int]] = []          # (MAV_MISSION result, mission type)
         self.items_received_after_cancel = 0
+        self.armed = False
+        self.armed_at = 0.0
+        self.auto_disarm_s: float | None = None      # "lands" this long after arming
 
     def send(self, msg, delay_s: float = 0.0) -> None:
         self.link.send_later(msg.pack(self.mav), delay_s)
@@ -64,6 +69,9 @@ class FakeVehicle:
         mt = getattr(msg, "mission_type", 0)
         if t == "COMMAND_LONG":
             self.commands_seen.append(msg.command)
+            if msg.command == M.MAV_CMD_COMPONENT_ARM_DISARM:
+                self.armed = msg.param1 == 1
+                self.armed_at = time.monotonic()
             if self.hold_acks:
                 self._held.append(msg.command)
                 if len(self._held) >= self.hold_acks:
@@ -153,10 +161,22 @@ class FakeLink(threading.Thread):
                         self.gcs)
                 for v in self.vehicles.values():
                     ms = int((now - self.t0) * 1000)
-                    for m in (v.mav.heartbeat_encode(2, 12, 1, (4 << 16) | (v.sysid << 24), 3),
+                    if v.armed and v.auto_disarm_s is not None and \
+                            now - v.armed_at > v.auto_disarm_s:
+                        v.armed = False
+                    armed = M.MAV_MODE_FLAG_SAFETY_ARMED if v.armed else 0
+                    for m in (v.mav.heartbeat_encode(2, 12, 1 | armed,
+                                                     (4 << 16) | (v.sysid << 24), 3),
                               v.mav.global_position_int_encode(
                                   ms, int(v.lat_deg * 1e7), int(8e7), 500000, 1000 * v.sysid,
-                                  0, 0, 0, 0)):
+                                  0, 0, 0, 0),
+                              v.mav.sys_status_encode(ALL_SENSORS, ALL_SENSORS, ALL_SENSORS,
+                                                      0, 0, 0, 90, 0, 0, 0, 0, 0, 0),
+                              v.mav.mission_current_encode(0, len(v.stored[0]), 0,
+                                                           2 if v.armed else 1),
+                              v.mav.home_position_encode(int(v.lat_deg * 1e7), int(8e7),
+                                                         500000, 0, 0, 0, [1, 0, 0, 0],
+                                                         0, 0, 0)):
                         self.sock.sendto(m.pack(v.mav), self.gcs)
             if self.stream_hz > 0:
                 due = int((now - self.t0) * self.stream_hz)
@@ -424,3 +444,28 @@ def test_asyncio_face_awaits_commands_states_and_cancels(pair):
     while not v.cancels and time.monotonic() < deadline:
         time.sleep(0.02)
     assert v.cancels == [(M.MAV_MISSION_OPERATION_CANCELLED, M.MAV_MISSION_TYPE_MISSION)]
+
+
+def test_a_mission_flight_stops_on_cancel_all(pair):
+    from gcs.client import Cancelled
+    from gcs.flight import fly_mission
+
+    fake, link = pair
+    v = fake.vehicles[1]
+    v.auto_disarm_s = 8.0                  # without a cancel the flight would end only then
+
+    def cancel_when_flying():
+        link.wait_until(lambda s: s.armed, wall_s=10.0, what="arming")
+        time.sleep(0.3)
+        link.cancel_all()
+    canceller = threading.Thread(target=cancel_when_flying, daemon=True)
+    canceller.start()
+    t0 = time.monotonic()
+    try:
+        result = fly_mission(link, items(3), planned_s=600.0, ready_timeout_s=10.0)
+        assert not result.completed and "cancelled" in result.reason, result
+    except Cancelled:
+        pass                               # cancelled before the flight loop: also stopped
+    assert v.armed                         # it was still flying when cancelled
+    assert time.monotonic() - t0 < 6.0
+    canceller.join(5)
