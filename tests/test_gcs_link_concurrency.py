@@ -402,6 +402,13 @@ def test_cancel_all_stops_waits_and_downloads(pair):
     with pytest.raises(Cancelled):
         link.wait_until(lambda s: False, wall_s=20.0, what="never")
     assert time.monotonic() - t0 < 3.0
+    # a token for the caller's own loop (an offboard stream) follows cancel_all too
+    token = link.cancel_token()
+    threading.Timer(0.2, link.cancel_all).start()
+    t0 = time.monotonic()
+    assert token.wait(20.0) and token.cancelled
+    assert time.monotonic() - t0 < 3.0
+    assert not link.cancel_token().cancelled
     # a later operation runs normally, and progress is reported
     link.upload(items(4))
     steps: list = []

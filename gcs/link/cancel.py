@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 
 from .errors import Cancelled
 
@@ -30,3 +31,14 @@ class CancelToken:
         """Raise ``Cancelled`` if the token (or a parent) was cancelled."""
         if self.cancelled:
             raise Cancelled(f"{what} cancelled")
+
+    def wait(self, timeout_s: float) -> bool:
+        """Sleep up to ``timeout_s`` (wall s), waking early when cancelled; True if cancelled.
+        For loops that pace themselves (e.g. a setpoint stream)."""
+        deadline = time.monotonic() + max(0.0, timeout_s)
+        while not self.cancelled:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return False
+            self._event.wait(min(left, 0.05) if self._parents else left)
+        return True

@@ -119,8 +119,12 @@ class VehicleLink(ParamsMixin, MissionsMixin):
         old, self._cancel_all = self._cancel_all, CancelToken()
         old.cancel(reason)
 
-    def _token(self, cancel: CancelToken | None) -> CancelToken:
-        return CancelToken(cancel, self._cancel_all)
+    def cancel_token(self, parent: CancelToken | None = None) -> CancelToken:
+        """A token cancelled by ``cancel()``, by ``parent`` or by this view's ``cancel_all()``:
+        for the caller's own long loops (a flight, an offboard setpoint stream)."""
+        return CancelToken(parent, self._cancel_all)
+
+    _token = cancel_token
 
     # ------------------------------------------------------------------ waiting
     def vehicle_now(self) -> float:
