@@ -437,7 +437,9 @@ def test_asyncio_face_awaits_commands_states_and_cancels(pair):
         value = await alink.param_get("P_B")
         v.item_delay_s = 0.1
         task = asyncio.create_task(alink.upload(items(30)))
-        await asyncio.sleep(0.5)
+        while 0 not in v.transfers:                    # the upload is under way
+            await asyncio.sleep(0.02)
+        await asyncio.sleep(0.2)
         task.cancel()
         with pytest.raises(asyncio.CancelledError):
             await task
