@@ -478,3 +478,19 @@ def test_a_mission_flight_stops_on_cancel_all(pair):
     assert v.armed                         # it was still flying when cancelled
     assert time.monotonic() - t0 < 6.0
     canceller.join(5)
+
+
+def test_a_slow_listener_delays_no_reply(pair):
+    _, link = pair
+    heard: list[str] = []
+
+    def slow(msg):
+        heard.append(threading.current_thread().name)
+        time.sleep(0.5)                     # far slower than the telemetry comes in
+
+    link.add_listener(slow)
+    time.sleep(1.0)                         # let a backlog build up
+    t0 = time.monotonic()
+    assert link.command(M.MAV_CMD_NAV_LAND, retries=0, timeout_s=1.5) == M.MAV_RESULT_ACCEPTED
+    assert time.monotonic() - t0 < 1.5
+    assert heard and "gcs-rx" not in heard
