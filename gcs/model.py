@@ -14,7 +14,7 @@ commands, ...) make the mission of raw ``Items`` segments, sent as they are.
 Conventions
 -----------
 * Local frame: NED metres relative to home (x north, y east, z down; altitude up = -z),
-  converted from WGS84 with ``vehicle_sim.geo`` (pymap3d tangent plane at home).
+  converted from WGS84 with ``flightplan.geodesy`` (pymap3d tangent plane at home).
 * Home = (latitude deg, longitude deg, altitude m AMSL).  Point altitudes (``alt_m``,
   ``up_m``) are metres above home, as the items' GLOBAL_RELATIVE_ALT frame.
 * Speeds m/s (``v_cr_mps`` horizontal, climb / sink vertical), times s, angles deg in the
