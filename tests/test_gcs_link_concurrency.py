@@ -19,8 +19,8 @@ from vehicle_harness import free_udp_port
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
+from flightplan.mission import MissionItem  # noqa: E402
 from gcs.client import VehicleLink  # noqa: E402
-from vehicle_sim.mission import MissionItem  # noqa: E402
 
 M = mavutil.mavlink
 REAL32, INT32 = M.MAV_PARAM_TYPE_REAL32, M.MAV_PARAM_TYPE_INT32
