@@ -39,6 +39,7 @@ import numpy as np
 from flightplan import mission as vm
 from flightplan import trajectory as tj
 from flightplan.mission import NavigatorSettings
+from flightplan.physics import GRAVITY_MPS2
 
 from .model import (
     Arc,
@@ -53,7 +54,7 @@ from .model import (
 
 __all__ = ["G_MPS2", "Limits", "Finding", "SegmentCheck", "Report", "check", "ramp_peak_slope"]
 
-G_MPS2 = 9.81
+G_MPS2 = GRAVITY_MPS2          # the same g the vehicle flies with
 _SAMPLE_HZ = 20.0
 _TOL_DEG = 0.05
 _TOL_MPS = 1e-6

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from flightplan.mission import legs_preview, validate_mission
+from flightplan.physics import GRAVITY_MPS2
 from gcs import formats
 from gcs.feasibility import Limits, check, ramp_peak_slope
 from gcs.model import Circle, Line, Mission, MissionSettings, Offset, Takeoff
@@ -33,7 +34,7 @@ def circle_mission(radius: float, v: float, **settings) -> Mission:
 def test_too_tight_circle_is_refused_with_the_number():
     rep = check(circle_mission(3.0, 8.0))
     assert not rep.ok
-    want = math.degrees(math.atan(8.0**2 / 3.0 / 9.81))
+    want = math.degrees(math.atan(8.0**2 / 3.0 / GRAVITY_MPS2))
     assert f"{want:.1f}" == "65.3"
     assert any(e.startswith("segment 2 (circle r=3 m at 8 m/s): needs 65.3° tilt, limit 30°")
                for e in rep.errors), rep.errors
@@ -58,7 +59,7 @@ def test_ramp_acceleration_against_a_lower_tilt_limit():
     assert ramp_peak_slope("x2") == pytest.approx(2.0)
     rep = check(m, Limits(alpha_max_deg=5.0))
     assert not rep.ok
-    need = math.degrees(math.atan(a / 9.81))
+    need = math.degrees(math.atan(a / GRAVITY_MPS2))
     assert any(e.startswith("segment 1 (line): ramp 'cos' peak acceleration 1.31 m/s²")
                and f"needs {need:.1f}° tilt, limit 5°" in e for e in rep.errors), rep.errors
     assert check(m).totals["max_tilt_deg"] == pytest.approx(need, abs=0.05)

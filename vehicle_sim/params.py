@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-GRAVITY_MPS2 = 9.80665
+from flightplan.physics import GRAVITY_MPS2  # noqa: F401  (one g for both sides)
 
 CONTROLLER_MODES = ("paper", "feedforward")
 SENSING_MODES = ("ideal", "full", "shadow")
