@@ -164,6 +164,7 @@ def _plan_for(lat, lon):
 
 
 @pytest.mark.timeout(120)
+@pytest.mark.loopback
 def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
     with vehicle_process("--home", f"{LAT},{LON},{ALT}", speed=10.0) as (proc, ports):
         gcs = Gcs(ports[0])

@@ -148,6 +148,7 @@ def test_plots_in_the_style_of_figs_5_to_12(json_report):
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.loopback
 def test_unusable_plot_dir_is_a_clear_error():
     out = subprocess.run([*CLI, "reproduce", "--plots", "/proc/forbidden/x"],
                          capture_output=True, text=True, timeout=240)
