@@ -5,13 +5,18 @@
     gcs download -o OUT
     gcs param list | get NAME | set NAME VALUE
     gcs command arm | disarm | takeoff [ALT] | land | rtl | hold | mode NAME
-    gcs fly IN [--offboard] [--keep-home] [--tlog PATH] [--summary-json PATH] [--report DIR]
+    gcs fly IN [--offboard] [--keep-home] [--takeover] [--on-cancel hold|rtl|land|none]
+            [--tlog PATH] [--summary-json PATH] [--report DIR]
     gcs report TLOG -o DIR [--plan FILE]
 
 Every command that talks to a vehicle takes --connect URL (pymavlink syntax, default
 udpin:0.0.0.0:14550) and --sysid N. Exit codes: 0 success, 1 a flight that did not complete or
-an infeasible plan with --check, 2 bad input (file, arguments), 3 no vehicle or a refused
+an infeasible plan with --check, or a flight interrupted by Ctrl-C, 2 bad input (file,
+arguments), 3 no vehicle, a busy UDP port, an armed vehicle without --takeover, or a refused
 command.
+
+Ctrl-C during `gcs fly` puts the vehicle in HOLD (--on-cancel: hold, rtl, land or none) and
+still writes the summary, with completed false and the reason.
 
 A TOML plan is defined in metres from its home: `gcs fly` and `gcs upload` place it at the
 vehicle's home (HOME_POSITION) when that is elsewhere, and say so; --keep-home flies it where
@@ -23,16 +28,30 @@ positions (exit 1, as an infeasible plan).
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import math
 import os
+import socket
 import sys
 import time
 from pathlib import Path
 
-from .client import DEFAULT_URL, CommandError, LinkError, MissionError, ParamError, VehicleLink
+from .client import (
+    DEFAULT_URL,
+    PX4_MODES,
+    CommandError,
+    LinkError,
+    MissionError,
+    ParamError,
+    VehicleLink,
+)
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE = 0, 1, 2, 3
+M_LANDED_ON_GROUND = 1          # MAV_LANDED_STATE_ON_GROUND
+
+
+ON_CANCEL = ("hold", "rtl", "land", "none")     # gcs.flight.ON_CANCEL
 
 
 class InputError(Exception):
@@ -111,7 +130,41 @@ def cmd_plan(args) -> int:
     return EXIT_OK
 
 
+def udp_listen_port(url: str) -> tuple[str, int] | None:
+    """(host, port) a pymavlink URL listens on (``udpin:`` / ``udp:``), else None."""
+    kind, _, rest = url.partition(":")
+    if kind not in ("udpin", "udp") or ":" not in rest:
+        return None
+    host, _, port = rest.rpartition(":")
+    try:
+        return host, int(port)
+    except ValueError:
+        return None
+
+
+def check_port_free(url: str) -> None:
+    """LinkError if another program already listens on ``url``'s UDP port.  pymavlink binds
+    udpin with SO_REUSEADDR, so a second ground station would share the port silently and the
+    two would split the vehicle's datagrams: a probe bound without it fails instead."""
+    where = udp_listen_port(url)
+    if where is None:
+        return
+    host, port = where
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        probe.bind((host, port))
+    except OSError as exc:
+        if exc.errno in (errno.EADDRINUSE, errno.EACCES):
+            raise LinkError(f"UDP port {port} ({url}) is already in use by another program "
+                            "(another gcs, MAVProxy or QGroundControl?): stop it or use "
+                            "another --connect port") from None
+        raise LinkError(f"cannot listen on {url}: {exc.strerror or exc}") from None
+    finally:
+        probe.close()
+
+
 def _link(args, tlog: str | None = None) -> VehicleLink:
+    check_port_free(args.connect)
     link = VehicleLink(args.connect, target_sysid=args.sysid, tlog=tlog)
     try:
         link.connect(args.timeout)
@@ -167,7 +220,7 @@ def cmd_upload(args) -> int:
         mission = placement.mission
 
         for note in apply_params(link, mission.vehicle_params()):
-            print(f"note: {note}")
+            print(note if note.startswith("param ") else f"note: {note}")
         items = mission.to_items()
         link.upload(items, 0, progress=None)
         fence, rally = mission.fence_items(), mission.rally_items()
@@ -212,6 +265,13 @@ def cmd_download(args) -> int:
 
 
 def cmd_param(args) -> int:
+    value = None
+    if args.action == "set":
+        if not args.name or args.value is None:
+            raise InputError("param set: NAME and VALUE are needed")
+        value = _number(args.value, "param set: VALUE")
+    elif args.action == "get" and not args.name:
+        raise InputError("param get: NAME is missing")
     with _link(args) as link:
         if args.action == "list":
             params = link.param_list()
@@ -219,34 +279,50 @@ def cmd_param(args) -> int:
                 print(f"{name:<17} {value:g}" if isinstance(value, float) else
                       f"{name:<17} {value}")
         elif args.action == "get":
-            if not args.name:
-                raise InputError("param get: NAME is missing")
             value, _ = link.param_get(args.name)
             print(f"{args.name} = {value:g}" if isinstance(value, float) else
                   f"{args.name} = {value}")
         else:
-            if not args.name or args.value is None:
-                raise InputError("param set: NAME and VALUE are needed")
-            try:
-                value = float(args.value)
-            except ValueError:
-                raise InputError(f"param set: VALUE must be a number (got {args.value!r})") \
-                    from None
+            assert value is not None
             got = link.param_set(args.name, value)
             print(f"{args.name} = {got:g}" if isinstance(got, float) else f"{args.name} = {got}")
     return EXIT_OK
 
 
+def _number(text: str, what: str) -> float:
+    """A finite number from the command line, else InputError naming ``what``."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(f"{what} must be a number (got {text!r})") from None
+    if not math.isfinite(value):
+        raise InputError(f"{what} must be a finite number (got {text!r})")
+    return value
+
+
 def cmd_command(args) -> int:
+    a = args.action
+    alt = None
+    if a == "takeoff" and args.arg is not None:
+        alt = _number(args.arg, "command takeoff: ALT (m above home)")
+        if alt <= 0.0:
+            raise InputError(f"command takeoff: ALT must be above home, > 0 m (got {args.arg})")
+    elif a == "mode":
+        if not args.arg:
+            raise InputError("command mode: NAME is missing (e.g. HOLD, MISSION, OFFBOARD)")
+        if args.arg.upper() not in PX4_MODES:
+            raise InputError(f"command mode: unknown mode {args.arg!r}; one of "
+                             f"{', '.join(sorted(PX4_MODES))}")
+    elif args.arg is not None:
+        raise InputError(f"command {a}: takes no argument (got {args.arg!r})")
     with _link(args) as link:
-        a = args.action
         if a == "arm":
             link.arm(force=args.force)
         elif a == "disarm":
             link.disarm(force=args.force)
         elif a == "takeoff":
             link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
-            link.takeoff(float(args.arg) if args.arg else None)
+            link.takeoff(alt)
         elif a == "land":
             link.land()
         elif a == "rtl":
@@ -254,8 +330,6 @@ def cmd_command(args) -> int:
         elif a == "hold":
             link.hold()
         elif a == "mode":
-            if not args.arg:
-                raise InputError("command mode: NAME is missing (e.g. HOLD, MISSION, OFFBOARD)")
             link.set_mode(args.arg)
         print(f"{a}: accepted")
     return EXIT_OK
@@ -302,12 +376,20 @@ def cmd_fly(args) -> int:
     print(f"flying {args.input} ({mission.name}) in {mode} mode; log {tlog}")
     progress = _ProgressPrinter()
     with _link(args, tlog=tlog) as link:
+        in_air = _armed_state(link)
+        if in_air and not args.takeover:
+            print(f"gcs fly: refused: the vehicle is already armed ({in_air}); --takeover "
+                  "flies the plan from where it is", file=sys.stderr)
+            return EXIT_VEHICLE
         placement = _place(link, mission, args.keep_home, "fly")
         if placement is None:
             return EXIT_FAILED
         mission = placement.mission
-        start = _start_position(link)
-        traj = mission.trajectory(start_pos_ned=start, on_ground=True)
+        takeover = bool(in_air)
+        if takeover:
+            print(f"note: --takeover: taking over the armed vehicle ({in_air})")
+        start = _start_position(link, in_air=takeover)
+        traj = mission.trajectory(start_pos_ned=start, on_ground=not takeover)
         for msg_id, rate in ((115, 10.0), (83, 10.0)):        # ground truth, attitude target
             try:
                 link.request_message_interval(msg_id, rate)
@@ -315,19 +397,27 @@ def cmd_fly(args) -> int:
                 print(f"note: {exc}")
         if args.offboard:
             result = fly_offboard(link, traj, progress=progress,
-                                  home_local_ned=placement.vehicle_home_local_ned)
+                                  home_local_ned=placement.vehicle_home_local_ned,
+                                  takeover=takeover, on_cancel=args.on_cancel)
         else:
             result = fly_mission(link, mission.to_items(), traj.duration_s,
                                  fence=mission.fence_items(),
                                  rally=mission.rally_items(),
-                                 params=mission.vehicle_params(), progress=progress)
+                                 params=mission.vehicle_params(), progress=progress,
+                                 takeover=takeover, on_cancel=args.on_cancel)
         if progress.tty:
             print()
+        if result.cancelled:
+            print(f"gcs fly: {result.reason}", file=sys.stderr)
     for n in result.notes:
-        print(f"note: {n}")
+        print(n if n.startswith("param ") else f"note: {n}")
     summary = _summarize(tlog, mission, mode, result, start,
-                         home=(placement.vehicle_home, placement.vehicle_home_local_ned))
+                         home=(placement.vehicle_home, placement.vehicle_home_local_ned),
+                         on_ground=not takeover)
     summary.update(placement.summary())
+    summary["cancelled"] = result.cancelled                 # added fields only
+    summary["on_cancel"] = args.on_cancel
+    summary["takeover"] = takeover
     verdict = "COMPLETED" if summary["completed"] else "NOT COMPLETED"
     print(f"\n{verdict}: {result.reason}")
     _print_summary(summary)
@@ -341,34 +431,48 @@ def cmd_fly(args) -> int:
 
         home = (placement.vehicle_home, placement.vehicle_home_local_ned)
         paths = write_report(FlightLog.read(tlog, home=home), summary, args.report,
-                             plan=_plan(mission, start))
+                             plan=_plan(mission, start, on_ground=not takeover))
         print(f"report: {len(paths)} files in {args.report}/ (summary.md and plots)")
     return EXIT_OK if summary["completed"] else EXIT_FAILED
 
 
-def _start_position(link: VehicleLink) -> tuple[float, float, float]:
-    """Where the vehicle stands (NED m from home, on the ground): plans start there, as the
-    vehicle's own navigator starts a mission from where it is. LOCAL_POSITION_NED is in the
-    vehicle's local frame, whose origin is not home once home has moved."""
+def _armed_state(link: VehicleLink) -> str | None:
+    """None for a disarmed vehicle, else how it is ("in the air, mode HOLD, 20 m above home")."""
+    s = link.state
+    if not s.armed:
+        return None
+    where = "on the ground" if s.landed_state == M_LANDED_ON_GROUND else "in the air"
+    alt = f", {s.rel_alt_m:.0f} m above home" if math.isfinite(s.rel_alt_m) else ""
+    return f"{where}, mode {s.mode}{alt}"
+
+
+def _start_position(link: VehicleLink, in_air: bool = False) -> tuple[float, float, float]:
+    """Where the vehicle stands (NED m from home, on the ground; where it is with
+    ``in_air``): plans start there, as the vehicle's own navigator starts a mission from where
+    it is. LOCAL_POSITION_NED is in the vehicle's local frame, whose origin is not home once
+    home has moved."""
     link.wait_until(lambda s: math.isfinite(s.local_ned[0]), wall_s=10.0,
                     what="LOCAL_POSITION_NED")
-    hn, he, _ = link.state.home_local_ned
+    hn, he, hd = link.state.home_local_ned
     n, e = link.state.local_ned[0] - hn, link.state.local_ned[1] - he
+    if in_air:
+        return (round(n, 2), round(e, 2), round(link.state.local_ned[2] - hd, 2))
     if math.hypot(n, e) < 1.0:
         n, e = 0.0, 0.0                      # at home: plan from home exactly
     return (round(n, 2), round(e, 2), 0.0)
 
 
-def _plan(mission, start=(0.0, 0.0, 0.0)):
-    return mission.planned_path(start_pos_ned=start, on_ground=True)
+def _plan(mission, start=(0.0, 0.0, 0.0), on_ground: bool = True):
+    return mission.planned_path(start_pos_ned=start, on_ground=on_ground)
 
 
-def _summarize(tlog: str, mission, mode: str, result, start, home=None) -> dict:
+def _summarize(tlog: str, mission, mode: str, result, start, home=None,
+               on_ground: bool = True) -> dict:
     from .flightlog import FlightLog
     from .metrics import summarize
 
     log = FlightLog.read(tlog, home=home)       # the home the plan was placed at
-    summary = summarize(log, _plan(mission, start), mode=mode)
+    summary = summarize(log, _plan(mission, start, on_ground), mode=mode)
     summary["completed"] = bool(result.completed and summary.get("completed", True))
     summary["reason"] = result.reason
     summary["tlog"] = tlog
@@ -382,7 +486,13 @@ def _fmt(stat: dict | None, key: str) -> str:
 
 
 def _print_summary(summary: dict) -> None:
-    print(f"duration {summary.get('duration_s') or math.nan:.1f} s, mode {summary['mode']}")
+    d = summary.get("duration_s")
+    dur = "duration n/a (the vehicle never armed)" if d is None else f"duration {d:.1f} s"
+    if summary.get("ended_armed"):
+        dur += " (to the log's end: it ended before the vehicle disarmed)"
+    print(f"{dur}, mode {summary['mode']}")
+    if summary.get("truncated"):
+        print("log truncated: cut mid-record")
     rows = []
     for name, key in (("tracking error (m)", "tracking_error_m"),
                       ("path deviation (m)", "path_deviation_m"),
@@ -412,7 +522,18 @@ def cmd_report(args) -> int:
 
     if not os.path.exists(args.tlog):
         raise InputError(f"{args.tlog}: no such file")
-    log = FlightLog.read(args.tlog)
+    try:
+        log = FlightLog.read(args.tlog)
+    except OSError as exc:
+        raise InputError(f"{args.tlog}: cannot read: {exc.strerror or exc}") from None
+    size = os.path.getsize(args.tlog)
+    if size == 0:
+        raise InputError(f"{args.tlog}: empty file, not a telemetry log (.tlog)")
+    if log.time_range() is None:
+        what = (f"no MAVLink frames in its {size} bytes" if log.n_known == 0 else
+                f"no telemetry from the vehicle (system id {log.sysid}) in its "
+                f"{log.n_known} MAVLink messages")
+        raise InputError(f"{args.tlog}: not a telemetry log (.tlog) of a flight: {what}")
     plan = None
     mode = "mission"
     if args.plan:
@@ -486,6 +607,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/flight-*.tlog)")
     sp.add_argument("--summary-json", metavar="PATH", help="write the flight summary as JSON")
     sp.add_argument("--report", metavar="DIR", help="write plots and summary.md to DIR")
+    sp.add_argument("--takeover", action="store_true",
+                    help="fly even if the vehicle is armed already (flying): the plan starts "
+                    "where it is")
+    sp.add_argument("--on-cancel", choices=ON_CANCEL, default="hold",
+                    help="what the vehicle does when the flight is interrupted (Ctrl-C): "
+                    "hold (default, PX4 HOLD/AUTO.LOITER), rtl, land, or none (left as it is)")
     keep_home_arg(sp)
     vehicle_args(sp)
     sp.set_defaults(fn=cmd_fly)

@@ -44,16 +44,69 @@ class FlightResult:
     t_end_vehicle_s: float = math.nan
     offboard_t0_vehicle_s: float | None = None
     notes: list[str] = field(default_factory=list)
+    cancelled: bool = False              # interrupted (Ctrl-C); ``reason`` says what was done
+
+
+#: what ``gcs fly`` does with a vehicle in the air when the flight is interrupted (Ctrl-C)
+ON_CANCEL = ("hold", "rtl", "land", "none")
+
+
+def cancel_flight(link: VehicleLink, on_cancel: str = "hold", wall_s: float = 5.0) -> str:
+    """Leave an interrupted flight's vehicle in a safe, stated mode: HOLD (PX4 AUTO.LOITER),
+    RTL, LAND, or as it is (``none``).  Returns what was done, for the flight's reason; never
+    raises for a vehicle that refuses or is gone (it says so instead)."""
+    if on_cancel not in ON_CANCEL:
+        raise ValueError(f"on_cancel: one of {', '.join(ON_CANCEL)} (got {on_cancel!r})")
+    s = link.state
+    if not s.armed:
+        return "the vehicle is disarmed"
+    if on_cancel == "none":
+        return f"the vehicle was left as it was (armed, {s.mode}; --on-cancel none)"
+    want = {"hold": "HOLD", "rtl": "RTL", "land": "LAND"}[on_cancel]
+    try:
+        {"hold": link.hold, "rtl": link.rtl, "land": link.land}[on_cancel]()
+        link.wait_until(lambda st: st.mode == want, wall_s=wall_s,
+                        what=f"the vehicle to switch to {want}")
+    except (CommandError, LinkError) as exc:
+        return f"could not put the vehicle in {want} ({exc}); it is in {link.state.mode}"
+    return f"the vehicle was put in {want}" + (" (armed, in the air)" if link.state.armed
+                                               and link.state.landed_state != 1 else "")
+
+
+def _cancelled(link: VehicleLink, mode: str, on_cancel: str, t0: float | None,
+               notes: list[str]) -> FlightResult:
+    """The result of a flight interrupted by Ctrl-C, after ``cancel_flight``; a second Ctrl-C
+    meanwhile is ignored so the vehicle is not left mid-command."""
+    import signal
+    import threading
+
+    old = None
+    if threading.current_thread() is threading.main_thread():
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        what = cancel_flight(link, on_cancel)
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGINT, old)
+    return FlightResult(False, mode, f"interrupted (Ctrl-C): {what}",
+                        math.nan if t0 is None else t0, link.vehicle_now(),
+                        t0 if mode == "offboard" else None, notes, cancelled=True)
 
 
 def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
-    """Set the vehicle params the plan needs; a PX4-like vehicle without them is told so."""
+    """Set the vehicle params the plan needs; returns one note per param: what it was set to
+    (and from what), or why it was not (a PX4-like vehicle without it flies its own)."""
     notes = []
     for name, value in params.items():
         try:
-            link.param_set(name, value)
+            old, ptype = link.param_get(name)
+            got = link.param_set(name, value, param_type=ptype)
         except ParamError as exc:
             notes.append(f"{name} not set ({exc}); the vehicle flies its own setting")
+            continue
+        same = math.isclose(float(old), float(got), rel_tol=1e-6, abs_tol=1e-6)
+        notes.append(f"param {name} = {got:g}" + (" (unchanged)" if same else
+                                                  f" (was {old:g})"))
     return notes
 
 
@@ -189,19 +242,36 @@ def _ready(link: VehicleLink, timeout_s: float) -> None:
 def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
                 fence: list[MissionItem] | None = None, rally: list[MissionItem] | None = None,
                 params: dict | None = None, progress: Progress | None = None,
-                ready_timeout_s: float = 60.0) -> FlightResult:
-    """Upload, arm, fly the mission on the vehicle, land, disarm."""
-    notes = apply_params(link, params or {})
+                ready_timeout_s: float = 60.0, takeover: bool = False,
+                on_cancel: str = "hold") -> FlightResult:
+    """Upload, arm, fly the mission on the vehicle, land, disarm.  ``takeover``: the vehicle
+    may be armed already (flying): it is switched to the mission where it is.  Ctrl-C
+    (KeyboardInterrupt) puts it in ``on_cancel`` (``cancel_flight``) and returns a result
+    with ``cancelled``."""
+    notes: list[str] = []
+    t0: float | None = None
+    try:
+        return _fly_mission(link, items, planned_s, fence, rally, params, progress,
+                            ready_timeout_s, takeover, notes)
+    except KeyboardInterrupt:
+        return _cancelled(link, "mission", on_cancel, t0, notes)
+
+
+def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_timeout_s,
+                 takeover, notes) -> FlightResult:
+    notes += apply_params(link, params or {})
     link.upload(items, 0)
     if fence:
         link.upload(fence, M.MAV_MISSION_TYPE_FENCE)
     if rally:
         link.upload(rally, M.MAV_MISSION_TYPE_RALLY)
-    _ready(link, ready_timeout_s)
+    if not (takeover and link.state.armed):
+        _ready(link, ready_timeout_s)
     link.state.reached.clear()
     link.set_current(0)
     link.set_mode("MISSION")
-    link.arm()
+    if not link.state.armed:
+        link.arm()
     # the state of the previous mission (COMPLETE, disarmed) must not end this one at once
     link.wait_until(lambda s: s.armed and s.mission_state != 5, wall_s=10.0,
                     what="the vehicle to arm and start the mission")
@@ -233,19 +303,25 @@ def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
 def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None = None,
                  progress: Progress | None = None, rate_hz: float = 50.0,
                  ready_timeout_s: float = 60.0,
-                 home_local_ned: tuple[float, float, float] | None = None) -> FlightResult:
+                 home_local_ned: tuple[float, float, float] | None = None,
+                 takeover: bool = False, on_cancel: str = "hold") -> FlightResult:
     """Stream the trajectory (NED from home; home at ``home_local_ned`` in the vehicle's
     local frame, default as HOME_POSITION says now) from the ground, then land (or hold if it
-    ends in the air)."""
+    ends in the air).  ``takeover``: the vehicle may be armed already (the trajectory then
+    starts where it is).  Ctrl-C (KeyboardInterrupt) puts it in ``on_cancel``
+    (``cancel_flight``) while the setpoints still flow, and returns a result with
+    ``cancelled``."""
     notes = apply_params(link, params or {})
-    _ready(link, ready_timeout_s)
+    if not (takeover and link.state.armed):
+        _ready(link, ready_timeout_s)
     link.wait_until(lambda s: link.clock_known, wall_s=5.0, what="the vehicle's clock rate")
     streamer = OffboardStreamer(link, trajectory, rate_hz, home_local_ned)
     streamer.start()
     try:
         link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream")
         link.set_mode("OFFBOARD")
-        link.arm()
+        if not link.state.armed:
+            link.arm()
         link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm")
         streamer.begin()
         t0 = streamer.t0_vehicle
@@ -274,6 +350,9 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
         link.wait_until(lambda s: not s.armed, vehicle_s=120.0, what="landing and disarm")
         return FlightResult(True, "offboard", "trajectory flown, landed and disarmed", t0,
                             link.vehicle_now(), t0, notes)
+    except KeyboardInterrupt:
+        # the stream keeps flowing until the vehicle is in its new mode: no offboard loss
+        return _cancelled(link, "offboard", on_cancel, streamer.t0_vehicle, notes)
     except (CommandError, MissionError, LinkError) as exc:
         t_end = link.vehicle_now()
         return FlightResult(False, "offboard", str(exc), streamer.t0_vehicle or math.nan,

@@ -20,7 +20,8 @@ Conventions
 * A stream that is absent gives empty arrays of the right trailing shape, never ``None``.
 
 A log cut short mid-record (a crash) is read up to its last complete record and flagged with
-``truncated``; corrupt frames are skipped and counted.  Reading never raises on bad content.
+``truncated``; one that ends with the vehicle still armed says so with ``ended_armed``; corrupt
+frames are skipped and counted.  Reading never raises on bad content.
 """
 
 from __future__ import annotations
@@ -303,6 +304,14 @@ class FlightLog:
     truncated: bool = False
     n_records: int = 0
     n_bad: int = 0
+    n_known: int = 0          # records decoded as messages of the common dialect
+
+    @property
+    def ended_armed(self) -> bool:
+        """True if the vehicle armed and the log ends before its next disarm (a crash, a lost
+        link, a recording cut off): ``truncated`` only tells of a file cut mid-record."""
+        iv = self.armed_intervals()
+        return bool(iv) and iv[-1][1] is None
 
     # ------------------------------------------------------------------ convenience
     @property
@@ -507,6 +516,7 @@ class _Builder:
             log.n_records += 1
             if isinstance(msg, mavlink.MAVLink_unknown):
                 continue
+            log.n_known += 1
             try:
                 if msg.get_srcSystem() == self.sysid:
                     self._vehicle(msg, t_log)

@@ -393,7 +393,8 @@ def summarize(
     {mean, max} (deg), ``estimation_error_m`` {rms} (m), ``segments`` (per planned segment:
     ``index``, ``type``, ``samples``, ``duration_s`` and the same figures; null without a
     plan), ``tlog`` (path), ``truth`` ("ground_truth" / "estimate" / null), ``truncated``,
-    ``samples`` (samples the figures are taken over)."""
+    ``samples`` (samples the figures are taken over), ``ended_armed`` (the log ends before the
+    vehicle disarmed; ``duration_s`` then runs to the log's end)."""
     ev = evaluation if evaluation is not None else evaluate(log, plan, mode)
     if completed is None:
         completed = default_completed(log, mode, plan)
@@ -407,6 +408,8 @@ def summarize(
         "truth": ev.truth,
         "truncated": bool(log.truncated),
         "samples": int(np.count_nonzero(ev.valid)),
+        # added: the log ends with the vehicle still armed (duration_s then runs to the end)
+        "ended_armed": log.ended_armed,
     }
     if plan is not None:
         dt = np.diff(ev.t_s, append=ev.t_s[-1]) if ev.t_s.size else np.zeros(0)

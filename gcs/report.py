@@ -330,6 +330,13 @@ def _g(d: dict | None, key: str, digits: int = 3) -> str:
     return _f(None if d is None else d.get(key), digits)
 
 
+def _truncated(s: dict) -> str:
+    """"no", or "yes" with how: cut mid-record, and/or ended before the vehicle disarmed."""
+    why = [w for w, on in (("cut mid-record", s.get("truncated")),
+                           ("ended before the vehicle disarmed", s.get("ended_armed"))) if on]
+    return f"yes: {'; '.join(why)}" if why else "no"
+
+
 def summary_markdown(summary: dict) -> str:
     """The summary (``gcs.metrics.summarize``) as Markdown: facts, overall figures and one
     row per planned segment.  Missing figures are "n/a"."""
@@ -340,10 +347,12 @@ def summary_markdown(summary: dict) -> str:
     lines += [
         f"| mode | {_f(s.get('mode'))} |",
         f"| completed | {_f(s.get('completed'))} |",
-        f"| duration (s, first arming to disarm) | {_f(s.get('duration_s'), 1)} |",
+        (f"| duration (s, first arming to the log's end: it ended before the vehicle "
+         f"disarmed) | {_f(s.get('duration_s'), 1)} |" if s.get("ended_armed") else
+         f"| duration (s, first arming to disarm) | {_f(s.get('duration_s'), 1)} |"),
         f"| position source | {_f(s.get('truth'))} |",
         f"| samples evaluated (armed, airborne) | {_f(s.get('samples'))} |",
-        f"| log truncated | {_f(s.get('truncated'))} |",
+        f"| log truncated | {_truncated(s)} |",
         "",
         "## Overall",
         "",
