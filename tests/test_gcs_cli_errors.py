@@ -1,0 +1,239 @@
+"""What a new user hit in the ground station (issue 8): bad values are exit 2 with one line, a
+busy UDP port or an armed vehicle is refused (exit 3), `gcs report` of something that is not a
+flight log exits 2, a log that never disarms says so, `gcs upload` names every param it sets."""
+
+import json
+import os
+import random
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from vehicle_harness import Gcs, free_udp_port, vehicle_process
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+GCS = [sys.executable, "-m", "gcs.cli"]
+M = mavutil.mavlink
+
+
+def run_gcs(*args, timeout=120):
+    return subprocess.run([*GCS, *args], capture_output=True, text=True, timeout=timeout,
+                          cwd=ROOT)
+
+
+def one_line_error(out, code, needle):
+    assert out.returncode == code, (out.returncode, out.stdout, out.stderr)
+    assert "Traceback" not in out.stderr
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, out.stderr
+    assert needle in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["command", "takeoff", "abc"], "'abc'"),
+    (["command", "takeoff", "-5"], "-5"),
+    (["command", "takeoff", "0"], "> 0 m"),
+    (["command", "takeoff", "nan"], "finite"),
+    (["command", "mode", "HOVERING"], "unknown mode 'HOVERING'"),
+    (["param", "set", "MPC_XY_CRUISE", "fast"], "'fast'"),
+    (["command", "arm", "now"], "takes no argument"),
+])
+def test_bad_command_values_are_exit_2_with_one_line(args, needle):
+    # a port nobody sends to: the values must be refused before any vehicle is looked for
+    out = run_gcs(*args, "--connect", f"udpin:127.0.0.1:{free_udp_port()}", "--timeout", "1")
+    one_line_error(out, 2, needle)
+
+
+def test_report_of_an_empty_file_is_exit_2(tmp_path):
+    empty = tmp_path / "empty.tlog"
+    empty.write_bytes(b"")
+    out = run_gcs("report", str(empty), "-o", str(tmp_path / "rep"))
+    one_line_error(out, 2, "empty.tlog: empty file")
+    assert not list((tmp_path / "rep").glob("*.png"))
+
+
+def test_report_of_random_bytes_is_exit_2(tmp_path):
+    junk = tmp_path / "junk.tlog"
+    junk.write_bytes(random.Random(8).randbytes(20000))
+    out = run_gcs("report", str(junk), "-o", str(tmp_path / "rep"))
+    one_line_error(out, 2, "junk.tlog: not a telemetry log")
+
+
+def _frame(mav, t_us: int, msg) -> bytes:
+    return t_us.to_bytes(8, "big") + msg.pack(mav)
+
+
+def _armed_log(path: Path, disarm: bool) -> None:
+    """A synthetic log: 1 Hz heartbeats and 10 Hz positions over 20 s, armed from t = 2 s,
+    disarmed at t = 12 s if ``disarm``."""
+    mav = M.MAVLink(None, srcSystem=1, srcComponent=1)
+    out = b""
+    t0_us = 1_700_000_000_000_000
+    for k in range(200):
+        t = k * 0.1
+        t_us = t0_us + int(t * 1e6)
+        out += _frame(mav, t_us, M.MAVLink_local_position_ned_message(
+            int(t * 1000), 0.0, 0.0, -5.0, 0.0, 0.0, 0.0))
+        if k % 10 == 0:
+            armed = t >= 2.0 and (not disarm or t < 12.0)
+            base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (M.MAV_MODE_FLAG_SAFETY_ARMED
+                                                          if armed else 0)
+            out += _frame(mav, t_us, M.MAVLink_heartbeat_message(
+                M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_PX4, base, (4 << 16) | (3 << 24),
+                M.MAV_STATE_ACTIVE, 3))
+    path.write_bytes(out)
+
+
+def test_a_log_that_never_disarms_says_so(tmp_path):
+    log = tmp_path / "armed.tlog"
+    _armed_log(log, disarm=False)
+    out = run_gcs("report", str(log), "-o", str(tmp_path / "rep"))
+    assert out.returncode == 0, out.stderr
+    assert "ended before the vehicle disarmed" in out.stdout, out.stdout
+    md = (tmp_path / "rep" / "summary.md").read_text()
+    assert "ended before the vehicle disarmed" in md
+    assert "| log truncated | no |" not in md
+    # the duration runs from the arming (t = 2 s) to the log's end (t = 19.9 s)
+    row = next(ln for ln in md.splitlines() if ln.startswith("| duration"))
+    assert abs(float(row.split("|")[2]) - 17.9) < 0.15, row
+
+
+def test_a_log_that_disarms_is_not_called_cut_short(tmp_path):
+    log = tmp_path / "landed.tlog"
+    _armed_log(log, disarm=True)
+    out = run_gcs("report", str(log), "-o", str(tmp_path / "rep"))
+    assert out.returncode == 0, out.stderr
+    md = (tmp_path / "rep" / "summary.md").read_text()
+    assert "| log truncated | no |" in md and "ended before" not in md
+    row = next(ln for ln in md.splitlines() if ln.startswith("| duration"))
+    assert abs(float(row.split("|")[2]) - 10.0) < 0.15, row
+
+
+def test_a_busy_udp_port_is_refused_naming_it(tmp_path):
+    port = free_udp_port()
+    # another ground station holds the port (pymavlink's udpin, which sets SO_REUSEADDR)
+    holder = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=254)
+    try:
+        out = run_gcs("param", "list", "--connect", f"udpin:127.0.0.1:{port}",
+                      "--timeout", "2")
+        one_line_error(out, 3, f"UDP port {port}")
+        assert "already in use" in out.stderr
+    finally:
+        holder.close()
+
+
+def test_a_busy_port_is_refused_even_with_a_vehicle_on_it(tmp_path):
+    """Two `gcs` on one port would split the vehicle's datagrams: the second is refused."""
+    with vehicle_process(speed=10.0, seed=5) as (_, ports):
+        holder = mavutil.mavlink_connection(f"udpin:127.0.0.1:{ports[0]}", source_system=254)
+        try:
+            out = run_gcs("fly", "missions/line_100m.toml", "--connect",
+                          f"udpin:127.0.0.1:{ports[0]}", "--tlog", str(tmp_path / "f.tlog"))
+            one_line_error(out, 3, f"UDP port {ports[0]}")
+        finally:
+            holder.close()
+
+
+@pytest.fixture(scope="module")
+def vehicle2():
+    """A vehicle sending to two ports: the gcs under test on the first, the test's own
+    pymavlink ground station on the second."""
+    with vehicle_process(speed=10.0, ports=2, seed=6) as (proc, ports):
+        yield proc, ports
+
+
+def test_upload_names_every_param_it_sets(vehicle2, tmp_path):
+    _, ports = vehicle2
+    url = f"udpin:127.0.0.1:{ports[0]}"
+    out = run_gcs("upload", "missions/fixed_wing_schedule.toml", "--connect", url)
+    assert out.returncode == 0, out.stdout + out.stderr
+    from gcs.formats import load
+
+    params = load(str(ROOT / "missions" / "fixed_wing_schedule.toml")).vehicle_params()
+    assert params, "the mission sets no vehicle params: pick one that does"
+    for name in params:
+        assert f"param {name} = " in out.stdout, out.stdout
+
+
+def _wait_armed_in_air(gcs: Gcs, min_alt_m: float, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    armed = alt = None
+    while time.monotonic() < deadline:
+        gcs.heartbeat()
+        hb = gcs.wait("HEARTBEAT", 1.0, cond=lambda m: m.get_srcSystem() == 1)
+        pos = gcs.wait("GLOBAL_POSITION_INT", 1.0)
+        if hb is not None:
+            armed = bool(hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+        if pos is not None:
+            alt = pos.relative_alt / 1000.0
+        if armed and alt is not None and alt > min_alt_m:
+            return
+    raise AssertionError(f"the vehicle did not take off (armed {armed}, alt {alt})")
+
+
+def test_fly_refuses_an_armed_vehicle_without_takeover(vehicle2, tmp_path):
+    _, ports = vehicle2
+    gcs = Gcs(ports[1])
+    try:
+        gcs.heartbeat()
+        assert gcs.wait("HOME_POSITION", 20.0) is not None or gcs.wait("HEARTBEAT", 5.0)
+        deadline = time.monotonic() + 60.0
+        ack = None
+        while time.monotonic() < deadline:         # wait for pre-arm, then arm and take off
+            gcs.heartbeat()
+            ack = gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+            if ack is not None and ack.result == M.MAV_RESULT_ACCEPTED:
+                break
+            time.sleep(0.5)
+        assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED, ack
+        ack = gcs.command(M.MAV_CMD_NAV_TAKEOFF, float("nan"), 0, 0, float("nan"),
+                          float("nan"), float("nan"), float("nan"))
+        assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED, ack
+        _wait_armed_in_air(gcs, 1.5)   # PX4 default MIS_TAKEOFF_ALT 2.5 m
+        summary = tmp_path / "s.json"
+        out = run_gcs("fly", "missions/line_100m.toml", "--connect",
+                      f"udpin:127.0.0.1:{ports[0]}", "--tlog", str(tmp_path / "f.tlog"),
+                      "--summary-json", str(summary))
+        assert out.returncode == 3, out.stdout + out.stderr
+        assert "already armed" in out.stderr and "--takeover" in out.stderr, out.stderr
+        assert "in the air" in out.stderr
+        assert "uploaded" not in out.stdout and not summary.exists()
+        # nothing was uploaded: the vehicle still flies what it was told
+        gcs.heartbeat()
+        hb = gcs.wait("HEARTBEAT", 5.0, cond=lambda m: m.get_srcSystem() == 1)
+        assert hb is not None and hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
+    finally:
+        gcs.command(M.MAV_CMD_NAV_LAND, 0, 0, 0, float("nan"), float("nan"), float("nan"),
+                    float("nan"))
+        gcs.close()
+
+
+def test_json_summary_of_a_report_keeps_its_fields(tmp_path):
+    """Added fields only: the report's summary still has every documented key."""
+    from gcs.flightlog import FlightLog
+    from gcs.metrics import summarize
+
+    log = tmp_path / "armed.tlog"
+    _armed_log(log, disarm=False)
+    s = summarize(FlightLog.read(log))
+    for key in ("completed", "mode", "duration_s", "tracking_error_m", "path_deviation_m",
+                "heading_error_deg", "estimation_error_m", "segments", "tlog", "truth",
+                "truncated", "samples"):
+        assert key in s
+    assert s["ended_armed"] is True and s["truncated"] is False
+    json.dumps(s)
+
+
+def test_port_probe_does_not_hold_the_port():
+    from gcs.cli import check_port_free
+
+    port = free_udp_port()
+    check_port_free(f"udpin:127.0.0.1:{port}")
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", port))                   # free again after the probe
