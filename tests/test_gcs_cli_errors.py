@@ -208,6 +208,13 @@ def test_fly_refuses_an_armed_vehicle_without_takeover(vehicle2, tmp_path):
         gcs.heartbeat()
         hb = gcs.wait("HEARTBEAT", 5.0, cond=lambda m: m.get_srcSystem() == 1)
         assert hb is not None and hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
+        # told --takeover, it flies the plan from where the vehicle is, and lands
+        out = run_gcs("fly", "missions/line_100m.toml", "--takeover", "--connect",
+                      f"udpin:127.0.0.1:{ports[0]}", "--tlog", str(tmp_path / "t.tlog"),
+                      "--summary-json", str(summary))
+        assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+        s = json.loads(summary.read_text())
+        assert s["completed"] is True and s["takeover"] is True
     finally:
         gcs.command(M.MAV_CMD_NAV_LAND, 0, 0, 0, float("nan"), float("nan"), float("nan"),
                     float("nan"))
