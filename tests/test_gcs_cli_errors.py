@@ -128,6 +128,7 @@ def test_a_busy_udp_port_is_refused_naming_it(tmp_path):
         holder.close()
 
 
+@pytest.mark.loopback
 def test_a_busy_port_is_refused_even_with_a_vehicle_on_it(tmp_path):
     """Two `gcs` on one port would split the vehicle's datagrams: the second is refused."""
     with vehicle_process(speed=10.0, seed=5) as (_, ports):
