@@ -8,7 +8,8 @@ import pytest
 
 # modules whose every test flies or talks over loopback
 LOOPBACK_MODULES = {
-    "test_gcs_cancel", "test_gcs_client", "test_gcs_fly", "test_gcs_fly_offboard", "test_gcs_link_concurrency",
+    "test_gcs_cancel", "test_gcs_client", "test_gcs_fly", "test_gcs_fly_offboard",
+    "test_gcs_link_concurrency",
     "test_mavproxy", "test_mavsdk", "test_vehicle_camera", "test_vehicle_commands",
     "test_vehicle_failsafes", "test_vehicle_flight", "test_vehicle_mavlink",
     "test_vehicle_offboard_frames", "test_vehicle_transitions",

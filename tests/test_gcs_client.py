@@ -226,4 +226,7 @@ def test_params_the_vehicle_lacks_are_skipped_and_named(pair):
     fake, link, _ = pair
     notes = apply_params(link, {"TRJ_RAMP": 2, "TRJ_T_ALTER": 6.0})
     assert fake.params["TRJ_RAMP"] == (2, M.MAV_PARAM_TYPE_INT32)
-    assert len(notes) == 1 and notes[0].startswith("TRJ_T_ALTER not set")
+    # every param set is named (issue 8: "gcs upload names every param it sets"), and the
+    # one the vehicle lacks is skipped and named
+    assert notes[0] == "param TRJ_RAMP = 2 (was 5)"
+    assert len(notes) == 2 and notes[1].startswith("TRJ_T_ALTER not set")

@@ -140,19 +140,6 @@ DLAT = 1.0 / 111_250.0
 DLON = DLAT / math.cos(math.radians(LAT))
 
 
-def _upload(gcs, items):
-    """items: (frame, cmd, p1..p4, lat, lon, alt); returns the MISSION_ACK type."""
-    gcs.mav.mission_count_send(1, 1, len(items), 0)
-    while True:
-        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
-        assert m is not None, "upload stalled"
-        if m.get_type() == "MISSION_ACK":
-            return m.type
-        fr, cmd, p1, p2, p3, p4, lat, lon, alt = items[m.seq]
-        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4,
-                                      int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 0)
-
-
 def _plan_for(lat, lon):
     rel = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
     dlon = DLAT / math.cos(math.radians(lat))
@@ -174,7 +161,7 @@ def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
                             & M.MAV_SYS_STATUS_PREARM_CHECK) is not None
             texts: list[str] = []
             # PX4 stores the upload (ACCEPTED) and says why it cannot be flown
-            assert _upload(gcs, _plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
+            assert gcs.upload(_plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
             st = gcs.wait("STATUSTEXT", 10, cond=lambda m: "First waypoint" in m.text)
             assert st is not None and st.severity == M.MAV_SEVERITY_CRITICAL
             assert gcs.wait("STATUSTEXT", 10, cond=lambda m: "below home" in m.text) is not None
@@ -188,7 +175,7 @@ def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
             hb = gcs.wait("HEARTBEAT", 5, cond=lambda m: m.get_srcSystem() == 1)
             assert (hb.custom_mode >> 24) & 0xFF != 4, "switched to Mission mode"
             # a plan for this home but 32 km below it: refused too, for that reason alone
-            assert _upload(gcs, _plan_for(LAT, LON)) == M.MAV_MISSION_ACCEPTED
+            assert gcs.upload(_plan_for(LAT, LON)) == M.MAV_MISSION_ACCEPTED
             ack = gcs.command(M.MAV_CMD_MISSION_START, 0, 3)   # (not a retransmission)
             assert ack.result == M.MAV_RESULT_DENIED
             texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
@@ -200,17 +187,17 @@ def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
             # a feasible plan is taken: Mission mode accepted, arming in it too
             good = _plan_for(LAT, LON)
             good[2] = good[2][:8] + (10.0,)
-            assert _upload(gcs, good) == M.MAV_MISSION_ACCEPTED
+            assert gcs.upload(good) == M.MAV_MISSION_ACCEPTED
             ack = gcs.command(M.MAV_CMD_DO_SET_MODE, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4, 4,
                               1)   # (p4, unused: not taken for a retransmission)
             assert ack.result == M.MAV_RESULT_ACCEPTED
             # in Mission mode (disarmed) an infeasible upload makes arming fail, with the reason
-            assert _upload(gcs, _plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
+            assert gcs.upload(_plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
             ack = gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
             assert ack.result == M.MAV_RESULT_DENIED
             texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
             assert any("First waypoint too far away" in t for t in texts), texts
-            assert _upload(gcs, good) == M.MAV_MISSION_ACCEPTED
+            assert gcs.upload(good) == M.MAV_MISSION_ACCEPTED
             assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, 1).result \
                 == M.MAV_RESULT_ACCEPTED          # (p2 1: not taken for a retransmission)
             assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 5000)

@@ -29,19 +29,6 @@ def _geo(n: float, e: float) -> tuple[float, float]:
     return lat, lon
 
 
-def _upload(gcs, items) -> int:
-    gcs.mav.mission_count_send(1, 1, len(items), 0)
-    while True:
-        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
-        assert m is not None, "upload stalled"
-        if m.get_type() == "MISSION_ACK":
-            return m.type
-        fr, cmd, p1, p2, p3, p4, x, y, z = items[m.seq]
-        if fr != MIS:
-            x, y = int(round(x * 1e7)), int(round(y * 1e7))
-        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4, x, y, z, 0)
-
-
 def _pitch_deg(q) -> float:
     w, x, y, z = q
     return math.degrees(math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x)))))
@@ -67,7 +54,7 @@ def test_distance_triggered_survey_leg_and_gimbal_pitch():
                             & M.MAV_SYS_STATUS_PREARM_CHECK) is not None
             g0 = gcs.wait("GIMBAL_DEVICE_ATTITUDE_STATUS", 10)
             assert g0 is not None and abs(_pitch_deg(g0.q)) < 0.5
-            assert _upload(gcs, items) == M.MAV_MISSION_ACCEPTED
+            assert gcs.upload(items) == M.MAV_MISSION_ACCEPTED
             assert gcs.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_ACCEPTED
             assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
             images, triggers, positions, gimbal = [], [], [], []

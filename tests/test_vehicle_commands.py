@@ -67,19 +67,6 @@ def set_param(gcs: Gcs, name: str, value: float) -> None:
     assert gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == name) is not None
 
 
-def upload(gcs: Gcs, items) -> int:
-    """items: (frame, command, p1..p4, lat, lon, alt); the MISSION_ACK type."""
-    gcs.mav.mission_count_send(1, 1, len(items), 0)
-    while True:
-        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
-        assert m is not None, "upload stalled"
-        if m.get_type() == "MISSION_ACK":
-            return m.type
-        fr, cmd, p1, p2, p3, p4, lat, lon, alt = items[m.seq]
-        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4,
-                                      int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 0)
-
-
 # ------------------------------------------------------------------ pure decoding
 def test_command_int_frames_decode_or_refuse():
     d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (-1, 1, 0, NAN),
@@ -140,7 +127,7 @@ def test_refused_mode_is_accepted_once_the_cause_is_gone(vehicle):
     assert ack.result == M.MAV_RESULT_TEMPORARILY_REJECTED
     lat, lon = home.latitude / 1e7, home.longitude / 1e7
     rel = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
-    assert upload(gcs, [(rel, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, NAN, lat, lon, 5.0),
+    assert gcs.upload([(rel, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, NAN, lat, lon, 5.0),
                         (rel, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, NAN, lat + 1e-4, lon, 5.0)]) == 0
     ack = command(gcs, M.MAV_CMD_DO_SET_MODE, 1, 4, 4)
     assert ack.result == M.MAV_RESULT_ACCEPTED

@@ -37,16 +37,10 @@ def take_off(gcs, alt_m, reached_mm):
 
 
 def upload(gcs, items):
-    gcs.mav.mission_count_send(1, 1, len(items), 0)
-    while True:
-        m = gcs.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
-        assert m is not None, "upload stalled"
-        if m.get_type() == "MISSION_ACK":
-            return m.type
-        fr, cmd, p1, p2, p3, p4, n, e, alt = items[m.seq]
-        x = int(round((LAT + n * DLAT) * 1e7)) if fr != M.MAV_FRAME_MISSION else 0
-        y = int(round((LON + e * DLON) * 1e7)) if fr != M.MAV_FRAME_MISSION else 0
-        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4, x, y, alt, 0)
+    """items: (frame, command, p1..p4, north m, east m, alt) around home; the MISSION_ACK."""
+    return gcs.upload([(fr, cmd, p1, p2, p3, p4, LAT + n * DLAT, LON + e * DLON, alt)
+                       if fr != M.MAV_FRAME_MISSION else (fr, cmd, p1, p2, p3, p4, 0, 0, alt)
+                       for fr, cmd, p1, p2, p3, p4, n, e, alt in items])
 
 
 def fly_until_disarmed(gcs, timeout_s, on_msg=None):

@@ -16,6 +16,8 @@ from contextlib import contextmanager
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
+from flightplan.wire import encode_mission_xy  # noqa: E402
+
 
 def free_udp_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
@@ -91,6 +93,21 @@ class Gcs:
         self.backlog = []
         return self.wait("COMMAND_ACK", timeout_s, cond=lambda m: m.command == command,
                          keep=self.backlog)
+
+    def upload(self, items, mission_type: int = 0) -> int:
+        """Upload ``items`` as MISSION_ITEM_INTs, answering the vehicle's requests; each item is
+        (frame, command, p1..p4, x, y, z) with x/y in degrees (plain numbers in
+        MAV_FRAME_MISSION, metres in LOCAL_NED). Returns the MISSION_ACK type."""
+        self.mav.mission_count_send(1, 1, len(items), mission_type)
+        while True:
+            m = self.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
+            assert m is not None, "upload stalled"
+            if m.get_type() == "MISSION_ACK":
+                return m.type
+            fr, cmd, p1, p2, p3, p4, x, y, z = items[m.seq]
+            xi, yi = encode_mission_xy(fr, x, y)
+            self.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4, xi, yi,
+                                           z, mission_type)
 
     def close(self) -> None:
         self.conn.close()
