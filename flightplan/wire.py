@@ -35,6 +35,12 @@ MAV_PARAM_TYPE: dict[str, int] = {
 _TYPE_FROM_MAV: dict[int, str] = {v: k for k, v in MAV_PARAM_TYPE.items()}
 
 
+# Mission protocol timeouts (MAVLink devguide, services/mission), the same on both sides: the
+# time to wait for a reply, for the next item request, and how often a step is retried.
+MISSION_DEFAULT_TIMEOUT_S = 1.5
+MISSION_ITEM_TIMEOUT_S = 0.25
+MISSION_MAX_RETRIES = 5
+
 def mission_xy_scale(frame: int) -> float:
     """The factor MISSION_ITEM_INT x/y carry for ``frame`` (MAV_FRAME): 1e4 LOCAL_NED (m),
     1 MISSION (plain param5/param6, as PX4), else 1e7 (degrees)."""

@@ -24,7 +24,15 @@ from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan import px4  # noqa: E402
 from flightplan.mission import MissionItem, validate_mission  # noqa: E402
-from flightplan.wire import decode_mission_xy, decode_value, encode_mission_xy, encode_value  # noqa: E402,E501
+from flightplan.wire import (  # noqa: E402
+    MISSION_DEFAULT_TIMEOUT_S,
+    MISSION_ITEM_TIMEOUT_S,
+    MISSION_MAX_RETRIES,
+    decode_mission_xy,
+    decode_value,
+    encode_mission_xy,
+    encode_value,
+)
 
 from .commander import Commander, CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from .mavlink_commands import (  # noqa: E402
@@ -78,9 +86,9 @@ DEFAULT_RATES_HZ = {
 STREAM_IDS = {name: getattr(M, f"MAVLINK_MSG_ID_{name}") for name in DEFAULT_RATES_HZ}
 STREAM_NAMES = {v: k for k, v in STREAM_IDS.items()}
 MISSION_TYPES = (M.MAV_MISSION_TYPE_MISSION, M.MAV_MISSION_TYPE_FENCE, M.MAV_MISSION_TYPE_RALLY)
-ITEM_TIMEOUT_S = 0.25          # MAVLink mission protocol: per-item timeout
-DEFAULT_TIMEOUT_S = 1.5
-MAX_RETRIES = 5
+ITEM_TIMEOUT_S = MISSION_ITEM_TIMEOUT_S          # MAVLink mission protocol (flightplan.wire)
+DEFAULT_TIMEOUT_S = MISSION_DEFAULT_TIMEOUT_S
+MAX_RETRIES = MISSION_MAX_RETRIES
 MAX_MISSION_ITEMS = 2000
 
 

@@ -8,6 +8,11 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from flightplan.px4 import PX4_MODES  # noqa: E402
+from flightplan.wire import (  # noqa: E402
+    MISSION_DEFAULT_TIMEOUT_S,
+    MISSION_ITEM_TIMEOUT_S,
+    MISSION_MAX_RETRIES,
+)
 
 M = mavutil.mavlink
 DEFAULT_URL = "udpin:0.0.0.0:14550"
@@ -19,10 +24,10 @@ MISSION_RESULT_NAMES = {getattr(M, n): n[len("MAV_MISSION_"):] for n in dir(M)
                         and isinstance(getattr(M, n), int) and not n.endswith("ENUM_END")}
 MISSION_MSGS = ("MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK", "MISSION_COUNT",
                 "MISSION_ITEM_INT", "MISSION_ITEM")
-# mission protocol timeouts (MAVLink devguide, services/mission)
-DEFAULT_TIMEOUT_S = 1.5
-ITEM_TIMEOUT_S = 0.25
-MAX_RETRIES = 5
+# mission protocol timeouts (MAVLink devguide, services/mission; flightplan.wire)
+DEFAULT_TIMEOUT_S = MISSION_DEFAULT_TIMEOUT_S
+ITEM_TIMEOUT_S = MISSION_ITEM_TIMEOUT_S
+MAX_RETRIES = MISSION_MAX_RETRIES
 #: the vehicle is taken as silent when its heartbeats stop for this long (wall s)
 HEARTBEAT_LOST_S = 3.0
 
