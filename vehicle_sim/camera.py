@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .payload import command_params
+
 MAV_CMD_DO_DIGICAM_CONTROL = 203
 MAV_CMD_DO_SET_CAM_TRIGG_DIST = 206
 MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL = 214
@@ -60,15 +62,6 @@ class Shot:
     q: tuple[float, float, float, float]
 
 
-def _num(v: float) -> float | None:
-    """The value as a float, None if it is not a finite number."""
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return None
-    return f if math.isfinite(f) else None
-
-
 class Camera:
     """Camera state: what triggers are armed, the image counter, the last pose sample."""
 
@@ -90,7 +83,7 @@ class Camera:
     def command(self, cmd: int, params: tuple[float, ...], t_s: float) -> bool:
         """Apply a camera command (``params`` = param1..param7) at time ``t_s`` (s).
         Returns False if ``cmd`` is not a camera command."""
-        p = [_num(v) for v in (tuple(params) + (None,) * 7)[:7]]
+        p = command_params(params)
         if cmd == MAV_CMD_DO_SET_CAM_TRIGG_DIST or cmd == MAV_CMD_OBLIQUE_SURVEY:
             d = p[0]
             if d is not None and d >= 0.0:

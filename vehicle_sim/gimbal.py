@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .estimation import euler_to_quat
+from .payload import command_params
 
 MAV_CMD_DO_MOUNT_CONFIGURE = 204
 MAV_CMD_DO_MOUNT_CONTROL = 205
@@ -44,14 +45,6 @@ SLEW_RATE_RADPS = math.radians(90.0)
 #: pitch and roll limits (rad); yaw turns freely
 PITCH_LIMIT_RAD = math.radians(90.0)
 ROLL_LIMIT_RAD = math.radians(45.0)
-
-
-def _num(v: float) -> float | None:
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return None
-    return f if math.isfinite(f) else None
 
 
 def _wrap(a: float) -> float:
@@ -77,7 +70,7 @@ class Gimbal:
     def command(self, cmd: int, params: tuple[float, ...], t_s: float) -> bool:
         """Apply a gimbal command (``params`` = param1..param7) at time ``t_s`` (s).
         Returns False if ``cmd`` is not a gimbal command."""
-        p = [_num(v) for v in (tuple(params) + (None,) * 7)[:7]]
+        p = command_params(params)
         if cmd == MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW:
             flags = int(p[4]) if p[4] is not None else 0
             if flags & (_FLAG_RETRACT | _FLAG_NEUTRAL):
