@@ -1,7 +1,8 @@
 """The simulated camera: a pure state machine fed by time and the vehicle's pose.
 
-It knows no MAVLink: ``command`` takes a camera command's number and its seven params (as a
-mission item or a COMMAND_LONG carries them), ``update`` takes the vehicle's estimated
+It sends no MAVLink (its command numbers come from pymavlink's definitions): ``command``
+takes a camera command's number and its seven params (as a mission item or a COMMAND_LONG
+carries them), ``update`` takes the vehicle's estimated
 position (NED m relative to home) and attitude quaternion (w, x, y, z; NED -> body FRD) at
 the end of each simulation block and returns the shots taken since the previous call.  The
 vehicle process converts each ``Shot`` to CAMERA_TRIGGER and CAMERA_IMAGE_CAPTURED.
@@ -29,18 +30,19 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from .payload import command_params
 
-MAV_CMD_DO_DIGICAM_CONTROL = 203
-MAV_CMD_DO_SET_CAM_TRIGG_DIST = 206
-MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL = 214
-MAV_CMD_OBLIQUE_SURVEY = 260
-MAV_CMD_IMAGE_START_CAPTURE = 2000
-MAV_CMD_IMAGE_STOP_CAPTURE = 2001
-MAV_CMD_DO_TRIGGER_CONTROL = 2003
-MAV_CMD_VIDEO_START_CAPTURE = 2500
-MAV_CMD_VIDEO_STOP_CAPTURE = 2501
+MAV_CMD_DO_DIGICAM_CONTROL = mavlink.MAV_CMD_DO_DIGICAM_CONTROL
+MAV_CMD_DO_SET_CAM_TRIGG_DIST = mavlink.MAV_CMD_DO_SET_CAM_TRIGG_DIST
+MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL = mavlink.MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL
+MAV_CMD_OBLIQUE_SURVEY = mavlink.MAV_CMD_OBLIQUE_SURVEY
+MAV_CMD_IMAGE_START_CAPTURE = mavlink.MAV_CMD_IMAGE_START_CAPTURE
+MAV_CMD_IMAGE_STOP_CAPTURE = mavlink.MAV_CMD_IMAGE_STOP_CAPTURE
+MAV_CMD_DO_TRIGGER_CONTROL = mavlink.MAV_CMD_DO_TRIGGER_CONTROL
+MAV_CMD_VIDEO_START_CAPTURE = mavlink.MAV_CMD_VIDEO_START_CAPTURE
+MAV_CMD_VIDEO_STOP_CAPTURE = mavlink.MAV_CMD_VIDEO_STOP_CAPTURE
 
 CAMERA_COMMANDS = frozenset({
     MAV_CMD_DO_DIGICAM_CONTROL, MAV_CMD_DO_SET_CAM_TRIGG_DIST, MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL,
