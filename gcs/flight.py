@@ -268,7 +268,7 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
         link.upload(rally, M.MAV_MISSION_TYPE_RALLY)
     if not (takeover and link.state.armed):
         _ready(link, ready_timeout_s)
-    link.state.reached.clear()
+    link.clear_reached()
     link.set_current(0)
     link.set_mode("MISSION")
     if not link.state.armed:

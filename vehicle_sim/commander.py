@@ -106,17 +106,14 @@ class VehicleStatus:
 
 @dataclass
 class OffboardSetpoint:
-    """One offboard setpoint (NED m, m/s, m/s^2, rad, rad/s); None = not commanded.
-
-    ``body_velocity`` marks ``vel`` as forward/right/down in the body frame.
-    """
+    """One offboard setpoint (NED m, m/s, m/s^2, rad, rad/s); None = not commanded. Body-frame
+    setpoints arrive already rotated to NED (``offboard_frames``)."""
 
     pos: np.ndarray | None = None
     vel: np.ndarray | None = None
     acc: np.ndarray | None = None
     yaw: float | None = None
     yaw_rate: float | None = None
-    body_velocity: bool = False
     t_s: float = 0.0
     attitude: tuple[float, float, float, float] | None = None   # roll, pitch, yaw, thrust 0..1
     wall_s: float = 0.0          # wall clock (monotonic s) when it arrived
@@ -242,9 +239,6 @@ class _OffboardSource(_Source):
             pos = vel = acc = None
             if sp is not None:
                 pos, vel, acc = sp.pos, sp.vel, sp.acc
-                if vel is not None and sp.body_velocity:
-                    c, s = math.cos(status.yaw_rad), math.sin(status.yaw_rad)
-                    vel = np.array([c * vel[0] - s * vel[1], s * vel[0] + c * vel[1], vel[2]])
                 if sp.yaw is not None:
                     self.yaw = sp.yaw
                 elif sp.yaw_rate is not None:

@@ -10,33 +10,12 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 from .constants import MODE_NAMES, M
 
 NAN3 = (math.nan, math.nan, math.nan)
 MAX_TEXTS = 200
-
-
-class ReachedSeqs(frozenset):
-    """The mission seqs the vehicle reported reached (MISSION_ITEM_REACHED), frozen.
-
-    ``clear()`` asks the link to forget them from the next snapshot on (this snapshot stays as
-    it is); the link also forgets them by itself when a new mission is accepted.
-    """
-
-    _on_clear: Callable[[], None] | None = None
-
-    def __new__(cls, seqs: Iterable[int] = (),
-                on_clear: Callable[[], None] | None = None) -> ReachedSeqs:
-        obj = super().__new__(cls, seqs)
-        obj._on_clear = on_clear
-        return obj
-
-    def clear(self) -> None:  # noqa: D102 - see the class docstring
-        if self._on_clear is not None:
-            self._on_clear()
 
 
 @dataclass(frozen=True)
@@ -73,7 +52,7 @@ class VehicleState:
     mission_seq: int = -1
     mission_total: int = 0
     mission_state: int = 0
-    reached: frozenset[int] = field(default_factory=ReachedSeqs)
+    reached: frozenset[int] = frozenset()
     home: tuple[float, float, float] | None = None
     # home in the vehicle's local NED frame (HOME_POSITION x/y/z, m): the local origin stays
     # where the vehicle started while home moves (re-set at arming, DO_SET_HOME), as in PX4
@@ -101,13 +80,13 @@ class StateModel:
     def __init__(self, sysid: int) -> None:
         self.sysid = sysid
         self._lock = threading.Lock()
-        self.snapshot = VehicleState(sysid=sysid, reached=ReachedSeqs((), self.forget_reached))
+        self.snapshot = VehicleState(sysid=sysid)
         self._clock_ref: tuple[float, float] | None = None
 
     def _publish(self, changes: dict) -> None:
         s = self.snapshot
         if "reached" in changes:
-            changes["reached"] = ReachedSeqs(changes["reached"], self.forget_reached)
+            changes["reached"] = frozenset(changes["reached"])
         self.snapshot = replace(s, seq=s.seq + 1, **changes)
 
     def forget_reached(self) -> None:
