@@ -96,7 +96,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from . import trajectory as tj
 from .angles import wrap_angle
 from .geodesy import geodetic_to_ned
-from .nav_params import NAV_PARAMS
+from .settings import NavigatorSettings
 
 __all__ = [
     "MAV_FRAME_GLOBAL",
@@ -341,27 +341,6 @@ class MissionEvent(NamedTuple):
     kind: str
     seq: int
     t_s: float
-
-
-#: defaults of the navigation params (``flightplan.nav_params``) by navigator-settings key
-_NAV_DEFAULTS: dict[str, float] = {p.nav_key: p.default for p in NAV_PARAMS if p.nav_key}
-
-
-class NavigatorSettings(NamedTuple):
-    """Navigator settings: speeds m/s (``v_cr_mps`` horizontal cruise), ramp name and ramp
-    time ``t_alter_s`` (s), altitudes m above home, acceptance radius m, corner / circle
-    lateral acceleration limit m/s^2. Defaults: the navigation params' defaults."""
-
-    v_cr_mps: float = _NAV_DEFAULTS["v_cr_mps"]
-    climb_rate_mps: float = _NAV_DEFAULTS["climb_rate_mps"]
-    sink_rate_mps: float = _NAV_DEFAULTS["sink_rate_mps"]
-    land_speed_mps: float = _NAV_DEFAULTS["land_speed_mps"]
-    ramp: str = tj.RAMP_TYPES[_NAV_DEFAULTS["ramp"]]
-    t_alter_s: float = _NAV_DEFAULTS["t_alter_s"]
-    takeoff_alt_m: float = _NAV_DEFAULTS["takeoff_alt_m"]
-    rtl_return_alt_m: float = _NAV_DEFAULTS["rtl_return_alt_m"]
-    acceptance_radius_m: float = _NAV_DEFAULTS["acceptance_radius_m"]
-    corner_lat_acc_mps2: float = 2.5
 
 
 # --------------------------------------------------------------------------------------
