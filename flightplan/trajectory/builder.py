@@ -36,7 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .angles import wrap_angle
+from ..angles import wrap_angle
 
 __all__ = [
     "RAMP_TYPES",
@@ -45,6 +45,7 @@ __all__ = [
     "get_ramp",
     "SpeedProfile",
     "DesiredState",
+    "Segment",
     "Line",
     "Arc",
     "Circle",
