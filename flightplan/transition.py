@@ -21,8 +21,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import checks
 from . import trajectory as tj
 from .angles import wrap_angle
+from .trajectory.state import sample_times
 
 REST_SPEED_MPS = 0.05       # below this speed (and REST_ACC_MPS2) the state counts as rest
 REST_ACC_MPS2 = 0.05
@@ -74,13 +76,13 @@ class Brake(tj.Segment):
     def __init__(self, start_ned: Sequence[float], vel_ned: Sequence[float],
                  acc_ned: Sequence[float], duration_s: float, ramp: str | tj.Ramp = "cos",
                  yaw_rad: float = 0.0, yaw_rate_radps: float = 0.0) -> None:
-        self.start_position_ned = tj._check_vec("start_ned", start_ned, 3)
-        self.v0 = tj._check_vec("vel_ned", vel_ned, 3)
-        self.a0 = tj._check_vec("acc_ned", acc_ned, 3)
-        self.duration_s = tj._check_nonneg("duration_s", duration_s)
+        self.start_position_ned = checks.vector("start_ned", start_ned, 3)
+        self.v0 = checks.vector("vel_ned", vel_ned, 3)
+        self.a0 = checks.vector("acc_ned", acc_ned, 3)
+        self.duration_s = checks.non_negative("duration_s", duration_s)
         self.ramp = _brake_shape(ramp)
-        self.start_yaw_rad = float(wrap_angle(tj._check_finite("yaw_rad", yaw_rad)))
-        self.yaw_rate0 = tj._check_finite("yaw_rate_radps", yaw_rate_radps)
+        self.start_yaw_rad = float(wrap_angle(checks.finite("yaw_rad", yaw_rad)))
+        self.yaw_rate0 = checks.finite("yaw_rate_radps", yaw_rate_radps)
         end = self._eval(np.array([1.0]))
         self.end_position_ned = end[0][0].copy()
         self.end_yaw_rad = float(end[3][0])
@@ -108,7 +110,7 @@ class Brake(tj.Segment):
     def sample(self, t_local: np.ndarray) -> tj.DesiredState:
         """Desired state at segment-local times ``t_local`` (s); at rest at the end point
         from ``duration_s`` on, at the start state before 0."""
-        t = tj._times(t_local)
+        t = sample_times(t_local)
         T = self.duration_s
         s = np.clip(t / T, 0.0, 1.0) if T > 0 else np.ones_like(t)
         pos, vel, acc, yaw, rate = self._eval(s)
@@ -140,8 +142,8 @@ def plan_brake(pos_ned: Sequence[float], vel_ned: Sequence[float], acc_ned: Sequ
     acceleration of the configured ramp (``brake_limits``; no less than |a0| if the state
     already accelerates harder) and the acceleration a0 dies away within the ramp's jerk.
     """
-    v0 = tj._check_vec("vel_ned", vel_ned, 3)
-    a0 = tj._check_vec("acc_ned", acc_ned, 3)
+    v0 = checks.vector("vel_ned", vel_ned, 3)
+    a0 = checks.vector("acc_ned", acc_ned, 3)
     speed, acc = float(np.linalg.norm(v0)), float(np.linalg.norm(a0))
     if speed < REST_SPEED_MPS and acc < REST_ACC_MPS2:
         return None
@@ -178,7 +180,7 @@ def blend_line(brake: Brake, end_ned: Sequence[float], v_cr_mps: float, climb_ra
     to come to rest at the end with the ramp. None otherwise (then brake, and start anew).
     The velocity then changes at most by speed * ``BLEND_MAX_SIN`` across the path."""
     p0, v0 = brake.start_position_ned, brake.v0
-    end = tj._check_vec("end_ned", end_ned, 3)
+    end = checks.vector("end_ned", end_ned, 3)
     d = end - p0
     length, speed = float(np.linalg.norm(d)), float(np.linalg.norm(v0))
     if length <= 0.0 or speed <= 0.0 or float(np.linalg.norm(brake.a0)) > BLEND_MAX_ACC_MPS2:
