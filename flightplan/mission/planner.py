@@ -93,10 +93,10 @@ from typing import NamedTuple
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from . import trajectory as tj
-from .angles import wrap_angle
-from .geodesy import geodetic_to_ned
-from .settings import NavigatorSettings
+from .. import trajectory as tj
+from ..angles import wrap_angle
+from ..geodesy import geodetic_to_ned
+from ..settings import NavigatorSettings
 
 __all__ = [
     "MAV_FRAME_GLOBAL",
