@@ -17,14 +17,8 @@ from typing import Any
 import numpy as np
 
 from flightplan import trajectory as tj
-from flightplan.mission import (
-    MissionEvent,
-    MissionItem,
-    NavigatorSettings,
-    _Planner,
-    _Step,
-    validate_mission,
-)
+from flightplan.mission import MissionEvent, MissionItem, NavigatorSettings, validate_mission
+from flightplan.mission.planner import _Planner, _Step
 from flightplan.speed_change import change_trajectory_speed
 
 __all__ = ["MissionNavigator"]

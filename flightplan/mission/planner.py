@@ -87,8 +87,6 @@ import copy
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from enum import IntEnum
-from typing import NamedTuple
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
@@ -97,157 +95,34 @@ from .. import trajectory as tj
 from ..angles import wrap_angle
 from ..geodesy import geodetic_to_ned
 from ..settings import NavigatorSettings
-
-__all__ = [
-    "MAV_FRAME_GLOBAL",
-    "MAV_FRAME_LOCAL_NED",
-    "MAV_FRAME_MISSION",
-    "MAV_FRAME_GLOBAL_RELATIVE_ALT",
-    "MAV_FRAME_GLOBAL_INT",
-    "MAV_FRAME_GLOBAL_RELATIVE_ALT_INT",
-    "MAV_CMD_NAV_WAYPOINT",
-    "MAV_CMD_NAV_LOITER_UNLIM",
-    "MAV_CMD_NAV_LOITER_TURNS",
-    "MAV_CMD_NAV_LOITER_TIME",
-    "MAV_CMD_NAV_RETURN_TO_LAUNCH",
-    "MAV_CMD_NAV_LAND",
-    "MAV_CMD_NAV_TAKEOFF",
-    "MAV_CMD_NAV_ARC_WAYPOINT",
-    "MAV_CMD_NAV_DELAY",
-    "MAV_CMD_CONDITION_YAW",
-    "MAV_CMD_DO_JUMP",
-    "MAV_CMD_DO_CHANGE_SPEED",
-    "MAV_CMD_DO_SET_ROI_LOCATION",
-    "MAV_CMD_DO_SET_ROI_NONE",
-    "MAV_CMD_DO_SET_ROI",
-    "MAV_CMD_NAV_LOITER_TO_ALT",
-    "MAV_CMD_CONDITION_GATE",
-    "PAYLOAD_COMMANDS",
-    "SUPPORTED_COMMANDS",
-    "SUPPORTED_FRAMES",
-    "NAV_COMMANDS",
-    "DO_JUMP_FOREVER_CAP",
-    "LAND_BELOW_GROUND_M",
-    "ROI_CENTRE_TOLERANCE_M",
-    "MissionResult",
-    "MissionIssue",
-    "MissionItem",
-    "MissionEvent",
-    "NavigatorSettings",
-    "validate_mission",
-    "legs_preview",
-]
-
-# MAV_FRAME
-MAV_FRAME_GLOBAL: int = mavlink.MAV_FRAME_GLOBAL
-MAV_FRAME_LOCAL_NED: int = mavlink.MAV_FRAME_LOCAL_NED
-MAV_FRAME_MISSION: int = mavlink.MAV_FRAME_MISSION
-MAV_FRAME_GLOBAL_RELATIVE_ALT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
-MAV_FRAME_GLOBAL_INT: int = mavlink.MAV_FRAME_GLOBAL_INT
-MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
-
-# MAV_CMD
-MAV_CMD_NAV_WAYPOINT: int = mavlink.MAV_CMD_NAV_WAYPOINT
-MAV_CMD_NAV_LOITER_UNLIM: int = mavlink.MAV_CMD_NAV_LOITER_UNLIM
-MAV_CMD_NAV_LOITER_TURNS: int = mavlink.MAV_CMD_NAV_LOITER_TURNS
-MAV_CMD_NAV_LOITER_TIME: int = mavlink.MAV_CMD_NAV_LOITER_TIME
-MAV_CMD_NAV_RETURN_TO_LAUNCH: int = mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH
-MAV_CMD_NAV_LAND: int = mavlink.MAV_CMD_NAV_LAND
-MAV_CMD_NAV_TAKEOFF: int = mavlink.MAV_CMD_NAV_TAKEOFF
-MAV_CMD_NAV_ARC_WAYPOINT: int = mavlink.MAV_CMD_NAV_ARC_WAYPOINT
-MAV_CMD_NAV_DELAY: int = mavlink.MAV_CMD_NAV_DELAY
-MAV_CMD_CONDITION_YAW: int = mavlink.MAV_CMD_CONDITION_YAW
-MAV_CMD_DO_JUMP: int = mavlink.MAV_CMD_DO_JUMP
-MAV_CMD_DO_CHANGE_SPEED: int = mavlink.MAV_CMD_DO_CHANGE_SPEED
-MAV_CMD_DO_SET_ROI_LOCATION: int = mavlink.MAV_CMD_DO_SET_ROI_LOCATION
-MAV_CMD_DO_SET_ROI_NONE: int = mavlink.MAV_CMD_DO_SET_ROI_NONE
-MAV_CMD_DO_SET_ROI: int = mavlink.MAV_CMD_DO_SET_ROI
-MAV_CMD_NAV_LOITER_TO_ALT: int = mavlink.MAV_CMD_NAV_LOITER_TO_ALT
-MAV_CMD_CONDITION_GATE: int = mavlink.MAV_CMD_CONDITION_GATE
-
-#: Camera, gimbal, servo, gripper, winch and marker items.  PX4 accepts all of them for a
-#: multicopter (src/modules/mavlink/mavlink_mission.cpp parse_mavlink_mission_item and
-#: navigator/MissionFeasibility/FeasibilityChecker.cpp checkMissionItemValidity).  The
-#: navigator passes them like any DO item ("current" + "reached" at the start of the next
-#: leg); the vehicle hands the camera and gimbal items to ``vehicle_sim.camera`` /
-#: ``vehicle_sim.gimbal``.  Servo, actuator, gripper, winch, DO_SET_HOME, DO_LAND_START,
-#: camera mode/zoom/focus/source and ROI_WPNEXT_OFFSET have no simulated effect.
-PAYLOAD_COMMANDS: frozenset[int] = frozenset(
-    {
-        179,    # DO_SET_HOME (accepted; home stays where it is in this simulator)
-        183,    # DO_SET_SERVO
-        187,    # DO_SET_ACTUATOR
-        189,    # DO_LAND_START
-        196,    # DO_SET_ROI_WPNEXT_OFFSET
-        200,    # DO_CONTROL_VIDEO
-        203,    # DO_DIGICAM_CONTROL
-        204,    # DO_MOUNT_CONFIGURE
-        205,    # DO_MOUNT_CONTROL
-        206,    # DO_SET_CAM_TRIGG_DIST
-        211,    # DO_GRIPPER
-        214,    # DO_SET_CAM_TRIGG_INTERVAL
-        260,    # OBLIQUE_SURVEY
-        530,    # SET_CAMERA_MODE
-        531,    # SET_CAMERA_ZOOM
-        532,    # SET_CAMERA_FOCUS
-        534,    # SET_CAMERA_SOURCE
-        1000,   # DO_GIMBAL_MANAGER_PITCHYAW
-        1001,   # DO_GIMBAL_MANAGER_CONFIGURE
-        2000,   # IMAGE_START_CAPTURE
-        2001,   # IMAGE_STOP_CAPTURE
-        2003,   # DO_TRIGGER_CONTROL
-        2500,   # VIDEO_START_CAPTURE
-        2501,   # VIDEO_STOP_CAPTURE
-        42600,  # DO_WINCH
-        MAV_CMD_CONDITION_GATE,  # a fixed-wing gate: passed at once by a multicopter
-    }
-)
-
-NAV_COMMANDS: frozenset[int] = frozenset(
-    {
-        MAV_CMD_NAV_WAYPOINT,
-        MAV_CMD_NAV_LOITER_UNLIM,
-        MAV_CMD_NAV_LOITER_TURNS,
-        MAV_CMD_NAV_LOITER_TIME,
-        MAV_CMD_NAV_RETURN_TO_LAUNCH,
-        MAV_CMD_NAV_LAND,
-        MAV_CMD_NAV_TAKEOFF,
-        MAV_CMD_NAV_ARC_WAYPOINT,
-        MAV_CMD_NAV_DELAY,
-        MAV_CMD_NAV_LOITER_TO_ALT,
-    }
-)
-SUPPORTED_COMMANDS: frozenset[int] = NAV_COMMANDS | PAYLOAD_COMMANDS | {
+from .items import (
     MAV_CMD_CONDITION_YAW,
-    MAV_CMD_DO_JUMP,
     MAV_CMD_DO_CHANGE_SPEED,
+    MAV_CMD_DO_JUMP,
+    MAV_CMD_DO_SET_ROI,
     MAV_CMD_DO_SET_ROI_LOCATION,
     MAV_CMD_DO_SET_ROI_NONE,
-    MAV_CMD_DO_SET_ROI,
-}
-_GLOBAL_FRAMES = frozenset(
-    {
-        MAV_FRAME_GLOBAL,
-        MAV_FRAME_GLOBAL_RELATIVE_ALT,
-        MAV_FRAME_GLOBAL_INT,
-        MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-    }
+    MAV_CMD_NAV_ARC_WAYPOINT,
+    MAV_CMD_NAV_DELAY,
+    MAV_CMD_NAV_LAND,
+    MAV_CMD_NAV_LOITER_TIME,
+    MAV_CMD_NAV_LOITER_TO_ALT,
+    MAV_CMD_NAV_LOITER_TURNS,
+    MAV_CMD_NAV_LOITER_UNLIM,
+    MAV_CMD_NAV_RETURN_TO_LAUNCH,
+    MAV_CMD_NAV_TAKEOFF,
+    MAV_CMD_NAV_WAYPOINT,
+    MAV_FRAME_GLOBAL,
+    MAV_FRAME_GLOBAL_INT,
+    MAV_FRAME_LOCAL_NED,
+    NAV_COMMANDS,
+    YAW_DIRECTION_CCW,
+    YAW_RELATIVE,
+    MissionItem,
+    latlon_given,
+    roi_kind,
 )
-_POSITION_FRAMES = _GLOBAL_FRAMES | {MAV_FRAME_LOCAL_NED}
-SUPPORTED_FRAMES: frozenset[int] = _POSITION_FRAMES | {MAV_FRAME_MISSION}
-# commands whose item carries a position (frame must be a position frame)
-_POSITION_COMMANDS = frozenset(
-    {
-        MAV_CMD_NAV_WAYPOINT,
-        MAV_CMD_NAV_LOITER_UNLIM,
-        MAV_CMD_NAV_LOITER_TURNS,
-        MAV_CMD_NAV_LOITER_TIME,
-        MAV_CMD_NAV_LAND,
-        MAV_CMD_NAV_ARC_WAYPOINT,
-        MAV_CMD_DO_SET_ROI_LOCATION,
-        MAV_CMD_NAV_LOITER_TO_ALT,
-    }
-)
+from .validation import SPEED_DEFAULT
 
 #: DO_JUMP with repeat count -1 ("forever") jumps at most this many times.
 DO_JUMP_FOREVER_CAP = 100
@@ -256,261 +131,21 @@ LAND_BELOW_GROUND_M = 2.0
 #: a ROI this close (horizontally, m) to a loiter centre makes the circle geocentric.
 ROI_CENTRE_TOLERANCE_M = 1.0
 _MAX_DO_ITEMS_PER_ADVANCE = 100_000
-
-
-class MissionResult(IntEnum):
-    """MAV_MISSION_RESULT values (the MAVLink enum's numbers) used as validation reasons."""
-
-    ACCEPTED = 0
-    ERROR = 1
-    UNSUPPORTED_FRAME = 2
-    UNSUPPORTED = 3
-    NO_SPACE = 4
-    INVALID = 5
-    INVALID_PARAM1 = 6
-    INVALID_PARAM2 = 7
-    INVALID_PARAM3 = 8
-    INVALID_PARAM4 = 9
-    INVALID_PARAM5_X = 10
-    INVALID_PARAM6_Y = 11
-    INVALID_PARAM7 = 12
-    INVALID_SEQUENCE = 13
-    DENIED = 14
-
-    @property
-    def mavlink_name(self) -> str:
-        """The MAVLink enum entry name, e.g. "MAV_MISSION_INVALID_PARAM5_X"."""
-        return "MAV_MISSION_" + self.name
-
-
-_PARAM_RESULT = {
-    1: MissionResult.INVALID_PARAM1,
-    2: MissionResult.INVALID_PARAM2,
-    3: MissionResult.INVALID_PARAM3,
-    4: MissionResult.INVALID_PARAM4,
-    5: MissionResult.INVALID_PARAM5_X,
-    6: MissionResult.INVALID_PARAM6_Y,
-    7: MissionResult.INVALID_PARAM7,
+# closer than this (m) a point is on the ROI (no bearing to it), an arc's end on its start
+_SAME_POINT_M = 1e-6
+# closer than this (m) to a loiter centre the circle is entered north of it
+_CENTRE_M = 1e-9
+# fewer turns than this leave no loiter circle
+_MIN_TURNS = 1e-9
+# DO_CHANGE_SPEED speed type -> the cursor field it sets
+_SPEED_FIELD = {
+    mavlink.SPEED_TYPE_AIRSPEED: "v_cr",
+    mavlink.SPEED_TYPE_GROUNDSPEED: "v_cr",
+    mavlink.SPEED_TYPE_CLIMB_SPEED: "climb",
+    mavlink.SPEED_TYPE_DESCENT_SPEED: "sink",
 }
 
 
-class MissionIssue(tuple):
-    """One validation error: a 2-tuple ``(seq, reason)`` (reason a ``MissionResult``) with an
-    extra human-readable ``message`` attribute."""
-
-    def __new__(cls, seq: int, reason: MissionResult, message: str = "") -> MissionIssue:
-        self = super().__new__(cls, (int(seq), MissionResult(reason)))
-        self.message = message
-        return self
-
-    @property
-    def seq(self) -> int:
-        return self[0]
-
-    @property
-    def reason(self) -> MissionResult:
-        return self[1]
-
-    def __repr__(self) -> str:
-        return f"MissionIssue(seq={self.seq}, reason={self.reason.name}, {self.message!r})"
-
-
-@dataclass
-class MissionItem:
-    """One mission item.  ``lat_deg`` / ``lon_deg`` are degrees (already converted from the
-    1e7 integers) in global frames, metres north / east in LOCAL_NED; ``alt_m`` is metres in
-    the frame's altitude reference (AMSL, above home, or z down for LOCAL_NED)."""
-
-    seq: int
-    command: int
-    frame: int
-    param1: float
-    param2: float
-    param3: float
-    param4: float
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
-    autocontinue: bool = True
-
-
-class MissionEvent(NamedTuple):
-    """``kind``: "current" (seq became current), "reached" (item complete: for
-    MISSION_ITEM_REACHED) or "finished" (mission over); ``t_s``: simulator time (s)."""
-
-    kind: str
-    seq: int
-    t_s: float
-
-
-# --------------------------------------------------------------------------------------
-# validation
-# --------------------------------------------------------------------------------------
-def _is_int(x: float) -> bool:
-    return math.isfinite(x) and float(x).is_integer()
-
-
-def _latlon_given(it: MissionItem) -> bool:
-    """True unless lat/lon are 0/0 or NaN ("use the current position")."""
-    if math.isnan(it.lat_deg) or math.isnan(it.lon_deg):
-        return False
-    return not (it.lat_deg == 0.0 and it.lon_deg == 0.0)
-
-
-def _roi_kind(it: MissionItem) -> str:
-    """For ROI commands: "location", "none" or "invalid"."""
-    if it.command == MAV_CMD_DO_SET_ROI_LOCATION:
-        return "location"
-    if it.command == MAV_CMD_DO_SET_ROI_NONE:
-        return "none"
-    if it.param1 == 3 or _latlon_given(it):
-        return "location"
-    if it.param1 == 0:
-        return "none"
-    return "invalid"
-
-
-def _item_issues(it: MissionItem, n_items: int) -> list[MissionIssue]:
-    out: list[MissionIssue] = []
-    seq = it.seq
-
-    def bad(k: int, msg: str) -> None:
-        out.append(MissionIssue(seq, _PARAM_RESULT[k], msg))
-
-    if it.command not in SUPPORTED_COMMANDS:
-        return [MissionIssue(seq, MissionResult.UNSUPPORTED, f"command {it.command} unsupported")]
-    if it.frame not in SUPPORTED_FRAMES:
-        return [MissionIssue(seq, MissionResult.UNSUPPORTED_FRAME, f"frame {it.frame}")]
-    vals = [it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
-    for k, v in enumerate(vals, start=1):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            bad(k, f"param{k} is not a number")
-    if out:
-        return out
-    for k, v in enumerate(vals, start=1):
-        if math.isinf(v):
-            bad(k, f"param{k} is infinite")
-    if out:
-        return out
-    cmd = it.command
-    p1, p2, p3, p4 = it.param1, it.param2, it.param3, it.param4
-    needs_pos = cmd in _POSITION_COMMANDS or (
-        cmd == MAV_CMD_DO_SET_ROI and _roi_kind(it) == "location"
-    )
-    if needs_pos and it.frame not in _POSITION_FRAMES:
-        return [MissionIssue(seq, MissionResult.UNSUPPORTED_FRAME, "position needs a frame")]
-
-    # position (params 5..7)
-    optional_pos = cmd in (
-        MAV_CMD_NAV_LOITER_UNLIM,
-        MAV_CMD_NAV_LOITER_TURNS,
-        MAV_CMD_NAV_LOITER_TIME,
-        MAV_CMD_NAV_LAND,
-    )
-    if needs_pos:
-        pos_used = not optional_pos or _latlon_given(it)
-        if pos_used:
-            if math.isnan(it.lat_deg):
-                bad(5, "x / latitude is NaN")
-            elif it.frame in _GLOBAL_FRAMES and abs(it.lat_deg) > 90.0:
-                bad(5, "latitude out of range")
-            if math.isnan(it.lon_deg):
-                bad(6, "y / longitude is NaN")
-            elif it.frame in _GLOBAL_FRAMES and abs(it.lon_deg) > 180.0:
-                bad(6, "longitude out of range")
-        if math.isnan(it.alt_m) and cmd in (
-            MAV_CMD_NAV_WAYPOINT,
-            MAV_CMD_NAV_LOITER_TO_ALT,
-            MAV_CMD_NAV_ARC_WAYPOINT,
-            MAV_CMD_DO_SET_ROI_LOCATION,
-            MAV_CMD_DO_SET_ROI,
-        ):
-            bad(7, "altitude is NaN")
-
-    def nonneg(k: int, v: float, what: str) -> None:
-        if math.isnan(v) or v < 0.0:
-            bad(k, f"{what} must be >= 0 (got {v})")
-
-    if cmd == MAV_CMD_NAV_WAYPOINT:
-        nonneg(1, p1, "hold time")
-        if math.isnan(p2):
-            bad(2, "acceptance radius is NaN")
-        if math.isnan(p3):
-            bad(3, "pass radius is NaN")
-    elif cmd == MAV_CMD_NAV_LOITER_TURNS:
-        if math.isnan(p1) or p1 <= 0.0:
-            bad(1, f"turns must be > 0 (got {p1})")
-        if math.isnan(p3) or p3 == 0.0:
-            bad(3, f"radius must be non-zero (got {p3})")
-    elif cmd == MAV_CMD_NAV_LOITER_TIME:
-        nonneg(1, p1, "loiter time")
-        if math.isnan(p3):
-            bad(3, "radius is NaN")
-    elif cmd == MAV_CMD_NAV_TAKEOFF:
-        if not math.isnan(it.alt_m) and it.frame in (
-            MAV_FRAME_GLOBAL_RELATIVE_ALT,
-            MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-        ) and it.alt_m < 0.0:
-            bad(7, "takeoff altitude below home")
-    elif cmd == MAV_CMD_NAV_ARC_WAYPOINT:
-        if math.isnan(p1) or p1 == 0.0 or abs(p1) >= 360.0:
-            bad(1, f"arc angle must be in (-360, 0) or (0, 360) deg (got {p1})")
-    elif cmd == MAV_CMD_NAV_DELAY:
-        nonneg(1, p1, "delay (time-of-day delays unsupported)")
-    elif cmd == MAV_CMD_DO_JUMP:
-        if not _is_int(p1) or not 0 <= p1 < n_items:
-            bad(1, f"jump target {p1} is not a mission seq")
-        if not _is_int(p2) or p2 < -1:
-            bad(2, f"repeat count must be an integer >= -1 (got {p2})")
-    elif cmd == MAV_CMD_DO_CHANGE_SPEED:
-        if p1 not in (0, 1, 2, 3):
-            bad(1, f"speed type {p1} unsupported")
-        if not (p2 > 0.0 or p2 in (-1.0, -2.0)):
-            bad(2, f"speed must be > 0, -1 or -2 (got {p2})")
-    elif cmd == MAV_CMD_CONDITION_YAW:
-        if math.isnan(p1):
-            bad(1, "yaw angle is NaN")
-        if math.isnan(p2) or p2 < 0.0:
-            bad(2, "yaw rate must be >= 0")
-        if p3 not in (-1, 0, 1):
-            bad(3, "direction must be -1, 0 or 1")
-        if p4 not in (0, 1):
-            bad(4, "relative must be 0 or 1")
-    elif cmd == MAV_CMD_DO_SET_ROI:
-        if _roi_kind(it) == "invalid":
-            bad(1, f"ROI mode {p1} unsupported")
-    return out
-
-
-def validate_mission(items: Sequence[MissionItem]) -> list[MissionIssue]:
-    """Check a mission before accepting an upload.  Returns the errors, empty if the
-    mission is fine.  Each is a ``MissionIssue`` = ``(seq, reason)`` with
-    ``reason`` a ``MissionResult`` (MAV_MISSION_RESULT number) and a ``message``:
-
-    * unsupported command -> UNSUPPORTED; unsupported frame (or a frame without position for
-      a command that needs one) -> UNSUPPORTED_FRAME;
-    * non-finite (inf; NaN where a value is needed) or invalid param k -> INVALID_PARAMk
-      (k = 5 / 6 / 7 for x-latitude / y-longitude / z-altitude; latitude outside +-90 deg ->
-      INVALID_PARAM5_X, longitude outside +-180 deg -> INVALID_PARAM6_Y);
-    * ``items[i].seq != i`` -> INVALID_SEQUENCE.
-
-    NaN is accepted for yaw (param 4 of NAV items: keep the yaw), for lat/lon of
-    LOITER_*/LAND (current position; so are 0/0) and for their altitude (current altitude)
-    and the takeoff altitude (default).  Parameters a command does not use are ignored.
-    """
-    issues: list[MissionIssue] = []
-    n = len(items)
-    for i, it in enumerate(items):
-        if it.seq != i:
-            issues.append(MissionIssue(it.seq, MissionResult.INVALID_SEQUENCE, f"expected {i}"))
-            continue
-        issues.extend(_item_issues(it, n))
-    return issues
-
-
-# --------------------------------------------------------------------------------------
-# leg builder (shared by the online navigator and the offline preview)
-# --------------------------------------------------------------------------------------
 @dataclass
 class _Step:
     """A piece of the mission timeline: ``segments`` flown from the step start.
@@ -574,7 +209,7 @@ class _Planner:
             alt_amsl = it.alt_m
         else:
             alt_amsl = alt0 + it.alt_m
-        if _latlon_given(it):
+        if latlon_given(it):
             n, e, d = geodetic_to_ned(
                 it.lat_deg, it.lon_deg, alt0 if alt_amsl is None else alt_amsl, lat0, lon0, alt0
             )
@@ -604,7 +239,7 @@ class _Planner:
 
     def _hold_yaw(self, cur: _Cursor, pos: np.ndarray) -> float:
         roi = self._roi_ne(cur)
-        if roi is not None and float(np.hypot(*(roi - pos[:2]))) > 1e-6:
+        if roi is not None and float(np.hypot(*(roi - pos[:2]))) > _SAME_POINT_M:
             return tj.bearing_rad(pos[:2], roi)
         return cur.yaw
 
@@ -648,17 +283,17 @@ class _Planner:
             elif it.command == MAV_CMD_DO_CHANGE_SPEED:
                 v = it.param2
                 kind = int(it.param1)
-                name = {0: "v_cr", 1: "v_cr", 2: "climb", 3: "sink"}[kind]
+                name = _SPEED_FIELD[kind]
                 default = {"v_cr": self.s.v_cr_mps, "climb": self.s.climb_rate_mps,
                            "sink": self.s.sink_rate_mps}[name]
                 if v > 0.0:
                     setattr(cur, name, float(v))
-                elif v == -2.0:
+                elif v == SPEED_DEFAULT:
                     setattr(cur, name, default)
             elif it.command == MAV_CMD_CONDITION_YAW:
                 ang = math.radians(it.param1)
-                if it.param4 == 1:
-                    sign = -1.0 if it.param3 == -1 else 1.0
+                if it.param4 == YAW_RELATIVE:
+                    sign = -1.0 if it.param3 == YAW_DIRECTION_CCW else 1.0
                     cur.yaw = float(wrap_angle(cur.yaw + sign * ang))
                 else:
                     cur.yaw = float(wrap_angle(ang))
@@ -667,7 +302,7 @@ class _Planner:
                 MAV_CMD_DO_SET_ROI_NONE,
                 MAV_CMD_DO_SET_ROI,
             ):
-                if _roi_kind(it) == "location":
+                if roi_kind(it) == "location":
                     cur.roi_ned = self._to_ned(it, np.zeros(3))
                 else:
                     cur.roi_ned = None
@@ -816,7 +451,7 @@ class _Planner:
                         _Step(seq, [self._hold(cur, centre, it.param1)], post_events=reached)]
             dir_ = 1 if it.param3 > 0 else -1
             rel = pos[:2] - centre[:2]
-            b = tj.bearing_rad(centre[:2], pos[:2]) if float(np.hypot(*rel)) > 1e-9 else 0.0
+            b = tj.bearing_rad(centre[:2], pos[:2]) if float(np.hypot(*rel)) > _CENTRE_M else 0.0
             entry = np.array(
                 [centre[0] + radius * math.cos(b), centre[1] + radius * math.sin(b), centre[2]]
             )
@@ -830,7 +465,7 @@ class _Planner:
                 length = v_circ * max(it.param1 - (1.0 - r1) * t_ramps, 0.0)
                 turns = length / (2.0 * math.pi * radius)
             steps = [_Step(seq, [line])]
-            if turns > 1e-9:
+            if turns > _MIN_TURNS:
                 roi = self._roi_ne(cur)
                 kw = dict(v_cr_mps=v_circ, **self._kw(), yaw_rad=cur.yaw)
                 if roi is not None and float(np.hypot(*(roi - centre[:2]))) <= (
@@ -855,7 +490,7 @@ class _Planner:
             dir_ = 1 if it.param1 > 0 else -1
             chord = end[:2] - pos[:2]
             c_len = float(np.hypot(*chord))
-            if c_len < 1e-6:
+            if c_len < _SAME_POINT_M:
                 return [_Step(seq, [self._line(cur, pos, end)], post_events=reached)]
             r = c_len / (2.0 * math.sin(0.5 * ang))
             u = chord / c_len
@@ -876,7 +511,7 @@ class _Planner:
             p = pos.copy()
             if cmd == MAV_CMD_NAV_LAND:
                 self._apply_item_yaw(it, cur)
-                if _latlon_given(it):
+                if latlon_given(it):
                     tgt = self._to_ned(it, p)
                     tgt[2] = p[2]
                     if float(np.hypot(*(tgt[:2] - p[:2]))) > s.acceptance_radius_m:
@@ -899,39 +534,3 @@ class _Planner:
             return [_Step(seq, segs, land=True, forever=True, descent_index=len(segs) - 1)]
 
         raise ValueError(f"command {cmd}: unsupported")  # pragma: no cover - validated
-
-
-# --------------------------------------------------------------------------------------
-# offline preview
-# --------------------------------------------------------------------------------------
-def legs_preview(
-    items: Sequence[MissionItem],
-    home: tuple[float, float, float],
-    settings: NavigatorSettings | None = None,
-    start_pos_ned: Sequence[float] = (0.0, 0.0, 0.0),
-    start_seq: int = 0,
-    yaw_rad: float = 0.0,
-    on_ground: bool = False,
-) -> tj.Trajectory:
-    """The whole mission's nominal trajectory (time 0 = mission start), built by the same
-    leg builder as ``MissionNavigator``: DO_JUMP unrolled (forever capped at
-    ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
-    satisfied on time, ending with the land descent (at 2 m below ground) or the final hold.
-    ``home`` = (lat deg, lon deg, alt m AMSL).  ``MissionNavigator.start(start_seq,
-    start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t.
-
-    The returned trajectory carries ``segment_item_seq``: for each of its segments, the seq of
-    the mission item that segment flies (-1 for an inserted automatic takeoff)."""
-    issues = validate_mission(items)
-    if issues:
-        raise ValueError(f"items: invalid mission: {issues}")
-    s = NavigatorSettings() if settings is None else settings
-    planner = _Planner(items, home, s)
-    segs: list[tj.Segment] = []
-    seqs: list[int] = []
-    for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
-        segs.extend(step.segments)
-        seqs.extend([-1 if step.auto_takeoff else step.seq] * len(step.segments))
-    traj = tj.Trajectory(segs)
-    traj.segment_item_seq = seqs
-    return traj

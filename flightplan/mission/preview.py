@@ -1,0 +1,45 @@
+"""The offline preview of a mission: the whole nominal trajectory the vehicle's navigator
+flies, built by the same leg builder (``planner``).  Local NED metres relative to home."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from .. import trajectory as tj
+from ..settings import NavigatorSettings
+from .items import MissionItem
+from .planner import _Planner
+from .validation import validate_mission
+
+
+def legs_preview(
+    items: Sequence[MissionItem],
+    home: tuple[float, float, float],
+    settings: NavigatorSettings | None = None,
+    start_pos_ned: Sequence[float] = (0.0, 0.0, 0.0),
+    start_seq: int = 0,
+    yaw_rad: float = 0.0,
+    on_ground: bool = False,
+) -> tj.Trajectory:
+    """The whole mission's nominal trajectory (time 0 = mission start), built by the same
+    leg builder as ``MissionNavigator``: DO_JUMP unrolled (forever capped at
+    ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
+    satisfied on time, ending with the land descent (at 2 m below ground) or the final hold.
+    ``home`` = (lat deg, lon deg, alt m AMSL).  ``MissionNavigator.start(start_seq,
+    start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t.
+
+    The returned trajectory carries ``segment_item_seq``: for each of its segments, the seq of
+    the mission item that segment flies (-1 for an inserted automatic takeoff)."""
+    issues = validate_mission(items)
+    if issues:
+        raise ValueError(f"items: invalid mission: {issues}")
+    s = NavigatorSettings() if settings is None else settings
+    planner = _Planner(items, home, s)
+    segs: list[tj.Segment] = []
+    seqs: list[int] = []
+    for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
+        segs.extend(step.segments)
+        seqs.extend([-1 if step.auto_takeoff else step.seq] * len(step.segments))
+    traj = tj.Trajectory(segs)
+    traj.segment_item_seq = seqs
+    return traj
