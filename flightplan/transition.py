@@ -24,6 +24,7 @@ import numpy as np
 from . import checks
 from . import trajectory as tj
 from .angles import wrap_angle
+from .trajectory.ramps import as_ramp
 from .trajectory.state import sample_times
 
 REST_SPEED_MPS = 0.05       # below this speed (and REST_ACC_MPS2) the state counts as rest
@@ -31,6 +32,15 @@ REST_ACC_MPS2 = 0.05
 FALLBACK_ACC_MPS2 = 2.5     # peak deceleration when the ramp gives none (jump ramp, t_alter 0)
 _SMOOTH_RAMPS = ("x3", "cos", "jerk")   # continuous in acceleration at both ends
 _N_CHECK = 101
+_MIN_SPEED_MPS = 1e-3       # brake limits are computed for at least this speed
+# brake search: the shortest brake first (no shorter than _MIN_BRAKE_S, long enough for the
+# acceleration a0 to die away at the jerk limit in _JERK_TIMES times a0 / j), lengthened by
+# _BRAKE_GROWTH until its peak deceleration is within the bound (plus _ACC_SLACK, relative)
+_MIN_BRAKE_S = 0.1
+_JERK_TIMES = 4.0
+_BRAKE_GROWTH = 1.1
+_MAX_BRAKE_TRIES = 40
+_ACC_SLACK = 1e-6
 
 
 def _peak(fn, n: int = _N_CHECK) -> float:
@@ -41,7 +51,7 @@ def _peak(fn, n: int = _N_CHECK) -> float:
 def _brake_shape(ramp: str | tj.Ramp) -> tj.Ramp:
     """The ramp a brake uses: the configured one if it is continuous in acceleration at both
     ends, else the cos ramp."""
-    rp = ramp if isinstance(ramp, tj.Ramp) else tj.get_ramp(ramp)
+    rp = as_ramp(ramp)
     return rp if rp.name in _SMOOTH_RAMPS else tj.get_ramp("cos")
 
 
@@ -50,8 +60,8 @@ def brake_limits(ramp: str | tj.Ramp, v_cr_mps: float, t_alter_s: float) -> tupl
     ``v_cr_mps`` over ``t_alter_s`` (``FALLBACK_ACC_MPS2`` for a jump ramp or a zero ramp
     time, which have none), and the peak jerk (m/s^3) of the brake's ramp shape
     (``_brake_shape``) reaching that acceleration: the limits a brake keeps to."""
-    rp = ramp if isinstance(ramp, tj.Ramp) else tj.get_ramp(ramp)
-    v = max(float(v_cr_mps), 1e-3)
+    rp = as_ramp(ramp)
+    v = max(float(v_cr_mps), _MIN_SPEED_MPS)
     t = float(t_alter_s)
     acc = FALLBACK_ACC_MPS2 if (rp.is_step or t <= 0.0) else v / t * _peak(rp.dr)
     shape = _brake_shape(rp)
@@ -151,13 +161,13 @@ def plan_brake(pos_ned: Sequence[float], vel_ned: Sequence[float], acc_ned: Sequ
     # brought the vehicle to this speed had them
     a_lim, j_lim = brake_limits(ramp, max(float(v_cr_mps), speed), t_alter_s)
     shape = _brake_shape(ramp)
-    t = max(speed * _peak(shape.dr) / a_lim, 4.0 * acc / j_lim, 0.1)
-    bound = max(a_lim, acc) * (1.0 + 1e-6)
-    for _ in range(40):
+    t = max(speed * _peak(shape.dr) / a_lim, _JERK_TIMES * acc / j_lim, _MIN_BRAKE_S)
+    bound = max(a_lim, acc) * (1.0 + _ACC_SLACK)
+    for _ in range(_MAX_BRAKE_TRIES):
         b = Brake(pos_ned, v0, a0, t, shape, yaw_rad, yaw_rate_radps)
         if b.peak_acc_mps2 <= bound:
             return b
-        t *= 1.1
+        t *= _BRAKE_GROWTH
     return b
 
 

@@ -41,14 +41,19 @@ MISSION_DEFAULT_TIMEOUT_S = 1.5
 MISSION_ITEM_TIMEOUT_S = 0.25
 MISSION_MAX_RETRIES = 5
 
+#: MISSION_ITEM_INT x/y units: 1e-7 degree in the global frames, 1e-4 m (0.1 mm) in LOCAL_NED
+GLOBAL_XY_SCALE = 1e7
+LOCAL_NED_XY_SCALE = 1e4
+
+
 def mission_xy_scale(frame: int) -> float:
     """The factor MISSION_ITEM_INT x/y carry for ``frame`` (MAV_FRAME): 1e4 LOCAL_NED (m),
     1 MISSION (plain param5/param6, as PX4), else 1e7 (degrees)."""
     if frame == mavlink.MAV_FRAME_LOCAL_NED:
-        return 1e4
+        return LOCAL_NED_XY_SCALE
     if frame == mavlink.MAV_FRAME_MISSION:
         return 1.0
-    return 1e7
+    return GLOBAL_XY_SCALE
 
 
 def encode_mission_xy(frame: int, x: float, y: float) -> tuple[int, int]:
@@ -70,7 +75,8 @@ def _type_name(param_type: str | int) -> str:
     if isinstance(param_type, int) and not isinstance(param_type, bool):
         if param_type in _TYPE_FROM_MAV:
             return _TYPE_FROM_MAV[param_type]
-    raise ValueError(f"param_type: expected 'REAL32', 'INT32', 6 or 9 (got {param_type!r})")
+    raise ValueError(f"param_type: expected 'REAL32', 'INT32', {mavlink.MAV_PARAM_TYPE_INT32} or "
+                     f"{mavlink.MAV_PARAM_TYPE_REAL32} (got {param_type!r})")
 
 
 def _as_int32(value: Any) -> int:

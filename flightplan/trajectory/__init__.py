@@ -53,8 +53,15 @@ from .corners import (
     plan_corner,
 )
 from .profile import SpeedProfile
-from .ramps import RAMP_TYPES, Ramp, get_ramp
-from .segments import Hold, Line, Segment
+from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, RAMP_TYPES, Ramp, get_ramp
+from .segments import (
+    DEFAULT_CLIMB_RATE_MPS,
+    DEFAULT_SINK_RATE_MPS,
+    DEFAULT_V_CR_MPS,
+    Hold,
+    Line,
+    Segment,
+)
 from .state import DesiredState, bearing_rad
 
 __all__ = [
@@ -85,4 +92,9 @@ __all__ = [
     "CORNER_MAX_LEG_FRACTION",
     "CORNER_MAX_TURN_RAD",
     "CORNER_MIN_TURN_RAD",
+    "DEFAULT_RAMP",
+    "DEFAULT_T_ALTER_S",
+    "DEFAULT_V_CR_MPS",
+    "DEFAULT_CLIMB_RATE_MPS",
+    "DEFAULT_SINK_RATE_MPS",
 ]

@@ -12,8 +12,8 @@ import numpy as np
 from .. import checks
 from ..angles import wrap_angle
 from .profile import SpeedProfile
-from .ramps import Ramp
-from .segments import Segment
+from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, Ramp
+from .segments import DEFAULT_CLIMB_RATE_MPS, DEFAULT_SINK_RATE_MPS, DEFAULT_V_CR_MPS, Segment
 from .state import DesiredState, bearing_rad, path_speed_mps, point_yaw_at, sample_times
 
 YAW_MODES: tuple[str, ...] = ("fixed", "tangent", "centre", "target")
@@ -54,13 +54,13 @@ class Arc(Segment):
         center_ne: Sequence[float],
         angle_rad: float,
         dir: int,
-        v_cr_mps: float = 5.0,
-        ramp: str | Ramp = "cos",
-        t_alter_up_s: float = 6.0,
-        t_alter_down_s: float = 6.0,
+        v_cr_mps: float = DEFAULT_V_CR_MPS,
+        ramp: str | Ramp = DEFAULT_RAMP,
+        t_alter_up_s: float = DEFAULT_T_ALTER_S,
+        t_alter_down_s: float = DEFAULT_T_ALTER_S,
         end_down_m: float | None = None,
-        climb_rate_mps: float = 2.0,
-        sink_rate_mps: float = 1.5,
+        climb_rate_mps: float = DEFAULT_CLIMB_RATE_MPS,
+        sink_rate_mps: float = DEFAULT_SINK_RATE_MPS,
         yaw_mode: str = "fixed",
         target_ne: Sequence[float] | None = None,
         yaw_rad: float | None = None,
@@ -178,10 +178,10 @@ class Circle(Arc):
         dir: int,
         start_bearing_rad: float,
         down_m: float,
-        v_cr_mps: float = 5.0,
-        ramp: str | Ramp = "cos",
-        t_alter_up_s: float = 6.0,
-        t_alter_down_s: float = 6.0,
+        v_cr_mps: float = DEFAULT_V_CR_MPS,
+        ramp: str | Ramp = DEFAULT_RAMP,
+        t_alter_up_s: float = DEFAULT_T_ALTER_S,
+        t_alter_down_s: float = DEFAULT_T_ALTER_S,
         yaw_mode: str | None = None,
         target_ne: Sequence[float] | None = None,
         yaw_rad: float | None = None,

@@ -11,8 +11,15 @@ import numpy as np
 from .. import checks
 from .arcs import Arc, Circle, GeocentricCircle
 from .corners import CORNER_LAT_ACC_MPS2, SpeedLimits, corner_leg_segments, plan_corner
-from .ramps import Ramp, as_ramp
-from .segments import Hold, Line, Segment
+from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, Ramp, as_ramp
+from .segments import (
+    DEFAULT_CLIMB_RATE_MPS,
+    DEFAULT_SINK_RATE_MPS,
+    DEFAULT_V_CR_MPS,
+    Hold,
+    Line,
+    Segment,
+)
 from .state import DesiredState, bearing_rad, sample_times
 
 # slack (s) so a duration that is a whole number of sample periods gets no extra end sample
@@ -105,11 +112,11 @@ class TrajectoryBuilder:
         self,
         start_ned: Sequence[float],
         yaw_rad: float = 0.0,
-        v_cr_mps: float = 5.0,
-        climb_rate_mps: float = 2.0,
-        sink_rate_mps: float = 1.5,
-        ramp: str | Ramp = "cos",
-        t_alter_s: float = 6.0,
+        v_cr_mps: float = DEFAULT_V_CR_MPS,
+        climb_rate_mps: float = DEFAULT_CLIMB_RATE_MPS,
+        sink_rate_mps: float = DEFAULT_SINK_RATE_MPS,
+        ramp: str | Ramp = DEFAULT_RAMP,
+        t_alter_s: float = DEFAULT_T_ALTER_S,
         t_alter_up_s: float | None = None,
         t_alter_down_s: float | None = None,
     ) -> None:

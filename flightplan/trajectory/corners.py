@@ -13,8 +13,8 @@ import numpy as np
 
 from .. import checks
 from .arcs import Arc
-from .ramps import Ramp
-from .segments import Line, Segment
+from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, Ramp
+from .segments import DEFAULT_CLIMB_RATE_MPS, DEFAULT_SINK_RATE_MPS, DEFAULT_V_CR_MPS, Line, Segment
 from .state import path_speed_mps
 
 CORNER_MIN_TURN_RAD: float = math.radians(1.0)
@@ -149,9 +149,9 @@ class SpeedLimits:
     """Speed limits of a leg: horizontal cruise ``v_cr_mps``, ``climb_rate_mps``,
     ``sink_rate_mps`` (all m/s, > 0)."""
 
-    v_cr_mps: float = 5.0
-    climb_rate_mps: float = 2.0
-    sink_rate_mps: float = 1.5
+    v_cr_mps: float = DEFAULT_V_CR_MPS
+    climb_rate_mps: float = DEFAULT_CLIMB_RATE_MPS
+    sink_rate_mps: float = DEFAULT_SINK_RATE_MPS
 
 
 class CornerPlan(NamedTuple):
@@ -219,9 +219,9 @@ def corner_leg_segments(
     plan: CornerPlan | None = None,
     v_start_h_mps: float = 0.0,
     limits: SpeedLimits = SpeedLimits(),
-    ramp: str | Ramp = "cos",
-    t_alter_up_s: float = 6.0,
-    t_alter_down_s: float = 6.0,
+    ramp: str | Ramp = DEFAULT_RAMP,
+    t_alter_up_s: float = DEFAULT_T_ALTER_S,
+    t_alter_down_s: float = DEFAULT_T_ALTER_S,
     yaw_rad: float = 0.0,
     yaw_target_ne: Sequence[float] | None = None,
 ) -> list[Segment]:

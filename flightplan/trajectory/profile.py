@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import checks
-from .ramps import Ramp, as_ramp
+from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, Ramp, as_ramp
 from .state import sample_times
 
 
@@ -41,9 +41,9 @@ class SpeedProfile:
         self,
         length_m: float,
         v_cr_mps: float,
-        ramp: str | Ramp = "cos",
-        t_alter_up_s: float = 6.0,
-        t_alter_down_s: float = 6.0,
+        ramp: str | Ramp = DEFAULT_RAMP,
+        t_alter_up_s: float = DEFAULT_T_ALTER_S,
+        t_alter_down_s: float = DEFAULT_T_ALTER_S,
         v_start_mps: float = 0.0,
         v_end_mps: float = 0.0,
     ) -> None:

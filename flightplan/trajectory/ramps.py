@@ -12,6 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 RAMP_TYPES: tuple[str, ...] = ("jump", "x", "x2", "-x2", "x3", "cos", "jerk")
+#: the ramp and ramp time (t_alter, s) a segment gets unless told otherwise
+DEFAULT_RAMP: str = "cos"
+DEFAULT_T_ALTER_S: float = 6.0
 
 ArrayFn = Callable[[np.ndarray], np.ndarray]
 

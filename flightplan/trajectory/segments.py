@@ -10,8 +10,14 @@ import numpy as np
 from .. import checks
 from ..angles import wrap_angle
 from .profile import SpeedProfile
-from .ramps import Ramp
+from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, Ramp
 from .state import DesiredState, bearing_rad, path_speed_mps, point_yaw_at, sample_times
+
+#: the speed limits (m/s) a segment gets unless told otherwise: horizontal cruise speed v_cr,
+#: climb rate (up) and sink rate (down)
+DEFAULT_V_CR_MPS: float = 5.0
+DEFAULT_CLIMB_RATE_MPS: float = 2.0
+DEFAULT_SINK_RATE_MPS: float = 1.5
 
 
 class Segment:
@@ -51,12 +57,12 @@ class Line(Segment):
         self,
         start_ned: Sequence[float],
         end_ned: Sequence[float],
-        v_cr_mps: float = 5.0,
-        climb_rate_mps: float = 2.0,
-        sink_rate_mps: float = 1.5,
-        ramp: str | Ramp = "cos",
-        t_alter_up_s: float = 6.0,
-        t_alter_down_s: float = 6.0,
+        v_cr_mps: float = DEFAULT_V_CR_MPS,
+        climb_rate_mps: float = DEFAULT_CLIMB_RATE_MPS,
+        sink_rate_mps: float = DEFAULT_SINK_RATE_MPS,
+        ramp: str | Ramp = DEFAULT_RAMP,
+        t_alter_up_s: float = DEFAULT_T_ALTER_S,
+        t_alter_down_s: float = DEFAULT_T_ALTER_S,
         yaw_rad: float | None = None,
         v_start_mps: float = 0.0,
         v_end_mps: float = 0.0,
