@@ -11,10 +11,16 @@ import numpy as np
 
 from .. import checks
 from ..angles import wrap_angle
-from .profile import SpeedProfile
 from .ramps import DEFAULT_RAMP, DEFAULT_T_ALTER_S, Ramp
-from .segments import DEFAULT_CLIMB_RATE_MPS, DEFAULT_SINK_RATE_MPS, DEFAULT_V_CR_MPS, Segment
-from .state import DesiredState, bearing_rad, path_speed_mps, point_yaw_at, sample_times
+from .segments import (
+    DEFAULT_CLIMB_RATE_MPS,
+    DEFAULT_SINK_RATE_MPS,
+    DEFAULT_V_CR_MPS,
+    Segment,
+    checked_limits,
+    limited_profile,
+)
+from .state import DesiredState, bearing_rad, point_yaw_at, sample_times
 
 YAW_MODES: tuple[str, ...] = ("fixed", "tangent", "centre", "target")
 
@@ -71,9 +77,7 @@ class Arc(Segment):
         self.center_ne = checks.vector("center_ne", center_ne, 2)
         self.angle_rad = checks.positive("angle_rad", angle_rad)
         self.dir = checks.direction("dir", dir)
-        v_cr = checks.positive("v_cr_mps", v_cr_mps)
-        climb = checks.positive("climb_rate_mps", climb_rate_mps)
-        sink = checks.positive("sink_rate_mps", sink_rate_mps)
+        limits = checked_limits(v_cr_mps, climb_rate_mps, sink_rate_mps)
         if yaw_mode not in YAW_MODES:
             raise ValueError(f"yaw_mode: must be one of {', '.join(YAW_MODES)} (got {yaw_mode!r})")
         self.yaw_mode = yaw_mode
@@ -95,16 +99,9 @@ class Arc(Segment):
         self.length_m = length
         self._h = horiz_len / length  # horizontal fraction of path length
         self._vz = dz / length  # down fraction of path length
-        self.path_speed_mps = path_speed_mps(self._h, self._vz, v_cr, climb, sink)
-        self.profile = SpeedProfile(
-            length,
-            self.path_speed_mps,
-            ramp,
-            t_alter_up_s,
-            t_alter_down_s,
-            v_start_mps=v_start_mps,
-            v_end_mps=v_end_mps,
-        )
+        self.profile = limited_profile(length, self._h, self._vz, limits, ramp, t_alter_up_s,
+                                       t_alter_down_s, v_start_mps, v_end_mps)
+        self.path_speed_mps = self.profile.v_cr_mps
         # omega_start: bearing from the start point to the centre
         self.omega_start_rad = bearing_rad(self.start_position_ned[:2], self.center_ne)
         # bearing from centre to the start point

@@ -19,6 +19,7 @@ from .segments import (
     Hold,
     Line,
     Segment,
+    checked_limits,
 )
 from .state import DesiredState, bearing_rad, sample_times
 
@@ -123,10 +124,11 @@ class TrajectoryBuilder:
         self._pos = checks.vector("start_ned", start_ned, 3)
         self._yaw = checks.finite("yaw_rad", yaw_rad)
         t_alter = checks.non_negative("t_alter_s", t_alter_s)
+        v_cr, climb, sink = checked_limits(v_cr_mps, climb_rate_mps, sink_rate_mps)
         self._defaults = {
-            "v_cr_mps": checks.positive("v_cr_mps", v_cr_mps),
-            "climb_rate_mps": checks.positive("climb_rate_mps", climb_rate_mps),
-            "sink_rate_mps": checks.positive("sink_rate_mps", sink_rate_mps),
+            "v_cr_mps": v_cr,
+            "climb_rate_mps": climb,
+            "sink_rate_mps": sink,
             "ramp": as_ramp(ramp),
             "t_alter_up_s": t_alter
             if t_alter_up_s is None

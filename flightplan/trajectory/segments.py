@@ -20,6 +20,42 @@ DEFAULT_CLIMB_RATE_MPS: float = 2.0
 DEFAULT_SINK_RATE_MPS: float = 1.5
 
 
+def checked_limits(
+    v_cr_mps: float, climb_rate_mps: float, sink_rate_mps: float
+) -> tuple[float, float, float]:
+    """The speed limits (m/s) horizontal v_cr, climb rate and sink rate, each checked > 0."""
+    return (
+        checks.positive("v_cr_mps", v_cr_mps),
+        checks.positive("climb_rate_mps", climb_rate_mps),
+        checks.positive("sink_rate_mps", sink_rate_mps),
+    )
+
+
+def limited_profile(
+    length_m: float,
+    horiz_frac: float,
+    down_frac: float,
+    limits: tuple[float, float, float],
+    ramp: str | Ramp,
+    t_alter_up_s: float,
+    t_alter_down_s: float,
+    v_start_mps: float,
+    v_end_mps: float,
+) -> SpeedProfile:
+    """Speed profile along a path of ``length_m`` (m) whose unit direction has the horizontal
+    and down components ``horiz_frac`` / ``down_frac``, cruising at the largest path speed the
+    ``limits`` (v_cr, climb, sink; m/s) allow (``path_speed_mps``)."""
+    return SpeedProfile(
+        length_m,
+        path_speed_mps(horiz_frac, down_frac, *limits),
+        ramp,
+        t_alter_up_s,
+        t_alter_down_s,
+        v_start_mps=v_start_mps,
+        v_end_mps=v_end_mps,
+    )
+
+
 class Segment:
     """Base class of trajectory segments.  Subclasses set ``duration_s``,
     ``start_position_ned``, ``start_yaw_rad``, ``end_position_ned`` and ``end_yaw_rad`` and
@@ -73,26 +109,17 @@ class Line(Segment):
         self.yaw_target_ne = (
             None if yaw_target_ne is None else checks.vector("yaw_target_ne", yaw_target_ne, 2)
         )
-        v_cr = checks.positive("v_cr_mps", v_cr_mps)
-        climb = checks.positive("climb_rate_mps", climb_rate_mps)
-        sink = checks.positive("sink_rate_mps", sink_rate_mps)
+        limits = checked_limits(v_cr_mps, climb_rate_mps, sink_rate_mps)
         yaw = 0.0 if yaw_rad is None else checks.finite("yaw_rad", yaw_rad)
         delta = self.end_position_ned - self.start_position_ned
         length = float(np.linalg.norm(delta))
         self.length_m = length
         self.unit = delta / length if length > 0.0 else np.zeros(3)
         horiz = float(np.hypot(self.unit[0], self.unit[1]))
-        self.path_speed_mps = path_speed_mps(horiz, float(self.unit[2]), v_cr, climb, sink)
         self.horizontal_fraction = horiz
-        self.profile = SpeedProfile(
-            length,
-            self.path_speed_mps,
-            ramp,
-            t_alter_up_s,
-            t_alter_down_s,
-            v_start_mps=v_start_mps,
-            v_end_mps=v_end_mps,
-        )
+        self.profile = limited_profile(length, horiz, float(self.unit[2]), limits, ramp,
+                                       t_alter_up_s, t_alter_down_s, v_start_mps, v_end_mps)
+        self.path_speed_mps = self.profile.v_cr_mps
         self.bearing_rad = bearing_rad(self.start_position_ned[:2], self.end_position_ned[:2])
         self.duration_s = self.profile.duration_s
         self.fixed_yaw_rad = yaw
