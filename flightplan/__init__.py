@@ -4,9 +4,19 @@ Plain Python, numpy and the geodesy libraries (pymap3d, GeographicLib) only: no 
 filterpy, no sockets. Imports run one way: ``vehicle_sim`` -> ``flightplan`` <- ``gcs``; this
 package imports neither of them (``tests/test_import_isolation.py``).
 
-Modules: ``geodesy`` (WGS84 <-> local NED, bearing/distance), ``trajectory`` (the trajectory
-generator of Puls & Hein, IROS 2010, section VI.C), ``speed_change`` and ``transition`` (ramped
-speed changes and blended transitions between trajectories), ``mission`` (mission items, their
-MAV_CMD/MAV_FRAME vocabulary, validation, navigator settings and the leg builder both sides
-fly).
+One concern per module:
+
+* ``trajectory`` (package; the trajectory generator of Puls & Hein, IROS 2010, section VI.C):
+  ``ramps`` (Fig. 5), ``profile`` (speed profiles), ``state`` (the desired state S_d),
+  ``segments`` (lines, holds), ``arcs`` (arcs, circles, geocentric circles), ``corners``
+  (fly-through corners), ``builder`` (``Trajectory``, ``TrajectoryBuilder``);
+* ``speed_change`` and ``transition``: ramped speed changes and blended transitions between
+  trajectories in flight;
+* ``mission`` (package): ``items`` (mission items and their MAV_CMD / MAV_FRAME vocabulary),
+  ``validation``, ``planner`` (the leg builder both sides fly), ``preview`` (``legs_preview``);
+* ``settings`` (``NavigatorSettings``), ``nav_params`` (the navigation params), ``checks``
+  (value checks);
+* ``geodesy`` (WGS84 <-> local NED, bearing/distance), ``angles`` (wrap, quaternion/Euler),
+  ``fence`` (fence and rally items), ``px4`` (PX4 custom modes), ``wire`` (the wire codecs
+  both sides share), ``physics`` (gravity).
 """
