@@ -11,34 +11,79 @@ from __future__ import annotations
 __all__ = ["PX4_MODES", "PX4_MODE_NAMES", "pack_custom_mode", "unpack_custom_mode",
            "px4_mode_name"]
 
-#: short name -> (main mode, sub mode). ``LOITER`` is an alias of ``HOLD`` (AUTO.LOITER).
-PX4_MODES: dict[str, tuple[int, int]] = {
-    "MANUAL": (1, 0), "ALTCTL": (2, 0), "POSCTL": (3, 0), "ORBIT": (3, 1),
-    "READY": (4, 1), "TAKEOFF": (4, 2), "HOLD": (4, 3), "LOITER": (4, 3), "MISSION": (4, 4),
-    "RTL": (4, 5), "LAND": (4, 6), "OFFBOARD": (6, 0), "STABILIZED": (7, 0),
-}
+# main modes (PX4_CUSTOM_MAIN_MODE_*, px4_custom_mode.h)
+MAIN_MANUAL = 1
+MAIN_ALTCTL = 2
+MAIN_POSCTL = 3
+MAIN_AUTO = 4
+MAIN_ACRO = 5
+MAIN_OFFBOARD = 6
+MAIN_STABILIZED = 7
+# sub modes of POSCTL and AUTO (PX4_CUSTOM_SUB_MODE_*)
+SUB_NONE = 0
+SUB_POSCTL_ORBIT = 1
+SUB_AUTO_READY = 1
+SUB_AUTO_TAKEOFF = 2
+SUB_AUTO_LOITER = 3
+SUB_AUTO_MISSION = 4
+SUB_AUTO_RTL = 5
+SUB_AUTO_LAND = 6
+SUB_AUTO_FOLLOW_TARGET = 7
+SUB_AUTO_PRECLAND = 8
+
+_MAIN_SHIFT = 16  # bits 16-23 of custom_mode
+_SUB_SHIFT = 24   # bits 24-31
+_BYTE = 0xFF
 
 #: (main mode, sub mode) -> PX4's full mode name.
 PX4_MODE_NAMES: dict[tuple[int, int], str] = {
-    (1, 0): "MANUAL", (2, 0): "ALTCTL", (3, 0): "POSCTL", (3, 1): "ORBIT",
-    (4, 0): "AUTO", (4, 1): "AUTO.READY", (4, 2): "AUTO.TAKEOFF", (4, 3): "AUTO.LOITER",
-    (4, 4): "AUTO.MISSION", (4, 5): "AUTO.RTL", (4, 6): "AUTO.LAND",
-    (4, 7): "AUTO.FOLLOW_TARGET", (4, 8): "AUTO.PRECLAND", (5, 0): "ACRO", (6, 0): "OFFBOARD",
-    (7, 0): "STABILIZED",
+    (MAIN_MANUAL, SUB_NONE): "MANUAL",
+    (MAIN_ALTCTL, SUB_NONE): "ALTCTL",
+    (MAIN_POSCTL, SUB_NONE): "POSCTL",
+    (MAIN_POSCTL, SUB_POSCTL_ORBIT): "ORBIT",
+    (MAIN_AUTO, SUB_NONE): "AUTO",
+    (MAIN_AUTO, SUB_AUTO_READY): "AUTO.READY",
+    (MAIN_AUTO, SUB_AUTO_TAKEOFF): "AUTO.TAKEOFF",
+    (MAIN_AUTO, SUB_AUTO_LOITER): "AUTO.LOITER",
+    (MAIN_AUTO, SUB_AUTO_MISSION): "AUTO.MISSION",
+    (MAIN_AUTO, SUB_AUTO_RTL): "AUTO.RTL",
+    (MAIN_AUTO, SUB_AUTO_LAND): "AUTO.LAND",
+    (MAIN_AUTO, SUB_AUTO_FOLLOW_TARGET): "AUTO.FOLLOW_TARGET",
+    (MAIN_AUTO, SUB_AUTO_PRECLAND): "AUTO.PRECLAND",
+    (MAIN_ACRO, SUB_NONE): "ACRO",
+    (MAIN_OFFBOARD, SUB_NONE): "OFFBOARD",
+    (MAIN_STABILIZED, SUB_NONE): "STABILIZED",
+}
+
+#: short name -> (main mode, sub mode). ``LOITER`` is an alias of ``HOLD`` (AUTO.LOITER).
+PX4_MODES: dict[str, tuple[int, int]] = {
+    "MANUAL": (MAIN_MANUAL, SUB_NONE),
+    "ALTCTL": (MAIN_ALTCTL, SUB_NONE),
+    "POSCTL": (MAIN_POSCTL, SUB_NONE),
+    "ORBIT": (MAIN_POSCTL, SUB_POSCTL_ORBIT),
+    "READY": (MAIN_AUTO, SUB_AUTO_READY),
+    "TAKEOFF": (MAIN_AUTO, SUB_AUTO_TAKEOFF),
+    "HOLD": (MAIN_AUTO, SUB_AUTO_LOITER),
+    "LOITER": (MAIN_AUTO, SUB_AUTO_LOITER),
+    "MISSION": (MAIN_AUTO, SUB_AUTO_MISSION),
+    "RTL": (MAIN_AUTO, SUB_AUTO_RTL),
+    "LAND": (MAIN_AUTO, SUB_AUTO_LAND),
+    "OFFBOARD": (MAIN_OFFBOARD, SUB_NONE),
+    "STABILIZED": (MAIN_STABILIZED, SUB_NONE),
 }
 
 
-def pack_custom_mode(main: int, sub: int = 0) -> int:
+def pack_custom_mode(main: int, sub: int = SUB_NONE) -> int:
     """HEARTBEAT.custom_mode of a PX4 (main, sub) mode."""
-    return ((int(main) & 0xFF) << 16) | ((int(sub) & 0xFF) << 24)
+    return ((int(main) & _BYTE) << _MAIN_SHIFT) | ((int(sub) & _BYTE) << _SUB_SHIFT)
 
 
 def unpack_custom_mode(custom_mode: int) -> tuple[int, int]:
     """(main mode, sub mode) of a PX4 HEARTBEAT.custom_mode."""
-    return (int(custom_mode) >> 16) & 0xFF, (int(custom_mode) >> 24) & 0xFF
+    return (int(custom_mode) >> _MAIN_SHIFT) & _BYTE, (int(custom_mode) >> _SUB_SHIFT) & _BYTE
 
 
 def px4_mode_name(custom_mode: int) -> str:
     """PX4's full name of a custom mode (``AUTO.MISSION``); ``main/sub`` when unknown."""
     main, sub = unpack_custom_mode(custom_mode)
-    return PX4_MODE_NAMES.get((main, sub), PX4_MODE_NAMES.get((main, 0), f"{main}/{sub}"))
+    return PX4_MODE_NAMES.get((main, sub), PX4_MODE_NAMES.get((main, SUB_NONE), f"{main}/{sub}"))
