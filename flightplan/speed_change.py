@@ -19,8 +19,15 @@ import math
 import numpy as np
 
 from . import trajectory as tj
+from .trajectory.state import path_speed_mps
 
 __all__ = ["RampedProfile", "change_trajectory_speed"]
+
+# a leg steeper than this horizontal fraction counts as vertical: no cruise speed to change
+_MIN_HORIZONTAL_FRACTION = 1e-6
+# below this new cruise speed (m/s) a change is not flown; slack (m) of the fit check
+_MIN_CRUISE_MPS = 0.05
+_FIT_SLACK_M = 1e-9
 
 
 class RampedProfile:
@@ -48,7 +55,8 @@ class RampedProfile:
         v1 = float(v1_mps)
         if ramps_m(v1) > rest and t_a > 0.0:
             v1 = (rest / t_a - (1.0 - r1) * (self.v0 + self.ve)) / (2.0 * r1)
-        self.ok = rest > 0.0 and v1 > max(0.05, self.ve) and ramps_m(v1) <= rest + 1e-9
+        self.ok = (rest > 0.0 and v1 > max(_MIN_CRUISE_MPS, self.ve)
+                   and ramps_m(v1) <= rest + _FIT_SLACK_M)
         self.v1 = v1
         self.t_cruise_s = max(0.0, (rest - ramps_m(v1)) / v1) if v1 > 0 else 0.0
         self.duration_s = 2.0 * t_a + self.t_cruise_s
@@ -86,20 +94,13 @@ class RampedProfile:
         return s, sd, sdd
 
 
-def _path_speed(seg: tj.Segment, v_cr_mps: float, climb_mps: float, sink_mps: float) -> float:
+def _path_speed(seg: tj.Line | tj.Arc, v_cr_mps: float, climb_mps: float,
+                sink_mps: float) -> float:
     """Path speed of ``seg`` with horizontal cruise speed ``v_cr_mps``; 0: no horizontal part."""
-    if isinstance(seg, tj.Line):
-        h, vz = seg.horizontal_fraction, float(seg.unit[2])
-    else:
-        h, vz = seg._h, seg._vz
-    if h < 1e-6:
+    if seg.horizontal_fraction < _MIN_HORIZONTAL_FRACTION:
         return 0.0
-    v = v_cr_mps / h
-    if vz < -1e-9:
-        v = min(v, climb_mps / -vz)
-    elif vz > 1e-9:
-        v = min(v, sink_mps / vz)
-    return v
+    return path_speed_mps(seg.horizontal_fraction, seg.down_fraction, v_cr_mps, climb_mps,
+                          sink_mps)
 
 
 def change_trajectory_speed(traj: tj.Trajectory, t_local_s: float, v_cr_mps: float,

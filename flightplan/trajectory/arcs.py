@@ -97,8 +97,10 @@ class Arc(Segment):
         dz = end_down - start_down
         length = math.hypot(horiz_len, dz)
         self.length_m = length
-        self._h = horiz_len / length  # horizontal fraction of path length
-        self._vz = dz / length  # down fraction of path length
+        # horizontal and down fractions of the path length (the unit tangent's components);
+        # ``_h`` / ``_vz`` are their former names, still read by the ground station
+        self.horizontal_fraction = self._h = horiz_len / length
+        self.down_fraction = self._vz = dz / length
         self.profile = limited_profile(length, self._h, self._vz, limits, ramp, t_alter_up_s,
                                        t_alter_down_s, v_start_mps, v_end_mps)
         self.path_speed_mps = self.profile.v_cr_mps

@@ -117,7 +117,8 @@ class Line(Segment):
         self.unit = delta / length if length > 0.0 else np.zeros(3)
         horiz = float(np.hypot(self.unit[0], self.unit[1]))
         self.horizontal_fraction = horiz
-        self.profile = limited_profile(length, horiz, float(self.unit[2]), limits, ramp,
+        self.down_fraction = float(self.unit[2])
+        self.profile = limited_profile(length, horiz, self.down_fraction, limits, ramp,
                                        t_alter_up_s, t_alter_down_s, v_start_mps, v_end_mps)
         self.path_speed_mps = self.profile.v_cr_mps
         self.bearing_rad = bearing_rad(self.start_position_ned[:2], self.end_position_ned[:2])
