@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .trajectory import RAMP_TYPES
+from .trajectory.ramps import RAMP_TYPES
 
 __all__ = ["NavParam", "NAV_PARAMS", "NAV_PARAM_BY_NAME", "REAL32", "INT32"]
 

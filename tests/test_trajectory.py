@@ -361,6 +361,18 @@ def test_geocentric_circle_class_defaults():
     assert g2.yaw_mode == "target"
 
 
+def test_circle_default_yaw_mode_and_explicit_override():
+    # a plain circle keeps its yaw fixed, with or without a target, unless told otherwise
+    c = Circle((0.0, 0.0), 30.0, 1.0, 1, 0.0, -10.0, target_ne=(1.0, 1.0), yaw_rad=0.5)
+    assert c.yaw_mode == "fixed"
+    np.testing.assert_allclose(c.sample(np.linspace(0.0, c.duration_s, 7)).yaw_rad, 0.5)
+    # an explicit yaw mode wins over the geocentric circle's default
+    g = GeocentricCircle((0.0, 0.0), 30.0, 1.0, 1, 0.0, -10.0, yaw_mode="tangent")
+    assert g.yaw_mode == "tangent"
+    with pytest.raises(ValueError, match=r"^yaw_mode:"):
+        GeocentricCircle((0.0, 0.0), 30.0, 1.0, 1, 0.0, -10.0, yaw_mode="up")
+
+
 def test_helix_arc():
     arc = Arc(
         (0.0, 0.0, -10.0),
