@@ -251,24 +251,9 @@ class TrajectoryBuilder:
     ) -> TrajectoryBuilder:
         """Arc of ``angle_rad`` around ``center_ne`` from the current point (see ``Arc``)."""
         p = self._params("arc", overrides)
-        return self._push(
-            Arc(
-                self._pos,
-                center_ne,
-                angle_rad,
-                dir,
-                v_cr_mps=p["v_cr_mps"],
-                ramp=p["ramp"],
-                t_alter_up_s=p["t_alter_up_s"],
-                t_alter_down_s=p["t_alter_down_s"],
-                end_down_m=end_down_m,
-                climb_rate_mps=p["climb_rate_mps"],
-                sink_rate_mps=p["sink_rate_mps"],
-                yaw_mode=yaw_mode,
-                target_ne=target_ne,
-                yaw_rad=p["yaw_rad"],
-            )
-        )
+        arc = Arc(self._pos, center_ne, angle_rad, dir, end_down_m=end_down_m, yaw_mode=yaw_mode,
+                  target_ne=target_ne, **p)
+        return self._push(arc)
 
     def circle(
         self,
@@ -291,23 +276,11 @@ class TrajectoryBuilder:
             yaw_mode = GeocentricCircle.default_yaw_mode(target_ne)
         radius = float(np.hypot(*(self._pos[:2] - c)))
         start_bearing = bearing_rad(c, self._pos[:2])
-        return self._push(
-            Circle(
-                c,
-                radius,
-                turns,
-                dir,
-                start_bearing,
-                float(self._pos[2]),
-                v_cr_mps=p["v_cr_mps"],
-                ramp=p["ramp"],
-                t_alter_up_s=p["t_alter_up_s"],
-                t_alter_down_s=p["t_alter_down_s"],
-                yaw_mode=yaw_mode,
-                target_ne=target_ne,
-                yaw_rad=p["yaw_rad"],
-            )
-        )
+        # a level circle: no climb / sink limits
+        level = {k: v for k, v in p.items() if k not in ("climb_rate_mps", "sink_rate_mps")}
+        circle = Circle(c, radius, turns, dir, start_bearing, float(self._pos[2]),
+                        yaw_mode=yaw_mode, target_ne=target_ne, **level)
+        return self._push(circle)
 
     def hold(self, duration_s: float, yaw_rad: float | None = None) -> TrajectoryBuilder:
         """Stand still at the current point for ``duration_s`` (s)."""
