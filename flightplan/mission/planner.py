@@ -256,6 +256,14 @@ class _Planner:
             yaw_target_ne=self._roi_ne(cur),
         )
 
+    def _leg(self, cur: _Cursor, a: np.ndarray, b: np.ndarray, plan: tj.CornerPlan | None,
+             v_in: float) -> list[tj.Segment]:
+        """The segments from ``a`` towards ``b`` entered at horizontal speed ``v_in`` (m/s):
+        through the corner of ``plan`` when it has an arc, else stopping at ``b``."""
+        t = self.s.t_alter_s
+        return tj.corner_leg_segments(a, b, plan, v_in, self._limits(cur), self.s.ramp, t, t,
+                                      cur.yaw, self._roi_ne(cur))
+
     def _hold(self, cur: _Cursor, pos: np.ndarray, duration: float) -> tj.Hold:
         return tj.Hold(pos, duration, self._hold_yaw(cur, pos))
 
@@ -399,15 +407,9 @@ class _Planner:
                     s.corner_lat_acc_mps2,
                 )
                 if plan.arc is not None:
-                    segs = tj.corner_leg_segments(
-                        pos, target, plan, v_in, self._limits(cur), s.ramp, s.t_alter_s,
-                        s.t_alter_s, cur.yaw, self._roi_ne(cur),
-                    )
+                    segs = self._leg(cur, pos, target, plan, v_in)
                     return [_Step(seq, segs, post_events=reached, v_out=plan.speed_mps)]
-            segs = tj.corner_leg_segments(
-                pos, target, None, v_in, self._limits(cur), s.ramp, s.t_alter_s, s.t_alter_s,
-                cur.yaw, self._roi_ne(cur),
-            )
+            segs = self._leg(cur, pos, target, None, v_in)
             gate = (target, self._acc(it.param2))
             if it.param1 > 0.0:
                 return [
@@ -420,10 +422,7 @@ class _Planner:
             # a multicopter flies it as a stopping waypoint (the loiter radius is for
             # fixed wings); PX4's p4 here is the exit cross-track flag, not a yaw
             target = self._to_ned(it, pos)
-            segs = tj.corner_leg_segments(
-                pos, target, None, v_in, self._limits(cur), s.ramp, s.t_alter_s, s.t_alter_s,
-                cur.yaw, self._roi_ne(cur),
-            )
+            segs = self._leg(cur, pos, target, None, v_in)
             return [_Step(seq, segs, post_events=reached, gate=(target, self._acc()))]
 
         if cmd == MAV_CMD_NAV_TAKEOFF:
