@@ -9,6 +9,7 @@ where ``"5"`` or ``true`` is a mistake in the file, not a number.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from typing import Any
 
@@ -21,9 +22,9 @@ def fmt_number(v: float) -> str:
 
 
 def finite(name: str, value: Any, *, strict: bool = False) -> float:
-    """A finite float; ``strict`` refuses anything that is not an int or float."""
+    """A finite float; ``strict`` refuses anything that is not a real number (bools too)."""
     if strict:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
             raise ValueError(f"{name}: must be a number (got {value!r})")
         v = float(value)
     else:
@@ -79,7 +80,8 @@ def vector(name: str, value: Sequence[float], n: int) -> np.ndarray:
 
 def direction(name: str, value: Any) -> int:
     """A turn direction: +1 (clockwise seen from above) or -1 (counter-clockwise)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value not in (1, -1):
+    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real)
+            or value not in (1, -1)):
         raise ValueError(
             f"{name}: must be +1 (clockwise) or -1 (counter-clockwise) (got {value!r})")
     return int(value)

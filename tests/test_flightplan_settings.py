@@ -1,5 +1,6 @@
 """flightplan.settings: the one navigator-settings type and its check against param bounds."""
 
+import numpy as np
 import pytest
 
 from flightplan.nav_params import NAV_PARAMS
@@ -43,3 +44,12 @@ def test_zero_is_allowed_only_where_it_means_something():
     s = NavigatorSettings(t_alter_s=0, rtl_return_alt_m=0, corner_radius_m=0).checked()
     assert (s.t_alter_s, s.rtl_return_alt_m, s.corner_radius_m) == (0.0, 0.0, 0.0)
     assert set(SETTING_PARAM) <= set(NavigatorSettings._fields)
+
+
+def test_numpy_numbers_are_numbers_but_bools_are_not():
+    from flightplan import checks
+
+    assert checks.direction("dir", np.int64(-1)) == -1
+    assert checks.finite("v", np.int32(3), strict=True) == 3.0
+    with pytest.raises(ValueError, match="must be a number"):
+        checks.finite("v", np.bool_(True), strict=True)
