@@ -83,3 +83,11 @@ def direction(name: str, value: Any) -> int:
         raise ValueError(
             f"{name}: must be +1 (clockwise) or -1 (counter-clockwise) (got {value!r})")
     return int(value)
+
+
+def choice(name: str, value: Any, choices: Sequence[str], what: str) -> str:
+    """One of the strings ``choices`` (e.g. a ramp of ``trajectory.RAMP_TYPES``); ``what``
+    names the kind in the message: "ramp: unknown ramp 'foo' (one of jump, x, ...)"."""
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name}: unknown {what} {value!r} (one of {', '.join(choices)})")
+    return value

@@ -22,6 +22,9 @@ WGS84_A_M = 6378137.0
 WGS84_F = 1.0 / 298.257223563
 WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
 
+#: the project's default home: lat deg, lon deg, alt m AMSL (Oldenburg, the paper's OFFIS)
+DEFAULT_HOME: tuple[float, float, float] = (53.1467, 8.1811, 10.0)
+
 
 def geodetic_to_ned(
     lat_deg: float, lon_deg: float, alt_m: float, lat0_deg: float, lon0_deg: float, alt0_m: float
