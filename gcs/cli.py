@@ -70,7 +70,7 @@ def _load(path: str):
 
 
 def _feasibility(mission):
-    from .feasibility import check
+    from .plan.feasibility import check
 
     return check(mission)
 
@@ -238,7 +238,7 @@ def cmd_upload(args) -> int:
 
 def cmd_download(args) -> int:
     from .formats import save
-    from .model import Mission
+    from .plan import Mission
 
     with _link(args) as link:
         items = link.download(0)

@@ -21,8 +21,9 @@ from flightplan.mission import MissionItem
 from flightplan.trajectory import Trajectory
 
 from .client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
-from .model import Mission, _cmd_name, item_has_position
 from .offboard import OffboardStreamer
+from .plan import Mission, item_has_position
+from .plan.items import cmd_name as _cmd_name
 
 #: PX4's MIS_DIST_1WP default (m), used when the vehicle has no such param.  PX4 up to v1.13
 #: (navigator/mission_params.c) defaults to 900 m and refuses a mission whose first waypoint

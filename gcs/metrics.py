@@ -22,8 +22,8 @@ stream, no plan, no samples) is ``None`` (JSON null).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +41,7 @@ from gcs.flightlog import (
     interp_angle,
     step_at,
 )
+from gcs.plan.path import PlannedPath
 
 __all__ = [
     "PlannedPath",
@@ -56,107 +57,6 @@ MODES = ("mission", "offboard")
 AIRBORNE_FALLBACK_HEIGHT_M = 0.5
 HEADING_MIN_DISTANCE_M = 1.0
 MAX_GAP_S = 1.0
-
-
-# ----------------------------------------------------------------------------------------
-# the plan
-# ----------------------------------------------------------------------------------------
-@dataclass
-class PlannedPath:
-    """The planned flight, densely sampled (e.g. a ``Trajectory`` at 10-100 Hz).
-
-    * ``t_s`` (N,) s: plan time; 0 = mission start (mission mode) or first offboard
-      setpoint (offboard mode: samples are attributed to segments by this time);
-    * ``pos_ned`` (N, 3) m: planned position, NED relative to home;
-    * ``segment`` (N,) int: index of the planned segment of each sample;
-    * ``segment_types`` list[str]: type name of each segment ("line", "arc", "circle",
-      "geocentric_circle", "hold"...), indexed by segment;
-    * ``target_ne`` (N, 2) m: (north, east) of the point the nose should point at, NaN where
-      the segment is not geocentric;
-    * ``item_to_segment``: mission item seq -> segment index (mission mode).
-    """
-
-    t_s: np.ndarray
-    pos_ned: np.ndarray
-    segment: np.ndarray
-    segment_types: list[str]
-    target_ne: np.ndarray
-    item_to_segment: dict[int, int] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        self.t_s = np.asarray(self.t_s, dtype=float).reshape(-1)
-        n = self.t_s.size
-        self.pos_ned = np.asarray(self.pos_ned, dtype=float).reshape(-1, 3)
-        self.segment = np.asarray(self.segment, dtype=int).reshape(-1)
-        self.target_ne = np.asarray(self.target_ne, dtype=float).reshape(-1, 2)
-        self.segment_types = [str(s) for s in self.segment_types]
-        self.item_to_segment = {int(k): int(v) for k, v in dict(self.item_to_segment).items()}
-        for name in ("pos_ned", "segment", "target_ne"):
-            if getattr(self, name).shape[0] != n:
-                raise ValueError(f"{name}: must have {n} rows like t_s "
-                                 f"(got {getattr(self, name).shape[0]})")
-        if n and (self.segment.min() < 0 or self.segment.max() >= len(self.segment_types)):
-            raise ValueError("segment: indices must be < len(segment_types)")
-
-    @property
-    def n_segments(self) -> int:
-        """Number of planned segments."""
-        return len(self.segment_types)
-
-    def segment_target(self, k: int) -> np.ndarray | None:
-        """(north, east) m of segment ``k``'s target, or None if it is not geocentric."""
-        rows = self.target_ne[self.segment == k]
-        ok = rows[np.all(np.isfinite(rows), axis=1)]
-        return ok[0].copy() if ok.size else None
-
-    @classmethod
-    def from_trajectory(
-        cls,
-        traj,
-        rate_hz: float = 20.0,
-        item_to_segment: Mapping[int, int] | None = None,
-    ) -> PlannedPath:
-        """Sample a ``flightplan.trajectory.Trajectory`` at ``rate_hz`` (Hz).  Segment types
-        come from the segment classes (an Arc / Circle with yaw mode "centre" or "target" is
-        "geocentric_..."), targets from their centre / ``target_ne`` / ``yaw_target_ne``.
-        ``item_to_segment`` defaults to the first segment of each item of
-        ``traj.segment_item_seq`` (``flightplan.mission.legs_preview``)."""
-        st = traj.sample_at_rate(rate_hz)
-        types: list[str] = []
-        targets: list[np.ndarray | None] = []
-        for seg in traj.segments:
-            name = _snake(type(seg).__name__)
-            mode = getattr(seg, "yaw_mode", None)
-            tgt = None
-            if mode == "centre":
-                tgt = getattr(seg, "center_ne", None)
-            elif mode == "target":
-                tgt = getattr(seg, "target_ne", None)
-            elif getattr(seg, "yaw_target_ne", None) is not None:
-                tgt = seg.yaw_target_ne
-            if tgt is not None and not name.startswith("geocentric"):
-                name = "geocentric_" + name
-            types.append(name)
-            targets.append(None if tgt is None else np.asarray(tgt, dtype=float))
-        target_ne = np.full((len(st), 2), np.nan)
-        for k, tgt in enumerate(targets):
-            if tgt is not None:
-                target_ne[st.segment == k] = tgt
-        if item_to_segment is None:
-            item_to_segment = {}
-            for k, seq in enumerate(getattr(traj, "segment_item_seq", []) or []):
-                if seq >= 0 and seq not in item_to_segment:
-                    item_to_segment[int(seq)] = k
-        return cls(st.t_s, st.pos_ned, st.segment, types, target_ne, dict(item_to_segment))
-
-
-def _snake(name: str) -> str:
-    out = []
-    for i, c in enumerate(name):
-        if c.isupper() and i:
-            out.append("_")
-        out.append(c.lower())
-    return "".join(out)
 
 
 def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 2_000_000) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""gcs.feasibility: tilt, ramps, climb / sink and speed against the vehicle's limits; the
+"""gcs.plan.feasibility: tilt, ramps, climb / sink and speed against the vehicle's limits; the
 mission files in missions/ all pass and preview."""
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import pytest
 from flightplan.mission import legs_preview, validate_mission
 from flightplan.physics import GRAVITY_MPS2
 from gcs import formats
-from gcs.feasibility import Limits, check, ramp_peak_slope
-from gcs.model import Circle, Line, Mission, MissionSettings, Offset, Takeoff
+from gcs.plan.feasibility import Limits, check, ramp_peak_slope
+from gcs.plan import Circle, Line, Mission, NavigatorSettings, Offset, Takeoff
 
 HOME = (53.1467, 8.1811, 10.0)
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,7 +27,7 @@ def prev(n: float = 0.0, e: float = 0.0, up: float = 0.0) -> Offset:
 
 
 def circle_mission(radius: float, v: float, **settings) -> Mission:
-    return Mission("c", HOME, MissionSettings(**settings), [
+    return Mission("c", HOME, NavigatorSettings(**settings), [
         Takeoff(10.0), Line(prev(20)), Circle(prev(30), radius, v_cr_mps=v)])
 
 
@@ -66,7 +66,7 @@ def test_ramp_acceleration_against_a_lower_tilt_limit():
 
 
 def test_jump_ramp_is_a_warning():
-    m = Mission("j", HOME, MissionSettings(ramp="jump"), [Takeoff(10.0), Line(prev(50))])
+    m = Mission("j", HOME, NavigatorSettings(ramp="jump"), [Takeoff(10.0), Line(prev(50))])
     rep = check(m)
     assert rep.ok
     assert any("ramp 'jump' steps the speed by 5.0 m/s" in w for w in rep.warnings)
@@ -74,20 +74,20 @@ def test_jump_ramp_is_a_warning():
 
 
 def test_climb_sink_and_speed_limits():
-    m = Mission("v", HOME, MissionSettings(climb_rate_mps=6.0, sink_rate_mps=4.0), [
+    m = Mission("v", HOME, NavigatorSettings(climb_rate_mps=6.0, sink_rate_mps=4.0), [
         Takeoff(10.0), Line(prev(0, 0, 30)), Line(prev(0, 0, -30))])
     rep = check(m)
     assert any(e.startswith("segment 1 (line): climbs at 6.00 m/s, limit 5 m/s")
                for e in rep.errors), rep.errors
     assert any(e.startswith("segment 2 (line): sinks at 4.00 m/s, limit 3 m/s")
                for e in rep.errors), rep.errors
-    fast = Mission("f", HOME, MissionSettings(v_cr_mps=12.0), [Takeoff(), Line(prev(300))])
+    fast = Mission("f", HOME, NavigatorSettings(v_cr_mps=12.0), [Takeoff(), Line(prev(300))])
     rep = check(fast, Limits(v_max_mps=10.0))
     assert any("segment 1 (line): flies at 12.00 m/s, limit 10 m/s" in e for e in rep.errors)
 
 
 def test_fly_through_corner_tilt_uses_the_flown_speed():
-    m = Mission("k", HOME, MissionSettings(corner_radius_m=4.0), [
+    m = Mission("k", HOME, NavigatorSettings(corner_radius_m=4.0), [
         Takeoff(10.0), Line(prev(40)), Line(prev(0, 40))])
     rep = check(m, Limits(alpha_max_deg=12.0))
     # corner speed min(5, sqrt(2.5 * 4)) = 3.16 m/s -> 2.5 m/s^2 -> 14.3°

@@ -10,7 +10,7 @@ from test_gcs_model import HOME, items_equal, schedule
 
 from gcs import formats
 from gcs.formats import MissionFileError
-from gcs.model import (
+from gcs.plan import (
     FenceCircle,
     FencePolygon,
     GeocentricCircle,
@@ -244,13 +244,24 @@ def test_wpl_errors(tmp_path):
 def test_the_documented_toml_example_loads():
     import textwrap
 
-    doc = formats.__doc__ or ""
+    from gcs.formats import toml_plan
+
+    doc = toml_plan.__doc__ or ""
     block = doc.split("Human readable")[1].split("A point is an inline table")[0]
     m = formats.loads_toml(textwrap.dedent(block.split("::", 1)[1]))
     assert [s.TYPE for s in m.segments] == ["takeoff", "line", "arc", "circle",
                                             "geocentric_circle", "loiter", "land"]
     assert len(m.fence) == 2 and len(m.rally) == 1
     assert m.trajectory().duration_s > 0
+    # the [settings] the documentation calls the defaults are the files' defaults
+    assert m.settings == formats.FILE_DEFAULTS
+
+
+def test_a_toml_without_settings_takes_off_to_10_m():
+    m = formats.loads_toml('name = "t"\n[home]\nlat = 53.1467\nlon = 8.1811\nalt = 10.0\n'
+                           '[[segment]]\ntype = "takeoff"\n[[segment]]\ntype = "land"\n')
+    assert m.settings.takeoff_alt_m == 10.0 and m.vehicle_params()["MIS_TAKEOFF_ALT"] == 10.0
+    assert m.to_items()[0].alt_m == 10.0
 
 
 def test_home_errors_use_the_toml_keys(tmp_path):

@@ -1,4 +1,4 @@
-"""gcs.model: validation, items both ways, the trajectory the vehicle flies."""
+"""gcs.plan: validation, items both ways, the trajectory the vehicle flies."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from flightplan import mission as vm
 from flightplan import trajectory as tj
 from flightplan.mission import MissionItem, legs_preview
-from gcs.model import (
+from gcs.plan import (
     Arc,
     Circle,
     GeocentricCircle,
@@ -19,7 +19,7 @@ from gcs.model import (
     Line,
     Loiter,
     Mission,
-    MissionSettings,
+    NavigatorSettings,
     Offset,
     ReturnToLaunch,
     Takeoff,
@@ -35,7 +35,7 @@ def prev(n: float = 0.0, e: float = 0.0, up: float = 0.0) -> Offset:
 def schedule(**settings) -> Mission:
     """Every segment type, overrides, a fly-through corner."""
     return Mission(
-        "all", HOME, MissionSettings(corner_radius_m=10.0, **settings),
+        "all", HOME, NavigatorSettings(corner_radius_m=10.0, **settings),
         [
             Takeoff(10.0),
             Line(prev(60)),
@@ -93,15 +93,15 @@ def items_equal(a: list[MissionItem], b: list[MissionItem], tol_m: float = 1e-5)
 )
 def test_validation_names_segment_and_field(segments, message):
     with pytest.raises(ValueError) as e:
-        Mission("bad", HOME, MissionSettings(), segments)
+        Mission("bad", HOME, NavigatorSettings(), segments)
     assert message in str(e.value)
 
 
 def test_settings_and_home_validation():
     with pytest.raises(ValueError, match=r"settings: v_cr_mps: must be in \[0.1, 20\]"):
-        Mission("bad", HOME, MissionSettings(v_cr_mps=25.0), [])
+        Mission("bad", HOME, NavigatorSettings(v_cr_mps=25.0), [])
     with pytest.raises(ValueError, match="settings: ramp: unknown ramp 'foo'"):
-        Mission("bad", HOME, MissionSettings(ramp="foo"), [])
+        Mission("bad", HOME, NavigatorSettings(ramp="foo"), [])
     with pytest.raises(ValueError, match="home: lat: must be in"):
         Mission("bad", (95.0, 8.0, 10.0))
     with pytest.raises(ValueError, match="name"):
@@ -110,7 +110,7 @@ def test_settings_and_home_validation():
 
 # ------------------------------------------------------------------------- geometry
 def test_offsets_resolve_from_home_and_previous():
-    m = Mission("g", HOME, MissionSettings(), [
+    m = Mission("g", HOME, NavigatorSettings(), [
         Takeoff(10.0), Line(prev(100)), Line(Offset(0, 50, 20)), Line(prev(0, 0, -5))])
     ends = [g["end"] for g in m.geometry()]
     np.testing.assert_allclose(ends[0], [0, 0, -10], atol=1e-12)
@@ -118,7 +118,7 @@ def test_offsets_resolve_from_home_and_previous():
     np.testing.assert_allclose(ends[2], [0, 50, -20], atol=1e-12)
     np.testing.assert_allclose(ends[3], [0, 50, -15], atol=1e-12)
     # without a takeoff, "previous" of segment 0 is home at the automatic takeoff altitude
-    m2 = Mission("g", HOME, MissionSettings(takeoff_alt_m=7.0), [Line(prev(10))])
+    m2 = Mission("g", HOME, NavigatorSettings(takeoff_alt_m=7.0), [Line(prev(10))])
     np.testing.assert_allclose(m2.geometry()[0]["end"], [10, 0, -7], atol=1e-12)
 
 
@@ -126,7 +126,7 @@ def test_geopoint_resolves_with_pymap3d():
     from flightplan.geodesy import ned_to_geodetic
 
     lat, lon, alt = ned_to_geodetic(30.0, -20.0, -15.0, *HOME)
-    m = Mission("g", HOME, MissionSettings(), [Line(GeoPoint(lat, lon, alt - HOME[2]))])
+    m = Mission("g", HOME, NavigatorSettings(), [Line(GeoPoint(lat, lon, alt - HOME[2]))])
     np.testing.assert_allclose(m.geometry()[0]["end"], [30, -20, -15], atol=1e-6)
 
 
@@ -186,7 +186,7 @@ def test_to_items_mapping():
 
 
 def test_arc_direction_sign_and_centre_form():
-    m = Mission("a", HOME, MissionSettings(), [
+    m = Mission("a", HOME, NavigatorSettings(), [
         Takeoff(10.0), Line(prev(0, 40)), Arc(90.0, centre=prev(-20), dir=1),
         Arc(90.0, centre=prev(0, 20), dir=-1)])
     items = m.to_items()
@@ -201,7 +201,7 @@ def test_arc_direction_sign_and_centre_form():
 
 
 def test_vehicle_params():
-    m = Mission("p", HOME, MissionSettings(v_cr_mps=3.0, climb_rate_mps=1.8, sink_rate_mps=1.2,
+    m = Mission("p", HOME, NavigatorSettings(v_cr_mps=3.0, climb_rate_mps=1.8, sink_rate_mps=1.2,
                                            ramp="x2", t_alter_s=6.0, takeoff_alt_m=12.0), [])
     assert m.vehicle_params() == {
         "TRJ_RAMP": 2, "TRJ_T_ALTER": 6.0, "MPC_XY_CRUISE": 3.0, "MPC_Z_V_AUTO_UP": 1.8,
@@ -224,7 +224,7 @@ def test_from_items_round_trip():
 
 
 def test_from_items_target_waypoint_hold_and_rtl():
-    m = Mission("t", HOME, MissionSettings(), [
+    m = Mission("t", HOME, NavigatorSettings(), [
         Takeoff(), GeocentricCircle(Offset(30, 0, 10), 15.0, target=Offset(35, 5, 0)),
         ReturnToLaunch()])
     back = Mission.from_items(m.to_items(), HOME)
@@ -281,7 +281,7 @@ def test_planned_path_segments_and_geocentric_target():
 
 
 def test_automatic_takeoff_is_segment_minus_one():
-    m = Mission("a", HOME, MissionSettings(takeoff_alt_m=5.0), [Line(prev(20)), Land()])
+    m = Mission("a", HOME, NavigatorSettings(takeoff_alt_m=5.0), [Line(prev(20)), Land()])
     pp = m.planned_path()
     assert pp.segment[0] == -1 and set(pp.segment.tolist()) == {-1, 0, 1}
     rows = m.segment_table()

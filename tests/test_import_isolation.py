@@ -37,7 +37,7 @@ def _probe(package: str, forbidden: set[str]) -> dict:
 
 def test_every_gcs_module_loads_without_the_simulator_numba_or_filterpy():
     res = _probe("gcs", {"vehicle_sim", "numba", "filterpy"})
-    assert "gcs.model" in res["imported"] and "gcs.cli" in res["imported"]
+    assert "gcs.plan.mission" in res["imported"] and "gcs.cli" in res["imported"]
     assert res["bad"] == [], f"importing gcs loaded: {res['bad']}"
 
 

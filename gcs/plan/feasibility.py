@@ -38,19 +38,11 @@ import numpy as np
 
 from flightplan import mission as vm
 from flightplan import trajectory as tj
-from flightplan.mission import NavigatorSettings
 from flightplan.physics import GRAVITY_MPS2
 
-from .model import (
-    Arc,
-    Circle,
-    GeocentricCircle,
-    Line,
-    Mission,
-    _cmd_name,
-    item_alt_above_home,
-    item_has_position,
-)
+from .items import cmd_name, item_alt_above_home, item_has_position
+from .mission import Mission
+from .segments import Arc, Circle, GeocentricCircle, Line
 
 __all__ = ["G_MPS2", "Limits", "Finding", "SegmentCheck", "Report", "check", "ramp_peak_slope"]
 
@@ -165,7 +157,7 @@ def _below_ground(mission: Mission, rep: Report) -> None:
             continue
         rep.findings.append(Finding(
             seg_of.get(it.seq), "error", "ground", alt, 0.0,
-            f"item {it.seq} ({_cmd_name(it.command)}): {-alt:.1f} m below the ground "
+            f"item {it.seq} ({cmd_name(it.command)}): {-alt:.1f} m below the ground "
             f"(altitude {alt:.1f} m above home, home at {home[2]:g} m AMSL)"))
 
 
@@ -186,7 +178,6 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
     a_h = np.hypot(st.acc_ned[:, 0], st.acc_ned[:, 1])
     tilt_all = np.degrees(np.arctan2(a_h, G_MPS2 - st.acc_ned[:, 2]))
     speed_all = np.linalg.norm(st.vel_ned, axis=1)
-    lat_acc = NavigatorSettings().corner_lat_acc_mps2
 
     def add(i: int | None, sev: str, kind: str, value: float, limit: float, msg: str) -> None:
         rep.findings.append(Finding(i, sev, kind, float(value), float(limit), msg))
@@ -219,8 +210,8 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
                 late = a.length_m / v_flown - a.length_m / v_req
                 add(i, "warning", "slowdown", v_flown, v_req,
                     f"{lab_r}: the vehicle flies it at {v_flown:.2f} m/s (lateral "
-                    f"acceleration limit {lat_acc:g} m/s²), about {late:.1f} s later than "
-                    "planned")
+                    f"acceleration limit {eff.corner_lat_acc_mps2:g} m/s²), about {late:.1f} s "
+                    "later than planned")
 
         # turns as flown
         for a in arcs:
