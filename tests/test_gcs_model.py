@@ -351,3 +351,33 @@ def test_moved_to_keeps_every_offset_from_home():
         for k in ("start", "end", "centre", "target"):
             if a[k] is not None:
                 assert np.allclose(a[k], b[k], atol=0.01), k
+
+
+def test_check_against_the_vehicles_param_bounds():
+    m = Mission("b", HOME, NavigatorSettings(v_cr_mps=15.0),
+                [Takeoff(), Line(prev(50), v_cr_mps=18.0)])
+    m.check()  # the table's MPC_XY_CRUISE range is [0.1, 20] m/s
+    with pytest.raises(ValueError, match=r"^settings: v_cr_mps: must be in \[0.1, 12\] m/s "
+                                         r"\(vehicle param MPC_XY_CRUISE\) \(got 15\)"):
+        m.check(bounds={"MPC_XY_CRUISE": (0.1, 12.0)})
+    with pytest.raises(ValueError, match=r"^segment 1 \(line\): v_cr_mps: must be in "
+                                         r"\[0.1, 16\] m/s \(vehicle param MPC_XY_CRUISE\)"):
+        m.check(bounds={"MPC_XY_CRUISE": (0.1, 16.0)})
+
+
+def test_one_planned_path_for_the_plan_and_the_flight_figures():
+    from gcs import metrics
+    from gcs.plan import PlannedPath
+
+    assert metrics.PlannedPath is PlannedPath
+    m = Mission("a", HOME, NavigatorSettings(takeoff_alt_m=5.0), [Line(prev(20)), Land()])
+    pp = m.planned_path()
+    n = pp.t_s.size
+    assert pp.vel_ned.shape == (n, 3) and pp.yaw_rad.shape == (n,) and pp.item_seq.shape == (n,)
+    fromt = PlannedPath.from_trajectory(m.trajectory(), rate_hz=10.0)
+    np.testing.assert_allclose(fromt.pos_ned, pp.pos_ned)
+    np.testing.assert_allclose(fromt.vel_ned, pp.vel_ned)
+    np.testing.assert_array_equal(fromt.item_seq, pp.item_seq)
+    with pytest.raises(ValueError, match="yaw_rad"):
+        PlannedPath(pp.t_s, pp.pos_ned, pp.segment, pp.segment_types, pp.target_ne,
+                    yaw_rad=np.zeros(n + 1))

@@ -13,7 +13,7 @@ from flightplan.settings import SETTING_PARAM, NavigatorSettings
 
 from ..plan.items import ItemSource
 from ..plan.mission import Mission
-from ..plan.settings import PLAN_KEYS
+from ..plan.settings import PLAN_DEFAULTS, PLAN_KEYS
 
 __all__ = ["EXTENSIONS", "FILE_DEFAULTS", "MissionFileError", "load", "save",
            "settings_dropped", "wnum"]
@@ -24,8 +24,9 @@ EXTENSIONS: dict[str, str] = {
 
 #: the settings of a file that does not give them: the navigation params' defaults, but a
 #: take-off altitude of 10 m above home (the TOML format's default since its first version;
-#: .plan and WPL files, which hold no take-off altitude, are previewed with it too)
-FILE_DEFAULTS = NavigatorSettings(takeoff_alt_m=10.0)
+#: .plan and WPL files, which hold no take-off altitude, are previewed with it too); the
+#: plans' own defaults (``gcs.plan.settings.PLAN_DEFAULTS``)
+FILE_DEFAULTS: NavigatorSettings = PLAN_DEFAULTS
 
 
 class MissionFileError(ValueError):

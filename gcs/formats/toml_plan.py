@@ -75,8 +75,8 @@ above home; required for segment points, optional for fence vertices) or an offs
 metres ``{ north_m = .., east_m = .., up_m = .., from = "home" | "previous" }`` (missing
 keys are 0 and ``from`` defaults to "home"; "previous" is the previous segment's end point).
 Settings a file leaves out take their defaults above: the navigation params' defaults, but
-``takeoff_alt_m`` 10 m (``gcs.formats.common.FILE_DEFAULTS``; a ``Mission`` made in Python
-defaults to the vehicle's MIS_TAKEOFF_ALT instead).
+``takeoff_alt_m`` 10 m (``gcs.formats.common.FILE_DEFAULTS``; the vehicle's own
+MIS_TAKEOFF_ALT default is 2.5 m).
 '''
 
 from __future__ import annotations

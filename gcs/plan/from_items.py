@@ -33,6 +33,7 @@ from .segments import (
     Segment,
     Takeoff,
 )
+from .settings import PLAN_DEFAULTS
 from .to_items import Resolver
 
 if TYPE_CHECKING:
@@ -65,7 +66,7 @@ def mission_from_items(cls: type[Mission], items: Sequence[MissionItem], home: S
     1 m of the centre); NAV_WAYPOINT with a hold time becomes ``Line`` + ``Loiter``.
     Ignored details (yaw, acceptance radius) are listed in ``notes``.  Items the model
     cannot express raise ValueError naming the item ("item 4 (CONDITION_YAW): ...")."""
-    s = (settings or NavigatorSettings()).checked()
+    s = (settings or PLAN_DEFAULTS).checked()
     h = (float(home[0]), float(home[1]), float(home[2]))
     src = [copy_item(it, k) for k, it in enumerate(items)]
     imp = Importer(list(src), h, s)

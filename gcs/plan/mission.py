@@ -1,8 +1,9 @@
 """The plan: a ``Mission`` of home, mission-wide settings, segments, fence and rally points.
 
 A ``Mission`` is a home position (lat deg, lon deg, alt m AMSL), mission-wide settings (the
-one navigator-settings type, ``flightplan.settings.NavigatorSettings``; defaults: the
-vehicle's navigation params') and a list of segments (``gcs.plan.segments``).
+one navigator-settings type, ``flightplan.settings.NavigatorSettings``; defaults:
+``gcs.plan.settings.PLAN_DEFAULTS``, the navigation params' with a 10 m take-off) and a
+list of segments (``gcs.plan.segments``).
 
 Missions read from item files (.plan, WPL; ``Mission.from_items(..., keep_items=True)``)
 keep the file's items (``ItemSource``): ``to_items`` gives them back item for item while the
@@ -57,7 +58,7 @@ from .segments import (
     Segment,
     starts_on_takeoff,
 )
-from .settings import vehicle_params
+from .settings import PLAN_DEFAULTS, vehicle_params
 from .table import segment_table
 from .to_items import Geo, Resolver, build_items, point_position
 
@@ -75,7 +76,7 @@ class Mission:
 
     name: str
     home: tuple[float, float, float] = DEFAULT_HOME
-    settings: NavigatorSettings = field(default_factory=NavigatorSettings)
+    settings: NavigatorSettings = PLAN_DEFAULTS
     segments: list[Segment] = field(default_factory=list)
     fence: list[FenceCircle | FencePolygon] = field(default_factory=list)
     rally: list[Point] = field(default_factory=list)

@@ -13,7 +13,12 @@ from __future__ import annotations
 from flightplan import trajectory as tj
 from flightplan.settings import SETTING_PARAM, NavigatorSettings
 
-__all__ = ["PLAN_KEYS", "PARAM_KEYS", "NavigatorSettings", "vehicle_params"]
+__all__ = ["PLAN_DEFAULTS", "PLAN_KEYS", "PARAM_KEYS", "NavigatorSettings", "vehicle_params"]
+
+#: a plan's settings when it gives none: the navigation params' defaults, but a take-off
+#: altitude of 10 m above home (the ground station's plans, and the TOML format, have
+#: always taken off to 10 m; the vehicle's own MIS_TAKEOFF_ALT default is 2.5 m)
+PLAN_DEFAULTS = NavigatorSettings(takeoff_alt_m=10.0)
 
 #: the settings a plan (and its TOML file) holds, in file order
 PLAN_KEYS: tuple[str, ...] = ("v_cr_mps", "climb_rate_mps", "sink_rate_mps", "ramp",
