@@ -19,7 +19,7 @@ from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 from flightplan.settings import NavigatorSettings
 
-from .items import ItemSource, cmd_name, copy_item, is_nav
+from .items import SPEED_DEFAULT, ItemSource, cmd_name, copy_item, is_nav
 from .points import GeoPoint, Offset, Point
 from .segments import (
     Arc,
@@ -197,7 +197,7 @@ class Importer:
         if cmd == vm.MAV_CMD_DO_CHANGE_SPEED:
             key = _KIND_FIELD[int(it.param1)]
             v = it.param2
-            if v == -2.0 or v == getattr(self.s, key):
+            if v == SPEED_DEFAULT or v == getattr(self.s, key):
                 self.over.pop(key, None)
             elif v > 0.0:
                 self.over[key] = float(v)

@@ -23,6 +23,9 @@ __all__ = ["ItemSource", "cmd_name", "copy_item", "describe_item", "diff_items",
            "item_alt_above_home", "item_has_position", "items_same", "previewable_items"]
 
 _NAN = float("nan")
+#: DO_CHANGE_SPEED param2 / param3: "no change" and "back to the vehicle's default speed"
+SPEED_NO_CHANGE = -1.0
+SPEED_DEFAULT = -2.0
 _CMD_NAMES = {
     v: k[len("MAV_CMD_"):] for k, v in vars(mavlink).items()
     if k.startswith("MAV_CMD_") and isinstance(v, int) and not k.endswith("ENUM_END")
@@ -135,7 +138,8 @@ def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], 
             notes.append(f"item {it.seq} ({cmd_name(it.command)}): previewed as a waypoint")
         else:
             out.append(MissionItem(it.seq, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION,
-                                   1.0, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, it.autocontinue))
+                                   float(mavlink.SPEED_TYPE_GROUNDSPEED), SPEED_NO_CHANGE,
+                                   SPEED_NO_CHANGE, 0.0, 0.0, 0.0, 0.0, it.autocontinue))
             notes.append(f"item {it.seq} ({cmd_name(it.command)}): no motion in the preview")
     return out, notes
 

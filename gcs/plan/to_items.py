@@ -23,7 +23,7 @@ from flightplan.checks import fmt_number as fmt
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.mission import MissionItem
 
-from .items import GLOBAL_FRAMES, copy_item, is_nav, item_alt_above_home
+from .items import GLOBAL_FRAMES, SPEED_NO_CHANGE, copy_item, is_nav, item_alt_above_home
 from .points import GeoPoint, Point, check_point
 from .segments import (
     Arc,
@@ -232,7 +232,8 @@ def build_items(m: Mission) -> tuple[list[MissionItem], list[int], list[str]]:
     def speeds_to(i: int, target: dict[str, float]) -> None:
         for k, kind in SPEED_KIND.items():
             if target[k] != cur[k]:
-                add(i, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION, kind, target[k], -1)
+                add(i, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION, kind, target[k],
+                    SPEED_NO_CHANGE)
                 cur[k] = target[k]
 
     rel = vm.MAV_FRAME_GLOBAL_RELATIVE_ALT
