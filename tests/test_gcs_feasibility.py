@@ -12,8 +12,8 @@ import pytest
 from flightplan.mission import legs_preview, validate_mission
 from flightplan.physics import GRAVITY_MPS2
 from gcs import formats
-from gcs.plan.feasibility import Limits, check, ramp_peak_slope
 from gcs.plan import Circle, Line, Mission, NavigatorSettings, Offset, Takeoff
+from gcs.plan.feasibility import Limits, check, ramp_peak_slope
 
 HOME = (53.1467, 8.1811, 10.0)
 ROOT = Path(__file__).resolve().parents[1]

@@ -17,9 +17,9 @@ from vehicle_harness import vehicle_process
 
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from gcs import formats
-from gcs.plan.feasibility import check
 from gcs.flight import PX4_MIS_DIST_1WP_M, place_plan
 from gcs.plan import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
+from gcs.plan.feasibility import check
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "gcs"

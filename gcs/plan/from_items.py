@@ -88,7 +88,6 @@ def mission_from_items(cls: type[Mission], items: Sequence[MissionItem], home: S
     return m
 
 
-
 def raw_segments(items: list[MissionItem]) -> tuple[list[Segment], list[int]]:
     """``Items`` segments, one per NAV item with the DO items before it (DO items after the
     last NAV item join the last segment); the owner segment of each item."""

@@ -49,7 +49,7 @@ from .fence import FenceCircle, FencePolygon
 from .from_items import mission_from_items
 from .items import ItemSource, copy_item, diff_items, items_same, previewable_items
 from .path import PlannedPath
-from .points import GeoPoint, Offset, Point
+from .points import GeoPoint, Offset, Point, check_home
 from .segments import (
     POINT_FIELDS,
     SEGMENT_TYPES,
@@ -96,20 +96,7 @@ class Mission:
         """Check everything (normalising numbers to float in place); raises ValueError."""
         if not isinstance(self.name, str) or not self.name.strip():
             raise ValueError(f"name: must be a non-empty string (got {self.name!r})")
-        try:
-            h = tuple(self.home)
-        except TypeError:
-            raise ValueError(f"home: must be (lat, lon, alt) (got {self.home!r})") from None
-        if len(h) != 3:
-            raise ValueError(f"home: must be (lat, lon, alt) (got {self.home!r})")
-        try:
-            g = GeoPoint(*h).check()
-        except ValueError as e:
-            msg = str(e)
-            for a, b in (("lat_deg", "lat"), ("lon_deg", "lon"), ("alt_m", "alt")):
-                msg = msg.replace(a, b)
-            raise ValueError(f"home: {msg}") from None
-        self.home = (g.lat_deg, g.lon_deg, g.alt_m)
+        self.home = check_home(self.home)
         if not isinstance(self.settings, NavigatorSettings):
             raise ValueError(f"settings: must be a NavigatorSettings (got {self.settings!r})")
         try:
@@ -132,7 +119,6 @@ class Mission:
         self.resolved_geometry()
         self.fence = plan_fence.checked_fence(self.fence)
         self.rally = plan_fence.checked_rally(self.rally)
-
 
     def check(self, bounds: Mapping[str, tuple[float, float]] | None = None) -> None:
         """``validate``, then the settings and every segment's settings in force against
@@ -175,7 +161,6 @@ class Mission:
                           ("entry", g.entry), ("target", g.target))}
             for g in self.resolved_geometry()
         ]
-
 
     # ------------------------------------------------------------------ items
     def point_position(self, p: Point) -> tuple[float, float, float]:

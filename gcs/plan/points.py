@@ -12,7 +12,7 @@ from typing import Any
 from flightplan import checks
 from flightplan.checks import fmt_number as fmt
 
-__all__ = ["GeoPoint", "Offset", "Point", "check_point"]
+__all__ = ["GeoPoint", "Offset", "Point", "check_home", "check_point"]
 
 
 @dataclass(frozen=True)
@@ -71,3 +71,22 @@ def check_point(name: str, p: Any, allow_previous: bool = True) -> Point:
     return q
 
 
+
+
+def check_home(home: Any) -> tuple[float, float, float]:
+    """A home position (lat deg, lon deg, alt m AMSL) as floats; raises ValueError
+    "home: lat: must be in [-90, 90] (got 95)" and the like."""
+    try:
+        h = tuple(home)
+    except TypeError:
+        raise ValueError(f"home: must be (lat, lon, alt) (got {home!r})") from None
+    if len(h) != 3:
+        raise ValueError(f"home: must be (lat, lon, alt) (got {home!r})")
+    try:
+        g = GeoPoint(*h).check()
+    except ValueError as e:
+        msg = str(e)
+        for a, b in (("lat_deg", "lat"), ("lon_deg", "lon"), ("alt_m", "alt")):
+            msg = msg.replace(a, b)
+        raise ValueError(f"home: {msg}") from None
+    return (g.lat_deg, g.lon_deg, g.alt_m)
