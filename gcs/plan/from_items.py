@@ -130,6 +130,7 @@ class Importer:
         self.owner: list[int] = []
 
     def tag(self, k: int, it: MissionItem) -> str:
+        """"item 4 (NAV_WAYPOINT)": how messages name item ``k``."""
         return f"item {k} ({cmd_name(it.command)})"
 
     def point(self, k: int, it: MissionItem) -> Point | None:
@@ -154,9 +155,12 @@ class Importer:
         return GeoPoint(it.lat_deg, it.lon_deg, alt)
 
     def prev(self) -> np.ndarray:
+        """The previous segment's end point (NED m at home; home before the first)."""
         return np.zeros(3) if self.res is None else self.res.prev.copy()
 
     def push(self, seg: Segment, k: int, it: MissionItem) -> None:
+        """Append ``seg`` (made of item ``k``) with the speed overrides in force, checked
+        and resolved; errors name the item."""
         for key, v in self.over.items():
             setattr(seg, key, v)
         try:
@@ -169,12 +173,14 @@ class Importer:
         self.segs.append(seg)
 
     def next_nav(self, k: int) -> MissionItem | None:
+        """The first NAV item after item ``k``, or None."""
         for it in self.items[k + 1:]:
             if it.command in vm.NAV_COMMANDS:
                 return it
         return None
 
     def run(self) -> list[Segment]:
+        """The segments of all items (the vehicle's validation first); fills ``owner``."""
         issues = vm.validate_mission(self.items)
         if issues:
             i = issues[0]
@@ -191,6 +197,7 @@ class Importer:
         return self.segs
 
     def one(self, k: int, it: MissionItem) -> None:
+        """Read item ``k``: a NAV item becomes segments, a DO item changes the state."""
         cmd = it.command
         tag = self.tag(k, it)
         if cmd == vm.MAV_CMD_DO_CHANGE_SPEED:
@@ -290,6 +297,7 @@ class Importer:
                              "changes and ROI on circles only)")
 
     def yaw_note(self, k: int, it: MissionItem) -> None:
+        """Note a yaw (param4) the model ignores."""
         if not math.isnan(it.param4) and it.command != vm.MAV_CMD_NAV_ARC_WAYPOINT:
             self.notes.append(f"{self.tag(k, it)}: yaw {fmt(it.param4)} deg (param4) ignored")
 
