@@ -30,6 +30,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan import checks
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.mission import MissionItem
 
@@ -67,10 +68,8 @@ def complex_items(where: str, raw: dict[str, Any], home: tuple[float, ...], firs
 
 
 def _num(where: str, obj: dict[str, Any], key: str, default: float | None = None) -> float:
-    v = obj.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ValueError(f"{where}: {key}: must be a number (got {v!r})")
-    return float(v)
+    """``obj[key]`` (or ``default``) as a finite float; errors name ``where`` and ``key``."""
+    return checks.finite(f"{where}: {key}", obj.get(key, default), strict=True)
 
 
 def offset_polygon(vertices: list[tuple[float, float]], distance_m: float
