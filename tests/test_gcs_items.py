@@ -242,7 +242,7 @@ def test_plan_file_errors_for_complex_items_and_jumps(tmp_path):
     ss["mission"]["items"][1]["StructureHeight"] = "20"
     p.write_text(json.dumps(ss))
     with pytest.raises(MissionFileError, match=r"\(StructureScan\): StructureHeight: must be a "
-                                               "number \(got '20'\)"):
+                                               r"number \(got '20'\)"):
         formats.load(p)
     d = copy.deepcopy(doc)
     d["mission"]["items"][1]["TransectStyleComplexItem"]["Items"][2]["params"] = [1, 2]
