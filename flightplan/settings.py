@@ -56,10 +56,7 @@ class NavigatorSettings(NamedTuple):
         vals: dict[str, float | str] = {}
         for key, value in self._asdict().items():
             if key == "ramp":
-                if not isinstance(value, str) or value not in RAMP_TYPES:
-                    raise ValueError(
-                        f"ramp: unknown ramp {value!r} (one of {', '.join(RAMP_TYPES)})")
-                vals[key] = value
+                vals[key] = checks.choice(key, value, RAMP_TYPES, "ramp")
                 continue
             x = checks.non_negative(key, value, strict=True)
             if key == "corner_lat_acc_mps2":
