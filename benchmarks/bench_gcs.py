@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from vehicle_harness import vehicle_process  # noqa: E402
 
-from gcs.flightlog import FlightLog  # noqa: E402
+from gcs.analysis.flightlog import FlightLog  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from results_md import fmt, markdown_table, write_section  # noqa: E402

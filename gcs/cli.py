@@ -51,7 +51,7 @@ EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE = 0, 1, 2, 3
 M_LANDED_ON_GROUND = 1          # MAV_LANDED_STATE_ON_GROUND
 
 
-ON_CANCEL = ("hold", "rtl", "land", "none")     # gcs.flight.ON_CANCEL
+ON_CANCEL = ("hold", "rtl", "land", "none")     # gcs.fly.flight.ON_CANCEL
 
 
 class InputError(Exception):
@@ -177,7 +177,7 @@ def _link(args, tlog: str | None = None) -> VehicleLink:
 def _place(link: VehicleLink, mission, keep_home: bool, cmd: str, force: bool = False):
     """The plan placed at the vehicle (``flight.place_plan``), its notes printed; None (after
     printing why) if it must not be flown, unless ``force``."""
-    from .flight import first_waypoint_limit, place_plan, vehicle_home
+    from .fly.flight import first_waypoint_limit, place_plan, vehicle_home
 
     home = vehicle_home(link)
     home_local = link.state.home_local_ned
@@ -212,7 +212,7 @@ def cmd_upload(args) -> int:
               file=sys.stderr)
         return EXIT_FAILED
     with _link(args) as link:
-        from .flight import apply_params
+        from .fly.flight import apply_params
 
         placement = _place(link, mission, args.keep_home, "upload", force=args.force)
         if placement is None:
@@ -370,7 +370,7 @@ def cmd_fly(args) -> int:
         print("gcs fly: refused: the plan is not feasible", file=sys.stderr)
         return EXIT_FAILED
     tlog = args.tlog or time.strftime("logs/flight-%Y%m%d-%H%M%S.tlog")
-    from .flight import fly_mission, fly_offboard
+    from .fly.flight import fly_mission, fly_offboard
 
     mode = "offboard" if args.offboard else "mission"
     print(f"flying {args.input} ({mission.name}) in {mode} mode; log {tlog}")
@@ -426,8 +426,8 @@ def cmd_fly(args) -> int:
         Path(args.summary_json).write_text(json.dumps(summary, indent=2))
         print(f"summary: {args.summary_json}")
     if args.report:
-        from .flightlog import FlightLog
-        from .report import write_report
+        from .analysis.flightlog import FlightLog
+        from .analysis.report import write_report
 
         home = (placement.vehicle_home, placement.vehicle_home_local_ned)
         paths = write_report(FlightLog.read(tlog, home=home), summary, args.report,
@@ -468,8 +468,8 @@ def _plan(mission, start=(0.0, 0.0, 0.0), on_ground: bool = True):
 
 def _summarize(tlog: str, mission, mode: str, result, start, home=None,
                on_ground: bool = True) -> dict:
-    from .flightlog import FlightLog
-    from .metrics import summarize
+    from .analysis.flightlog import FlightLog
+    from .analysis.metrics import summarize
 
     log = FlightLog.read(tlog, home=home)       # the home the plan was placed at
     summary = summarize(log, _plan(mission, start, on_ground), mode=mode)
@@ -516,9 +516,9 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_report(args) -> int:
-    from .flightlog import FlightLog
-    from .metrics import summarize
-    from .report import write_report
+    from .analysis.flightlog import FlightLog
+    from .analysis.metrics import summarize
+    from .analysis.report import write_report
 
     if not os.path.exists(args.tlog):
         raise InputError(f"{args.tlog}: no such file")

@@ -736,7 +736,7 @@ class PlannedPath:
     (N, 2): where the nose should point (north, east m) on geocentric segments, NaN
     elsewhere; ``segment_types``: the model's segment type names by index;
     ``item_to_segment``: mission item seq -> model segment index.  (Same fields and
-    ``n_segments`` / ``segment_target`` as ``gcs.metrics.PlannedPath``.)"""
+    ``n_segments`` / ``segment_target`` as ``gcs.analysis.metrics.PlannedPath``.)"""
 
     t_s: np.ndarray
     pos_ned: np.ndarray

@@ -224,8 +224,8 @@ def test_fly_refuses_an_armed_vehicle_without_takeover(vehicle2, tmp_path):
 
 def test_json_summary_of_a_report_keeps_its_fields(tmp_path):
     """Added fields only: the report's summary still has every documented key."""
-    from gcs.flightlog import FlightLog
-    from gcs.metrics import summarize
+    from gcs.analysis.flightlog import FlightLog
+    from gcs.analysis.metrics import summarize
 
     log = tmp_path / "armed.tlog"
     _armed_log(log, disarm=False)

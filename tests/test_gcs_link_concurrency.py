@@ -457,7 +457,7 @@ def test_asyncio_face_awaits_commands_states_and_cancels(pair):
 
 def test_a_mission_flight_stops_on_cancel_all(pair):
     from gcs.client import Cancelled
-    from gcs.flight import fly_mission
+    from gcs.fly.flight import fly_mission
 
     fake, link = pair
     v = fake.vehicles[1]

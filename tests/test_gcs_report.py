@@ -1,4 +1,4 @@
-"""Flight-log reading, flight figures and the report (gcs.flightlog, gcs.metrics, gcs.report).
+"""Flight-log reading, flight figures and the report (gcs.analysis: flightlog, metrics, report).
 
 The logs are synthetic tlogs written here with pymavlink: a mission flown with known errors.
 The true position sits 0.5 m from S_d everywhere (0.5 m above it on the horizontal segments,
@@ -24,9 +24,9 @@ from flightplan.angles import wrap_angle
 from flightplan.geodesy import ned_to_geodetic  # noqa: E402
 from flightplan.px4 import px4_mode_name  # noqa: E402
 from flightplan.trajectory import TrajectoryBuilder  # noqa: E402
-from gcs.flightlog import FlightLog, interp, interp_angle  # noqa: E402
-from gcs.metrics import PlannedPath, distance_to_path, evaluate, summarize  # noqa: E402
-from gcs.report import REPORT_PNGS, write_report  # noqa: E402
+from gcs.analysis.flightlog import FlightLog, interp, interp_angle  # noqa: E402
+from gcs.analysis.metrics import PlannedPath, distance_to_path, evaluate, summarize  # noqa: E402
+from gcs.analysis.report import REPORT_PNGS, write_report  # noqa: E402
 
 HOME = (53.1467, 8.1811, 10.0)
 BOOT_S = 10.0            # vehicle time (s) at the start of the trajectory

@@ -14,11 +14,11 @@ from collections.abc import Callable, Iterator
 
 from pymavlink import mavutil
 
-from ..tlog import TlogWriter
 from .constants import M
 from .errors import LinkError
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
+from .tlog import TlogWriter
 
 log = logging.getLogger(__name__)
 EMPTY_STATE = VehicleState()

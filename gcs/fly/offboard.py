@@ -17,7 +17,7 @@ import numpy as np
 
 from flightplan.trajectory import Trajectory
 
-from .client import M, VehicleLink
+from ..client import M, VehicleLink
 
 TYPE_MASK_ALL = 0            # position, velocity, acceleration, yaw and yaw rate all used
 MAX_WALL_RATE_HZ = 1000.0

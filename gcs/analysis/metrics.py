@@ -1,6 +1,6 @@
 """Flight figures from a ``FlightLog``: the ``--summary-json`` object.
 
-Frames and units as in ``gcs.flightlog``: local NED metres relative to home, vehicle-clock
+Frames and units as in ``gcs.analysis.flightlog``: local NED metres relative to home, vehicle-clock
 seconds, compass angles (0 = north, clockwise positive).  The figures:
 
 * ``tracking_error_m``: |p_true - p_d|, true position (ground truth from HIL_STATE_QUATERNION
@@ -30,7 +30,8 @@ import numpy as np
 
 from flightplan.angles import wrap_angle
 from flightplan.px4 import px4_mode_name
-from gcs.flightlog import (
+
+from .flightlog import (
     LANDED_IN_AIR,
     LANDED_LANDING,
     LANDED_ON_GROUND,

@@ -28,8 +28,8 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from gcs.flightlog import FlightLog, step_at  # noqa: E402
-from gcs.metrics import MODES, Evaluation, PlannedPath, evaluate  # noqa: E402
+from .flightlog import FlightLog, step_at  # noqa: E402
+from .metrics import MODES, Evaluation, PlannedPath, evaluate  # noqa: E402
 
 __all__ = ["REPORT_PNGS", "write_report", "summary_markdown"]
 
@@ -338,7 +338,7 @@ def _truncated(s: dict) -> str:
 
 
 def summary_markdown(summary: dict) -> str:
-    """The summary (``gcs.metrics.summarize``) as Markdown: facts, overall figures and one
+    """The summary (``gcs.analysis.metrics.summarize``) as Markdown: facts, overall figures and one
     row per planned segment.  Missing figures are "n/a"."""
     s = summary
     lines = ["# Flight summary", ""]
@@ -407,7 +407,7 @@ def write_report(
     evaluation: Evaluation | None = None,
 ) -> list[Path]:
     """Write ``REPORT_PNGS`` and ``summary.md`` into ``out_dir`` (created if needed) and
-    return their paths.  ``summary`` is ``gcs.metrics.summarize``'s dict (its ``mode``
+    return their paths.  ``summary`` is ``gcs.analysis.metrics.summarize``'s dict (its ``mode``
     decides how samples map to ``plan``'s segments); ``evaluation`` may be passed to avoid
     recomputing it."""
     out = Path(out_dir)

@@ -20,8 +20,8 @@ from flightplan.geodesy import geodetic_to_ned
 from flightplan.mission import MissionItem
 from flightplan.trajectory import Trajectory
 
-from .client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
-from .model import Mission, _cmd_name, item_has_position
+from ..client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
+from ..model import Mission, _cmd_name, item_has_position
 from .offboard import OffboardStreamer
 
 #: PX4's MIS_DIST_1WP default (m), used when the vehicle has no such param.  PX4 up to v1.13
