@@ -230,3 +230,29 @@ def test_params_the_vehicle_lacks_are_skipped_and_named(pair):
     # one the vehicle lacks is skipped and named
     assert notes[0] == "param TRJ_RAMP = 2 (was 5)"
     assert len(notes) == 2 and notes[1].startswith("TRJ_T_ALTER not set")
+
+
+@pytest.mark.parametrize("how", ["cancel_all", "token"])
+def test_offboard_stream_stops_on_the_links_cancel(pair, how):
+    """A cancel stops the setpoint stream by itself, with no Ctrl-C handler calling stop()."""
+    from flightplan.trajectory import Hold, Trajectory
+    from gcs.fly.offboard import OffboardStreamer
+    from gcs.link.cancel import CancelToken
+
+    _, link, _ = pair
+    link.wait_until(lambda s: link.clock_known, wall_s=5.0, what="the clock rate")
+    token = CancelToken()
+    streamer = OffboardStreamer(link, Trajectory([Hold((0.0, 0.0, -5.0), 60.0)]),
+                                cancel=token if how == "token" else None)
+    streamer.start()
+    try:
+        link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the stream")
+        link.cancel_all("test") if how == "cancel_all" else token.cancel("test")
+        deadline = time.monotonic() + 2.0
+        while streamer.streaming and time.monotonic() < deadline:
+            time.sleep(0.02)
+        sent = streamer.sent
+        time.sleep(0.3)                       # 15 setpoints' worth at 50 Hz
+        assert streamer.sent == sent and not streamer.streaming
+    finally:
+        streamer.stop()

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import copy
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -21,6 +20,8 @@ from flightplan.mission import MissionItem
 from flightplan.trajectory import Trajectory
 
 from ..client import CommandError, LinkError, M, MissionError, ParamError, VehicleLink
+from ..link.cancel import CancelToken
+from ..link.errors import Cancelled
 from ..model import Mission, _cmd_name, item_has_position
 from .offboard import OffboardStreamer
 
@@ -74,9 +75,9 @@ def cancel_flight(link: VehicleLink, on_cancel: str = "hold", wall_s: float = 5.
 
 
 def _cancelled(link: VehicleLink, mode: str, on_cancel: str, t0: float | None,
-               notes: list[str]) -> FlightResult:
-    """The result of a flight interrupted by Ctrl-C, after ``cancel_flight``; a second Ctrl-C
-    meanwhile is ignored so the vehicle is not left mid-command."""
+               notes: list[str], why: str = "interrupted (Ctrl-C)") -> FlightResult:
+    """The result of a flight interrupted (Ctrl-C, or ``why``), after ``cancel_flight``; a
+    second Ctrl-C meanwhile is ignored so the vehicle is not left mid-command."""
     import signal
     import threading
 
@@ -88,7 +89,7 @@ def _cancelled(link: VehicleLink, mode: str, on_cancel: str, t0: float | None,
     finally:
         if old is not None:
             signal.signal(signal.SIGINT, old)
-    return FlightResult(False, mode, f"interrupted (Ctrl-C): {what}",
+    return FlightResult(False, mode, f"{why}: {what}",
                         math.nan if t0 is None else t0, link.vehicle_now(),
                         t0 if mode == "offboard" else None, notes, cancelled=True)
 
@@ -305,21 +306,25 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
                  progress: Progress | None = None, rate_hz: float = 50.0,
                  ready_timeout_s: float = 60.0,
                  home_local_ned: tuple[float, float, float] | None = None,
-                 takeover: bool = False, on_cancel: str = "hold") -> FlightResult:
+                 takeover: bool = False, on_cancel: str = "hold",
+                 cancel: CancelToken | None = None) -> FlightResult:
     """Stream the trajectory (NED from home; home at ``home_local_ned`` in the vehicle's
     local frame, default as HOME_POSITION says now) from the ground, then land (or hold if it
     ends in the air).  ``takeover``: the vehicle may be armed already (the trajectory then
     starts where it is).  Ctrl-C (KeyboardInterrupt) puts it in ``on_cancel``
     (``cancel_flight``) while the setpoints still flow, and returns a result with
-    ``cancelled``."""
+    ``cancelled``.  ``cancel`` (or the link's ``cancel_all()``) stops the setpoint stream at
+    once and then puts the vehicle in ``on_cancel`` the same way."""
+    token = link.cancel_token(cancel)
     notes = apply_params(link, params or {})
     if not (takeover and link.state.armed):
         _ready(link, ready_timeout_s)
     link.wait_until(lambda s: link.clock_known, wall_s=5.0, what="the vehicle's clock rate")
-    streamer = OffboardStreamer(link, trajectory, rate_hz, home_local_ned)
+    streamer = OffboardStreamer(link, trajectory, rate_hz, home_local_ned, cancel=token)
     streamer.start()
     try:
-        link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream")
+        link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream",
+                        cancel=token)
         link.set_mode("OFFBOARD")
         if not link.state.armed:
             link.arm()
@@ -344,16 +349,22 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
                 return FlightResult(False, "offboard", f"the vehicle left offboard "
                                     f"({link.state.mode}): {list(link.state.texts)[-1:]}",
                                     t0, link.vehicle_now(), t0, notes)
-            time.sleep(min(0.5, max(0.02, 0.5 / link.state.speed_factor)))
+            if token.wait(min(0.5, max(0.02, 0.5 / link.state.speed_factor))):
+                token.check("the offboard flight")
         # trajectory over: land where it ended (the vehicle disarms on the ground)
         if link.state.armed:
             link.land()
-        link.wait_until(lambda s: not s.armed, vehicle_s=120.0, what="landing and disarm")
+        link.wait_until(lambda s: not s.armed, vehicle_s=120.0, what="landing and disarm",
+                        cancel=token)
         return FlightResult(True, "offboard", "trajectory flown, landed and disarmed", t0,
                             link.vehicle_now(), t0, notes)
     except KeyboardInterrupt:
         # the stream keeps flowing until the vehicle is in its new mode: no offboard loss
         return _cancelled(link, "offboard", on_cancel, streamer.t0_vehicle, notes)
+    except Cancelled as exc:
+        # the stream stopped with the token: the new mode must come before PX4's offboard loss
+        return _cancelled(link, "offboard", on_cancel, streamer.t0_vehicle, notes,
+                          why=f"cancelled ({token.reason or exc})")
     except (CommandError, MissionError, LinkError) as exc:
         t_end = link.vehicle_now()
         return FlightResult(False, "offboard", str(exc), streamer.t0_vehicle or math.nan,

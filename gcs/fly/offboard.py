@@ -11,29 +11,36 @@ from __future__ import annotations
 
 import math
 import threading
-import time
 
 import numpy as np
 
 from flightplan.trajectory import Trajectory
 
-from ..client import M, VehicleLink
+from ..link.cancel import CancelToken
+from ..link.constants import M
+from ..link.vehicle import VehicleLink
 
-TYPE_MASK_ALL = 0            # position, velocity, acceleration, yaw and yaw rate all used
+#: POSITION_TARGET_TYPEMASK with no field ignored: position, velocity, acceleration, yaw and
+#: yaw rate all used
+TYPE_MASK_ALL = 0
 MAX_WALL_RATE_HZ = 1000.0
+#: the least rate PX4 accepts for an offboard setpoint stream (Hz)
+MIN_RATE_HZ = 50.0
 
 
 class OffboardStreamer:
     """Streams ``trajectory`` to the vehicle from a background thread.
 
     Before ``begin()`` it repeats the trajectory's first state (PX4 needs setpoints flowing
-    before it accepts OFFBOARD); after the end it repeats the last state.
+    before it accepts OFFBOARD); after the end it repeats the last state.  The stream stops on
+    ``stop()``, when ``cancel`` is cancelled or on the link's ``cancel_all()`` (or close).
     """
 
-    def __init__(self, link: VehicleLink, trajectory: Trajectory, rate_hz: float = 50.0,
-                 home_local_ned: tuple[float, float, float] | None = None) -> None:
-        if not (math.isfinite(rate_hz) and rate_hz >= 50.0):
-            raise ValueError(f"rate_hz: must be >= 50 (got {rate_hz})")
+    def __init__(self, link: VehicleLink, trajectory: Trajectory, rate_hz: float = MIN_RATE_HZ,
+                 home_local_ned: tuple[float, float, float] | None = None,
+                 cancel: CancelToken | None = None) -> None:
+        if not (math.isfinite(rate_hz) and rate_hz >= MIN_RATE_HZ):
+            raise ValueError(f"rate_hz: must be >= {MIN_RATE_HZ:g} (got {rate_hz})")
         self.link = link
         self.trajectory = trajectory
         self.rate_hz = rate_hz
@@ -44,6 +51,7 @@ class OffboardStreamer:
         self.t0_vehicle: float | None = None
         self.sent = 0
         self.samples: list[tuple[float, float]] = []      # (vehicle time, trajectory time)
+        self._token = link.cancel_token(cancel)
         self._running = False
         self._thread: threading.Thread | None = None
 
@@ -56,9 +64,16 @@ class OffboardStreamer:
 
     @property
     def finished(self) -> bool:
+        """True once the trajectory clock has run past the trajectory's end."""
         return self.t0_vehicle is not None and self.elapsed_s >= self.trajectory.duration_s
 
+    @property
+    def streaming(self) -> bool:
+        """True while the background thread sends setpoints."""
+        return self._thread is not None and self._thread.is_alive()
+
     def start(self) -> None:
+        """Start sending setpoints from a background thread."""
         self._running = True
         self._thread = threading.Thread(target=self._loop, name="gcs-offboard", daemon=True)
         self._thread.start()
@@ -68,11 +83,13 @@ class OffboardStreamer:
         self.t0_vehicle = self.link.vehicle_now()
 
     def stop(self) -> None:
+        """Stop the stream and wait for its thread."""
         self._running = False
         if self._thread is not None:
             self._thread.join(timeout=2)
 
     def send_once(self) -> None:
+        """Send the desired state at the trajectory time now (local NED, see the module)."""
         t = self.elapsed_s
         sd = self.trajectory.sample(np.array([t]))
         p, v, a = sd.pos_ned[0] + self.home_local_ned, sd.vel_ned[0], sd.acc_ned[0]
@@ -86,8 +103,9 @@ class OffboardStreamer:
             self.samples.append((vt, t))
 
     def _loop(self) -> None:
-        while self._running:
+        while self._running and not self._token.cancelled:
             self.send_once()
             wall_rate = min(MAX_WALL_RATE_HZ, self.rate_hz * max(self.link.state.speed_factor,
                                                                  1e-3))
-            time.sleep(1.0 / wall_rate)
+            if self._token.wait(1.0 / wall_rate):
+                break

@@ -16,12 +16,19 @@ class CancelToken:
     def __init__(self, *parents: CancelToken | None) -> None:
         self._event = threading.Event()
         self._parents = tuple(p for p in parents if p is not None)
-        self.reason = ""
+        self._reason = ""
 
     def cancel(self, reason: str = "cancelled") -> None:
         """Cancel every operation watching this token."""
-        self.reason = reason
+        self._reason = reason
         self._event.set()
+
+    @property
+    def reason(self) -> str:
+        """Why the token (or the first cancelled parent) was cancelled; "" while it is not."""
+        if self._event.is_set():
+            return self._reason
+        return next((p.reason for p in self._parents if p.cancelled), "")
 
     @property
     def cancelled(self) -> bool:

@@ -1,12 +1,14 @@
-"""The param protocol (PX4's bitwise INT32 encoding): read, set, list with progress and
-cancellation. Replies are PARAM_VALUEs matched by id (read/set) or taken all (list)."""
+"""The param protocol (PX4's bitwise INT32 encoding, ``flightplan.wire``): read, set, list with
+progress and cancellation. Replies are PARAM_VALUEs matched by id (read/set) or taken all
+(list)."""
 
 from __future__ import annotations
 
 import math
-import struct
 import time
 from collections.abc import Callable
+
+from flightplan.wire import decode_value, encode_value
 
 from .cancel import CancelToken
 from .constants import M
@@ -23,9 +25,9 @@ class ParamsMixin:
     @staticmethod
     def decode_param(msg) -> int | float:
         """The value of a PARAM_VALUE (integers are sent bitwise in the float, as PX4 does)."""
-        if msg.param_type in INT_TYPES:
-            return struct.unpack("<i", struct.pack("<f", msg.param_value))[0]
-        return float(msg.param_value)
+        wire_type = M.MAV_PARAM_TYPE_INT32 if msg.param_type in INT_TYPES \
+            else M.MAV_PARAM_TYPE_REAL32
+        return decode_value(wire_type, msg.param_value)
 
     def _param_exchange(self, name: str, make_request: Callable[[int], object], retries: int,
                         timeout_s: float, cancel: CancelToken | None):
@@ -60,9 +62,10 @@ class ParamsMixin:
         if param_type == M.MAV_PARAM_TYPE_REAL32:
             wire = float(value)
         else:
-            if float(value) != int(value):
-                raise ParamError(f"param {name}: integer param, got {value}")
-            wire = struct.unpack("<f", struct.pack("<i", int(value)))[0]
+            try:
+                wire = encode_value(M.MAV_PARAM_TYPE_INT32, value)
+            except ValueError:
+                raise ParamError(f"param {name}: integer param, got {value}") from None
         m = self._param_exchange(name, lambda t: self.mav.param_set_encode(
             t, 1, name.encode(), wire, param_type), retries, timeout_s, cancel)
         if m is None:
