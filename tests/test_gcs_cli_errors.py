@@ -1,6 +1,7 @@
 """What a new user hit in the ground station (issue 8): bad values are exit 2 with one line, a
-busy UDP port or an armed vehicle is refused (exit 3), `gcs report` of something that is not a
-flight log exits 2, a log that never disarms says so, `gcs upload` names every param it sets."""
+busy local port (UDP or TCP), a serial device that does not open or an armed vehicle is refused
+(exit 3) in one line, `gcs report` of something that is not a flight log exits 2, a log that
+never disarms says so, `gcs upload` names every param it sets."""
 
 import json
 import os
@@ -128,6 +129,44 @@ def test_a_busy_udp_port_is_refused_naming_it(tmp_path):
         holder.close()
 
 
+def test_a_busy_tcp_port_is_refused_naming_it():
+    """tcpin binds a local port too: a second `gcs` there is refused like on UDP."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as holder:
+        holder.bind(("127.0.0.1", 0))
+        holder.listen(1)
+        port = holder.getsockname()[1]
+        out = run_gcs("param", "list", "--connect", f"tcpin:127.0.0.1:{port}", "--timeout", "2")
+    one_line_error(out, 3, f"TCP port {port}")
+    assert "already in use" in out.stderr
+
+
+def test_a_serial_device_that_does_not_exist_is_one_clear_line(tmp_path):
+    device = str(tmp_path / "ttyUSB9")
+    out = run_gcs("param", "list", "--connect", f"{device},57600", "--timeout", "2")
+    one_line_error(out, 3, f"cannot open serial port {device}: no such device")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/null"), reason="needs /dev/null")
+def test_a_device_that_is_not_a_serial_port_is_one_clear_line():
+    out = run_gcs("param", "list", "--connect", "/dev/null", "--timeout", "2")
+    one_line_error(out, 3, "cannot open serial port /dev/null: not a serial device")
+
+
+@pytest.mark.parametrize("url, expected", [
+    ("udpin:0.0.0.0:14550", ("UDP", "0.0.0.0", 14550)),
+    ("udp:127.0.0.1:14551", ("UDP", "127.0.0.1", 14551)),
+    ("tcpin:0.0.0.0:5760", ("TCP", "0.0.0.0", 5760)),
+    ("udpout:127.0.0.1:14550", None),
+    ("tcp:127.0.0.1:5760", None),
+    ("/dev/ttyACM0,57600", None),
+])
+def test_which_urls_bind_a_local_port(url, expected):
+    from gcs.link.urls import listen_port, serial_device
+
+    assert listen_port(url) == expected
+    assert (serial_device(url) is not None) == url.startswith("/dev/")
+
+
 @pytest.mark.loopback
 def test_a_busy_port_is_refused_even_with_a_vehicle_on_it(tmp_path):
     """Two `gcs` on one port would split the vehicle's datagrams: the second is refused."""
@@ -239,7 +278,7 @@ def test_json_summary_of_a_report_keeps_its_fields(tmp_path):
 
 
 def test_port_probe_does_not_hold_the_port():
-    from gcs.cli import check_port_free
+    from gcs.link.urls import check_port_free
 
     port = free_udp_port()
     check_port_free(f"udpin:127.0.0.1:{port}")

@@ -18,7 +18,7 @@ from vehicle_harness import vehicle_process
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from gcs import formats
 from gcs.feasibility import check
-from gcs.fly.flight import PX4_MIS_DIST_1WP_M, place_plan
+from gcs.fly.placement import PX4_MIS_DIST_1WP_M, place_plan
 from gcs.model import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
 
 ROOT = Path(__file__).resolve().parents[1]

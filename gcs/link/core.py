@@ -19,6 +19,7 @@ from .errors import LinkError
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
 from .tlog import TlogWriter
+from .urls import open_error
 
 log = logging.getLogger(__name__)
 EMPTY_STATE = VehicleState()
@@ -68,7 +69,7 @@ class LinkCore:
                                                    source_component=gcs_compid,
                                                    dialect="common", autoreconnect=True)
         except Exception as exc:  # noqa: BLE001 - pymavlink raises many kinds
-            raise LinkError(f"cannot open {url!r}: {exc}") from exc
+            raise LinkError(open_error(url, exc)) from exc
         self.mav = self.conn.mav
         self.tlog = TlogWriter(tlog) if tlog else None
         self._send_lock = threading.Lock()

@@ -1,0 +1,100 @@
+"""``gcs``'s argument parser and entry point: each subcommand's flags, its handler, and the exit
+code of every error (bad input 2, a vehicle or link problem 3, Ctrl-C 1)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..fly.cancel import ON_CANCEL
+from ..link.constants import DEFAULT_URL
+from ..link.errors import CommandError, LinkError, MissionError, ParamError
+from . import fly, mission, report, vehicle
+from .common import EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE, InputError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand; each sets ``fn``, its handler."""
+    p = argparse.ArgumentParser(prog="gcs", description="Ground station for fixed-wing-style "
+                                "quadrocopter trajectories (Puls & Hein, IROS 2010).")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def vehicle_args(sp):
+        sp.add_argument("--connect", default=DEFAULT_URL, metavar="URL",
+                        help=f"pymavlink connection (default {DEFAULT_URL})")
+        sp.add_argument("--sysid", type=int, default=1, help="the vehicle's system id")
+        sp.add_argument("--timeout", type=float, default=15.0, metavar="S",
+                        help="seconds to wait for the vehicle (default 15)")
+
+    def keep_home_arg(sp):
+        sp.add_argument("--keep-home", action="store_true",
+                        help="fly a TOML plan where the file says instead of placing it at "
+                        "the vehicle's home")
+
+    sp = sub.add_parser("plan", help="convert, validate and show a mission file")
+    sp.add_argument("input", metavar="IN")
+    sp.add_argument("-o", "--output", metavar="OUT", help="write to OUT (.toml, .plan, "
+                    ".waypoints)")
+    sp.add_argument("--check", action="store_true", help="exit 1 unless the plan is feasible")
+    sp.set_defaults(fn=mission.cmd_plan)
+    sp = sub.add_parser("upload", help="upload a mission file to the vehicle")
+    sp.add_argument("input", metavar="IN")
+    sp.add_argument("--force", action="store_true", help="upload even if infeasible")
+    keep_home_arg(sp)
+    vehicle_args(sp)
+    sp.set_defaults(fn=mission.cmd_upload)
+    sp = sub.add_parser("download", help="download the vehicle's mission to a file")
+    sp.add_argument("-o", "--output", metavar="OUT", required=True)
+    vehicle_args(sp)
+    sp.set_defaults(fn=mission.cmd_download)
+    sp = sub.add_parser("param", help="list, get or set vehicle params")
+    sp.add_argument("action", choices=("list", "get", "set"))
+    sp.add_argument("name", nargs="?")
+    sp.add_argument("value", nargs="?")
+    vehicle_args(sp)
+    sp.set_defaults(fn=vehicle.cmd_param)
+    sp = sub.add_parser("command", help="arm, disarm, takeoff, land, rtl, hold, mode NAME")
+    sp.add_argument("action", choices=("arm", "disarm", "takeoff", "land", "rtl", "hold",
+                                       "mode"))
+    sp.add_argument("arg", nargs="?", help="takeoff altitude (m above home) or mode name")
+    sp.add_argument("--force", action="store_true", help="force arm/disarm")
+    vehicle_args(sp)
+    sp.set_defaults(fn=vehicle.cmd_command)
+    sp = sub.add_parser("fly", help="fly a mission file: upload or stream, land, report")
+    sp.add_argument("input", metavar="IN")
+    sp.add_argument("--offboard", action="store_true",
+                    help="stream the trajectory as offboard setpoints instead of uploading")
+    sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/flight-*.tlog)")
+    sp.add_argument("--summary-json", metavar="PATH", help="write the flight summary as JSON")
+    sp.add_argument("--report", metavar="DIR", help="write plots and summary.md to DIR")
+    sp.add_argument("--takeover", action="store_true",
+                    help="fly even if the vehicle is armed already (flying): the plan starts "
+                    "where it is")
+    sp.add_argument("--on-cancel", choices=ON_CANCEL, default="hold",
+                    help="what the vehicle does when the flight is interrupted (Ctrl-C): "
+                    "hold (default, PX4 HOLD/AUTO.LOITER), rtl, land, or none (left as it is)")
+    keep_home_arg(sp)
+    vehicle_args(sp)
+    sp.set_defaults(fn=fly.cmd_fly)
+    sp = sub.add_parser("report", help="plots and summary of a .tlog")
+    sp.add_argument("tlog", metavar="TLOG")
+    sp.add_argument("-o", "--output", metavar="DIR", required=True)
+    sp.add_argument("--plan", metavar="FILE", help="the mission file that was flown")
+    sp.set_defaults(fn=report.cmd_report)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``gcs`` with ``argv`` (default sys.argv); returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.fn(args)
+    except InputError as exc:
+        print(f"gcs {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except (LinkError, CommandError, MissionError, ParamError) as exc:
+        print(f"gcs {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_VEHICLE
+    except KeyboardInterrupt:
+        print(f"gcs {args.command}: interrupted", file=sys.stderr)
+        return EXIT_FAILED

@@ -1,0 +1,72 @@
+"""``gcs param`` and ``gcs command``: the vehicle's params, and single commands (arm, disarm,
+takeoff, land, rtl, hold, mode), their values checked before the link opens."""
+
+from __future__ import annotations
+
+from ..link.constants import PX4_MODES
+from .common import EXIT_OK, InputError, number
+from .connect import open_link
+
+
+def _show(name: str, value: int | float) -> str:
+    return f"{name} = {value:g}" if isinstance(value, float) else f"{name} = {value}"
+
+
+def cmd_param(args) -> int:
+    """List, get or set params."""
+    value = None
+    if args.action == "set":
+        if not args.name or args.value is None:
+            raise InputError("param set: NAME and VALUE are needed")
+        value = number(args.value, "param set: VALUE")
+    elif args.action == "get" and not args.name:
+        raise InputError("param get: NAME is missing")
+    with open_link(args) as link:
+        if args.action == "list":
+            params = link.param_list()
+            for name, value in params.items():
+                print(f"{name:<17} {value:g}" if isinstance(value, float) else
+                      f"{name:<17} {value}")
+        elif args.action == "get":
+            value, _ = link.param_get(args.name)
+            print(_show(args.name, value))
+        else:
+            assert value is not None
+            print(_show(args.name, link.param_set(args.name, value)))
+    return EXIT_OK
+
+
+def cmd_command(args) -> int:
+    """Send one command; bad values (a takeoff altitude, a mode name) are exit 2 first."""
+    a = args.action
+    alt = None
+    if a == "takeoff" and args.arg is not None:
+        alt = number(args.arg, "command takeoff: ALT (m above home)")
+        if alt <= 0.0:
+            raise InputError(f"command takeoff: ALT must be above home, > 0 m (got {args.arg})")
+    elif a == "mode":
+        if not args.arg:
+            raise InputError("command mode: NAME is missing (e.g. HOLD, MISSION, OFFBOARD)")
+        if args.arg.upper() not in PX4_MODES:
+            raise InputError(f"command mode: unknown mode {args.arg!r}; one of "
+                             f"{', '.join(sorted(PX4_MODES))}")
+    elif args.arg is not None:
+        raise InputError(f"command {a}: takes no argument (got {args.arg!r})")
+    with open_link(args) as link:
+        if a == "arm":
+            link.arm(force=args.force)
+        elif a == "disarm":
+            link.disarm(force=args.force)
+        elif a == "takeoff":
+            link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
+            link.takeoff(alt)
+        elif a == "land":
+            link.land()
+        elif a == "rtl":
+            link.rtl()
+        elif a == "hold":
+            link.hold()
+        elif a == "mode":
+            link.set_mode(args.arg)
+        print(f"{a}: accepted")
+    return EXIT_OK
