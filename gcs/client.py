@@ -32,14 +32,11 @@ from .link.constants import (
     PX4_MODES,
     RESULT_NAMES,
     M,
-    cmd_name,
 )
 from .link.errors import Cancelled, CommandError, LinkError, MissionError, ParamError
 from .link.state import VehicleState
 from .link.subscription import Subscription
 from .link.vehicle import VehicleLink
-
-_cmd_name = cmd_name
 
 __all__ = ["AsyncVehicleLink", "CancelToken", "Cancelled", "CommandError", "DEFAULT_TIMEOUT_S",
            "DEFAULT_URL", "ITEM_TIMEOUT_S", "LinkError", "M", "MAX_RETRIES", "MISSION_MSGS",

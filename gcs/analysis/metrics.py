@@ -27,21 +27,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.angles import wrap_angle
 from flightplan.px4 import px4_mode_name
 
-from .flightlog import (
-    LANDED_IN_AIR,
-    LANDED_LANDING,
-    LANDED_ON_GROUND,
-    LANDED_TAKEOFF,
-    MISSION_STATE_COMPLETE,
-    FlightLog,
-    interp,
-    interp_angle,
-    step_at,
-)
+from .flightlog import FlightLog
+from .series import interp, interp_angle, step_at
 
 __all__ = [
     "PlannedPath",
@@ -57,6 +49,9 @@ MODES = ("mission", "offboard")
 AIRBORNE_FALLBACK_HEIGHT_M = 0.5
 HEADING_MIN_DISTANCE_M = 1.0
 MAX_GAP_S = 1.0
+#: EXTENDED_SYS_STATE landed states of a vehicle in the air
+AIRBORNE_STATES = (mavlink.MAV_LANDED_STATE_IN_AIR, mavlink.MAV_LANDED_STATE_TAKEOFF,
+                   mavlink.MAV_LANDED_STATE_LANDING)
 
 
 # ----------------------------------------------------------------------------------------
@@ -265,7 +260,7 @@ def evaluate(log: FlightLog, plan: PlannedPath | None = None, mode: str = "missi
     armed = step_at(log.hb_t_s, log.armed, t, False).astype(bool)
     if log.landed_t_s.size:
         ls = step_at(log.landed_t_s, log.landed_state, t, 0)
-        airborne = np.isin(ls, (LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING))
+        airborne = np.isin(ls, AIRBORNE_STATES)
     else:
         airborne = -pos[:, 2] > AIRBORNE_FALLBACK_HEIGHT_M
     below_ground = np.where(np.isfinite(sd[:, 2]), sd[:, 2] > 0.0, False)
@@ -366,11 +361,11 @@ def default_completed(
     or the last item reached) in mission mode, offboard setpoints sent in offboard mode."""
     if not log.armed.any() or log.armed[-1]:
         return False
-    if log.landed_state.size and log.landed_state[-1] != LANDED_ON_GROUND:
+    if log.landed_state.size and log.landed_state[-1] != mavlink.MAV_LANDED_STATE_ON_GROUND:
         return False
     if mode == "offboard":
         return bool(log.offboard_setpoints)
-    if np.any(log.mission_state == MISSION_STATE_COMPLETE):
+    if np.any(log.mission_state == mavlink.MISSION_STATE_COMPLETE):
         return True
     last = _last_seq(log, plan)
     return last is not None and bool(np.any(log.reached_seq == last))
