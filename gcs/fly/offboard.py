@@ -17,7 +17,7 @@ import numpy as np
 from flightplan.trajectory import Trajectory
 
 from ..link.cancel import CancelToken
-from ..link.constants import M
+from ..link.constants import AP_COMP, M
 from ..link.vehicle import VehicleLink
 
 #: POSITION_TARGET_TYPEMASK with no field ignored: position, velocity, acceleration, yaw and
@@ -95,7 +95,7 @@ class OffboardStreamer:
         p, v, a = sd.pos_ned[0] + self.home_local_ned, sd.vel_ned[0], sd.acc_ned[0]
         vt = self.link.vehicle_now()
         self.link.send(self.link.mav.set_position_target_local_ned_encode(
-            int(vt * 1000) & 0xFFFFFFFF, self.link.target_sysid, 1, M.MAV_FRAME_LOCAL_NED,
+            int(vt * 1000) & 0xFFFFFFFF, self.link.target_sysid, AP_COMP, M.MAV_FRAME_LOCAL_NED,
             TYPE_MASK_ALL, p[0], p[1], p[2], v[0], v[1], v[2], a[0], a[1], a[2],
             float(sd.yaw_rad[0]), float(sd.yaw_rate_radps[0])))
         self.sent += 1

@@ -16,6 +16,15 @@ from flightplan.wire import (  # noqa: E402
 
 M = mavutil.mavlink
 DEFAULT_URL = "udpin:0.0.0.0:14550"
+#: the ground station's own system id (MAVLink's convention for a GCS) and component id
+GCS_SYSID = 255
+GCS_COMPID = M.MAV_COMP_ID_MISSIONPLANNER
+#: the component requests go to: the vehicle's autopilot
+AP_COMP = M.MAV_COMP_ID_AUTOPILOT1
+#: COMPONENT_ARM_DISARM param2 that forces arming / disarming (PX4, ArduPilot)
+FORCE_ARM_DISARM = 21196
+#: GLOBAL_POSITION_INT.hdg when the heading is unknown (UINT16_MAX)
+HEADING_UNKNOWN = 65535
 MODE_NAMES = {v: k for k, v in PX4_MODES.items() if k != "LOITER"}
 RESULT_NAMES = {getattr(M, n): n[len("MAV_RESULT_"):] for n in dir(M)
                 if n.startswith("MAV_RESULT_") and not n.endswith("ENUM_END")}

@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterator
 
 from pymavlink import mavutil
 
-from .constants import M
+from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
@@ -60,7 +60,7 @@ class Waiter:
 class LinkCore:
     """The connection, its reader and heartbeat threads, and the per-sysid state models."""
 
-    def __init__(self, url: str, gcs_sysid: int = 255, gcs_compid: int = 190,
+    def __init__(self, url: str, gcs_sysid: int = GCS_SYSID, gcs_compid: int = GCS_COMPID,
                  tlog: str | None = None) -> None:
         self.url = url
         self.gcs_sysid, self.gcs_compid = gcs_sysid, gcs_compid

@@ -14,7 +14,14 @@ from flightplan.mission import MissionItem
 from flightplan.wire import decode_mission_xy, encode_mission_xy
 
 from .cancel import CancelToken
-from .constants import DEFAULT_TIMEOUT_S, ITEM_TIMEOUT_S, MAX_RETRIES, MISSION_RESULT_NAMES, M
+from .constants import (
+    AP_COMP,
+    DEFAULT_TIMEOUT_S,
+    ITEM_TIMEOUT_S,
+    MAX_RETRIES,
+    MISSION_RESULT_NAMES,
+    M,
+)
 from .errors import Cancelled, MissionError
 from .replies import mission
 
@@ -33,19 +40,19 @@ class MissionsMixin:
         if as_int:
             x, y = encode_mission_xy(it.frame, it.lat_deg, it.lon_deg)
             return self.mav.mission_item_int_encode(
-                target, 1, it.seq, it.frame, it.command, 0,
+                target, AP_COMP, it.seq, it.frame, it.command, 0,
                 int(it.autocontinue), it.param1, it.param2, it.param3, it.param4, x, y,
                 it.alt_m, mission_type)
         return self.mav.mission_item_encode(
-            target, 1, it.seq, it.frame, it.command, 0,
+            target, AP_COMP, it.seq, it.frame, it.command, 0,
             int(it.autocontinue), it.param1, it.param2, it.param3, it.param4, it.lat_deg,
             it.lon_deg, it.alt_m, mission_type)
 
     def _send_cancel(self, target: int, mission_type: int) -> None:
-        self.send(self.mav.mission_ack_encode(target, 1, M.MAV_MISSION_OPERATION_CANCELLED,
+        self.send(self.mav.mission_ack_encode(target, AP_COMP, M.MAV_MISSION_OPERATION_CANCELLED,
                                               mission_type))
 
-    def upload(self, items: list[MissionItem], mission_type: int = 0,
+    def upload(self, items: list[MissionItem], mission_type: int = M.MAV_MISSION_TYPE_MISSION,
                progress: Callable[[int, int], None] | None = None,
                cancel: CancelToken | None = None) -> None:
         """Upload a mission (or fence / rally list); MissionError on any failure.
@@ -60,7 +67,7 @@ class MissionsMixin:
         with core.key_lock(target, "mission", mission_type), \
                 core.expect(mission(target, mission_type, REQUESTS, core.gcs_sysid)) as replies:
             token.check("upload")
-            count_msg = self.mav.mission_count_encode(target, 1, n, mission_type)
+            count_msg = self.mav.mission_count_encode(target, AP_COMP, n, mission_type)
             self.send(count_msg)
             last_sent = count_msg
             retries = 0
@@ -95,7 +102,7 @@ class MissionsMixin:
                 if progress:
                     progress(m.seq, n)
 
-    def download(self, mission_type: int = 0,
+    def download(self, mission_type: int = M.MAV_MISSION_TYPE_MISSION,
                  progress: Callable[[int, int], None] | None = None,
                  cancel: CancelToken | None = None) -> list[MissionItem]:
         """Download a mission (or fence / rally list); ``progress(received, count)``."""
@@ -112,7 +119,7 @@ class MissionsMixin:
                 raise
 
     def _download(self, target, mission_type, replies, token, progress) -> list[MissionItem]:
-        req = self.mav.mission_request_list_encode(target, 1, mission_type)
+        req = self.mav.mission_request_list_encode(target, AP_COMP, mission_type)
         count = None
         for _ in range(MAX_RETRIES + 1):
             self.send(req)
@@ -128,9 +135,10 @@ class MissionsMixin:
             item = None
             for attempt in range(MAX_RETRIES + 1):
                 if use_int:
-                    self.send(self.mav.mission_request_int_encode(target, 1, seq, mission_type))
+                    self.send(self.mav.mission_request_int_encode(target, AP_COMP, seq,
+                                                                  mission_type))
                 else:
-                    self.send(self.mav.mission_request_encode(target, 1, seq, mission_type))
+                    self.send(self.mav.mission_request_encode(target, AP_COMP, seq, mission_type))
                 item = self._wait_mission(replies, ITEMS, ITEM_TIMEOUT_S * 4, token, seq=seq)
                 if item is not None:
                     break
@@ -147,7 +155,8 @@ class MissionsMixin:
                                    bool(item.autocontinue)))
             if progress:
                 progress(seq + 1, count)
-        self.send(self.mav.mission_ack_encode(target, 1, M.MAV_MISSION_ACCEPTED, mission_type))
+        self.send(self.mav.mission_ack_encode(target, AP_COMP, M.MAV_MISSION_ACCEPTED,
+                                              mission_type))
         return out
 
     @staticmethod
@@ -169,7 +178,8 @@ class MissionsMixin:
             if m.get_type() in types and (seq is None or m.seq == seq):
                 return m
 
-    def clear(self, mission_type: int = 0, cancel: CancelToken | None = None) -> None:
+    def clear(self, mission_type: int = M.MAV_MISSION_TYPE_MISSION,
+              cancel: CancelToken | None = None) -> None:
         """Clear the vehicle's mission (or fence / rally list)."""
         token = self._token(cancel)
         core = self._core
@@ -177,7 +187,7 @@ class MissionsMixin:
         with core.key_lock(target, "mission", mission_type), \
                 core.expect(mission(target, mission_type, (), core.gcs_sysid)) as replies:
             for _ in range(MAX_RETRIES + 1):
-                self.send(self.mav.mission_clear_all_encode(target, 1, mission_type))
+                self.send(self.mav.mission_clear_all_encode(target, AP_COMP, mission_type))
                 if self._wait_mission(replies, ("MISSION_ACK",), DEFAULT_TIMEOUT_S,
                                       token) is not None:
                     if mission_type == M.MAV_MISSION_TYPE_MISSION:

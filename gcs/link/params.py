@@ -11,7 +11,7 @@ from collections.abc import Callable
 from flightplan.wire import decode_value, encode_value
 
 from .cancel import CancelToken
-from .constants import M
+from .constants import AP_COMP, M
 from .errors import ParamError
 from .replies import param_value
 
@@ -49,7 +49,7 @@ class ParamsMixin:
                   cancel: CancelToken | None = None):
         """(value, MAV_PARAM_TYPE) of a param; ParamError if the vehicle has none."""
         m = self._param_exchange(name, lambda t: self.mav.param_request_read_encode(
-            t, 1, name.encode(), -1), retries, timeout_s, cancel)
+            t, AP_COMP, name.encode(), -1), retries, timeout_s, cancel)
         if m is None:
             raise ParamError(f"param {name}: the vehicle did not answer (it may not have it)")
         return self.decode_param(m), m.param_type
@@ -67,7 +67,7 @@ class ParamsMixin:
             except ValueError:
                 raise ParamError(f"param {name}: integer param, got {value}") from None
         m = self._param_exchange(name, lambda t: self.mav.param_set_encode(
-            t, 1, name.encode(), wire, param_type), retries, timeout_s, cancel)
+            t, AP_COMP, name.encode(), wire, param_type), retries, timeout_s, cancel)
         if m is None:
             raise ParamError(f"param {name}: no answer to PARAM_SET")
         got = self.decode_param(m)
@@ -90,7 +90,7 @@ class ParamsMixin:
         total = None
         with core.key_lock(target, "param-list"), \
                 core.expect(param_value(target)) as replies:
-            self.send(self.mav.param_request_list_encode(target, 1))
+            self.send(self.mav.param_request_list_encode(target, AP_COMP))
             deadline = time.monotonic() + timeout_s
             last_rx = time.monotonic()
             while time.monotonic() < deadline:
@@ -101,7 +101,7 @@ class ParamsMixin:
                         if not missing:
                             break
                         for i in missing[:20]:
-                            self.send(self.mav.param_request_read_encode(target, 1, b"", i))
+                            self.send(self.mav.param_request_read_encode(target, AP_COMP, b"", i))
                         last_rx = time.monotonic()
                     continue
                 last_rx = time.monotonic()

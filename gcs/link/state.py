@@ -12,7 +12,9 @@ import threading
 import time
 from dataclasses import dataclass, replace
 
-from .constants import MODE_NAMES, M
+from flightplan.px4 import unpack_custom_mode
+
+from .constants import AP_COMP, HEADING_UNKNOWN, MODE_NAMES, M
 
 NAN3 = (math.nan, math.nan, math.nan)
 MAX_TEXTS = 200
@@ -64,7 +66,7 @@ class VehicleState:
     @property
     def mode(self) -> str:
         """PX4 flight mode name (from custom_mode)."""
-        main, sub = (self.custom_mode >> 16) & 0xFF, (self.custom_mode >> 24) & 0xFF
+        main, sub = unpack_custom_mode(self.custom_mode)
         return MODE_NAMES.get((main, sub), f"{main}/{sub}")
 
 
@@ -114,7 +116,7 @@ class StateModel:
         now = time.monotonic() if now is None else now
         ch: dict = {}
         if t == "HEARTBEAT":
-            if msg.get_srcComponent() != 1 and msg.autopilot == M.MAV_AUTOPILOT_INVALID:
+            if msg.get_srcComponent() != AP_COMP and msg.autopilot == M.MAV_AUTOPILOT_INVALID:
                 return False
             ch.update(last_heartbeat_wall=now,
                       armed=bool(msg.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED),
@@ -125,7 +127,7 @@ class StateModel:
             self._clock(msg.time_boot_ms / 1000.0, now, ch)
             ch.update(lat_deg=msg.lat / 1e7, lon_deg=msg.lon / 1e7, alt_amsl_m=msg.alt / 1000.0,
                       rel_alt_m=msg.relative_alt / 1000.0,
-                      heading_deg=msg.hdg / 100.0 if msg.hdg != 65535 else math.nan)
+                      heading_deg=msg.hdg / 100.0 if msg.hdg != HEADING_UNKNOWN else math.nan)
         elif t == "LOCAL_POSITION_NED":
             self._clock(msg.time_boot_ms / 1000.0, now, ch)
             ch.update(local_ned=(msg.x, msg.y, msg.z), local_vel=(msg.vx, msg.vy, msg.vz))

@@ -16,7 +16,18 @@ import time
 from collections.abc import Callable
 
 from .cancel import CancelToken
-from .constants import DEFAULT_URL, HEARTBEAT_LOST_S, PX4_MODES, RESULT_NAMES, M, cmd_name
+from .constants import (
+    AP_COMP,
+    DEFAULT_URL,
+    FORCE_ARM_DISARM,
+    GCS_COMPID,
+    GCS_SYSID,
+    HEARTBEAT_LOST_S,
+    PX4_MODES,
+    RESULT_NAMES,
+    M,
+    cmd_name,
+)
 from .core import LinkCore
 from .errors import Cancelled, CommandError, LinkError
 from .missions import MissionsMixin
@@ -33,7 +44,7 @@ class VehicleLink(ParamsMixin, MissionsMixin):
     """
 
     def __init__(self, url: str = DEFAULT_URL, target_sysid: int | None = None,
-                 gcs_sysid: int = 255, gcs_compid: int = 190, tlog: str | None = None,
+                 gcs_sysid: int = GCS_SYSID, gcs_compid: int = GCS_COMPID, tlog: str | None = None,
                  *, _core: LinkCore | None = None) -> None:
         self._owns_core = _core is None
         self._core = LinkCore(url, gcs_sysid, gcs_compid, tlog) if _core is None else _core
@@ -212,7 +223,7 @@ class VehicleLink(ParamsMixin, MissionsMixin):
         with core.key_lock(target, "command", command), \
                 core.expect(command_ack(target, command, core.gcs_sysid)) as replies:
             for attempt in range(retries + 1):
-                self.send(self.mav.command_long_encode(target, 1, command, attempt, *p))
+                self.send(self.mav.command_long_encode(target, AP_COMP, command, attempt, *p))
                 deadline = time.monotonic() + timeout_s
                 while True:
                     ack = replies.get(deadline - time.monotonic(), token, what)
@@ -242,10 +253,10 @@ class VehicleLink(ParamsMixin, MissionsMixin):
         self.command(M.MAV_CMD_DO_SET_MODE, base, main, sub)
 
     def arm(self, force: bool = False) -> None:
-        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, 21196 if force else 0)
+        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_ARM_DISARM if force else 0)
 
     def disarm(self, force: bool = False) -> None:
-        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 21196 if force else 0)
+        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_ARM_DISARM if force else 0)
 
     def takeoff(self, alt_above_home_m: float | None = None) -> None:
         alt = math.nan
