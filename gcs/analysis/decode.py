@@ -23,6 +23,13 @@ if TYPE_CHECKING:
 __all__ = ["LogBuilder"]
 
 _ARMED_FLAG = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+# the units of the messages' integer fields
+_S_PER_MS, _S_PER_US = 1e-3, 1e-6
+_DEG_PER_DEGE7 = 1e-7
+_M_PER_MM = 1e-3
+_MPS_PER_CMPS = 1e-2
+#: a time_usec at least this large is Unix time (after 1973), smaller ones are time since boot
+_UNIX_TIME_MIN_US = 1e14
 
 
 def _text(b: bytes | str) -> str:
@@ -85,28 +92,31 @@ class LogBuilder:
         mid = msg.get_msgId()
         M = mavlink
         if mid == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
-            self._timed("est", t, msg.time_boot_ms * 1e-3,
+            self._timed("est", t, msg.time_boot_ms * _S_PER_MS,
                         (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz))
         elif mid == M.MAVLINK_MSG_ID_ATTITUDE:
-            self._timed("att", t, msg.time_boot_ms * 1e-3, (msg.roll, msg.pitch, msg.yaw))
+            self._timed("att", t, msg.time_boot_ms * _S_PER_MS, (msg.roll, msg.pitch, msg.yaw))
         elif mid == M.MAVLINK_MSG_ID_POSITION_TARGET_LOCAL_NED:
-            self._timed("sd", t, msg.time_boot_ms * 1e-3,
+            self._timed("sd", t, msg.time_boot_ms * _S_PER_MS,
                         (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz, msg.afx, msg.afy,
                          msg.afz, msg.yaw, msg.yaw_rate))
         elif mid == M.MAVLINK_MSG_ID_ATTITUDE_TARGET:
-            self._timed("att_target", t, msg.time_boot_ms * 1e-3, (*msg.q, msg.thrust))
+            self._timed("att_target", t, msg.time_boot_ms * _S_PER_MS, (*msg.q, msg.thrust))
         elif mid == M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
-            row = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3, msg.relative_alt * 1e-3)
-            self._timed("global", t, msg.time_boot_ms * 1e-3, row)
+            row = (msg.lat * _DEG_PER_DEGE7, msg.lon * _DEG_PER_DEGE7, msg.alt * _M_PER_MM,
+                   msg.relative_alt * _M_PER_MM)
+            self._timed("global", t, msg.time_boot_ms * _S_PER_MS, row)
         elif mid == M.MAVLINK_MSG_ID_HIL_STATE_QUATERNION:
-            row = (*msg.attitude_quaternion, msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3,
-                   msg.vx * 1e-2, msg.vy * 1e-2, msg.vz * 1e-2)
-            if msg.time_usec < 1e14:  # boot time (not Unix time): the vehicle clock
-                self._timed("true", t, msg.time_usec * 1e-6, row)
+            row = (*msg.attitude_quaternion, msg.lat * _DEG_PER_DEGE7, msg.lon * _DEG_PER_DEGE7,
+                   msg.alt * _M_PER_MM,
+                   msg.vx * _MPS_PER_CMPS, msg.vy * _MPS_PER_CMPS, msg.vz * _MPS_PER_CMPS)
+            if msg.time_usec < _UNIX_TIME_MIN_US:  # boot time (not Unix time): the vehicle clock
+                self._timed("true", t, msg.time_usec * _S_PER_US, row)
             else:
                 self._event(t, "true", row)
         elif mid == M.MAVLINK_MSG_ID_HOME_POSITION:
-            home = (msg.latitude * 1e-7, msg.longitude * 1e-7, msg.altitude * 1e-3)
+            home = (msg.latitude * _DEG_PER_DEGE7, msg.longitude * _DEG_PER_DEGE7,
+                    msg.altitude * _M_PER_MM)
             xyz = (msg.x, msg.y, msg.z)
             self._event(t, "home", (home, xyz if all(map(math.isfinite, xyz)) else (0., 0., 0.)))
         elif mid == M.MAVLINK_MSG_ID_HEARTBEAT:
