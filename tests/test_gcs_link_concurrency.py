@@ -494,3 +494,42 @@ def test_a_slow_listener_delays_no_reply(pair):
     assert link.command(M.MAV_CMD_NAV_LAND, retries=0, timeout_s=1.5) == M.MAV_RESULT_ACCEPTED
     assert time.monotonic() - t0 < 1.5
     assert heard and "gcs-rx" not in heard
+
+
+def test_an_offboard_flight_stops_its_stream_on_cancel_all(tmp_path):
+    """The offboard stream watches the link's cancel token: cancel_all() ends the flight as a
+    cancelled one and the setpoints stop, with no Ctrl-C handler involved."""
+    from flightplan.trajectory import Hold, Trajectory
+    from gcs.fly.flight import fly_offboard
+
+    fake, link = start(tmp_path, stream_hz=50.0)
+    v = fake.vehicles[1]
+    setpoints: list[float] = []
+    handle = v.handle
+
+    def counting(msg):
+        if msg.get_type() == "SET_POSITION_TARGET_LOCAL_NED":
+            setpoints.append(time.monotonic())
+        handle(msg)
+    v.handle = counting
+
+    def cancel_when_armed():
+        link.wait_until(lambda s: s.armed, wall_s=10.0, what="arming")
+        link.cancel_all("test cancel")
+    canceller = threading.Thread(target=cancel_when_armed, daemon=True)
+    try:
+        link.connect(5.0)
+        canceller.start()
+        result = fly_offboard(link, Trajectory([Hold((0.0, 0.0, -5.0), 60.0)]),
+                              ready_timeout_s=10.0, on_cancel="none")
+        assert result.cancelled and not result.completed, result
+        assert "test cancel" in result.reason, result.reason
+        assert setpoints, "no setpoint was streamed"
+        n = len(setpoints)
+        time.sleep(0.3)                    # 15 setpoints' worth at 50 Hz
+        assert len(setpoints) == n, "the stream went on after the cancel"
+    finally:
+        canceller.join(5)
+        link.close()
+        fake.running = False
+        fake.join(2)
