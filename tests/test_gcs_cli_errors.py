@@ -284,3 +284,16 @@ def test_port_probe_does_not_hold_the_port():
     check_port_free(f"udpin:127.0.0.1:{port}")
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", port))                   # free again after the probe
+
+
+def test_tcp_port_probe_does_not_hold_the_port():
+    from gcs.link.urls import check_port_free
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    check_port_free(f"tcpin:127.0.0.1:{port}")
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)   # as pymavlink's tcpin
+        s.bind(("127.0.0.1", port))                   # free again after the probe
+        s.listen(1)
