@@ -38,7 +38,7 @@ class FlightResult:
     t_end_vehicle_s: float = math.nan
     offboard_t0_vehicle_s: float | None = None
     notes: list[str] = field(default_factory=list)
-    cancelled: bool = False              # interrupted (Ctrl-C); ``reason`` says what was done
+    cancelled: bool = False              # interrupted (Ctrl-C, a cancel); ``reason`` says how
 
 
 def _cancelled(link: VehicleLink, mode: str, on_cancel: str, t0: float | None,
