@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from vehicle_harness import Gcs, free_udp_port, vehicle_process
@@ -129,26 +130,36 @@ def test_a_busy_udp_port_is_refused_naming_it(tmp_path):
         holder.close()
 
 
-def test_a_busy_tcp_port_is_refused_naming_it():
+def run_main(capsys, *args):
+    """``gcs`` run in this process (no interpreter start-up): exit code and output."""
+    from gcs.cli import main
+
+    code = main(list(args))
+    cap = capsys.readouterr()
+    return SimpleNamespace(returncode=code, stdout=cap.out, stderr=cap.err)
+
+
+def test_a_busy_tcp_port_is_refused_naming_it(capsys):
     """tcpin binds a local port too: a second `gcs` there is refused like on UDP."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as holder:
         holder.bind(("127.0.0.1", 0))
         holder.listen(1)
         port = holder.getsockname()[1]
-        out = run_gcs("param", "list", "--connect", f"tcpin:127.0.0.1:{port}", "--timeout", "2")
+        out = run_main(capsys, "param", "list", "--connect", f"tcpin:127.0.0.1:{port}",
+                       "--timeout", "2")
     one_line_error(out, 3, f"TCP port {port}")
     assert "already in use" in out.stderr
 
 
-def test_a_serial_device_that_does_not_exist_is_one_clear_line(tmp_path):
+def test_a_serial_device_that_does_not_exist_is_one_clear_line(tmp_path, capsys):
     device = str(tmp_path / "ttyUSB9")
-    out = run_gcs("param", "list", "--connect", f"{device},57600", "--timeout", "2")
+    out = run_main(capsys, "param", "list", "--connect", f"{device},57600", "--timeout", "2")
     one_line_error(out, 3, f"cannot open serial port {device}: no such device")
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/null"), reason="needs /dev/null")
-def test_a_device_that_is_not_a_serial_port_is_one_clear_line():
-    out = run_gcs("param", "list", "--connect", "/dev/null", "--timeout", "2")
+def test_a_device_that_is_not_a_serial_port_is_one_clear_line(capsys):
+    out = run_main(capsys, "param", "list", "--connect", "/dev/null", "--timeout", "2")
     one_line_error(out, 3, "cannot open serial port /dev/null: not a serial device")
 
 
