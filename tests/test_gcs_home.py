@@ -17,7 +17,7 @@ from vehicle_harness import vehicle_process
 
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from gcs import formats
-from gcs.flight import PX4_MIS_DIST_1WP_M, place_plan
+from gcs.fly.placement import PX4_MIS_DIST_1WP_M, place_plan
 from gcs.plan import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
 from gcs.plan.feasibility import check
 

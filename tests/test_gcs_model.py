@@ -366,7 +366,7 @@ def test_check_against_the_vehicles_param_bounds():
 
 
 def test_one_planned_path_for_the_plan_and_the_flight_figures():
-    from gcs import metrics
+    from gcs.analysis import metrics
     from gcs.plan import PlannedPath
 
     assert metrics.PlannedPath is PlannedPath

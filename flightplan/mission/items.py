@@ -228,3 +228,15 @@ def roi_kind(it: MissionItem) -> str:
     if it.param1 == mavlink.MAV_ROI_NONE:
         return "none"
     return "invalid"
+
+
+#: MAV_CMD id -> its name without the prefix ("NAV_WAYPOINT"), from pymavlink's definitions
+_CMD_NAMES: dict[int, str] = {
+    v: k[len("MAV_CMD_"):] for k, v in vars(mavlink).items()
+    if k.startswith("MAV_CMD_") and isinstance(v, int) and not k.endswith("ENUM_END")
+}
+
+
+def cmd_name(cmd: int) -> str:
+    """The MAV_CMD name without its prefix ("NAV_WAYPOINT"), or "command N" if unknown."""
+    return _CMD_NAMES.get(cmd, f"command {cmd}")

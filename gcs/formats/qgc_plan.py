@@ -222,7 +222,7 @@ def _plan_simple(where: str, raw: Any, seq: int) -> tuple[MissionItem, int | Non
 def _plan_items(raw_items: list[Any], home: tuple[float, ...]
                 ) -> tuple[list[MissionItem], list[dict[str, Any]]]:
     """The MAVLink items of a .plan's mission.items (complex items through the items they
-    hold, see ``gcs.qgc_complex``) and the complex items as they came.
+    hold, see ``gcs.formats.qgc_complex``) and the complex items as they came.
 
     DO_JUMP: in a .plan param1 is the doJumpId of the target SimpleItem; QGroundControl
     turns it into the target's sequence number (home = 0) and, for PX4 (which keeps no home

@@ -14,11 +14,12 @@ from collections.abc import Callable, Iterator
 
 from pymavlink import mavutil
 
-from ..tlog import TlogWriter
-from .constants import M
+from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
+from .tlog import TlogWriter
+from .urls import open_error
 
 log = logging.getLogger(__name__)
 EMPTY_STATE = VehicleState()
@@ -59,7 +60,7 @@ class Waiter:
 class LinkCore:
     """The connection, its reader and heartbeat threads, and the per-sysid state models."""
 
-    def __init__(self, url: str, gcs_sysid: int = 255, gcs_compid: int = 190,
+    def __init__(self, url: str, gcs_sysid: int = GCS_SYSID, gcs_compid: int = GCS_COMPID,
                  tlog: str | None = None) -> None:
         self.url = url
         self.gcs_sysid, self.gcs_compid = gcs_sysid, gcs_compid
@@ -68,7 +69,7 @@ class LinkCore:
                                                    source_component=gcs_compid,
                                                    dialect="common", autoreconnect=True)
         except Exception as exc:  # noqa: BLE001 - pymavlink raises many kinds
-            raise LinkError(f"cannot open {url!r}: {exc}") from exc
+            raise LinkError(open_error(url, exc)) from exc
         self.mav = self.conn.mav
         self.tlog = TlogWriter(tlog) if tlog else None
         self._send_lock = threading.Lock()

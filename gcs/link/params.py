@@ -1,15 +1,17 @@
-"""The param protocol (PX4's bitwise INT32 encoding): read, set, list with progress and
-cancellation. Replies are PARAM_VALUEs matched by id (read/set) or taken all (list)."""
+"""The param protocol (PX4's bitwise INT32 encoding, ``flightplan.wire``): read, set, list with
+progress and cancellation. Replies are PARAM_VALUEs matched by id (read/set) or taken all
+(list)."""
 
 from __future__ import annotations
 
 import math
-import struct
 import time
 from collections.abc import Callable
 
+from flightplan.wire import decode_value, encode_value
+
 from .cancel import CancelToken
-from .constants import M
+from .constants import AP_COMP, M
 from .errors import ParamError
 from .replies import param_value
 
@@ -23,9 +25,9 @@ class ParamsMixin:
     @staticmethod
     def decode_param(msg) -> int | float:
         """The value of a PARAM_VALUE (integers are sent bitwise in the float, as PX4 does)."""
-        if msg.param_type in INT_TYPES:
-            return struct.unpack("<i", struct.pack("<f", msg.param_value))[0]
-        return float(msg.param_value)
+        wire_type = M.MAV_PARAM_TYPE_INT32 if msg.param_type in INT_TYPES \
+            else M.MAV_PARAM_TYPE_REAL32
+        return decode_value(wire_type, msg.param_value)
 
     def _param_exchange(self, name: str, make_request: Callable[[int], object], retries: int,
                         timeout_s: float, cancel: CancelToken | None):
@@ -47,7 +49,7 @@ class ParamsMixin:
                   cancel: CancelToken | None = None):
         """(value, MAV_PARAM_TYPE) of a param; ParamError if the vehicle has none."""
         m = self._param_exchange(name, lambda t: self.mav.param_request_read_encode(
-            t, 1, name.encode(), -1), retries, timeout_s, cancel)
+            t, AP_COMP, name.encode(), -1), retries, timeout_s, cancel)
         if m is None:
             raise ParamError(f"param {name}: the vehicle did not answer (it may not have it)")
         return self.decode_param(m), m.param_type
@@ -60,11 +62,12 @@ class ParamsMixin:
         if param_type == M.MAV_PARAM_TYPE_REAL32:
             wire = float(value)
         else:
-            if float(value) != int(value):
-                raise ParamError(f"param {name}: integer param, got {value}")
-            wire = struct.unpack("<f", struct.pack("<i", int(value)))[0]
+            try:
+                wire = encode_value(M.MAV_PARAM_TYPE_INT32, value)
+            except ValueError:
+                raise ParamError(f"param {name}: integer param, got {value}") from None
         m = self._param_exchange(name, lambda t: self.mav.param_set_encode(
-            t, 1, name.encode(), wire, param_type), retries, timeout_s, cancel)
+            t, AP_COMP, name.encode(), wire, param_type), retries, timeout_s, cancel)
         if m is None:
             raise ParamError(f"param {name}: no answer to PARAM_SET")
         got = self.decode_param(m)
@@ -87,7 +90,7 @@ class ParamsMixin:
         total = None
         with core.key_lock(target, "param-list"), \
                 core.expect(param_value(target)) as replies:
-            self.send(self.mav.param_request_list_encode(target, 1))
+            self.send(self.mav.param_request_list_encode(target, AP_COMP))
             deadline = time.monotonic() + timeout_s
             last_rx = time.monotonic()
             while time.monotonic() < deadline:
@@ -98,7 +101,7 @@ class ParamsMixin:
                         if not missing:
                             break
                         for i in missing[:20]:
-                            self.send(self.mav.param_request_read_encode(target, 1, b"", i))
+                            self.send(self.mav.param_request_read_encode(target, AP_COMP, b"", i))
                         last_rx = time.monotonic()
                     continue
                 last_rx = time.monotonic()

@@ -18,6 +18,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from flightplan import mission as vm
 from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
+from flightplan.mission.items import cmd_name
 
 __all__ = ["ItemSource", "cmd_name", "copy_item", "describe_item", "diff_items", "is_nav",
            "item_alt_above_home", "item_has_position", "items_same", "previewable_items"]
@@ -26,14 +27,6 @@ _NAN = float("nan")
 #: DO_CHANGE_SPEED param2 / param3: "no change" and "back to the vehicle's default speed"
 SPEED_NO_CHANGE = -1.0
 SPEED_DEFAULT = -2.0
-_CMD_NAMES = {
-    v: k[len("MAV_CMD_"):] for k, v in vars(mavlink).items()
-    if k.startswith("MAV_CMD_") and isinstance(v, int) and not k.endswith("ENUM_END")
-}
-_CMD_NAMES.update({
-    v: k[len("MAV_CMD_"):] for k, v in vars(vm).items()
-    if k.startswith("MAV_CMD_") and isinstance(v, int)
-})
 
 
 def is_nav(cmd: int) -> bool:
@@ -146,10 +139,6 @@ def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], 
 
 # --------------------------------------------------------------------------------------
 
-
-def cmd_name(cmd: int) -> str:
-    """The MAV_CMD name without its prefix ("NAV_WAYPOINT"), or "command N"."""
-    return _CMD_NAMES.get(cmd, f"command {cmd}")
 
 
 

@@ -1,6 +1,5 @@
-"""Flight report: the plots a user would otherwise make by hand, and ``summary.md``.
-
-``write_report(log, summary, out_dir, plan)`` writes (matplotlib, Agg, no pyplot state):
+"""The report's plots (matplotlib, Agg, no pyplot state), NED metres from home shown as east /
+north / altitude, time axes in vehicle-clock seconds since the first arming:
 
 * ``top_view.png``: plan and flown track seen from above (east right, north up) with heading
   ticks, geocentric targets, start and end;
@@ -8,16 +7,13 @@
 * ``altitude.png``: altitude above home over time, desired (S_d) against flown;
 * ``tracking_error.png``: flown minus desired position per axis (N, E, D) over time;
 * ``speed.png``: flown speed against desired speed (3D, m/s);
-* ``attitude.png``: theta_d and phi_d (ATTITUDE_TARGET) against actual theta and phi (ATTITUDE);
-* ``summary.md``: the summary as Markdown tables, overall and per segment.
+* ``attitude.png``: theta_d and phi_d (ATTITUDE_TARGET) against actual theta and phi (ATTITUDE).
 
-Time axes are vehicle-clock seconds since the first arming (since the log's first sample if
-it never armed).  A missing stream leaves its panel with a "no data" note instead of failing.
+A missing stream leaves its panel with a "no data" note instead of failing.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -28,10 +24,11 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from gcs.flightlog import FlightLog, step_at  # noqa: E402
-from gcs.metrics import MODES, Evaluation, PlannedPath, evaluate  # noqa: E402
+from .flightlog import FlightLog  # noqa: E402
+from .metrics import Evaluation, PlannedPath  # noqa: E402
+from .series import step_at  # noqa: E402
 
-__all__ = ["REPORT_PNGS", "write_report", "summary_markdown"]
+__all__ = ["REPORT_PNGS", "write_plots", "time_reference"]
 
 REPORT_PNGS = (
     "top_view.png",
@@ -60,7 +57,8 @@ def _masked(x: np.ndarray, m: np.ndarray) -> np.ndarray:
     return y
 
 
-def _t_ref(log: FlightLog) -> float:
+def time_reference(log: FlightLog) -> float:
+    """The plots' t = 0: the first arming (vehicle clock, s), else the log's first sample."""
     iv = log.armed_intervals()
     if iv:
         return iv[0][0]
@@ -131,9 +129,8 @@ def _plot_top_view(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, pat
     if ev.t_s.size:
         armed = ev.valid | _armed(log, ev.t_s)
         p = ev.true_pos_ned
-        lbl = "flown (ground truth)" if ev.truth == "ground_truth" else "flown (estimate)"
         ax.plot(_masked(p[:, 1], armed), _masked(p[:, 0], armed), color=C_FLOWN, lw=1.3,
-                label=lbl)
+                label=_flown_label(ev))
         xs.append(p[armed, 1])
         ys.append(p[armed, 0])
     span = _equal_limits(ax, xs, ys)
@@ -203,32 +200,47 @@ def _plot_3d(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Pat
     return _save(fig, path)
 
 
-def _plot_altitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
-                   title: str, t_ref: float) -> Path:
+def _flown_label(ev: Evaluation) -> str:
+    return "flown (ground truth)" if ev.truth == "ground_truth" else "flown (estimate)"
+
+
+def _plot_desired_vs_flown(log: FlightLog, ev: Evaluation, plan: PlannedPath | None,
+                           path: Path, t_ref: float, desired: np.ndarray, desired_label: str,
+                           flown: np.ndarray, flown_lw: float, ylabel: str, title: str,
+                           no_data: str, estimate: np.ndarray | None = None) -> Path:
+    """One panel over time: ``desired`` (on ``log.sd_t_s``) dashed against ``flown`` (on
+    ``ev.t_s``), and ``estimate`` (on ``log.est_t_s``) if given with ground truth."""
     fig = Figure(figsize=(10, 4.8), layout="constrained")
     ax = fig.add_subplot()
     any_data = False
     if log.sd_t_s.size:
-        ax.plot(log.sd_t_s - t_ref, -log.sd_pos_ned[:, 2], color=C_SD, ls="--", lw=1.3,
-                label="desired $S_d$")
+        ax.plot(log.sd_t_s - t_ref, desired, color=C_SD, ls="--", lw=1.3, label=desired_label)
         any_data = True
     if ev.t_s.size:
-        lbl = "flown (ground truth)" if ev.truth == "ground_truth" else "flown (estimate)"
-        ax.plot(ev.t_s - t_ref, -ev.true_pos_ned[:, 2], color=C_FLOWN, lw=1.2, label=lbl)
+        ax.plot(ev.t_s - t_ref, flown, color=C_FLOWN, lw=flown_lw, label=_flown_label(ev))
         any_data = True
-        if ev.truth == "ground_truth" and log.est_t_s.size:
-            ax.plot(log.est_t_s - t_ref, -log.est_pos_ned[:, 2], color=C_EST, lw=0.9,
-                    alpha=0.8, label="estimate")
-    if not any_data:
-        _no_data(ax, "no altitude stream")
-    else:
+        if estimate is not None and ev.truth == "ground_truth" and log.est_t_s.size:
+            ax.plot(log.est_t_s - t_ref, estimate, color=C_EST, lw=0.9, alpha=0.8,
+                    label="estimate")
+    if any_data:
         ax.legend(loc="best", fontsize=8)
-    _segment_marks(ax, ev, t_ref, plan)
+        _segment_marks(ax, ev, t_ref, plan)
+    else:
+        _no_data(ax, no_data)
     ax.set_xlabel("time since arming (s)")
-    ax.set_ylabel("altitude above home (m)")
-    ax.set_title(f"Altitude: desired vs flown\n{title}")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.grid(True, alpha=0.3)
     return _save(fig, path)
+
+
+def _plot_altitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
+                   title: str, t_ref: float) -> Path:
+    return _plot_desired_vs_flown(
+        log, ev, plan, path, t_ref, -log.sd_pos_ned[:, 2], "desired $S_d$",
+        -ev.true_pos_ned[:, 2], 1.2, "altitude above home (m)",
+        f"Altitude: desired vs flown\n{title}", "no altitude stream",
+        estimate=-log.est_pos_ned[:, 2])
 
 
 def _plot_tracking(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
@@ -257,28 +269,10 @@ def _plot_tracking(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, pat
 
 def _plot_speed(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
                 title: str, t_ref: float) -> Path:
-    fig = Figure(figsize=(10, 4.8), layout="constrained")
-    ax = fig.add_subplot()
-    any_data = False
-    if log.sd_t_s.size:
-        ax.plot(log.sd_t_s - t_ref, np.linalg.norm(log.sd_vel_ned, axis=1), color=C_SD,
-                ls="--", lw=1.3, label="desired $|v_d|$")
-        any_data = True
-    if ev.t_s.size:
-        lbl = "flown (ground truth)" if ev.truth == "ground_truth" else "flown (estimate)"
-        ax.plot(ev.t_s - t_ref, np.linalg.norm(ev.true_vel_ned, axis=1), color=C_FLOWN,
-                lw=1.1, label=lbl)
-        any_data = True
-    if any_data:
-        ax.legend(loc="best", fontsize=8)
-        _segment_marks(ax, ev, t_ref, plan)
-    else:
-        _no_data(ax, "no velocity stream")
-    ax.set_xlabel("time since arming (s)")
-    ax.set_ylabel("speed (m/s, 3D)")
-    ax.set_title(f"Speed: desired vs flown\n{title}")
-    ax.grid(True, alpha=0.3)
-    return _save(fig, path)
+    return _plot_desired_vs_flown(
+        log, ev, plan, path, t_ref, np.linalg.norm(log.sd_vel_ned, axis=1), "desired $|v_d|$",
+        np.linalg.norm(ev.true_vel_ned, axis=1), 1.1, "speed (m/s, 3D)",
+        f"Speed: desired vs flown\n{title}", "no velocity stream")
 
 
 def _plot_attitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
@@ -311,114 +305,11 @@ def _plot_attitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, pat
     return _save(fig, path)
 
 
-# ----------------------------------------------------------------------------------------
-# summary.md
-# ----------------------------------------------------------------------------------------
-def _f(x, digits: int = 3) -> str:
-    if x is None:
-        return "n/a"
-    if isinstance(x, bool):
-        return "yes" if x else "no"
-    if isinstance(x, float) and not math.isfinite(x):
-        return "n/a"
-    if isinstance(x, float):
-        return f"{x:.{digits}f}"
-    return str(x)
-
-
-def _g(d: dict | None, key: str, digits: int = 3) -> str:
-    return _f(None if d is None else d.get(key), digits)
-
-
-def _truncated(s: dict) -> str:
-    """"no", or "yes" with how: cut mid-record, and/or ended before the vehicle disarmed."""
-    why = [w for w, on in (("cut mid-record", s.get("truncated")),
-                           ("ended before the vehicle disarmed", s.get("ended_armed"))) if on]
-    return f"yes: {'; '.join(why)}" if why else "no"
-
-
-def summary_markdown(summary: dict) -> str:
-    """The summary (``gcs.metrics.summarize``) as Markdown: facts, overall figures and one
-    row per planned segment.  Missing figures are "n/a"."""
-    s = summary
-    lines = ["# Flight summary", ""]
-    lines += ["| item | value |", "|---|---|"]
-    lines += [f"| tlog | `{s.get('tlog')}` |" if s.get("tlog") else "| tlog | n/a |"]
-    lines += [
-        f"| mode | {_f(s.get('mode'))} |",
-        f"| completed | {_f(s.get('completed'))} |",
-        (f"| duration (s, first arming to the log's end: it ended before the vehicle "
-         f"disarmed) | {_f(s.get('duration_s'), 1)} |" if s.get("ended_armed") else
-         f"| duration (s, first arming to disarm) | {_f(s.get('duration_s'), 1)} |"),
-        f"| position source | {_f(s.get('truth'))} |",
-        f"| samples evaluated (armed, airborne) | {_f(s.get('samples'))} |",
-        f"| log truncated | {_truncated(s)} |",
-        "",
-        "## Overall",
-        "",
-        "| figure | mean | rms | max |",
-        "|---|---:|---:|---:|",
-    ]
-    te, pd = s.get("tracking_error_m"), s.get("path_deviation_m")
-    he, ee = s.get("heading_error_deg"), s.get("estimation_error_m")
-    lines += [
-        f"| tracking error (m) | {_g(te, 'mean')} | {_g(te, 'rms')} | {_g(te, 'max')} |",
-        f"| path deviation (m) | {_g(pd, 'mean')} | {_g(pd, 'rms')} | {_g(pd, 'max')} |",
-        f"| heading error (deg) | {_g(he, 'mean', 2)} | n/a | {_g(he, 'max', 2)} |",
-        f"| estimation error (m) | n/a | {_g(ee, 'rms')} | n/a |",
-        "",
-        "## Per segment",
-        "",
-    ]
-    segs = s.get("segments")
-    if not segs:
-        lines += ["No plan given: no per-segment figures.", ""]
-    else:
-        lines += [
-            "| # | type | samples | duration (s) | tracking mean (m) | tracking rms (m) "
-            "| tracking max (m) | path dev. mean (m) | path dev. max (m) "
-            "| heading mean (deg) | heading max (deg) | estimation rms (m) |",
-            "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-        ]
-        for g in segs:
-            te, pd = g.get("tracking_error_m"), g.get("path_deviation_m")
-            he, ee = g.get("heading_error_deg"), g.get("estimation_error_m")
-            lines.append(
-                f"| {g.get('index')} | {g.get('type')} | {_f(g.get('samples'))} "
-                f"| {_f(g.get('duration_s'), 1)} | {_g(te, 'mean')} | {_g(te, 'rms')} "
-                f"| {_g(te, 'max')} | {_g(pd, 'mean')} | {_g(pd, 'max')} "
-                f"| {_g(he, 'mean', 2)} | {_g(he, 'max', 2)} | {_g(ee, 'rms')} |")
-        lines.append("")
-    lines += ["Tracking error: true position against the S_d the vehicle reported "
-              "(POSITION_TARGET_LOCAL_NED); path deviation: 3D distance to the planned path; "
-              "heading error: yaw against the bearing to the segment's target (geocentric "
-              "segments only); estimation error: estimate against ground truth.", ""]
-    return "\n".join(lines)
-
-
-# ----------------------------------------------------------------------------------------
-# entry point
-# ----------------------------------------------------------------------------------------
-def write_report(
-    log: FlightLog,
-    summary: dict,
-    out_dir: str | Path,
-    plan: PlannedPath | None = None,
-    evaluation: Evaluation | None = None,
-) -> list[Path]:
-    """Write ``REPORT_PNGS`` and ``summary.md`` into ``out_dir`` (created if needed) and
-    return their paths.  ``summary`` is ``gcs.metrics.summarize``'s dict (its ``mode``
-    decides how samples map to ``plan``'s segments); ``evaluation`` may be passed to avoid
-    recomputing it."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    mode = summary.get("mode", "mission")
-    mode = mode if mode in MODES else "mission"
-    ev = evaluation if evaluation is not None else evaluate(log, plan, mode)
-    t_ref = _t_ref(log)
-    name = Path(log.path).name if log.path is not None else "(no log file)"
-    title = f"{name}, {mode}"
-    paths = [
+def write_plots(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, out: Path,
+                title: str) -> list[Path]:
+    """Write ``REPORT_PNGS`` into ``out`` and return their paths."""
+    t_ref = time_reference(log)
+    return [
         _plot_top_view(log, ev, plan, out / "top_view.png", title),
         _plot_3d(log, ev, plan, out / "view_3d.png", title),
         _plot_altitude(log, ev, plan, out / "altitude.png", title, t_ref),
@@ -426,8 +317,3 @@ def write_report(
         _plot_speed(log, ev, plan, out / "speed.png", title, t_ref),
         _plot_attitude(log, ev, plan, out / "attitude.png", title, t_ref),
     ]
-    md = out / "summary.md"
-    md.write_text(summary_markdown(summary), encoding="utf-8")
-    paths.append(md)
-    return paths
-
