@@ -24,9 +24,9 @@ if hasattr(os, "sched_setaffinity"):
 
 from results_md import fmt, markdown_table, write_section  # noqa: E402
 
-from vehicle_sim.params import DEFAULT_ESTIMATOR  # noqa: E402
-from vehicle_sim.reproduce import PAPER_TABLE1_M, experiments, figures, run_all  # noqa: E402
-from vehicle_sim.sim import Scenario, run_scenario  # noqa: E402
+from vehicle_sim.experiments.reproduce import PAPER_TABLE1_M, experiments, figures, run_all  # noqa: E402
+from vehicle_sim.experiments.scenario import Scenario, run_scenario  # noqa: E402
+from vehicle_sim.plant.params import DEFAULT_ESTIMATOR  # noqa: E402
 
 CONTINUOUS = ("x", "x2", "-x2", "x3", "cos", "jerk")
 EXTRA_SEEDS = (2, 3, 4)

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim.battery import Battery, cell_ocv_v, rotor_power_w
-from vehicle_sim.params import DEFAULT_VEHICLE, hover_rotor_speed_radps
+from vehicle_sim.plant.battery import Battery, cell_ocv_v, rotor_power_w
+from vehicle_sim.plant.params import DEFAULT_VEHICLE, hover_rotor_speed_radps
 
 K = DEFAULT_VEHICLE.k_thrust_n_per_rad2s2
 

@@ -19,8 +19,14 @@ from flightplan.mission import (
     MAV_FRAME_MISSION,
     MissionItem,
 )
-from vehicle_sim.commander import Commander, Mode, NavSettings, OffboardSetpoint, VehicleStatus
-from vehicle_sim.navigator import MissionNavigator
+from vehicle_sim.commander.commander import (
+    Commander,
+    Mode,
+    NavSettings,
+    OffboardSetpoint,
+    VehicleStatus,
+)
+from vehicle_sim.commander.navigator import MissionNavigator
 
 HOME = (47.3977, 8.5456, 488.0)
 BLOCK = 10                      # controller cycles (10 ms) per commander block

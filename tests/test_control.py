@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim import control as ctl
-from vehicle_sim.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
+from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
 
 HOME = np.array([math.radians(53.1467), math.radians(8.1811), 10.0])
 G = DEFAULT_GAINS
@@ -126,7 +126,7 @@ def test_feedforward_inverts_desired_acceleration_exactly():
 
 
 def test_mixer_inverts_rotor_forces():
-    from vehicle_sim.dynamics import rotor_forces
+    from vehicle_sim.plant.dynamics import rotor_forces
 
     w = np.empty(4)
     ctl.mix(15.0, 0.4, -0.3, 0.05, DEFAULT_VEHICLE, w)
@@ -137,7 +137,7 @@ def test_mixer_inverts_rotor_forces():
 def _roll_torque(k_rate_d, rates_seq):
     """Roll torque (N m) of the 500 Hz rate loop after the given sequence of measured rates,
     holding level with the rate integral off."""
-    from vehicle_sim.dynamics import rotor_forces
+    from vehicle_sim.plant.dynamics import rotor_forces
 
     g = G._replace(k_rate_d=k_rate_d, k_rate_i=0.0)
     ctrl = np.zeros(ctl.N_CTRL)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim import dynamics as dyn
-from vehicle_sim.params import DEFAULT_VEHICLE, GRAVITY_MPS2, hover_rotor_speed_radps
+from vehicle_sim.plant import dynamics as dyn
+from vehicle_sim.plant.params import DEFAULT_VEHICLE, GRAVITY_MPS2, hover_rotor_speed_radps
 
 DT = 0.002
 NO_WIND = np.zeros(3)

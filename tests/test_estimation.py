@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from flightplan.trajectory import TrajectoryBuilder
-from vehicle_sim import estimation as est_mod
-from vehicle_sim.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
-from vehicle_sim.sensors import GpsReceiver
-from vehicle_sim.sim import Scenario, run_scenario
+from vehicle_sim.autopilot import estimation as est_mod
+from vehicle_sim.experiments.scenario import Scenario, run_scenario
+from vehicle_sim.plant.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
+from vehicle_sim.plant.sensors import GpsReceiver
 
 LINE_M = 120.0
 

@@ -1,6 +1,7 @@
-"""Unit tests of the pure failsafe pieces: PX4 action numbering (vehicle_sim.failsafe), the
-battery charge state (vehicle_sim.battery.charge_state), the RTL destination
-(vehicle_sim.rtl) and the ramped mid-leg speed change (flightplan.speed_change)."""
+"""Unit tests of the pure failsafe pieces: PX4 action numbering
+(vehicle_sim.commander.failsafe), the battery charge state
+(vehicle_sim.plant.battery.charge_state), the RTL destination
+(vehicle_sim.commander.rtl) and the ramped mid-leg speed change (flightplan.speed_change)."""
 
 from __future__ import annotations
 
@@ -10,8 +11,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan.speed_change import RampedProfile, change_trajectory_speed
-from vehicle_sim.battery import charge_state
-from vehicle_sim.failsafe import (
+from vehicle_sim.commander.failsafe import (
     DLL_WALL_GRACE_S,
     Action,
     BatteryMonitor,
@@ -21,7 +21,8 @@ from vehicle_sim.failsafe import (
     low_battery_action,
     offboard_loss_action,
 )
-from vehicle_sim.rtl import rtl_destination_ne
+from vehicle_sim.commander.rtl import rtl_destination_ne
+from vehicle_sim.plant.battery import charge_state
 
 OK = mavlink.MAV_BATTERY_CHARGE_STATE_OK
 LOW = mavlink.MAV_BATTERY_CHARGE_STATE_LOW

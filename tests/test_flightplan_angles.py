@@ -5,8 +5,8 @@ import math
 import numpy as np
 
 from flightplan import angles
-from vehicle_sim.control import wrap_pi
-from vehicle_sim.estimation import euler_to_quat as euler_to_quat_fast
+from vehicle_sim.autopilot.control import wrap_pi
+from vehicle_sim.autopilot.estimation import euler_to_quat as euler_to_quat_fast
 
 
 def test_wrap_angle_agrees_with_the_numba_wrap_and_keeps_pi():

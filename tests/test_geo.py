@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from flightplan import geodesy
-from vehicle_sim import geo
+from vehicle_sim.autopilot import geo
 
 HOME = (53.1467, 8.1811, 10.0)  # Oldenburg (OFFIS), deg, deg, m
 

@@ -1,4 +1,5 @@
-"""Tests for flightplan.mission (mission items -> trajectory legs) and vehicle_sim.navigator."""
+"""Tests for flightplan.mission (mission items -> trajectory legs) and
+vehicle_sim.commander.navigator."""
 
 from __future__ import annotations
 
@@ -37,7 +38,7 @@ from flightplan.mission import (
     validate_mission,
 )
 from flightplan.trajectory import Arc, Circle, GeocentricCircle, Line
-from vehicle_sim.navigator import MissionNavigator
+from vehicle_sim.commander.navigator import MissionNavigator
 
 HOME = (47.3977, 8.5456, 488.0)
 NAN = float("nan")

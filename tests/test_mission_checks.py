@@ -1,6 +1,6 @@
 """Mission feasibility on the vehicle, as PX4's (issue 7): a plan made for another home, items
 below the ground or outside the fence, a senseless takeoff altitude. Unit tests of
-``vehicle_sim.mission_checks`` and a loopback flight of the vehicle process: the upload is
+``vehicle_sim.commander.mission_checks`` and a loopback flight of the vehicle process: the upload is
 accepted (as PX4), the reason is sent as STATUSTEXT, and the mission does not start."""
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from flightplan.mission import (
     MAV_FRAME_GLOBAL_RELATIVE_ALT,
     MissionItem,
 )
-from vehicle_sim.mission_checks import FeasibilitySettings, check_mission
+from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

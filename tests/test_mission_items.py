@@ -17,9 +17,9 @@ from flightplan.mission import (
     legs_preview,
     validate_mission,
 )
-from vehicle_sim.camera import Camera
-from vehicle_sim.gimbal import Gimbal
-from vehicle_sim.navigator import MissionNavigator
+from vehicle_sim.commander.navigator import MissionNavigator
+from vehicle_sim.payload.camera import Camera
+from vehicle_sim.payload.gimbal import Gimbal
 
 HOME = (47.397742, 8.545594, 488.0)
 NAN = float("nan")

@@ -10,14 +10,14 @@ import pytest
 
 from flightplan import wire as fw
 from flightplan.trajectory import RAMP_TYPES
-from vehicle_sim import paramstore as ps
-from vehicle_sim.params import (
+from vehicle_sim.params import store as ps
+from vehicle_sim.params.store import INT32, PARAM_DEFS, REAL32, ParamError, ParamStore
+from vehicle_sim.plant.params import (
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
     DEFAULT_SENSORS,
     ControllerGains,
 )
-from vehicle_sim.paramstore import INT32, PARAM_DEFS, REAL32, ParamError, ParamStore
 
 REQUIRED = """MIS_TAKEOFF_ALT RTL_RETURN_ALT NAV_ACC_RAD MPC_XY_CRUISE MPC_Z_V_AUTO_UP
 MPC_Z_V_AUTO_DN MPC_LAND_SPEED MPC_TILTMAX_AIR TRJ_THR_MIN TRJ_THR_MAX TRJ_RAMP TRJ_T_ALTER
@@ -223,7 +223,7 @@ def test_listeners_and_reset():
 
 
 def test_battery_settings_fit_battery():
-    from vehicle_sim.battery import Battery
+    from vehicle_sim.plant.battery import Battery
 
     b = Battery(**ParamStore(None).battery_settings())
     assert b.capacity_mah == 5000.0 and b.n_cells == 4
@@ -370,7 +370,7 @@ def test_mav_param_type_values_match_pymavlink():
 
 def test_navigation_params_come_from_the_flightplan_table():
     from flightplan.nav_params import NAV_PARAMS
-    from vehicle_sim.paramstore import PARAM_DEFS
+    from vehicle_sim.params.store import PARAM_DEFS
 
     defs = {d.name: d for d in PARAM_DEFS}
     for p in NAV_PARAMS:

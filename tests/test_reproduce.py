@@ -13,9 +13,9 @@ import sys
 import numpy as np
 import pytest
 
-from vehicle_sim.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
-from vehicle_sim.reproduce import PAPER_TABLE1_M, experiments, figures, format_table
-from vehicle_sim.sim import Scenario, run_scenario
+from vehicle_sim.experiments.reproduce import PAPER_TABLE1_M, experiments, figures, format_table
+from vehicle_sim.experiments.scenario import Scenario, run_scenario
+from vehicle_sim.plant.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
 
 CLI = [sys.executable, "-m", "vehicle_sim.cli"]
 CONTINUOUS = ("x", "x2", "-x2", "x3", "cos", "jerk")

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from flightplan import trajectory as tj
-from vehicle_sim.core import CONTROL_DT_S, FlightCore, sd_rows
-from vehicle_sim.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2, WindParams
-from vehicle_sim.paramstore import ParamStore
-from vehicle_sim.sim import LOG_COLUMNS, Scenario, run_scenario
+from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
+from vehicle_sim.experiments.scenario import LOG_COLUMNS, Scenario, run_scenario
+from vehicle_sim.params.store import ParamStore
+from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2, WindParams
 
 
 def short() -> tj.TrajectoryBuilder:

@@ -22,9 +22,15 @@ from pymavlink.dialects.v20 import common as mavlink
 from flightplan import trajectory as tj
 from flightplan import transition as tr
 from flightplan.mission import MissionItem
-from vehicle_sim.commander import Commander, Mode, NavSettings, OffboardSetpoint, VehicleStatus
-from vehicle_sim.core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
-from vehicle_sim.navigator import MissionNavigator
+from vehicle_sim.autopilot.core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
+from vehicle_sim.commander.commander import (
+    Commander,
+    Mode,
+    NavSettings,
+    OffboardSetpoint,
+    VehicleStatus,
+)
+from vehicle_sim.commander.navigator import MissionNavigator
 
 ALT_M = 10.0
 SPEED_MPS = 5.0

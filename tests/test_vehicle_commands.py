@@ -14,7 +14,7 @@ from vehicle_harness import Gcs, vehicle_process
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
-from vehicle_sim.mavlink_commands import (  # noqa: E402
+from vehicle_sim.mavlink.commands import (  # noqa: E402
     MAV_RESULT_UNSUPPORTED_MAV_FRAME,
     Retransmissions,
     decode_command_int,

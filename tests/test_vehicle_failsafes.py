@@ -13,7 +13,7 @@ import pytest
 from test_vehicle_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
 from vehicle_harness import Gcs, free_udp_port, vehicle_process
 
-from vehicle_sim.paramstore import ParamStore
+from vehicle_sim.params.store import ParamStore
 from vehicle_sim.process import ProcessConfig, VehicleProcess
 
 os.environ["MAVLINK20"] = "1"

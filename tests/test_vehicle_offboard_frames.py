@@ -11,7 +11,7 @@ from vehicle_harness import Gcs, vehicle_process
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
-from vehicle_sim.offboard_frames import decode_local_ned, rotation_body_to_ned  # noqa: E402
+from vehicle_sim.mavlink.offboard import decode_local_ned, rotation_body_to_ned  # noqa: E402
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -11,7 +11,10 @@ import hashlib
 import os
 from pathlib import Path
 
-_COMPILED_MODULES = ("control", "core", "dynamics", "estimation", "geo", "params", "sensors")
+_COMPILED_MODULES = (
+    "autopilot/control", "autopilot/core", "autopilot/estimation", "autopilot/geo",
+    "plant/dynamics", "plant/params", "plant/sensors",
+)
 
 
 def _set_numba_cache_dir() -> None:

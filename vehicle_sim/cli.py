@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .params import CONTROLLER_MODES, SENSING_MODES
+from vehicle_sim.plant.params import CONTROLLER_MODES, SENSING_MODES
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _process_config(args):
-    from .process import ProcessConfig, parse_hostport, parse_triplet
+    from vehicle_sim.process import ProcessConfig, parse_hostport, parse_triplet
 
     cfg = ProcessConfig()
     cfg.udp_out = [parse_hostport(u) for u in args.udp_out]
@@ -76,7 +76,7 @@ def _process_config(args):
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == "reproduce":
-        from .reproduce import main as reproduce_main
+        from vehicle_sim.experiments.reproduce import main as reproduce_main
 
         try:
             return reproduce_main(args.json, args.plots, args.seed)
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"vehicle-sim: error: {exc}", file=sys.stderr)
         return 2
-    from .process import main_process
+    from vehicle_sim.process import main_process
 
     return main_process(cfg)
 

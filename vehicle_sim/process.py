@@ -24,19 +24,25 @@ import numpy as np
 
 from flightplan.fence import GeoCircle, fence_from_items
 from flightplan.mission import MissionItem
-
-from .battery import Battery, charge_state, rotor_power_w
-from .camera import MAV_CMD_IMAGE_STOP_CAPTURE, Camera
-from .commander import Commander, Event, LandedState, Mode, NavSettings, VehicleStatus
-from .core import CONTROL_DT_S, FlightCore, sd_rows
-from .estimation import euler_to_quat
-from .geo import ned_to_geodetic_fast
-from .gimbal import Gimbal
-from .mavlink_endpoint import Link, MavlinkEndpoint
-from .mission_checks import FeasibilitySettings, check_mission
-from .params import GRAVITY_MPS2, WindParams
-from .paramstore import ParamStore
-from .telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
+from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
+from vehicle_sim.autopilot.estimation import euler_to_quat
+from vehicle_sim.autopilot.geo import ned_to_geodetic_fast
+from vehicle_sim.commander.commander import (
+    Commander,
+    Event,
+    LandedState,
+    Mode,
+    NavSettings,
+    VehicleStatus,
+)
+from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
+from vehicle_sim.mavlink.endpoint import Link, MavlinkEndpoint
+from vehicle_sim.mavlink.telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
+from vehicle_sim.params.store import ParamStore
+from vehicle_sim.payload.camera import MAV_CMD_IMAGE_STOP_CAPTURE, Camera
+from vehicle_sim.payload.gimbal import Gimbal
+from vehicle_sim.plant.battery import Battery, charge_state, rotor_power_w
+from vehicle_sim.plant.params import GRAVITY_MPS2, WindParams
 
 PX4_GCS_LOCAL_PORT = 18570       # PX4 SITL instance 0: GCS link local port (remote 14550)
 PX4_API_LOCAL_PORT = 14580       # PX4 SITL instance 0: API/offboard link (remote 14540)
@@ -149,7 +155,7 @@ class VehicleProcess:
             dl_loss_timeout_s=float(g("COM_DL_LOSS_T")))
 
     def _make_navigator(self, items, home, settings: NavSettings):
-        from .navigator import MissionNavigator
+        from vehicle_sim.commander.navigator import MissionNavigator
 
         return MissionNavigator(items, home[0], home[1], home[2], settings.navigator_settings())
 

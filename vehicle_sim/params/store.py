@@ -41,8 +41,7 @@ from typing import Any
 from flightplan.nav_params import INT32, NAV_PARAMS, REAL32, NavParam
 from flightplan.trajectory import RAMP_TYPES
 from flightplan.wire import MAV_PARAM_TYPE, PARAM_TYPES
-
-from .params import (
+from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
@@ -290,7 +289,7 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("EKF2_DELAY_COMP", int(DEFAULT_ESTIMATOR.delay_compensation), 0, 1, "",
          "1: fuse GPS against the buffered state of its own time; 0: naive filter",
          _E + "delay_compensation"),
-    # --- failsafes (PX4 names, numbering and defaults; see vehicle_sim.failsafe) --------
+    # --- failsafes (PX4 names, numbering and defaults; see vehicle_sim.commander.failsafe) --------
     _real("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "s", "Offboard setpoint loss time before the "
           "COM_OBL_RC_ACT failsafe"),
     _int("COM_OBL_RC_ACT", 0, 0, 7, "", "Offboard loss action: 0 position, 1 altitude, "

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .dynamics import body_rates, specific_force_body, world_to_body
-from .params import SensorParams, VehicleParams
+from vehicle_sim.plant.dynamics import body_rates, specific_force_body, world_to_body
+from vehicle_sim.plant.params import SensorParams, VehicleParams
 
 N_IMU = 10
 N_SENS = 6
@@ -102,7 +102,7 @@ class GpsReceiver:
 
     def measure(self, step: int, pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray) -> GpsFix:
         """Measure the true state now; the fix is queued until its arrival step."""
-        from .geo import ned_to_geodetic_fast
+        from vehicle_sim.autopilot.geo import ned_to_geodetic_fast
 
         sp = self.sp
         noisy_pos = pos_ned_m + self.rng.normal(0.0, sp.gps_pos_noise_m, 3)

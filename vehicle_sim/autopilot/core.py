@@ -16,10 +16,10 @@ import math
 import numpy as np
 from numba import njit
 
-from . import control as ctl
-from . import dynamics as dyn
-from . import estimation as est_mod
-from .params import (
+from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.autopilot import estimation as est_mod
+from vehicle_sim.plant import dynamics as dyn
+from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
@@ -35,7 +35,14 @@ from .params import (
     WindParams,
     hover_rotor_speed_radps,
 )
-from .sensors import N_IMU, N_IMU_NOISE, GpsFix, GpsReceiver, initial_sensor_state, sample_imu
+from vehicle_sim.plant.sensors import (
+    N_IMU,
+    N_IMU_NOISE,
+    GpsFix,
+    GpsReceiver,
+    initial_sensor_state,
+    sample_imu,
+)
 
 PHYSICS_RATE_HZ = 500
 CONTROL_DIVIDER = 5            # 100 Hz trajectory controller

@@ -26,8 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .geo import bearing_distance_fast, ned_to_geodetic_fast
-from .params import GRAVITY_MPS2, ControllerGains, VehicleParams
+from vehicle_sim.autopilot.geo import bearing_distance_fast, ned_to_geodetic_fast
+from vehicle_sim.plant.params import GRAVITY_MPS2, ControllerGains, VehicleParams
 
 N_CTRL = 21
 I_XYZ, I_FF, I_RATE, PHI_D, THETA_D, THR, PSI_D, PSI_RATE_D, Z_LOSS, ALPHA = (

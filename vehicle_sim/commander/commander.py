@@ -15,8 +15,8 @@ manual; it then sticks until DO_SET_HOME "use current position" (PX4 HomePositio
 
 Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
 LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes (decided by
-``vehicle_sim.failsafe``, applied here, PX4's parameters and numbering): offboard setpoint loss
-(``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``), low battery (``COM_LOW_BAT_ACT``), geofence
+``vehicle_sim.commander.failsafe``, applied here, PX4's parameters and numbering): offboard
+setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``), low battery (``COM_LOW_BAT_ACT``), geofence
 (``GF_*``), GCS data-link loss (``NAV_DLL_ACT``, ``COM_DL_LOSS_T``), and auto-disarm after a
 landing in any mode (``COM_DISARM_LAND``) or when no takeoff follows arming
 (``COM_DISARM_PRFLT``).
@@ -37,9 +37,7 @@ from flightplan import transition as tr
 from flightplan.angles import wrap_angle
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.speed_change import change_trajectory_speed
-
-from .battery import charge_state
-from .failsafe import (
+from vehicle_sim.commander.failsafe import (
     ACTION_WORDS,
     Action,
     BatteryMonitor,
@@ -48,7 +46,8 @@ from .failsafe import (
     geofence_action,
     offboard_loss_action,
 )
-from .rtl import rtl_destination_ne
+from vehicle_sim.commander.rtl import rtl_destination_ne
+from vehicle_sim.plant.battery import charge_state
 
 
 class Mode(enum.Enum):

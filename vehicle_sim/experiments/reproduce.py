@@ -22,8 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flightplan.trajectory import RAMP_TYPES, Trajectory, TrajectoryBuilder, get_ramp
-
-from .sim import Scenario, SimResult, run_scenario
+from vehicle_sim.experiments.scenario import Scenario, SimResult, run_scenario
 
 ALT_M = 10.0                      # flights start hovering 10 m above home
 T_ALTER_SWEEP_S = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)

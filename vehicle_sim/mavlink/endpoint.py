@@ -33,18 +33,22 @@ from flightplan.wire import (  # noqa: E402
     encode_mission_xy,
     encode_value,
 )
-
-from .commander import Commander, CommandResult, Mode, OffboardSetpoint  # noqa: E402
-from .mavlink_commands import (  # noqa: E402
+from vehicle_sim.commander.commander import (  # noqa: E402
+    Commander,
+    CommandResult,
+    Mode,
+    OffboardSetpoint,
+)
+from vehicle_sim.mavlink.commands import (  # noqa: E402
     GLOBAL_AMSL_FRAMES,
     GLOBAL_RELATIVE_FRAMES,
     MAV_RESULT_UNSUPPORTED_MAV_FRAME,
     Retransmissions,
     decode_command_int,
 )
-from .offboard_frames import decode_local_ned  # noqa: E402
-from .paramstore import ParamError, ParamStore  # noqa: E402
-from .telemetry import Telemetry  # noqa: E402
+from vehicle_sim.mavlink.offboard import decode_local_ned  # noqa: E402
+from vehicle_sim.mavlink.telemetry import Telemetry  # noqa: E402
+from vehicle_sim.params.store import ParamError, ParamStore  # noqa: E402
 
 M = mavlink
 PX4_MODES: dict[Mode, tuple[int, int]] = {m: px4.PX4_MODES[m.name] for m in Mode}

@@ -13,8 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flightplan.trajectory import DesiredState, Trajectory
-
-from .core import (
+from vehicle_sim.autopilot.core import (
     CONTROL_DIVIDER,
     CONTROL_DT_S,
     DEFAULT_HOME,
@@ -23,7 +22,7 @@ from .core import (
     FlightCore,
     sd_rows,
 )
-from .params import (
+from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,

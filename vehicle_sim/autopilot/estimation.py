@@ -37,9 +37,9 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 from numba import njit
 
-from .geo import geodetic_to_ned_fast
-from .params import GRAVITY_MPS2, EstimatorParams, SensorParams
-from .sensors import GpsFix
+from vehicle_sim.autopilot.geo import geodetic_to_ned_fast
+from vehicle_sim.plant.params import GRAVITY_MPS2, EstimatorParams, SensorParams
+from vehicle_sim.plant.sensors import GpsFix
 
 N_EST = 35
 Q0, GBIAS, P, V, ABIAS, ACC, BARO, AREF, EULER, RATES = 0, 4, 7, 10, 13, 16, 19, 20, 23, 26

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .params import GRAVITY_MPS2, VehicleParams
+from vehicle_sim.plant.params import GRAVITY_MPS2, VehicleParams
 
 N_STATE = 16
 POS, VEL, ATT, RATE, ROTOR = 0, 3, 6, 9, 12

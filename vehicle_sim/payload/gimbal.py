@@ -26,8 +26,8 @@ import math
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from .estimation import euler_to_quat
-from .payload import command_params
+from vehicle_sim.autopilot.estimation import euler_to_quat
+from vehicle_sim.payload.command import command_params
 
 MAV_CMD_DO_MOUNT_CONFIGURE = mavlink.MAV_CMD_DO_MOUNT_CONFIGURE
 MAV_CMD_DO_MOUNT_CONTROL = mavlink.MAV_CMD_DO_MOUNT_CONTROL

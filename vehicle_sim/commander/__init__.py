@@ -1,0 +1,1 @@
+"""Modes, setpoint sources, failsafes, RTL, the navigator and mission feasibility checks."""

@@ -1,0 +1,1 @@
+"""Offline scenarios and the reproduction of the paper's experiments."""

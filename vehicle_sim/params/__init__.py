@@ -1,0 +1,1 @@
+"""The PX4-style parameter table and the store of its values."""

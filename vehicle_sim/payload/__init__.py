@@ -1,0 +1,1 @@
+"""Simulated payloads answering MAVLink commands: camera, gimbal."""

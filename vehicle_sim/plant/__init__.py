@@ -1,0 +1,1 @@
+"""The simulated vehicle: model parameters, rigid-body dynamics, sensors, battery."""
