@@ -6,6 +6,7 @@ every test is fast and deterministic; times are simulated seconds.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -19,30 +20,28 @@ from flightplan.mission import (
     MAV_FRAME_MISSION,
     MissionItem,
 )
-from vehicle_sim.commander.commander import (
-    Commander,
-    Mode,
-    NavSettings,
-    OffboardSetpoint,
-    VehicleStatus,
-)
+from flightplan.settings import NavigatorSettings
+from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.navigator import MissionNavigator
+from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.types import Mode, OffboardSetpoint, VehicleStatus
 
 HOME = (47.3977, 8.5456, 488.0)
 BLOCK = 10                      # controller cycles (10 ms) per commander block
 
 
 def make_commander(**settings) -> Commander:
-    def nav() -> NavSettings:
-        s = NavSettings()
-        for k, v in settings.items():
-            setattr(s, k, v)
-        return s
+    """A commander whose settings are the defaults with ``settings`` (fields of either the
+    navigator or the failsafe settings) replaced."""
+    nav = NavigatorSettings()._replace(
+        **{k: v for k, v in settings.items() if k in NavigatorSettings._fields})
+    fs = dataclasses.replace(FailsafeSettings(), **{
+        k: v for k, v in settings.items() if k not in NavigatorSettings._fields})
 
     def factory(items, home, s):
-        return MissionNavigator(items, home[0], home[1], home[2], s.navigator_settings())
+        return MissionNavigator(items, home[0], home[1], home[2], s)
 
-    return Commander(HOME, nav, factory)
+    return Commander(HOME, lambda: nav, factory, lambda: fs)
 
 
 class Flight:

@@ -12,7 +12,7 @@ orbit, a mode is commanded, and through the switch
 
 from __future__ import annotations
 
-import copy
+import dataclasses
 import math
 
 import numpy as np
@@ -22,15 +22,12 @@ from pymavlink.dialects.v20 import common as mavlink
 from flightplan import trajectory as tj
 from flightplan import transition as tr
 from flightplan.mission import MissionItem
+from flightplan.settings import NavigatorSettings
 from vehicle_sim.autopilot.core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
-from vehicle_sim.commander.commander import (
-    Commander,
-    Mode,
-    NavSettings,
-    OffboardSetpoint,
-    VehicleStatus,
-)
+from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.navigator import MissionNavigator
+from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.types import Mode, OffboardSetpoint, VehicleStatus
 
 ALT_M = 10.0
 SPEED_MPS = 5.0
@@ -96,8 +93,10 @@ class Flight:
     def __init__(self, seed: int = 0, sensing: str = "ideal") -> None:
         self.core = FlightCore((0.0, 0.0, 0.0), 0.0, controller="feedforward", sensing=sensing,
                                seed=seed, home=DEFAULT_HOME)
-        self.nav = NavSettings()
-        self.cmd = Commander(DEFAULT_HOME, lambda: copy.copy(self.nav), self._navigator)
+        self.nav = NavigatorSettings()
+        self.failsafe = FailsafeSettings()
+        self.cmd = Commander(DEFAULT_HOME, lambda: self.nav, self._navigator,
+                             lambda: self.failsafe)
         self.log: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         self.true_log: list[np.ndarray] = []
         self.offboard_vel: np.ndarray | None = None
@@ -105,7 +104,7 @@ class Flight:
 
     @staticmethod
     def _navigator(items, home, settings):
-        return MissionNavigator(items, home[0], home[1], home[2], settings.navigator_settings())
+        return MissionNavigator(items, home[0], home[1], home[2], settings)
 
     def status(self) -> VehicleStatus:
         c = self.core
@@ -248,7 +247,7 @@ def test_switch_at_speed_keeps_sd_on_the_vehicle_without_swing_back(cruise, swit
 def test_offboard_loss_at_speed_brakes_into_the_failsafe_mode(action, mode):
     """COM_OBL_RC_ACT 0 (position), 5 (hold) and 4 (land): each brakes from 5 m/s."""
     f = Flight(seed=2)
-    f.nav.of_loss_action = action
+    f.failsafe = dataclasses.replace(f.failsafe, of_loss_action=action)
     f.take_off()
     f.offboard_vel = np.array([SPEED_MPS, 0.0, 0.0])
     f.fly(1.0)

@@ -14,7 +14,7 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as M  # noqa: E402
 
 from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
-from vehicle_sim.commander.commander import CommandResult, Mode, OffboardSetpoint  # noqa: E402
+from vehicle_sim.commander.types import CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from vehicle_sim.mavlink.endpoint import MavlinkEndpoint  # noqa: E402
 from vehicle_sim.mavlink.telemetry import Telemetry  # noqa: E402
 from vehicle_sim.process import ProcessConfig, VehicleProcess  # noqa: E402

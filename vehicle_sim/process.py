@@ -8,7 +8,6 @@ reads the sockets between blocks and sends the streams that are due.
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 import os
@@ -24,18 +23,14 @@ import numpy as np
 
 from flightplan.fence import GeoCircle, fence_from_items
 from flightplan.mission import MissionItem
+from flightplan.settings import NavigatorSettings
 from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
 from vehicle_sim.autopilot.estimation import euler_to_quat
 from vehicle_sim.autopilot.geo import ned_to_geodetic_fast
-from vehicle_sim.commander.commander import (
-    Commander,
-    Event,
-    LandedState,
-    Mode,
-    NavSettings,
-    VehicleStatus,
-)
+from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
+from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.types import Event, LandedState, Mode, VehicleStatus
 from vehicle_sim.mavlink.endpoint import Link, MavlinkEndpoint
 from vehicle_sim.mavlink.telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
 from vehicle_sim.params.store import ParamStore
@@ -87,7 +82,8 @@ class VehicleProcess:
         if self.state_dir is not None:
             self.state_dir.mkdir(parents=True, exist_ok=True)
         self.params = ParamStore(self.state_dir)
-        self._nav_cache: NavSettings | None = None
+        self._nav_cache: NavigatorSettings | None = None
+        self._fs_cache: FailsafeSettings | None = None
         for w in self.params.warnings:
             self.log(f"params: {w}")
         # the system id: --sysid if given, else MAV_SYS_ID as stored (read once at start, as
@@ -107,7 +103,8 @@ class VehicleProcess:
                                estimator=self.params.estimator_params(), wind=wind,
                                seed=cfg.seed, home=cfg.home)
         self.battery = Battery(**self.params.battery_settings())
-        self.commander = Commander(cfg.home, self.nav_settings, self._make_navigator)
+        self.commander = Commander(cfg.home, self.nav_settings, self._make_navigator,
+                                   self.failsafe_settings)
         self.commander.mission_checker = self._check_mission
         self.camera = Camera()
         self.gimbal = Gimbal()
@@ -131,33 +128,22 @@ class VehicleProcess:
         if not self.cfg.quiet:
             print(f"[vehicle-sim {self.sysid}] {text}", flush=True)
 
-    def nav_settings(self) -> NavSettings:
-        """The commander's settings from the params (cached until a param changes); a copy."""
+    def nav_settings(self) -> NavigatorSettings:
+        """The navigator settings from the params (cached until a param changes)."""
         if self._nav_cache is None:
-            self._nav_cache = self._build_nav_settings()
-        return copy.copy(self._nav_cache)
+            self._nav_cache = NavigatorSettings(**self.params.nav_settings())
+        return self._nav_cache
 
-    def _build_nav_settings(self) -> NavSettings:
-        n = self.params.nav_settings()
-        g = self.params.get
-        return NavSettings(
-            v_cr_mps=n["v_cr_mps"], climb_rate_mps=n["climb_rate_mps"],
-            sink_rate_mps=n["sink_rate_mps"], land_speed_mps=n["land_speed_mps"],
-            ramp=n["ramp"], t_alter_s=n["t_alter_s"], takeoff_alt_m=n["takeoff_alt_m"],
-            rtl_return_alt_m=n["rtl_return_alt_m"], acceptance_radius_m=n["acceptance_radius_m"],
-            of_loss_timeout_s=float(g("COM_OF_LOSS_T")), of_loss_action=int(g("COM_OBL_RC_ACT")),
-            disarm_land_s=float(g("COM_DISARM_LAND")),
-            disarm_preflight_s=float(g("COM_DISARM_PRFLT")),
-            low_bat_action=int(g("COM_LOW_BAT_ACT")), bat_low_thr=float(g("BAT_LOW_THR")),
-            bat_crit_thr=float(g("BAT_CRIT_THR")), bat_emergen_thr=float(g("BAT_EMERGEN_THR")),
-            gf_action=int(g("GF_ACTION")), gf_max_hor_dist_m=float(g("GF_MAX_HOR_DIST")),
-            gf_max_ver_dist_m=float(g("GF_MAX_VER_DIST")), dl_loss_action=int(g("NAV_DLL_ACT")),
-            dl_loss_timeout_s=float(g("COM_DL_LOSS_T")))
+    def failsafe_settings(self) -> FailsafeSettings:
+        """The failsafe settings from the params (cached until a param changes)."""
+        if self._fs_cache is None:
+            self._fs_cache = FailsafeSettings.from_params(self.params.get)
+        return self._fs_cache
 
-    def _make_navigator(self, items, home, settings: NavSettings):
+    def _make_navigator(self, items, home, settings: NavigatorSettings):
         from vehicle_sim.commander.navigator import MissionNavigator
 
-        return MissionNavigator(items, home[0], home[1], home[2], settings.navigator_settings())
+        return MissionNavigator(items, home[0], home[1], home[2], settings)
 
     def _check_mission(self, items: list, status: VehicleStatus | None, fence) -> list[str]:
         """Mission feasibility (``mission_checks``) with the current params and home."""
@@ -170,7 +156,7 @@ class VehicleProcess:
         return check_mission(items, tuple(self.commander.home), s, pos, landed, fence).errors
 
     def _param_changed(self, name: str, value) -> None:
-        self._nav_cache = None
+        self._nav_cache = self._fs_cache = None
         self.core.gains = self.params.controller_gains()
         self.core.estimator = self.params.estimator_params()
         self.core.kf.ep = self.core.estimator
@@ -374,7 +360,7 @@ class VehicleProcess:
             battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,
             battery_charge_state=self._charge_state(),
             estimator_ok=core.estimator_converged(), prearm_ok=not c.prearm_failure(),
-            battery_ok=self.battery.remaining >= self.nav_settings().bat_crit_thr,
+            battery_ok=self.battery.remaining >= self.failsafe_settings().bat_crit_thr,
             throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
             origin_alt_m=self.cfg.home[2], home_valid=c.home_ned is not None,
             home_lat_deg=hlat, home_lon_deg=hlon, home_alt_m=halt, home_ned_m=hp,
@@ -404,9 +390,9 @@ class VehicleProcess:
 
     def _charge_state(self) -> int:
         """MAV_BATTERY_CHARGE_STATE of the pack from BAT_LOW_THR/BAT_CRIT_THR/BAT_EMERGEN_THR."""
-        n = self.nav_settings()
-        return charge_state(self.battery.remaining, n.bat_low_thr, n.bat_crit_thr,
-                            n.bat_emergen_thr)
+        f = self.failsafe_settings()
+        return charge_state(self.battery.remaining, f.bat_low_thr, f.bat_crit_thr,
+                            f.bat_emergen_thr)
 
     def run(self) -> int:
         """Run until SIGINT/SIGTERM (or ``duration_s``); returns the exit code."""

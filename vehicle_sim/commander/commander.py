@@ -1,4 +1,4 @@
-"""Flight modes, arming and failsafes: the commander and navigator of the simulated vehicle.
+"""Flight modes, arming and failsafes: the commander of the simulated vehicle.
 
 It decides *what* the vehicle should fly and hands the trajectory controller its desired state
 S_d, block by block (``Commander.sample``). It knows nothing of MAVLink: the endpoint maps
@@ -24,18 +24,18 @@ landing in any mode (``COM_DISARM_LAND``) or when no takeoff follows arming
 
 from __future__ import annotations
 
-import enum
 import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan import transition as tr
 from flightplan.angles import wrap_angle
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
+from flightplan.settings import NavigatorSettings
 from flightplan.speed_change import change_trajectory_speed
 from vehicle_sim.commander.failsafe import (
     ACTION_WORDS,
@@ -46,257 +46,55 @@ from vehicle_sim.commander.failsafe import (
     geofence_action,
     offboard_loss_action,
 )
+from vehicle_sim.commander.geofence import fence_violation
 from vehicle_sim.commander.rtl import rtl_destination_ne
+from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.sources import (
+    ChainSource,
+    MissionSource,
+    OffboardSource,
+    OrbitSource,
+    Source,
+    TrajectorySource,
+)
+from vehicle_sim.commander.types import (
+    CommandResult,
+    Event,
+    LandedState,
+    MissionState,
+    Mode,
+    OffboardSetpoint,
+    VehicleStatus,
+)
 from vehicle_sim.plant.battery import charge_state
 
-
-class Mode(enum.Enum):
-    HOLD = "hold"
-    POSCTL = "posctl"
-    TAKEOFF = "takeoff"
-    MISSION = "mission"
-    RTL = "rtl"
-    LAND = "land"
-    OFFBOARD = "offboard"
-    ORBIT = "orbit"
-
-
-class CommandResult(enum.Enum):
-    ACCEPTED = "accepted"
-    TEMPORARILY_REJECTED = "temporarily_rejected"
-    DENIED = "denied"
-    UNSUPPORTED = "unsupported"
-    FAILED = "failed"
-
-
-class LandedState(enum.Enum):
-    ON_GROUND = 1
-    IN_AIR = 2
-    TAKEOFF = 3
-    LANDING = 4
-
-
-class MissionState(enum.IntEnum):
-    """As MAVLink's MISSION_STATE."""
-
-    UNKNOWN = 0
-    NO_MISSION = 1
-    NOT_STARTED = 2
-    ACTIVE = 3
-    PAUSED = 4
-    COMPLETE = 5
-
-
-@dataclass
-class VehicleStatus:
-    """What the commander needs to know of the vehicle at the start of a block."""
-
-    t_s: float
-    pos_ned: np.ndarray
-    vel_ned: np.ndarray
-    yaw_rad: float
-    on_ground: bool
-    estimator_ok: bool
-    battery_remaining: float = 1.0
-    wall_s: float = 0.0          # the process's monotonic wall clock (s)
-    gcs_heartbeat_t_s: float | None = None     # simulated time of the last GCS HEARTBEAT
-    gcs_heartbeat_wall_s: float | None = None  # wall (monotonic) time of it; None: never
-
-
-@dataclass
-class OffboardSetpoint:
-    """One offboard setpoint (NED m, m/s, m/s^2, rad, rad/s); None = not commanded. Body-frame
-    setpoints arrive already rotated to NED (``offboard_frames``)."""
-
-    pos: np.ndarray | None = None
-    vel: np.ndarray | None = None
-    acc: np.ndarray | None = None
-    yaw: float | None = None
-    yaw_rate: float | None = None
-    t_s: float = 0.0
-    attitude: tuple[float, float, float, float] | None = None   # roll, pitch, yaw, thrust 0..1
-    wall_s: float = 0.0          # wall clock (monotonic s) when it arrived
-    attitude_rates: tuple[float, float, float, float] | None = None  # p, q, r rad/s, thrust
-
-
-@dataclass
-class Event:
-    """Something the outside world should hear about (STATUSTEXT, MISSION_ITEM_REACHED...)."""
-
-    kind: str            # "text", "mission_current", "mission_reached", "mission_finished",
-    #                      "home" (the home position changed)
-    text: str = ""
-    severity: int = 6    # MAV_SEVERITY: 4 warning, 5 notice, 6 info, 2 critical
-    seq: int = -1
-
-
-@dataclass
-class NavSettings:
-    """Trajectory settings of the vehicle (from its params)."""
-
-    v_cr_mps: float = 5.0
-    climb_rate_mps: float = 2.0
-    sink_rate_mps: float = 1.5
-    land_speed_mps: float = 0.7
-    ramp: str = "cos"
-    t_alter_s: float = 3.0
-    takeoff_alt_m: float = 2.5
-    rtl_return_alt_m: float = 30.0
-    acceptance_radius_m: float = 0.5
-    of_loss_timeout_s: float = 1.0
-    of_loss_action: int = 0          # COM_OBL_RC_ACT
-    disarm_land_s: float = 2.0
-    disarm_preflight_s: float = 10.0
-    low_bat_action: int = 3          # COM_LOW_BAT_ACT (PX4 SITL's value)
-    bat_low_thr: float = 0.15
-    bat_crit_thr: float = 0.07
-    bat_emergen_thr: float = 0.05
-    gf_action: int = 2
-    gf_max_hor_dist_m: float = 0.0
-    gf_max_ver_dist_m: float = 0.0
-    dl_loss_action: int = 0
-    dl_loss_timeout_s: float = 10.0  # COM_DL_LOSS_T
-
-    def navigator_settings(self):
-        """The mission navigator's share of these settings (``mission.NavigatorSettings``)."""
-        from flightplan.mission import NavigatorSettings
-
-        return NavigatorSettings(**{k: getattr(self, k) for k in NavigatorSettings._fields
-                                    if hasattr(self, k)})
-
-
 OFFBOARD_WALL_GRACE_S = 0.25
-OFFBOARD_EXTRAPOLATE_S = 0.5
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
 SD_NEAR_M = 1.0              # a brake starts from the current S_d when it is this close to the
 SD_NEAR_MPS = 1.0            # vehicle's estimate (position m, velocity m/s), else from the estimate
 
 
-class _Source:
-    """A provider of S_d for one mode."""
-
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        raise NotImplementedError
-
-    def done(self, t_s: float) -> bool:
-        return False
-
-
-class _TrajectorySource(_Source):
-    def __init__(self, traj: tj.Trajectory, t0_s: float) -> None:
-        self.traj = traj
-        self.t0_s = t0_s
-
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        return self.traj.sample(t - self.t0_s)
-
-    def done(self, t_s: float) -> bool:
-        return t_s - self.t0_s >= self.traj.duration_s
-
-
-class _OrbitSource(_Source):
-    """Endless geocentric circle: re-started turn after turn at cruise speed."""
-
-    def __init__(self, centre_ne: np.ndarray, radius_m: float, speed_mps: float, dir_: int,
-                 down_m: float, start_bearing: float, t0_s: float, yaw_mode: str,
-                 ramp: str, t_alter_s: float, yaw_rad: float | None = None) -> None:
-        # one ramped-up first turn then steady turns: model as a long multi-turn circle
-        self.circle = tj.Circle(tuple(centre_ne), radius_m, 1000.0, dir_, start_bearing, down_m,
-                                v_cr_mps=speed_mps, ramp=ramp, t_alter_up_s=t_alter_s,
-                                t_alter_down_s=t_alter_s, yaw_mode=yaw_mode, yaw_rad=yaw_rad)
-        self.traj = tj.Trajectory([self.circle])
-        self.t0_s = t0_s
-
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        return self.traj.sample(t - self.t0_s)
-
-    def change_speed(self, t_s: float, speed_mps: float, s: NavSettings) -> bool:
-        """Ramp to the tangential speed ``speed_mps`` from ``t_s`` on (the circle stays)."""
-        new = change_trajectory_speed(self.traj, max(t_s - self.t0_s, 0.0), speed_mps,
-                                      s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s)
-        if new is not None:
-            self.traj = new
-        return new is not None
-
-
-class _OffboardSource(_Source):
-    """Offboard setpoints become S_d; velocity-only setpoints drive a carrot position."""
-
-    def __init__(self, status: VehicleStatus) -> None:
-        self.carrot = status.pos_ned.copy()
-        self.carrot_vel = np.zeros(3)
-        self.yaw = status.yaw_rad
-        self.last_t = status.t_s
-        self.sp: OffboardSetpoint | None = None
-
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        st = tj.DesiredState.empty(t.size)
-        st.t_s = t.copy()
-        sp = self.sp
-        dt = 0.01
-        for i in range(t.size):
-            pos = vel = acc = None
-            if sp is not None:
-                pos, vel, acc = sp.pos, sp.vel, sp.acc
-                if sp.yaw is not None:
-                    self.yaw = sp.yaw
-                elif sp.yaw_rate is not None:
-                    self.yaw = wrap_angle(self.yaw + sp.yaw_rate * dt)
-            if pos is not None:
-                # a position with its velocity (and acceleration) is carried forward from
-                # when it arrived, for at most OFFBOARD_EXTRAPOLATE_S: the vehicle keeps to
-                # the streamed trajectory between setpoints that arrive with jitter
-                age = min(max(float(t[i]) - sp.t_s, 0.0), OFFBOARD_EXTRAPOLATE_S)
-                p = np.array(pos, dtype=float)
-                v = np.zeros(3) if vel is None else np.array(vel, dtype=float)
-                if vel is not None:
-                    p = p + v * age
-                    if acc is not None:
-                        p = p + 0.5 * np.asarray(acc, dtype=float) * age * age
-                        v = v + np.asarray(acc, dtype=float) * age
-                self.carrot = p
-                self.carrot_vel = v
-            elif vel is not None:
-                self.carrot_vel = np.array(vel, dtype=float)
-                self.carrot = self.carrot + self.carrot_vel * dt
-            elif acc is not None:
-                self.carrot_vel = self.carrot_vel + np.array(acc) * dt
-                self.carrot = self.carrot + self.carrot_vel * dt
-            else:
-                self.carrot_vel = np.zeros(3)
-            # the carrot never runs away from the vehicle (no wind-up of the position error)
-            off = self.carrot - status.pos_ned
-            n = float(np.linalg.norm(off))
-            if pos is None and n > 3.0:
-                self.carrot = status.pos_ned + off * (3.0 / n)
-            st.pos_ned[i] = self.carrot
-            st.vel_ned[i] = self.carrot_vel
-            st.acc_ned[i] = acc if acc is not None else 0.0
-            st.yaw_rad[i] = self.yaw
-            # a yaw rate is flown as such without a yaw, and fed forward with one
-            st.yaw_rate_radps[i] = (sp.yaw_rate if (sp is not None and sp.yaw_rate is not None)
-                                    else 0.0)
-        return st
-
-
 class Commander:
     """Modes, arming, failsafes and the S_d they produce.
 
-    ``settings`` is called whenever fresh settings are needed (so param changes apply to the
-    next leg). ``navigator_factory(items, home, settings)`` builds the mission navigator.
+    ``settings`` and ``failsafe_settings`` are called whenever fresh settings are needed (so
+    param changes apply to the next leg); without ``failsafe_settings`` the defaults apply.
+    ``navigator_factory(items, home, settings)`` builds the mission navigator.
     """
 
     def __init__(self, home: tuple[float, float, float],
-                 settings: Callable[[], NavSettings],
-                 navigator_factory: Callable | None = None) -> None:
+                 settings: Callable[[], NavigatorSettings],
+                 navigator_factory: Callable | None = None,
+                 failsafe_settings: Callable[[], FailsafeSettings] | None = None) -> None:
         self.home = home
         self.settings = settings
+        self.failsafe_settings = failsafe_settings or FailsafeSettings
         self.navigator_factory = navigator_factory
         self.armed = False
         self.mode = Mode.HOLD
         self.landed_state = LandedState.ON_GROUND
         self.events: deque[Event] = deque(maxlen=200)
-        self.source: _Source | None = None
+        self.source: Source | None = None
         self.offboard = OffboardSetpoint()
         self.offboard_last_t: float | None = None
         self.mission_items: list = []
@@ -331,27 +129,31 @@ class Commander:
         self._fs_resume: tuple[str, Action, Mode, Mode] | None = None
 
     # ------------------------------------------------------------------ helpers
-    def _say(self, text: str, severity: int = 6) -> None:
+    def _say(self, text: str, severity: int = mavlink.MAV_SEVERITY_INFO) -> None:
         self.events.append(Event("text", text=text, severity=severity))
 
-    def _nav(self) -> NavSettings:
+    def _nav(self) -> NavigatorSettings:
+        """The navigator settings with the commanded speeds (DO_CHANGE_SPEED) applied."""
         s = self.settings()
         if self.speed_mode is not None and self.speed_mode != self.mode:
             # as PX4: a commanded speed lasts while its mode stays active
             self.speed_override_mps = self.climb_override_mps = self.sink_override_mps = None
             self.speed_mode = None
         if self.speed_override_mps is not None:
-            s.v_cr_mps = self.speed_override_mps
+            s = s._replace(v_cr_mps=self.speed_override_mps)
         if self.climb_override_mps is not None:
-            s.climb_rate_mps = self.climb_override_mps
+            s = s._replace(climb_rate_mps=self.climb_override_mps)
         if self.sink_override_mps is not None:
-            s.sink_rate_mps = self.sink_override_mps
+            s = s._replace(sink_rate_mps=self.sink_override_mps)
         return s
+
+    def _fs(self) -> FailsafeSettings:
+        return self.failsafe_settings()
 
     def _now(self) -> float:
         return self.status.t_s if self.status is not None else 0.0
 
-    def _builder(self, start: np.ndarray, yaw: float, s: NavSettings,
+    def _builder(self, start: np.ndarray, yaw: float, s: NavigatorSettings,
                  climb: float | None = None, sink: float | None = None) -> tj.TrajectoryBuilder:
         return tj.TrajectoryBuilder(tuple(start), yaw_rad=yaw, v_cr_mps=s.v_cr_mps,
                                     climb_rate_mps=climb or s.climb_rate_mps,
@@ -367,7 +169,7 @@ class Commander:
         if brake is not None:
             stop = brake.end_position_ned.copy()
             yaw = self._roi_yaw(stop, brake.end_yaw_rad)
-            self.source = _TrajectorySource(self._lead(brake, tj.Trajectory([tj.Hold(
+            self.source = TrajectorySource(self._lead(brake, tj.Trajectory([tj.Hold(
                 stop, 0.0, yaw)])), st.t_s)
             return
         v = st.vel_ned.copy()
@@ -376,7 +178,7 @@ class Commander:
             stop = st.pos_ned.copy()
             stop[2] = 0.0                      # on the ground: rest there
         yaw = self._roi_yaw(stop, st.yaw_rad)
-        self.source = _TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
+        self.source = TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
 
     def _brake_here(self) -> tr.Brake | None:
         """The lead-in of every trajectory started in flight: a brake from the current S_d
@@ -389,9 +191,9 @@ class Commander:
         if st is None or st.on_ground or not self.armed:
             return None
         pos, vel, acc, yaw, rate = st.pos_ned, st.vel_ned, np.zeros(3), st.yaw_rad, 0.0
-        if self.source is not None and not isinstance(self.source, _OffboardSource):
+        if self.source is not None and not isinstance(self.source, OffboardSource):
             sd = self.source.sample(np.array([st.t_s]), st)
-            if isinstance(self.source, _MissionSource):
+            if isinstance(self.source, MissionSource):
                 for ev in self.source.drain_events():
                     self._mission_event(ev)
             p, v = sd.pos_ned[0], sd.vel_ned[0]
@@ -471,7 +273,7 @@ class Commander:
         st = self.status
         if st is None or not st.estimator_ok:
             return "Arming denied: estimator not converged"
-        if st.battery_remaining < self._nav().bat_crit_thr:
+        if st.battery_remaining < self._fs().bat_crit_thr:
             return "Arming denied: battery critically low"
         if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
             return "Arming denied: no offboard setpoints"
@@ -493,9 +295,9 @@ class Commander:
         self.took_off = False
         self.fence_breached = False
         if st is not None:
-            s = self._nav()
-            self.battery_monitor.armed(charge_state(st.battery_remaining, s.bat_low_thr,
-                                                    s.bat_crit_thr, s.bat_emergen_thr))
+            f = self._fs()
+            self.battery_monitor.armed(charge_state(st.battery_remaining, f.bat_low_thr,
+                                                    f.bat_crit_thr, f.bat_emergen_thr))
         self._say("Armed by external command")
         if self.mode in (Mode.HOLD, Mode.POSCTL, Mode.LAND, Mode.RTL):
             if self.mode in (Mode.LAND, Mode.RTL):
@@ -505,7 +307,7 @@ class Commander:
             self._start_mission_navigation()
         elif self.mode == Mode.OFFBOARD and st is not None:
             # armed again in OFFBOARD (e.g. after an auto-disarm there): fly the setpoints
-            self.source = _OffboardSource(st)
+            self.source = OffboardSource(st)
             self.source.sp = self.offboard
         return CommandResult.ACCEPTED, ""
 
@@ -547,7 +349,7 @@ class Commander:
                 return CommandResult.TEMPORARILY_REJECTED, "Offboard: no setpoints arriving"
             self.mode = Mode.OFFBOARD
             if st is not None:
-                self.source = _OffboardSource(st)
+                self.source = OffboardSource(st)
                 self.source.sp = self.offboard
             self._say("Switched to offboard")
             return CommandResult.ACCEPTED, ""
@@ -590,7 +392,7 @@ class Commander:
         target = np.array([start[0], start[1], self.home_point()[2] - alt])   # above home
         yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
         traj = self._builder(start, yaw, s).line_to(tuple(target)).build()
-        self.source = _TrajectorySource(self._lead(brake, traj), st.t_s)
+        self.source = TrajectorySource(self._lead(brake, traj), st.t_s)
         self.mode = Mode.TAKEOFF
         self.landed_state = LandedState.TAKEOFF
         self._say(f"Takeoff to {alt:.1f} m")
@@ -610,7 +412,7 @@ class Commander:
             yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
             traj = self._builder(start, yaw, s, sink=s.land_speed_mps).line_to(
                 tuple(target)).build()
-            self.source = _TrajectorySource(self._lead(brake, traj), st.t_s)
+            self.source = TrajectorySource(self._lead(brake, traj), st.t_s)
             self.landed_state = LandedState.LANDING
             self._say("Landing at current position")
         return CommandResult.ACCEPTED, ""
@@ -643,7 +445,7 @@ class Commander:
             b.line_to((dest[0], dest[1], hd - alt), yaw_rad=yaw_home)
         b.line_to((dest[0], dest[1], LAND_BELOW_GROUND_M), sink_rate_mps=max(
             s.land_speed_mps, min(s.sink_rate_mps, 0.5 * alt)))
-        self.source = _TrajectorySource(self._lead(brake, b.build()), st.t_s)
+        self.source = TrajectorySource(self._lead(brake, b.build()), st.t_s)
         where = "home" if math.hypot(dest[0] - hn, dest[1] - he) < 1e-6 else "rally point"
         self._say(f"RTL: return to {where} at {alt:.0f} m above home")
         return CommandResult.ACCEPTED, ""
@@ -673,7 +475,7 @@ class Commander:
         blend = None if brake is None else tr.blend_line(
             brake, pos_ned, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s, yaw)
         traj = tj.Trajectory([blend]) if blend is not None else self._lead(brake, traj)
-        self.source = _TrajectorySource(traj, st.t_s)
+        self.source = TrajectorySource(traj, st.t_s)
         self.mode = Mode.HOLD
         return CommandResult.ACCEPTED, ""
 
@@ -712,17 +514,17 @@ class Commander:
             traj = self._lead(brake, self._builder(here, yaw, s).line_to(
                 tuple(entry), yaw_rad=yaw).build())
             t_entry = st.t_s + traj.duration_s
-            self.source = _ChainSource(_TrajectorySource(traj, st.t_s), _OrbitSource(
+            self.source = ChainSource(TrajectorySource(traj, st.t_s), OrbitSource(
                 centre_ned[:2], radius, speed_mps, dir_, centre_ned[2], bearing, t_entry,
                 yaw_mode, s.ramp, s.t_alter_s, yaw_fixed), t_entry)
         elif brake is not None:
             t_entry = st.t_s + brake.duration_s
-            self.source = _ChainSource(_TrajectorySource(tj.Trajectory([brake]), st.t_s),
-                                       _OrbitSource(centre_ned[:2], radius, speed_mps, dir_,
+            self.source = ChainSource(TrajectorySource(tj.Trajectory([brake]), st.t_s),
+                                       OrbitSource(centre_ned[:2], radius, speed_mps, dir_,
                                                     entry[2], bearing, t_entry, yaw_mode, s.ramp,
                                                     s.t_alter_s, yaw_fixed), t_entry)
         else:
-            self.source = _OrbitSource(centre_ned[:2], radius, speed_mps, dir_, entry[2], bearing,
+            self.source = OrbitSource(centre_ned[:2], radius, speed_mps, dir_, entry[2], bearing,
                                        st.t_s, yaw_mode, s.ramp, s.t_alter_s, yaw_fixed)
         self.mode = Mode.ORBIT
         self._say(f"Orbit: radius {radius:.1f} m at {speed_mps:.1f} m/s")
@@ -758,13 +560,13 @@ class Commander:
             self.navigator.change_speed(speed_type, s, st.t_s)
         elif speed_type in (0, 1):
             src = self.source
-            if isinstance(src, _ChainSource) and isinstance(src.second, _OrbitSource):
+            if isinstance(src, ChainSource) and isinstance(src.second, OrbitSource):
                 src = src.second if st.t_s >= src.t_switch_s else src
                 if src is self.source:       # still flying to the circle: orbit at it then
                     src.second.change_speed(src.t_switch_s, s.v_cr_mps, s)
-            if isinstance(src, _OrbitSource):
+            if isinstance(src, OrbitSource):
                 src.change_speed(st.t_s, s.v_cr_mps, s)
-            elif isinstance(src, _TrajectorySource) and self.mode in (Mode.HOLD, Mode.POSCTL):
+            elif isinstance(src, TrajectorySource) and self.mode in (Mode.HOLD, Mode.POSCTL):
                 new = change_trajectory_speed(src.traj, st.t_s - src.t0_s, s.v_cr_mps,
                                               s.climb_rate_mps, s.sink_rate_mps, s.ramp,
                                               s.t_alter_s)
@@ -784,7 +586,7 @@ class Commander:
         brake = self._brake_here()
         pos = self._current_sd_position(st) if brake is None else brake.end_position_ned
         yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
-        self.source = _TrajectorySource(
+        self.source = TrajectorySource(
             self._lead(brake, tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
 
     def _current_sd_position(self, st: VehicleStatus) -> np.ndarray:
@@ -796,7 +598,7 @@ class Commander:
     def offboard_setpoint(self, sp: OffboardSetpoint) -> None:
         self.offboard = sp
         self.offboard_last_t = sp.t_s
-        if isinstance(self.source, _OffboardSource):
+        if isinstance(self.source, OffboardSource):
             self.source.sp = sp
 
     def attitude_override(self) -> tuple[float, float, float, float] | None:
@@ -830,7 +632,7 @@ class Commander:
         their wall clock, and at a high --speed a hiccup of theirs must not be a failsafe."""
         if self.offboard_last_t is None:
             return False
-        if self._now() - self.offboard_last_t <= self._nav().of_loss_timeout_s:
+        if self._now() - self.offboard_last_t <= self._fs().of_loss_timeout_s:
             return True
         st = self.status
         return st is not None and st.wall_s - self.offboard.wall_s <= OFFBOARD_WALL_GRACE_S
@@ -848,14 +650,14 @@ class Commander:
                 self._hold_here()
         self.events.append(Event("mission_current", seq=0))
         for why in self.mission_feasibility():        # as PX4: stored, but reported
-            self._say(why, 2)
+            self._say(why, mavlink.MAV_SEVERITY_CRITICAL)
 
     def mission_feasibility(self) -> list[str]:
         """Why the stored mission cannot be flown from where the vehicle is ([]: it can, or
         no ``mission_checker``); checked at upload and before Mission mode starts, as PX4."""
         if self.mission_checker is None or not self.mission_items:
             return []
-        fence = self._fence_violated if self._nav().gf_action != 0 else None
+        fence = self._fence_violated if self._fs().gf_action != 0 else None
         return self.mission_checker(self.mission_items, self.status, fence)
 
     def set_mission_current(self, seq: int) -> bool:
@@ -896,7 +698,7 @@ class Commander:
         self.navigator.start(self.mission_current, start,
                              st.yaw_rad if brake is None else brake.end_yaw_rad, st.t_s,
                              st.on_ground, lead_in=tr.with_lead_in(brake, []))
-        self.source = _MissionSource(self.navigator)
+        self.source = MissionSource(self.navigator)
         self.mission_state = MissionState.ACTIVE
         if st.on_ground:
             self.landed_state = LandedState.TAKEOFF
@@ -908,26 +710,10 @@ class Commander:
         self.fence_polygons = polygons
 
     def _fence_violated(self, pos: np.ndarray) -> str | None:
-        s = self._nav()
-        h = self.home_point()
-        if s.gf_max_hor_dist_m > 0 and math.hypot(pos[0] - h[0], pos[1] - h[1]) > \
-                s.gf_max_hor_dist_m:
-            return "maximum distance from home"
-        if s.gf_max_ver_dist_m > 0 and h[2] - pos[2] > s.gf_max_ver_dist_m:
-            return "maximum altitude"
-        for centre, r, inclusion in self.fence_circles:
-            inside = math.hypot(pos[0] - centre[0], pos[1] - centre[1]) <= r
-            if inclusion and not inside:
-                return "outside an inclusion circle"
-            if not inclusion and inside:
-                return "inside an exclusion circle"
-        for poly, inclusion in self.fence_polygons:
-            inside = _point_in_polygon(pos[:2], poly)
-            if inclusion and not inside:
-                return "outside an inclusion polygon"
-            if not inclusion and inside:
-                return "inside an exclusion polygon"
-        return None
+        """Which fence the NED point ``pos`` (m) breaks, in words, or None."""
+        f = self._fs()
+        return fence_violation(pos, self.home_point(), f.gf_max_hor_dist_m, f.gf_max_ver_dist_m,
+                               self.fence_circles, self.fence_polygons)
 
     # ------------------------------------------------------------------ the loop
     def update_status(self, status: VehicleStatus) -> None:
@@ -935,7 +721,8 @@ class Commander:
         self.status = status
         self._update_home(status)
         t = status.t_s
-        s = self._nav()
+        self._nav()                    # as PX4, a commanded speed ends with its mode
+        s = self._fs()
         # GCS link: announced armed or not, acted on when flying
         dl = self.datalink.update(t, status.wall_s, status.gcs_heartbeat_t_s,
                                   status.gcs_heartbeat_wall_s, s.dl_loss_timeout_s,
@@ -989,7 +776,7 @@ class Commander:
                     self.landed_state != LandedState.ON_GROUND:
                 self.landed_state = LandedState.LANDING
         if self.mode in (Mode.LAND, Mode.RTL) and not status.on_ground:
-            if isinstance(self.source, _TrajectorySource) and -status.pos_ned[2] < 5.0 and \
+            if isinstance(self.source, TrajectorySource) and -status.pos_ned[2] < 5.0 and \
                     self.mode == Mode.RTL and status.vel_ned[2] > 0.1:
                 self.landed_state = LandedState.LANDING
         # offboard loss: a mode fallback, undone when setpoints arrive again (as PX4)
@@ -1022,7 +809,8 @@ class Commander:
         if why and not self.fence_breached:
             self.fence_breached = True
             self._apply_failsafe(Decision(geofence_action(s.gf_action), "geofence",
-                                          f"Geofence breached: {why}", 2))
+                                          f"Geofence breached: {why}",
+                                          mavlink.MAV_SEVERITY_CRITICAL))
         elif not why:
             self.fence_breached = False
 
@@ -1070,11 +858,11 @@ class Commander:
             pos = st.pos_ned.copy() if st is not None else np.zeros(3)
             if st is not None and st.on_ground:
                 pos[2] = 0.0
-            src = _TrajectorySource(tj.Trajectory([tj.Hold(pos, 0.0, st.yaw_rad if st else 0.0)]),
+            src = TrajectorySource(tj.Trajectory([tj.Hold(pos, 0.0, st.yaw_rad if st else 0.0)]),
                                     0.0)
             return src.sample(t, st), True
         sd = self.source.sample(t, st)
-        if isinstance(self.source, _MissionSource):
+        if isinstance(self.source, MissionSource):
             for ev in self.source.drain_events():
                 self._mission_event(ev)
         resting = bool(st.on_ground and sd.pos_ned[-1, 2] > -0.05)
@@ -1092,45 +880,3 @@ class Commander:
             self.mission_state = MissionState.COMPLETE
             self.events.append(Event("mission_finished", seq=seq))
             self._say("Mission finished")
-
-
-class _ChainSource(_Source):
-    def __init__(self, first: _Source, second: _Source, t_switch_s: float) -> None:
-        self.first, self.second, self.t_switch_s = first, second, t_switch_s
-
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        a = self.first.sample(t, status)
-        m = t >= self.t_switch_s
-        if np.any(m):
-            b = self.second.sample(t[m], status)
-            a.pos_ned[m], a.vel_ned[m], a.acc_ned[m] = b.pos_ned, b.vel_ned, b.acc_ned
-            a.yaw_rad[m], a.yaw_rate_radps[m] = b.yaw_rad, b.yaw_rate_radps
-        return a
-
-
-class _MissionSource(_Source):
-    def __init__(self, navigator) -> None:
-        self.navigator = navigator
-        self._events: list = []
-
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        sd, events = self.navigator.sample(t, status.pos_ned)
-        self._events.extend(events)
-        return sd
-
-    def drain_events(self) -> list:
-        ev, self._events = self._events, []
-        return ev
-
-
-def _point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
-    """Ray casting; ``poly`` (N, 2) NE metres."""
-    inside = False
-    n = len(poly)
-    for i in range(n):
-        a, b = poly[i], poly[(i + 1) % n]
-        if (a[1] > p[1]) != (b[1] > p[1]):
-            x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-            if p[0] < x:
-                inside = not inside
-    return inside

@@ -33,12 +33,8 @@ from flightplan.wire import (  # noqa: E402
     encode_mission_xy,
     encode_value,
 )
-from vehicle_sim.commander.commander import (  # noqa: E402
-    Commander,
-    CommandResult,
-    Mode,
-    OffboardSetpoint,
-)
+from vehicle_sim.commander.commander import Commander  # noqa: E402
+from vehicle_sim.commander.types import CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from vehicle_sim.mavlink.commands import (  # noqa: E402
     GLOBAL_AMSL_FRAMES,
     GLOBAL_RELATIVE_FRAMES,

@@ -1,0 +1,152 @@
+"""Setpoint sources: each provides the desired state S_d of one mode, sampled at the block's
+controller times (s). Positions NED m in the local frame, yaw compass rad."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flightplan import trajectory as tj
+from flightplan.angles import wrap_angle
+from flightplan.settings import NavigatorSettings
+from flightplan.speed_change import change_trajectory_speed
+from vehicle_sim.commander.types import OffboardSetpoint, VehicleStatus
+
+OFFBOARD_EXTRAPOLATE_S = 0.5  # a position setpoint is carried forward along its velocity this long
+CARROT_LEASH_M = 3.0          # a velocity-driven carrot never runs further from the vehicle
+CARROT_DT_S = 0.01            # the carrot's integration step per S_d sample (s)
+
+
+class Source:
+    """A provider of S_d for one mode."""
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        raise NotImplementedError
+
+    def done(self, t_s: float) -> bool:
+        return False
+
+
+class TrajectorySource(Source):
+    def __init__(self, traj: tj.Trajectory, t0_s: float) -> None:
+        self.traj = traj
+        self.t0_s = t0_s
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        return self.traj.sample(t - self.t0_s)
+
+    def done(self, t_s: float) -> bool:
+        return t_s - self.t0_s >= self.traj.duration_s
+
+
+class OrbitSource(Source):
+    """Endless geocentric circle: re-started turn after turn at cruise speed."""
+
+    def __init__(self, centre_ne: np.ndarray, radius_m: float, speed_mps: float, dir_: int,
+                 down_m: float, start_bearing: float, t0_s: float, yaw_mode: str,
+                 ramp: str, t_alter_s: float, yaw_rad: float | None = None) -> None:
+        # one ramped-up first turn then steady turns: model as a long multi-turn circle
+        self.circle = tj.Circle(tuple(centre_ne), radius_m, 1000.0, dir_, start_bearing, down_m,
+                                v_cr_mps=speed_mps, ramp=ramp, t_alter_up_s=t_alter_s,
+                                t_alter_down_s=t_alter_s, yaw_mode=yaw_mode, yaw_rad=yaw_rad)
+        self.traj = tj.Trajectory([self.circle])
+        self.t0_s = t0_s
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        return self.traj.sample(t - self.t0_s)
+
+    def change_speed(self, t_s: float, speed_mps: float, s: NavigatorSettings) -> bool:
+        """Ramp to the tangential speed ``speed_mps`` from ``t_s`` on (the circle stays)."""
+        new = change_trajectory_speed(self.traj, max(t_s - self.t0_s, 0.0), speed_mps,
+                                      s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s)
+        if new is not None:
+            self.traj = new
+        return new is not None
+
+
+class OffboardSource(Source):
+    """Offboard setpoints become S_d; velocity-only setpoints drive a carrot position."""
+
+    def __init__(self, status: VehicleStatus) -> None:
+        self.carrot = status.pos_ned.copy()
+        self.carrot_vel = np.zeros(3)
+        self.yaw = status.yaw_rad
+        self.last_t = status.t_s
+        self.sp: OffboardSetpoint | None = None
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        st = tj.DesiredState.empty(t.size)
+        st.t_s = t.copy()
+        sp = self.sp
+        dt = CARROT_DT_S
+        for i in range(t.size):
+            pos = vel = acc = None
+            if sp is not None:
+                pos, vel, acc = sp.pos, sp.vel, sp.acc
+                if sp.yaw is not None:
+                    self.yaw = sp.yaw
+                elif sp.yaw_rate is not None:
+                    self.yaw = wrap_angle(self.yaw + sp.yaw_rate * dt)
+            if pos is not None:
+                # a position with its velocity (and acceleration) is carried forward from
+                # when it arrived, for at most OFFBOARD_EXTRAPOLATE_S: the vehicle keeps to
+                # the streamed trajectory between setpoints that arrive with jitter
+                age = min(max(float(t[i]) - sp.t_s, 0.0), OFFBOARD_EXTRAPOLATE_S)
+                p = np.array(pos, dtype=float)
+                v = np.zeros(3) if vel is None else np.array(vel, dtype=float)
+                if vel is not None:
+                    p = p + v * age
+                    if acc is not None:
+                        p = p + 0.5 * np.asarray(acc, dtype=float) * age * age
+                        v = v + np.asarray(acc, dtype=float) * age
+                self.carrot = p
+                self.carrot_vel = v
+            elif vel is not None:
+                self.carrot_vel = np.array(vel, dtype=float)
+                self.carrot = self.carrot + self.carrot_vel * dt
+            elif acc is not None:
+                self.carrot_vel = self.carrot_vel + np.array(acc) * dt
+                self.carrot = self.carrot + self.carrot_vel * dt
+            else:
+                self.carrot_vel = np.zeros(3)
+            # the carrot never runs away from the vehicle (no wind-up of the position error)
+            off = self.carrot - status.pos_ned
+            n = float(np.linalg.norm(off))
+            if pos is None and n > CARROT_LEASH_M:
+                self.carrot = status.pos_ned + off * (CARROT_LEASH_M / n)
+            st.pos_ned[i] = self.carrot
+            st.vel_ned[i] = self.carrot_vel
+            st.acc_ned[i] = acc if acc is not None else 0.0
+            st.yaw_rad[i] = self.yaw
+            # a yaw rate is flown as such without a yaw, and fed forward with one
+            st.yaw_rate_radps[i] = (sp.yaw_rate if (sp is not None and sp.yaw_rate is not None)
+                                    else 0.0)
+        return st
+
+
+class ChainSource(Source):
+    def __init__(self, first: Source, second: Source, t_switch_s: float) -> None:
+        self.first, self.second, self.t_switch_s = first, second, t_switch_s
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        a = self.first.sample(t, status)
+        m = t >= self.t_switch_s
+        if np.any(m):
+            b = self.second.sample(t[m], status)
+            a.pos_ned[m], a.vel_ned[m], a.acc_ned[m] = b.pos_ned, b.vel_ned, b.acc_ned
+            a.yaw_rad[m], a.yaw_rate_radps[m] = b.yaw_rad, b.yaw_rate_radps
+        return a
+
+
+class MissionSource(Source):
+    def __init__(self, navigator) -> None:
+        self.navigator = navigator
+        self._events: list = []
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        sd, events = self.navigator.sample(t, status.pos_ned)
+        self._events.extend(events)
+        return sd
+
+    def drain_events(self) -> list:
+        ev, self._events = self._events, []
+        return ev
