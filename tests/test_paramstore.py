@@ -11,7 +11,8 @@ import pytest
 from flightplan import wire as fw
 from flightplan.trajectory import RAMP_TYPES
 from vehicle_sim.params import store as ps
-from vehicle_sim.params.store import INT32, PARAM_DEFS, REAL32, ParamError, ParamStore
+from vehicle_sim.params.store import ParamError, ParamStore
+from vehicle_sim.params.table import INT32, NAV_KEYS, PARAM_DEFS, REAL32
 from vehicle_sim.plant.params import (
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
@@ -90,7 +91,7 @@ def test_fresh_store_reproduces_params_py_defaults():
         "ramp": "cos", "t_alter_s": 3.0, "takeoff_alt_m": 2.5, "rtl_return_alt_m": 30.0,
         "acceptance_radius_m": 0.5,
     }
-    assert set(store.nav_settings()) == set(ps.NAV_KEYS)
+    assert set(store.nav_settings()) == set(NAV_KEYS)
 
 
 def test_every_controller_gain_has_exactly_one_parameter():
@@ -370,7 +371,7 @@ def test_mav_param_type_values_match_pymavlink():
 
 def test_navigation_params_come_from_the_flightplan_table():
     from flightplan.nav_params import NAV_PARAMS
-    from vehicle_sim.params.store import PARAM_DEFS
+    from vehicle_sim.params.table import PARAM_DEFS
 
     defs = {d.name: d for d in PARAM_DEFS}
     for p in NAV_PARAMS:
