@@ -31,7 +31,8 @@ from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
 from vehicle_sim.commander.settings import FailsafeSettings
 from vehicle_sim.commander.types import Event, LandedState, Mode, VehicleStatus
-from vehicle_sim.mavlink.endpoint import Link, MavlinkEndpoint
+from vehicle_sim.mavlink.endpoint import MavlinkEndpoint
+from vehicle_sim.mavlink.link import Link
 from vehicle_sim.mavlink.telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
 from vehicle_sim.params.store import ParamStore
 from vehicle_sim.payload.camera import MAV_CMD_IMAGE_STOP_CAPTURE, Camera

@@ -1,0 +1,258 @@
+"""MAVLink commands to the vehicle (COMMAND_LONG, COMMAND_INT): each becomes a ``Commander``
+call and its result a COMMAND_ACK (MAV_RESULT), with PX4's handling of resends, frames and
+NaN ("not set") params. Part of ``MavlinkEndpoint``."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from vehicle_sim.commander.types import CommandResult, Mode
+from vehicle_sim.mavlink.commands import (
+    GLOBAL_RELATIVE_FRAMES,
+    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
+    decode_command_int,
+)
+from vehicle_sim.mavlink.fields import all_finite
+from vehicle_sim.mavlink.link import Link, Peer
+from vehicle_sim.mavlink.modes import MODE_OF_PX4
+from vehicle_sim.mavlink.streams import DEFAULT_RATES_HZ, STREAM_NAMES
+
+M = mavlink
+RESULT_CODE = {
+    CommandResult.ACCEPTED: M.MAV_RESULT_ACCEPTED,
+    CommandResult.TEMPORARILY_REJECTED: M.MAV_RESULT_TEMPORARILY_REJECTED,
+    CommandResult.DENIED: M.MAV_RESULT_DENIED,
+    CommandResult.UNSUPPORTED: M.MAV_RESULT_UNSUPPORTED,
+    CommandResult.FAILED: M.MAV_RESULT_FAILED,
+}
+CAPABILITIES = (M.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | M.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+                | M.MAV_PROTOCOL_CAPABILITY_MISSION_INT | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+                | M.MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET
+                | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
+                | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+                | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+                | M.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY)
+#: PX4 v1.15.0, official release (major, minor, patch, FIRMWARE_VERSION_TYPE bytes)
+FLIGHT_SW_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | M.FIRMWARE_VERSION_TYPE_OFFICIAL
+VENDOR_ID, PRODUCT_ID = 0x26AC, 0x11                          # as PX4 SITL reports them
+FORCE_ARM_MAGIC = 21196       # ARM_DISARM param2: arm/disarm without checks (PX4, MAVLink spec)
+MAX_STREAM_RATE_HZ = 250.0    # SET_MESSAGE_INTERVAL faster than this is clamped
+
+
+class CommandHandling:
+    """The command handlers (mixin of ``MavlinkEndpoint``)."""
+
+    def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
+        p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
+        self._command(link, peer, msg.command, p, None, msg.confirmation)
+
+    def _on_command_int(self, link: Link, msg, peer: Peer) -> None:
+        d = decode_command_int(msg.command, msg.frame,
+                               (msg.param1, msg.param2, msg.param3, msg.param4),
+                               msg.x, msg.y, msg.z)
+        if d.error:
+            self.statustext(d.error, M.MAV_SEVERITY_WARNING)
+            self._ack(link, peer, msg.command, MAV_RESULT_UNSUPPORTED_MAV_FRAME)
+            return
+        # COMMAND_INT has no confirmation field: every one is a fresh command
+        self._command(link, peer, msg.command, d.params, d.frame, 0)
+
+    def _ack(self, link: Link, peer: Peer, command: int, result: int) -> None:
+        self._send(link, self.mav.command_ack_encode(command, result, 0, 0, peer.sysid,
+                                                     peer.compid))
+
+    def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None,
+                 confirmation: int) -> None:
+        """Run one command and ACK it. A resend (``confirmation`` > 0) of a command that was
+        just executed and ACCEPTED is only ACKed again; everything else runs (PX4 runs every
+        command, so a fresh repeat of ARM while armed is simply ACCEPTED again)."""
+        src = (peer.sysid, peer.compid)
+        now = time.monotonic()
+        if command != M.MAV_CMD_REQUEST_MESSAGE and self.retransmissions.is_resend(
+                src, command, confirmation, p, now):
+            self.retransmissions.answered(src, command, confirmation, p, True, now)
+            self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)
+            return
+        try:
+            result, text = self._execute(link, peer, command, p, frame)
+        except (ValueError, TypeError, OverflowError) as exc:
+            result, text = M.MAV_RESULT_DENIED, f"command {command} rejected: {exc}"
+            self.log(text)
+        except Exception as exc:  # noqa: BLE001 - answer every command, even on a bug
+            result, text = M.MAV_RESULT_FAILED, f"command {command} failed: {exc}"
+            self.log(text)
+        if text:
+            self.statustext(text, M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED
+                            else M.MAV_SEVERITY_INFO)
+        self.retransmissions.answered(src, command, confirmation, p,
+                                      result == M.MAV_RESULT_ACCEPTED, now)
+        self._ack(link, peer, command, result)
+
+    def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
+        """Local down (m) of an altitude: above home in the relative frames, else AMSL."""
+        tel = self.telemetry()
+        if frame in GLOBAL_RELATIVE_FRAMES:
+            return float(tel.home_ned_m[2]) - alt
+        return -(alt - tel.origin_alt_m)
+
+    def _position_param(self, p: tuple, frame: int | None, keep_alt: bool = True):
+        """NED of (lat p5, lon p6, alt p7); NaN lat/lon keep the current position."""
+        tel = self.telemetry()
+        lat, lon, alt = p[4], p[5], p[6]
+        cur = tel.pos_ned_m
+        if all_finite(lat, lon) and not (lat == 0 and lon == 0):
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+                raise ValueError("latitude/longitude out of range")
+            ned = self.commander.ned_of(lat, lon, tel.origin_alt_m)
+        else:
+            ned = cur.copy()
+        ned = ned.copy()
+        if all_finite(alt):
+            ned[2] = self._alt_to_ned_down(alt, frame)
+        elif keep_alt:
+            ned[2] = cur[2]
+        return ned
+
+    def _execute(self, link: Link, peer: Peer, command: int, p: tuple,
+                 frame: int | None) -> tuple[int, str]:
+        c = self.commander
+        R = RESULT_CODE
+        if command == M.MAV_CMD_COMPONENT_ARM_DISARM:
+            if not all_finite(p[0]):
+                return M.MAV_RESULT_DENIED, "arm: param1 must be 0 or 1"
+            force = all_finite(p[1]) and int(p[1]) == FORCE_ARM_MAGIC
+            res, text = c.arm(force) if p[0] >= 0.5 else c.disarm(force)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_NAV_TAKEOFF:
+            alt = p[6]
+            rel = None
+            if all_finite(alt):
+                rel = alt - self.telemetry().home_alt_m if frame not in (
+                    M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else alt
+                if rel <= 0:
+                    rel = None
+            res, text = c.takeoff(rel)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_NAV_LAND:
+            res, text = c.land()
+            return R[res], ""
+        if command == M.MAV_CMD_NAV_RETURN_TO_LAUNCH:
+            res, text = c.rtl()
+            return R[res], ""
+        if command == M.MAV_CMD_DO_SET_MODE:
+            if not all_finite(p[1], p[2]):
+                return M.MAV_RESULT_DENIED, "set mode: invalid custom mode"
+            main, sub = int(p[1]), int(p[2])
+            mode = MODE_OF_PX4.get((main, sub))
+            if mode is None:
+                return M.MAV_RESULT_UNSUPPORTED, f"mode {main}/{sub} not supported"
+            res, text = c.set_mode(mode)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_MISSION_START:
+            first = int(p[0]) if all_finite(p[0]) and p[0] > 0 else None
+            res, text = c.start_mission(first)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_DO_SET_MISSION_CURRENT:
+            ok = all_finite(p[0]) and c.set_mission_current(int(p[0]))
+            return (M.MAV_RESULT_ACCEPTED if ok else M.MAV_RESULT_DENIED), ""
+        if command == M.MAV_CMD_DO_REPOSITION:
+            ned = self._position_param(p, frame)
+            yaw = p[3] if all_finite(p[3]) else None
+            if all_finite(p[1]) and int(p[1]) & 1 and c.mode not in (Mode.HOLD, Mode.POSCTL):
+                c.set_mode(Mode.HOLD)
+            res, text = c.reposition(ned, yaw)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_DO_CHANGE_SPEED:
+            kind = int(p[0]) if all_finite(p[0]) else 1
+            res, text = c.change_speed(kind, p[1] if all_finite(p[1]) else -1.0)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_DO_ORBIT:
+            centre = self._position_param(p, frame)
+            radius = p[0] if all_finite(p[0]) else float("nan")
+            speed = p[1] if all_finite(p[1]) else float("nan")
+            yaw_b = int(p[2]) if all_finite(p[2]) else 0
+            res, text = c.orbit(centre, radius, speed, yaw_b)
+            return R[res], text if res != CommandResult.ACCEPTED else ""
+        if command == M.MAV_CMD_DO_SET_ROI_LOCATION:
+            res, _ = c.set_roi(self._position_param(p, frame))
+            return R[res], ""
+        if command == M.MAV_CMD_DO_SET_ROI_NONE:
+            res, _ = c.set_roi(None)
+            return R[res], ""
+        if command == M.MAV_CMD_REQUEST_MESSAGE:
+            return self._request_message(link, p), ""
+        if command == M.MAV_CMD_SET_MESSAGE_INTERVAL:
+            return self._set_interval(link, p), ""
+        if command == M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
+            self._send(link, self._autopilot_version())
+            return M.MAV_RESULT_ACCEPTED, ""
+        if command == M.MAV_CMD_GET_HOME_POSITION:
+            return self._request_message(link, (float(M.MAVLINK_MSG_ID_HOME_POSITION),)), ""
+        if command == M.MAV_CMD_DO_SET_HOME:
+            return self._set_home(p)
+        if self.payload_command is not None and self.payload_command(command, p):
+            return M.MAV_RESULT_ACCEPTED, ""
+        return M.MAV_RESULT_UNSUPPORTED, ""
+
+    def _set_home(self, p: tuple) -> tuple[int, str]:
+        """DO_SET_HOME (179), as PX4: p1 = 1 the current position, else p5/p6/p7 (lat, lon,
+        alt) must all be finite; p4 yaw (deg, NaN keeps it). No armed or landed check. p7 is
+        AMSL whatever the COMMAND_INT frame: PX4 ignores the frame here, and MAVSDK's
+        ``action.set_home`` relies on that (it sends frame 3 with an AMSL altitude)."""
+        c = self.commander
+        yaw = math.radians(p[3]) if all_finite(p[3]) else None
+        if all_finite(p[0]) and p[0] > 0.5:
+            res, text = c.set_home(None)
+            if res == CommandResult.ACCEPTED and yaw is not None:
+                c.home_yaw_rad = yaw
+        else:
+            lat, lon, alt = p[4], p[5], p[6]
+            if not all_finite(lat, lon, alt):
+                return M.MAV_RESULT_DENIED, "Set home: latitude, longitude and altitude needed"
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+                return M.MAV_RESULT_DENIED, "Set home: latitude/longitude out of range"
+            ned = c.ned_of(lat, lon, alt)
+            res, text = c.set_home(ned, yaw)
+        return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
+
+    def _request_message(self, link: Link, p: tuple) -> int:
+        if not all_finite(p[0]):
+            return M.MAV_RESULT_DENIED
+        mid = int(p[0])
+        if mid == M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
+            self._send(link, self._autopilot_version())
+            return M.MAV_RESULT_ACCEPTED
+        name = STREAM_NAMES.get(mid)
+        if name is None:
+            return M.MAV_RESULT_UNSUPPORTED
+        msg = self._msg(name, self.telemetry())
+        if msg is None:
+            return M.MAV_RESULT_FAILED
+        self._send(link, msg)
+        return M.MAV_RESULT_ACCEPTED
+
+    def _set_interval(self, link: Link, p: tuple) -> int:
+        if not all_finite(p[0], p[1]):
+            return M.MAV_RESULT_DENIED
+        name = STREAM_NAMES.get(int(p[0]))
+        if name is None:
+            return M.MAV_RESULT_UNSUPPORTED
+        interval_us = p[1]
+        if interval_us == -1:
+            link.rates_hz[name] = 0.0
+        elif interval_us == 0:
+            link.rates_hz[name] = DEFAULT_RATES_HZ[name]
+        elif interval_us > 0:
+            link.rates_hz[name] = min(MAX_STREAM_RATE_HZ, 1e6 / interval_us)
+        else:
+            return M.MAV_RESULT_DENIED
+        link.next_due_s[name] = 0.0
+        return M.MAV_RESULT_ACCEPTED
+
+    def _autopilot_version(self):
+        return self.mav.autopilot_version_encode(
+            CAPABILITIES, FLIGHT_SW_VERSION, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, VENDOR_ID,
+            PRODUCT_ID, self.uid)
