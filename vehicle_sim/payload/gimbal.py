@@ -26,6 +26,7 @@ import math
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan.angles import wrap_angle
 from vehicle_sim.autopilot.estimation import euler_to_quat
 from vehicle_sim.payload.command import command_params
 
@@ -46,11 +47,6 @@ SLEW_RATE_RADPS = math.radians(90.0)
 #: pitch and roll limits (rad); yaw turns freely
 PITCH_LIMIT_RAD = math.radians(90.0)
 ROLL_LIMIT_RAD = math.radians(45.0)
-
-
-def _wrap(a: float) -> float:
-    """Angle (rad) wrapped to [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class Gimbal:
@@ -81,7 +77,7 @@ class Gimbal:
                 self.target_pitch_rad = self._clip(math.radians(p[0]), PITCH_LIMIT_RAD)
             if p[1] is not None:
                 self.yaw_lock = bool(flags & _FLAG_YAW_LOCK)
-                self.target_yaw_rad = _wrap(math.radians(p[1]))
+                self.target_yaw_rad = float(wrap_angle(math.radians(p[1])))
         elif cmd == MAV_CMD_DO_MOUNT_CONTROL:
             mode = p[6]
             if mode in (_MOUNT_RETRACT, _MOUNT_NEUTRAL):
@@ -93,7 +89,7 @@ class Gimbal:
                     self.target_roll_rad = self._clip(math.radians(p[1]), ROLL_LIMIT_RAD)
                 if p[2] is not None:
                     self.yaw_lock = False
-                    self.target_yaw_rad = _wrap(math.radians(p[2]))
+                    self.target_yaw_rad = float(wrap_angle(math.radians(p[2])))
         elif cmd == MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE:
             if p[0] is not None and p[0] >= 0 and p[1] is not None and p[1] >= 0:
                 self.primary_control = (int(p[0]), int(p[1]))
@@ -118,16 +114,16 @@ class Gimbal:
         self._t = t
         want_yaw = self.target_yaw_rad
         if self.yaw_lock:
-            want_yaw = _wrap(self.target_yaw_rad - float(vehicle_yaw_rad))
+            want_yaw = float(wrap_angle(self.target_yaw_rad - float(vehicle_yaw_rad)))
         step = SLEW_RATE_RADPS * dt
         rates = np.zeros(3)
         for k, (name, want) in enumerate((("roll_rad", self.target_roll_rad),
                                           ("pitch_rad", self.target_pitch_rad),
                                           ("yaw_rad", want_yaw))):
             now = getattr(self, name)
-            err = _wrap(want - now) if name == "yaw_rad" else want - now
+            err = float(wrap_angle(want - now)) if name == "yaw_rad" else want - now
             move = min(max(err, -step), step)
-            new = _wrap(now + move) if name == "yaw_rad" else now + move
+            new = float(wrap_angle(now + move)) if name == "yaw_rad" else now + move
             setattr(self, name, new)
             rates[k] = move / dt if dt > 0.0 else 0.0
         self.rates_radps = rates

@@ -18,6 +18,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from flightplan import checks
+
 __all__ = [
     "CELL_FULL_V",
     "CELL_EMPTY_V",
@@ -39,29 +41,6 @@ _SOC = np.array([0.00, 0.05, 0.10, 0.15, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.8
 _OCV_V = np.array([CELL_EMPTY_V, 3.58, 3.64, 3.68, 3.71, 3.75, 3.79, 3.82, 3.86, 3.91, 3.98,
                    4.07, 4.13, CELL_FULL_V])
 
-
-def _finite(name: str, value: object) -> float:
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be a number (got {value!r})") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name}: must be finite (got {value!r})")
-    return v
-
-
-def _positive(name: str, value: object) -> float:
-    v = _finite(name, value)
-    if v <= 0.0:
-        raise ValueError(f"{name}: must be > 0 (got {value!r})")
-    return v
-
-
-def _non_negative(name: str, value: object) -> float:
-    v = _finite(name, value)
-    if v < 0.0:
-        raise ValueError(f"{name}: must be >= 0 (got {value!r})")
-    return v
 
 
 def cell_ocv_v(remaining: float) -> float:
@@ -89,16 +68,16 @@ def rotor_power_w(
     w = np.asarray(rotor_speeds_radps, dtype=float)
     if w.size == 0 or not np.all(np.isfinite(w)):
         raise ValueError(f"rotor_speeds_radps: must be finite and non-empty (got {w!r})")
-    k = _positive("k_thrust", k_thrust)
-    r = _positive("rotor_radius_m", rotor_radius_m)
-    fm = _positive("figure_of_merit", figure_of_merit)
+    k = checks.positive("k_thrust", k_thrust)
+    r = checks.positive("rotor_radius_m", rotor_radius_m)
+    fm = checks.positive("figure_of_merit", figure_of_merit)
     if fm > 1.0:
         raise ValueError(f"figure_of_merit: must be in (0, 1] (got {figure_of_merit!r})")
-    density = _positive("rho", rho)
-    eta = _positive("motor_efficiency", motor_efficiency)
+    density = checks.positive("rho", rho)
+    eta = checks.positive("motor_efficiency", motor_efficiency)
     if eta > 1.0:
         raise ValueError(f"motor_efficiency: must be in (0, 1] (got {motor_efficiency!r})")
-    avionics = _non_negative("avionics_w", avionics_w)
+    avionics = checks.non_negative("avionics_w", avionics_w)
     thrust_n = k * w * w
     area_m2 = math.pi * r * r
     shaft_w = float(np.sum(thrust_n**1.5)) / (fm * math.sqrt(2.0 * density * area_m2))
@@ -120,13 +99,13 @@ class Battery:
 
     def __init__(self, capacity_mah: float = 5000.0, n_cells: int = 4,
                  internal_resistance_ohm: float = 0.02, initial_remaining: float = 1.0) -> None:
-        self.capacity_mah = _positive("capacity_mah", capacity_mah)
+        self.capacity_mah = checks.positive("capacity_mah", capacity_mah)
         if isinstance(n_cells, bool) or not isinstance(n_cells, int) or n_cells < 1:
             raise ValueError(f"n_cells: must be an int >= 1 (got {n_cells!r})")
         self.n_cells = n_cells
-        self.internal_resistance_ohm = _non_negative("internal_resistance_ohm",
+        self.internal_resistance_ohm = checks.non_negative("internal_resistance_ohm",
                                                      internal_resistance_ohm)
-        rem0 = _finite("initial_remaining", initial_remaining)
+        rem0 = checks.finite("initial_remaining", initial_remaining)
         if not 0.0 <= rem0 <= 1.0:
             raise ValueError(f"initial_remaining: must be in [0, 1] (got {initial_remaining!r})")
         self.consumed_mah = (1.0 - rem0) * self.capacity_mah  # mAh drawn since "full"
@@ -157,7 +136,7 @@ class Battery:
 
     def current_for_power(self, power_w: float) -> float:
         """Current (A) that delivers ``power_w`` (W) at the present state of charge."""
-        p = _non_negative("power_w", power_w)
+        p = checks.non_negative("power_w", power_w)
         return self._current(p)[0]
 
     def _current(self, p: float) -> tuple[float, bool]:
@@ -171,8 +150,8 @@ class Battery:
 
     def update(self, dt_s: float, power_w: float) -> None:
         """Draw ``power_w`` (W, >= 0) for ``dt_s`` (s, >= 0)."""
-        dt = _non_negative("dt_s", dt_s)
-        p = _non_negative("power_w", power_w)
+        dt = checks.non_negative("dt_s", dt_s)
+        p = checks.non_negative("power_w", power_w)
         i_start, _ = self._current(p)
         self.consumed_mah += i_start * dt / 3.6  # A s -> mAh (predictor)
         i_end, _ = self._current(p)
