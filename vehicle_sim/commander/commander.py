@@ -47,6 +47,7 @@ from vehicle_sim.commander.failsafe import (
     offboard_loss_action,
 )
 from vehicle_sim.commander.geofence import fence_violation
+from vehicle_sim.commander.land_detector import detect_landing
 from vehicle_sim.commander.rtl import rtl_destination_ne
 from vehicle_sim.commander.settings import FailsafeSettings
 from vehicle_sim.commander.sources import (
@@ -70,6 +71,8 @@ from vehicle_sim.plant.battery import charge_state
 
 OFFBOARD_WALL_GRACE_S = 0.25
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
+LAND_LOOKAHEAD_S = 0.3       # without a brake, a landing starts this far ahead along the velocity
+HOLD_BRAKE_DECEL_MPS2 = 2.5  # without a brake, a hold stops where this deceleration would
 SD_NEAR_M = 1.0              # a brake starts from the current S_d when it is this close to the
 SD_NEAR_MPS = 1.0            # vehicle's estimate (position m, velocity m/s), else from the estimate
 
@@ -173,7 +176,7 @@ class Commander:
                 stop, 0.0, yaw)])), st.t_s)
             return
         v = st.vel_ned.copy()
-        stop = st.pos_ned + v * (np.linalg.norm(v) / (2.0 * 2.5))
+        stop = st.pos_ned + v * (np.linalg.norm(v) / (2.0 * HOLD_BRAKE_DECEL_MPS2))
         if st.on_ground:
             stop = st.pos_ned.copy()
             stop[2] = 0.0                      # on the ground: rest there
@@ -212,6 +215,15 @@ class Commander:
     def _lead(brake: tr.Brake | None, traj: tj.Trajectory) -> tj.Trajectory:
         """``traj`` preceded by ``brake`` (if any)."""
         return traj if brake is None else tj.Trajectory(tr.with_lead_in(brake, traj.segments))
+
+    def _lead_in(self, default_start: np.ndarray) -> tuple[tr.Brake | None, np.ndarray, float]:
+        """The brake leading into a new trajectory (``_brake_here``), the position (NED m, a
+        copy) where it ends and its yaw (rad); without a brake ``default_start`` and the
+        vehicle's yaw. Needs a status."""
+        brake = self._brake_here()
+        if brake is None:
+            return None, np.array(default_start, dtype=float), self.status.yaw_rad
+        return brake, brake.end_position_ned.copy(), brake.end_yaw_rad
 
     def _roi_yaw(self, pos: np.ndarray, default: float) -> float:
         if self.roi_ne is None:
@@ -385,12 +397,10 @@ class Commander:
         s = self._nav()
         alt = s.takeoff_alt_m if (alt_above_home_m is None or not math.isfinite(
             alt_above_home_m) or alt_above_home_m <= 0) else alt_above_home_m
-        brake = self._brake_here()
-        start = st.pos_ned.copy() if brake is None else brake.end_position_ned.copy()
+        brake, start, yaw = self._lead_in(st.pos_ned)
         if st.on_ground:
             start[2] = 0.0
         target = np.array([start[0], start[1], self.home_point()[2] - alt])   # above home
-        yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
         traj = self._builder(start, yaw, s).line_to(tuple(target)).build()
         self.source = TrajectorySource(self._lead(brake, traj), st.t_s)
         self.mode = Mode.TAKEOFF
@@ -406,10 +416,8 @@ class Commander:
         self.mode = Mode.LAND
         if self.armed:
             s = self._nav()
-            brake = self._brake_here()
-            start = st.pos_ned + st.vel_ned * 0.3 if brake is None else brake.end_position_ned
+            brake, start, yaw = self._lead_in(st.pos_ned + st.vel_ned * LAND_LOOKAHEAD_S)
             target = np.array([start[0], start[1], LAND_BELOW_GROUND_M])
-            yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
             traj = self._builder(start, yaw, s, sink=s.land_speed_mps).line_to(
                 tuple(target)).build()
             self.source = TrajectorySource(self._lead(brake, traj), st.t_s)
@@ -429,10 +437,9 @@ class Commander:
             self._hold_here()
             return CommandResult.ACCEPTED, ""
         s = self._nav()
-        brake = self._brake_here()
-        start = st.pos_ned.copy() if brake is None else brake.end_position_ned.copy()
+        brake, start, yaw = self._lead_in(st.pos_ned)
         hn, he, hd = self.home_point()
-        b = self._builder(start, st.yaw_rad if brake is None else brake.end_yaw_rad, s)
+        b = self._builder(start, yaw, s)
         alt = max(hd - start[2], s.rtl_return_alt_m)          # above home
         if alt > hd - start[2] + 0.5:
             b.line_to((start[0], start[1], hd - alt))
@@ -692,12 +699,10 @@ class Commander:
             return
         if self.mission_state == MissionState.COMPLETE:
             self.mission_current = 0
-        brake = self._brake_here()         # from the old source, before it is replaced
-        start = st.pos_ned.copy() if brake is None else brake.end_position_ned.copy()
+        brake, start, yaw = self._lead_in(st.pos_ned)   # from the old source, before it goes
         self.navigator = self.navigator_factory(self.mission_items, self.home, self._nav())
-        self.navigator.start(self.mission_current, start,
-                             st.yaw_rad if brake is None else brake.end_yaw_rad, st.t_s,
-                             st.on_ground, lead_in=tr.with_lead_in(brake, []))
+        self.navigator.start(self.mission_current, start, yaw, st.t_s, st.on_ground,
+                             lead_in=tr.with_lead_in(brake, []))
         self.source = MissionSource(self.navigator)
         self.mission_state = MissionState.ACTIVE
         if st.on_ground:
@@ -731,40 +736,21 @@ class Commander:
             self._say(dl.text, dl.severity)
             dl = None
         # land detector and auto-disarm
-        if self.armed:
-            if status.on_ground:
-                if self.ground_since_s is None:
-                    self.ground_since_s = t
-                airborne_before = self.landed_state in (LandedState.IN_AIR, LandedState.LANDING)
-                if airborne_before and t - self.ground_since_s > 0.3:
-                    if self.landed_state != LandedState.ON_GROUND:
-                        self._say("Landing detected")
-                    self.landed_state = LandedState.ON_GROUND
-                    if self.navigator is not None and getattr(self.navigator, "landing", False):
-                        self.navigator.notify_landed(t)
-                # COM_DISARM_LAND in every mode, once a takeoff happened since arming;
-                # COM_DISARM_PRFLT otherwise (also after a takeoff aborted on the ground)
-                if self.took_off and self.landed_state == LandedState.ON_GROUND and \
-                        s.disarm_land_s > 0 and t - self.ground_since_s > s.disarm_land_s:
-                    self._disarm("Disarmed after landing")
-                    return
-                if not self.took_off and self.landed_state != LandedState.TAKEOFF and \
-                        self.armed_since_s is not None and s.disarm_preflight_s > 0 and \
-                        t - max(self.armed_since_s, self.ground_since_s) > s.disarm_preflight_s:
-                    self._disarm("Disarmed: no takeoff")
-                    return
-            else:
-                self.ground_since_s = None
-                if -status.pos_ned[2] > 0.5:
-                    self.took_off = True
-                if self.landed_state in (LandedState.ON_GROUND, LandedState.TAKEOFF) \
-                        and -status.pos_ned[2] > 0.5:
-                    if self.landed_state == LandedState.ON_GROUND or self.mode != Mode.TAKEOFF:
-                        self.landed_state = LandedState.IN_AIR
-                    if self.mode != Mode.TAKEOFF:
-                        self._say("Takeoff detected")
-        else:
+        if not self.armed:
             self.ground_since_s = None
+            return
+        ld = detect_landing(t, status.on_ground, -float(status.pos_ned[2]), self.landed_state,
+                            self.ground_since_s, self.took_off, self.armed_since_s,
+                            self.mode == Mode.TAKEOFF, s.disarm_land_s, s.disarm_preflight_s)
+        self.ground_since_s, self.took_off = ld.ground_since_s, ld.took_off
+        for text in ld.texts:
+            self._say(text)
+        self.landed_state = ld.landed_state
+        if ld.landed_now and self.navigator is not None and getattr(self.navigator, "landing",
+                                                                     False):
+            self.navigator.notify_landed(t)
+        if ld.disarm:
+            self._disarm(ld.disarm)
             return
         # mode completions
         if self.mode == Mode.TAKEOFF and self.source is not None and self.source.done(t):
