@@ -210,7 +210,11 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
     os.makedirs(out_dir, exist_ok=True)
     written = []
 
-    def save(fig, name):
+    def save(fig, name, *axes):
+        """Write ``fig`` as ``name``, with a legend and a grid on each of ``axes``."""
+        for a in axes:
+            a.legend()
+            a.grid(True)
         path = os.path.join(out_dir, name)
         fig.tight_layout()
         fig.savefig(path, dpi=110)
@@ -225,9 +229,7 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
         v = 5.0 * (np.ones_like(t) if ramp.is_step else ramp.r(t / 6.0))
         ax.plot(t, v, label=r)
     ax.set(xlabel="t [s]", ylabel="v [m/s]", title="Fig. 5: velocity ramps, 0 → 5 m/s, t_alter 6 s")
-    ax.legend()
-    ax.grid(True)
-    save(fig, "fig05_ramps.png")
+    save(fig, "fig05_ramps.png", ax)
 
     def tt(res):
         return res.t_s - res.t_traj0_s
@@ -241,10 +243,7 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
     axs[1].plot(tt(res), res.sd.vel_ned[:, 0], "--", label="ẋ_d")
     axs[1].plot(tt(res), res.true_vel[:, 0], label="ẋ_c")
     axs[1].set(xlabel="t [s]", ylabel="v [m/s]")
-    for a in axs:
-        a.legend()
-        a.grid(True)
-    save(fig, "fig06_line_cos.png")
+    save(fig, "fig06_line_cos.png", *axs)
 
     # Figs. 7 and 8: position error and theta_d per ramp
     fig7, ax7 = plt.subplots(figsize=(7, 4))
@@ -255,11 +254,8 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
         ax8.plot(tt(res), np.degrees(-res.theta_d), label=r)
     ax7.set(xlabel="t [s]", ylabel="|e| [m]", title="Fig. 7: position error per ramp")
     ax8.set(xlabel="t [s]", ylabel="θ_d [deg] (forward +)", title="Fig. 8: θ_d per ramp")
-    for a in (ax7, ax8):
-        a.legend()
-        a.grid(True)
-    save(fig7, "fig07_error_per_ramp.png")
-    save(fig8, "fig08_theta_d_per_ramp.png")
+    save(fig7, "fig07_error_per_ramp.png", ax7)
+    save(fig8, "fig08_theta_d_per_ramp.png", ax8)
 
     # Fig. 9: error per t_alter
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -267,9 +263,7 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
         res = results[(f"talter_{ta:g}s", "paper", "ideal")]
         ax.plot(tt(res), res.position_error(), label=f"t_alter {ta:g} s")
     ax.set(xlabel="t [s]", ylabel="|e| [m]", title="Fig. 9: position error per t_alter (cos)")
-    ax.legend()
-    ax.grid(True)
-    save(fig, "fig09_error_per_talter.png")
+    save(fig, "fig09_error_per_talter.png", ax)
 
     # Fig. 10: altitude change
     fig, axs = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
@@ -281,10 +275,7 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
     axs[1].plot(tt(res), -res.sd.vel_ned[:, 2], "k--", label="ż_d")
     axs[0].set(ylabel="altitude [m]", title="Fig. 10: altitude change, x² ramp, 3 m/s")
     axs[1].set(xlabel="t [s]", ylabel="climb [m/s]")
-    for a in axs:
-        a.legend()
-        a.grid(True)
-    save(fig, "fig10_altitude_change.png")
+    save(fig, "fig10_altitude_change.png", *axs)
 
     # Figs. 11 and 12: geocentric circle and its error
     fig, ax = plt.subplots(figsize=(6, 6))
@@ -308,9 +299,7 @@ def write_plots(results: dict, out_dir: str) -> list[str]:
         r_ = results[("geocentric_circle", c, "ideal")]
         ax.plot(tt(r_), r_.position_error(), label=c)
     ax.set(xlabel="t [s]", ylabel="|e| [m]", title="Fig. 12: position error, geocentric circle")
-    ax.legend()
-    ax.grid(True)
-    save(fig, "fig12_circle_error.png")
+    save(fig, "fig12_circle_error.png", ax)
     return written
 
 

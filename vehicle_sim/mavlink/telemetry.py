@@ -17,6 +17,16 @@ SIM_GPS_HDOP = 0.7
 SIM_GPS_VDOP = 1.1
 
 
+def _zeros3() -> np.ndarray:
+    """A field defaulting to a fresh zero 3-vector."""
+    return field(default_factory=lambda: np.zeros(3))
+
+
+def _identity_q() -> np.ndarray:
+    """A field defaulting to a fresh identity quaternion (w, x, y, z)."""
+    return field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
+
+
 @dataclass
 class Telemetry:
     time_s: float = 0.0
@@ -27,35 +37,35 @@ class Telemetry:
     lat_deg: float = 0.0
     lon_deg: float = 0.0
     alt_amsl_m: float = 0.0
-    pos_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    euler_rad: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))   # estimated, body
-    quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
-    acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    pos_ned_m: np.ndarray = _zeros3()
+    vel_ned_mps: np.ndarray = _zeros3()
+    euler_rad: np.ndarray = _zeros3()
+    rates_radps: np.ndarray = _zeros3()   # estimated, body
+    quaternion: np.ndarray = _identity_q()
+    acc_ned_mps2: np.ndarray = _zeros3()
     # ground truth
     true_lat_deg: float = 0.0
     true_lon_deg: float = 0.0
     true_alt_amsl_m: float = 0.0
-    true_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    true_quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
-    true_rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    true_vel_ned_mps: np.ndarray = _zeros3()
+    true_quaternion: np.ndarray = _identity_q()
+    true_rates_radps: np.ndarray = _zeros3()
     # desired state S_d
-    sd_pos_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    sd_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    sd_acc_ned_mps2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sd_pos_ned_m: np.ndarray = _zeros3()
+    sd_vel_ned_mps: np.ndarray = _zeros3()
+    sd_acc_ned_mps2: np.ndarray = _zeros3()
     sd_yaw_rad: float = 0.0
     sd_yaw_rate_radps: float = 0.0
     # controller outputs: desired attitude (phi_d, theta_d, psi_d rad, NED) and thrust 0..1 on
     # the scale SET_ATTITUDE_TARGET thrust is read (0.5 = the vehicle's weight)
-    att_sp_rad: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    att_sp_q: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
+    att_sp_rad: np.ndarray = _zeros3()
+    att_sp_q: np.ndarray = _identity_q()
     thrust_sp: float = 0.0
     # GPS (last fix as the receiver reports it)
     gps_lat_deg: float = 0.0
     gps_lon_deg: float = 0.0
     gps_alt_m: float = 0.0
-    gps_vel_ned_mps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    gps_vel_ned_mps: np.ndarray = _zeros3()
     gps_fix_type: int = 0
     gps_satellites: int = 0
     gps_eph_m: float = 0.5                # horizontal accuracy (1 sigma)
@@ -82,7 +92,7 @@ class Telemetry:
     home_lat_deg: float = 0.0
     home_lon_deg: float = 0.0
     home_alt_m: float = 0.0
-    home_ned_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    home_ned_m: np.ndarray = _zeros3()
     home_yaw_rad: float = 0.0
     alt_above_home_m: float = 0.0
     # mission
@@ -90,7 +100,7 @@ class Telemetry:
     mission_total: int = 0
     mission_state: int = 1
     # simulated gimbal: (roll, pitch, yaw relative to the vehicle) as a quaternion (w, x, y, z)
-    gimbal_q: np.ndarray = field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
-    gimbal_rates_radps: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    gimbal_q: np.ndarray = _identity_q()
+    gimbal_rates_radps: np.ndarray = _zeros3()
     gimbal_yaw_lock: bool = False
     gimbal_primary_control: tuple[int, int] = (0, 0)
