@@ -371,9 +371,6 @@ class FlightCore:
             return self.t_s >= 0.5
         return self.kf.fused >= 10 and self.kf.position_sigma_m() < 1.5
 
-    def acceleration_ned(self) -> np.ndarray:
-        return self.est[est_mod.ACC:est_mod.ACC + 3].copy()
-
     def attitude_setpoint(self) -> np.ndarray:
         """The trajectory controller's output (phi_d, theta_d, psi_d) in rad (NED sign)."""
         return np.array([self.ctrl[ctl.PHI_D], self.ctrl[ctl.THETA_D], self.ctrl[ctl.PSI_D]])

@@ -134,11 +134,6 @@ class Battery:
         """Terminal voltage of each cell (V); the cells are assumed balanced."""
         return [self.voltage_v / self.n_cells] * self.n_cells
 
-    def current_for_power(self, power_w: float) -> float:
-        """Current (A) that delivers ``power_w`` (W) at the present state of charge."""
-        p = checks.non_negative("power_w", power_w)
-        return self._current(p)[0]
-
     def _current(self, p: float) -> tuple[float, bool]:
         v_oc = self.open_circuit_voltage_v
         r = self.internal_resistance_ohm
