@@ -1,5 +1,5 @@
-"""The vehicle process: the flight stack (``core.FlightCore``), the commander, the parameter
-table, the battery and the MAVLink endpoint, paced against the wall clock at ``--speed``.
+"""The vehicle process: the flight stack (``autopilot.core.FlightCore``), the commander, the
+parameter table, the battery and the MAVLink endpoint, paced against the wall clock at ``--speed``.
 
 Every timestamp the vehicle sends is simulated time. The loop advances the simulation in 100 Hz
 controller cycles up to ``speed * wall time``, hands each block its S_d from the commander,

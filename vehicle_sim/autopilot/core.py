@@ -6,7 +6,8 @@ deterministically from one seed.
 given. The 500 Hz chain runs in compiled blocks between discrete events (a GPS measurement or a
 GPS fix arriving); the events, the Kalman update (filterpy) and the noise generation run in
 Python. All noise comes from one ``numpy.random.Generator``, drawn in the same order every run.
-The headless API (``sim.run_scenario``) and the MAVLink vehicle process both fly this object.
+The headless API (``experiments.scenario.run_scenario``) and the MAVLink vehicle process both
+fly this object.
 """
 
 from __future__ import annotations

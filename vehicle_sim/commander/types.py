@@ -66,7 +66,7 @@ class VehicleStatus:
 @dataclass
 class OffboardSetpoint:
     """One offboard setpoint (NED m, m/s, m/s^2, rad, rad/s); None = not commanded. Body-frame
-    setpoints arrive already rotated to NED (``offboard_frames``)."""
+    setpoints arrive already rotated to NED (``vehicle_sim.mavlink.offboard``)."""
 
     pos: np.ndarray | None = None
     vel: np.ndarray | None = None

@@ -1,5 +1,6 @@
 """Headless API: a scenario (vehicle, wind, sensing, controller mode, trajectory) flown by the
-deterministic scheduler of ``core.FlightCore`` from one seed, in one process, with no network.
+deterministic scheduler of ``autopilot.core.FlightCore`` from one seed, in one process, with no
+network.
 
 ``run_scenario(Scenario(...))`` returns a ``SimResult`` of time series at the controller rate.
 """

@@ -29,7 +29,7 @@ class OffboardInput:
     """The offboard setpoint handlers (mixin of ``MavlinkEndpoint``)."""
 
     def _on_set_position_target_local_ned(self, link: Link, msg, peer: Peer) -> None:
-        """Frames and masks as PX4's receiver reads them (``offboard_frames``): LOCAL_NED and
+        """Frames and masks as PX4's receiver reads them (``offboard``): LOCAL_NED and
         BODY_NED; other frames are refused with a STATUSTEXT (PX4 sends no ACK here)."""
         tel = self.telemetry()
         d = decode_local_ned(msg.coordinate_frame, msg.type_mask, (msg.x, msg.y, msg.z),

@@ -165,7 +165,7 @@ def _int(name: str, default: int, lo: int, hi: int, unit: str, desc: str, target
 
 def _mapped(name: str, target: str, lo: float, hi: float, unit: str, desc: str,
             convert: str = "") -> ParamDef:
-    """A REAL32 whose default is the params.py default of ``target`` in the parameter's unit."""
+    """A REAL32 whose default is the plant.params default of ``target`` in the parameter's unit."""
     cls, field = target.split(".")
     default = _param_unit_default(getattr(_SETS[cls], field), convert)
     return _real(name, default, lo, hi, unit, desc, target, convert)
