@@ -385,7 +385,7 @@ class VehicleProcess:
             tel.gps_fix_type, tel.gps_satellites = 3, 12
             tel.gps_hdop, tel.gps_vdop = SIM_GPS_HDOP, SIM_GPS_VDOP
         if c.landed_state == LandedState.ON_GROUND and not c.armed:
-            tel.landed_state = 1
+            tel.landed_state = LandedState.ON_GROUND.value
         self._tel, self._tel_step = tel, core.step
         return tel
 

@@ -8,13 +8,20 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan import transition as tr
 from flightplan.speed_change import change_trajectory_speed
 from vehicle_sim.commander.rtl import rtl_destination_ne
 from vehicle_sim.commander.sources import ChainSource, OrbitSource, TrajectorySource
-from vehicle_sim.commander.types import CommandResult, LandedState, Mode, VehicleStatus
+from vehicle_sim.commander.types import (
+    HORIZONTAL_SPEED_TYPES,
+    CommandResult,
+    LandedState,
+    Mode,
+    VehicleStatus,
+)
 
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
 LAND_LOOKAHEAD_S = 0.3       # without a brake, a landing starts this far ahead along the velocity
@@ -44,12 +51,19 @@ class Manoeuvres:
         self._say(f"Takeoff to {alt:.1f} m")
         return CommandResult.ACCEPTED, ""
 
-    def land(self) -> tuple[CommandResult, str]:
-        self._fs_resume = None       # a mode command ends a failsafe that could clear
+    def _enter(self, mode: Mode) -> VehicleStatus | None:
+        """Start of a LAND or RTL command: it ends a failsafe that could clear and switches to
+        ``mode``; the status, or None (and no switch) while there is none."""
+        self._fs_resume = None
         st = self.status
+        if st is not None:
+            self.mode = mode
+        return st
+
+    def land(self) -> tuple[CommandResult, str]:
+        st = self._enter(Mode.LAND)
         if st is None:
             return CommandResult.TEMPORARILY_REJECTED, "Land: no position"
-        self.mode = Mode.LAND
         if self.armed:
             s = self._nav()
             brake, start, yaw = self._lead_in(st.pos_ned + st.vel_ned * LAND_LOOKAHEAD_S)
@@ -62,11 +76,9 @@ class Manoeuvres:
         return CommandResult.ACCEPTED, ""
 
     def rtl(self) -> tuple[CommandResult, str]:
-        self._fs_resume = None       # a mode command ends a failsafe that could clear
-        st = self.status
+        st = self._enter(Mode.RTL)
         if st is None:
             return CommandResult.TEMPORARILY_REJECTED, "RTL: no position"
-        self.mode = Mode.RTL
         if not self.armed:
             return CommandResult.ACCEPTED, ""
         if st.on_ground:
@@ -181,15 +193,16 @@ class Manoeuvres:
         leg and later legs until the next speed item), HOLD (a goto under way and later ones)
         and ORBIT. PX4's ORBIT ignores DO_CHANGE_SPEED; issue 7 asks for it, so ORBIT ramps
         to the new tangential speed. The speed lasts while the mode stays (as PX4)."""
-        if speed_type not in (0, 1, 2, 3):
+        if speed_type not in (HORIZONTAL_SPEED_TYPES + (mavlink.SPEED_TYPE_CLIMB_SPEED,
+                                                        mavlink.SPEED_TYPE_DESCENT_SPEED)):
             return CommandResult.DENIED, "Unknown speed type"
         if math.isfinite(value_mps) and value_mps > 20:
             return CommandResult.DENIED, "Speed out of range (0, 20] m/s"
         value = value_mps if math.isfinite(value_mps) and value_mps > 0 else None
         self._nav()                    # drops a speed left from another mode
-        if speed_type in (0, 1):
+        if speed_type in HORIZONTAL_SPEED_TYPES:
             self.speed_override_mps = value
-        elif speed_type == 2:
+        elif speed_type == mavlink.SPEED_TYPE_CLIMB_SPEED:
             self.climb_override_mps = value
         else:
             self.sink_override_mps = value
@@ -201,7 +214,7 @@ class Manoeuvres:
         if self.mode == Mode.MISSION and self.navigator is not None and \
                 hasattr(self.navigator, "change_speed"):
             self.navigator.change_speed(speed_type, s, st.t_s)
-        elif speed_type in (0, 1):
+        elif speed_type in HORIZONTAL_SPEED_TYPES:
             src = self.source
             if isinstance(src, ChainSource) and isinstance(src.second, OrbitSource):
                 src = src.second if st.t_s >= src.t_switch_s else src

@@ -15,6 +15,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan.mission import (
@@ -26,6 +27,7 @@ from flightplan.mission import (
     validate_mission,
 )
 from flightplan.speed_change import change_trajectory_speed
+from vehicle_sim.commander.types import HORIZONTAL_SPEED_TYPES
 
 __all__ = ["MissionNavigator"]
 
@@ -181,14 +183,14 @@ class MissionNavigator:
         (``speed_change``)."""
         cur = getattr(self._planner, "cursor", None)
         if cur is not None:
-            if speed_type in (0, 1):
+            if speed_type in HORIZONTAL_SPEED_TYPES:
                 cur.v_cr = float(speeds.v_cr_mps)
-            elif speed_type == 2:
+            elif speed_type == mavlink.SPEED_TYPE_CLIMB_SPEED:
                 cur.climb = float(speeds.climb_rate_mps)
-            elif speed_type == 3:
+            elif speed_type == mavlink.SPEED_TYPE_DESCENT_SPEED:
                 cur.sink = float(speeds.sink_rate_mps)
-        if speed_type not in (0, 1) or self._traj is None or self._step is None or \
-                self._step.forever:
+        if speed_type not in HORIZONTAL_SPEED_TYPES or self._traj is None or \
+                self._step is None or self._step.forever:
             return
         new = change_trajectory_speed(self._traj, float(t_s) - self._t0,
                                       float(speeds.v_cr_mps), float(speeds.climb_rate_mps),

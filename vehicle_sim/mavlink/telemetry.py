@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 #: dilutions of precision the simulated receiver reports (PX4's SITL GPS, SensorGpsSim, reports
 #: these fixed values for a 3D fix); GPS_RAW_INT sends them x100 as eph/epv
@@ -32,7 +33,7 @@ class Telemetry:
     time_s: float = 0.0
     armed: bool = False
     mode: str = "hold"                    # commander.Mode value
-    landed_state: int = 1                 # MAV_LANDED_STATE
+    landed_state: int = mavlink.MAV_LANDED_STATE_ON_GROUND
     # estimate (what the vehicle believes)
     lat_deg: float = 0.0
     lon_deg: float = 0.0
@@ -78,7 +79,7 @@ class Telemetry:
     battery_current_a: float = 0.0
     battery_remaining: float = 1.0
     battery_consumed_mah: float = 0.0
-    battery_charge_state: int = 1         # MAV_BATTERY_CHARGE_STATE (1 OK .. 4 EMERGENCY)
+    battery_charge_state: int = mavlink.MAV_BATTERY_CHARGE_STATE_OK
     n_cells: int = 4
     # health
     estimator_ok: bool = False
@@ -98,7 +99,7 @@ class Telemetry:
     # mission
     mission_seq: int = 0
     mission_total: int = 0
-    mission_state: int = 1
+    mission_state: int = mavlink.MISSION_STATE_NO_MISSION
     # simulated gimbal: (roll, pitch, yaw relative to the vehicle) as a quaternion (w, x, y, z)
     gimbal_q: np.ndarray = _identity_q()
     gimbal_rates_radps: np.ndarray = _zeros3()
