@@ -6,7 +6,8 @@ deterministically from one seed.
 given. The 500 Hz chain runs in compiled blocks between discrete events (a GPS measurement or a
 GPS fix arriving); the events, the Kalman update (filterpy) and the noise generation run in
 Python. All noise comes from one ``numpy.random.Generator``, drawn in the same order every run.
-The headless API (``sim.run_scenario``) and the MAVLink vehicle process both fly this object.
+The headless API (``experiments.scenario.run_scenario``) and the MAVLink vehicle process both
+fly this object.
 """
 
 from __future__ import annotations
@@ -16,10 +17,10 @@ import math
 import numpy as np
 from numba import njit
 
-from . import control as ctl
-from . import dynamics as dyn
-from . import estimation as est_mod
-from .params import (
+from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.autopilot import estimation as est_mod
+from vehicle_sim.plant import dynamics as dyn
+from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
@@ -35,7 +36,14 @@ from .params import (
     WindParams,
     hover_rotor_speed_radps,
 )
-from .sensors import N_IMU, N_IMU_NOISE, GpsFix, GpsReceiver, initial_sensor_state, sample_imu
+from vehicle_sim.plant.sensors import (
+    N_IMU,
+    N_IMU_NOISE,
+    GpsFix,
+    GpsReceiver,
+    initial_sensor_state,
+    sample_imu,
+)
 
 PHYSICS_RATE_HZ = 500
 CONTROL_DIVIDER = 5            # 100 Hz trajectory controller
@@ -363,9 +371,6 @@ class FlightCore:
         if not self.run_est:
             return self.t_s >= 0.5
         return self.kf.fused >= 10 and self.kf.position_sigma_m() < 1.5
-
-    def acceleration_ned(self) -> np.ndarray:
-        return self.est[est_mod.ACC:est_mod.ACC + 3].copy()
 
     def attitude_setpoint(self) -> np.ndarray:
         """The trajectory controller's output (phi_d, theta_d, psi_d) in rad (NED sign)."""

@@ -1,5 +1,6 @@
 """Headless API: a scenario (vehicle, wind, sensing, controller mode, trajectory) flown by the
-deterministic scheduler of ``core.FlightCore`` from one seed, in one process, with no network.
+deterministic scheduler of ``autopilot.core.FlightCore`` from one seed, in one process, with no
+network.
 
 ``run_scenario(Scenario(...))`` returns a ``SimResult`` of time series at the controller rate.
 """
@@ -13,8 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flightplan.trajectory import DesiredState, Trajectory
-
-from .core import (
+from vehicle_sim.autopilot.core import (
     CONTROL_DIVIDER,
     CONTROL_DT_S,
     DEFAULT_HOME,
@@ -23,7 +23,7 @@ from .core import (
     FlightCore,
     sd_rows,
 )
-from .params import (
+from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
