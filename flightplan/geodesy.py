@@ -6,7 +6,7 @@ The scalar functions take and return floats, the ``*_array`` ones (N, 3) numpy a
 (vectorised through pymap3d, for whole flight logs). Angles in degrees, as the libraries take
 them; bearings are compass bearings in radians: 0 = north, positive clockwise (towards east).
 
-``vehicle_sim.geo`` holds numba-compiled versions of the same transformations for the
+``vehicle_sim.autopilot.geo`` holds numba-compiled versions of the same transformations for the
 simulator's control loop; ``tests/test_geo.py`` checks that the two agree.
 """
 
@@ -22,8 +22,11 @@ WGS84_A_M = 6378137.0
 WGS84_F = 1.0 / 298.257223563
 WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
 
-#: the project's default home: lat deg, lon deg, alt m AMSL (Oldenburg, the paper's OFFIS)
+#: the home of plans and headless scenarios: lat deg, lon deg, alt m AMSL (Oldenburg, the
+#: paper's OFFIS); the vehicle process starts at ``PX4_SITL_HOME`` unless told ``--home``
 DEFAULT_HOME: tuple[float, float, float] = (53.1467, 8.1811, 10.0)
+#: PX4 SITL's default home (Zurich): lat deg, lon deg, alt m AMSL
+PX4_SITL_HOME: tuple[float, float, float] = (47.397742, 8.545594, 488.0)
 
 
 def geodetic_to_ned(

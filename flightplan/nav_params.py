@@ -1,6 +1,6 @@
 """The navigation and trajectory-generation parameters both sides know: names, meanings, bounds.
 
-One home for these rows: the vehicle's parameter store (``vehicle_sim.paramstore``) builds its
+One home for these rows: the vehicle's parameter store (``vehicle_sim.params.table``) builds its
 entries for them from this table, and the ground station checks mission settings against the
 same bounds. Names follow PX4 where PX4 has the parameter (``MIS_TAKEOFF_ALT``,
 ``RTL_RETURN_ALT``, ``NAV_ACC_RAD``, ``MIS_DIST_1WP``, ``MPC_XY_CRUISE``, ``MPC_Z_V_AUTO_UP``,

@@ -21,9 +21,10 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan import transition as tr
+from flightplan.geodesy import DEFAULT_HOME
 from flightplan.mission import MissionItem
 from flightplan.settings import NavigatorSettings
-from vehicle_sim.autopilot.core import CONTROL_DT_S, DEFAULT_HOME, FlightCore, sd_rows
+from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
 from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.navigator import MissionNavigator
 from vehicle_sim.commander.settings import FailsafeSettings

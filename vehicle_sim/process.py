@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from flightplan.fence import GeoCircle, fence_from_items
+from flightplan.geodesy import PX4_SITL_HOME
 from flightplan.mission import MissionItem
 from flightplan.settings import NavigatorSettings
 from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
@@ -43,7 +44,6 @@ from vehicle_sim.plant.params import GRAVITY_MPS2, WindParams
 PX4_GCS_LOCAL_PORT = 18570       # PX4 SITL instance 0: GCS link local port (remote 14550)
 PX4_API_LOCAL_PORT = 14580       # PX4 SITL instance 0: API/offboard link (remote 14540)
 #: PX4 SITL's default home (PX4_HOME_LAT/LON/ALT: Zurich), WGS84 deg, deg, m AMSL
-PX4_SITL_HOME = (47.397742, 8.545594, 488.0)
 
 
 @dataclass

@@ -53,8 +53,8 @@ YAW_ABSOLUTE: int = 0
 #: multicopter (src/modules/mavlink/mavlink_mission.cpp parse_mavlink_mission_item and
 #: navigator/MissionFeasibility/FeasibilityChecker.cpp checkMissionItemValidity).  The
 #: navigator passes them like any DO item ("current" + "reached" at the start of the next
-#: leg); the vehicle hands the camera and gimbal items to ``vehicle_sim.camera`` /
-#: ``vehicle_sim.gimbal``.  Servo, actuator, gripper, winch, DO_SET_HOME, DO_LAND_START,
+#: leg); the vehicle hands the camera and gimbal items to ``vehicle_sim.payload.camera`` /
+#: ``vehicle_sim.payload.gimbal``.  Servo, actuator, gripper, winch, DO_SET_HOME, DO_LAND_START,
 #: camera mode/zoom/focus/source and ROI_WPNEXT_OFFSET have no simulated effect.
 PAYLOAD_COMMANDS: frozenset[int] = frozenset(
     {

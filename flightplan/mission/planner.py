@@ -6,7 +6,7 @@ Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT by
 (geocentric) circles flown with a velocity ramp).  One leg builder (``_Planner``, a generator
 of ``_Step``) is shared by
 
-* ``vehicle_sim.navigator.MissionNavigator``: executes a mission online; the vehicle calls
+* ``vehicle_sim.commander.navigator.MissionNavigator``: executes a mission online; the vehicle calls
   ``sample`` at 100 Hz in blocks of increasing times, legs are built lazily when the previous
   one ends, starting from the previous leg's end point;
 * ``legs_preview``: the whole mission's nominal trajectory offline (ground-station display).
@@ -69,7 +69,7 @@ Behaviour per command (decisions where MAVLink leaves room):
 * NAV_LOITER_TO_ALT: flown as a stopping waypoint (the radius is for fixed wings).
 * Camera / gimbal / servo / gripper / winch / marker items (``PAYLOAD_COMMANDS``, every DO
   item PX4 accepts for a multicopter): DO items for the navigator; the vehicle drives its
-  simulated camera and gimbal with them (``vehicle_sim.camera``, ``vehicle_sim.gimbal``).
+  simulated camera and gimbal with them (``vehicle_sim.payload.camera``, ``vehicle_sim.payload.gimbal``).
   Their params are not checked (PX4 stores them as they come); the components ignore values
   they cannot use.  VTOL items are refused (UNSUPPORTED): this vehicle is no VTOL.
 * End of the mission without land / RTL: hold at the last position, ``finished``.

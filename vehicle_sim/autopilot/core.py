@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
+from flightplan.geodesy import DEFAULT_HOME
 from vehicle_sim.autopilot import control as ctl
 from vehicle_sim.autopilot import estimation as est_mod
 from vehicle_sim.plant import dynamics as dyn
@@ -49,7 +50,6 @@ PHYSICS_RATE_HZ = 500
 CONTROL_DIVIDER = 5            # 100 Hz trajectory controller
 CONTROL_DT_S = CONTROL_DIVIDER / PHYSICS_RATE_HZ
 N_NOISE = N_IMU_NOISE + 3      # + wind gust
-DEFAULT_HOME = (53.1467, 8.1811, 10.0)   # WGS84 deg, deg, m (Oldenburg, the paper's OFFIS)
 
 # log columns (one row per 100 Hz controller cycle, taken at the cycle's start)
 LOG_COLUMNS = (

@@ -13,11 +13,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flightplan.geodesy import DEFAULT_HOME
 from flightplan.trajectory import DesiredState, Trajectory
 from vehicle_sim.autopilot.core import (
     CONTROL_DIVIDER,
     CONTROL_DT_S,
-    DEFAULT_HOME,
     LOG_COLUMNS,
     PHYSICS_RATE_HZ,
     FlightCore,
