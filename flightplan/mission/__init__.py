@@ -4,8 +4,9 @@ Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT by
 ``flightplan.wire``; the MAV_CMD / MAV_FRAME numbers are pymavlink's) are turned into legs of
 ``flightplan.trajectory`` segments (Puls & Hein, IROS 2010, section VI.C: lines, arcs and
 (geocentric) circles flown with a velocity ramp).  One leg builder is shared by the
-vehicle's ``vehicle_sim.commander.navigator.MissionNavigator`` (online) and ``legs_preview`` (offline,
-the ground station's display); for the same start both produce the same desired state S_d.
+vehicle's ``vehicle_sim.commander.navigator.MissionNavigator`` (online) and
+``legs_preview`` (offline, the ground station's display); for the same start both
+produce the same desired state S_d.
 
 Modules, one concern each: ``items`` (``MissionItem``, ``MissionEvent``, ``MissionResult``,
 ``MissionIssue`` and the MAV_CMD / MAV_FRAME vocabulary), ``validation``

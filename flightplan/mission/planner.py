@@ -69,7 +69,8 @@ Behaviour per command (decisions where MAVLink leaves room):
 * NAV_LOITER_TO_ALT: flown as a stopping waypoint (the radius is for fixed wings).
 * Camera / gimbal / servo / gripper / winch / marker items (``PAYLOAD_COMMANDS``, every DO
   item PX4 accepts for a multicopter): DO items for the navigator; the vehicle drives its
-  simulated camera and gimbal with them (``vehicle_sim.payload.camera``, ``vehicle_sim.payload.gimbal``).
+  simulated camera and gimbal with them (``vehicle_sim.payload.camera``,
+  ``vehicle_sim.payload.gimbal``).
   Their params are not checked (PX4 stores them as they come); the components ignore values
   they cannot use.  VTOL items are refused (UNSUPPORTED): this vehicle is no VTOL.
 * End of the mission without land / RTL: hold at the last position, ``finished``.
