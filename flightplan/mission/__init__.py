@@ -61,8 +61,6 @@ from .preview import legs_preview
 from .validation import validate_mission
 
 # the ground station's plan model still calls these by their former private names
-_latlon_given = latlon_given
-_roi_kind = roi_kind
 
 __all__ = [
     "MAV_FRAME_GLOBAL",

@@ -97,12 +97,12 @@ class Arc(Segment):
         dz = end_down - start_down
         length = math.hypot(horiz_len, dz)
         self.length_m = length
-        # horizontal and down fractions of the path length (the unit tangent's components);
-        # ``_h`` / ``_vz`` are their former names, still read by the ground station
-        self.horizontal_fraction = self._h = horiz_len / length
-        self.down_fraction = self._vz = dz / length
-        self.profile = limited_profile(length, self._h, self._vz, limits, ramp, t_alter_up_s,
-                                       t_alter_down_s, v_start_mps, v_end_mps)
+        # horizontal and down fractions of the path length (the unit tangent's components)
+        self.horizontal_fraction = horiz_len / length
+        self.down_fraction = dz / length
+        self.profile = limited_profile(length, self.horizontal_fraction, self.down_fraction,
+                                       limits, ramp, t_alter_up_s, t_alter_down_s,
+                                       v_start_mps, v_end_mps)
         self.path_speed_mps = self.profile.v_cr_mps
         # omega_start: bearing from the start point to the centre
         self.omega_start_rad = bearing_rad(self.start_position_ned[:2], self.center_ne)
@@ -129,7 +129,7 @@ class Arc(Segment):
         s, sd, sdd = self.profile.eval(t)
         r = self.radius_m
         d = self.dir
-        h = self._h
+        h = self.horizontal_fraction
         omega = self.omega_circle0_rad + d * (s * h) / r  # bearing centre -> point
         cw, sw = np.cos(omega), np.sin(omega)
         # horizontal unit tangent in the flight direction (bearing omega + d*pi/2)
@@ -139,14 +139,14 @@ class Arc(Segment):
         st.t_s = t.copy()
         st.pos_ned[:, 0] = self.center_ne[0] + r * cw
         st.pos_ned[:, 1] = self.center_ne[1] + r * sw
-        st.pos_ned[:, 2] = self.start_down_m + s * self._vz
+        st.pos_ned[:, 2] = self.start_down_m + s * self.down_fraction
         st.vel_ned[:, 0] = vh * tan_n
         st.vel_ned[:, 1] = vh * tan_e
-        st.vel_ned[:, 2] = sd * self._vz
+        st.vel_ned[:, 2] = sd * self.down_fraction
         a_c = vh**2 / r
         st.acc_ned[:, 0] = sdd * h * tan_n - a_c * cw
         st.acc_ned[:, 1] = sdd * h * tan_e - a_c * sw
-        st.acc_ned[:, 2] = sdd * self._vz
+        st.acc_ned[:, 2] = sdd * self.down_fraction
         omega_rate = d * vh / r
         if self.yaw_mode == "fixed":
             st.yaw_rad[:] = self.fixed_yaw_rad

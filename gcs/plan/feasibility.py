@@ -197,7 +197,7 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
             r = a.radius_m
             v_req = eff.v_cr_mps
             need = _tilt_deg(v_req**2 / r)
-            v_flown = a.profile.v_peak_mps * a._h
+            v_flown = a.profile.v_peak_mps * a.horizontal_fraction
             lab_r = _label(mission, i, v_req, round(r, 1))
             if need > alpha + _TOL_DEG:
                 v_ok = math.sqrt(G_MPS2 * math.tan(math.radians(alpha)) * r)
@@ -215,7 +215,7 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
 
         # turns as flown
         for a in arcs:
-            v_h = a.profile.v_peak_mps * a._h
+            v_h = a.profile.v_peak_mps * a.horizontal_fraction
             need = _tilt_deg(v_h**2 / a.radius_m)
             max_tilt = max(max_tilt, need)
             if need > alpha + _TOL_DEG and not tilt_flagged:

@@ -146,7 +146,7 @@ class Importer:
         alt = it.alt_m
         if it.frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT) and not math.isnan(alt):
             alt = alt - self.home[2]
-        if not vm._latlon_given(it):
+        if not vm.latlon_given(it):
             prev = self.prev()
             up = 0.0 if math.isnan(alt) else alt - (-prev[2])
             return None if up == 0.0 else Offset(0.0, 0.0, up, "previous")
@@ -190,7 +190,7 @@ class Importer:
             self.one(k, it)
             # DO items belong to the segment they precede; ROI_NONE ends the previous one
             after_prev = it.command == vm.MAV_CMD_DO_SET_ROI_NONE or (
-                it.command == vm.MAV_CMD_DO_SET_ROI and vm._roi_kind(it) == "none")
+                it.command == vm.MAV_CMD_DO_SET_ROI and vm.roi_kind(it) == "none")
             self.owner.append(before - 1 if after_prev else before)
         n = len(self.segs)
         self.owner = [min(max(o, 0), max(n - 1, 0)) for o in self.owner]
@@ -210,7 +210,7 @@ class Importer:
             return
         if cmd in (vm.MAV_CMD_DO_SET_ROI_LOCATION, vm.MAV_CMD_DO_SET_ROI,
                    vm.MAV_CMD_DO_SET_ROI_NONE):
-            if vm._roi_kind(it) == "location":
+            if vm.roi_kind(it) == "location":
                 p = self.point(k, it)
                 if p is None:
                     raise ValueError(f"{tag}: a ROI needs a position")
@@ -280,7 +280,7 @@ class Importer:
             self.yaw_note(k, it)
             self.push(Loiter(float(it.param1)), k, it)
         elif cmd == vm.MAV_CMD_NAV_LAND:
-            p = self.point(k, it) if vm._latlon_given(it) else None
+            p = self.point(k, it) if vm.latlon_given(it) else None
             if p is not None:
                 ned = (self.res or Resolver(self.home, self.s.takeoff_alt_m, None)).ned(p, "at")
                 if float(np.hypot(*(ned[:2] - self.prev()[:2]))) < 1e-3:

@@ -106,12 +106,12 @@ def item_has_position(it: MissionItem) -> bool:
     """True for items whose lat/lon (or LOCAL_NED x/y) name a place: NAV items and ROI
     locations with a position given."""
     roi = it.command in (vm.MAV_CMD_DO_SET_ROI_LOCATION, vm.MAV_CMD_DO_SET_ROI) and \
-        vm._roi_kind(it) == "location"
+        vm.roi_kind(it) == "location"
     if not (is_nav(it.command) or roi):
         return False
     if it.frame == vm.MAV_FRAME_LOCAL_NED:
         return not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg))
-    return it.frame in GLOBAL_FRAMES and vm._latlon_given(it)
+    return it.frame in GLOBAL_FRAMES and vm.latlon_given(it)
 
 
 def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], list[str]]:

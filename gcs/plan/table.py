@@ -66,7 +66,7 @@ def segment_notes(seg: Segment, segs: list[tj.Segment], eff: NavigatorSettings) 
     notes: list[str] = []
     for ts in segs:
         if isinstance(ts, tj.Arc) and (isinstance(seg, Line) or ts.profile.v_start_mps > 0):
-            v = ts.profile.v_peak_mps * ts._h
+            v = ts.profile.v_peak_mps * ts.horizontal_fraction
             notes.append(f"fly-through corner r={ts.radius_m:.1f} m at {v:.1f} m/s")
     if isinstance(seg, (Circle, GeocentricCircle, Arc)):
         arcs = [ts for ts in segs if isinstance(ts, tj.Arc)]
@@ -74,7 +74,7 @@ def segment_notes(seg: Segment, segs: list[tj.Segment], eff: NavigatorSettings) 
         if lines:
             notes.append(f"line of {lines[0].length_m:.1f} m to the circle first")
         for a in arcs:
-            v = a.profile.v_peak_mps * a._h
+            v = a.profile.v_peak_mps * a.horizontal_fraction
             if v < eff.v_cr_mps - 1e-6:
                 notes.append(f"flown at {v:.2f} m/s, not {fmt(eff.v_cr_mps)} m/s "
                              f"(r={a.radius_m:.1f} m, vehicle lateral limit "
