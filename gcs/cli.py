@@ -554,6 +554,13 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_tui(args) -> int:
+    if args.web is None:
+        check_port_free(args.connect)
+    from .tui import run
+    return run(args.input, args.connect, args.sysid, args.tlog, args.web)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="gcs", description="Ground station for fixed-wing-style "
                                 "quadrocopter trajectories (Puls & Hein, IROS 2010).")
@@ -616,6 +623,12 @@ def build_parser() -> argparse.ArgumentParser:
     keep_home_arg(sp)
     vehicle_args(sp)
     sp.set_defaults(fn=cmd_fly)
+    sp = sub.add_parser("tui", help="the terminal ground station (fly, plan, params views)")
+    sp.add_argument("input", metavar="FILE", nargs="?", help="a mission file to open")
+    sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/tui-*.tlog)")
+    sp.add_argument("--web", type=int, metavar="PORT", help="serve the app in a browser")
+    vehicle_args(sp)
+    sp.set_defaults(fn=cmd_tui)
     sp = sub.add_parser("report", help="plots and summary of a .tlog")
     sp.add_argument("tlog", metavar="TLOG")
     sp.add_argument("-o", "--output", metavar="DIR", required=True)

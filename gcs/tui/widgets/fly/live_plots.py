@@ -1,0 +1,47 @@
+"""Small live plots of the last minute: altitude, speed against desired speed, tracking
+error."""
+
+from __future__ import annotations
+
+import math
+
+from textual.containers import Horizontal
+from textual_plotext import PlotextPlot
+
+from ...session import History
+
+WINDOW_S = 60.0
+
+
+class LivePlots(Horizontal):
+    """Three plots side by side."""
+
+    def compose(self):
+        yield PlotextPlot(id="plot-alt")
+        yield PlotextPlot(id="plot-speed")
+        yield PlotextPlot(id="plot-err")
+
+    def show(self, history: History) -> None:
+        smp = list(history.samples)
+        t_end = smp[-1].t_s if smp else 0.0
+        smp = [s for s in smp if s.t_s >= t_end - WINDOW_S]
+        t = [s.t_s - t_end for s in smp]
+        self._one("#plot-alt", "alt m", t, [[s.alt_m for s in smp]], ["green"])
+        self._one("#plot-speed", "speed m/s", t, [[s.speed_mps for s in smp],
+                                                  [s.desired_mps for s in smp]],
+                  ["green", "blue"])
+        self._one("#plot-err", "error m", t, [[s.error_m for s in smp]], ["red"])
+
+    def _one(self, sel: str, title: str, t: list[float], series: list[list[float]],
+             colors: list[str]) -> None:
+        w = self.query_one(sel, PlotextPlot)
+        plt = w.plt
+        plt.clear_figure()
+        plt.title(title)
+        plt.xticks([])
+        for ys, c in zip(series, colors, strict=True):
+            pts = [(a, b) for a, b in zip(t, ys, strict=True) if math.isfinite(b)]
+            if pts:
+                plt.plot([p[0] for p in pts], [p[1] for p in pts], color=c, marker="braille")
+        plt.xlim(-WINDOW_S, 0.0)
+        w.refresh()

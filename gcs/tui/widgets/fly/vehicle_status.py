@@ -1,0 +1,46 @@
+"""Vehicle status: mode, armed, landed state, GPS, battery, estimator and pre-arm."""
+
+from __future__ import annotations
+
+import math
+
+from textual.widgets import Static
+
+from gcs.link import M, VehicleState
+
+from ...session import Extras
+
+LANDED = {M.MAV_LANDED_STATE_UNDEFINED: "unknown", M.MAV_LANDED_STATE_ON_GROUND: "on ground",
+          M.MAV_LANDED_STATE_IN_AIR: "in air", M.MAV_LANDED_STATE_TAKEOFF: "taking off",
+          M.MAV_LANDED_STATE_LANDING: "landing"}
+FIX = {0: "no GPS", 1: "no fix", 2: "2D fix", 3: "3D fix", 4: "DGPS", 5: "RTK float",
+       6: "RTK fixed"}
+
+
+def _ok(flag: bool) -> str:
+    return "[green]ok[/]" if flag else "[red]FAIL[/]"
+
+
+def status_text(s: VehicleState, x: Extras) -> str:
+    """The status panel's lines for snapshot ``s``."""
+    batt = f"{s.battery_remaining * 100:.0f} %" if math.isfinite(s.battery_remaining) else "—"
+    sats = f", {x.satellites} sats" if x.satellites >= 0 else ""
+    mission = (f"{s.mission_seq + 1}/{s.mission_total}" if s.mission_total else "none")
+    armed = "[b red]ARMED[/]" if s.armed else "disarmed"
+    return "\n".join([
+        f"Mode     [b]{s.mode}[/]",
+        f"Armed    {armed}",
+        f"Landed   {LANDED.get(s.landed_state, s.landed_state)}",
+        f"GPS      {FIX.get(x.fix_type, x.fix_type)}{sats}",
+        f"Battery  {batt}",
+        f"Estim.   {_ok(s.health_ok)}",
+        f"Pre-arm  {_ok(s.prearm_ok)}",
+        f"Mission  item {mission}",
+    ])
+
+
+class VehicleStatus(Static):
+    """The status panel of the fly view."""
+
+    def show(self, s: VehicleState, x: Extras) -> None:
+        self.update(status_text(s, x))

@@ -1,0 +1,26 @@
+"""The top line of every view: link health, the vehicle shown, its mode and the tlog."""
+
+from __future__ import annotations
+
+from textual.widgets import Static
+
+from ..session import Session
+
+
+class LinkStatus(Static):
+    """Link health (connected / waiting / LOST / found again), sysid, mode, vehicles."""
+
+    def show(self, session: Session) -> None:
+        kind, text = session.link_status()
+        s = session.state
+        others = sorted(sid for sid in session.vehicles() if sid != s.sysid)
+        parts = [f"● {text}"]
+        if s.last_heartbeat_wall:
+            parts.append(f"sysid {s.sysid}")
+            parts.append(f"{s.mode}{' ARMED' if s.armed else ''}")
+        if others:
+            parts.append("others " + ",".join(map(str, others)) + " (v: switch)")
+        if session.tlog_path:
+            parts.append(f"log {session.tlog_path}")
+        self.set_classes(f"link-{kind}")
+        self.update("  │  ".join(parts))
