@@ -9,6 +9,7 @@ from pathlib import Path
 
 from textual.app import App
 from textual.binding import Binding
+from textual.screen import ModalScreen
 
 from .commands import ActionCommands
 from .library import Mission
@@ -24,6 +25,7 @@ from .widgets.fly.status_log import new_texts
 TICK_S = 0.1                  # redraw of the figures (10 Hz)
 SLOW_EVERY = 2                # map and plots every 2nd tick (5 Hz)
 MAX_MESSAGES = 2000
+GLOBAL_ACTIONS = {"open", "save", "upload", "download", "undo", "redo", "switch_mode"}
 
 
 class GcsApp(VehicleActions, PlanActions, App):
@@ -77,6 +79,12 @@ class GcsApp(VehicleActions, PlanActions, App):
         self.switch_mode(start)
         if self._tick_enabled:
             self.set_interval(TICK_S, self.tick)
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The global keys (save, open, undo, ...) belong to the dialogs while one is open."""
+        if action in GLOBAL_ACTIONS and isinstance(self.screen, ModalScreen):
+            return False
+        return True
 
     def say(self, text: str, severity: str = "information") -> None:
         """A message in the log and, unless routine, as a notification."""
