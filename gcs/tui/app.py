@@ -9,6 +9,7 @@ from pathlib import Path
 
 from textual.app import App
 from textual.binding import Binding
+from textual.css.query import NoMatches
 from textual.screen import ModalScreen
 
 from .commands import ActionCommands
@@ -104,9 +105,14 @@ class GcsApp(VehicleActions, PlanActions, App):
             self.say(ev, "warning" if "lost" in ev else "information")
         ses.events.clear()
         self._ticks += 1
+        if not self._screen_stack:
+            return                               # switching modes or shutting down
         screen = self.screen
-        if hasattr(screen, "refresh_view"):
-            screen.refresh_view(slow=self._ticks % SLOW_EVERY == 0)
+        if hasattr(screen, "refresh_view") and screen.is_attached:
+            try:
+                screen.refresh_view(slow=self._ticks % SLOW_EVERY == 0)
+            except NoMatches:
+                pass                             # a view being built or torn down
 
     def on_unmount(self) -> None:
         if self.offboard is not None:

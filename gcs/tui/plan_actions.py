@@ -47,12 +47,12 @@ class PlanActions:
         for n in m.notes:
             self.say(f"note: {n}")
         self.say(f"opened {path} ({len(m.segments)} segments)")
-        self.switch_mode("plan")
         return None
 
     def action_open(self) -> None:
         self.push_screen(PathScreen("open a mission file (.toml, .plan, .waypoints)",
-                                    str(self.doc.path or "missions/"), check=self.open_file))
+                                    str(self.doc.path or "missions/"), check=self.open_file),
+                         lambda path: self.switch_mode("plan") if path else None)
 
     def save_file(self, path: str) -> str | None:
         try:
