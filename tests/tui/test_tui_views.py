@@ -141,7 +141,7 @@ async def test_the_fly_view_shows_a_replayed_flight():
         app.tick()
         await pilot.pause()
         text = str(app.screen.query_one("#status").render())
-        assert "MISSION" in text and "ARMED" in text and "3D fix, 12" in text
+        assert "MISSION" in text and "ARMED" in text and "3D, 12 sat" in text
         nums = str(app.screen.query_one("#numbers").render())
         assert "Err now" in nums
         assert math.isclose(ses.error_now_m, 0.3, abs_tol=0.05)

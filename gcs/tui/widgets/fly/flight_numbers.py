@@ -20,7 +20,7 @@ def numbers_text(s: VehicleState, x: Extras, error_now_m: float, error_mean_m: f
     n, e, _ = rel_ned(s)
     vn, ve, vd = s.local_vel
     return "\n".join([
-        f"N/E      {_f(n)} / {_f(e)} m",
+        f"N/E      {_f(n)}/{_f(e)} m",
         f"Alt      {_f(s.rel_alt_m)} m",
         f"Gnd spd  {_f(math.hypot(vn, ve))} m/s",
         f"Vert spd {_f(-vd)} m/s",

@@ -13,8 +13,7 @@ from ...session import Extras
 LANDED = {M.MAV_LANDED_STATE_UNDEFINED: "unknown", M.MAV_LANDED_STATE_ON_GROUND: "on ground",
           M.MAV_LANDED_STATE_IN_AIR: "in air", M.MAV_LANDED_STATE_TAKEOFF: "taking off",
           M.MAV_LANDED_STATE_LANDING: "landing"}
-FIX = {0: "no GPS", 1: "no fix", 2: "2D fix", 3: "3D fix", 4: "DGPS", 5: "RTK float",
-       6: "RTK fixed"}
+FIX = {0: "no GPS", 1: "no fix", 2: "2D", 3: "3D", 4: "DGPS", 5: "RTK float", 6: "RTK fix"}
 
 
 def _ok(flag: bool) -> str:
@@ -24,7 +23,7 @@ def _ok(flag: bool) -> str:
 def status_text(s: VehicleState, x: Extras) -> str:
     """The status panel's lines for snapshot ``s``."""
     batt = f"{s.battery_remaining * 100:.0f} %" if math.isfinite(s.battery_remaining) else "—"
-    sats = f", {x.satellites} sats" if x.satellites >= 0 else ""
+    sats = f", {x.satellites} sat" if x.satellites >= 0 else ""
     mission = (f"{s.mission_seq + 1}/{s.mission_total}" if s.mission_total else "none")
     armed = "[b red]ARMED[/]" if s.armed else "disarmed"
     return "\n".join([
