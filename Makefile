@@ -13,17 +13,22 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# The main job: a simulated vehicle on loopback, the paper's 25 m geocentric circle flown by the
-# ground station, its verdict, summary table and plots; the simulator is stopped afterwards.
+# The main job: a simulated vehicle on loopback and the paper's 25 m geocentric circle. In a
+# terminal: the terminal ground station (gcs tui) with the plan loaded; `f` flies it, ctrl+q
+# quits and stops the simulator. Not a terminal (scripts, CI): the ground station flies it
+# headless and prints its verdict, summary table and plots. The simulator is stopped afterwards.
 RUN_SPEED ?= 4
 run: install
 	@mkdir -p out/run
 	@$(BIN)/vehicle-sim --speed $(RUN_SPEED) --quiet & pid=$$!; \
 	trap 'kill $$pid 2>/dev/null; wait $$pid 2>/dev/null' EXIT INT TERM; \
+	if [ -t 0 ] && [ -t 1 ]; then \
+	    $(BIN)/gcs tui missions/geocentric_circle_25m.toml --tlog out/run/tui.tlog; status=$$?; \
+	else \
 	echo "vehicle-sim running at $(RUN_SPEED)x (pid $$pid); flying missions/geocentric_circle_25m.toml"; \
 	$(BIN)/gcs fly missions/geocentric_circle_25m.toml --tlog out/run/flight.tlog \
 	    --summary-json out/run/summary.json --report out/run; status=$$?; \
-	echo "plots and summary.md: out/run/   log: out/run/flight.tlog"; exit $$status
+	echo "plots and summary.md: out/run/   log: out/run/flight.tlog"; fi; exit $$status
 
 reproduce: install
 	$(BIN)/vehicle-sim reproduce --plots out/reproduce
