@@ -16,7 +16,9 @@ from ..widgets.fly.status_log import StatusLog
 from ..widgets.fly.vehicle_status import VehicleStatus
 from ..widgets.link_status import LinkStatus
 
-TRACK_POINTS = 1500
+TRACK_POINTS = 1500          # the last 2.5 minutes at 10 Hz ...
+TRACK_DRAWN = 300            # ... drawn with at most this many points
+PLOTS_EVERY = 2              # the plots on every 2nd slow tick (2.5 Hz)
 
 
 class FlyScreen(Screen):
@@ -61,6 +63,8 @@ class FlyScreen(Screen):
     def on_mount(self) -> None:
         self._ready = True
         self._plan_version = None
+        self._slow = 0
+        self._plotted = None
         self._base = MapLayers()
         self.refresh_view()
 
@@ -94,7 +98,9 @@ class FlyScreen(Screen):
             self._plan_version = key
             self._base = plan_layers(mission, MapLayers())
         hist = ses.history()
-        track = [(smp.ned[0], smp.ned[1]) for smp in list(hist.samples)[-TRACK_POINTS:]]
+        recent = list(hist.samples)[-TRACK_POINTS:]
+        stride = max(1, len(recent) // TRACK_DRAWN)
+        track = [(smp.ned[0], smp.ned[1]) for smp in recent[::-1][::stride][::-1]]
         lay = MapLayers(**{**self._base.__dict__, "track": track})
         if track:
             lay.vehicle = track[-1]
@@ -104,4 +110,7 @@ class FlyScreen(Screen):
         lay.others = [(h.samples[-1].ned[0], h.samples[-1].ned[1])
                       for sid, h in ses.histories.items() if sid != s.sysid and h.samples]
         self.query_one(MapView).show(lay)
-        self.query_one(LivePlots).show(hist)
+        self._slow += 1
+        if self._slow % PLOTS_EVERY == 1 and (hist.last_seq != self._plotted):
+            self._plotted = hist.last_seq
+            self.query_one(LivePlots).show(hist)

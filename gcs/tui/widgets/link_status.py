@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from textual.widgets import Static
-
 from ..session import Session
+from .text_panel import TextPanel
 
 
-class LinkStatus(Static):
+class LinkStatus(TextPanel):
     """Link health (connected / waiting / LOST / found again), sysid, mode, vehicles."""
 
     def show(self, session: Session) -> None:
@@ -22,5 +21,7 @@ class LinkStatus(Static):
             parts.append("others " + ",".join(map(str, others)) + " (v: switch)")
         if session.tlog_path:
             parts.append(f"log {session.tlog_path}")
-        self.set_classes(f"link-{kind}")
-        self.update("  │  ".join(parts))
+        cls = f"link-{kind}"
+        if not self.has_class(cls):
+            self.set_classes(cls)
+        self.show_text("  │  ".join(parts))

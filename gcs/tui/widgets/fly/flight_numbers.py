@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import math
 
-from textual.widgets import Static
-
 from gcs.link import VehicleState
 
 from ...session import Extras, rel_ned
+from ..text_panel import TextPanel
 
 
 def _f(v: float, fmt: str = ".1f", unit: str = "") -> str:
@@ -31,8 +30,8 @@ def numbers_text(s: VehicleState, x: Extras, error_now_m: float, error_mean_m: f
     ])
 
 
-class FlightNumbers(Static):
+class FlightNumbers(TextPanel):
     """The figures panel of the fly view."""
 
     def show(self, s: VehicleState, x: Extras, error_now_m: float, error_mean_m: float) -> None:
-        self.update(numbers_text(s, x, error_now_m, error_mean_m))
+        self.show_text(numbers_text(s, x, error_now_m, error_mean_m))

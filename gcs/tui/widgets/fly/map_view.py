@@ -37,7 +37,7 @@ def _ne(m: Mission, p) -> tuple[float, float]:
     return float(n), float(e)
 
 
-def plan_layers(m: Mission | None, layers: MapLayers, step: int = 2,
+def plan_layers(m: Mission | None, layers: MapLayers, max_points: int = 300,
                 segment: int | None = None) -> MapLayers:
     """Add the mission's planned path (its S_d), targets, fence and rally to ``layers``."""
     if m is None or not m.segments:
@@ -46,10 +46,11 @@ def plan_layers(m: Mission | None, layers: MapLayers, step: int = 2,
         path = m.planned_path(rate_hz=5.0)
     except ValueError:
         return layers
-    pos = path.pos_ned[::step]
+    pos = path.pos_ned[::max(1, len(path.pos_ned) // max_points)]
     layers.planned = [(float(a), float(b)) for a, b in pos[:, :2]]
     if segment is not None:
         sel = path.pos_ned[path.segment == segment]
+        sel = sel[::max(1, len(sel) // max_points)]
         layers.selected_segment = [(float(a), float(b)) for a, b in sel[:, :2]]
     tg = path.target_ne[np.all(np.isfinite(path.target_ne), axis=1)]
     if len(tg):

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import math
 
-from textual.widgets import Static
-
 from gcs.link import M, VehicleState
 
 from ...session import Extras
+from ..text_panel import TextPanel
 
 LANDED = {M.MAV_LANDED_STATE_UNDEFINED: "unknown", M.MAV_LANDED_STATE_ON_GROUND: "on ground",
           M.MAV_LANDED_STATE_IN_AIR: "in air", M.MAV_LANDED_STATE_TAKEOFF: "taking off",
@@ -38,8 +37,8 @@ def status_text(s: VehicleState, x: Extras) -> str:
     ])
 
 
-class VehicleStatus(Static):
+class VehicleStatus(TextPanel):
     """The status panel of the fly view."""
 
     def show(self, s: VehicleState, x: Extras) -> None:
-        self.update(status_text(s, x))
+        self.show_text(status_text(s, x))
