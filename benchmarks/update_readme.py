@@ -2,8 +2,9 @@
 
 README.md marks where each section goes with ``<!-- results:NAME begin -->`` /
 ``<!-- results:NAME end -->`` (see ``results_md.py``); everything between the markers is replaced
-by the section RESULTS.md holds. ``--check`` changes nothing and exits 1 if the README is out of
-date (for CI).
+by the section RESULTS.md holds. The section ``tui-keys`` is not measured but generated: the
+terminal ground station's key table, from its bindings (``gcs.tui.keys``). ``--check`` changes
+nothing and exits 1 if the README is out of date (for CI).
 
     .venv/bin/python benchmarks/update_readme.py [--check]
 """
@@ -15,15 +16,22 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(1, str(Path(__file__).resolve().parent.parent))
 from results_md import RESULTS_MD, read_sections, replace_section  # noqa: E402
 
 README_MD = Path(__file__).resolve().parent.parent / "README.md"
 
 
+def generated_sections() -> dict[str, str]:
+    """Sections made from the code rather than measured: the TUI's key table."""
+    from gcs.tui.keys import key_table_markdown
+    return {"tui-keys": key_table_markdown()}
+
+
 def updated_readme(readme: str, results: str) -> str:
     """``readme`` with every marked section replaced by RESULTS.md's; ValueError if a section
     the README marks is missing from RESULTS.md."""
-    have = read_sections(results)
+    have = {**read_sections(results), **generated_sections()}
     for name in read_sections(readme):
         if name not in have:
             raise ValueError(f"section {name!r}: README.md marks it but {RESULTS_MD.name} has "

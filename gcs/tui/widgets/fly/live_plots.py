@@ -13,6 +13,10 @@ from ...session import History
 WINDOW_S = 60.0
 
 
+def _tick(v: float) -> str:
+    return "0" if abs(v) < 5e-3 else f"{v:.2g}"
+
+
 class LivePlots(Horizontal):
     """Three plots side by side."""
 
@@ -52,5 +56,5 @@ class LivePlots(Horizontal):
         if title != "alt m" and lo < 0.0:          # speeds and distances
             lo, hi = 0.0, hi - lo
         plt.ylim(lo, hi)
-        plt.yticks([lo, hi], [f"{lo:.2g}", f"{hi:.2g}"])
+        plt.yticks([lo, hi], [_tick(lo), _tick(hi)])
         w.refresh()

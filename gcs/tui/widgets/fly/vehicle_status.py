@@ -32,7 +32,7 @@ def status_text(s: VehicleState, x: Extras) -> str:
         f"GPS      {FIX.get(x.fix_type, x.fix_type)}{sats}",
         f"Battery  {batt}",
         f"Estim.   {_ok(s.health_ok)}",
-        f"Pre-arm  {_ok(s.prearm_ok)}",
+        f"Pre-arm  {'[dim]armed[/]' if s.armed else _ok(s.prearm_ok)}",
         f"Mission  item {mission}",
     ])
 
