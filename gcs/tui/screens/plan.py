@@ -13,9 +13,12 @@ from ..widgets.fly.map_view import MapLayers, MapView, plan_layers
 from ..widgets.link_status import LinkStatus
 from ..widgets.plan.segment_table import SegmentTable
 
+WIDE = 110          # columns from which the map preview is shown beside the table
+
 
 class PlanScreen(Screen):
-    """QGroundControl's plan view, keyboard first."""
+    """QGroundControl's plan view, keyboard first. Below ``WIDE`` columns the table takes the
+    whole width and ``v`` shows the map preview instead."""
 
     BINDINGS = [
         Binding("a,insert", "add", "Add"),
@@ -23,6 +26,7 @@ class PlanScreen(Screen):
         Binding("delete,x", "delete", "Delete"),
         Binding("pageup", "move(-1)", "Move up", key_display="PgUp", priority=True),
         Binding("pagedown", "move(1)", "Move down", key_display="PgDn", priority=True),
+        Binding("v", "toggle_preview", "Map"),
         Binding("escape", "app.cancel_transfer", "Cancel transfer", show=False),
         Binding("plus,equals_sign", "zoom(1.5)", "Zoom in", key_display="+", show=False),
         Binding("minus", "zoom(0.6667)", "Zoom out", key_display="-", show=False),
@@ -82,6 +86,22 @@ class PlanScreen(Screen):
             self.query_one("#plan-verdict", Static).update(app.verdict_text())
         self.query_one("#preview", MapView).show(
             plan_layers(m, MapLayers(), segment=self.table.selected))
+
+    _preview: bool | None = None           # None: by the terminal's width
+
+    def on_resize(self) -> None:
+        self._layout_preview()
+
+    def _layout_preview(self) -> None:
+        wide = self.size.width >= WIDE
+        show = wide if self._preview is None else self._preview
+        self.query_one("#preview").display = show
+        self.query_one("#plan-left").display = wide or not show
+
+    def action_toggle_preview(self) -> None:
+        shown = self.query_one("#preview").display
+        self._preview = not shown
+        self._layout_preview()
 
     def on_data_table_row_highlighted(self, event: DataTable.RowHighlighted) -> None:
         self.refresh_view()
