@@ -74,6 +74,54 @@ async def test_open_upload_fly_watch_and_land(vehicle, tmp_path):
 
 
 @pytest.mark.asyncio
+async def test_offboard_streaming_of_the_plan_starts_and_stops(vehicle, tmp_path):
+    _, url = vehicle
+    app = app_for(url, tmp_path, str(CIRCLE))
+    async with app.run_test(size=(80, 24)) as pilot:
+        ses = app.session
+        assert await wait_for(pilot, lambda: ses.link_status()[0] == "ok", 20)
+        assert await wait_for(pilot, lambda: not ses.state.armed and ses.state.health_ok, 60)
+        await pilot.press("f1", "o")
+        assert await wait_for(pilot, lambda: isinstance(app.screen, ConfirmScreen))
+        await pilot.press("y")
+        assert await wait_for(pilot, lambda: said(app, "offboard: streaming"), 30), app.messages
+        assert ses.state.mode == "OFFBOARD" and ses.state.armed
+        assert await wait_for(pilot, lambda: ses.state.rel_alt_m > 3.0, 30)
+        assert ses.reference is not None and ses.error_now_m < 3.0
+        await pilot.press("o")                             # stop: the vehicle holds
+        assert await wait_for(pilot, lambda: said(app, "offboard stream stopped"), 15)
+        assert ses.state.mode == "HOLD" and app.offboard is None
+        await pilot.press("l", "y")
+        assert await wait_for(pilot, lambda: not ses.state.armed, 60), ses.state
+
+
+@pytest.mark.asyncio
+async def test_a_cancelled_upload_leaves_the_vehicles_mission(vehicle, tmp_path):
+    _, url = vehicle
+    app = app_for(url, tmp_path, str(CIRCLE))
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert await wait_for(pilot, lambda: app.session.link_status()[0] == "ok", 20)
+        await pilot.press("ctrl+w")
+        assert await wait_for(pilot, lambda: said(app, "uploaded 6"), 30), app.messages
+        await pilot.press("down", "x")                     # a different plan: no line
+        n = len(app.doc.mission.to_items())
+        assert n == 5
+        progress = app.transfer_progress
+        seen = []
+
+        def cancel_midway(what: str, done: int, total: int) -> None:
+            progress(what, done, total)
+            seen.append(app.transfer)
+            if done >= 1:
+                app.action_cancel_transfer()               # as Esc does
+        app.transfer_progress = cancel_midway
+        await pilot.press("ctrl+w")
+        assert await wait_for(pilot, lambda: said(app, "upload cancelled"), 30), app.messages
+        assert seen and seen[0][0] == "mission" and seen[0][2] == n
+        assert len(app.session.link.download(0)) == 6      # the previous mission stays
+
+
+@pytest.mark.asyncio
 async def test_download_the_mission_back_and_a_plan_file_goes_item_for_item(vehicle, tmp_path):
     _, url = vehicle
     app = app_for(url, tmp_path, str(CIRCLE))
