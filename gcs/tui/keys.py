@@ -26,7 +26,7 @@ def views() -> list[tuple[str, list[Binding]]]:
 
     return [("everywhere", list(GcsApp.BINDINGS)), ("fly", list(FlyScreen.BINDINGS)),
             ("plan", list(PlanScreen.BINDINGS)), ("params", list(ParamsScreen.BINDINGS)),
-            ("segment form", list(SegmentForm.BINDINGS)),
+            ("segment / settings form", list(SegmentForm.BINDINGS)),
             ("confirmation", list(ConfirmScreen.BINDINGS))]
 
 

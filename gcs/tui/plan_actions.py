@@ -13,6 +13,7 @@ from .library import MissionFileError, check_feasibility
 from .operations import download_plan, upload_plan
 from .screens.dialogs import PathScreen
 from .screens.segment_form import SegmentForm
+from .screens.settings_form import SettingsForm
 from .vehicle_actions import FAILURES
 
 
@@ -93,6 +94,12 @@ class PlanActions:
             self._edit(self.doc.insert_segment, i, seg)
         else:
             self._edit(self.doc.set_segment, i, seg)
+
+    @work(group="edit")
+    async def action_edit_settings(self) -> None:
+        settings = await self.push_screen_wait(SettingsForm(self.doc.mission))
+        if settings is not None:
+            self._edit(self.doc.set_settings, settings)
 
     def delete_segment(self, i: int) -> None:
         self._edit(self.doc.delete_segment, i)

@@ -9,7 +9,7 @@ import copy
 import dataclasses
 from pathlib import Path
 
-from .library import DEFAULT_HOME, Mission, Segment, Takeoff, load, save
+from .library import DEFAULT_HOME, Mission, MissionSettings, Segment, Takeoff, load, save
 
 MAX_UNDO = 200
 
@@ -70,6 +70,9 @@ class PlanDocument:
         """A new plan (downloaded from the vehicle), undoable."""
         self.apply(mission, what)
         self.path = Path(path) if path is not None else None
+
+    def set_settings(self, settings: MissionSettings) -> None:
+        self.apply(dataclasses.replace(self.mission, settings=settings), "edit settings")
 
     def _segments(self) -> list[Segment]:
         return list(self.mission.segments)

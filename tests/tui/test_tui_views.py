@@ -12,6 +12,7 @@ from gcs.tui.app import GcsApp
 from gcs.tui.library import load
 from gcs.tui.screens.dialogs import PathScreen
 from gcs.tui.screens.segment_form import SegmentForm
+from gcs.tui.screens.settings_form import SettingsForm
 
 
 @pytest.mark.asyncio
@@ -147,3 +148,23 @@ async def test_the_fly_view_shows_a_replayed_flight():
         assert math.isclose(ses.error_now_m, 0.3, abs_tol=0.05)
         assert 0.0 < ses.history().mean_error.mean < 0.35
         assert any("Takeoff detected" in m for m in app.messages)
+
+
+@pytest.mark.asyncio
+async def test_mission_settings_edit_validates_and_undoes():
+    app = GcsApp(mission_file=str(CIRCLE), tick=False)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.pause()
+        await pilot.press("s")
+        assert await wait_for(pilot, lambda: isinstance(app.screen, SettingsForm))
+        form = app.screen
+        form.query_one("#f-v_cr_mps").value = "50"            # beyond MPC_XY_CRUISE's range
+        await pilot.pause()
+        assert "v_cr_mps: must be in" in form.error_text and form.query_one("#ok").disabled
+        form.query_one("#f-v_cr_mps").value = "4"
+        await pilot.pause()
+        await pilot.press("ctrl+s")
+        assert await wait_for(pilot, lambda: not isinstance(app.screen, SettingsForm))
+        assert app.doc.mission.settings.v_cr_mps == 4.0
+        await pilot.press("ctrl+z")
+        assert app.doc.mission.settings.v_cr_mps == 5.0

@@ -24,6 +24,7 @@ class PlanScreen(Screen):
         Binding("a,insert", "add", "Add"),
         Binding("e", "edit", "Edit"),
         Binding("delete,x", "delete", "Delete"),
+        Binding("s", "app.edit_settings", "Settings"),
         Binding("pageup", "move(-1)", "Move up", key_display="PgUp", priority=True),
         Binding("pagedown", "move(1)", "Move down", key_display="PgDn", priority=True),
         Binding("v", "toggle_preview", "Map"),
