@@ -6,11 +6,10 @@ through a callback and stops on its ``CancelToken``."""
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from gcs.link import CancelToken, LinkError, M, VehicleLink
+from gcs.link import CancelToken, CommandError, LinkError, M, VehicleLink
 
 from .library import (
     Mission,
@@ -131,7 +130,6 @@ class Offboard:
         self.link = link
         self.mission = mission
         self.streamer: OffboardStreamer | None = None
-        self._lock = threading.Lock()
 
     @property
     def running(self) -> bool:
@@ -177,7 +175,7 @@ class Offboard:
                 self.link.wait_until(lambda s: s.mode == "HOLD", wall_s=5.0,
                                      what="the vehicle to switch to HOLD")
             return "offboard stream stopped: the vehicle holds"
-        except LinkError as exc:
+        except (CommandError, LinkError) as exc:
             return f"offboard stream stopped ({exc})"
         finally:
             streamer.stop()

@@ -13,7 +13,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, field
 
-from gcs.link import LinkError, VehicleLink, VehicleState
+from gcs.link import VehicleLink, VehicleState
 from gcs.link.constants import HEARTBEAT_LOST_S
 
 from .tracking import Reference, RunningMean
@@ -280,10 +280,3 @@ class ReplaySession(Session):
         if sysid in self._latest:
             self._sysid = sysid
 
-
-def open_session(url: str, sysid: int | None, tlog: str | None) -> Session:
-    """A live session, or a LinkError naming why the link could not be opened."""
-    try:
-        return LiveSession(url, sysid, tlog)
-    except LinkError:
-        raise

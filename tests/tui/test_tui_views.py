@@ -168,3 +168,16 @@ async def test_mission_settings_edit_validates_and_undoes():
         assert app.doc.mission.settings.v_cr_mps == 4.0
         await pilot.press("ctrl+z")
         assert app.doc.mission.settings.v_cr_mps == 5.0
+
+
+@pytest.mark.asyncio
+async def test_the_command_palette_runs_any_action_by_name():
+    app = GcsApp(mission_file=str(CIRCLE), tick=False)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.pause()
+        await pilot.press("ctrl+p")
+        await pilot.pause()
+        await pilot.press(*"Write mission")
+        await pilot.pause(0.5)
+        await pilot.press("enter")
+        assert await wait_for(pilot, lambda: any("no vehicle link" in m for m in app.messages))

@@ -1,6 +1,7 @@
 """The top-down map (east right, north up, metres from home) drawn with textual-plotext:
-planned path, flown track, the vehicle with its heading, the geocentric target, home, fence
-and rally points, the other vehicles. ``+``/``-`` zoom, arrows pan, ``0`` fits."""
+planned path (blue), flown track (green), the vehicle (@) with its heading, S_d now (x), the
+geocentric target (+), home (H), fence (red) and rally points (R), the other vehicles (o).
+``+``/``-`` zoom, arrows pan, ``0`` fits."""
 
 from __future__ import annotations
 
@@ -143,6 +144,8 @@ class MapView(PlotextPlot):
         if lay.rally:
             plt.scatter([p[1] for p in lay.rally], [p[0] for p in lay.rally], color="cyan",
                         marker="R")
+        if lay.sd:
+            plt.scatter([lay.sd[1]], [lay.sd[0]], color="blue", marker="x")
         if lay.target:
             plt.scatter([lay.target[1]], [lay.target[0]], color="magenta", marker="+")
         if lay.others:
