@@ -79,7 +79,7 @@ class ParamsScreen(Screen):
         if not self._ready:
             return
         app = self.app
-        self.query_one(LinkStatus).show(app.session)
+        self.query_one(LinkStatus).show(app.session, app.transfer)
         search = self.query_one("#search", Input).value
         key = (app.params_version, search)
         if key == self._shown:

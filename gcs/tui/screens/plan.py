@@ -61,7 +61,7 @@ class PlanScreen(Screen):
         if not self._ready:
             return
         app = self.app
-        self.query_one(LinkStatus).show(app.session)
+        self.query_one(LinkStatus).show(app.session, app.transfer)
         doc = app.doc
         tr = app.transfer
         bar = self.query_one("#transfer", ProgressBar)

@@ -9,7 +9,7 @@ from .text_panel import TextPanel
 class LinkStatus(TextPanel):
     """Link health (connected / waiting / LOST / found again), sysid, mode, vehicles."""
 
-    def show(self, session: Session) -> None:
+    def show(self, session: Session, transfer: tuple[str, int, int] | None = None) -> None:
         kind, text = session.link_status()
         s = session.state
         others = sorted(sid for sid in session.vehicles() if sid != s.sysid)
@@ -17,6 +17,9 @@ class LinkStatus(TextPanel):
         if s.last_heartbeat_wall:
             parts.append(f"sysid {s.sysid}")
             parts.append(f"{s.mode}{' ARMED' if s.armed else ''}")
+        if transfer is not None:
+            what, done, total = transfer
+            parts.append(f"{what} {done}/{total} (Esc cancels in Plan)")
         if others:
             parts.append("others " + ",".join(map(str, others)) + " (v: switch)")
         if session.tlog_path:

@@ -40,7 +40,7 @@ class LivePlots(Horizontal):
              colors: list[str], min_span: float) -> None:
         w = self.query_one(sel, PlotextPlot)
         plt = w.plt
-        plt.clear_figure()
+        plt.clear_data()
         plt.title(title)
         plt.xticks([])
         for ys, c in zip(series, colors, strict=True):

@@ -117,7 +117,7 @@ class MapView(PlotextPlot):
 
     def redraw(self) -> None:
         plt = self.plt
-        plt.clear_figure()
+        plt.clear_data()
         lay = self.map_layers
         (cn, ce), half = self.view()
         # a terminal cell is about twice as tall as wide: keep metres square
