@@ -44,6 +44,7 @@ class FlyScreen(Screen):
         Binding("left", "pan(0, -1)", "Pan W", show=False),
         Binding("right", "pan(0, 1)", "Pan E", show=False),
         Binding("0", "fit", "Fit map", show=False),
+        Binding("escape", "app.cancel_transfer", "Cancel transfer", show=False),
     ]
 
     def compose(self) -> ComposeResult:

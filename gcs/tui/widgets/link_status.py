@@ -19,7 +19,7 @@ class LinkStatus(TextPanel):
             parts.append(f"{s.mode}{' ARMED' if s.armed else ''}")
         if transfer is not None:
             what, done, total = transfer
-            parts.append(f"{what} {done}/{total} (Esc cancels in Plan)")
+            parts.append(f"{what} {done}/{total} (Esc cancels)")
         if others:
             parts.append("others " + ",".join(map(str, others)) + " (v: switch)")
         if session.tlog_path:
