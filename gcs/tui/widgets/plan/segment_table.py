@@ -29,7 +29,8 @@ def where(seg: Segment) -> str:
     if hasattr(seg, "radius_m"):
         parts.append(f"r {seg.radius_m:g}")
     if hasattr(seg, "items"):
-        parts.append(f"{len(seg.items)} items {seg.label}")
+        n = len(seg.items)
+        parts.append(f"{seg.label} ({n} item{'s' if n != 1 else ''})")
     return " ".join(parts)
 
 
