@@ -34,6 +34,10 @@ def app_for(url: str, tmp_path, file: str | None = None) -> GcsApp:
     return GcsApp(LiveSession(url, None, str(tmp_path / "tui.tlog")), file)
 
 
+async def connected(pilot, app: GcsApp) -> None:
+    assert await wait_for(pilot, lambda: app.session.link_status()[0] == "ok", 20)
+
+
 def said(app: GcsApp, text: str) -> bool:
     return any(text in m for m in app.messages)
 
@@ -44,7 +48,7 @@ async def test_open_upload_fly_watch_and_land(vehicle, tmp_path):
     app = app_for(url, tmp_path)
     async with app.run_test(size=(80, 24)) as pilot:
         ses = app.session
-        assert await wait_for(pilot, lambda: ses.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         await pilot.press("ctrl+l")
         assert await wait_for(pilot, lambda: isinstance(app.screen, PathScreen))
         app.screen.query_one("#path").value = str(CIRCLE)
@@ -79,7 +83,7 @@ async def test_offboard_streaming_of_the_plan_starts_and_stops(vehicle, tmp_path
     app = app_for(url, tmp_path, str(CIRCLE))
     async with app.run_test(size=(80, 24)) as pilot:
         ses = app.session
-        assert await wait_for(pilot, lambda: ses.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         assert await wait_for(pilot, lambda: not ses.state.armed and ses.state.health_ok, 60)
         await pilot.press("f1", "o")
         assert await wait_for(pilot, lambda: isinstance(app.screen, ConfirmScreen))
@@ -100,7 +104,7 @@ async def test_a_cancelled_upload_leaves_the_vehicles_mission(vehicle, tmp_path)
     _, url = vehicle
     app = app_for(url, tmp_path, str(CIRCLE))
     async with app.run_test(size=(80, 24)) as pilot:
-        assert await wait_for(pilot, lambda: app.session.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         await pilot.press("ctrl+w")
         assert await wait_for(pilot, lambda: said(app, "uploaded 6"), 30), app.messages
         await pilot.press("down", "x")                     # a different plan: no line
@@ -126,7 +130,7 @@ async def test_download_the_mission_back_and_a_plan_file_goes_item_for_item(vehi
     _, url = vehicle
     app = app_for(url, tmp_path, str(CIRCLE))
     async with app.run_test(size=(80, 24)) as pilot:
-        assert await wait_for(pilot, lambda: app.session.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         await pilot.press("ctrl+w")
         assert await wait_for(pilot, lambda: said(app, "uploaded 6"), 30), app.messages
         app.messages.clear()
@@ -154,7 +158,7 @@ async def test_set_a_param(vehicle, tmp_path):
     _, url = vehicle
     app = app_for(url, tmp_path)
     async with app.run_test(size=(100, 30)) as pilot:
-        assert await wait_for(pilot, lambda: app.session.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         await pilot.press("f3")
         assert await wait_for(pilot, lambda: len(app.params) > 20, 30), app.params_info
         await pilot.press("slash", *"MPC_XY_CRUISE", "enter")
@@ -180,7 +184,7 @@ async def test_a_refused_command_shows_the_vehicles_result(vehicle, tmp_path):
     app = app_for(url, tmp_path)
     async with app.run_test(size=(80, 24)) as pilot:
         ses = app.session
-        assert await wait_for(pilot, lambda: ses.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         assert await wait_for(pilot, lambda: not ses.state.armed, 60)
         await pilot.press("f1", "c")                         # mode OFFBOARD, no setpoints
         await pilot.pause()
@@ -197,7 +201,7 @@ async def test_a_vehicle_that_goes_silent_is_lost_then_found(vehicle, tmp_path):
     app = app_for(url, tmp_path)
     async with app.run_test(size=(80, 24)) as pilot:
         ses = app.session
-        assert await wait_for(pilot, lambda: ses.link_status()[0] == "ok", 20)
+        await connected(pilot, app)
         os.kill(proc.pid, signal.SIGSTOP)
         try:
             assert await wait_for(pilot, lambda: ses.link_status()[0] == "lost", 10)

@@ -15,14 +15,38 @@ from gcs.tui.screens.segment_form import SegmentForm
 from gcs.tui.screens.settings_form import SettingsForm
 
 
+async def circle_form(pilot, app) -> None:
+    """Open the form of segment 2, the geocentric circle."""
+    await pilot.press("down", "down", "e")
+    assert await wait_for(pilot, lambda: isinstance(app.screen, SegmentForm))
+
+
+@pytest.mark.asyncio
+async def test_add_a_segment_of_another_type():
+    app = GcsApp(mission_file=str(CIRCLE), tick=False)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.pause()
+        await pilot.press("down", "a")                  # after the line
+        assert await wait_for(pilot, lambda: isinstance(app.screen, SegmentForm))
+        app.screen.query_one("#type").value = "loiter"
+        assert await wait_for(pilot, lambda: app.screen.query("#f-time_s"))
+        app.screen.query_one("#f-time_s").value = "12"
+        await pilot.pause()
+        await pilot.press("ctrl+s")
+        assert await wait_for(pilot, lambda: not isinstance(app.screen, SegmentForm))
+        segs = app.doc.mission.segments
+        assert [s.TYPE for s in segs] == ["takeoff", "line", "loiter", "geocentric_circle",
+                                          "land"]
+        assert segs[2].time_s == 12.0
+
+
 @pytest.mark.asyncio
 async def test_edit_a_segment_and_undo_it():
     app = GcsApp(mission_file=str(CIRCLE), tick=False)
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.pause()
         original = app.doc.mission
-        await pilot.press("down", "down", "e")          # segment 2: the geocentric circle
-        assert await wait_for(pilot, lambda: isinstance(app.screen, SegmentForm))
+        await circle_form(pilot, app)
         radius = app.screen.query_one("#f-radius_m")
         radius.value = "30"
         await pilot.pause()
@@ -42,8 +66,7 @@ async def test_an_invalid_form_value_is_refused_with_a_message():
     app = GcsApp(mission_file=str(CIRCLE), tick=False)
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.pause()
-        await pilot.press("down", "down", "e")
-        assert await wait_for(pilot, lambda: isinstance(app.screen, SegmentForm))
+        await circle_form(pilot, app)
         form = app.screen
         form.query_one("#f-radius_m").value = "-5"
         await pilot.pause()
@@ -65,8 +88,7 @@ async def test_the_form_shows_the_feasibility_verdict_as_you_type():
     app = GcsApp(mission_file=str(CIRCLE), tick=False)
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.pause()
-        await pilot.press("down", "down", "e")
-        assert await wait_for(pilot, lambda: isinstance(app.screen, SegmentForm))
+        await circle_form(pilot, app)
         form = app.screen
         assert "feasible" in str(form.query_one("#verdict").render())
         form.query_one("#f-radius_m").value = "1"

@@ -7,14 +7,13 @@ import dataclasses
 from typing import Any
 
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
-from textual.screen import ModalScreen
-from textual.widgets import Button, Input, Label, Select, Static
+from textual.widgets import Input, Label, Select
 
-from ..library import OVERRIDE_FIELDS, SEGMENT_TYPES, Mission, Segment, check_feasibility
+from ..library import OVERRIDE_FIELDS, SEGMENT_TYPES, Mission, Segment
 from ..plan_doc import with_segments
 from ..points import format_point, format_value, parse_number, parse_point
+from .form_base import ValidatedForm, form_footer
 
 POINT_FIELDS = ("to", "exit", "centre", "target", "at")
 INT_FIELDS = ("dir",)
@@ -72,25 +71,9 @@ def build_segment(typ: str, values: dict[str, str]) -> Segment:
     return seg
 
 
-def verdict(m: Mission) -> tuple[bool, str]:
-    """(feasible, text) of the plan."""
-    if not m.segments:
-        return True, "empty plan"
-    rep = check_feasibility(m)
-    t = rep.totals
-    if not rep.ok:
-        return False, "INFEASIBLE: " + "; ".join(rep.errors)
-    head = (f"feasible: {t.get('length_m', 0):.0f} m, {t.get('duration_s', 0):.0f} s, "
-            f"max tilt {t.get('max_tilt_deg', 0):.1f}°")
-    return True, head + ("".join(f"\nwarning: {w}" for w in rep.warnings[:2]))
-
-
-class SegmentForm(ModalScreen[Segment | None]):
+class SegmentForm(ValidatedForm):
     """Edit (``seg`` given) or add a segment at ``index`` of ``mission``. Ctrl+S / the OK
     button accept if the plan stays valid; Escape cancels."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel"),
-                Binding("ctrl+s,ctrl+enter", "accept", "OK", priority=True)]
 
     def __init__(self, mission: Mission, index: int, seg: Segment | None = None,
                  insert: bool = False) -> None:
@@ -100,8 +83,6 @@ class SegmentForm(ModalScreen[Segment | None]):
         self.seg = seg
         self.insert = insert
         self.typ = seg.TYPE if seg is not None else "line"
-        self.result: Segment | None = None
-        self.error_text = ""
 
     def compose(self) -> ComposeResult:
         title = (f"add segment {self.index}" if self.insert
@@ -111,11 +92,7 @@ class SegmentForm(ModalScreen[Segment | None]):
             yield Select([(t, t) for t in EDITABLE], value=self.typ, allow_blank=False,
                          id="type", disabled=not self.insert)
             yield VerticalScroll(id="fields")
-            yield Static("", id="form-error", classes="error")
-            yield Static("", id="verdict")
-            with Horizontal(classes="buttons"):
-                yield Button("OK (ctrl+s)", variant="primary", id="ok")
-                yield Button("Cancel (esc)", id="cancel")
+            yield from form_footer()
 
     async def on_mount(self) -> None:
         await self._fields()
@@ -139,61 +116,16 @@ class SegmentForm(ModalScreen[Segment | None]):
         if first:
             first.first().focus()
 
-    def values(self) -> dict[str, str]:
-        return {w.id[2:]: w.value for w in self.query("#fields Input").results(Input)}
-
-    def candidate(self) -> Mission:
+    def candidate(self) -> tuple[Segment, Mission]:
         seg = build_segment(self.typ, self.values())
         segs = list(self.mission.segments)
         if self.insert:
             segs.insert(self.index, seg)
         else:
             segs[self.index] = seg
-        self.result = seg
-        return with_segments(self.mission, segs)
-
-    def validate_form(self) -> bool:
-        err = self.query_one("#form-error", Static)
-        ver = self.query_one("#verdict", Static)
-        try:
-            m = self.candidate()
-        except ValueError as e:
-            self.result = None
-            self.error_text = str(e)
-            err.update(self.error_text)
-            ver.update("")
-            self.query_one("#ok", Button).disabled = True
-            return False
-        self.error_text = ""
-        err.update("")
-        ok, text = verdict(m)
-        ver.update(text)
-        ver.set_class(not ok, "error")
-        self.query_one("#ok", Button).disabled = False
-        return True
-
-    def on_input_changed(self, event: Input.Changed) -> None:
-        self.validate_form()
+        return seg, with_segments(self.mission, segs)
 
     async def on_select_changed(self, event: Select.Changed) -> None:
         if event.value != self.typ and isinstance(event.value, str):
             self.typ = event.value
             await self._fields()
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        self.action_accept()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self.action_accept()
-        else:
-            self.action_cancel()
-
-    def action_accept(self) -> None:
-        if not self.validate_form():
-            self.notify(self.error_text or "invalid", title="refused", severity="error")
-            return
-        self.dismiss(self.result)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)
