@@ -38,6 +38,13 @@ async def connected(pilot, app: GcsApp) -> None:
     assert await wait_for(pilot, lambda: app.session.link_status()[0] == "ok", 20)
 
 
+async def connected_and_uploaded(pilot, app: GcsApp) -> None:
+    """Connected, and the loaded plan written to the vehicle (ctrl+w)."""
+    await connected(pilot, app)
+    await pilot.press("ctrl+w")
+    assert await wait_for(pilot, lambda: said(app, "uploaded 6"), 30), app.messages
+
+
 def said(app: GcsApp, text: str) -> bool:
     return any(text in m for m in app.messages)
 
@@ -104,9 +111,7 @@ async def test_a_cancelled_upload_leaves_the_vehicles_mission(vehicle, tmp_path)
     _, url = vehicle
     app = app_for(url, tmp_path, str(CIRCLE))
     async with app.run_test(size=(80, 24)) as pilot:
-        await connected(pilot, app)
-        await pilot.press("ctrl+w")
-        assert await wait_for(pilot, lambda: said(app, "uploaded 6"), 30), app.messages
+        await connected_and_uploaded(pilot, app)
         await pilot.press("down", "x")                     # a different plan: no line
         n = len(app.doc.mission.to_items())
         assert n == 5
@@ -130,9 +135,7 @@ async def test_download_the_mission_back_and_a_plan_file_goes_item_for_item(vehi
     _, url = vehicle
     app = app_for(url, tmp_path, str(CIRCLE))
     async with app.run_test(size=(80, 24)) as pilot:
-        await connected(pilot, app)
-        await pilot.press("ctrl+w")
-        assert await wait_for(pilot, lambda: said(app, "uploaded 6"), 30), app.messages
+        await connected_and_uploaded(pilot, app)
         app.messages.clear()
         await pilot.press("ctrl+r")
         assert await wait_for(pilot, lambda: said(app, "downloaded"), 30), app.messages
