@@ -11,7 +11,7 @@ import sys
 import time
 
 import pytest
-from helpers import CIRCLE, ROOT
+from tui_helpers import CIRCLE, ROOT
 from vehicle_harness import vehicle_process
 
 pytestmark = pytest.mark.loopback

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from helpers import ROOT
+from tui_helpers import ROOT
 
 from gcs.tui.keys import key_table_markdown, views
 

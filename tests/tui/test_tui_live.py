@@ -11,7 +11,7 @@ import signal
 from dataclasses import astuple
 
 import pytest
-from helpers import CIRCLE, wait_for
+from tui_helpers import CIRCLE, wait_for
 from vehicle_harness import vehicle_process
 
 from gcs.tui.app import GcsApp

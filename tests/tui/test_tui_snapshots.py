@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from helpers import CIRCLE, replay_session
+from tui_helpers import CIRCLE, replay_session
 
 from gcs.tui.app import GcsApp
 from gcs.tui.library import load

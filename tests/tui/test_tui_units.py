@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from helpers import CIRCLE, replay_session
+from tui_helpers import CIRCLE, replay_session
 
 from gcs.tui.library import GeoPoint, Offset, load
 from gcs.tui.plan_doc import PlanDocument

@@ -4,7 +4,7 @@ commanded."""
 from __future__ import annotations
 
 import pytest
-from helpers import wait_for
+from tui_helpers import wait_for
 from vehicle_harness import vehicle_process
 
 from gcs.tui.app import GcsApp

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from helpers import CIRCLE, replay_session, wait_for
+from tui_helpers import CIRCLE, replay_session, wait_for
 
 from gcs.tui.app import GcsApp
 from gcs.tui.library import load

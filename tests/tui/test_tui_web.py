@@ -10,7 +10,7 @@ import time
 
 import aiohttp
 import pytest
-from helpers import ROOT
+from tui_helpers import ROOT
 from vehicle_harness import free_udp_port
 
 pytestmark = pytest.mark.loopback
