@@ -99,9 +99,21 @@ def start_position(link: VehicleLink) -> tuple[float, float, float]:
     return (round(n, 2), round(e, 2), 0.0)
 
 
-def start_mission(link: VehicleLink, mission: Mission | None = None) -> Reference | None:
-    """From the first item: MISSION mode, arm if disarmed. With ``mission`` (the uploaded
-    plan) the planned path from where the vehicle stands is the tracking reference."""
+READY_TIMEOUT_S = 60.0
+
+
+def armable(s) -> bool:
+    """Armed already, or ready to arm: pre-arm checks passed, or (in MISSION, whose pre-arm
+    state waits for the mission just uploaded) sensors healthy and home set."""
+    return s.armed or s.prearm_ok or (s.health_ok and s.home is not None
+                                      and s.mode == "MISSION")
+
+
+def start_mission(link: VehicleLink, mission: Mission | None = None,
+                  cancel: CancelToken | None = None) -> Reference | None:
+    """From the first item: MISSION mode, arm if disarmed (once the vehicle is armable; a
+    vehicle just started needs some seconds). With ``mission`` (the uploaded plan) the planned
+    path from where the vehicle stands is the tracking reference."""
     path = None
     if mission is not None and mission.segments and not link.state.armed:
         path = mission.planned_path(start_pos_ned=start_position(link))
@@ -109,6 +121,8 @@ def start_mission(link: VehicleLink, mission: Mission | None = None) -> Referenc
     link.set_current(0)
     link.set_mode("MISSION")
     if not link.state.armed:
+        link.wait_until(armable, wall_s=READY_TIMEOUT_S, cancel=cancel,
+                        what="the vehicle to be armable (pre-arm checks)")
         link.arm()
     link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm")
     return Reference(path, link.vehicle_now()) if path is not None else None
@@ -118,7 +132,7 @@ def fly_plan(link: VehicleLink, mission: Mission, progress: Progress | None = No
              cancel: CancelToken | None = None) -> tuple[Uploaded, Reference | None]:
     """The one-key flight: upload the plan, MISSION, arm."""
     up = upload_plan(link, mission, progress, cancel)
-    return up, start_mission(link, up.mission)
+    return up, start_mission(link, up.mission, cancel)
 
 
 class Offboard:

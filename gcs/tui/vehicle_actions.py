@@ -123,6 +123,7 @@ class VehicleActions:
                 f"Fly {m.name!r}: upload it, switch to MISSION and arm?")):
             self.say("fly plan: not started")
             return
+        self.switch_mode("fly")                       # watch it fly
         token = self.begin_transfer("upload")
         try:
             up, ref = await asyncio.to_thread(fly_plan, link, m, self.transfer_progress, token)

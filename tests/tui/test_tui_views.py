@@ -114,27 +114,27 @@ async def test_a_file_that_does_not_parse_shows_the_parsers_error(tmp_path):
         assert "bad.toml" in err and "unknown field 'speed'" in err
 
 
-@pytest.mark.parametrize("ext", [".toml", ".plan", ".waypoints"])
 @pytest.mark.asyncio
-async def test_save_and_open_every_format(tmp_path, ext):
+async def test_save_and_open_every_format(tmp_path):
     app = GcsApp(mission_file=str(CIRCLE), tick=False)
-    out = tmp_path / f"circle{ext}"
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.pause()
-        await pilot.press("ctrl+s")
-        assert await wait_for(pilot, lambda: isinstance(app.screen, PathScreen))
-        app.screen.query_one("#path").value = str(out)
-        await pilot.press("enter")
-        assert await wait_for(pilot, lambda: not isinstance(app.screen, PathScreen))
-        assert out.exists()
-        await pilot.press("ctrl+l")
-        assert await wait_for(pilot, lambda: isinstance(app.screen, PathScreen))
-        app.screen.query_one("#path").value = str(out)
-        await pilot.press("enter")
-        assert await wait_for(pilot, lambda: not isinstance(app.screen, PathScreen))
-        assert app.doc.path == out
-    assert [it.command for it in load(out).to_items()] == \
-        [it.command for it in load(CIRCLE).to_items()]
+        for ext in (".toml", ".plan", ".waypoints"):
+            out = tmp_path / f"circle{ext}"
+            await pilot.press("ctrl+s")
+            assert await wait_for(pilot, lambda: isinstance(app.screen, PathScreen))
+            app.screen.query_one("#path").value = str(out)
+            await pilot.press("enter")
+            assert await wait_for(pilot, lambda: not isinstance(app.screen, PathScreen))
+            assert out.exists()
+            await pilot.press("ctrl+l")
+            assert await wait_for(pilot, lambda: isinstance(app.screen, PathScreen))
+            app.screen.query_one("#path").value = str(out)
+            await pilot.press("enter")
+            assert await wait_for(pilot, lambda: not isinstance(app.screen, PathScreen))
+            assert app.doc.path == out
+            assert [it.command for it in load(out).to_items()] == \
+                [it.command for it in load(CIRCLE).to_items()]
 
 
 @pytest.mark.asyncio

@@ -21,6 +21,7 @@ class PlanScreen(Screen):
     whole width and ``v`` shows the map preview instead."""
 
     BINDINGS = [
+        Binding("f", "app.fly_plan", "Fly plan"),
         Binding("a,insert", "add", "Add"),
         Binding("e", "edit", "Edit"),
         Binding("delete,x", "delete", "Delete"),
