@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from textual import work
 from textual.app import App
 from textual.binding import Binding
 from textual.css.query import NoMatches
@@ -16,6 +17,7 @@ from .commands import ActionCommands
 from .library import Mission
 from .plan_actions import PlanActions
 from .plan_doc import PlanDocument
+from .screens.dialogs import ConfirmScreen
 from .screens.fly import FlyScreen
 from .screens.params import ParamsScreen
 from .screens.plan import PlanScreen
@@ -80,6 +82,15 @@ class GcsApp(VehicleActions, PlanActions, App):
         self.switch_mode(start)
         if self._tick_enabled:
             self.set_interval(TICK_S, self.tick)
+
+    @work
+    async def action_quit(self) -> None:
+        """Quit; asks first while the vehicle shown is armed (it keeps flying without us)."""
+        s = self.session.state
+        if s.armed and self.session.link is not None and not await self.push_screen_wait(
+                ConfirmScreen(f"Vehicle {s.sysid} is armed ({s.mode}); quit anyway?")):
+            return
+        self.exit()
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         """The global keys (save, open, undo, ...) belong to the dialogs while one is open."""

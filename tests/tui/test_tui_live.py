@@ -75,6 +75,10 @@ async def test_open_upload_fly_watch_and_land(vehicle, tmp_path):
         assert ses.reference is not None and math.isfinite(ses.error_now_m)
         assert ses.error_now_m < 3.0
         assert "MISSION" in str(app.screen.query_one("#status").render())
+        await pilot.press("ctrl+q")                         # armed: asks first
+        assert await wait_for(pilot, lambda: isinstance(app.screen, ConfirmScreen))
+        await pilot.press("n")
+        assert await wait_for(pilot, lambda: not isinstance(app.screen, ConfirmScreen))
         await pilot.press("l")
         assert await wait_for(pilot, lambda: isinstance(app.screen, ConfirmScreen))
         await pilot.press("y")
