@@ -102,11 +102,14 @@ def start_position(link: VehicleLink) -> tuple[float, float, float]:
 READY_TIMEOUT_S = 60.0
 
 
-def armable(s) -> bool:
-    """Armed already, or ready to arm: pre-arm checks passed, or (in MISSION, whose pre-arm
-    state waits for the mission just uploaded) sensors healthy and home set."""
-    return s.armed or s.prearm_ok or (s.health_ok and s.home is not None
-                                      and s.mode == "MISSION")
+def armable(mode: str) -> Callable[[object], bool]:
+    """Armed already, or ready to arm in ``mode``: pre-arm checks passed, or (in MISSION or
+    OFFBOARD, whose pre-arm state waits for the mission just uploaded or the setpoints just
+    started) sensors healthy and home set."""
+    def ready(s) -> bool:
+        return s.armed or s.prearm_ok or (s.health_ok and s.home is not None
+                                          and s.mode == mode)
+    return ready
 
 
 def start_mission(link: VehicleLink, mission: Mission | None = None,
@@ -121,7 +124,7 @@ def start_mission(link: VehicleLink, mission: Mission | None = None,
     link.set_current(0)
     link.set_mode("MISSION")
     if not link.state.armed:
-        link.wait_until(armable, wall_s=READY_TIMEOUT_S, cancel=cancel,
+        link.wait_until(armable("MISSION"), wall_s=READY_TIMEOUT_S, cancel=cancel,
                         what="the vehicle to be armable (pre-arm checks)")
         link.arm()
     link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm")
@@ -168,6 +171,8 @@ class Offboard:
                             cancel=cancel)
             link.set_mode("OFFBOARD")
             if not link.state.armed:
+                link.wait_until(armable("OFFBOARD"), wall_s=READY_TIMEOUT_S, cancel=cancel,
+                                what="the vehicle to be armable (pre-arm checks)")
                 link.arm()
             link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm",
                             cancel=cancel)
