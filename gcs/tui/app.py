@@ -26,7 +26,7 @@ from .vehicle_actions import VehicleActions
 from .widgets.fly.status_log import new_texts
 
 TICK_S = 0.1                  # redraw of the figures (10 Hz)
-SLOW_EVERY = 2                # map and plots every 2nd tick (5 Hz)
+SLOW_EVERY = 2                # the map every 2nd tick (5 Hz), the plots between
 MAX_MESSAGES = 2000
 GLOBAL_ACTIONS = {"open", "save", "upload", "download", "undo", "redo", "switch_mode"}
 

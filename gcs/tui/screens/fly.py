@@ -18,7 +18,8 @@ from ..widgets.link_status import LinkStatus
 
 TRACK_POINTS = 1500          # the last 2.5 minutes at 10 Hz ...
 TRACK_DRAWN = 300            # ... drawn with at most this many points
-PLOTS_EVERY = 2              # the plots on every 2nd slow tick (2.5 Hz)
+PLOTS_EVERY = 2              # the plots on every 2nd other tick (2.5 Hz): never in one tick
+                             # with the map, so no tick carries both redraws
 
 
 class FlyScreen(Screen):
@@ -64,7 +65,7 @@ class FlyScreen(Screen):
     def on_mount(self) -> None:
         self._ready = True
         self._plan_version = None
-        self._slow = 0
+        self._odd = 0
         self._plotted = None
         self._base = MapLayers()
         self.refresh_view()
@@ -79,8 +80,8 @@ class FlyScreen(Screen):
         self.query_one(MapView).fit()
 
     def refresh_view(self, slow: bool = True) -> None:
-        """Redraw from the session's snapshot (the app's ~10 Hz tick); ``slow``: the plots
-        and the map too."""
+        """Redraw from the session's snapshot (the app's ~10 Hz tick): the figures always,
+        the map on ``slow`` ticks, the plots on every ``PLOTS_EVERY``-th other tick."""
         if not self._ready:
             return
         app = self.app
@@ -91,14 +92,18 @@ class FlyScreen(Screen):
         self.query_one(VehicleStatus).show(s, x)
         self.query_one(FlightNumbers).show(s, x, ses.error_now_m, ses.history().mean_error.mean)
         self.query_one(StatusLog).catch_up(app.messages)
+        hist = ses.history()
         if not slow:
+            self._odd += 1
+            if self._odd % PLOTS_EVERY == 1 and hist.last_seq != self._plotted:
+                self._plotted = hist.last_seq
+                self.query_one(LivePlots).show(hist)
             return
         mission = app.flown_mission or app.doc.mission
         key = (id(mission), app.doc.version)
         if key != self._plan_version:
             self._plan_version = key
             self._base = plan_layers(mission, MapLayers())
-        hist = ses.history()
         recent = list(hist.samples)[-TRACK_POINTS:]
         stride = max(1, len(recent) // TRACK_DRAWN)
         track = [(smp.ned[0], smp.ned[1]) for smp in recent[::-1][::stride][::-1]]
@@ -111,7 +116,3 @@ class FlyScreen(Screen):
         lay.others = [(h.samples[-1].ned[0], h.samples[-1].ned[1])
                       for sid, h in ses.histories.items() if sid != s.sysid and h.samples]
         self.query_one(MapView).show(lay)
-        self._slow += 1
-        if self._slow % PLOTS_EVERY == 1 and (hist.last_seq != self._plotted):
-            self._plotted = hist.last_seq
-            self.query_one(LivePlots).show(hist)
