@@ -21,6 +21,7 @@ class VehicleActions:
     """Mixed into the app (uses ``session``, ``say``, ``doc``)."""
 
     offboard: Offboard | None = None
+    offboard_starting: CancelToken | None = None      # while the stream starts (o cancels)
 
     def _link(self):
         link = self.session.link
@@ -145,6 +146,10 @@ class VehicleActions:
         link = self._link()
         if link is None:
             return
+        if self.offboard_starting is not None:
+            self.offboard_starting.cancel("stopped by the operator")
+            self.say("offboard: stopping the start…")
+            return
         if self.offboard is not None and self.offboard.running:
             msg = await asyncio.to_thread(self.offboard.stop)
             self.offboard = None
@@ -157,12 +162,20 @@ class VehicleActions:
             return
         ob = Offboard(link, m)
         self.offboard = ob
+        self.offboard_starting = token = CancelToken()
         try:
-            ref = await asyncio.to_thread(ob.start, CancelToken())
+            ref = await asyncio.to_thread(ob.start, token)
         except FAILURES as exc:
             self.offboard = None
             self.say(f"offboard: {exc}", "error")
+            if link.state.mode == "OFFBOARD" and link.state.armed:
+                try:                                  # the stream stopped: hold, not failsafe
+                    await asyncio.to_thread(link.hold)
+                except FAILURES as exc2:
+                    self.say(f"hold: {exc2}", "error")
             return
+        finally:
+            self.offboard_starting = None
         self.session.set_reference(ref)
         self.say("offboard: streaming (o stops)")
 
