@@ -8,12 +8,15 @@ import asyncio
 
 from textual import work
 
-from gcs.link import PX4_MODES, CancelToken, CommandError, LinkError, MissionError, ParamError
+from gcs.link import PX4_MODES, CancelToken
 
-from .operations import Offboard, Refused, fly_plan, start_mission
+from .operations import Offboard, fly_plan, start_mission
 from .screens.dialogs import ChoiceScreen, ConfirmScreen
 
-FAILURES = (CommandError, LinkError, MissionError, ParamError, Refused, ValueError)
+# what a vehicle operation may raise (CommandError, LinkError, MissionError, ParamError,
+# Refused are RuntimeErrors; a bad value is a ValueError, a socket error an OSError): shown to
+# the operator, never ending the app
+FAILURES = (RuntimeError, OSError, ValueError)
 MODES = sorted(k for k in PX4_MODES if k != "LOITER")
 
 
