@@ -1,9 +1,10 @@
 """Snapshot tests of the fly, plan and params views at 80x24, from a fixed telemetry replay
-(no live link, no clock), so they are deterministic. Update with --snapshot-update."""
+(snapshots recorded from a real flight, ``tests/data/tui/circle_replay.json``; no live link,
+no clock), so they are deterministic. Update with --snapshot-update."""
 
 from __future__ import annotations
 
-from tui_helpers import CIRCLE, replay_session
+from tui_helpers import CIRCLE, recorded_session
 
 from gcs.tui.app import GcsApp
 from gcs.tui.library import load
@@ -15,7 +16,7 @@ PARAMS = {"MPC_XY_CRUISE": 5.0, "MPC_Z_V_AUTO_UP": 2.0, "MPC_Z_V_AUTO_DN": 1.5,
 
 
 def fly_app() -> GcsApp:
-    app = GcsApp(replay_session(), tick=False)
+    app = GcsApp(recorded_session(), tick=False)
     app.doc.mission = load(CIRCLE)
     return app
 
@@ -37,12 +38,12 @@ def test_fly_view_zoomed_and_panned(snap_compare):
 
 
 def test_plan_view(snap_compare):
-    app = GcsApp(replay_session(), mission_file=str(CIRCLE), tick=False)
+    app = GcsApp(recorded_session(), mission_file=str(CIRCLE), tick=False)
     assert snap_compare(app, terminal_size=SIZE, press=["down", "down"], run_before=two_ticks)
 
 
 def test_params_view(snap_compare):
-    app = GcsApp(replay_session(), tick=False)
+    app = GcsApp(recorded_session(), tick=False)
     app.params = dict(PARAMS)
     app.params_version = 1
     app.params_info = f"{len(PARAMS)} params from vehicle 1"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from tui_helpers import CIRCLE, replay_session, wait_for
+from tui_helpers import CIRCLE, recorded_session, wait_for
 
 from gcs.tui.app import GcsApp
 from gcs.tui.library import load
@@ -155,7 +155,7 @@ async def test_reorder_with_pgup_pgdn_refuses_an_invalid_order():
 
 @pytest.mark.asyncio
 async def test_the_fly_view_shows_a_replayed_flight():
-    ses = replay_session()
+    ses = recorded_session()
     app = GcsApp(ses, tick=False)
     app.doc.mission = load(CIRCLE)
     async with app.run_test(size=(80, 24)) as pilot:
@@ -164,12 +164,15 @@ async def test_the_fly_view_shows_a_replayed_flight():
         app.tick()
         await pilot.pause()
         text = str(app.screen.query_one("#status").render())
-        assert "MISSION" in text and "ARMED" in text and "3D, 12 sat" in text
+        assert "MISSION" in text and "ARMED" in text and "3D, " in text
         nums = str(app.screen.query_one("#numbers").render())
         assert "Err now" in nums
-        assert math.isclose(ses.error_now_m, 0.3, abs_tol=0.05)
-        assert 0.0 < ses.history().mean_error.mean < 0.35
+        assert 0.0 < ses.error_now_m < 1.5                 # a real flight's tracking error
+        assert 0.0 < ses.history().mean_error.mean < 1.0
         assert any("Takeoff detected" in m for m in app.messages)
+        track = app.screen.query_one("#map").map_layers.track
+        assert len(track) > 100 and math.dist(track[-1], (50.0, 0.0)) == \
+            pytest.approx(25.0, abs=1.5)                   # on the circle round (50, 0)
 
 
 @pytest.mark.asyncio

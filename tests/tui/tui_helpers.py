@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -12,6 +13,7 @@ from gcs.tui.tracking import Reference
 
 ROOT = Path(__file__).resolve().parents[2]
 CIRCLE = ROOT / "missions" / "geocentric_circle_25m.toml"
+REPLAY = ROOT / "tests" / "data" / "tui" / "circle_replay.json"
 
 
 async def wait_for(pilot, cond, timeout_s: float = 20.0, step_s: float = 0.1) -> bool:
@@ -24,10 +26,33 @@ async def wait_for(pilot, cond, timeout_s: float = 20.0, step_s: float = 0.1) ->
     return bool(cond())
 
 
+TUPLES = ("local_ned", "local_vel", "sd_ned", "home", "home_local_ned", "texts")
+
+
+def recorded_session() -> ReplaySession:
+    """The recorded replay (``record_replay.py``): a real flight of the 25 m geocentric circle
+    by vehicle-sim, started from the TUI, to three quarters round the circle; its tracking
+    reference is the plan placed at the vehicle's home, as the flight had it."""
+    data = json.loads(REPLAY.read_text())
+    frames = []
+    for d in data["frames"]:
+        d = dict(d)
+        for k in TUPLES:
+            if d[k] is not None:
+                d[k] = tuple(d[k])
+        d["reached"] = frozenset(d["reached"])
+        frames.append(VehicleState(**d))
+    extras = Extras(**data["extras"][-1])
+    path = load(CIRCLE).moved_to(data["home"]).planned_path(
+        rate_hz=10.0, start_pos_ned=data["start_pos_ned"])
+    return ReplaySession(frames, {frames[-1].sysid: extras},
+                         Reference(path, data["t0_vehicle_s"]))
+
+
 def replay_session(t_end_s: float = 120.0, rate_hz: float = 2.0) -> ReplaySession:
-    """A fixed, deterministic replay of the 25 m geocentric circle: snapshots made from the
-    plan's own S_d with a small steady offset (as a vehicle lagging its setpoint), up to
-    mission time ``t_end_s``; the texts a real flight sends."""
+    """A synthetic replay of the 25 m geocentric circle (for exact expectations): snapshots
+    made from the plan's own S_d with a small steady offset (as a vehicle lagging its
+    setpoint), up to mission time ``t_end_s``; the texts a real flight sends."""
     m = load(CIRCLE)
     path = m.planned_path(rate_hz=10.0)
     frames = []
