@@ -9,7 +9,7 @@ import sys
 from ..fly.cancel import ON_CANCEL
 from ..link.constants import DEFAULT_URL
 from ..link.errors import CommandError, LinkError, MissionError, ParamError
-from . import fly, mission, report, vehicle
+from . import fly, mission, report, tui, vehicle
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE, InputError
 
 
@@ -76,6 +76,12 @@ def build_parser() -> argparse.ArgumentParser:
     keep_home_arg(sp)
     vehicle_args(sp)
     sp.set_defaults(fn=fly.cmd_fly)
+    sp = sub.add_parser("tui", help="the terminal ground station (fly, plan, params views)")
+    sp.add_argument("input", metavar="FILE", nargs="?", help="a mission file to open")
+    sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/tui-*.tlog)")
+    sp.add_argument("--web", type=int, metavar="PORT", help="serve the app in a browser")
+    vehicle_args(sp)
+    sp.set_defaults(fn=tui.cmd_tui)
     sp = sub.add_parser("report", help="plots and summary of a .tlog")
     sp.add_argument("tlog", metavar="TLOG")
     sp.add_argument("-o", "--output", metavar="DIR", required=True)
