@@ -34,14 +34,12 @@ from pathlib import Path
 
 import numpy as np
 
+from results_md import fmt, markdown_table, write_section
+
+from gcs.analysis.flightlog import FlightLog
+from vehicle_sim.harness import vehicle_process
+
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from vehicle_harness import vehicle_process  # noqa: E402
-
-from gcs.analysis.flightlog import FlightLog  # noqa: E402
-
-sys.path.insert(0, str(ROOT / "benchmarks"))
-from results_md import fmt, markdown_table, write_section  # noqa: E402
 
 SPEED = 20.0
 CALM = [("line_100m", {"pos_mean_m": 0.33, "speed_mean_mps": 0.12}),

@@ -20,11 +20,9 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
-from vehicle_harness import Gcs, vehicle_process  # noqa: E402
+from results_md import fmt, markdown_table, write_section
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from results_md import fmt, markdown_table, write_section  # noqa: E402
+from vehicle_sim.harness import Gcs, vehicle_process  # sets MAVLINK20 before pymavlink loads
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

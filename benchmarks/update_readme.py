@@ -14,8 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from results_md import RESULTS_MD, read_sections, replace_section  # noqa: E402
+from results_md import RESULTS_MD, read_sections, replace_section
 
 README_MD = Path(__file__).resolve().parent.parent / "README.md"
 

@@ -1,7 +1,10 @@
-"""Start `vehicle-sim` as a real process on loopback for scripted tests.
+"""Start `vehicle-sim` as a real process on loopback, and a small pymavlink ground station, for
+the loopback tests and the benchmarks.
 
 Each vehicle gets its own free UDP ports; tests wait for conditions with timeouts measured in
 simulated time where that matters (the vehicle's clock is in its messages), never fixed sleeps.
+Part of the installed package so that benchmarks need not put ``tests/`` on ``sys.path``;
+``gcs`` never imports it (``tests/test_import_isolation.py``).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from flightplan.wire import encode_mission_xy  # noqa: E402
 
 
 def free_udp_port() -> int:
+    """A UDP port on 127.0.0.1 that was free a moment ago."""
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
