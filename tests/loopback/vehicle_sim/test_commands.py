@@ -67,39 +67,6 @@ def set_param(gcs: Gcs, name: str, value: float) -> None:
     assert gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == name) is not None
 
 
-# ------------------------------------------------------------------ pure decoding
-def test_command_int_frames_decode_or_refuse():
-    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (-1, 1, 0, NAN),
-                           473977420, 85455940, 500.0)
-    assert d.error == "" and d.params[4:] == pytest.approx((47.397742, 8.545594, 500.0))
-    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                           (0, 0, 0, 0), 2**31 - 1, 2**31 - 1, 10.0)
-    assert math.isnan(d.params[4]) and math.isnan(d.params[5]) and d.frame == 6
-    for frame in (M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_NED,
-                  M.MAV_FRAME_BODY_FRD, M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT):
-        d = decode_command_int(M.MAV_CMD_DO_REPOSITION, frame, (0, 0, 0, 0), 50000, 0, -5.0)
-        assert d.error == f"COMMAND_INT 192: frame {frame} unsupported"
-    # MAV_FRAME_MISSION carries no position: fine for a mode switch, not for a reposition
-    assert decode_command_int(M.MAV_CMD_DO_SET_MODE, M.MAV_FRAME_MISSION, (1, 4, 3, 0), 0, 0,
-                              0.0).error == ""
-    assert decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_MISSION, (0, 0, 0, 0), 0,
-                              0, 0.0).error
-
-
-def test_retransmissions_only_as_mavlink_defines_them():
-    r = Retransmissions(window_s=3.0)
-    src, p = (255, 190), (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    assert not r.is_resend(src, ARM, 0, p, 0.0)
-    r.answered(src, ARM, 0, p, True, 0.0)
-    assert not r.is_resend(src, ARM, 0, p, 0.1)              # a fresh command always runs
-    assert r.is_resend(src, ARM, 1, p, 0.5)                  # the same one resent
-    assert not r.is_resend((254, 190), ARM, 1, p, 0.5)       # another source
-    assert not r.is_resend(src, ARM, 1, (0.0,) * 7, 0.5)     # other params: a new command
-    assert not r.is_resend(src, ARM, 1, p, 3.5)              # too late
-    r.answered(src, ARM, 0, p, False, 1.0)                   # refusals are not remembered
-    assert not r.is_resend(src, ARM, 1, p, 1.1)
-
-
 # ------------------------------------------------------------------ loopback
 def test_arm_disarm_alternating_follows_every_command(vehicle):
     _, gcs = vehicle

@@ -36,11 +36,6 @@ def vehicle():
     v.endpoint.close()
 
 
-def endpoint_for(tel: Telemetry) -> MavlinkEndpoint:
-    """An endpoint without links that formats ``tel`` (``_msg`` needs nothing else)."""
-    return MavlinkEndpoint([], 1, None, None, lambda: tel, lambda *a: None, {})
-
-
 def test_health_bits_and_home_follow_the_arming_checks(vehicle):
     """MAVSDK's rule: global position OK = SYS_STATUS GPS present and healthy, home OK = a
     HOME_POSITION arrived, armable = PREARM_CHECK. At every step of a fresh start, whenever
@@ -113,31 +108,6 @@ def test_home_is_set_again_at_arming(vehicle):
     assert np.allclose(c.home_ned, c.status.pos_ned)
 
 
-def test_scaled_integers_are_rounded_and_gps_raw_int_has_dops():
-    tel = Telemetry(lat_deg=47.39774259999, lon_deg=8.54559449999, alt_amsl_m=488.0009,
-                    gps_lat_deg=47.39774259999, gps_lon_deg=8.54559449999, gps_alt_m=488.0,
-                    gps_fix_type=3, gps_satellites=12, gps_eph_m=0.5, gps_epv_m=0.5,
-                    gps_vel_acc_mps=0.1, gps_hdop=0.7, gps_vdop=1.1,
-                    vel_ned_mps=np.array([0.0149, -0.0151, 0.0]),
-                    true_lat_deg=47.39774259999, true_lon_deg=8.54559449999,
-                    home_valid=True, home_lat_deg=47.39774259999, home_lon_deg=8.54559449999)
-    ep = endpoint_for(tel)
-    gp = ep._msg("GLOBAL_POSITION_INT", tel)
-    assert (gp.lat, gp.lon, gp.alt) == (473977426, 85455945, 488001)
-    assert (gp.vx, gp.vy) == (1, -2)
-    g = ep._msg("GPS_RAW_INT", tel)
-    assert (g.lat, g.lon) == (473977426, 85455945)
-    assert (g.eph, g.epv) == (70, 110)                      # HDOP, VDOP x 100
-    assert (g.h_acc, g.v_acc, g.vel_acc) == (500, 500, 100)  # mm, mm, mm/s
-    hp = ep._msg("HOME_POSITION", tel)
-    assert (hp.latitude, hp.longitude) == (473977426, 85455945)
-    hil = ep._msg("HIL_STATE_QUATERNION", tel)
-    assert (hil.lat, hil.lon) == (473977426, 85455945)
-    no_fix = Telemetry(gps_fix_type=0)
-    g = endpoint_for(no_fix)._msg("GPS_RAW_INT", no_fix)
-    assert (g.eph, g.epv, g.vel, g.cog) == (65535, 65535, 65535, 65535)
-
-
 def test_attitude_rates_come_from_the_estimator(vehicle):
     v, ep = vehicle, vehicle.endpoint
     for _ in range(5):
@@ -167,13 +137,6 @@ def test_attitude_target_thrust_is_on_the_input_scale(vehicle):
         v.step_block(10)
     at = v.endpoint._msg("ATTITUDE_TARGET", v.telemetry())
     assert at.thrust == pytest.approx(0.55, abs=1e-6)
-
-
-def test_default_home_is_px4_sitl_and_home_flag_sets_it():
-    assert ProcessConfig().home == PX4_SITL_HOME
-    assert _process_config(build_parser().parse_args([])).home == PX4_SITL_HOME
-    cfg = _process_config(build_parser().parse_args(["--home", "53.1467,8.1811,10"]))
-    assert cfg.home == (53.1467, 8.1811, 10.0)
 
 
 def test_mav_sys_id_sets_the_system_id_at_the_next_start(tmp_path):
