@@ -33,7 +33,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-
 from results_md import fmt, markdown_table, write_section
 
 from gcs.analysis.flightlog import FlightLog

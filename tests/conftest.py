@@ -1,31 +1,29 @@
-"""Test markers: ``loopback`` marks the tests that start processes (vehicle-sim, the gcs CLI,
-MAVProxy, MAVSDK's server) or talk MAVLink over loopback UDP; ``pytest -m "not loopback"`` runs
-the fast unit tests alone."""
+"""Test layout and the ``loopback`` marker.
+
+``tests/unit/<package>/``: fast tests of one package's modules; they start no process and send
+no datagram (a test may bind a local port to check how the code treats a busy or free one).
+``tests/loopback/<package>/`` and ``tests/loopback/interop/`` (MAVSDK, MAVProxy): everything
+that starts a process (vehicle-sim, the gcs CLI, MAVProxy, MAVSDK's server) or talks MAVLink
+over loopback UDP. Every test under ``tests/loopback/`` is marked ``loopback`` here, by its
+folder; ``pytest -m "not loopback"`` runs the fast part alone.
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
-# modules whose every test flies or talks over loopback
-LOOPBACK_MODULES = {
-    "test_gcs_cancel", "test_gcs_client", "test_gcs_fly", "test_gcs_fly_offboard",
-    "test_gcs_link_concurrency",
-    "test_mavproxy", "test_mavsdk", "test_vehicle_camera", "test_vehicle_commands",
-    "test_vehicle_failsafes", "test_vehicle_flight", "test_vehicle_mavlink",
-    "test_vehicle_offboard_frames", "test_vehicle_transitions",
-}
-# fixtures that start a vehicle or run a CLI process
-LOOPBACK_FIXTURES = {"px4_home_vehicle", "json_report", "vehicle2"}
+LOOPBACK_DIR = Path(__file__).resolve().parent / "loopback"
 
 
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "loopback: starts processes or talks MAVLink over "
-                                       "loopback UDP (deselect with -m 'not loopback')")
+                                       "loopback UDP (deselect with -m 'not loopback'); given "
+                                       "to every test under tests/loopback/")
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     for item in items:
-        module = item.module.__name__.rsplit(".", 1)[-1] if item.module else ""
-        if module in LOOPBACK_MODULES or LOOPBACK_FIXTURES & set(
-                getattr(item, "fixturenames", ())):
+        if LOOPBACK_DIR in Path(item.path).resolve().parents:
             item.add_marker(pytest.mark.loopback)

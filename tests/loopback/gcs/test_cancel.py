@@ -10,11 +10,11 @@ import sys
 from pathlib import Path
 
 import pytest
-from vehicle_harness import Gcs, vehicle_process
 
 from gcs.client import PX4_MODES
+from vehicle_sim.harness import Gcs, vehicle_process
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[3]
 GCS = [sys.executable, "-m", "gcs.cli"]
 SPEED = 10.0
 ARMED = 128                                     # MAV_MODE_FLAG_SAFETY_ARMED

@@ -1,25 +1,25 @@
-"""What a new user hit in the ground station (issue 8): bad values are exit 2 with one line, a
-busy local port (UDP or TCP), a serial device that does not open or an armed vehicle is refused
-(exit 3) in one line, `gcs report` of something that is not a flight log exits 2, a log that
-never disarms says so, `gcs upload` names every param it sets."""
+"""What a new user hit in the ground station (issue 8), through a real `gcs` process: a bad
+value is exit 2 with one line and no traceback, `gcs report` of random bytes exits 2, a busy
+UDP port with a vehicle on it or an armed vehicle is refused (exit 3) in one line, `gcs upload`
+names every param it sets. The in-process checks of the other values and errors are in
+``tests/unit/gcs/test_cli.py``."""
 
 import json
 import os
 import random
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import pytest
-from vehicle_harness import Gcs, free_udp_port, vehicle_process
+
+from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[3]
 GCS = [sys.executable, "-m", "gcs.cli"]
 M = mavutil.mavlink
 
@@ -37,6 +37,15 @@ def one_line_error(out, code, needle):
     assert needle in lines[0], lines[0]
 
 
+@pytest.mark.parametrize("args, needle", [
+    (["command", "takeoff", "abc"], "'abc'"),
+])
+def test_bad_command_values_are_exit_2_with_one_line(args, needle):
+    # a port nobody sends to: the values must be refused before any vehicle is looked for
+    out = run_gcs(*args, "--connect", f"udpin:127.0.0.1:{free_udp_port()}", "--timeout", "1")
+    one_line_error(out, 2, needle)
+
+
 def test_report_of_random_bytes_is_exit_2(tmp_path):
     junk = tmp_path / "junk.tlog"
     junk.write_bytes(random.Random(8).randbytes(20000))
@@ -44,7 +53,6 @@ def test_report_of_random_bytes_is_exit_2(tmp_path):
     one_line_error(out, 2, "junk.tlog: not a telemetry log")
 
 
-@pytest.mark.loopback
 def test_a_busy_port_is_refused_even_with_a_vehicle_on_it(tmp_path):
     """Two `gcs` on one port would split the vehicle's datagrams: the second is refused."""
     with vehicle_process(speed=10.0, seed=5) as (_, ports):

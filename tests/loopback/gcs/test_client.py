@@ -8,7 +8,8 @@ import threading
 import time
 
 import pytest
-from vehicle_harness import free_udp_port
+
+from vehicle_sim.harness import free_udp_port
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

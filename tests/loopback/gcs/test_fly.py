@@ -8,9 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
-from vehicle_harness import vehicle_process
 
-ROOT = Path(__file__).resolve().parent.parent
+from vehicle_sim.harness import vehicle_process
+
+ROOT = Path(__file__).resolve().parents[3]
 MISSIONS = sorted((ROOT / "missions").glob("*.toml"))
 GCS = [sys.executable, "-m", "gcs.cli"]
 SPEED = 20.0            # mission mode: the vehicle flies itself

@@ -2,8 +2,10 @@
 vehicle-sim over loopback (one vehicle per module, so only one simulator runs at a time)."""
 
 import pytest
-from test_gcs_fly import MISSIONS, OFFBOARD_SPEED, fly_and_check
-from vehicle_harness import vehicle_process
+
+from vehicle_sim.harness import vehicle_process
+
+from .test_fly import MISSIONS, OFFBOARD_SPEED, fly_and_check
 
 
 @pytest.fixture(scope="module")

@@ -13,15 +13,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from vehicle_harness import vehicle_process
 
-from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
+from flightplan.geodesy import geodetic_to_ned
 from gcs import formats
-from gcs.fly.placement import PX4_MIS_DIST_1WP_M, place_plan
-from gcs.plan import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
-from gcs.plan.feasibility import check
+from vehicle_sim.harness import vehicle_process
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 DATA = ROOT / "tests" / "data" / "gcs"
 PX4_HOME = (47.397742, 8.545594, 488.0)
 GCS = [sys.executable, "-m", "gcs.cli"]

@@ -29,11 +29,12 @@ from pathlib import Path
 
 import pymap3d
 import pytest
-from vehicle_harness import Gcs, mavutil, vehicle_process  # sets MAVLINK20 first
+
+from vehicle_sim.harness import Gcs, mavutil, vehicle_process  # sets MAVLINK20 first
 
 M = mavutil.mavlink
 SPEED = 10.0
-WPL = Path(__file__).resolve().parent / "data" / "mavproxy_square.waypoints"
+WPL = Path(__file__).resolve().parents[2] / "data" / "mavproxy_square.waypoints"
 MAVPROXY = Path(sys.executable).parent / "mavproxy.py"
 HOME = (53.1467, 8.1811, 10.0)          # the file's home (row 0); the vehicle starts there
 

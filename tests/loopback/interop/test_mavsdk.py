@@ -1,6 +1,6 @@
 """Third-party client tests: MAVSDK 4 (in-process C library, asyncio API) flies `vehicle-sim`.
 
-Each test starts the real vehicle process on a free loopback port (``vehicle_harness``), runs
+Each test starts the real vehicle process on a free loopback port (``vehicle_sim.harness``), runs
 at ``--speed 10`` and talks to it only through MAVSDK's public plugins, the way PX4's own
 ``test/mavsdk_tests`` drive a SITL vehicle. Durations and timeouts that describe the flight
 are simulated seconds, measured on the vehicle's clock (ground truth ``timestamp_us``, i.e.
@@ -32,7 +32,8 @@ from mavsdk.asyncio.plugins.offboard import OffboardAsync, PositionNedYaw
 from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import FlightMode, LandedState, TelemetryAsync
 from mavsdk.autopilot import Autopilot
-from vehicle_harness import vehicle_process
+
+from vehicle_sim.harness import vehicle_process
 
 SPEED = 10.0                 # --speed of the vehicle process
 WALL_FACTOR = 3.0            # wall limit = simulated timeout / SPEED * WALL_FACTOR + WALL_SLACK_S

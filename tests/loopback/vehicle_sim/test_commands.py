@@ -9,15 +9,14 @@ import time
 import numpy as np
 import pymap3d
 import pytest
-from vehicle_harness import Gcs, vehicle_process
+
+from vehicle_sim.harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.mavlink.commands import (  # noqa: E402
     MAV_RESULT_UNSUPPORTED_MAV_FRAME,
-    Retransmissions,
-    decode_command_int,
 )
 
 M = mavutil.mavlink

@@ -10,11 +10,12 @@ import struct
 import time
 
 import pytest
-from test_vehicle_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
-from vehicle_harness import Gcs, free_udp_port, vehicle_process
 
+from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
 from vehicle_sim.params.store import ParamStore
 from vehicle_sim.process import ProcessConfig, VehicleProcess
+
+from .test_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

@@ -8,7 +8,8 @@ import socket
 import struct
 
 import pytest
-from vehicle_harness import Gcs, vehicle_process
+
+from vehicle_sim.harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

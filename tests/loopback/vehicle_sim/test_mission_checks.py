@@ -8,20 +8,9 @@ from __future__ import annotations
 import math
 import os
 
-import numpy as np
 import pytest
-from vehicle_harness import Gcs, vehicle_process
 
-from flightplan.geodesy import ned_to_geodetic
-from flightplan.mission import (
-    MAV_CMD_NAV_LAND,
-    MAV_CMD_NAV_TAKEOFF,
-    MAV_CMD_NAV_WAYPOINT,
-    MAV_FRAME_GLOBAL,
-    MAV_FRAME_GLOBAL_RELATIVE_ALT,
-    MissionItem,
-)
-from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
+from vehicle_sim.harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
@@ -48,7 +37,6 @@ def _plan_for(lat, lon):
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.loopback
 def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
     with vehicle_process("--home", f"{LAT},{LON},{ALT}", speed=10.0) as (proc, ports):
         gcs = Gcs(ports[0])

@@ -6,12 +6,11 @@ import math
 import os
 
 import pytest
-from vehicle_harness import Gcs, vehicle_process
+
+from vehicle_sim.harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
-
-from vehicle_sim.mavlink.offboard import decode_local_ned, rotation_body_to_ned  # noqa: E402
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -5,17 +5,13 @@ sensing, as the paper's simulations), flown through the library: a few seconds i
 """
 
 import json
-import math
 import os
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
-from vehicle_sim.experiments.reproduce import PAPER_TABLE1_M, experiments, figures, format_table
-from vehicle_sim.experiments.scenario import Scenario, run_scenario
-from vehicle_sim.plant.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
+from vehicle_sim.experiments.reproduce import experiments, format_table
 
 CLI = [sys.executable, "-m", "vehicle_sim.cli"]
 
@@ -59,7 +55,6 @@ def test_plots_in_the_style_of_figs_5_to_12(json_report):
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.loopback
 def test_unusable_plot_dir_is_a_clear_error():
     out = subprocess.run([*CLI, "reproduce", "--plots", "/proc/forbidden/x"],
                          capture_output=True, text=True, timeout=240)

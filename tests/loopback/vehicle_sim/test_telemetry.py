@@ -8,15 +8,13 @@ import os
 
 import numpy as np
 import pytest
-from vehicle_harness import free_udp_port
+
+from vehicle_sim.harness import free_udp_port
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as M  # noqa: E402
 
-from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
 from vehicle_sim.commander.types import CommandResult, Mode, OffboardSetpoint  # noqa: E402
-from vehicle_sim.mavlink.endpoint import MavlinkEndpoint  # noqa: E402
-from vehicle_sim.mavlink.telemetry import Telemetry  # noqa: E402
 from vehicle_sim.process import ProcessConfig, VehicleProcess  # noqa: E402
 
 GPS = M.MAV_SYS_STATUS_SENSOR_GPS

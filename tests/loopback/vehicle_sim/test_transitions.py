@@ -18,7 +18,8 @@ import os
 
 import numpy as np
 import pytest
-from vehicle_harness import Gcs, vehicle_process
+
+from vehicle_sim.harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

@@ -1,32 +1,37 @@
-"""What a new user hit in the ground station (issue 8): bad values are exit 2 with one line, a
-busy local port (UDP or TCP), a serial device that does not open or an armed vehicle is refused
-(exit 3) in one line, `gcs report` of something that is not a flight log exits 2, a log that
-never disarms says so, `gcs upload` names every param it sets."""
+"""What a new user hit in the ground station (issue 8), with `gcs` run in this process
+(``gcs.cli.main``): bad values are exit 2 with one line, a busy local port (UDP or TCP) or a
+serial device that does not open is refused (exit 3) in one line, `gcs report` of an empty file
+exits 2, a log that never disarms says so. The same behaviours through a real `gcs` process, and
+those that need a vehicle, are in ``tests/loopback/gcs/test_cli_errors.py``."""
 
 import json
 import os
-import random
 import socket
-import subprocess
-import sys
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
-from vehicle_harness import Gcs, free_udp_port, vehicle_process
+
+from vehicle_sim.harness import free_udp_port
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent
-GCS = [sys.executable, "-m", "gcs.cli"]
 M = mavutil.mavlink
 
 
-def run_gcs(*args, timeout=120):
-    return subprocess.run([*GCS, *args], capture_output=True, text=True, timeout=timeout,
-                          cwd=ROOT)
+def run_main(capsys, *args):
+    """``gcs`` run in this process (no interpreter start-up): exit code and output. An
+    exception that escapes ``main`` fails the test, as a traceback would; argparse's own
+    errors end in SystemExit with their exit code."""
+    from gcs.cli import main
+
+    try:
+        code = main(list(args))
+    except SystemExit as exc:
+        code = exc.code
+    cap = capsys.readouterr()
+    return SimpleNamespace(returncode=code, stdout=cap.out, stderr=cap.err)
 
 
 def one_line_error(out, code, needle):
@@ -37,8 +42,8 @@ def one_line_error(out, code, needle):
     assert needle in lines[0], lines[0]
 
 
+# the same check of ["command", "takeoff", "abc"] runs a real `gcs` process (loopback tree)
 @pytest.mark.parametrize("args, needle", [
-    (["command", "takeoff", "abc"], "'abc'"),
     (["command", "takeoff", "-5"], "-5"),
     (["command", "takeoff", "0"], "> 0 m"),
     (["command", "takeoff", "nan"], "finite"),
@@ -46,16 +51,17 @@ def one_line_error(out, code, needle):
     (["param", "set", "MPC_XY_CRUISE", "fast"], "'fast'"),
     (["command", "arm", "now"], "takes no argument"),
 ])
-def test_bad_command_values_are_exit_2_with_one_line(args, needle):
+def test_bad_command_values_are_exit_2_with_one_line(args, needle, capsys):
     # a port nobody sends to: the values must be refused before any vehicle is looked for
-    out = run_gcs(*args, "--connect", f"udpin:127.0.0.1:{free_udp_port()}", "--timeout", "1")
+    out = run_main(capsys, *args, "--connect", f"udpin:127.0.0.1:{free_udp_port()}",
+                   "--timeout", "1")
     one_line_error(out, 2, needle)
 
 
-def test_report_of_an_empty_file_is_exit_2(tmp_path):
+def test_report_of_an_empty_file_is_exit_2(tmp_path, capsys):
     empty = tmp_path / "empty.tlog"
     empty.write_bytes(b"")
-    out = run_gcs("report", str(empty), "-o", str(tmp_path / "rep"))
+    out = run_main(capsys, "report", str(empty), "-o", str(tmp_path / "rep"))
     one_line_error(out, 2, "empty.tlog: empty file")
     assert not list((tmp_path / "rep").glob("*.png"))
 
@@ -85,10 +91,10 @@ def _armed_log(path: Path, disarm: bool) -> None:
     path.write_bytes(out)
 
 
-def test_a_log_that_never_disarms_says_so(tmp_path):
+def test_a_log_that_never_disarms_says_so(tmp_path, capsys):
     log = tmp_path / "armed.tlog"
     _armed_log(log, disarm=False)
-    out = run_gcs("report", str(log), "-o", str(tmp_path / "rep"))
+    out = run_main(capsys, "report", str(log), "-o", str(tmp_path / "rep"))
     assert out.returncode == 0, out.stderr
     assert "ended before the vehicle disarmed" in out.stdout, out.stdout
     md = (tmp_path / "rep" / "summary.md").read_text()
@@ -99,10 +105,10 @@ def test_a_log_that_never_disarms_says_so(tmp_path):
     assert abs(float(row.split("|")[2]) - 17.9) < 0.15, row
 
 
-def test_a_log_that_disarms_is_not_called_cut_short(tmp_path):
+def test_a_log_that_disarms_is_not_called_cut_short(tmp_path, capsys):
     log = tmp_path / "landed.tlog"
     _armed_log(log, disarm=True)
-    out = run_gcs("report", str(log), "-o", str(tmp_path / "rep"))
+    out = run_main(capsys, "report", str(log), "-o", str(tmp_path / "rep"))
     assert out.returncode == 0, out.stderr
     md = (tmp_path / "rep" / "summary.md").read_text()
     assert "| log truncated | no |" in md and "ended before" not in md
@@ -110,26 +116,17 @@ def test_a_log_that_disarms_is_not_called_cut_short(tmp_path):
     assert abs(float(row.split("|")[2]) - 10.0) < 0.15, row
 
 
-def test_a_busy_udp_port_is_refused_naming_it(tmp_path):
+def test_a_busy_udp_port_is_refused_naming_it(tmp_path, capsys):
     port = free_udp_port()
     # another ground station holds the port (pymavlink's udpin, which sets SO_REUSEADDR)
     holder = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=254)
     try:
-        out = run_gcs("param", "list", "--connect", f"udpin:127.0.0.1:{port}",
-                      "--timeout", "2")
+        out = run_main(capsys, "param", "list", "--connect", f"udpin:127.0.0.1:{port}",
+                       "--timeout", "2")
         one_line_error(out, 3, f"UDP port {port}")
         assert "already in use" in out.stderr
     finally:
         holder.close()
-
-
-def run_main(capsys, *args):
-    """``gcs`` run in this process (no interpreter start-up): exit code and output."""
-    from gcs.cli import main
-
-    code = main(list(args))
-    cap = capsys.readouterr()
-    return SimpleNamespace(returncode=code, stdout=cap.out, stderr=cap.err)
 
 
 def test_a_busy_tcp_port_is_refused_naming_it(capsys):

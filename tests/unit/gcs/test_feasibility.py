@@ -16,7 +16,7 @@ from gcs.plan import Circle, Line, Mission, NavigatorSettings, Offset, Takeoff
 from gcs.plan.feasibility import Limits, check, ramp_peak_slope
 
 HOME = (53.1467, 8.1811, 10.0)
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 MISSIONS = sorted((ROOT / "missions").glob("*.toml"))
 EXPECTED = {"line_100m", "altitude_change", "geocentric_circle_25m", "line_3d_150m_90m",
             "geocentric_circle_30m", "fixed_wing_schedule"}

@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import pytest
-from test_gcs_model import HOME, items_equal, schedule
 
 from gcs import formats
 from gcs.formats import MissionFileError
@@ -23,7 +22,9 @@ from gcs.plan import (
     Takeoff,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+from .test_plan import HOME, items_equal, schedule
+
+ROOT = Path(__file__).resolve().parents[3]
 DATA = ROOT / "tests" / "data" / "gcs"
 MISSIONS = sorted((ROOT / "missions").glob("*.toml"))
 

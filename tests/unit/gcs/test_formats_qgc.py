@@ -6,17 +6,16 @@ from __future__ import annotations
 import copy
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from flightplan.mission import MissionItem
 from gcs import formats
+from gcs.cli import main as gcs_main
 from gcs.formats import MissionFileError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 DATA = ROOT / "tests" / "data" / "gcs"
 QGC_PLANS = ["qgc_mixed.plan", "qgc_survey.plan", "qgc_square_orbit.plan"]
 
@@ -105,16 +104,14 @@ def test_default_speed_change_survives_plan_to_wpl(tmp_path):
     assert sum(r[0] == 178 for r in rows) == 2
 
 
-def test_cli_plan_to_wpl_keeps_the_default_speed_change(tmp_path):
+def test_cli_plan_to_wpl_keeps_the_default_speed_change(tmp_path, capsys):
     plan = json.loads((DATA / "qgc_square_orbit.plan").read_text())
     # QGroundControl's speed section at the default speed: the model would drop it
     plan["mission"]["items"][1]["params"][1] = 5
     src = tmp_path / "sq.plan"
     src.write_text(json.dumps(plan, indent=4))
-    out = subprocess.run([sys.executable, "-m", "gcs.cli", "plan", str(src), "-o",
-                          str(tmp_path / "sq.waypoints")], capture_output=True, text=True,
-                         cwd=ROOT, timeout=120)
-    assert out.returncode == 0, out.stderr
+    code = gcs_main(["plan", str(src), "-o", str(tmp_path / "sq.waypoints")])
+    assert code == 0, capsys.readouterr().err
     assert wpl_rows(tmp_path / "sq.waypoints") == with_jump_rows(plan_items_from_json(src), src)
 
 
@@ -198,7 +195,7 @@ def test_an_edited_survey_is_written_as_simple_items_and_says_so(tmp_path):
     assert keys(back.to_items()) == keys(m.to_items())
 
 
-def test_only_the_toml_path_normalises_and_names_what_it_changed(tmp_path):
+def test_only_the_toml_path_normalises_and_names_what_it_changed(tmp_path, capsys):
     plan = json.loads((DATA / "qgc_square_orbit.plan").read_text())
     plan["mission"]["items"][1]["params"][1] = 5
     src = tmp_path / "sq.plan"
@@ -208,11 +205,9 @@ def test_only_the_toml_path_normalises_and_names_what_it_changed(tmp_path):
     changes = formats.save(m, tmp_path / "sq.toml")
     assert any(c.startswith("normalised: item 1 (DO_CHANGE_SPEED [1, 5, -1") and
                c.endswith("dropped") for c in changes), changes
-    out = subprocess.run([sys.executable, "-m", "gcs.cli", "plan", str(src), "-o",
-                          str(tmp_path / "cli.toml")], capture_output=True, text=True, cwd=ROOT,
-                         timeout=120)
-    assert out.returncode == 0 and "normalised: item 1 (DO_CHANGE_SPEED" in out.stdout, \
-        out.stdout + out.stderr
+    code = gcs_main(["plan", str(src), "-o", str(tmp_path / "cli.toml")])   # in-process
+    out = capsys.readouterr()
+    assert code == 0 and "normalised: item 1 (DO_CHANGE_SPEED" in out.out, out.out + out.err
 
 
 def test_raw_items_have_no_toml_form(tmp_path):

@@ -5,15 +5,9 @@ part flies against vehicle-sim started at PX4 SITL's home."""
 
 from __future__ import annotations
 
-import json
-import math
-import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from vehicle_harness import vehicle_process
 
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from gcs import formats
@@ -21,7 +15,7 @@ from gcs.fly.placement import PX4_MIS_DIST_1WP_M, place_plan
 from gcs.plan import FenceCircle, GeoPoint, Line, Mission, Offset, Takeoff
 from gcs.plan.feasibility import check
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 DATA = ROOT / "tests" / "data" / "gcs"
 PX4_HOME = (47.397742, 8.545594, 488.0)
 

@@ -4,18 +4,13 @@ arming the moment MAVSDK's health rule says ready (20 fresh starts)."""
 
 import math
 import os
-import time
 
-import numpy as np
-import pymap3d
 import pytest
-from vehicle_harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.mavlink.commands import (  # noqa: E402
-    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
     Retransmissions,
     decode_command_int,
 )

@@ -9,8 +9,6 @@ import math
 import os
 
 import numpy as np
-import pytest
-from vehicle_harness import Gcs, vehicle_process
 
 from flightplan.geodesy import ned_to_geodetic
 from flightplan.mission import (
@@ -24,7 +22,6 @@ from flightplan.mission import (
 from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
 
 os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 NAN = float("nan")
 ZURICH = (47.397742, 8.545594, 488.0)      # the README's --home example (PX4 SITL's home)
 OLDENBURG = (53.1467, 8.1811, 10.0)

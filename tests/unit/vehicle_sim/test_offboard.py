@@ -6,7 +6,6 @@ import math
 import os
 
 import pytest
-from vehicle_harness import Gcs, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402

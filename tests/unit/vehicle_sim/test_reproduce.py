@@ -4,18 +4,15 @@ The findings are checked on the reproduction's own experiments (paper controller
 sensing, as the paper's simulations), flown through the library: a few seconds in all.
 """
 
-import json
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from vehicle_sim.experiments.reproduce import PAPER_TABLE1_M, experiments, figures, format_table
+from vehicle_sim.experiments.reproduce import PAPER_TABLE1_M, experiments, figures
 from vehicle_sim.experiments.scenario import Scenario, run_scenario
 from vehicle_sim.plant.params import DEFAULT_ESTIMATOR, DEFAULT_SENSORS
+
 CONTINUOUS = ("x", "x2", "-x2", "x3", "cos", "jerk")
 
 

@@ -3,21 +3,17 @@ follow the arming checks, HOME_POSITION only once home is valid, units of GPS_RA
 scaled integers, estimator rates in ATTITUDE, the ATTITUDE_TARGET thrust scale, the default
 home and MAV_SYS_ID."""
 
-import math
 import os
 
 import numpy as np
-import pytest
-from vehicle_harness import free_udp_port
 
 os.environ["MAVLINK20"] = "1"
-from pymavlink.dialects.v20 import common as M  # noqa: E402
 
 from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
-from vehicle_sim.commander.types import CommandResult, Mode, OffboardSetpoint  # noqa: E402
 from vehicle_sim.mavlink.endpoint import MavlinkEndpoint  # noqa: E402
 from vehicle_sim.mavlink.telemetry import Telemetry  # noqa: E402
-from vehicle_sim.process import ProcessConfig, VehicleProcess  # noqa: E402
+from vehicle_sim.process import ProcessConfig  # noqa: E402
+
 PX4_SITL_HOME = (47.397742, 8.545594, 488.0)     # PX4_HOME_LAT/LON/ALT of PX4 SITL
 
 
