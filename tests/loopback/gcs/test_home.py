@@ -1,7 +1,6 @@
-"""Plans at the vehicle's home: a TOML plan is placed at the vehicle's home (--keep-home keeps
-the file's positions), absolute plans whose first waypoint is beyond MIS_DIST_1WP are refused
-with both positions, and the feasibility check flags items below the ground.  The loopback
-part flies against vehicle-sim started at PX4 SITL's home."""
+"""Plans at the vehicle's home, flown by `gcs` against vehicle-sim started at PX4 SITL's home: a
+TOML plan is placed at the vehicle's home, --keep-home is refused by MIS_DIST_1WP, a
+QGroundControl plan is uploaded unchanged, and `make run`'s mission flies there."""
 
 from __future__ import annotations
 

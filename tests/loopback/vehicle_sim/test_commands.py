@@ -1,6 +1,7 @@
 """Commands over loopback (pymavlink ground station): every fresh command runs, a resend
 (``confirmation`` > 0) of an accepted one runs once, DO_SET_HOME, COMMAND_INT frames, and
-arming the moment MAVSDK's health rule says ready (20 fresh starts)."""
+arming the moment MAVSDK's health rule says ready (20 fresh starts). The pure decoding is in
+``tests/unit/vehicle_sim/test_commands.py``."""
 
 import math
 import os

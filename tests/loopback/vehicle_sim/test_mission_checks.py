@@ -1,7 +1,5 @@
-"""Mission feasibility on the vehicle, as PX4's (issue 7): a plan made for another home, items
-below the ground or outside the fence, a senseless takeoff altitude. Unit tests of
-``vehicle_sim.commander.mission_checks`` and a loopback flight of the vehicle process: the upload is
-accepted (as PX4), the reason is sent as STATUSTEXT, and the mission does not start."""
+"""Mission feasibility on the vehicle process (issue 7): a plan made for another home is
+accepted at upload (as PX4), the reason is sent as STATUSTEXT, and the mission does not start."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""SET_POSITION_TARGET_LOCAL_NED frames read as PX4's receiver reads them (frames 1 and 8;
-7, 9 and the rest refused with PX4's STATUSTEXT; FORCE refused), tested pure and in flight
-with the vehicle at a non-zero yaw."""
+"""SET_POSITION_TARGET_LOCAL_NED frames in flight, with the vehicle at a non-zero yaw: frames 1
+and 8 flown as PX4's receiver reads them, 7, 9 and the rest refused with PX4's STATUSTEXT. The
+pure decoding is in ``tests/unit/vehicle_sim/test_offboard.py``."""
 
 import math
 import os

@@ -1,7 +1,6 @@
-"""`vehicle-sim reproduce`: the paper's section VII findings, the table, its JSON and its plots.
-
-The findings are checked on the reproduction's own experiments (paper controller, ideal
-sensing, as the paper's simulations), flown through the library: a few seconds in all.
+"""`vehicle-sim reproduce` run as a process: its JSON has every experiment in every mode, its
+plots are figs. 5 to 12, its table names the paper's figures, and an unusable plot directory is
+a clear error.
 """
 
 import json

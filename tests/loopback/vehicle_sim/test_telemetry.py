@@ -1,7 +1,6 @@
-"""Telemetry of the vehicle process, checked in-process (no UDP peer needed): health bits that
-follow the arming checks, HOME_POSITION only once home is valid, units of GPS_RAW_INT and the
-scaled integers, estimator rates in ATTITUDE, the ATTITUDE_TARGET thrust scale, the default
-home and MAV_SYS_ID."""
+"""Telemetry of the vehicle process, stepped in this process (its endpoint sends to a loopback
+port nobody reads): health bits that follow the arming checks, HOME_POSITION only once home is
+valid, estimator rates in ATTITUDE, the ATTITUDE_TARGET thrust scale and MAV_SYS_ID."""
 
 import math
 import os

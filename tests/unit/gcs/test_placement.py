@@ -1,7 +1,8 @@
-"""Plans at the vehicle's home: a TOML plan is placed at the vehicle's home (--keep-home keeps
-the file's positions), absolute plans whose first waypoint is beyond MIS_DIST_1WP are refused
-with both positions, and the feasibility check flags items below the ground.  The loopback
-part flies against vehicle-sim started at PX4 SITL's home."""
+"""Plans at the vehicle's home (``gcs.fly.placement``): a TOML plan is placed at the vehicle's
+home (--keep-home keeps the file's positions), absolute plans whose first waypoint is beyond
+MIS_DIST_1WP are refused with both positions, and the feasibility check flags items below the
+ground. The flights against vehicle-sim at PX4 SITL's home are in
+``tests/loopback/gcs/test_home.py``."""
 
 from __future__ import annotations
 

@@ -1,6 +1,5 @@
-"""Commands over loopback (pymavlink ground station): every fresh command runs, a resend
-(``confirmation`` > 0) of an accepted one runs once, DO_SET_HOME, COMMAND_INT frames, and
-arming the moment MAVSDK's health rule says ready (20 fresh starts)."""
+"""Command decoding without a link (``vehicle_sim.mavlink.commands``): COMMAND_INT frames decode
+or are refused, and a resend (``confirmation`` > 0) is recognised only as MAVLink defines it."""
 
 import math
 import os

@@ -1,7 +1,7 @@
-"""Mission feasibility on the vehicle, as PX4's (issue 7): a plan made for another home, items
-below the ground or outside the fence, a senseless takeoff altitude. Unit tests of
-``vehicle_sim.commander.mission_checks`` and a loopback flight of the vehicle process: the upload is
-accepted (as PX4), the reason is sent as STATUSTEXT, and the mission does not start."""
+"""Mission feasibility on the vehicle, as PX4's (issue 7), unit tests of
+``vehicle_sim.commander.mission_checks``: a plan made for another home, items below the ground or
+outside the fence, a senseless takeoff altitude. The loopback flight is in
+``tests/loopback/vehicle_sim/test_mission_checks.py``."""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
-"""SET_POSITION_TARGET_LOCAL_NED frames read as PX4's receiver reads them (frames 1 and 8;
-7, 9 and the rest refused with PX4's STATUSTEXT; FORCE refused), tested pure and in flight
-with the vehicle at a non-zero yaw."""
+"""SET_POSITION_TARGET_LOCAL_NED frames read as PX4's receiver reads them
+(``vehicle_sim.mavlink.offboard``): frames 1 and 8 decoded at any yaw; offset frames, FORCE and
+partial masks refused. The same frames in flight are in
+``tests/loopback/vehicle_sim/test_offboard_frames.py``."""
 
 import math
 import os

@@ -1,7 +1,9 @@
-"""`vehicle-sim reproduce`: the paper's section VII findings, the table, its JSON and its plots.
+"""The paper's section VII findings in ``vehicle_sim.experiments.reproduce``.
 
 The findings are checked on the reproduction's own experiments (paper controller, ideal
-sensing, as the paper's simulations), flown through the library: a few seconds in all.
+sensing, as the paper's simulations), flown through the library: a few seconds in all. The
+`vehicle-sim reproduce` command (its table, JSON and plots) is in
+``tests/loopback/vehicle_sim/test_reproduce.py``.
 """
 
 import math

@@ -1,7 +1,7 @@
-"""Telemetry of the vehicle process, checked in-process (no UDP peer needed): health bits that
-follow the arming checks, HOME_POSITION only once home is valid, units of GPS_RAW_INT and the
-scaled integers, estimator rates in ATTITUDE, the ATTITUDE_TARGET thrust scale, the default
-home and MAV_SYS_ID."""
+"""Telemetry formatting without a link: units of GPS_RAW_INT and the scaled integers, the default
+home and the --home flag. The telemetry of a running vehicle process (health bits, HOME_POSITION,
+ATTITUDE rates, ATTITUDE_TARGET, MAV_SYS_ID) is in
+``tests/loopback/vehicle_sim/test_telemetry.py``."""
 
 import os
 
