@@ -4,7 +4,7 @@ Quaternions are (w, x, y, z), rotating body FRD into NED; Euler angles are ZYX (
 pitch theta, yaw psi) in radians, as MAVLink ATTITUDE / ATTITUDE_QUATERNION carry them.
 The simulator's numba fast paths (``vehicle_sim.autopilot.estimation.euler_to_quat``,
 ``vehicle_sim.autopilot.control.wrap_pi``) compute the same;
-``tests/test_flightplan_angles.py`` checks that they agree.
+``tests/unit/flightplan/test_angles.py`` checks that they agree.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ The scalar functions take and return floats, the ``*_array`` ones (N, 3) numpy a
 them; bearings are compass bearings in radians: 0 = north, positive clockwise (towards east).
 
 ``vehicle_sim.autopilot.geo`` holds numba-compiled versions of the same transformations for the
-simulator's control loop; ``tests/test_geo.py`` checks that the two agree.
+simulator's control loop; ``tests/unit/vehicle_sim/test_geo.py`` checks that the two agree.
 """
 
 from __future__ import annotations

@@ -7,8 +7,8 @@ conversions are the exact ECEF tangent-plane transformation (the frame pymap3d u
 bearing/distance uses the WGS84 meridian and prime-vertical radii of curvature at the mid
 latitude, which is what the paper's controller needs: bearing and distance over a few hundred
 metres computed "directly from longitudes and latitudes" ([14] of the paper).
-``tests/test_geo.py`` shows they agree with the reference functions to millimetres over the
-flight areas of this project (< 2 km).
+``tests/unit/vehicle_sim/test_geo.py`` shows they agree with the reference functions to
+millimetres over the flight areas of this project (< 2 km).
 
 Angles in the ``*_fast`` functions are radians; the reference functions take degrees, as the
 libraries do. Bearings are compass bearings: 0 = north, positive clockwise (towards east).

@@ -26,7 +26,7 @@ The motors are first-order lags of the rotor speed (different time constants up 
 saturation. Ground contact is a unilateral constraint: the vehicle cannot go below
 ``ground_down_m``; while its thrust is below its weight it rests there level, without bouncing.
 Integration is classical RK4 at the simulator's 500 Hz step (error measured in
-``tests/test_dynamics.py``).
+``tests/unit/vehicle_sim/test_dynamics.py``).
 """
 
 from __future__ import annotations

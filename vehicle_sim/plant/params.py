@@ -106,7 +106,7 @@ class ControllerGains(NamedTuple):
     # flight with margin (the jump ramp's error >= 2.2x the continuous ramps', the error falling
     # by >= 3 % per step as t_alter grows 2..12 s, theta_d smooth for x^3/cos and stepping for
     # x/x^2, the circle worse than the line) while the cos ramp's mean error is near Table 1's
-    # 0.32 m: tests/test_reproduce.py, benchmarks/bench_paper.py
+    # 0.32 m: tests/unit/vehicle_sim/test_reproduce.py, benchmarks/bench_paper.py
     k_p_xy: float = 0.198                  # rad/m
     k_p_z: float = 4.0                     # N/m
     k_ih: float = 0.033                    # rad/(m s), moving away from the target
