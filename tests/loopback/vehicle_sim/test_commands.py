@@ -25,15 +25,6 @@ NAN = float("nan")
 ARM = M.MAV_CMD_COMPONENT_ARM_DISARM
 
 
-@pytest.fixture
-def vehicle():
-    with vehicle_process(speed=10.0) as (proc, ports):
-        gcs = Gcs(ports[0])
-        assert gcs.wait("HEARTBEAT", 20) is not None, "no heartbeat from vehicle-sim"
-        yield proc, gcs
-        gcs.close()
-
-
 def command(gcs: Gcs, cmd: int, *params: float, confirmation: int = 0, timeout_s: float = 5.0):
     p = list(params) + [0.0] * (7 - len(params))
     gcs.mav.command_long_send(1, 1, cmd, confirmation, *p)

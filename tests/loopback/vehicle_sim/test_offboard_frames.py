@@ -7,8 +7,6 @@ import os
 
 import pytest
 
-from vehicle_sim.harness import Gcs, vehicle_process
-
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
@@ -20,15 +18,6 @@ BODY_VEL_YAWRATE = 0x05C7
 
 
 # ------------------------------------------------------------------ in flight
-@pytest.fixture
-def vehicle():
-    with vehicle_process(speed=10.0) as (proc, ports):
-        gcs = Gcs(ports[0])
-        assert gcs.wait("HEARTBEAT", 20) is not None
-        yield proc, gcs
-        gcs.close()
-
-
 def stream(gcs, sim_s, frame, mask, pos=(0, 0, 0), vel=(0, 0, 0), acc=(0, 0, 0), yaw=0.0,
            yaw_rate=0.0):
     """Send one setpoint every ~50 ms simulated for ``sim_s``; first and last
