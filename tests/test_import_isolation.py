@@ -1,6 +1,7 @@
 """Imports run one way: vehicle_sim -> flightplan <- gcs (issue 8).
 
-Each check runs a fresh interpreter, so modules the test session already loaded do not count.
+Each check runs a fresh interpreter, so modules the test session already loaded do not count;
+the three interpreters start together (``probes``), not one after the other.
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,30 +28,50 @@ print(json.dumps({{"imported": names, "bad": bad}}))
 """
 
 
-def _probe(package: str, forbidden: set[str]) -> dict:
+# package -> the top-level modules importing it must not load
+FORBIDDEN = {
+    "gcs": {"vehicle_sim", "numba", "filterpy"},
+    "flightplan": {"vehicle_sim", "gcs", "numba", "filterpy", "socket"},
+    "vehicle_sim": {"gcs"},
+}
+
+
+@pytest.fixture(scope="module")
+def probes() -> dict[str, dict]:
+    """Import every module of each package of ``FORBIDDEN`` in its own fresh interpreter, all
+    at once; per package the modules imported and the forbidden ones that got loaded."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
-    code = _PROBE.format(package=package, forbidden=sorted(forbidden))
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True,
-                         text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    procs = {
+        package: subprocess.Popen(
+            [sys.executable, "-c", _PROBE.format(package=package, forbidden=sorted(forbidden))],
+            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for package, forbidden in FORBIDDEN.items()}
+    results = {}
+    for package, proc in procs.items():
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+        results[package] = json.loads(out.strip().splitlines()[-1])
+    return results
 
 
-def test_every_gcs_module_loads_without_the_simulator_numba_or_filterpy():
-    res = _probe("gcs", {"vehicle_sim", "numba", "filterpy"})
+def test_every_gcs_module_loads_without_the_simulator_numba_or_filterpy(probes):
+    res = probes["gcs"]
+    assert FORBIDDEN["gcs"] == {"vehicle_sim", "numba", "filterpy"}
     assert "gcs.plan.mission" in res["imported"] and "gcs.cli" in res["imported"]
     assert res["bad"] == [], f"importing gcs loaded: {res['bad']}"
 
 
-def test_flightplan_imports_neither_side_nor_numba_filterpy_or_sockets():
-    res = _probe("flightplan", {"vehicle_sim", "gcs", "numba", "filterpy", "socket"})
+def test_flightplan_imports_neither_side_nor_numba_filterpy_or_sockets(probes):
+    res = probes["flightplan"]
+    assert FORBIDDEN["flightplan"] == {"vehicle_sim", "gcs", "numba", "filterpy", "socket"}
     assert "flightplan.mission" in res["imported"]
     assert "flightplan.trajectory" in res["imported"]
     assert res["bad"] == [], f"importing flightplan loaded: {res['bad']}"
 
 
-def test_no_vehicle_sim_module_imports_gcs():
-    res = _probe("vehicle_sim", {"gcs"})
+def test_no_vehicle_sim_module_imports_gcs(probes):
+    res = probes["vehicle_sim"]
+    assert FORBIDDEN["vehicle_sim"] == {"gcs"}
     assert "vehicle_sim.process" in res["imported"]
     assert res["bad"] == [], f"importing vehicle_sim loaded: {res['bad']}"
