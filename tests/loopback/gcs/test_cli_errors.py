@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.unit.gcs.test_cli import one_line_error
 from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
 
 os.environ["MAVLINK20"] = "1"
@@ -27,14 +28,6 @@ M = mavutil.mavlink
 def run_gcs(*args, timeout=120):
     return subprocess.run([*GCS, *args], capture_output=True, text=True, timeout=timeout,
                           cwd=ROOT)
-
-
-def one_line_error(out, code, needle):
-    assert out.returncode == code, (out.returncode, out.stdout, out.stderr)
-    assert "Traceback" not in out.stderr
-    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, out.stderr
-    assert needle in lines[0], lines[0]
 
 
 @pytest.mark.parametrize("args, needle", [
