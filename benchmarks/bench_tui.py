@@ -26,16 +26,13 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from vehicle_harness import vehicle_process  # noqa: E402
-
-sys.path.insert(0, str(ROOT / "benchmarks"))
 from results_md import fmt, markdown_table, write_section  # noqa: E402
 
 from gcs.tui.app import GcsApp  # noqa: E402
 from gcs.tui.screens.dialogs import ConfirmScreen  # noqa: E402
 from gcs.tui.screens.fly import FlyScreen  # noqa: E402
 from gcs.tui.session import LiveSession  # noqa: E402
+from vehicle_sim.harness import vehicle_process  # noqa: E402
 
 MISSION = ROOT / "missions" / "geocentric_circle_25m.toml"
 KEYS = 120

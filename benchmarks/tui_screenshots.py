@@ -14,12 +14,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from vehicle_harness import vehicle_process  # noqa: E402
-
 from gcs.tui.app import GcsApp  # noqa: E402
 from gcs.tui.screens.dialogs import ConfirmScreen  # noqa: E402
 from gcs.tui.session import LiveSession, rel_ned  # noqa: E402
+from vehicle_sim.harness import vehicle_process  # noqa: E402
 
 MISSION = ROOT / "missions" / "geocentric_circle_25m.toml"
 SIZE = (100, 32)

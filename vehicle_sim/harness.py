@@ -1,0 +1,117 @@
+"""Start `vehicle-sim` as a real process on loopback, and a small pymavlink ground station, for
+the loopback tests and the benchmarks.
+
+Each vehicle gets its own free UDP ports; tests wait for conditions with timeouts measured in
+simulated time where that matters (the vehicle's clock is in its messages), never fixed sleeps.
+Part of the installed package so that benchmarks need not put ``tests/`` on ``sys.path``;
+``gcs`` never imports it (``tests/test_import_isolation.py``).
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+from flightplan.wire import encode_mission_xy  # noqa: E402
+
+
+def free_udp_port() -> int:
+    """A UDP port on 127.0.0.1 that was free a moment ago."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextmanager
+def vehicle_process(*extra: str, speed: float = 10.0, ports: int = 1, state_dir: str | None = None,
+                    seed: int = 1):
+    """Run a vehicle sending to ``ports`` fresh loopback ports; yields (process, [ports])."""
+    out_ports = [free_udp_port() for _ in range(ports)]
+    cmd = [sys.executable, "-m", "vehicle_sim.cli", "--speed", str(speed), "--seed", str(seed)]
+    for p in out_ports:
+        cmd += ["--udp-out", f"127.0.0.1:{p}"]
+    if state_dir:
+        cmd += ["--state-dir", state_dir]
+    cmd += list(extra)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        yield proc, out_ports
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+class Gcs:
+    """A minimal pymavlink ground station on one port (sysid 255, compid 190)."""
+
+    def __init__(self, port: int) -> None:
+        self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255,
+                                               source_component=190, dialect="common")
+        self.mav = self.conn.mav
+        self.last: dict[str, object] = {}
+        self.backlog: list = []          # what arrived while waiting for the last COMMAND_ACK
+
+    def wait(self, msg_type: str | list[str], timeout_s: float = 10.0, cond=None,
+             backlog: bool = False, keep: list | None = None):
+        """The next message of a type (and condition) within a wall-clock timeout, or None.
+
+        ``backlog``: first look at what arrived while the last ``command`` waited for its ACK.
+        ``keep``: a list that collects every other message seen meanwhile.
+        """
+        types = [msg_type] if isinstance(msg_type, str) else msg_type
+        if backlog:
+            for i, m in enumerate(self.backlog):
+                if m.get_type() in types and (cond is None or cond(m)):
+                    del self.backlog[: i + 1]
+                    return m
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            m = self.conn.recv_match(blocking=True, timeout=0.2)
+            if m is None:
+                continue
+            self.last[m.get_type()] = m
+            if m.get_type() in types and (cond is None or cond(m)):
+                return m
+            if keep is not None:
+                keep.append(m)
+        return None
+
+    def heartbeat(self) -> None:
+        self.mav.heartbeat_send(mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID,
+                                0, 0, 0)
+
+    def command(self, command: int, *params: float, timeout_s: float = 5.0):
+        p = list(params) + [0.0] * (7 - len(params))
+        self.mav.command_long_send(1, 1, command, 0, *p)
+        self.backlog = []
+        return self.wait("COMMAND_ACK", timeout_s, cond=lambda m: m.command == command,
+                         keep=self.backlog)
+
+    def upload(self, items, mission_type: int = 0) -> int:
+        """Upload ``items`` as MISSION_ITEM_INTs, answering the vehicle's requests; each item is
+        (frame, command, p1..p4, x, y, z) with x/y in degrees (plain numbers in
+        MAV_FRAME_MISSION, metres in LOCAL_NED). Returns the MISSION_ACK type."""
+        self.mav.mission_count_send(1, 1, len(items), mission_type)
+        while True:
+            m = self.wait(["MISSION_REQUEST_INT", "MISSION_ACK"], 5)
+            assert m is not None, "upload stalled"
+            if m.get_type() == "MISSION_ACK":
+                return m.type
+            fr, cmd, p1, p2, p3, p4, x, y, z = items[m.seq]
+            xi, yi = encode_mission_xy(fr, x, y)
+            self.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, p1, p2, p3, p4, xi, yi,
+                                           z, mission_type)
+
+    def close(self) -> None:
+        self.conn.close()
