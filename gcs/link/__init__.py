@@ -5,11 +5,11 @@ an asyncio face (``AsyncVehicleLink``) over the same implementation."""
 from .aio import AsyncVehicleLink
 from .cancel import CancelToken
 from .constants import DEFAULT_URL, MISSION_RESULT_NAMES, MODE_NAMES, PX4_MODES, RESULT_NAMES, M
-from .errors import Cancelled, CommandError, LinkError, MissionError, ParamError
+from .errors import Cancelled, CommandError, FtpError, LinkError, MissionError, ParamError
 from .state import VehicleState
 from .subscription import Subscription
 from .vehicle import VehicleLink
 
 __all__ = ["AsyncVehicleLink", "CancelToken", "Cancelled", "CommandError", "DEFAULT_URL",
-           "LinkError", "M", "MISSION_RESULT_NAMES", "MODE_NAMES", "MissionError", "PX4_MODES",
-           "ParamError", "RESULT_NAMES", "Subscription", "VehicleLink", "VehicleState"]
+           "FtpError", "LinkError", "M", "MISSION_RESULT_NAMES", "MODE_NAMES", "MissionError",
+           "PX4_MODES", "ParamError", "RESULT_NAMES", "Subscription", "VehicleLink", "VehicleState"]

@@ -95,6 +95,14 @@ class AsyncVehicleLink:
     async def param_list(self, **kwargs) -> dict[str, int | float]:
         return await self._run(self.link.param_list, **kwargs)
 
+    async def param_metadata(self, **kwargs):
+        """The vehicle's param metadata or None (``VehicleLink.param_metadata``)."""
+        return await self._run(self.link.param_metadata, **kwargs)
+
+    async def ftp_read(self, path: str, **kwargs) -> bytes:
+        """A file of the vehicle over MAVLink FTP (``VehicleLink.ftp_read``)."""
+        return await self._run(self.link.ftp_read, path, **kwargs)
+
     async def upload(self, items: list, mission_type: int = 0, **kwargs) -> None:
         await self._run(self.link.upload, items, mission_type, **kwargs)
 

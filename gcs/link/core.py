@@ -85,6 +85,8 @@ class LinkCore:
         self._listener_q: queue.Queue = queue.Queue(maxsize=LISTENER_QUEUE)
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
+        #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
+        self.param_metadata_cache: dict[int, object] = {}
         self.running = True
         if self.tlog is not None:
             self.mav.set_send_callback(self._record_sent)

@@ -21,3 +21,8 @@ class MissionError(RuntimeError):
 
 class ParamError(RuntimeError):
     """A param could not be read or written."""
+
+
+class FtpError(LinkError):
+    """A MAVLink FTP read failed: the vehicle NAKed it (the MAV_FTP_ERR is named) or went
+    silent."""

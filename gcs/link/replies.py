@@ -1,6 +1,7 @@
 """Which received message answers which request, as the protocols define it:
 COMMAND_ACK by command and target; PARAM_VALUE by id or index; MISSION_* by mission type (and
-sequence, for items). Every matcher also checks the sender (the vehicle asked) and, where the
+sequence, for items); FILE_TRANSFER_PROTOCOL by sender (the FTP client checks the sequence
+number). Every matcher also checks the sender (the vehicle asked) and, where the
 message has one, that it is addressed to us (target 0 = broadcast, as MAVLink 1 sends)."""
 
 from __future__ import annotations
@@ -42,4 +43,20 @@ def mission(sysid: int, mission_type: int, types: tuple[str, ...],
     def match(m) -> bool:
         return (m.get_type() in wanted and m.get_srcSystem() == sysid
                 and getattr(m, "mission_type", 0) == mission_type and _to_us(m, gcs_sysid))
+    return match
+
+
+def ftp_reply(sysid: int, gcs_sysid: int) -> Callable[[object], bool]:
+    """FILE_TRANSFER_PROTOCOL from ``sysid`` addressed to us (the caller matches the payload's
+    sequence number and ``req_opcode``)."""
+    def match(m) -> bool:
+        return (m.get_type() == "FILE_TRANSFER_PROTOCOL" and m.get_srcSystem() == sysid
+                and _to_us(m, gcs_sysid))
+    return match
+
+
+def message(sysid: int, msg_type: str) -> Callable[[object], bool]:
+    """Any ``msg_type`` message from ``sysid``."""
+    def match(m) -> bool:
+        return m.get_type() == msg_type and m.get_srcSystem() == sysid
     return match

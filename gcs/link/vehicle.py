@@ -31,6 +31,8 @@ from .constants import (
 )
 from .core import LinkCore
 from .errors import Cancelled, CommandError, LinkError
+from .ftp import FtpMixin
+from .metadata import MetadataMixin
 from .missions import MissionsMixin
 from .params import ParamsMixin
 from .replies import command_ack
@@ -38,7 +40,7 @@ from .state import VehicleState
 from .subscription import Subscription
 
 
-class VehicleLink(ParamsMixin, MissionsMixin):
+class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
     """A connection to a vehicle. Use as a context manager or call ``close()``.
 
     ``target_sysid``: the vehicle to talk to; None takes the first autopilot heard.

@@ -9,6 +9,7 @@ import time
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan.component_metadata import MSG_ID_COMPONENT_METADATA
 from vehicle_sim.commander.types import CommandResult, Mode
 from vehicle_sim.mavlink.commands import (
     GLOBAL_RELATIVE_FRAMES,
@@ -34,7 +35,7 @@ CAPABILITIES = (M.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | M.MAV_PROTOCOL_CAPABIL
                 | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
                 | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
                 | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
-                | M.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY)
+                | M.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY | M.MAV_PROTOCOL_CAPABILITY_FTP)
 #: PX4 v1.15.0, official release (major, minor, patch, FIRMWARE_VERSION_TYPE bytes)
 FLIGHT_SW_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | M.FIRMWARE_VERSION_TYPE_OFFICIAL
 VENDOR_ID, PRODUCT_ID = 0x26AC, 0x11                          # as PX4 SITL reports them
@@ -224,6 +225,9 @@ class CommandHandling:
         mid = int(p[0])
         if mid == M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
             self._send(link, self._autopilot_version())
+            return M.MAV_RESULT_ACCEPTED
+        if mid == MSG_ID_COMPONENT_METADATA:
+            self._send(link, self._component_metadata())
             return M.MAV_RESULT_ACCEPTED
         name = STREAM_NAMES.get(mid)
         if name is None:

@@ -5,7 +5,8 @@ whoever talks to them. Every datagram is decoded by a fresh parser state (one ma
 cannot swallow the next), and every float that is acted on is checked. The endpoint only
 translates, one concern per module: commands to ``Commander`` calls and MAV_RESULT codes
 (``command_handler``), the param table to the param protocol (``param_protocol``), mission items
-to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``) and
+to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``), the
+param table's component metadata to MAVLink FTP (``ftp_server``, ``metadata_files``) and
 the ``Telemetry`` snapshot to messages at per-link rates (``streams``). It does no control math.
 """
 
@@ -23,6 +24,7 @@ from vehicle_sim.commander.commander import Commander  # noqa: E402
 from vehicle_sim.mavlink.command_handler import CommandHandling  # noqa: E402
 from vehicle_sim.mavlink.commands import Retransmissions  # noqa: E402
 from vehicle_sim.mavlink.fields import e7, scaled  # noqa: E402
+from vehicle_sim.mavlink.ftp_server import FtpServer  # noqa: E402
 from vehicle_sim.mavlink.link import Link, Peer  # noqa: E402
 from vehicle_sim.mavlink.mission_protocol import MissionProtocol, Transfer  # noqa: E402
 from vehicle_sim.mavlink.offboard_input import OffboardInput  # noqa: E402
@@ -36,7 +38,8 @@ __all__ = ["Link", "MavlinkEndpoint"]
 M = mavlink
 
 
-class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardInput, Streams):
+class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardInput, Streams,
+                      FtpServer):
     """The vehicle's MAVLink side. ``poll`` reads sockets, ``send_streams`` sends due messages."""
 
     def __init__(self, links: list[Link], sysid: int, commander: Commander, params: ParamStore,
@@ -62,6 +65,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.payload_command: Callable[[int, tuple], bool] | None = None
         self.gcs_heartbeat_t_s: float | None = None      # last GCS HEARTBEAT, simulated s
         self.gcs_heartbeat_wall_s: float | None = None   # and wall (monotonic) s
+        self._ftp_init()
 
     # ------------------------------------------------------------------ I/O
     def fileno_list(self) -> list[socket.socket]:

@@ -1,0 +1,89 @@
+"""The vehicle's own param metadata (``flightplan.component_metadata``): COMPONENT_METADATA on
+MAV_CMD_REQUEST_MESSAGE, the general-metadata file and the parameter-metadata file it names,
+read over MAVLink FTP (``ftp``). Cached per vehicle on the connection; None when the vehicle
+offers none (it NAKs the request, or does not answer within a short timeout)."""
+
+from __future__ import annotations
+
+import logging
+
+from flightplan.component_metadata import (
+    COMP_METADATA_TYPE_PARAMETER,
+    MSG_ID_COMPONENT_METADATA,
+    ParamMeta,
+    decode_file,
+    parse_general,
+    parse_mftp_uri,
+    parse_params,
+)
+from flightplan.ftp import crc32
+
+from .cancel import CancelToken
+from .constants import AP_COMP, M
+from .errors import Cancelled, CommandError, FtpError
+from .replies import message
+
+log = logging.getLogger(__name__)
+#: how long a vehicle may take to answer the COMPONENT_METADATA request (wall s per try)
+METADATA_TIMEOUT_S = 0.5
+_NONE = object()
+
+
+class MetadataMixin:
+    """``param_metadata`` of ``VehicleLink``."""
+
+    def param_metadata(self, timeout_s: float = METADATA_TIMEOUT_S,
+                       cancel: CancelToken | None = None) -> dict[str, ParamMeta] | None:
+        """Param name -> ``ParamMeta`` (type, default, min, max, units) as the vehicle
+        describes its params, or None if it offers no metadata. Cached per vehicle."""
+        core = self._core
+        target = self.target_sysid
+        cache = core.param_metadata_cache
+        with core.key_lock(target, "param-metadata"):
+            hit = cache.get(target, _NONE)
+            if hit is not _NONE:
+                return hit
+            try:
+                meta = self._fetch_param_metadata(timeout_s, cancel)
+            except Cancelled:
+                raise
+            except (FtpError, ValueError) as exc:
+                log.warning("vehicle %d: no usable param metadata: %s", target, exc)
+                meta = None
+            cache[target] = meta
+            return meta
+
+    def _fetch_param_metadata(self, timeout_s: float, cancel: CancelToken | None
+                              ) -> dict[str, ParamMeta] | None:
+        core = self._core
+        token = self._token(cancel)
+        with core.expect(message(self.target_sysid, "COMPONENT_METADATA")) as replies:
+            try:
+                result = self.command(M.MAV_CMD_REQUEST_MESSAGE, MSG_ID_COMPONENT_METADATA,
+                                      retries=1, timeout_s=timeout_s, check=False,
+                                      cancel=token)
+            except CommandError:
+                return None                       # no COMMAND_ACK: no such service
+            if result != M.MAV_RESULT_ACCEPTED:
+                return None
+            msg = replies.get(timeout_s, token, "COMPONENT_METADATA")
+        if msg is None or not msg.uri:
+            return None
+        general = self._read_metadata_file(msg.uri, msg.file_crc, token)
+        entry = parse_general(general).get(COMP_METADATA_TYPE_PARAMETER)
+        if entry is None:
+            return None
+        uri, crc = entry
+        return parse_params(self._read_metadata_file(uri, crc, token))
+
+    def _read_metadata_file(self, uri: str, crc: int | None, token: CancelToken):
+        """The JSON document at an ``mftp://`` URI, its CRC32 checked when given."""
+        comp, path = parse_mftp_uri(uri)
+        data = self.ftp_read(path, comp if comp is not None else AP_COMP, cancel=token)
+        if crc and crc32(data) != crc:
+            raise ValueError(f"{uri}: CRC32 {crc32(data):#010x}, the vehicle announced "
+                             f"{crc:#010x}")
+        return decode_file(data, path)
+
+
+__all__ = ["MetadataMixin", "METADATA_TIMEOUT_S"]
