@@ -14,7 +14,7 @@ from ..link.errors import CommandError
 from ..link.vehicle import VehicleLink
 from .common import EXIT_FAILED, EXIT_OK, EXIT_VEHICLE, feasibility, load_plan
 from .connect import open_link
-from .mission import place
+from .mission import check_vehicle_ranges, place
 from .report import planned_path, print_summary, summarize_flight
 
 #: streams the flight's figures need, asked for at 10 Hz: ground truth, attitude target
@@ -97,6 +97,7 @@ def cmd_fly(args) -> int:
             print(f"gcs fly: refused: the vehicle is already armed ({in_air}); --takeover "
                   "flies the plan from where it is", file=sys.stderr)
             return EXIT_VEHICLE
+        check_vehicle_ranges(link, mission)
         placement = place(link, mission, args.keep_home, "fly")
         if placement is None:
             return EXIT_FAILED

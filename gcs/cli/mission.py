@@ -49,6 +49,22 @@ def cmd_plan(args) -> int:
     return EXIT_OK
 
 
+def check_vehicle_ranges(link: VehicleLink, mission) -> None:
+    """The plan's settings checked against the connected vehicle's own param metadata
+    (``VehicleLink.param_metadata``); InputError (exit 2) naming the setting, the param and
+    the vehicle's range. Without metadata the table's check (at load) stands, silently."""
+    from flightplan.component_metadata import bounds_of
+
+    meta = link.param_metadata()
+    if not meta:
+        return
+    try:
+        mission.check(bounds=bounds_of(meta))
+    except ValueError as exc:
+        raise InputError(f"{exc}: outside the vehicle's own range (its param metadata)") \
+            from None
+
+
 def place(link: VehicleLink, mission, keep_home: bool, cmd: str, force: bool = False):
     """The plan placed at the vehicle (``gcs.fly.placement.place_plan``), its notes printed;
     None (after printing why) if it must not be flown, unless ``force``."""
@@ -90,6 +106,7 @@ def cmd_upload(args) -> int:
     with open_link(args) as link:
         from ..fly.flight import apply_params
 
+        check_vehicle_ranges(link, mission)
         placement = place(link, mission, args.keep_home, "upload", force=args.force)
         if placement is None:
             return EXIT_FAILED
