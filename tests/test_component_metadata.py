@@ -284,3 +284,10 @@ def test_fly_and_upload_refuse_a_setting_outside_the_vehicles_range(cmd, monkeyp
     assert err.count("\n") == 1, err
     assert "v_cr_mps" in err and "MPC_XY_CRUISE" in err and "[0.5, 4]" in err
     assert "vehicle's own range" in err
+
+
+def test_ftp_server_replays_only_an_identical_request():
+    s = _Server()
+    assert _open(s, 7).opcode == ACK
+    r = _open(s, 7, "/etc/extras/other.json")       # same seq and opcode, another request
+    assert (r.opcode, nak_error(r)) == (NAK, "FILENOTFOUND")

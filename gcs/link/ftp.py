@@ -10,6 +10,7 @@ as QGroundControl resets them.
 
 from __future__ import annotations
 
+import random
 import struct
 import threading
 import time
@@ -28,7 +29,9 @@ FTP_RETRY_S = 0.2
 FTP_BUDGET_S = 10.0
 _U32 = struct.Struct("<I")
 _seq_lock = threading.Lock()
-_seq = [0]
+# a fresh start per process: a vehicle answers a repeat of its sender's last request again,
+# which a new process counting from 0 could otherwise send by chance
+_seq = [random.randrange(0x10000)]
 
 
 def _next_seq() -> int:

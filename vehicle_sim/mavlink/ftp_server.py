@@ -6,9 +6,10 @@ the session and the file size (uint32), ReadFile ``size`` bytes at ``offset`` (N
 the end), BurstReadFile streams the file from ``offset`` in 239-byte ACKs (``burst_complete``
 on the last of a burst), TerminateSession / ResetSessions close sessions, CalcFileCRC32
 answers the file's CRC32. Every reply carries the request's sequence number + 1, and a request
-that repeats the last sequence number of its sender is answered again with the same replies
-(its reply was lost). Writing opcodes are NAKed FILEPROTECTED, unknown ones UNKNOWNCOMMAND,
-unknown paths FILENOTFOUND. PX4 has one session; this server has ``MAX_SESSIONS``.
+that repeats its sender's last one (same sequence number, opcode and fields) is answered again
+with the same replies (its reply was lost). Writing opcodes are NAKed FILEPROTECTED, unknown
+ones UNKNOWNCOMMAND, unknown paths FILENOTFOUND. PX4 has one session; this server has
+``MAX_SESSIONS``.
 """
 
 from __future__ import annotations
@@ -48,8 +49,8 @@ class FtpServer:
         self.metadata_uri = meta.general_uri
         self.metadata_crc = meta.general_crc
         self.ftp_sessions: dict[int, str] = {}
-        # (sysid, compid) -> (seq, opcode, replies) of its last request
-        self._ftp_last: dict[tuple[int, int], tuple[int, int, list[FtpPayload]]] = {}
+        # (sysid, compid) -> its last request and our replies to it
+        self._ftp_last: dict[tuple[int, int], tuple[FtpPayload, list[FtpPayload]]] = {}
 
     def _component_metadata(self):
         """COMPONENT_METADATA: the general-metadata file's CRC32 and ``mftp://`` URI."""
@@ -66,11 +67,11 @@ class FtpServer:
             return
         key = (peer.sysid, peer.compid)
         last = self._ftp_last.get(key)
-        if last is not None and last[0] == req.seq and last[1] == req.opcode:
-            self._ftp_send(link, peer, last[2])          # our reply was lost: the same again
+        if last is not None and last[0] == req:
+            self._ftp_send(link, peer, last[1])          # our reply was lost: the same again
             return
         replies = self._ftp_handle(req)
-        self._ftp_last[key] = (req.seq, req.opcode, replies)
+        self._ftp_last[key] = (req, replies)
         self._ftp_send(link, peer, replies)
 
     def _ftp_send(self, link: Link, peer: Peer, replies: list[FtpPayload]) -> None:
