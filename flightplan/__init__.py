@@ -18,5 +18,7 @@ One concern per module:
   (value checks);
 * ``geodesy`` (WGS84 <-> local NED, bearing/distance), ``angles`` (wrap, quaternion/Euler),
   ``fence`` (fence and rally items), ``px4`` (PX4 custom modes), ``wire`` (the wire codecs
-  both sides share), ``physics`` (gravity).
+  both sides share), ``physics`` (gravity);
+* ``ftp`` (the MAVLink FTP payload codec and its CRC32) and ``component_metadata`` (the
+  COMPONENT_METADATA message and the general / parameter metadata files).
 """

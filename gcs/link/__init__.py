@@ -1,6 +1,7 @@
 """The ground station's MAVLink link: one reader per connection dispatching to per-sysid state
 snapshots, subscribers and the requests awaiting replies; a blocking face (``VehicleLink``) and
-an asyncio face (``AsyncVehicleLink``) over the same implementation."""
+an asyncio face (``AsyncVehicleLink``) over the same implementation. ``ftp`` reads the
+vehicle's files over MAVLink FTP, ``metadata`` its own param metadata."""
 
 from .aio import AsyncVehicleLink
 from .cancel import CancelToken
