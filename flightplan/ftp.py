@@ -21,13 +21,14 @@ from typing import NamedTuple
 from pymavlink.dialects.v20 import common as mavlink
 
 __all__ = ["FtpPayload", "HEADER_LEN", "MAX_DATA_LEN", "PAYLOAD_LEN", "ERROR_NAMES",
-           "OPCODE_NAMES", "crc32", "nak_error"]
+           "OPCODE_NAMES", "crc32", "nak_error", "pack_u32", "unpack_u32"]
 
 M = mavlink
 PAYLOAD_LEN = 251                 # FILE_TRANSFER_PROTOCOL.payload is uint8_t[251]
 HEADER_LEN = 12
 MAX_DATA_LEN = PAYLOAD_LEN - HEADER_LEN
 _HEADER = struct.Struct("<HBBBBBBI")
+_U32 = struct.Struct("<I")
 
 #: MAV_FTP_ERR_* value -> name ("FILENOTFOUND"), for messages
 ERROR_NAMES: dict[int, str] = {getattr(M, n): n[len("MAV_FTP_ERR_"):] for n in dir(M)
@@ -90,6 +91,18 @@ def nak_error(p: FtpPayload) -> str:
     """The error name of a NAK payload ("FILENOTFOUND", "EOF", ...)."""
     code = p.data[0] if p.data else M.MAV_FTP_ERR_FAIL
     return ERROR_NAMES.get(code, f"error {code}")
+
+
+def pack_u32(value: int) -> bytes:
+    """The 4 data bytes of a uint32 answer (OpenFileRO's file size, CalcFileCRC32's CRC)."""
+    return _U32.pack(value)
+
+
+def unpack_u32(data: bytes) -> int:
+    """The uint32 at the start of an answer's data; ValueError if it holds fewer bytes."""
+    if len(data) < _U32.size:
+        raise ValueError(f"FTP answer of {len(data)} bytes: a uint32 needs 4")
+    return _U32.unpack_from(data)[0]
 
 
 def _crc_table() -> tuple[int, ...]:

@@ -11,12 +11,11 @@ as QGroundControl resets them.
 from __future__ import annotations
 
 import random
-import struct
 import threading
 import time
 from collections.abc import Callable
 
-from flightplan.ftp import MAX_DATA_LEN, OPCODE_NAMES, FtpPayload, nak_error
+from flightplan.ftp import MAX_DATA_LEN, OPCODE_NAMES, FtpPayload, nak_error, unpack_u32
 
 from .cancel import CancelToken
 from .constants import AP_COMP, M
@@ -27,7 +26,6 @@ from .replies import ftp_reply
 FTP_RETRY_S = 0.2
 #: a whole file read gives up after this long (wall s)
 FTP_BUDGET_S = 10.0
-_U32 = struct.Struct("<I")
 _seq_lock = threading.Lock()
 # a fresh start per process: a vehicle answers a repeat of its sender's last request again,
 # which a new process counting from 0 could otherwise send by chance
@@ -99,9 +97,10 @@ class FtpMixin:
             p = self._ftp_request(replies, FtpPayload.request(
                 _next_seq(), M.MAV_FTP_OPCODE_OPENFILERO, data=raw), comp, deadline, token, what)
             if p.opcode == M.MAV_FTP_OPCODE_ACK:
-                if p.size < _U32.size:
-                    raise FtpError(f"{what}: OpenFileRO ACK without the file size")
-                return p.session, _U32.unpack_from(p.data)[0]
+                try:
+                    return p.session, unpack_u32(p.data)
+                except ValueError:
+                    raise FtpError(f"{what}: OpenFileRO ACK without the file size") from None
             if nak_error(p) == "NOSESSIONSAVAILABLE" and attempt == 0:
                 self._ftp_request(replies, FtpPayload.request(
                     _next_seq(), M.MAV_FTP_OPCODE_RESETSESSION), comp, deadline, token, what)

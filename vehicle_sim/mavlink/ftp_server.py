@@ -14,12 +14,10 @@ ones UNKNOWNCOMMAND, unknown paths FILENOTFOUND. PX4 has one session; this serve
 
 from __future__ import annotations
 
-import struct
-
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.component_metadata import component_metadata_msg
-from flightplan.ftp import MAX_DATA_LEN, FtpPayload, crc32
+from flightplan.ftp import MAX_DATA_LEN, FtpPayload, crc32, pack_u32
 from vehicle_sim.mavlink.link import Link, Peer
 from vehicle_sim.mavlink.metadata_files import metadata_files
 
@@ -31,7 +29,6 @@ _WRITE_OPCODES = frozenset({
     M.MAV_FTP_OPCODE_CREATEFILE, M.MAV_FTP_OPCODE_WRITEFILE, M.MAV_FTP_OPCODE_REMOVEFILE,
     M.MAV_FTP_OPCODE_CREATEDIRECTORY, M.MAV_FTP_OPCODE_REMOVEDIRECTORY,
     M.MAV_FTP_OPCODE_OPENFILEWO, M.MAV_FTP_OPCODE_TRUNCATEFILE, M.MAV_FTP_OPCODE_RENAME})
-_U32 = struct.Struct("<I")
 
 
 def _path(data: bytes) -> str:
@@ -99,12 +96,12 @@ class FtpServer:
             if not free:
                 return [req.nak(M.MAV_FTP_ERR_NOSESSIONSAVAILABLE)]
             self.ftp_sessions[free[0]] = path
-            return [req.reply(ack, _U32.pack(len(self.ftp_files[path])), session=free[0])]
+            return [req.reply(ack, pack_u32(len(self.ftp_files[path])), session=free[0])]
         if op == M.MAV_FTP_OPCODE_CALCFILECRC:
             path = _path(req.data)
             if path not in self.ftp_files:
                 return [req.nak(M.MAV_FTP_ERR_FILENOTFOUND)]
-            return [req.reply(ack, _U32.pack(crc32(self.ftp_files[path])))]
+            return [req.reply(ack, pack_u32(crc32(self.ftp_files[path])))]
         if op in (M.MAV_FTP_OPCODE_READFILE, M.MAV_FTP_OPCODE_BURSTREADFILE):
             path = self.ftp_sessions.get(req.session)
             if path is None:
