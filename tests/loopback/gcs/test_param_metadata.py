@@ -14,7 +14,6 @@ import pytest
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
-from vehicle_harness import free_udp_port, vehicle_process  # noqa: E402
 
 from flightplan.component_metadata import (  # noqa: E402
     MSG_ID_COMPONENT_METADATA,
@@ -24,6 +23,7 @@ from flightplan.component_metadata import (  # noqa: E402
 )
 from flightplan.ftp import FtpPayload  # noqa: E402
 from gcs.link import AsyncVehicleLink, FtpError, VehicleLink  # noqa: E402
+from vehicle_sim.harness import free_udp_port, vehicle_process  # noqa: E402
 from vehicle_sim.mavlink.ftp_server import FtpServer  # noqa: E402
 from vehicle_sim.mavlink.link import Peer  # noqa: E402
 from vehicle_sim.mavlink.metadata_files import PARAMS_PATH  # noqa: E402
