@@ -40,6 +40,9 @@ ACK, NAK = M.MAV_FTP_OPCODE_ACK, M.MAV_FTP_OPCODE_NAK
 
 
 # ------------------------------------------------------------------ codecs
+
+LINE_100M = os.path.join(os.path.dirname(__file__), "..", "..", "..", "missions", "line_100m.toml")
+
 def test_ftp_payload_layout_and_reply():
     p = FtpPayload.request(0x1234, M.MAV_FTP_OPCODE_READFILE, session=2, offset=0x01020304,
                            size=100)
@@ -227,7 +230,7 @@ def test_bounds_of_takes_params_with_both_bounds():
 def _plan():
     from gcs.formats import load
 
-    return load(os.path.join(os.path.dirname(__file__), "..", "..", "..", "missions", "line_100m.toml"))
+    return load(LINE_100M)
 
 
 def test_mission_check_uses_the_vehicles_bounds():
@@ -277,7 +280,7 @@ def test_fly_and_upload_refuse_a_setting_outside_the_vehicles_range(cmd, monkeyp
     link = _FakeLink(NARROW)
     monkeypatch.setattr(gcs.cli.fly, "open_link", lambda *a, **k: link)
     monkeypatch.setattr(gcs.cli.mission, "open_link", lambda *a, **k: link)
-    plan = os.path.join(os.path.dirname(__file__), "..", "..", "..", "missions", "line_100m.toml")
+    plan = LINE_100M
     extra = ["--tlog", str(tmp_path / "f.tlog")] if cmd == "fly" else []
     assert main([cmd, plan, *extra]) == 2
     err = capsys.readouterr().err
