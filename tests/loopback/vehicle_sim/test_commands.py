@@ -6,6 +6,7 @@ arming the moment MAVSDK's health rule says ready (20 fresh starts). The pure de
 import math
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pymap3d
@@ -219,7 +220,10 @@ def _arm_when_mavsdk_says_healthy(seed: int) -> tuple[int, float]:
 
 
 def test_arming_the_moment_health_is_ok_succeeds_in_20_fresh_starts():
-    results = [_arm_when_mavsdk_says_healthy(seed) for seed in range(20)]
+    # two fresh vehicles at a time (each has its own ports and seed): the starts are
+    # independent, and this machine has two cores
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(_arm_when_mavsdk_says_healthy, range(20)))
     bad = [(seed, r) for seed, r in enumerate(results) if r[0] != M.MAV_RESULT_ACCEPTED]
     assert not bad, f"arming denied in {len(bad)} of 20 starts: {bad}"
     assert np.all(np.isfinite([t for _, t in results]))

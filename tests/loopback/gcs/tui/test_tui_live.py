@@ -168,7 +168,7 @@ async def test_set_a_param(vehicle, tmp_path):
         await connected(pilot, app)
         await pilot.press("f3")
         assert await wait_for(pilot, lambda: len(app.params) > 20, 30), app.params_info
-        await pilot.press("slash", *"MPC_XY_CRUISE", "enter")
+        await pilot.press("slash", *"XY_CR", "enter")         # a unique part of the name
         await pilot.pause()
         await pilot.press("e")
         assert await wait_for(pilot, lambda: isinstance(app.screen, ParamEdit))

@@ -9,15 +9,20 @@ from gcs.tui.app import GcsApp
 from gcs.tui.session import LiveSession
 from tests.unit.gcs.tui.helpers import wait_for
 from vehicle_sim.harness import vehicle_process
+from vehicle_sim.params.store import ParamStore
 
 pytestmark = pytest.mark.loopback
 
 
 @pytest.mark.asyncio
 async def test_two_vehicles_on_one_link_and_the_selector(tmp_path):
+    # the second vehicle is system 2 by its stored MAV_SYS_ID (as a PX4 instance is), so a
+    # param read shows which vehicle answered whichever of the two is heard first
+    ParamStore(tmp_path / "v2").set("MAV_SYS_ID", 2)
     with vehicle_process(speed=4.0, seed=1) as (_, ports), \
-            vehicle_process("--sysid", "2", "--home", "47.3979,8.5459,488",
-                            "--udp-out", f"127.0.0.1:{ports[0]}", speed=4.0, seed=2):
+            vehicle_process("--home", "47.3979,8.5459,488", "--udp-out",
+                            f"127.0.0.1:{ports[0]}", speed=4.0, seed=2,
+                            state_dir=str(tmp_path / "v2")):
         app = GcsApp(LiveSession(f"udpin:127.0.0.1:{ports[0]}", None,
                                  str(tmp_path / "two.tlog")))
         async with app.run_test(size=(100, 30)) as pilot:
