@@ -152,12 +152,16 @@ class PlanActions:
             return
         finally:
             self.end_transfer()
-        self.flown_mission = up.mission
-        for n in up.notes:
-            self.say(f"note: {n}")
+        self.uploaded(up)
         extra = (f", {up.n_fence} fence" if up.n_fence else "") + (
             f", {up.n_rally} rally" if up.n_rally else "")
         self.say(f"uploaded {up.n_items} mission items{extra}")
+
+    def uploaded(self, up) -> None:
+        """An upload done (by write or fly): its mission is the one flown; say its notes."""
+        self.flown_mission = up.mission
+        for n in up.notes:
+            self.say(f"note: {n}")
 
     @work(group="transfer", exclusive=True)
     async def action_download(self) -> None:

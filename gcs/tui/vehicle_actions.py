@@ -136,9 +136,7 @@ class VehicleActions:
             return
         finally:
             self.end_transfer()
-        self.flown_mission = up.mission
-        for n in up.notes:
-            self.say(f"note: {n}")
+        self.uploaded(up)
         if ref is not None:
             self.session.set_reference(ref)
         self.say(f"fly plan: {up.n_items} items uploaded, MISSION, armed")
