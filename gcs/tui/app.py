@@ -62,6 +62,7 @@ class GcsApp(VehicleActions, PlanActions, App):
         self.flown_mission: Mission | None = None
         self.messages: list[str] = []
         self.params: dict[str, int | float] = {}
+        self.param_meta: dict | None = None    # the vehicle's own metadata, if it offers it
         self.params_version = 0
         self.params_info = "no params read yet (F5 reads them)"
         self._texts: tuple[str, ...] = ()

@@ -189,11 +189,15 @@ class VehicleActions:
         self.params_info = "reading params…"
         try:
             self.params = await asyncio.to_thread(link.param_list)
+            self.param_meta = await asyncio.to_thread(link.param_metadata)
         except FAILURES as exc:
             self.params_info = f"param list: {exc}"
             self.say(self.params_info, "error")
         else:
-            self.params_info = f"{len(self.params)} params from vehicle {link.target_sysid}"
+            ranges = ("ranges from the vehicle's metadata" if self.param_meta
+                      else "ranges of the navigation params only")
+            self.params_info = (f"{len(self.params)} params from vehicle {link.target_sysid}"
+                                f" ({ranges})")
         self.params_version += 1
 
     @work(group="params")

@@ -18,26 +18,26 @@ class ParamEdit(ModalScreen[int | float | None]):
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, name: str, value: int | float) -> None:
+    def __init__(self, name: str, value: int | float, meta=None) -> None:
         super().__init__()
-        self.pname, self.value = name, value
+        self.pname, self.value, self.meta = name, value, meta
 
     def compose(self):
         with Vertical(classes="dialog"):
-            yield Label(f"{self.pname} = {self.value}   {describe(self.pname)}")
+            yield Label(f"{self.pname} = {self.value}   {describe(self.pname, self.meta)}")
             yield Input(str(self.value), id="value")
             yield Static("", id="error", classes="error")
 
     def on_input_changed(self, event: Input.Changed) -> None:
         try:
-            check_value(self.pname, self.value, event.value)
+            check_value(self.pname, self.value, event.value, self.meta)
             self.query_one("#error", Static).update("")
         except ValueError as e:
             self.query_one("#error", Static).update(str(e))
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         try:
-            v = check_value(self.pname, self.value, event.value)
+            v = check_value(self.pname, self.value, event.value, self.meta)
         except ValueError as e:
             self.query_one("#error", Static).update(str(e))
             self.notify(str(e), title="refused", severity="error")
@@ -85,7 +85,7 @@ class ParamsScreen(Screen):
         if key == self._shown:
             return
         self._shown = key
-        self.query_one(ParamTable).show(app.params, search)
+        self.query_one(ParamTable).show(app.params, search, app.param_meta)
         self.query_one("#params-info", Static).update(app.params_info)
 
     def on_input_changed(self, event: Input.Changed) -> None:
@@ -112,4 +112,4 @@ class ParamsScreen(Screen):
         def done(v: int | float | None) -> None:
             if v is not None:
                 self.app.set_param(name, v)
-        self.app.push_screen(ParamEdit(name, old), done)
+        self.app.push_screen(ParamEdit(name, old, self.app.param_meta), done)

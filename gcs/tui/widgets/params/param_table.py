@@ -3,20 +3,42 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 from textual.widgets import DataTable
 
+from flightplan.component_metadata import ParamMeta
 from flightplan.nav_params import NAV_PARAM_BY_NAME
 
+#: the vehicle's own param metadata (``VehicleLink.param_metadata``), by name
+Meta = Mapping[str, ParamMeta]
 
-def describe(name: str) -> str:
+
+def param_range(name: str, meta: Meta | None = None
+                ) -> tuple[float | None, float | None, str, str]:
+    """(min, max, units, description) of param ``name``: the vehicle's metadata where it
+    has the param, else the navigation params' table; (None, None, "", "") if neither knows."""
+    m = (meta or {}).get(name)
+    if m is not None:
+        return (None if m.min is None else float(m.min), None if m.max is None else float(m.max),
+                m.units, m.description)
     d = NAV_PARAM_BY_NAME.get(name)
-    return f"{d.description} [{d.min:g}, {d.max:g}] {d.unit}" if d else ""
+    if d is not None:
+        return float(d.min), float(d.max), d.unit, d.description
+    return None, None, "", ""
 
 
-def check_value(name: str, old: int | float, text: str) -> int | float:
+def describe(name: str, meta: Meta | None = None) -> str:
+    lo, hi, units, text = param_range(name, meta)
+    if lo is None and hi is None:
+        return text
+    return f"{text} [{'' if lo is None else f'{lo:g}'}, {'' if hi is None else f'{hi:g}'}] {units}"
+
+
+def check_value(name: str, old: int | float, text: str, meta: Meta | None = None) -> int | float:
     """The new value of param ``name`` from ``text``: an integer for an integer param (as the
-    vehicle reports it), within the known range; ValueError saying why not."""
+    vehicle reports it), within the range the vehicle's metadata (else the navigation params'
+    table) gives; ValueError saying why not."""
     t = text.strip()
     if isinstance(old, int):
         try:
@@ -30,9 +52,10 @@ def check_value(name: str, old: int | float, text: str) -> int | float:
             raise ValueError(f"{name}: {t!r} is not a number") from None
         if not math.isfinite(v):
             raise ValueError(f"{name}: {t!r} is not a finite number")
-    d = NAV_PARAM_BY_NAME.get(name)
-    if d is not None and not float(d.min) <= v <= float(d.max):
-        raise ValueError(f"{name}: {v:g} is outside [{d.min:g}, {d.max:g}] {d.unit}")
+    lo, hi, units, _ = param_range(name, meta)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        raise ValueError(f"{name}: {v:g} is outside [{'' if lo is None else f'{lo:g}'}, "
+                         f"{'' if hi is None else f'{hi:g}'}] {units}")
     return v
 
 
@@ -44,7 +67,8 @@ class ParamTable(DataTable):
         self.zebra_stripes = True
         self.add_columns("name", "value", "type", "meaning")
 
-    def show(self, params: dict[str, int | float], search: str = "") -> None:
+    def show(self, params: dict[str, int | float], search: str = "",
+             meta: Meta | None = None) -> None:
         key = search.strip().upper()
         self.clear()
         for name in sorted(params):
@@ -52,7 +76,8 @@ class ParamTable(DataTable):
                 continue
             v = params[name]
             self.add_row(name, f"{v:g}" if isinstance(v, float) else str(v),
-                         "int" if isinstance(v, int) else "float", describe(name), key=name)
+                         "int" if isinstance(v, int) else "float", describe(name, meta),
+                         key=name)
 
     @property
     def selected_name(self) -> str | None:

@@ -168,6 +168,9 @@ async def test_set_a_param(vehicle, tmp_path):
         await connected(pilot, app)
         await pilot.press("f3")
         assert await wait_for(pilot, lambda: len(app.params) > 20, 30), app.params_info
+        assert await wait_for(pilot, lambda: "vehicle's metadata" in app.params_info, 10), \
+            app.params_info                              # ranges from the vehicle itself
+        assert app.param_meta["MPC_XY_CRUISE"].max == pytest.approx(20.0)
         await pilot.press("slash", *"XY_CR", "enter")         # a unique part of the name
         await pilot.pause()
         await pilot.press("e")

@@ -113,3 +113,22 @@ def test_the_plan_file_is_shown_relative_to_the_working_directory(tmp_path, monk
     monkeypatch.chdir(elsewhere)
     assert doc.shown_path == str(tmp_path / "m" / "a.toml")
     assert PlanDocument().shown_path == "not saved"
+
+
+def test_param_edits_are_checked_against_the_vehicles_metadata_first():
+    from flightplan.component_metadata import ParamMeta
+    from gcs.tui.widgets.params.param_table import check_value, describe
+
+    meta = {"MPC_XY_CRUISE": ParamMeta("MPC_XY_CRUISE", "REAL32", 5.0, 0.1, 12.0, "m/s",
+                                       "Cruise speed"),
+            "MPC_TILTMAX_AIR": ParamMeta("MPC_TILTMAX_AIR", "REAL32", 45.0, 20.0, 89.0, "deg",
+                                         "Maximal tilt")}
+    assert check_value("MPC_XY_CRUISE", 5.0, "15") == 15.0          # the table allows 20
+    with pytest.raises(ValueError, match=r"15 is outside \[0.1, 12\] m/s"):
+        check_value("MPC_XY_CRUISE", 5.0, "15", meta)
+    with pytest.raises(ValueError, match=r"outside \[20, 89\] deg"):
+        check_value("MPC_TILTMAX_AIR", 45.0, "95", meta)
+    assert check_value("MPC_TILTMAX_AIR", 45.0, "95") == 95.0       # no range known
+    assert "[20, 89] deg" in describe("MPC_TILTMAX_AIR", meta)
+    with pytest.raises(ValueError, match="integer"):
+        check_value("TRJ_RAMP", 5, "2.5", meta)
