@@ -9,38 +9,29 @@ from __future__ import annotations
 from gcs.fly.flight import apply_params
 from gcs.fly.offboard import OffboardStreamer
 from gcs.fly.placement import first_waypoint_limit, place_plan, vehicle_home
-from gcs.formats import EXTENSIONS, MissionFileError, load, save
+from gcs.formats import MissionFileError, load, save
 from gcs.plan import (
     DEFAULT_HOME,
     OVERRIDE_FIELDS,
     SEGMENT_TYPES,
-    Arc,
-    Circle,
     FenceCircle,
-    FencePolygon,
-    GeocentricCircle,
     GeoPoint,
-    Items,
     Land,
-    Line,
-    Loiter,
     Mission,
     NavigatorSettings,
     Offset,
     PlannedPath,
-    ReturnToLaunch,
     Segment,
     Takeoff,
 )
-from gcs.plan.feasibility import Limits, Report
 from gcs.plan.feasibility import check as check_feasibility
 from gcs.plan.settings import PLAN_KEYS
 
 __all__ = [
-    "DEFAULT_HOME", "EXTENSIONS", "OVERRIDE_FIELDS", "SEGMENT_TYPES", "Arc", "Circle",
-    "FenceCircle", "FencePolygon", "GeoPoint", "GeocentricCircle", "Items", "Land", "Limits",
-    "Line", "Loiter", "Mission", "MissionFileError", "NavigatorSettings", "Offset",
-    "OffboardStreamer", "PLAN_KEYS", "PlannedPath", "Report", "ReturnToLaunch", "Segment",
+    "DEFAULT_HOME", "OVERRIDE_FIELDS", "SEGMENT_TYPES",
+    "FenceCircle", "GeoPoint", "Land",
+    "Mission", "MissionFileError", "NavigatorSettings", "Offset",
+    "OffboardStreamer", "PLAN_KEYS", "PlannedPath", "Segment",
     "Takeoff",
     "apply_params", "check_feasibility", "first_waypoint_limit", "load", "place_plan", "save",
     "vehicle_home",

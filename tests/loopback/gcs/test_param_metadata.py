@@ -29,7 +29,6 @@ from vehicle_sim.mavlink.link import Peer  # noqa: E402
 from vehicle_sim.mavlink.metadata_files import PARAMS_PATH  # noqa: E402
 from vehicle_sim.params.table import PARAM_DEFS  # noqa: E402
 
-pytestmark = pytest.mark.loopback
 M = mavutil.mavlink
 
 

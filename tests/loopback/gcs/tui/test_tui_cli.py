@@ -10,12 +10,8 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from tests.unit.gcs.tui.helpers import CIRCLE, ROOT
 from vehicle_sim.harness import vehicle_process
-
-pytestmark = pytest.mark.loopback
 
 
 def _read(fd: int, until: bytes, timeout_s: float) -> bytes:

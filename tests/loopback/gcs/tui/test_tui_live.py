@@ -20,7 +20,6 @@ from gcs.tui.session import LiveSession
 from tests.unit.gcs.tui.helpers import CIRCLE, wait_for
 from vehicle_sim.harness import vehicle_process
 
-pytestmark = pytest.mark.loopback
 SPEED = 10.0
 
 

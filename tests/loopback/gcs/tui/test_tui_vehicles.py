@@ -11,8 +11,6 @@ from tests.unit.gcs.tui.helpers import wait_for
 from vehicle_sim.harness import vehicle_process
 from vehicle_sim.params.store import ParamStore
 
-pytestmark = pytest.mark.loopback
-
 
 @pytest.mark.asyncio
 async def test_two_vehicles_on_one_link_and_the_selector(tmp_path):

@@ -9,12 +9,9 @@ import sys
 import time
 
 import aiohttp
-import pytest
 
 from tests.unit.gcs.tui.helpers import ROOT
 from vehicle_sim.harness import free_udp_port
-
-pytestmark = pytest.mark.loopback
 
 
 def free_tcp_port() -> int:
