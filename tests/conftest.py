@@ -27,3 +27,13 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if LOOPBACK_DIR in Path(item.path).resolve().parents:
             item.add_marker(pytest.mark.loopback)
+
+
+def pytest_ignore_collect(collection_path: Path, config: pytest.Config) -> bool | None:
+    """With ``-m "not loopback"`` nothing under tests/loopback/ can run: skip importing it (its
+    modules load the whole simulator process and the interop tools), so the fast part starts
+    sooner. Any other mark expression collects everything as usual."""
+    if " ".join(config.getoption("markexpr", "").split()) != "not loopback":
+        return None
+    path = collection_path.resolve()
+    return True if path == LOOPBACK_DIR or LOOPBACK_DIR in path.parents else None

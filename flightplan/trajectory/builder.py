@@ -60,6 +60,12 @@ class Trajectory:
         t = sample_times(t_s)
         idx = np.searchsorted(self.end_times_s, t, side="right")
         idx = np.clip(idx, 0, len(self.segments) - 1)
+        first = int(idx[0]) if idx.size else 0
+        if idx.size and np.all(idx == first):      # the usual case: one controller block
+            out = self.segments[first].sample(t - self.start_times_s[first])
+            out.t_s = t.copy()
+            out.segment = np.full(t.size, first, dtype=int)
+            return out
         out = DesiredState.empty(t.size)
         out.t_s = t.copy()
         for i in np.unique(idx):

@@ -82,6 +82,26 @@ def _segment_marks(ax: Axes, ev: Evaluation, t_ref: float, plan: PlannedPath | N
         ax.text(x, y_top, f" seg {seg[i]}", va="top", ha="left", fontsize=7, color="0.4")
 
 
+#: Margins of every figure (inches): room for the tick labels and axis label on the left and
+#: below, and for a two-line title above. Fixed margins instead of a layout engine: the
+#: constrained layout draws each figure twice and made a report 2.5 times slower.
+MARGIN_LEFT_IN, MARGIN_RIGHT_IN, MARGIN_BOTTOM_IN, MARGIN_TOP_IN = 0.85, 0.25, 0.6, 0.75
+PANEL_GAP = 0.12                  # between stacked panels (fraction of a panel's height)
+
+
+def _figure(width_in: float, height_in: float, *, tight_box: bool = False) -> Figure:
+    """A figure of ``width_in`` x ``height_in`` inches with the report's fixed margins
+    (``tight_box``: the smaller margins of a 3D axes, which draws its own labels inside)."""
+    fig = Figure(figsize=(width_in, height_in))
+    if tight_box:
+        fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=1 - 0.65 / height_in)
+    else:
+        fig.subplots_adjust(left=MARGIN_LEFT_IN / width_in, right=1 - MARGIN_RIGHT_IN / width_in,
+                            bottom=MARGIN_BOTTOM_IN / height_in, top=1 - MARGIN_TOP_IN / height_in,
+                            hspace=PANEL_GAP)
+    return fig
+
+
 def _save(fig: Figure, path: Path) -> Path:
     fig.savefig(path, dpi=DPI)
     return path
@@ -106,7 +126,7 @@ def _equal_limits(ax: Axes, xs: Sequence[np.ndarray], ys: Sequence[np.ndarray]) 
 # ----------------------------------------------------------------------------------------
 def _plot_top_view(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
                    title: str) -> Path:
-    fig = Figure(figsize=(8, 7.5), layout="constrained")
+    fig = _figure(8, 7.5)
     ax = fig.add_subplot()
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
@@ -171,7 +191,7 @@ def _armed(log: FlightLog, t: np.ndarray) -> np.ndarray:
 
 def _plot_3d(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
              title: str) -> Path:
-    fig = Figure(figsize=(8, 7), layout="constrained")
+    fig = _figure(8, 7, tight_box=True)
     ax = fig.add_subplot(projection="3d")
     any_data = False
     if plan is not None and plan.t_s.size:
@@ -210,7 +230,7 @@ def _plot_desired_vs_flown(log: FlightLog, ev: Evaluation, plan: PlannedPath | N
                            no_data: str, estimate: np.ndarray | None = None) -> Path:
     """One panel over time: ``desired`` (on ``log.sd_t_s``) dashed against ``flown`` (on
     ``ev.t_s``), and ``estimate`` (on ``log.est_t_s``) if given with ground truth."""
-    fig = Figure(figsize=(10, 4.8), layout="constrained")
+    fig = _figure(10, 4.8)
     ax = fig.add_subplot()
     any_data = False
     if log.sd_t_s.size:
@@ -245,7 +265,7 @@ def _plot_altitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, pat
 
 def _plot_tracking(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
                    title: str, t_ref: float) -> Path:
-    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    fig = _figure(10, 7.5)
     axes = fig.subplots(3, 1, sharex=True)
     ok = ev.t_s.size > 0 and np.any(ev.valid & np.isfinite(ev.tracking_err_m))
     for i, (ax, name) in enumerate(zip(axes, ("north", "east", "down"), strict=True)):
@@ -277,7 +297,7 @@ def _plot_speed(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: 
 
 def _plot_attitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, path: Path,
                    title: str, t_ref: float) -> Path:
-    fig = Figure(figsize=(10, 6.5), layout="constrained")
+    fig = _figure(10, 6.5)
     axes = fig.subplots(2, 1, sharex=True)
     for ax, i, sym, name in ((axes[0], 1, "theta", "pitch"), (axes[1], 0, "phi", "roll")):
         any_data = False
