@@ -33,6 +33,11 @@ from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_miss
 from vehicle_sim.commander.settings import FailsafeSettings
 from vehicle_sim.commander.types import Event, LandedState, Mode, VehicleStatus
 from vehicle_sim.mavlink.endpoint import MavlinkEndpoint
+from vehicle_sim.mavlink.failure_injection import (
+    InjectedFailures,
+    battery_reading,
+    inject_failure,
+)
 from vehicle_sim.mavlink.link import Link
 from vehicle_sim.mavlink.telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
 from vehicle_sim.params.store import ParamStore
@@ -43,6 +48,7 @@ from vehicle_sim.plant.params import GRAVITY_MPS2, WindParams
 
 PX4_GCS_LOCAL_PORT = 18570       # PX4 SITL instance 0: GCS link local port (remote 14550)
 PX4_API_LOCAL_PORT = 14580       # PX4 SITL instance 0: API/offboard link (remote 14540)
+GPS_FIX_STALE_S = 1.0            # no fix for this long: GPS_RAW_INT reports no fix (PX4)
 #: PX4 SITL's default home (PX4_HOME_LAT/LON/ALT: Zurich), WGS84 deg, deg, m AMSL
 
 
@@ -117,6 +123,8 @@ class VehicleProcess:
                                         self.telemetry, self._store_mission, self.missions,
                                         log=self.log)
         self.endpoint.payload_command = self._payload_params
+        self.failures = InjectedFailures()
+        self.endpoint.inject_failure = self._inject_failure
         self._apply_missions()
         self.last_sd = np.zeros(11)
         self._tel: Telemetry | None = None
@@ -164,6 +172,8 @@ class VehicleProcess:
         self.core.set_controller(self.params.controller_mode())
         if name == "EKF2_GPS_DELAY":
             self.core.set_gps_latency(self.params.sensor_params().gps_latency_s)
+        if name == "SIM_GPS_JUMP" and hasattr(self, "failures"):
+            self._apply_failures()
         if name == "MAV_SYS_ID" and hasattr(self, "endpoint"):
             self.endpoint.statustext(f"MAV_SYS_ID {value}: applies at the next start")
 
@@ -213,6 +223,29 @@ class VehicleProcess:
         c.set_fence(circles, polys)
         c.rally_points = list(self.missions.get(2, []))
 
+    # ------------------------------------------------------------------ faults
+    def _inject_failure(self, unit: int, failure_type: int, instance: int) -> int:
+        """MAV_CMD_INJECT_FAILURE: update the fault flags and hand them to the plant."""
+        result = inject_failure(self.failures, unit, failure_type, instance,
+                                int(self.params.get("SYS_FAILURE_EN")) == 1)
+        self._apply_failures()
+        return result
+
+    def _apply_failures(self) -> None:
+        """The injected faults as plain data for the GPS receiver (the battery reading is
+        ``_battery_remaining``)."""
+        gps = self.core.gps
+        gps.off = self.failures.gps_off
+        jump = float(self.params.get("SIM_GPS_JUMP")) if self.failures.gps_wrong else 0.0
+        gps.offset_ned_m = np.array([jump, 0.0, 0.0])
+
+    def _battery_remaining(self) -> float:
+        """The state of charge the pack reports (0..1), an injected battery fault applied."""
+        f = self.failsafe_settings()
+        return battery_reading(self.battery.remaining, self.failures,
+                               int(self.params.get("SYS_FAIL_BAT_LVL")), f.bat_low_thr,
+                               f.bat_crit_thr, f.bat_emergen_thr)
+
     # ------------------------------------------------------------------ the loop
     def status(self) -> VehicleStatus:
         core = self.core
@@ -220,9 +253,11 @@ class VehicleProcess:
         return VehicleStatus(t_s=core.t_s, pos_ned=core.position_ned(),
                              vel_ned=core.velocity_ned(), yaw_rad=float(core.euler()[2]),
                              on_ground=core.on_ground(), estimator_ok=core.estimator_converged(),
-                             battery_remaining=self.battery.remaining,
+                             battery_remaining=self._battery_remaining(),
                              wall_s=time.monotonic(), gcs_heartbeat_t_s=ep.gcs_heartbeat_t_s,
-                             gcs_heartbeat_wall_s=ep.gcs_heartbeat_wall_s)
+                             gcs_heartbeat_wall_s=ep.gcs_heartbeat_wall_s,
+                             position_aided=core.position_valid(),
+                             position_eph_m=core.position_eph_m())
 
     def step_block(self, n_cycles: int) -> None:
         """Fly ``n_cycles`` controller cycles with the commander's S_d."""
@@ -357,11 +392,11 @@ class VehicleProcess:
             att_sp_q=euler_to_quat(*core.attitude_setpoint()),
             thrust_sp=min(1.0, core.thrust_n() / full_thrust_n) if c.armed else 0.0,
             battery_voltage_v=self.battery.voltage_v, battery_current_a=self.battery.current_a,
-            battery_remaining=self.battery.remaining,
+            battery_remaining=self._battery_remaining(),
             battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,
             battery_charge_state=self._charge_state(),
             estimator_ok=core.estimator_converged(), prearm_ok=not c.prearm_failure(),
-            battery_ok=self.battery.remaining >= self.failsafe_settings().bat_crit_thr,
+            battery_ok=self._battery_remaining() >= self.failsafe_settings().bat_crit_thr,
             throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
             origin_alt_m=self.cfg.home[2], home_valid=c.home_ned is not None,
             home_lat_deg=hlat, home_lon_deg=hlon, home_alt_m=halt, home_ned_m=hp,
@@ -372,7 +407,7 @@ class VehicleProcess:
         tel.gimbal_rates_radps = self.gimbal.rates_radps.copy()
         tel.gimbal_yaw_lock = self.gimbal.yaw_lock
         tel.gimbal_primary_control = self.gimbal.primary_control
-        if fix is not None:
+        if fix is not None and core.gps_fix_age_s() < GPS_FIX_STALE_S:
             tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = fix.lat_deg, fix.lon_deg, fix.alt_m
             tel.gps_vel_ned_mps = fix.vel_ned_mps
             tel.gps_fix_type, tel.gps_satellites = 3, 12
@@ -392,7 +427,7 @@ class VehicleProcess:
     def _charge_state(self) -> int:
         """MAV_BATTERY_CHARGE_STATE of the pack from BAT_LOW_THR/BAT_CRIT_THR/BAT_EMERGEN_THR."""
         f = self.failsafe_settings()
-        return charge_state(self.battery.remaining, f.bat_low_thr, f.bat_crit_thr,
+        return charge_state(self._battery_remaining(), f.bat_low_thr, f.bat_crit_thr,
                             f.bat_emergen_thr)
 
     def run(self) -> int:

@@ -299,7 +299,10 @@ class FlightCore:
                     self.kf.fuse(fix, self.est, self.buf, nxt)
                     self.last_fix = fix
                 if nxt % gps.period_steps == 0:
-                    gps.measure(nxt, self.x[0:3].copy(), self.x[3:6].copy())
+                    fix = gps.measure(nxt, self.x[0:3].copy(), self.x[3:6].copy())
+                    if fix is None and not gps.in_flight:
+                        # the receiver is off: the barometer alone keeps the height aided
+                        self.kf.fuse_baro(self.est, self.buf, nxt - gps.latency_steps, nxt)
         return log
 
     # --- views of the state (copies, NED / rad) -------------------------------------------
@@ -371,6 +374,27 @@ class FlightCore:
         if not self.run_est:
             return self.t_s >= 0.5
         return self.kf.fused >= 10 and self.kf.position_sigma_m() < 1.5
+
+    def position_valid(self) -> bool:
+        """Whether the horizontal position estimate is still aided: a GPS position or velocity
+        fused within EKF2_NOAID_TOUT (PX4's ekf2 stops dead reckoning then and reports the
+        position invalid). Always true when the controllers fly the true state."""
+        if self.ideal:
+            return True
+        return self.kf.aid_age_s(self.step) <= self.estimator.noaid_timeout_s
+
+    def position_eph_m(self) -> float:
+        """1-sigma horizontal position uncertainty now (m), growing while dead reckoning;
+        0 when the controllers fly the true state."""
+        if self.ideal:
+            return 0.0
+        return self.kf.predicted_position_sigma_m(self.step)
+
+    def gps_fix_age_s(self) -> float:
+        """Time since the last GPS fix reached the estimator (s); inf before the first."""
+        if self.last_fix is None:
+            return math.inf
+        return self.t_s - self.last_fix.t_arrival_s
 
     def attitude_setpoint(self) -> np.ndarray:
         """The trajectory controller's output (phi_d, theta_d, psi_d) in rad (NED sign)."""

@@ -230,8 +230,13 @@ class DelayedGpsFilter:
         self.step_last: int | None = None
         self.last_vel: np.ndarray | None = None
         self.last_vel_t: float | None = None
-        self.innovations: list[np.ndarray] = []
+        #: the last fix's innovation z - H x (7: GPS position NED, velocity NED, baro), NaN
+        #: where a measurement was gated out or absent
+        self.last_innovation = np.full(7, np.nan)
         self.fused = 0
+        self.rejected = 0            # fixes whose position failed the innovation gate
+        self.last_aid_step: int | None = None      # last GPS position or velocity fused
+        self.last_pos_step: int | None = None      # last GPS position fused
 
     @property
     def ep(self) -> EstimatorParams:
@@ -249,33 +254,108 @@ class DelayedGpsFilter:
     def delay_compensated(self) -> bool:
         return self.ep.delay_compensation != 0.0
 
+    def _process_noise(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        f, qa = transition(dt)
+        q = np.zeros((9, 9))
+        for i in range(3):
+            q[np.ix_([i, 3 + i], [i, 3 + i])] = self.ep.acc_noise_psd * qa
+            q[6 + i, 6 + i] = self.ep.acc_bias_walk_psd * dt
+        return f, q
+
+    def _predict_to(self, step_ref: int) -> None:
+        if self.step_last is not None and step_ref > self.step_last:
+            f, q = self._process_noise((step_ref - self.step_last) * self.dt_s)
+            self.kf.predict(F=f, Q=q)
+        if self.step_last is None or step_ref > self.step_last:
+            self.step_last = step_ref
+
+    def _gate(self, z: np.ndarray, x_prior: np.ndarray, rows: list[int]) -> list[int]:
+        """The measurement rows that pass PX4's innovation gates: the horizontal GPS position
+        (N and E together), the vertical one and the velocity (all three together) each pass
+        when every normalised innovation y^2 / S is below gate^2 (EKF2_GPS_P_GATE,
+        EKF2_GPS_V_GATE, in standard deviations); the barometer is not gated."""
+        h, p, r = self.kf.H, self.kf.P, self.kf.R
+        y = z - h @ x_prior
+        s = np.einsum("ij,jk,ik->i", h, p, h) + np.diag(r)
+        ratio = y * y / s
+        self.last_innovation = np.where(np.isin(np.arange(7), rows), y, np.nan)
+        pos_g2, vel_g2 = self.ep.gps_pos_gate_sd ** 2, self.ep.gps_vel_gate_sd ** 2
+        groups = ((0, 1), (2,), (3, 4, 5))
+        out = [6] if 6 in rows else []
+        for grp, g2 in zip(groups, (pos_g2, pos_g2, vel_g2), strict=True):
+            if all(i in rows for i in grp) and all(ratio[i] < g2 for i in grp):
+                out.extend(grp)
+        for i in range(6):
+            if i not in out:
+                self.last_innovation[i] = np.nan
+        return sorted(out)
+
+    def _update(self, z: np.ndarray, rows: list[int], x_prior: np.ndarray, est: np.ndarray,
+                buf: np.ndarray, step_ref: int, step_now: int) -> np.ndarray:
+        """A Kalman update with the measurement rows ``rows`` and the correction applied
+        to the buffered and present states; returns the correction (dp, dv, db)."""
+        self.kf.x = x_prior.copy()
+        if rows:
+            idx = np.array(rows)
+            self.kf.update(z[idx], R=self.kf.R[np.ix_(idx, idx)], H=self.kf.H[idx])
+        dx = self.kf.x - x_prior
+        apply_correction(est, buf, step_ref, step_now, dx, self.dt_s)
+        return dx
+
     def fuse(self, fix: GpsFix, est: np.ndarray, buf: np.ndarray, step_now: int) -> np.ndarray:
-        """Fuse one fix; returns the correction (dp, dv, db) applied."""
+        """Fuse one fix (with the barometer) through the innovation gates; returns the
+        correction (dp, dv, db) applied. A fix whose position is gated out still has its
+        velocity fused if that passes (the position then dead-reckons on GPS velocity)."""
         step_ref = fix.step_measured if self.delay_compensated else step_now
         step_ref = max(step_ref, step_now - buf.shape[0] + 1)
         k = step_ref % buf.shape[0]
         x_prior = np.concatenate([buf[k, 0:6], est[ABIAS:ABIAS + 3]])
-        if self.step_last is not None and step_ref > self.step_last:
-            dt = (step_ref - self.step_last) * self.dt_s
-            f, qa = transition(dt)
-            q = np.zeros((9, 9))
-            for i in range(3):
-                q[np.ix_([i, 3 + i], [i, 3 + i])] = self.ep.acc_noise_psd * qa
-                q[6 + i, 6 + i] = self.ep.acc_bias_walk_psd * dt
-            self.kf.predict(F=f, Q=q)
-        self.step_last = step_ref
+        self._predict_to(step_ref)
         lat0, lon0, alt0 = self.home_rad
         n, e, d = geodetic_to_ned_fast(math.radians(fix.lat_deg), math.radians(fix.lon_deg),
                                        fix.alt_m, lat0, lon0, alt0)
         z = np.array([n, e, d, *fix.vel_ned_mps, buf[k, 6]])
-        self.kf.x = x_prior.copy()
-        self.kf.update(z)
-        dx = self.kf.x - x_prior
-        self.innovations.append(self.kf.y.copy())
-        apply_correction(est, buf, step_ref, step_now, dx, self.dt_s)
+        rows = self._gate(z, x_prior, list(range(7)))
+        dx = self._update(z, rows, x_prior, est, buf, step_ref, step_now)
+        if 0 in rows:
+            self.last_pos_step = step_now
+        else:
+            self.rejected += 1
+        if 0 in rows or 3 in rows:
+            self.last_aid_step = step_now
         self._update_reference_acceleration(fix, est)
         self.fused += 1
         return dx
+
+    def fuse_baro(self, est: np.ndarray, buf: np.ndarray, step_ref: int, step_now: int
+                  ) -> np.ndarray:
+        """Fuse the barometric altitude alone (no GPS fix arrived: the height stays aided
+        while the horizontal position dead-reckons), on the filter's delayed horizon
+        ``step_ref``; returns the correction."""
+        step_ref = max(step_ref, step_now - buf.shape[0] + 1,
+                       self.step_last if self.step_last is not None else 0)
+        k = step_ref % buf.shape[0]
+        x_prior = np.concatenate([buf[k, 0:6], est[ABIAS:ABIAS + 3]])
+        self._predict_to(step_ref)
+        z = np.zeros(7)
+        z[6] = buf[k, 6]
+        self.last_innovation = np.full(7, np.nan)
+        return self._update(z, [6], x_prior, est, buf, step_ref, step_now)
+
+    def aid_age_s(self, step_now: int) -> float:
+        """Time since a GPS position or velocity was last fused (s); inf before the first."""
+        if self.last_aid_step is None:
+            return math.inf
+        return (step_now - self.last_aid_step) * self.dt_s
+
+    def predicted_position_sigma_m(self, step_now: int) -> float:
+        """1-sigma horizontal position uncertainty predicted to ``step_now`` (m): it grows
+        while nothing aids the horizontal position (PX4's eph)."""
+        p = self.kf.P
+        if self.step_last is not None and step_now > self.step_last:
+            f, q = self._process_noise((step_now - self.step_last) * self.dt_s)
+            p = f @ p @ f.T + q
+        return float(math.sqrt(p[0, 0] + p[1, 1]))
 
     def _update_reference_acceleration(self, fix: GpsFix, est: np.ndarray) -> None:
         """Kinematic acceleration from consecutive GPS velocities, low-passed (tilt reference)."""

@@ -42,7 +42,9 @@ from vehicle_sim.commander.failsafe import (
     BatteryMonitor,
     DataLinkMonitor,
     Decision,
+    PositionMonitor,
     geofence_action,
+    offboard_land_due,
     offboard_loss_action,
 )
 from vehicle_sim.commander.geofence import fence_violation
@@ -126,6 +128,8 @@ class Commander(Manoeuvres):
         self.speed_mode: Mode | None = None    # the mode a commanded speed belongs to
         self.datalink = DataLinkMonitor()
         self.battery_monitor = BatteryMonitor()
+        self.position_monitor = PositionMonitor()
+        self._of_fallback_since_s: float | None = None   # when the offboard hold fallback began
         # (reason, action, mode before, mode the failsafe set) of the failsafe that may clear
         self._fs_resume: tuple[str, Action, Mode, Mode] | None = None
 
@@ -552,14 +556,37 @@ class Commander(Manoeuvres):
                     -status.pos_ned[2] < RTL_LANDING_HEIGHT_M and self.mode == Mode.RTL and \
                     status.vel_ned[2] > RTL_DESCENDING_MPS:
                 self.landed_state = LandedState.LANDING
-        # offboard loss: a mode fallback, undone when setpoints arrive again (as PX4)
+        # offboard loss: a mode fallback, undone when setpoints arrive again (as PX4); a hold
+        # fallback that lasts COM_OBL_LAND_T lands (the simulator has no RC to take over)
+        fs = self._fs_resume
         if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
             act = offboard_loss_action(s.of_loss_action)
             self._apply_failsafe(Decision(act, "offboard", "Failsafe: offboard setpoints lost, "
                                           + ACTION_WORDS.get(act, "")))
-        elif self._fs_resume is not None and self._fs_resume[0] == "offboard" and \
-                self._offboard_fresh():
+            self._of_fallback_since_s = t
+        elif fs is not None and fs[0] == "offboard" and self._offboard_fresh():
             self._resume(Mode.OFFBOARD, "Offboard setpoints regained")
+        elif fs is not None and fs[0] == "offboard" and self.mode == fs[3] and \
+                self.mode in (Mode.HOLD, Mode.POSCTL) and \
+                offboard_land_due(t, self._of_fallback_since_s, s.of_loss_land_s):
+            self._apply_failsafe(Decision(Action.LAND, "offboard_land", "Failsafe: offboard "
+                                          "setpoints still lost, landing"))
+        if self._fs_resume is None or self._fs_resume[0] != "offboard":
+            self._of_fallback_since_s = None
+        # position estimate lost: Land (PX4's mode fallback; Descend is reported as LAND),
+        # back to the mode it interrupted when the estimate returns
+        pd = self.position_monitor.update(status.position_aided, status.position_eph_m,
+                                          s.pos_fs_eph_m)
+        if pd is not None and not status.on_ground:
+            if pd.clears:
+                self._say(pd.text, pd.severity)
+                fs = self._fs_resume
+                if fs is not None and fs[0] == "position":
+                    self._resume(fs[2], "")
+            else:
+                self._apply_failsafe(pd)
+        elif pd is not None:
+            self._say(pd.text, pd.severity)
         if dl is not None:
             if dl.clears:
                 self._say(dl.text, dl.severity)

@@ -20,6 +20,16 @@ every action parameter is PX4's (src/modules/commander/commander_params.c, fails
   fallback as in PX4: when setpoints arrive again the vehicle returns to Offboard (unless the
   mode was changed meanwhile).
 
+* Offboard loss, second stage (``COM_OBL_LAND_T``, not a PX4 param): PX4's position
+  fallback waits for the pilot's sticks (and, without RC, for ``NAV_RCL_ACT``); the simulator
+  has no RC, so a hold fallback that lasts ``COM_OBL_LAND_T`` lands (0: holds for ever).
+* Position loss (PX4 ``checkModeFallback``: Mission, Hold, RTL, Offboard cannot run without a
+  horizontal position; Land, or Descend without a local position, is what is left; PX4 has no
+  action param for it). The estimate counts as lost when the estimator stopped dead reckoning
+  (no GPS position or velocity fused for ``EKF2_NOAID_TOUT``) or its horizontal uncertainty
+  exceeds ``COM_POS_FS_EPH``. Descend is flown as Land on the dead-reckoned estimate (PX4
+  reports Descend as AUTO.LAND too). A mode fallback: it clears when the estimate returns.
+
 Not modelled: PX4's ``COM_FAIL_ACT_T`` delay (the action here runs at once), RC loss.
 """
 
@@ -41,6 +51,8 @@ __all__ = [
     "offboard_loss_action",
     "DataLinkMonitor",
     "BatteryMonitor",
+    "PositionMonitor",
+    "offboard_land_due",
 ]
 
 #: A GCS heartbeat counts as missing only after this much wall time as well (s): ground
@@ -177,3 +189,33 @@ class BatteryMonitor:
         sev = mavlink.MAV_SEVERITY_WARNING if charge_state == \
             mavlink.MAV_BATTERY_CHARGE_STATE_LOW else mavlink.MAV_SEVERITY_CRITICAL
         return Decision(act, "battery", f"Battery {names.get(charge_state, 'low')}{words}", sev)
+
+
+def offboard_land_due(t_s: float, fallback_since_s: float | None, land_after_s: float) -> bool:
+    """Whether an offboard-loss hold fallback that began at ``fallback_since_s`` (simulated
+    s; None: none) has lasted ``COM_OBL_LAND_T`` = ``land_after_s`` (<= 0: never) at ``t_s``."""
+    return fallback_since_s is not None and land_after_s > 0 and \
+        t_s - fallback_since_s >= land_after_s
+
+
+class PositionMonitor:
+    """Loss and return of the horizontal position estimate (the position-loss failsafe)."""
+
+    def __init__(self) -> None:
+        self.lost = False
+
+    def update(self, aided: bool, eph_m: float, eph_limit_m: float) -> Decision | None:
+        """One check: ``aided`` (the estimator still dead-reckons within EKF2_NOAID_TOUT),
+        ``eph_m`` its horizontal 1-sigma uncertainty against ``COM_POS_FS_EPH`` =
+        ``eph_limit_m`` (m; <= 0: not checked). The Land decision once when the estimate is
+        lost, a ``clears`` decision once when it is back."""
+        ok = aided and (eph_limit_m <= 0 or eph_m <= eph_limit_m)
+        if not ok and not self.lost:
+            self.lost = True
+            return Decision(Action.LAND, "position", "Failsafe: no position estimate, "
+                            "descending", mavlink.MAV_SEVERITY_CRITICAL)
+        if ok and self.lost:
+            self.lost = False
+            return Decision(Action.NONE, "position", "Position estimate regained",
+                            mavlink.MAV_SEVERITY_INFO, clears=True)
+        return None

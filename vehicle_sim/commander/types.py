@@ -66,6 +66,8 @@ class VehicleStatus:
     wall_s: float = 0.0          # the process's monotonic wall clock (s)
     gcs_heartbeat_t_s: float | None = None     # simulated time of the last GCS HEARTBEAT
     gcs_heartbeat_wall_s: float | None = None  # wall (monotonic) time of it; None: never
+    position_aided: bool = True  # the estimator still aids its horizontal position
+    position_eph_m: float = 0.0  # 1-sigma horizontal position uncertainty (m)
 
 
 @dataclass

@@ -194,6 +194,8 @@ class CommandHandling:
             return self._request_message(link, (float(M.MAVLINK_MSG_ID_HOME_POSITION),)), ""
         if command == M.MAV_CMD_DO_SET_HOME:
             return self._set_home(p)
+        if command == M.MAV_CMD_INJECT_FAILURE:
+            return self._inject_failure(p)
         if self.payload_command is not None and self.payload_command(command, p):
             return M.MAV_RESULT_ACCEPTED, ""
         return M.MAV_RESULT_UNSUPPORTED, ""
@@ -218,6 +220,17 @@ class CommandHandling:
             ned = c.ned_of(lat, lon, alt)
             res, text = c.set_home(ned, yaw)
         return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
+
+    def _inject_failure(self, p: tuple) -> tuple[int, str]:
+        """MAV_CMD_INJECT_FAILURE (420): p1 unit, p2 type, p3 instance, handed to the
+        vehicle's ``inject_failure(unit, type, instance) -> MAV_RESULT`` (set by the vehicle
+        process; ``vehicle_sim.mavlink.failure_injection``); UNSUPPORTED without one."""
+        inject = getattr(self, "inject_failure", None)
+        if inject is None:
+            return M.MAV_RESULT_UNSUPPORTED, ""
+        if not all_finite(p[0], p[1], p[2]):
+            return M.MAV_RESULT_DENIED, "inject failure: unit, type and instance needed"
+        return inject(round(p[0]), round(p[1]), round(p[2])), ""
 
     def _request_message(self, link: Link, p: tuple) -> int:
         if not all_finite(p[0]):

@@ -68,6 +68,7 @@ _TO_SIM: dict[str, Callable[[float], Any]] = {
     "": _identity,
     "deg2rad": math.radians,            # deg -> rad, deg/s -> rad/s
     "ms2s": lambda v: float(v) / 1000.0,  # ms -> s
+    "us2s": lambda v: float(v) / 1.0e6,   # us -> s
     "ramp_name": _ramp_name,            # index -> trajectory.RAMP_TYPES name
     "mode_name": _mode_name,            # index -> params.CONTROLLER_MODES name
 }
@@ -75,6 +76,7 @@ _FROM_SIM: dict[str, Callable[[float], float]] = {
     "": _identity,
     "deg2rad": math.degrees,
     "ms2s": lambda v: float(v) * 1000.0,
+    "us2s": lambda v: float(v) * 1.0e6,
 }
 
 
@@ -254,6 +256,15 @@ _UNSORTED: tuple[ParamDef, ...] = (
             "Barometric altitude noise assumed by the filter (1 sigma)"),
     _mapped("EKF2_ACC_NOISE", _E + "acc_noise_psd", 1.0e-6, 10.0, "(m/s^2)^2/Hz",
             "Acceleration process noise PSD of the filter (a PSD, not PX4's amplitude)"),
+    _mapped("EKF2_GPS_P_GATE", _E + "gps_pos_gate_sd", 1.0, 20.0, "SD",
+            "Gate of the GPS position innovation (standard deviations): a fix further off "
+            "is not fused (horizontal and vertical separately)"),
+    _mapped("EKF2_GPS_V_GATE", _E + "gps_vel_gate_sd", 1.0, 20.0, "SD",
+            "Gate of the GPS velocity innovation (standard deviations)"),
+    _int("EKF2_NOAID_TOUT", 5_000_000, 500_000, 10_000_000, "us",
+         "Dead reckoning without GPS position or velocity for longer than this: the "
+         "horizontal position is invalid (the position-loss failsafe lands)",
+         _E + "noaid_timeout_s", "us2s"),
     _int("EKF2_DELAY_COMP", int(DEFAULT_ESTIMATOR.delay_compensation), 0, 1, "",
          "1: fuse GPS against the buffered state of its own time; 0: naive filter",
          _E + "delay_compensation"),
@@ -263,6 +274,16 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("COM_OBL_RC_ACT", 0, 0, 7, "", "Offboard loss action: 0 position, 1 altitude, "
          "2 stabilized (all three: position hold, no RC here), 3 return, 4 land, 5 hold, "
          "6 terminate, 7 disarm"),
+    _real("COM_OBL_LAND_T", 10.0, 0.0, 300.0, "s", "Offboard loss: land after this long "
+          "in the COM_OBL_RC_ACT hold fallback (0: stay; not in PX4, whose fallback then "
+          "waits for RC that the simulator does not have)"),
+    _real("COM_POS_FS_EPH", 5.0, 0.0, 1000.0, "m", "Horizontal position uncertainty above "
+          "which the position estimate counts as lost (position-loss failsafe)"),
+    _int("SYS_FAILURE_EN", 0, 0, 1, "", "1: accept MAV_CMD_INJECT_FAILURE (simulation only)"),
+    _int("SYS_FAIL_BAT_LVL", 2, 1, 3, "", "Battery warning level an injected battery "
+         "FAILURE_TYPE_WRONG reports: 1 low, 2 critical, 3 emergency"),
+    _real("SIM_GPS_JUMP", 50.0, 0.0, 100000.0, "m", "Northward offset of every GPS fix "
+          "while a GPS FAILURE_TYPE_WRONG is injected"),
     _real("COM_DISARM_LAND", 2.0, -1.0, 20.0, "s",
           "Auto-disarm time after a landing (any mode, after a takeoff); <= 0: off"),
     _real("COM_DISARM_PRFLT", 10.0, -1.0, 60.0, "s",

@@ -93,6 +93,10 @@ class EstimatorParams(NamedTuple):
     delay_compensation: float = 1.0        # 0.0 = naive filter that ignores t_p
     out_tau_pos_s: float = 0.08            # output predictor: position time constant
     out_tau_vel_s: float = 0.08            # output predictor: velocity time constant
+    gps_pos_gate_sd: float = 5.0           # GPS position innovation gate, SD (EKF2_GPS_P_GATE)
+    gps_vel_gate_sd: float = 5.0           # GPS velocity innovation gate, SD (EKF2_GPS_V_GATE)
+    noaid_timeout_s: float = 5.0           # dead reckoning without aiding this long: the
+    #                                        horizontal position is invalid (EKF2_NOAID_TOUT)
 
 
 class ControllerGains(NamedTuple):

@@ -95,18 +95,28 @@ class GpsReceiver:
         self.home = home
         self.rng = rng
         self.in_flight: list[GpsFix] = []
+        # injected faults (plain data, set by the vehicle process): a receiver that is off
+        # measures nothing; a position offset (NED m) is added to every fix it measures
+        self.off = False
+        self.offset_ned_m = np.zeros(3)
 
     def next_sample_step(self, step: int) -> int:
         """First step >= ``step`` at which the receiver measures."""
         return -(-step // self.period_steps) * self.period_steps
 
-    def measure(self, step: int, pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray) -> GpsFix:
-        """Measure the true state now; the fix is queued until its arrival step."""
+    def measure(self, step: int, pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray
+                ) -> GpsFix | None:
+        """Measure the true state now; the fix is queued until its arrival step. A receiver
+        that is ``off`` measures nothing (None); the noise is drawn all the same, so a fault
+        does not reshuffle the seeded noise of the rest of the flight."""
         from vehicle_sim.autopilot.geo import ned_to_geodetic_fast
 
         sp = self.sp
         noisy_pos = pos_ned_m + self.rng.normal(0.0, sp.gps_pos_noise_m, 3)
         noisy_vel = vel_ned_mps + self.rng.normal(0.0, sp.gps_vel_noise_mps, 3)
+        if self.off:
+            return None
+        noisy_pos = noisy_pos + self.offset_ned_m
         lat0, lon0, alt0 = self.home
         lat, lon, alt = ned_to_geodetic_fast(noisy_pos[0], noisy_pos[1], noisy_pos[2],
                                              math.radians(lat0), math.radians(lon0), alt0)

@@ -1,0 +1,81 @@
+"""MAV_CMD_INJECT_FAILURE (420) as PX4 SITL answers it, turned into plain fault flags.
+
+PX4 (mavlink_receiver.cpp, GpsFailureInjector, failure_injection): the command is DENIED
+unless ``SYS_FAILURE_EN`` is 1; param1 is the FAILURE_UNIT, param2 the FAILURE_TYPE, param3
+the instance (0 all, else 1-based); a unit or type the simulation does not model is
+UNSUPPORTED; FAILURE_TYPE_OK clears the unit's failures. Modelled here, one instance each:
+
+* SENSOR_GPS: OFF (the receiver measures nothing), WRONG (every fix offset north by
+  ``SIM_GPS_JUMP`` m; PX4's older injector shifted by 1 degree, its newest reports a wrong fix
+  type instead), OK.
+* SYSTEM_BATTERY: WRONG (the pack reports the warning level ``SYS_FAIL_BAT_LVL`` with the
+  remaining charge 0.01 below that level's threshold, as PX4's ``process_battery``), OK. OFF
+  (PX4: no battery_status at all) is not modelled: UNSUPPORTED.
+
+The vehicle process hands the flags to the plant (GPS receiver, battery reading) as data;
+nothing below this module knows MAVLink.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
+
+__all__ = ["InjectedFailures", "BATTERY_TRIGGER_MARGIN", "inject_failure",
+           "battery_reading"]
+
+M = mavlink
+BATTERY_TRIGGER_MARGIN = 0.01   # an injected level reads this far below its threshold (PX4)
+
+
+@dataclass
+class InjectedFailures:
+    """The faults in force (plain flags)."""
+
+    gps_off: bool = False
+    gps_wrong: bool = False
+    battery_wrong: bool = False
+
+    def any(self) -> bool:
+        return self.gps_off or self.gps_wrong or self.battery_wrong
+
+
+def inject_failure(state: InjectedFailures, unit: int, failure_type: int, instance: int,
+                   enabled: bool) -> int:
+    """Apply one MAV_CMD_INJECT_FAILURE to ``state``; returns the MAV_RESULT to ACK."""
+    if not enabled:
+        return M.MAV_RESULT_DENIED
+    if instance not in (0, 1):
+        return M.MAV_RESULT_UNSUPPORTED          # one receiver, one pack
+    if unit == M.FAILURE_UNIT_SENSOR_GPS:
+        if failure_type == M.FAILURE_TYPE_OK:
+            state.gps_off = state.gps_wrong = False
+        elif failure_type == M.FAILURE_TYPE_OFF:
+            state.gps_off = True
+        elif failure_type == M.FAILURE_TYPE_WRONG:
+            state.gps_wrong = True
+        else:
+            return M.MAV_RESULT_UNSUPPORTED
+        return M.MAV_RESULT_ACCEPTED
+    if unit == M.FAILURE_UNIT_SYSTEM_BATTERY:
+        if failure_type == M.FAILURE_TYPE_OK:
+            state.battery_wrong = False
+        elif failure_type == M.FAILURE_TYPE_WRONG:
+            state.battery_wrong = True
+        else:
+            return M.MAV_RESULT_UNSUPPORTED
+        return M.MAV_RESULT_ACCEPTED
+    return M.MAV_RESULT_UNSUPPORTED
+
+
+def battery_reading(remaining: float, state: InjectedFailures, level: int, low_thr: float,
+                    crit_thr: float, emergen_thr: float) -> float:
+    """The remaining charge (0..1) the pack reports: ``remaining``, or with a battery WRONG
+    injected the threshold of warning ``level`` (1 low, 2 critical, 3 emergency, as
+    battery_status WARNING_*; anything else is critical) minus ``BATTERY_TRIGGER_MARGIN``,
+    whichever is lower."""
+    if not state.battery_wrong:
+        return remaining
+    thr = {1: low_thr, 3: emergen_thr}.get(int(level), crit_thr)
+    return max(0.0, min(remaining, thr - BATTERY_TRIGGER_MARGIN))
