@@ -45,6 +45,7 @@ N_EST = 35
 Q0, GBIAS, P, V, ABIAS, ACC, BARO, AREF, EULER, RATES = 0, 4, 7, 10, 13, 16, 19, 20, 23, 26
 OUT_P, OUT_V = 29, 32
 N_BUF_COLS = 7
+AREF_FADE_PER_FIX = 0.5   # the kinematic tilt reference's fade per missing GPS fix (5 Hz)
 
 
 def buffer_length(gps_latency_s: float, dt_s: float) -> int:
@@ -340,6 +341,9 @@ class DelayedGpsFilter:
         z = np.zeros(7)
         z[6] = buf[k, 6]
         self.last_innovation = np.full(7, np.nan)
+        # no GPS velocities: the tilt reference's kinematic acceleration fades to zero (the
+        # vehicle is taken as unaccelerated on average) instead of holding its last value
+        est[AREF:AREF + 3] *= AREF_FADE_PER_FIX
         return self._update(z, [6], x_prior, est, buf, step_ref, step_now)
 
     def aid_age_s(self, step_now: int) -> float:

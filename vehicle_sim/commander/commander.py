@@ -51,7 +51,9 @@ from vehicle_sim.commander.geofence import fence_violation
 from vehicle_sim.commander.land_detector import detect_landing
 from vehicle_sim.commander.manoeuvres import Manoeuvres
 from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M
 from vehicle_sim.commander.sources import (
+    DescendSource,
     MissionSource,
     OffboardSource,
     Source,
@@ -399,10 +401,13 @@ class Commander(Manoeuvres):
             self.source.sp = sp
 
     def attitude_override(self) -> tuple[float, float, float, float] | None:
-        """The offboard attitude setpoint (roll, pitch, yaw rad, thrust 0..1) to fly instead
-        of S_d, if one is active. Body-rate setpoints are integrated into an attitude target
+        """The attitude setpoint (roll, pitch, yaw rad, thrust 0..1) to fly instead of S_d, if
+        one is active: offboard attitude or body rates, or a Descend's level attitude. Body-rate setpoints are integrated into an attitude target
         (small-angle: body rates taken as Euler rates), roll and pitch kept within 45 deg."""
         sp = self.offboard
+        if self.armed and isinstance(self.source, DescendSource) and self.status is not None:
+            self._rate_target = None
+            return self.source.attitude(self.status)
         if self.mode != Mode.OFFBOARD or not self.armed:
             self._rate_target = None
             return None
@@ -629,6 +634,8 @@ class Commander(Manoeuvres):
             self._hold_here()
         elif act == Action.RTL:
             self.rtl()
+        elif act == Action.LAND and d.reason == "position":
+            self._descend()
         elif act == Action.LAND:
             self.land()
         elif act == Action.TERMINATE:
@@ -637,6 +644,16 @@ class Commander(Manoeuvres):
             self._disarm("Disarmed by failsafe")
         self.failsafe = d.reason
         self._fs_resume = (d.reason, act, before, self.mode) if self.armed else None
+
+    def _descend(self) -> None:
+        """PX4's Descend (Land without a horizontal position; reported as AUTO.LAND): level,
+        sinking at MPC_LAND_SPEED on the barometric height (``DescendSource``)."""
+        st = self.status
+        self.mode = Mode.LAND
+        if st is None:
+            return
+        self.source = DescendSource(st, self._nav().land_speed_mps, LAND_BELOW_GROUND_M)
+        self.landed_state = LandedState.LANDING
 
     def _resume(self, mode: Mode, text: str) -> None:
         """Undo the failsafe that may clear: back to ``mode`` if the vehicle is still in the

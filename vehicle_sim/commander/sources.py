@@ -10,10 +10,13 @@ from flightplan.angles import wrap_angle
 from flightplan.settings import NavigatorSettings
 from flightplan.speed_change import change_trajectory_speed
 from vehicle_sim.commander.types import OffboardSetpoint, VehicleStatus
+from vehicle_sim.plant.params import GRAVITY_MPS2
 
 OFFBOARD_EXTRAPOLATE_S = 0.5  # a position setpoint is carried forward along its velocity this long
 CARROT_LEASH_M = 3.0          # a velocity-driven carrot never runs further from the vehicle
 CARROT_DT_S = 0.01            # the carrot's integration step per S_d sample (s)
+DESCEND_KV_PER_S = 2.0        # Descend: vertical speed error -> upward acceleration (1/s)
+DESCEND_ACC_MAX_MPS2 = 3.0    # Descend: limit of that acceleration (m/s^2)
 
 
 class Source:
@@ -150,3 +153,38 @@ class MissionSource(Source):
     def drain_events(self) -> list:
         ev, self._events = self._events, []
         return ev
+
+
+class DescendSource(Source):
+    """PX4's Descend, a landing without a horizontal position (FlightTaskDescend): no
+    horizontal control at all, the attitude level and the heading held (``attitude``), the
+    thrust holding a sink of ``sink_mps`` on the barometric vertical speed. ``sample`` gives
+    the S_d reported meanwhile: the estimate's horizontal position, sinking from the height
+    where it began to ``floor_down_m``."""
+
+    def __init__(self, status: VehicleStatus, sink_mps: float, floor_down_m: float) -> None:
+        self.t0_s = status.t_s
+        self.z0_m = float(status.pos_ned[2])
+        self.sink_mps = sink_mps
+        self.floor_down_m = floor_down_m
+        self.yaw = status.yaw_rad
+
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+        st = tj.DesiredState.empty(t.size)
+        st.t_s = t.copy()
+        st.pos_ned[:, :2] = status.pos_ned[:2]
+        st.vel_ned[:] = 0.0
+        z = self.z0_m + self.sink_mps * (t - self.t0_s)
+        st.pos_ned[:, 2] = np.minimum(z, self.floor_down_m)
+        st.vel_ned[:, 2] = np.where(z < self.floor_down_m, self.sink_mps, 0.0)
+        st.acc_ned[:] = 0.0
+        st.yaw_rad[:] = self.yaw
+        st.yaw_rate_radps[:] = 0.0
+        return st
+
+    def attitude(self, status: VehicleStatus) -> tuple[float, float, float, float]:
+        """(roll, pitch, yaw rad, thrust on SET_ATTITUDE_TARGET's scale, 0.5 = hover): level,
+        the heading held, the vertical speed pulled to the sink rate."""
+        a_up_mps2 = DESCEND_KV_PER_S * (float(status.vel_ned[2]) - self.sink_mps)
+        a_up_mps2 = min(max(a_up_mps2, -DESCEND_ACC_MAX_MPS2), DESCEND_ACC_MAX_MPS2)
+        return 0.0, 0.0, self.yaw, 0.5 * (1.0 + a_up_mps2 / GRAVITY_MPS2)
