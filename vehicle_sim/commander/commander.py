@@ -49,9 +49,8 @@ from vehicle_sim.commander.failsafe import (
 )
 from vehicle_sim.commander.geofence import fence_violation
 from vehicle_sim.commander.land_detector import detect_landing
-from vehicle_sim.commander.manoeuvres import Manoeuvres
+from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M, Manoeuvres
 from vehicle_sim.commander.settings import FailsafeSettings
-from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M
 from vehicle_sim.commander.sources import (
     DescendSource,
     MissionSource,
@@ -402,8 +401,9 @@ class Commander(Manoeuvres):
 
     def attitude_override(self) -> tuple[float, float, float, float] | None:
         """The attitude setpoint (roll, pitch, yaw rad, thrust 0..1) to fly instead of S_d, if
-        one is active: offboard attitude or body rates, or a Descend's level attitude. Body-rate setpoints are integrated into an attitude target
-        (small-angle: body rates taken as Euler rates), roll and pitch kept within 45 deg."""
+        one is active: offboard attitude or body rates, or a Descend's level attitude.
+        Body-rate setpoints are integrated into an attitude target (small-angle: body rates
+        taken as Euler rates), roll and pitch kept within 45 deg."""
         sp = self.offboard
         if self.armed and isinstance(self.source, DescendSource) and self.status is not None:
             self._rate_target = None
