@@ -613,6 +613,8 @@ class Commander(Manoeuvres):
         why = self._fence_violated(status.pos_ned)
         if why and not self.fence_breached:
             self.fence_breached = True
+            if s.gf_action == 0:      # PX4: no geofence checks at all with GF_ACTION 0
+                return
             self._apply_failsafe(Decision(geofence_action(s.gf_action), "geofence",
                                           f"Geofence breached: {why}",
                                           mavlink.MAV_SEVERITY_CRITICAL))
