@@ -140,3 +140,39 @@ def test_stored_mav_sys_id_applies_at_the_next_start(tmp_path):
             assert proc.sysid == want and proc.endpoint.sysid == want
         finally:
             proc.endpoint.close()
+
+
+def test_datalink_loss_returns_within_com_dl_loss_t_and_says_regained():
+    """NAV_DLL_ACT 2 (Return, PX4 SITL airframes' value): RTL COM_DL_LOSS_T +- 0.2 s of
+    simulated time after the last GCS heartbeat; "regained" when they come back, and Return
+    stays (PX4 v1.14/v1.15). At --speed 4, COM_DL_LOSS_T 12 s is 3 s of wall time, more than
+    the 2.5 s wall grace."""
+    from .test_fault_injection import RTL, Seen, listen, set_param, start_vehicle
+
+    with start_vehicle(4.0) as (_, ports):
+        gcs = Gcs(ports[0])
+        try:
+            assert gcs.wait("HEARTBEAT", 20) is not None
+            set_param(gcs, "NAV_DLL_ACT", 2)
+            set_param(gcs, "COM_DL_LOSS_T", 12)
+            take_off(gcs, 10.0, 9500)
+            seen = Seen()
+            beat_t = [0.0, 0.0]                  # next beat (wall s), last beat (sim s)
+
+            def beat(s):
+                if time.monotonic() >= beat_t[0]:
+                    gcs.heartbeat()
+                    beat_t[:] = [time.monotonic() + 0.05, s.t_s]
+
+            listen(gcs, seen, 2.0, before=beat)
+            t_last = beat_t[1]
+            assert listen(gcs, seen, 8, lambda s: s.mode == RTL), f"no RTL: {seen.modes}"
+            dt = seen.entered(RTL) - t_last
+            print(f"datalink loss: RTL {dt:.3f} s after the last heartbeat (COM_DL_LOSS_T 12)")
+            assert abs(dt - 12.0) <= 0.2, f"RTL {dt:.2f} s after the last heartbeat"
+            assert seen.text("GCS connection lost, returning") is not None
+            assert listen(gcs, seen, 3, lambda s: s.text("regained") is not None, beat=True)
+            listen(gcs, seen, 1.0, beat=True)
+            assert seen.mode == RTL
+        finally:
+            gcs.close()

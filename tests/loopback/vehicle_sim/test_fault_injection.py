@@ -201,6 +201,8 @@ def test_gps_lost_in_a_mission_dead_reckons_then_descends_and_disarms(vehicle):
     assert listen(gcs, seen, 10, lambda s: s.mode != MISSION)
     t_fs = seen.entered(LAND)
     assert t_fs is not None, f"not AUTO.LAND after the GPS loss: {seen.modes}"
+    print(f"GPS loss: Descend after {t_fs - t_loss:.2f} s, dead-reckoning drift "
+          f"{seen.max_est_err_m:.2f} m")
     assert 4.0 < t_fs - t_loss < 6.5, f"dead reckoning lasted {t_fs - t_loss:.1f} s, not ~5 s"
     assert seen.max_est_err_m < 5.0, f"dead-reckoning drift {seen.max_est_err_m:.1f} m"
     assert listen(gcs, seen, 5, lambda s: s.text("no position estimate") is not None)
@@ -214,6 +216,8 @@ def test_gps_lost_in_a_mission_dead_reckons_then_descends_and_disarms(vehicle):
         return not s.armed
 
     assert listen(gcs, seen, 30, track), "did not disarm after the GPS loss"
+    print(f"GPS loss: disarmed {seen.t_s - t_loss:.1f} s after it, {far[0]:.1f} m from where "
+          "the descent began")
     assert seen.t_s - t_loss < 30.0, f"disarmed {seen.t_s - t_loss:.1f} s after the loss"
     assert seen.true[2] < 0.5
     assert far[0] < 40.0, f"drifted {far[0]:.0f} m while descending without a position"
@@ -244,6 +248,8 @@ def test_gps_jump_is_gated_and_the_mission_flies_on(vehicle):
     assert listen(gcs, seen, 20, watch)
     assert jumped[0] > 45.0, "the GPS fixes never jumped"
     assert seen.mode == MISSION and not any(m != MISSION for t, m in seen.modes if t > t0)
+    print(f"GPS jump {jumped[0]:.1f} m: estimate error {seen.max_est_err_m:.2f} m, off the "
+          f"path {side[0]:.2f} m")
     assert seen.max_est_err_m < 2.0, f"the estimate followed the jump: {seen.max_est_err_m} m"
     assert side[0] < 2.0 and seen.true[2] > 8.0, "left the path"
     assert inject(gcs, M.FAILURE_UNIT_SENSOR_GPS, M.FAILURE_TYPE_OK) == M.MAV_RESULT_ACCEPTED
@@ -351,10 +357,12 @@ def test_offboard_stream_stop_holds_in_time_then_lands():
             assert listen(gcs, seen, 5, lambda s: s.mode != OFFBOARD)
             t_hold = seen.entered(POSCTL)
             assert t_hold is not None, f"no position hold: {seen.modes}"
-            assert 0.9 <= t_hold - t_stop <= 1.0 + 0.1 + 0.05, \
+            print(f"offboard loss: hold {t_hold - t_stop:.3f} s after the last setpoint")
+            assert 0.9 <= t_hold - t_stop <= 1.0 + 0.1, \
                 f"hold {t_hold - t_stop:.2f} s after the last setpoint (COM_OF_LOSS_T 1 s)"
             assert listen(gcs, seen, 5, lambda s: s.mode == LAND)
             t_land = seen.entered(LAND)
+            print(f"offboard loss: land {t_land - t_hold:.3f} s after the hold")
             assert 2.9 <= t_land - t_hold <= 3.2, f"landed {t_land - t_hold:.2f} s after hold"
             assert seen.text("still lost, landing") is not None
             assert listen(gcs, seen, 20, lambda s: not s.armed)
