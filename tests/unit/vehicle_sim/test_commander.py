@@ -401,3 +401,82 @@ def test_a_mode_command_ends_a_failsafe_that_could_clear():
     c.set_mode(Mode.HOLD)                    # the same mode, commanded: PX4 counts it
     f.run(1.0, offboard=sp)
     assert c.mode == Mode.HOLD
+
+
+# --- 6. faults (issue 10): offboard second stage, position loss, geofence timing, action 0 --
+def test_offboard_hold_fallback_lands_after_com_obl_land_t_and_stays_landing():
+    c, f = airborne(of_loss_land_s=3.0)
+    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -10.0]))
+    f.run(0.5, offboard=sp)
+    c.set_mode(Mode.OFFBOARD)
+    f.run(1.0, offboard=sp)
+    f.run(1.2)                                   # COM_OF_LOSS_T 1 s: position hold
+    assert c.mode == Mode.POSCTL
+    f.run(2.7)
+    assert c.mode == Mode.POSCTL                 # 3 s in the hold not yet over
+    f.run(0.5)
+    assert c.mode == Mode.LAND
+    assert any("still lost, landing" in e.text for e in c.events)
+    f.run(1.0, offboard=sp)                      # a land of the second stage does not clear
+    assert c.mode == Mode.LAND
+
+
+def test_offboard_hold_fallback_without_com_obl_land_t_holds_on():
+    c, f = airborne(of_loss_land_s=0.0)
+    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -10.0]))
+    f.run(0.5, offboard=sp)
+    c.set_mode(Mode.OFFBOARD)
+    f.run(1.0, offboard=sp)
+    f.run(30.0)
+    assert c.mode == Mode.POSCTL
+
+
+def test_position_loss_descends_level_and_clears_back_to_the_mode():
+    c, f = airborne()
+    c.set_mode(Mode.HOLD)
+    st = c.status
+    lost = dataclasses.replace(st, position_aided=False)
+    c.update_status(lost)
+    assert c.mode == Mode.LAND and c.failsafe == "position"
+    roll, pitch, yaw, thrust = c.attitude_override()
+    assert roll == pitch == 0.0 and yaw == st.yaw_rad
+    assert thrust < 0.5                          # not sinking yet: less than hover thrust
+    sinking = dataclasses.replace(lost, vel_ned=np.array([3.0, 0.0, 0.7]))
+    c.update_status(sinking)
+    assert c.attitude_override()[3] == pytest.approx(0.5)    # at MPC_LAND_SPEED: hover
+    c.update_status(dataclasses.replace(st, t_s=st.t_s + 1.0))
+    assert c.mode == Mode.HOLD and c.attitude_override() is None
+    assert [e.text for e in c.events if "position" in e.text.lower()][-2:] == [
+        "Failsafe: no position estimate, descending", "Position estimate regained"]
+
+
+def test_position_uncertainty_over_com_pos_fs_eph_is_a_loss():
+    c, f = airborne(pos_fs_eph_m=5.0)
+    c.update_status(dataclasses.replace(c.status, position_eph_m=4.9))
+    assert c.mode == Mode.HOLD
+    c.update_status(dataclasses.replace(c.status, position_eph_m=5.1))
+    assert c.mode == Mode.LAND
+
+
+def test_geofence_acts_in_the_block_that_sees_the_breach():
+    c, f = airborne(gf_action=3, gf_max_hor_dist_m=20.0)
+    c.update_status(dataclasses.replace(c.status, pos_ned=np.array([19.9, 0.0, -10.0])))
+    assert c.mode == Mode.HOLD
+    c.update_status(dataclasses.replace(c.status, pos_ned=np.array([20.1, 0.0, -10.0])))
+    assert c.mode == Mode.RTL
+
+
+def test_action_params_zero_change_no_mode_and_gf_action_0_is_silent():
+    c, f = airborne(gf_action=0, gf_max_hor_dist_m=20.0, low_bat_action=0, dl_loss_action=0,
+                    dl_loss_timeout_s=5.0)
+    n = len(c.events)
+    c.update_status(dataclasses.replace(c.status, pos_ned=np.array([30.0, 0.0, -10.0])))
+    f.hb_t = f.t
+    f.run(1.0)
+    f.battery = 0.04                             # emergency
+    f.run(8.0)                                   # and the GCS silent for longer than 5 s
+    texts = [e.text for e in list(c.events)[n:]]
+    assert c.mode == Mode.HOLD and c.armed
+    assert "Battery dangerously low" in texts
+    assert any(t.startswith("GCS connection lost") for t in texts)
+    assert not any("Geofence" in t for t in texts)

@@ -140,3 +140,118 @@ def test_change_trajectory_speed_keeps_the_path_and_the_past():
     assert change_trajectory_speed(traj, traj.duration_s - 1.0, 8.0, 2, 1.5, "cos", 3) is None
     up = tj.Trajectory([tj.Line((0, 0, 0), (0, 0, -20))])
     assert change_trajectory_speed(up, 2.0, 8.0, 2.0, 1.5, "cos", 3.0) is None
+
+
+# --- issue 10: failure injection and the detectors it exercises ---------------------------
+def test_inject_failure_answers_and_flags():
+    from vehicle_sim.mavlink.failure_injection import InjectedFailures, inject_failure
+
+    G, B = mavlink.FAILURE_UNIT_SENSOR_GPS, mavlink.FAILURE_UNIT_SYSTEM_BATTERY
+    OK_, OFF, WRONG = mavlink.FAILURE_TYPE_OK, mavlink.FAILURE_TYPE_OFF, \
+        mavlink.FAILURE_TYPE_WRONG
+    s = InjectedFailures()
+    assert inject_failure(s, G, OFF, 0, enabled=False) == mavlink.MAV_RESULT_DENIED
+    assert not s.any()
+    assert inject_failure(s, G, OFF, 1, True) == mavlink.MAV_RESULT_ACCEPTED and s.gps_off
+    assert inject_failure(s, G, WRONG, 0, True) == mavlink.MAV_RESULT_ACCEPTED and s.gps_wrong
+    assert inject_failure(s, G, OK_, 0, True) == mavlink.MAV_RESULT_ACCEPTED
+    assert not (s.gps_off or s.gps_wrong)
+    assert inject_failure(s, B, WRONG, 0, True) == mavlink.MAV_RESULT_ACCEPTED
+    assert s.battery_wrong
+    assert inject_failure(s, B, OK_, 0, True) == mavlink.MAV_RESULT_ACCEPTED
+    assert not s.any()
+    for unit, ftype, inst in ((G, mavlink.FAILURE_TYPE_STUCK, 0), (G, OFF, 2), (B, OFF, 0),
+                              (mavlink.FAILURE_UNIT_SENSOR_GYRO, OFF, 0),
+                              (mavlink.FAILURE_UNIT_SYSTEM_MOTOR, OFF, 1)):
+        assert inject_failure(s, unit, ftype, inst, True) == mavlink.MAV_RESULT_UNSUPPORTED
+    assert not s.any()
+
+
+def test_injected_battery_level_reads_just_below_its_threshold():
+    from vehicle_sim.mavlink.failure_injection import InjectedFailures, battery_reading
+
+    th = (0.15, 0.07, 0.05)
+    s = InjectedFailures()
+    assert battery_reading(0.8, s, 2, *th) == 0.8
+    s.battery_wrong = True
+    for level, want in ((1, LOW), (2, CRIT), (3, EMERG), (9, CRIT)):
+        r = battery_reading(0.8, s, level, *th)
+        assert charge_state(r, *th) == want
+        assert r == pytest.approx({1: 0.14, 3: 0.04}.get(level, 0.06))
+    assert battery_reading(0.01, s, 1, *th) == 0.01          # a real level below it stays
+
+
+def test_position_monitor_and_offboard_land_due():
+    from vehicle_sim.commander.failsafe import PositionMonitor, offboard_land_due
+
+    m = PositionMonitor()
+    assert m.update(True, 1.0, 5.0) is None
+    d = m.update(False, 1.0, 5.0)
+    assert d.action == Action.LAND and "no position estimate" in d.text
+    assert m.update(False, 9.0, 5.0) is None                 # once
+    r = m.update(True, 1.0, 5.0)
+    assert r.clears and r.action == Action.NONE
+    assert m.update(True, 6.0, 5.0).action == Action.LAND    # eph over COM_POS_FS_EPH
+    assert PositionMonitor().update(True, 99.0, 0.0) is None  # limit 0: not checked
+    assert not offboard_land_due(10.0, None, 5.0)
+    assert not offboard_land_due(10.0, 6.0, 5.0)
+    assert offboard_land_due(11.0, 6.0, 5.0)
+    assert not offboard_land_due(100.0, 6.0, 0.0)
+
+
+def _filter_and_fix(offset_n_m: float = 0.0, vel=(5.0, 0.0, 0.0)):
+    import math as _m
+
+    from vehicle_sim.autopilot import estimation as est_mod
+    from vehicle_sim.autopilot.geo import ned_to_geodetic_fast
+    from vehicle_sim.plant.params import DEFAULT_ESTIMATOR
+    from vehicle_sim.plant.sensors import GpsFix
+
+    home = (47.0, 8.0, 400.0)
+    kf = est_mod.DelayedGpsFilter(DEFAULT_ESTIMATOR, 0.002, home)
+    buf = np.zeros((400, est_mod.N_BUF_COLS))
+    est = est_mod.initial_estimate(np.array([0.0, 0.0, -10.0]), np.array(vel, dtype=float),
+                                   np.zeros(3), buf)
+
+    def fix(step: int, n: float):
+        lat, lon, alt = ned_to_geodetic_fast(n + offset_n_m, 0.0, -10.0, _m.radians(home[0]),
+                                             _m.radians(home[1]), home[2])
+        return GpsFix(step * 0.002, step * 0.002, step, step, _m.degrees(lat),
+                      _m.degrees(lon), alt, np.array([n, 0.0, -10.0]), np.array(vel, float))
+
+    return kf, est, buf, fix
+
+
+def test_gps_position_jump_is_gated_but_its_velocity_still_aids():
+    kf, est, buf, fix = _filter_and_fix(offset_n_m=50.0)
+    kf.fuse(fix(100, 0.0), est, buf, 100)
+    assert kf.rejected == 1 and kf.last_pos_step is None and kf.last_aid_step == 100
+    assert abs(est[7]) < 0.01                                # position untouched
+    assert np.isnan(kf.last_innovation[0]) and np.isfinite(kf.last_innovation[3])
+    kf2, est2, buf2, fix2 = _filter_and_fix(offset_n_m=0.3)  # within the gate: fused
+    kf2.fuse(fix2(100, 0.0), est2, buf2, 100)
+    assert kf2.rejected == 0 and kf2.last_pos_step == 100 and est2[7] > 0.01
+
+
+def test_without_fixes_the_uncertainty_grows_and_the_aid_ages():
+    kf, est, buf, fix = _filter_and_fix()
+    kf.fuse(fix(100, 0.0), est, buf, 100)
+    s0 = kf.predicted_position_sigma_m(100)
+    assert kf.aid_age_s(100) == 0.0 and kf.aid_age_s(2600) == pytest.approx(5.0)
+    for step in range(200, 2600, 100):                       # baro only, 5 Hz
+        kf.fuse_baro(est, buf, step, step)
+    assert kf.predicted_position_sigma_m(2600) > 3 * s0
+    assert kf.aid_age_s(2600) == pytest.approx(5.0)          # the barometer is no aid
+
+
+def test_gps_receiver_off_measures_nothing_and_an_offset_moves_the_fix():
+    from vehicle_sim.plant.params import DEFAULT_SENSORS
+    from vehicle_sim.plant.sensors import GpsReceiver
+
+    rx = GpsReceiver(DEFAULT_SENSORS, 0.002, (47.0, 8.0, 400.0), np.random.default_rng(1))
+    rx.off = True
+    assert rx.measure(0, np.zeros(3), np.zeros(3)) is None and not rx.in_flight
+    rx.off = False
+    rx.offset_ned_m = np.array([50.0, 0.0, 0.0])
+    f = rx.measure(100, np.zeros(3), np.zeros(3))
+    assert f is not None and 47.0 < f.pos_ned_m[0] < 53.0 and rx.in_flight == [f]
