@@ -355,6 +355,10 @@ class Commander(Manoeuvres):
 
     # ------------------------------------------------------------------ modes
     def set_mode(self, mode: Mode) -> tuple[CommandResult, str]:
+        refused = None if mode in (Mode.LAND, self.mode) else \
+            self._no_position(f"Mode {mode.value}")
+        if refused:
+            return refused           # refused: not a mode change (the failsafe stays)
         self._fs_resume = None       # a mode command ends a failsafe that could clear
         st = self.status
         if mode == self.mode:

@@ -32,7 +32,17 @@ ORBIT_DEFAULT_SPEED_MPS = 3.0  # an orbit without a speed flies at most this fas
 class Manoeuvres:
     """The manoeuvre commands (mixin of ``Commander``)."""
 
+    def _no_position(self, what: str) -> tuple[CommandResult, str] | None:
+        """PX4 refuses a mode that cannot run: while the horizontal position estimate is
+        lost in flight only Descend can (TEMPORARILY_REJECTED with the reason); else None."""
+        if self.armed and self.position_monitor.lost:
+            return CommandResult.TEMPORARILY_REJECTED, f"{what}: no position estimate"
+        return None
+
     def takeoff(self, alt_above_home_m: float | None) -> tuple[CommandResult, str]:
+        refused = self._no_position("Takeoff")
+        if refused:
+            return refused
         self._fs_resume = None       # a mode command ends a failsafe that could clear
         st = self.status
         if not self.armed or st is None:
@@ -61,6 +71,10 @@ class Manoeuvres:
         return st
 
     def land(self) -> tuple[CommandResult, str]:
+        if self.armed and self.position_monitor.lost:
+            if self.mode != Mode.LAND:     # without a position a landing is a Descend
+                self._descend()
+            return CommandResult.ACCEPTED, ""
         st = self._enter(Mode.LAND)
         if st is None:
             return CommandResult.TEMPORARILY_REJECTED, "Land: no position"
@@ -76,6 +90,9 @@ class Manoeuvres:
         return CommandResult.ACCEPTED, ""
 
     def rtl(self) -> tuple[CommandResult, str]:
+        refused = self._no_position("RTL")
+        if refused:
+            return refused
         st = self._enter(Mode.RTL)
         if st is None:
             return CommandResult.TEMPORARILY_REJECTED, "RTL: no position"
@@ -118,6 +135,9 @@ class Manoeuvres:
         st = self.status
         if not self.armed or st is None or st.on_ground:
             return CommandResult.TEMPORARILY_REJECTED, "Reposition: not flying"
+        refused = self._no_position("Reposition")
+        if refused:
+            return refused
         if not np.all(np.isfinite(pos_ned)):
             return CommandResult.DENIED, "Reposition: invalid position"
         s = self._nav()
@@ -139,6 +159,9 @@ class Manoeuvres:
         st = self.status
         if not self.armed or st is None or st.on_ground:
             return CommandResult.TEMPORARILY_REJECTED, "Orbit: not flying"
+        refused = self._no_position("Orbit")
+        if refused:
+            return refused
         s = self._nav()
         brake = self._brake_here()          # the orbit starts where the vehicle comes to rest
         here = st.pos_ned if brake is None else brake.end_position_ned

@@ -480,3 +480,19 @@ def test_action_params_zero_change_no_mode_and_gf_action_0_is_silent():
     assert "Battery dangerously low" in texts
     assert any(t.startswith("GCS connection lost") for t in texts)
     assert not any("Geofence" in t for t in texts)
+
+
+def test_without_a_position_only_descend_can_run():
+    c, f = airborne()
+    lost = dataclasses.replace(c.status, position_aided=False)
+    c.update_status(lost)
+    assert c.mode == Mode.LAND
+    for call in (lambda: c.set_mode(Mode.MISSION), lambda: c.set_mode(Mode.HOLD), c.rtl,
+                 lambda: c.reposition(np.array([10.0, 0.0, -10.0]), None),
+                 lambda: c.orbit(np.array([10.0, 0.0, -10.0]), 10.0, 3.0, 0)):
+        res, text = call()
+        assert res.value == "temporarily_rejected" and "no position estimate" in text
+    assert c.land()[0].value == "accepted" and c.mode == Mode.LAND
+    assert c.attitude_override() is not None             # still the level Descend
+    c.update_status(dataclasses.replace(lost, position_aided=True, t_s=lost.t_s + 0.1))
+    assert c.mode == Mode.HOLD                           # the refused commands left it so
