@@ -147,7 +147,7 @@ def test_datalink_loss_returns_within_com_dl_loss_t_and_says_regained():
     simulated time after the last GCS heartbeat; "regained" when they come back, and Return
     stays (PX4 v1.14/v1.15). At --speed 4, COM_DL_LOSS_T 12 s is 3 s of wall time, more than
     the 2.5 s wall grace."""
-    from .test_fault_injection import RTL, Seen, listen, set_param, start_vehicle
+    from .test_fault_injection import RTL, Seen, drain, listen, set_param, start_vehicle
 
     with start_vehicle(4.0) as (_, ports):
         gcs = Gcs(ports[0])
@@ -161,17 +161,18 @@ def test_datalink_loss_returns_within_com_dl_loss_t_and_says_regained():
 
             def beat(s):
                 if time.monotonic() >= beat_t[0]:
+                    drain(gcs, s)
                     gcs.heartbeat()
                     beat_t[:] = [time.monotonic() + 0.05, s.t_s]
 
             listen(gcs, seen, 2.0, before=beat)
             t_last = beat_t[1]
-            assert listen(gcs, seen, 8, lambda s: s.mode == RTL), f"no RTL: {seen.modes}"
+            assert listen(gcs, seen, 30, lambda s: s.mode == RTL), f"no RTL: {seen.modes}"
             dt = seen.entered(RTL) - t_last
             print(f"datalink loss: RTL {dt:.3f} s after the last heartbeat (COM_DL_LOSS_T 12)")
             assert abs(dt - 12.0) <= 0.2, f"RTL {dt:.2f} s after the last heartbeat"
             assert seen.text("GCS connection lost, returning") is not None
-            assert listen(gcs, seen, 3, lambda s: s.text("regained") is not None, beat=True)
+            assert listen(gcs, seen, 10, lambda s: s.text("regained") is not None, beat=True)
             listen(gcs, seen, 1.0, beat=True)
             assert seen.mode == RTL
         finally:

@@ -85,6 +85,16 @@ def listen(gcs: Gcs, seen: Seen, wall_s: float, until=None, beat: bool = False,
     return until is None
 
 
+def drain(gcs: Gcs, seen: Seen) -> None:
+    """Read everything already received, so that ``seen.t_s`` is the vehicle's time now
+    (a loaded machine would otherwise leave the ground station reading old messages)."""
+    while True:
+        m = gcs.conn.recv_match(blocking=False)
+        if m is None:
+            return
+        note(seen, m)
+
+
 def note(seen: Seen, m) -> None:
     kind = m.get_type()
     if m.get_srcSystem() != 1:
@@ -344,6 +354,7 @@ def test_offboard_stream_stop_holds_in_time_then_lands():
             sent = [0.0]
 
             def stream(s):
+                drain(gcs, s)
                 gcs.mav.set_position_target_local_ned_send(
                     0, 1, 1, M.MAV_FRAME_LOCAL_NED, 0x0DC7, 0, 0, 0, 1.0, 0, 0, 0, 0, 0,
                     0.0, 0.0)
@@ -354,18 +365,18 @@ def test_offboard_stream_stop_holds_in_time_then_lands():
             assert listen(gcs, seen, 5, lambda s: s.mode == OFFBOARD, before=stream)
             listen(gcs, seen, 1.0, before=stream)
             t_stop = sent[0]
-            assert listen(gcs, seen, 5, lambda s: s.mode != OFFBOARD)
+            assert listen(gcs, seen, 15, lambda s: s.mode != OFFBOARD)
             t_hold = seen.entered(POSCTL)
             assert t_hold is not None, f"no position hold: {seen.modes}"
             print(f"offboard loss: hold {t_hold - t_stop:.3f} s after the last setpoint")
             assert 0.9 <= t_hold - t_stop <= 1.0 + 0.1, \
                 f"hold {t_hold - t_stop:.2f} s after the last setpoint (COM_OF_LOSS_T 1 s)"
-            assert listen(gcs, seen, 5, lambda s: s.mode == LAND)
+            assert listen(gcs, seen, 15, lambda s: s.mode == LAND)
             t_land = seen.entered(LAND)
             print(f"offboard loss: land {t_land - t_hold:.3f} s after the hold")
             assert 2.9 <= t_land - t_hold <= 3.2, f"landed {t_land - t_hold:.2f} s after hold"
             assert seen.text("still lost, landing") is not None
-            assert listen(gcs, seen, 20, lambda s: not s.armed)
+            assert listen(gcs, seen, 40, lambda s: not s.armed)
         finally:
             gcs.close()
 
