@@ -16,8 +16,10 @@ manual; it then sticks until DO_SET_HOME "use current position" (PX4 HomePositio
 Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
 LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes (decided by
 ``vehicle_sim.commander.failsafe``, applied here, PX4's parameters and numbering): offboard
-setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``), low battery (``COM_LOW_BAT_ACT``), geofence
-(``GF_*``), GCS data-link loss (``NAV_DLL_ACT``, ``COM_DL_LOSS_T``), and auto-disarm after a
+setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``, then ``COM_OBL_LAND_T``), low battery
+(``COM_LOW_BAT_ACT``), geofence (``GF_*``), GCS data-link loss (``NAV_DLL_ACT``,
+``COM_DL_LOSS_T``), loss of the position estimate (``EKF2_NOAID_TOUT``, ``COM_POS_FS_EPH``:
+Descend, and no other mode runs meanwhile), and auto-disarm after a
 landing in any mode (``COM_DISARM_LAND``) or when no takeoff follows arming
 (``COM_DISARM_PRFLT``).
 """
