@@ -306,7 +306,8 @@ class DelayedGpsFilter:
     def fuse(self, fix: GpsFix, est: np.ndarray, buf: np.ndarray, step_now: int) -> np.ndarray:
         """Fuse one fix (with the barometer) through the innovation gates; returns the
         correction (dp, dv, db) applied. A fix whose position is gated out still has its
-        velocity fused if that passes (the position then dead-reckons on GPS velocity)."""
+        velocity fused if that passes (the position then dead-reckons on GPS velocity); after
+        ``noaid_timeout_s`` without any aiding the first fix is taken ungated."""
         step_ref = fix.step_measured if self.delay_compensated else step_now
         step_ref = max(step_ref, step_now - buf.shape[0] + 1)
         k = step_ref % buf.shape[0]
@@ -317,6 +318,11 @@ class DelayedGpsFilter:
                                        fix.alt_m, lat0, lon0, alt0)
         z = np.array([n, e, d, *fix.vel_ned_mps, buf[k, 6]])
         rows = self._gate(z, x_prior, list(range(7)))
+        if self.last_aid_step is not None and 0 not in rows and \
+                self.aid_age_s(step_now) > self.ep.noaid_timeout_s:
+            # aiding starts again after the dead-reckoning timeout: no gate (PX4 resets to
+            # the GNSS position then), the grown covariance takes the fix nearly as it is
+            rows = list(range(7))
         dx = self._update(z, rows, x_prior, est, buf, step_ref, step_now)
         if 0 in rows:
             self.last_pos_step = step_now

@@ -1,6 +1,7 @@
 """Loopback flights (pymavlink ground station) of the MAVLink-visible parts of issue 7:
 DO_CHANGE_SPEED as a command during a goto, DO_ORBIT "hold initial heading", the GCS
-data-link failsafe (NAV_DLL_ACT) on stopped GCS heartbeats and its clearing,
+data-link failsafe (NAV_DLL_ACT) on stopped GCS heartbeats, its timing (COM_DL_LOSS_T) and its
+clearing,
 BATTERY_STATUS.charge_state, and a stored MAV_SYS_ID. Bounds are physical and read from the
 vehicle's messages."""
 

@@ -255,3 +255,13 @@ def test_gps_receiver_off_measures_nothing_and_an_offset_moves_the_fix():
     rx.offset_ned_m = np.array([50.0, 0.0, 0.0])
     f = rx.measure(100, np.zeros(3), np.zeros(3))
     assert f is not None and 47.0 < f.pos_ned_m[0] < 53.0 and rx.in_flight == [f]
+
+
+def test_after_the_dead_reckoning_timeout_the_gps_is_taken_again_ungated():
+    kf, est, buf, fix = _filter_and_fix(vel=(0.0, 0.0, 0.0))
+    kf.fuse(fix(100, 0.0), est, buf, 100)
+    for step in range(200, 3700, 100):                       # 7 s without GPS
+        kf.fuse_baro(est, buf, step, step)
+    kf.fuse(fix(3700, 80.0), est, buf, 3700)                 # the vehicle is 80 m away now
+    assert kf.last_pos_step == 3700 and kf.rejected == 0
+    assert est[7] > 60.0                                     # nearly reset to the fix
