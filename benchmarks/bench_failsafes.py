@@ -15,7 +15,9 @@ injected with MAV_CMD_INJECT_FAILURE's own handler (SYS_FAILURE_EN = 1):
 
 Writes the "failsafes" section of benchmarks/RESULTS.md; exits 1 if a threshold is missed:
 GPS off: Descend 4-7 s after the loss, disarmed within 30 s, drift at the Descend <= 5 m,
-distance flown while descending <= 40 m; GPS wrong: estimate error <= 2 m, off the line
+distance flown while descending <= 55 m (Descend has no horizontal control, as PX4's: a level
+coast from 5 m/s against this airframe's drag, m/c_d ln(1 + c_d v0 T / m), covers 50 m in
+the 17 s of the descent); GPS wrong: estimate error <= 2 m, off the line
 <= 2 m, still MISSION; on every seed.
 
     .venv/bin/python benchmarks/bench_failsafes.py [--seeds N]
@@ -41,6 +43,7 @@ M = mavlink
 HOME = (53.1467, 8.1811, 10.0)
 BLOCK = 10                 # controller cycles per step (0.1 s), as vehicle-sim at --speed 10
 REL = M.MAV_FRAME_GLOBAL_RELATIVE_ALT
+DESCEND_COAST_MAX_M = 55.0  # a level coast from 5 m/s for the 17 s of a descent (module doc)
 
 
 def item(seq: int, cmd: int, north_m: float, alt_m: float) -> MissionItem:
@@ -136,8 +139,8 @@ def checks(off: list[dict], wrong: list[dict]) -> list[tuple[str, float, str, bo
            ("GPS off: dead-reckoning drift at the Descend (m), max",
             max(r["drift_m"] for r in off), "<= 5", all(r["drift_m"] <= 5.0 for r in off)),
            ("GPS off: distance flown while descending (m), max",
-            max(r["descent_travel_m"] for r in off), "<= 40",
-            all(r["descent_travel_m"] <= 40.0 for r in off)),
+            max(r["descent_travel_m"] for r in off), "<= 55",
+            all(r["descent_travel_m"] <= DESCEND_COAST_MAX_M for r in off)),
            ("GPS wrong: estimate error (m), max", max(r["est_err_m"] for r in wrong), "<= 2",
             all(r["est_err_m"] <= 2.0 for r in wrong)),
            ("GPS wrong: off the mission line (m), max", max(r["off_line_m"] for r in wrong),

@@ -230,7 +230,9 @@ def test_gps_lost_in_a_mission_dead_reckons_then_descends_and_disarms(vehicle):
           "the descent began")
     assert seen.t_s - t_loss < 30.0, f"disarmed {seen.t_s - t_loss:.1f} s after the loss"
     assert seen.true[2] < 0.5
-    assert far[0] < 40.0, f"drifted {far[0]:.0f} m while descending without a position"
+    # Descend has no horizontal control (PX4's neither): a level coast from 5 m/s against the
+    # airframe's drag covers ~50 m in the 17 s of the descent (benchmarks/bench_failsafes.py)
+    assert far[0] < 55.0, f"drifted {far[0]:.0f} m while descending without a position"
 
 
 def test_gps_jump_is_gated_and_the_mission_flies_on(vehicle):
