@@ -13,8 +13,8 @@ injected with MAV_CMD_INJECT_FAILURE's own handler (SYS_FAILURE_EN = 1):
   largest distance of the true position from the mission's line, and whether the mode
   stayed MISSION.
 
-Writes the "failsafes" section of benchmarks/RESULTS.md; exits 1 if a threshold is missed:
-GPS off: Descend 4-7 s after the loss, disarmed within 30 s, drift at the Descend <= 5 m,
+Writes the "reliability-failsafes" section of benchmarks/RESULTS.md; exits 1 if a threshold
+is missed: GPS off: Descend 4-7 s after the loss, disarmed within 30 s, drift at the Descend <= 5 m,
 distance flown while descending <= 55 m (Descend has no horizontal control, as PX4's: a level
 coast from 5 m/s against this airframe's drag, m/c_d ln(1 + c_d v0 T / m), covers 50 m in
 the 17 s of the descent); GPS wrong: estimate error <= 2 m, off the line
@@ -179,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
                 ("GPS 50 m jump", "fixes rejected by the gate", span(wrong, "rejected"))])
             + f"\nThresholds (see `bench_failsafes.py`): {sum(c[3] for c in cs)} of {len(cs)} "
             "met.\n")
-    print(f"wrote {write_section('failsafes', body)}")
+    print(f"wrote {write_section('reliability-failsafes', body)}")
     return 0 if all(c[3] for c in cs) else 1
 
 

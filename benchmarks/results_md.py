@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 RESULTS_MD = Path(__file__).resolve().parent / "RESULTS.md"
-SECTIONS = ("paper", "vehicle", "gcs", "tui", "failsafes")   # the order of the sections
+SECTIONS = ("paper", "vehicle", "gcs", "tui", "reliability-failsafes")   # in file order
 HEADER = ("# Benchmark results\n\nWritten by the benchmarks (`make bench`); do not edit by "
           "hand. `benchmarks/update_readme.py` copies each section into README.md.\n")
 
