@@ -30,6 +30,7 @@ import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.angles import wrap_angle
+from flightplan.path_error import distance_to_path
 from flightplan.px4 import px4_mode_name
 
 from ..plan.path import PlannedPath
@@ -53,38 +54,6 @@ MAX_GAP_S = 1.0
 #: EXTENDED_SYS_STATE landed states of a vehicle in the air
 AIRBORNE_STATES = (mavlink.MAV_LANDED_STATE_IN_AIR, mavlink.MAV_LANDED_STATE_TAKEOFF,
                    mavlink.MAV_LANDED_STATE_LANDING)
-
-
-def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 2_000_000) -> np.ndarray:
-    """3D distance (m) of each of ``points`` (N, 3) to the polyline through ``path`` (M, 3).
-    NaN rows in ``points`` give NaN; an empty path gives NaN everywhere."""
-    pts = np.asarray(points, dtype=float).reshape(-1, 3)
-    p = np.asarray(path, dtype=float).reshape(-1, 3)
-    p = p[np.all(np.isfinite(p), axis=1)]
-    out = np.full(pts.shape[0], np.nan)
-    if p.shape[0] == 0 or pts.shape[0] == 0:
-        return out
-    if p.shape[0] > 1:  # drop repeated points (holds), keep the last
-        keep = np.concatenate([np.any(np.diff(p, axis=0) != 0.0, axis=1), [True]])
-        p = p[keep]
-    if p.shape[0] == 1:
-        a = p
-        ab = np.zeros((1, 3))
-    else:
-        a = p[:-1]
-        ab = p[1:] - p[:-1]
-    ab2 = np.einsum("ij,ij->i", ab, ab)
-    ab2 = np.where(ab2 > 0.0, ab2, 1.0)
-    ok = np.flatnonzero(np.all(np.isfinite(pts), axis=1))
-    step = max(1, chunk // a.shape[0])
-    for s in range(0, ok.size, step):
-        idx = ok[s:s + step]
-        q = pts[idx]
-        aq = q[:, None, :] - a[None, :, :]
-        tt = np.clip(np.einsum("ijk,jk->ij", aq, ab) / ab2[None, :], 0.0, 1.0)
-        d = aq - tt[:, :, None] * ab[None, :, :]
-        out[idx] = np.sqrt(np.min(np.einsum("ijk,ijk->ij", d, d), axis=1))
-    return out
 
 
 # ----------------------------------------------------------------------------------------

@@ -25,7 +25,7 @@ from flightplan.geodesy import ned_to_geodetic  # noqa: E402
 from flightplan.px4 import px4_mode_name  # noqa: E402
 from flightplan.trajectory import TrajectoryBuilder  # noqa: E402
 from gcs.analysis.flightlog import FlightLog, interp, interp_angle  # noqa: E402
-from gcs.analysis.metrics import PlannedPath, distance_to_path, evaluate, summarize  # noqa: E402
+from gcs.analysis.metrics import PlannedPath, evaluate, summarize  # noqa: E402
 from gcs.analysis.report import REPORT_PNGS, write_report  # noqa: E402
 
 HOME = (53.1467, 8.1811, 10.0)
@@ -370,15 +370,6 @@ def test_offboard_segments_by_time(tmp_path):
     assert circle["duration_s"] == pytest.approx(dur, abs=0.25)
     with pytest.raises(ValueError, match="mode"):
         summarize(log, plan, mode="manual")
-
-
-def test_distance_to_path():
-    path = np.array([[0.0, 0, 0], [10, 0, 0], [10, 0, 0], [10, 10, 0]])
-    pts = np.array([[5.0, 1, 0], [12, 5, 0], [-3, 0, 4], [np.nan, 0, 0]])
-    d = distance_to_path(pts, path)
-    np.testing.assert_allclose(d[:3], [1.0, 2.0, 5.0])
-    assert np.isnan(d[3])
-    assert np.isnan(distance_to_path(pts, np.zeros((0, 3)))).all()
 
 
 def test_planned_path_validation():
