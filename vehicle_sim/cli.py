@@ -42,6 +42,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--json", action="store_true", help="print the results as JSON")
     rp.add_argument("--plots", metavar="DIR", help="write PNGs in the style of Figs. 5-12")
     rp.add_argument("--seed", type=int, default=1, help="noise seed (default 1)")
+    from vehicle_sim.sweep.cli import add_parser as add_sweep_parser
+
+    add_sweep_parser(sub)
     return p
 
 
@@ -83,6 +86,10 @@ def main(argv: list[str] | None = None) -> int:
         except (ValueError, OSError) as exc:
             print(f"vehicle-sim reproduce: error: {exc}", file=sys.stderr)
             return 2
+    if args.command == "sweep":
+        from vehicle_sim.sweep.cli import main as sweep_main
+
+        return sweep_main(args)
     try:
         cfg = _process_config(args)
     except ValueError as exc:
