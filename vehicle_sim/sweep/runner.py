@@ -180,7 +180,7 @@ def _dask(spec: SweepSpec, pending: list[int], address: str,
         raise SpecError("--dask: needs the 'distributed' package (pip install "
                         "'dask[distributed]')") from exc
     try:
-        client = Client(address, timeout="10s")
+        client = Client(address, timeout="5s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise SpecError(f"--dask: cannot reach the scheduler at {address!r} ({exc})") from exc
     try:
