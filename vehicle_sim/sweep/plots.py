@@ -29,26 +29,42 @@ def _values(rows: list[dict[str, Any]], key: str) -> list:
     return [r.get(key) for r in rows]
 
 
-def _panel(ax, xs: list, ys: np.ndarray, key: str, label: str, few: bool) -> None:
+def _levels(xs: list) -> list:
+    levels = list(dict.fromkeys(xs))          # in first-seen order (grid order)
+    if all(isinstance(v, int | float) for v in levels):
+        levels = sorted(levels)
+    return levels
+
+
+def _label(v: Any) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _panel(ax, xs: list, ys: np.ndarray, key: str, label: str, few: bool,
+           series: tuple[str, list] | None = None) -> None:
+    """``series``: (name, value per run) of another grid parameter: one line per value."""
     ok = np.isfinite(ys)
     if few:
-        levels = list(dict.fromkeys(xs))          # in first-seen order (grid order)
-        if all(isinstance(v, int | float) for v in levels):
-            levels = sorted(levels)
+        levels = _levels(xs)
         pos = {v: i for i, v in enumerate(levels)}
         xi = np.array([pos[v] for v in xs], dtype=float)
         ax.plot(xi[ok], ys[ok], ".", color="0.65", ms=3, zorder=1, label="runs")
-        means = [np.nanmean(ys[xi == i]) if np.any(ok & (xi == i)) else math.nan
-                 for i in range(len(levels))]
-        lo = [np.nanmin(ys[xi == i]) if np.any(ok & (xi == i)) else math.nan
-              for i in range(len(levels))]
-        hi = [np.nanmax(ys[xi == i]) if np.any(ok & (xi == i)) else math.nan
-              for i in range(len(levels))]
-        m = np.array(means)
-        ax.errorbar(range(len(levels)), m, yerr=[m - np.array(lo), np.array(hi) - m],
-                    fmt="o-", color="tab:blue", capsize=3, zorder=2, label="mean (min-max)")
-        ax.set_xticks(range(len(levels)), [f"{v:g}" if isinstance(v, float) else str(v)
-                                           for v in levels])
+        groups = [("", np.ones(len(xs), dtype=bool))]
+        if series is not None:
+            name, sv = series
+            groups = [(f"{name} = {_label(v)}", np.array([s == v for s in sv]))
+                      for v in _levels(sv)]
+        for text, sel in groups:
+            stats = []
+            for i in range(len(levels)):
+                y = ys[ok & sel & (xi == i)]
+                stats.append((np.mean(y), np.min(y), np.max(y)) if y.size else
+                             (math.nan, math.nan, math.nan))
+            m, lo, hi = (np.array(c) for c in zip(*stats, strict=True))
+            err = np.clip([m - lo, hi - m], 0.0, None)
+            ax.errorbar(range(len(levels)), m, yerr=err, fmt="o-", capsize=3, zorder=2,
+                        ms=4, label=text or "mean (min-max)")
+        ax.set_xticks(range(len(levels)), [_label(v) for v in levels])
     else:
         x = np.array(xs, dtype=float)
         ax.plot(x[ok], ys[ok], ".", color="0.55", ms=3, label="runs")
@@ -62,7 +78,7 @@ def _panel(ax, xs: list, ys: np.ndarray, key: str, label: str, few: bool) -> Non
     ax.set_xlabel(key)
     ax.set_ylabel(label)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    ax.legend(loc="best", fontsize=7, ncol=2 if series is not None else 1)
 
 
 def write_sweep_plots(spec: SweepSpec, rows: list[dict[str, Any]], out: Path) -> list[Path]:
@@ -77,9 +93,11 @@ def write_sweep_plots(spec: SweepSpec, rows: list[dict[str, Any]], out: Path) ->
         fig = Figure(figsize=(9, 3.2 * len(PLOTTED)))
         fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.92, hspace=0.35)
         axes = fig.subplots(len(PLOTTED), 1)
+        others = [k for k in spec.grid if k != key]
+        series = (others[0], _values(rows, others[0])) if key in spec.grid and others else None
         for ax, (fig_key, label) in zip(np.atleast_1d(axes), PLOTTED, strict=True):
             ys = np.array([float(r.get(fig_key, math.nan)) for r in rows])
-            _panel(ax, xs, ys, key, label, few)
+            _panel(ax, xs, ys, key, label, few, series)
         fig.suptitle(f"{spec.name}: {len(rows)} runs, figures against {key}")
         path = out / f"{key.replace('.', '_')}.png"
         fig.savefig(path, dpi=DPI)
