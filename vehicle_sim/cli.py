@@ -37,14 +37,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     p.add_argument("--quiet", action="store_true", help="no log lines")
+    p.add_argument("--param-file", metavar="FILE",
+                   help="set these params at start (QGroundControl .params or MAVProxy "
+                        "'NAME VALUE' lines, e.g. from `vehicle-sim tune`)")
     sub = p.add_subparsers(dest="command")
     rp = sub.add_parser("reproduce", help="re-run the paper's section VII simulations")
     rp.add_argument("--json", action="store_true", help="print the results as JSON")
     rp.add_argument("--plots", metavar="DIR", help="write PNGs in the style of Figs. 5-12")
     rp.add_argument("--seed", type=int, default=1, help="noise seed (default 1)")
     from vehicle_sim.sweep.cli import add_parser as add_sweep_parser
+    from vehicle_sim.sweep.cli import add_tune_parser
 
     add_sweep_parser(sub)
+    add_tune_parser(sub)
     return p
 
 
@@ -73,6 +78,7 @@ def _process_config(args):
     cfg.seed, cfg.sysid, cfg.instance = args.seed, args.sysid, args.instance
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
+    cfg.param_file = args.param_file
     return cfg
 
 
@@ -90,6 +96,10 @@ def main(argv: list[str] | None = None) -> int:
         from vehicle_sim.sweep.cli import main as sweep_main
 
         return sweep_main(args)
+    if args.command == "tune":
+        from vehicle_sim.sweep.cli import tune_main
+
+        return tune_main(args)
     try:
         cfg = _process_config(args)
     except ValueError as exc:

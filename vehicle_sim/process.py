@@ -63,6 +63,7 @@ class ProcessConfig:
     sensing: str = "full"
     duration_s: float | None = None      # stop after this much simulated time (tests)
     quiet: bool = False
+    param_file: str | None = None        # params to set at start (QGroundControl/MAVProxy file)
 
     def links(self) -> list[tuple[str, tuple[str, int], int]]:
         """(name, remote, local bind port) of every link."""
@@ -75,6 +76,20 @@ class ProcessConfig:
 
 class VehicleProcess:
     """One simulated vehicle on the network."""
+
+    def _load_param_file(self, path: str) -> None:
+        """Set every param of a param file (``vehicle-sim tune`` writes one); ValueError
+        naming the file and the param at the first that is unknown or out of range. Each
+        set is stored like a PARAM_SET (in --state-dir when given)."""
+        from flightplan.param_file import read_param_file
+
+        entries = read_param_file(path)
+        for e in entries:
+            try:
+                self.params.set(e.name, e.value)
+            except ValueError as exc:
+                raise ValueError(f"--param-file {path}: {exc}") from exc
+        self.log(f"params: {len(entries)} set from {path}")
 
     def __init__(self, cfg: ProcessConfig) -> None:
         self.cfg = cfg
@@ -94,6 +109,8 @@ class VehicleProcess:
             raise ValueError(f"system id {base} + --instance {cfg.instance} must be in 1..254 "
                              "(MAV_SYS_ID or --sysid)")
         self.sysid = base + cfg.instance
+        if cfg.param_file:
+            self._load_param_file(cfg.param_file)
         if cfg.controller is not None:
             self.params.set("TRJ_CTRL_MODE", 0 if cfg.controller == "paper" else 1)
         wind = WindParams(steady_n_mps=cfg.wind_ned_mps[0], steady_e_mps=cfg.wind_ned_mps[1],

@@ -4,7 +4,7 @@ takeoff, land, rtl, hold, mode), their values checked before the link opens."""
 from __future__ import annotations
 
 from ..link.constants import PX4_MODES
-from .common import EXIT_OK, InputError, number
+from .common import EXIT_FAILED, EXIT_OK, InputError, number
 from .connect import open_link
 
 
@@ -12,8 +12,56 @@ def _show(name: str, value: int | float) -> str:
     return f"{name} = {value:g}" if isinstance(value, float) else f"{name} = {value}"
 
 
+def _param_load(args) -> int:
+    """Set every param of a QGroundControl or MAVProxy param file; each result is printed;
+    exit 1 if the vehicle refused any (the others are set)."""
+    from flightplan.param_file import ParamFileError, read_param_file
+
+    from ..link.errors import ParamError
+
+    if not args.name:
+        raise InputError("param load: FILE is missing")
+    try:
+        entries = read_param_file(args.name)
+    except ParamFileError as exc:
+        raise InputError(f"param load: {exc}") from None
+    refused = 0
+    with open_link(args) as link:
+        for e in entries:
+            try:
+                print(_show(e.name, link.param_set(e.name, e.value)))
+            except ParamError as exc:
+                refused += 1
+                print(f"{e.name}: not set: {exc}")
+    print(f"param load: {len(entries) - refused} of {len(entries)} params set from {args.name}")
+    return EXIT_FAILED if refused else EXIT_OK
+
+
+def _param_save(args) -> int:
+    """Write every param of the vehicle to a QGroundControl .params file."""
+    from flightplan.param_file import ParamEntry, write_param_file
+
+    if not args.name:
+        raise InputError("param save: FILE is missing")
+    with open_link(args) as link:
+        params = link.param_list()
+        sysid = link.target_sysid
+    entries = [ParamEntry(n, v) for n, v in params.items()]
+    try:
+        write_param_file(args.name, entries, sysid=sysid,
+                         comment=f"gcs param save: vehicle {sysid}")
+    except OSError as exc:
+        raise InputError(f"param save: cannot write {args.name}: {exc.strerror}") from None
+    print(f"param save: {len(entries)} params written to {args.name}")
+    return EXIT_OK
+
+
 def cmd_param(args) -> int:
-    """List, get or set params."""
+    """List, get, set, load or save params."""
+    if args.action == "load":
+        return _param_load(args)
+    if args.action == "save":
+        return _param_save(args)
     value = None
     if args.action == "set":
         if not args.name or args.value is None:

@@ -141,6 +141,12 @@ class ParamDef:
         """Convert a value of this parameter (in ``unit``) into the simulator's unit."""
         return _TO_SIM[self.convert](value)
 
+    def from_sim(self, value: float) -> float:
+        """Convert a simulator value (SI units) into this parameter's unit."""
+        if self.convert not in _FROM_SIM:
+            raise ValueError(f"{self.name}: a {self.convert} value has no numeric inverse")
+        return _FROM_SIM[self.convert](value)
+
 
 # --------------------------------------------------------------------------------------
 # the table

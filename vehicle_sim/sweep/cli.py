@@ -59,3 +59,61 @@ def main(args) -> int:
         if len(outcome.files) > 2:
             print(f"  plots: {len(outcome.files) - 2} PNGs in {out / 'plots'}")
     return 130 if outcome.interrupted else 0
+
+
+def add_tune_parser(sub) -> None:
+    tp = sub.add_parser("tune", help="optimise controller gains on a set of flights "
+                                     "(a spec file); writes a param file")
+    tp.add_argument("spec", metavar="SPEC.toml", help="the tune spec")
+    tp.add_argument("--out", metavar="DIR", default=None,
+                    help="where <name>.params and <name>.json go (default out/tune)")
+    tp.add_argument("--workers", type=int, default=None, metavar="N",
+                    help="worker processes flying the flights of one evaluation "
+                         "(default: all cores)")
+    tp.add_argument("--json", action="store_true", help="print the report as JSON")
+    tp.add_argument("--quiet", action="store_true", help="no line per improvement")
+
+
+def tune_main(args) -> int:
+    from vehicle_sim.sweep.runner import default_workers
+    from vehicle_sim.sweep.tune import load_tune_spec, tune, write_result
+
+    try:
+        spec = load_tune_spec(args.spec)
+        if args.workers is not None and args.workers < 1:
+            raise SpecError(f"--workers: must be >= 1 (got {args.workers})")
+    except SpecError as exc:
+        print(f"vehicle-sim tune: error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else Path("out") / "tune"
+    workers = default_workers() if args.workers is None else args.workers
+    log = (lambda _msg: None) if args.quiet or args.json else \
+        (lambda msg: print(msg, file=sys.stderr, flush=True))
+    try:
+        result = tune(spec, workers=min(workers, len(spec.flights) * len(spec.seeds)), log=log)
+        files = write_result(result, out)
+    except KeyboardInterrupt:
+        print("tune interrupted: nothing written", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        print(f"vehicle-sim tune: error: --out: cannot write {out}: {exc.strerror}",
+              file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result.report(), indent=2))
+        return 0
+    print(f"tune {spec.name}: {spec.figure} of the {spec.controller} controller, mean over "
+          f"{len(spec.flights)} flight(s) x {len(spec.seeds)} seed(s), {result.evals} "
+          f"evaluations in {result.wall_s:.0f} s")
+    for k in spec.flights:
+        print(f"  {k:<20} {result.before[k]:.4f} -> {result.after[k]:.4f}")
+    print(f"  {'mean':<20} {result.mean_before:.4f} -> {result.mean_after:.4f} "
+          f"({result.improvement_pct:.1f} % better than the defaults)")
+    if result.check_improvement_pct is not None:
+        print(f"  on the held-out seeds {list(spec.check_seeds)}: "
+              f"{result.check_improvement_pct:.1f} % better than the defaults")
+    for p in result.params():
+        print(f"  {p.name} = {p.value:g}")
+    print(f"param file: {files[0]} (vehicle-sim --param-file, gcs param load)")
+    print(f"report: {files[1]}")
+    return 0

@@ -125,3 +125,21 @@ def test_bad_input_is_one_line_and_exit_2(spec_file, tmp_path):
     assert r.returncode == 2 and "--workers: must be >= 1" in r.stderr
     r = _sweep(str(spec_file), "--dask", "tcp://127.0.0.1:1", "--out", str(tmp_path / "d"))
     assert r.returncode == 2 and "--dask: cannot reach the scheduler" in r.stderr
+
+
+def test_tune_from_the_command_line_writes_a_param_file_and_says_by_how_much(tmp_path):
+    spec = tmp_path / "t.toml"
+    spec.write_text('[tune]\nname = "small"\ncontroller = "paper"\nsensing = "ideal"\n'
+                    'flights = ["line_jump"]\nmax_evals = 6\n'
+                    '[tune.gains]\nk_p_xy = [0.05, 0.6]\n')
+    r = subprocess.run([sys.executable, "-m", "vehicle_sim.cli", "tune", str(spec), "--out",
+                        str(tmp_path), "--workers", "1"],
+                       capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr
+    assert "% better than the defaults" in r.stdout and "TRJ_KP_XY = " in r.stdout
+    assert (tmp_path / "small.params").exists() and (tmp_path / "small.json").exists()
+    spec.write_text('[tune]\nflights = ["line_cos"]\n')
+    r = subprocess.run([sys.executable, "-m", "vehicle_sim.cli", "tune", str(spec)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
+    assert "tune.gains: give the gains to tune" in r.stderr
