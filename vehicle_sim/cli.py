@@ -28,7 +28,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sysid", type=int, default=None,
                    help="MAVLink system id for this run (default: the MAV_SYS_ID param, 1)")
     p.add_argument("--instance", type=int, default=0,
-                   help="offset ports and sysid by N for several vehicles on one machine")
+                   help="PX4 SITL instance N: sysid + N, API link to 14540 + N (local ports "
+                        "14580 + N and 18570 + N); the ground-station link stays 14550")
+    p.add_argument("--count", type=int, default=1, metavar="N",
+                   help="run N vehicles, one process each (instances --instance .. + N - 1, "
+                        "sysids 1..N), in a row to the east of --home")
+    p.add_argument("--spacing", type=float, default=None, metavar="M",
+                   help="metres between the vehicles of --count (default 5)")
     p.add_argument("--state-dir", metavar="DIR", help="where params and missions persist")
     p.add_argument("--controller", choices=CONTROLLER_MODES, default=None,
                    help="trajectory controller (default: the TRJ_CTRL_MODE param)")
@@ -102,9 +108,18 @@ def main(argv: list[str] | None = None) -> int:
         return tune_main(args)
     try:
         cfg = _process_config(args)
+        if args.count != 1 or args.spacing is not None:
+            from vehicle_sim.fleet import DEFAULT_SPACING_M, fleet_configs
+
+            spacing = DEFAULT_SPACING_M if args.spacing is None else args.spacing
+            fleet = fleet_configs(cfg, args.count, spacing)
     except ValueError as exc:
         print(f"vehicle-sim: error: {exc}", file=sys.stderr)
         return 2
+    if args.count != 1 or args.spacing is not None:
+        from vehicle_sim.fleet import run_fleet
+
+        return run_fleet(fleet)
     from vehicle_sim.process import main_process
 
     return main_process(cfg)

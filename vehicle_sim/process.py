@@ -66,12 +66,13 @@ class ProcessConfig:
     param_file: str | None = None        # params to set at start (QGroundControl/MAVProxy file)
 
     def links(self) -> list[tuple[str, tuple[str, int], int]]:
-        """(name, remote, local bind port) of every link."""
+        """(name, remote, local bind port) of every link: PX4 SITL's for instance n (the API
+        link to 14540 + n, every instance's ground-station link to 14550)."""
         n = self.instance
         if self.udp_out:
             return [(f"udp-out {h}:{p}", (h, p), 0) for h, p in self.udp_out]
         return [("api", ("127.0.0.1", 14540 + n), PX4_API_LOCAL_PORT + n),
-                ("gcs", ("127.0.0.1", 14550 + n), PX4_GCS_LOCAL_PORT + n)]
+                ("gcs", ("127.0.0.1", 14550), PX4_GCS_LOCAL_PORT + n)]
 
 
 class VehicleProcess:

@@ -61,7 +61,11 @@ def build_parser() -> argparse.ArgumentParser:
     vehicle_args(sp)
     sp.set_defaults(fn=vehicle.cmd_command)
     sp = sub.add_parser("fly", help="fly a mission file: upload or stream, land, report")
-    sp.add_argument("input", metavar="IN")
+    sp.add_argument("input", metavar="IN", nargs="+",
+                    help="the plan; with --vehicles one plan for all or one per vehicle")
+    sp.add_argument("--vehicles", metavar="SYSIDS",
+                    help="fly several vehicles at once on the one link, e.g. 1,2,3: each "
+                         "flies its plan placed at its own home")
     sp.add_argument("--offboard", action="store_true",
                     help="stream the trajectory as offboard setpoints instead of uploading")
     sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/flight-*.tlog)")

@@ -15,13 +15,13 @@ def planned_path(mission, start=(0.0, 0.0, 0.0), on_ground: bool = True):
 
 
 def summarize_flight(tlog: str, mission, mode: str, result, start, home=None,
-                     on_ground: bool = True) -> dict:
+                     on_ground: bool = True, sysid: int = 1) -> dict:
     """The summary of a flight just flown: its log against its plan, with the flight's own
     verdict (``result``: a ``FlightResult``)."""
     from ..analysis.flightlog import FlightLog
     from ..analysis.metrics import summarize
 
-    log = FlightLog.read(tlog, home=home)       # the home the plan was placed at
+    log = FlightLog.read(tlog, sysid=sysid, home=home)   # the home the plan was placed at
     summary = summarize(log, planned_path(mission, start, on_ground), mode=mode)
     summary["completed"] = bool(result.completed and summary.get("completed", True))
     summary["reason"] = result.reason
