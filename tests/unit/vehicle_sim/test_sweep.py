@@ -130,3 +130,19 @@ def test_a_small_sweep_writes_its_table_and_a_rerun_flies_nothing(tmp_path):
     assert again.ran == 0 and again.done_before == 4
     assert json.dumps(pq.read_table(tmp_path / "results.parquet").to_pylist()) == \
         json.dumps(table)                            # NaN-aware: the same table
+
+
+def test_progress_off_a_terminal_is_a_line_every_ten_percent(capsys):
+    from vehicle_sim.sweep.runner import Progress
+
+    bar = Progress(total=40, done=4, enabled=True)       # 4 done before: resumed
+    for _ in range(36):
+        bar.advance(1)
+    bar.close()
+    lines = capsys.readouterr().err.splitlines()
+    assert 8 <= len(lines) <= 10
+    assert lines[-1].startswith("sweep: 40/40 runs, ") and "runs/s, ETA 0 s" in lines[-1]
+    assert lines[0].startswith("sweep: 4/40 runs") or lines[0].startswith("sweep: 5/40 runs")
+    quiet = Progress(total=10, done=0, enabled=False)
+    quiet.advance(10)
+    assert capsys.readouterr().err == ""
