@@ -126,7 +126,7 @@ def _chunks(indices: list[int], size: int) -> list[list[int]]:
 def _chunk_size(pending: int, workers: int) -> int:
     """Small enough to balance the workers and show progress, big enough that sending a
     chunk costs little against flying it (a run is ~0.05 s)."""
-    return max(1, min(50, pending // (workers * 8) or 1))
+    return max(1, min(20, pending // (workers * 8) or 1))
 
 
 def _ignore_sigint() -> None:
