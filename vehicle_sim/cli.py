@@ -28,7 +28,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sysid", type=int, default=None,
                    help="MAVLink system id for this run (default: the MAV_SYS_ID param, 1)")
     p.add_argument("--instance", type=int, default=0,
-                   help="offset ports and sysid by N for several vehicles on one machine")
+                   help="PX4 SITL instance N: sysid + N, API link to 14540 + N (local ports "
+                        "14580 + N and 18570 + N); the ground-station link stays 14550")
+    p.add_argument("--count", type=int, default=1, metavar="N",
+                   help="run N vehicles, one process each (instances --instance .. + N - 1, "
+                        "sysids 1..N), in a row to the east of --home")
+    p.add_argument("--spacing", type=float, default=None, metavar="M",
+                   help="metres between the vehicles of --count (default 5)")
     p.add_argument("--state-dir", metavar="DIR", help="where params and missions persist")
     p.add_argument("--controller", choices=CONTROLLER_MODES, default=None,
                    help="trajectory controller (default: the TRJ_CTRL_MODE param)")
@@ -37,11 +43,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     p.add_argument("--quiet", action="store_true", help="no log lines")
+    p.add_argument("--param-file", metavar="FILE",
+                   help="set these params at start (QGroundControl .params or MAVProxy "
+                        "'NAME VALUE' lines, e.g. from `vehicle-sim tune`)")
     sub = p.add_subparsers(dest="command")
     rp = sub.add_parser("reproduce", help="re-run the paper's section VII simulations")
     rp.add_argument("--json", action="store_true", help="print the results as JSON")
     rp.add_argument("--plots", metavar="DIR", help="write PNGs in the style of Figs. 5-12")
     rp.add_argument("--seed", type=int, default=1, help="noise seed (default 1)")
+    from vehicle_sim.sweep.cli import add_parser as add_sweep_parser
+    from vehicle_sim.sweep.cli import add_tune_parser
+
+    add_sweep_parser(sub)
+    add_tune_parser(sub)
     return p
 
 
@@ -70,6 +84,7 @@ def _process_config(args):
     cfg.seed, cfg.sysid, cfg.instance = args.seed, args.sysid, args.instance
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
+    cfg.param_file = args.param_file
     return cfg
 
 
@@ -83,11 +98,28 @@ def main(argv: list[str] | None = None) -> int:
         except (ValueError, OSError) as exc:
             print(f"vehicle-sim reproduce: error: {exc}", file=sys.stderr)
             return 2
+    if args.command == "sweep":
+        from vehicle_sim.sweep.cli import main as sweep_main
+
+        return sweep_main(args)
+    if args.command == "tune":
+        from vehicle_sim.sweep.cli import tune_main
+
+        return tune_main(args)
     try:
         cfg = _process_config(args)
+        if args.count != 1 or args.spacing is not None:
+            from vehicle_sim.fleet import DEFAULT_SPACING_M, fleet_configs
+
+            spacing = DEFAULT_SPACING_M if args.spacing is None else args.spacing
+            fleet = fleet_configs(cfg, args.count, spacing)
     except ValueError as exc:
         print(f"vehicle-sim: error: {exc}", file=sys.stderr)
         return 2
+    if args.count != 1 or args.spacing is not None:
+        from vehicle_sim.fleet import run_fleet
+
+        return run_fleet(fleet)
     from vehicle_sim.process import main_process
 
     return main_process(cfg)
