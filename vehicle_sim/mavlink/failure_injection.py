@@ -41,32 +41,28 @@ class InjectedFailures:
         return self.gps_off or self.gps_wrong or self.battery_wrong
 
 
+#: the fault flag each modelled FAILURE_TYPE sets, per FAILURE_UNIT (OK clears the unit's)
+_FLAGS = {M.FAILURE_UNIT_SENSOR_GPS: {M.FAILURE_TYPE_OFF: "gps_off",
+                                      M.FAILURE_TYPE_WRONG: "gps_wrong"},
+          M.FAILURE_UNIT_SYSTEM_BATTERY: {M.FAILURE_TYPE_WRONG: "battery_wrong"}}
+
+
 def inject_failure(state: InjectedFailures, unit: int, failure_type: int, instance: int,
                    enabled: bool) -> int:
     """Apply one MAV_CMD_INJECT_FAILURE to ``state``; returns the MAV_RESULT to ACK."""
     if not enabled:
         return M.MAV_RESULT_DENIED
-    if instance not in (0, 1):
-        return M.MAV_RESULT_UNSUPPORTED          # one receiver, one pack
-    if unit == M.FAILURE_UNIT_SENSOR_GPS:
-        if failure_type == M.FAILURE_TYPE_OK:
-            state.gps_off = state.gps_wrong = False
-        elif failure_type == M.FAILURE_TYPE_OFF:
-            state.gps_off = True
-        elif failure_type == M.FAILURE_TYPE_WRONG:
-            state.gps_wrong = True
-        else:
-            return M.MAV_RESULT_UNSUPPORTED
-        return M.MAV_RESULT_ACCEPTED
-    if unit == M.FAILURE_UNIT_SYSTEM_BATTERY:
-        if failure_type == M.FAILURE_TYPE_OK:
-            state.battery_wrong = False
-        elif failure_type == M.FAILURE_TYPE_WRONG:
-            state.battery_wrong = True
-        else:
-            return M.MAV_RESULT_UNSUPPORTED
-        return M.MAV_RESULT_ACCEPTED
-    return M.MAV_RESULT_UNSUPPORTED
+    flags = _FLAGS.get(unit)
+    if flags is None or instance not in (0, 1):        # one receiver, one pack
+        return M.MAV_RESULT_UNSUPPORTED
+    if failure_type == M.FAILURE_TYPE_OK:
+        for name in flags.values():
+            setattr(state, name, False)
+    elif failure_type in flags:
+        setattr(state, flags[failure_type], True)
+    else:
+        return M.MAV_RESULT_UNSUPPORTED
+    return M.MAV_RESULT_ACCEPTED
 
 
 def battery_reading(remaining: float, state: InjectedFailures, level: int, low_thr: float,

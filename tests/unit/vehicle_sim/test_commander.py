@@ -404,12 +404,18 @@ def test_a_mode_command_ends_a_failsafe_that_could_clear():
 
 
 # --- 6. faults (issue 10): offboard second stage, position loss, geofence timing, action 0 --
-def test_offboard_hold_fallback_lands_after_com_obl_land_t_and_stays_landing():
-    c, f = airborne(of_loss_land_s=3.0)
+def in_offboard(**settings) -> tuple[Commander, Flight, OffboardSetpoint]:
+    """Airborne, in OFFBOARD on a stream of position setpoints for a second."""
+    c, f = airborne(**settings)
     sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -10.0]))
     f.run(0.5, offboard=sp)
-    c.set_mode(Mode.OFFBOARD)
+    assert c.set_mode(Mode.OFFBOARD)[0].value == "accepted"
     f.run(1.0, offboard=sp)
+    return c, f, sp
+
+
+def test_offboard_hold_fallback_lands_after_com_obl_land_t_and_stays_landing():
+    c, f, sp = in_offboard(of_loss_land_s=3.0)
     f.run(1.2)                                   # COM_OF_LOSS_T 1 s: position hold
     assert c.mode == Mode.POSCTL
     f.run(2.7)
@@ -422,11 +428,7 @@ def test_offboard_hold_fallback_lands_after_com_obl_land_t_and_stays_landing():
 
 
 def test_offboard_hold_fallback_without_com_obl_land_t_holds_on():
-    c, f = airborne(of_loss_land_s=0.0)
-    sp = OffboardSetpoint(pos=np.array([0.0, 0.0, -10.0]))
-    f.run(0.5, offboard=sp)
-    c.set_mode(Mode.OFFBOARD)
-    f.run(1.0, offboard=sp)
+    c, f, _ = in_offboard(of_loss_land_s=0.0)
     f.run(30.0)
     assert c.mode == Mode.POSCTL
 
