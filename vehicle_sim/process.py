@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.fence import GeoCircle, fence_from_items
 from flightplan.geodesy import PX4_SITL_HOME
@@ -244,9 +245,15 @@ class VehicleProcess:
     # ------------------------------------------------------------------ faults
     def _inject_failure(self, unit: int, failure_type: int, instance: int) -> int:
         """MAV_CMD_INJECT_FAILURE: update the fault flags and hand them to the plant."""
+        was_off = self.failures.battery_off
         result = inject_failure(self.failures, unit, failure_type, instance,
                                 int(self.params.get("SYS_FAILURE_EN")) == 1)
         self._apply_failures()
+        if self.failures.battery_off != was_off:
+            if self.failures.battery_off:
+                self.endpoint.statustext("Battery disconnected", mavlink.MAV_SEVERITY_WARNING)
+            else:
+                self.endpoint.statustext("Battery connected", mavlink.MAV_SEVERITY_INFO)
         return result
 
     def _apply_failures(self) -> None:
@@ -258,7 +265,10 @@ class VehicleProcess:
         gps.offset_ned_m = np.array([jump, 0.0, 0.0])
 
     def _battery_remaining(self) -> float:
-        """The state of charge the pack reports (0..1), an injected battery fault applied."""
+        """The state of charge the pack reports (0..1), an injected battery fault applied (a
+        disconnected pack reports nothing to act on: full)."""
+        if self.failures.battery_off:
+            return 1.0
         f = self.failsafe_settings()
         return battery_reading(self.battery.remaining, self.failures,
                                int(self.params.get("SYS_FAIL_BAT_LVL")), f.bat_low_thr,
@@ -414,7 +424,9 @@ class VehicleProcess:
             battery_consumed_mah=self.battery.consumed_mah, n_cells=self.battery.n_cells,
             battery_charge_state=self._charge_state(),
             estimator_ok=core.estimator_converged(), prearm_ok=not c.prearm_failure(),
-            battery_ok=self._battery_remaining() >= self.failsafe_settings().bat_crit_thr,
+            battery_ok=self._battery_remaining() >= self.failsafe_settings().bat_crit_thr
+            and not self.failures.battery_off,
+            battery_connected=not self.failures.battery_off,
             throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
             origin_alt_m=self.cfg.home[2], home_valid=c.home_ned is not None,
             home_lat_deg=hlat, home_lon_deg=hlon, home_alt_m=halt, home_ned_m=hp,

@@ -9,8 +9,9 @@ UNSUPPORTED; FAILURE_TYPE_OK clears the unit's failures. Modelled here, one inst
   ``SIM_GPS_JUMP`` m; PX4's older injector shifted by 1 degree, its newest reports a wrong fix
   type instead), OK.
 * SYSTEM_BATTERY: WRONG (the pack reports the warning level ``SYS_FAIL_BAT_LVL`` with the
-  remaining charge 0.01 below that level's threshold, as PX4's ``process_battery``), OK. OFF
-  (PX4: no battery_status at all) is not modelled: UNSUPPORTED.
+  remaining charge 0.01 below that level's threshold, as PX4's ``process_battery``), OFF (the
+  pack reads disconnected: no BATTERY_STATUS, SYS_STATUS battery unknown and unhealthy, a
+  warning, no battery failsafe; PX4 ``battery_unhealthy`` only warns in flight), OK.
 
 The vehicle process hands the flags to the plant (GPS receiver, battery reading) as data;
 nothing below this module knows MAVLink.
@@ -35,16 +36,18 @@ class InjectedFailures:
 
     gps_off: bool = False
     gps_wrong: bool = False
+    battery_off: bool = False
     battery_wrong: bool = False
 
     def any(self) -> bool:
-        return self.gps_off or self.gps_wrong or self.battery_wrong
+        return self.gps_off or self.gps_wrong or self.battery_off or self.battery_wrong
 
 
 #: the fault flag each modelled FAILURE_TYPE sets, per FAILURE_UNIT (OK clears the unit's)
 _FLAGS = {M.FAILURE_UNIT_SENSOR_GPS: {M.FAILURE_TYPE_OFF: "gps_off",
                                       M.FAILURE_TYPE_WRONG: "gps_wrong"},
-          M.FAILURE_UNIT_SYSTEM_BATTERY: {M.FAILURE_TYPE_WRONG: "battery_wrong"}}
+          M.FAILURE_UNIT_SYSTEM_BATTERY: {M.FAILURE_TYPE_OFF: "battery_off",
+                                          M.FAILURE_TYPE_WRONG: "battery_wrong"}}
 
 
 def inject_failure(state: InjectedFailures, unit: int, failure_type: int, instance: int,

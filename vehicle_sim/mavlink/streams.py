@@ -97,6 +97,10 @@ class Streams:
             if tel.prearm_ok and not tel.armed:
                 health |= PREARM_BIT
             present = SENSOR_BITS | PREARM_BIT
+            if not tel.battery_connected:           # no pack: unknown, as the spec says
+                return mav.sys_status_encode(present, present,
+                                             health & ~M.MAV_SYS_STATUS_SENSOR_BATTERY, 250,
+                                             UINT16_UNKNOWN, -1, -1, 0, 0, 0, 0, 0, 0)
             return mav.sys_status_encode(present, present, health, 250,
                                          int(tel.battery_voltage_v * 1000),
                                          int(tel.battery_current_a * 100),
@@ -143,6 +147,8 @@ class Streams:
         if name == "EXTENDED_SYS_STATE":
             return mav.extended_sys_state_encode(M.MAV_VTOL_STATE_UNDEFINED, tel.landed_state)
         if name == "BATTERY_STATUS":
+            if not tel.battery_connected:
+                return None                         # PX4: no battery_status published
             cells = [int(tel.battery_voltage_v / tel.n_cells * 1000)] * tel.n_cells
             cells += [UINT16_UNKNOWN] * (10 - len(cells))
             return mav.battery_status_encode(0, M.MAV_BATTERY_FUNCTION_ALL,

@@ -86,6 +86,7 @@ class Telemetry:
     sensors_ok: bool = True
     prearm_ok: bool = False               # a (not forced) arm would be accepted now
     battery_ok: bool = True               # above the critical level
+    battery_connected: bool = True        # False: no BATTERY_STATUS, SYS_STATUS says unknown
     throttle: float = 0.0
     # the local frame's origin (alt m AMSL) and the home position (valid once set)
     origin_alt_m: float = 0.0

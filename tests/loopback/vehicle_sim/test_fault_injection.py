@@ -177,7 +177,6 @@ def test_inject_failure_answers_as_px4_sitl(vehicle):
         M.MAV_RESULT_UNSUPPORTED
     assert inject(gcs, G, M.FAILURE_TYPE_STUCK) == M.MAV_RESULT_UNSUPPORTED
     assert inject(gcs, G, M.FAILURE_TYPE_OFF, 2) == M.MAV_RESULT_UNSUPPORTED   # one receiver
-    assert inject(gcs, B, M.FAILURE_TYPE_OFF) == M.MAV_RESULT_UNSUPPORTED
     seen = Seen()
     assert listen(gcs, seen, 10, lambda s: s.gps is not None and s.gps[0] >= 3)
     assert inject(gcs, G, M.FAILURE_TYPE_OFF) == M.MAV_RESULT_ACCEPTED
@@ -194,6 +193,14 @@ def test_inject_failure_answers_as_px4_sitl(vehicle):
     assert inject(gcs, B, M.FAILURE_TYPE_OK) == M.MAV_RESULT_ACCEPTED
     assert gcs.wait("BATTERY_STATUS", 5, cond=lambda m: m.charge_state ==
                     M.MAV_BATTERY_CHARGE_STATE_OK) is not None
+    # battery OFF: the pack reads disconnected (no BATTERY_STATUS, SYS_STATUS unknown)
+    assert inject(gcs, B, M.FAILURE_TYPE_OFF) == M.MAV_RESULT_ACCEPTED
+    assert gcs.wait("STATUSTEXT", 5, cond=lambda m: m.text == "Battery disconnected",
+                    backlog=True)          # sent before the ACK
+    assert gcs.wait("SYS_STATUS", 5, cond=lambda m: m.battery_remaining == -1) is not None
+    assert gcs.wait("BATTERY_STATUS", 2.5) is None          # 1 Hz at --speed 10: 0.1 s apart
+    assert inject(gcs, B, M.FAILURE_TYPE_OK) == M.MAV_RESULT_ACCEPTED
+    assert gcs.wait("BATTERY_STATUS", 5) is not None
 
 
 # ----------------------------------------------------------------------------- GPS

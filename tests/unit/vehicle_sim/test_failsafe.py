@@ -158,9 +158,11 @@ def test_inject_failure_answers_and_flags():
     assert not (s.gps_off or s.gps_wrong)
     assert inject_failure(s, B, WRONG, 0, True) == mavlink.MAV_RESULT_ACCEPTED
     assert s.battery_wrong
+    assert inject_failure(s, B, OFF, 0, True) == mavlink.MAV_RESULT_ACCEPTED
+    assert s.battery_off and s.battery_wrong
     assert inject_failure(s, B, OK_, 0, True) == mavlink.MAV_RESULT_ACCEPTED
     assert not s.any()
-    for unit, ftype, inst in ((G, mavlink.FAILURE_TYPE_STUCK, 0), (G, OFF, 2), (B, OFF, 0),
+    for unit, ftype, inst in ((G, mavlink.FAILURE_TYPE_STUCK, 0), (G, OFF, 2), (B, OFF, 2),
                               (mavlink.FAILURE_UNIT_SENSOR_GYRO, OFF, 0),
                               (mavlink.FAILURE_UNIT_SYSTEM_MOTOR, OFF, 1)):
         assert inject_failure(s, unit, ftype, inst, True) == mavlink.MAV_RESULT_UNSUPPORTED
