@@ -20,9 +20,7 @@ import contextlib
 import json
 import math
 import numbers
-import os
 import struct
-import tempfile
 import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -37,6 +35,7 @@ from vehicle_sim.params.table import (
     Number,
     ParamDef,
 )
+from vehicle_sim.persist import read_with_fallback, write_atomic
 from vehicle_sim.plant.params import (
     DEFAULT_ESTIMATOR,
     DEFAULT_GAINS,
@@ -120,8 +119,9 @@ def _ordering_error(values: dict[str, Number]) -> str | None:
 class ParamStore:
     """Current parameter values, persisted in ``<state_dir>/params.json``.
 
-    Without a state dir the store lives in memory only. Loading never raises: unreadable or
-    corrupt files (renamed to ``params.json.corrupt``), unknown names and invalid values are
+    Without a state dir the store lives in memory only. Loading never raises: an unreadable or
+    corrupt file (renamed to ``params.json.corrupt``) gives way to the previous good copy
+    ``params.json.prev`` if there is one, else to the defaults; unknown names and invalid values are
     reported in ``warnings`` and replaced by defaults. ``set`` and ``reset`` save automatically
     when a state dir is given; a failed automatic save is reported in ``warnings`` (the new
     value stays in effect) while an explicit ``save()`` raises OSError. Thread-safe.
@@ -256,30 +256,18 @@ class ParamStore:
 
     # --- persistence ---------------------------------------------------------------------
     def save(self) -> Path | None:
-        """Write the non-default values to ``<state_dir>/params.json`` atomically (temp file in
-        the same directory, fsync, os.replace). Returns the path, or None without a state dir.
-        Raises OSError if the file cannot be written."""
+        """Write the non-default values to ``<state_dir>/params.json`` atomically
+        (``vehicle_sim.persist.write_atomic``: temp file, fsync, the old file kept as
+        ``params.json.prev``, rename, fsync of the directory). Returns the path, or None without
+        a state dir. Raises OSError if the file cannot be written."""
         if self.path is None or self.state_dir is None:
             return None
         with self._lock:
             changed = {d.name: v for d, v in zip(PARAM_DEFS, self._values, strict=True)
                        if v != d.default}
             payload = {"format": FILE_FORMAT, "params": changed}
-            self.state_dir.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=".params.", suffix=".tmp", dir=self.state_dir)
-            try:
-                with os.fdopen(fd, "w", encoding="utf-8") as f:
-                    json.dump(payload, f, indent=2, sort_keys=True)
-                    f.write("\n")
-                    f.flush()
-                    os.fsync(f.fileno())
-                os.replace(tmp, self.path)
-            except BaseException:
-                with contextlib.suppress(OSError):
-                    os.unlink(tmp)
-                raise
-            _fsync_dir(self.state_dir)
-            return self.path
+            text = json.dumps(payload, indent=2, sort_keys=True) + "\n"
+            return write_atomic(self.path, text.encode("utf-8"))
 
     def _autosave(self) -> None:
         if self.path is None:
@@ -290,28 +278,11 @@ class ParamStore:
             self.warnings.append(f"{self.path}: could not save parameters ({exc})")
 
     def _load(self, path: Path) -> None:
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
+        entries, warnings = read_with_fallback(path, _parse_entries)
+        self.warnings.extend(w if entries is not None else f"{w}; using defaults"
+                             for w in warnings)
+        if entries is None:
             return
-        except (OSError, UnicodeDecodeError) as exc:
-            self.warnings.append(f"{path}: unreadable ({exc}); using defaults")
-            return
-        try:
-            data = json.loads(text)
-        except (ValueError, RecursionError) as exc:
-            self._set_aside(path, f"corrupt JSON ({exc})")
-            return
-        if not isinstance(data, dict):
-            self._set_aside(path, "not a JSON object")
-            return
-        if "params" in data:
-            entries = data["params"]
-            if not isinstance(entries, dict):
-                self._set_aside(path, "'params' is not a JSON object")
-                return
-        else:  # tolerate a hand-written flat {name: value} file
-            entries = {k: v for k, v in data.items() if k != "format"}
         for name, value in entries.items():
             if name not in PARAM_INDEX:
                 self.warnings.append(f"{path}: unknown parameter {name!r} ignored")
@@ -327,17 +298,6 @@ class ParamStore:
                 for n in group:
                     self._values[PARAM_INDEX[n]] = PARAM_DEFS[PARAM_INDEX[n]].default
                 self.warnings.append(f"{path}: {err}; using the defaults for {', '.join(group)}")
-
-    def _set_aside(self, path: Path, why: str) -> None:
-        """Record a warning and move an unusable file out of the way (so a later save does
-        not silently destroy it)."""
-        backup = path.with_name(path.name + ".corrupt")
-        try:
-            os.replace(path, backup)
-            where = f"moved to {backup.name}"
-        except OSError:
-            where = "left in place"
-        self.warnings.append(f"{path}: {why}; {where}; using defaults")
 
     # --- mapping into the simulator ------------------------------------------------------
     def _mapped(self, prefix: str) -> dict[str, Any]:
@@ -383,18 +343,14 @@ class ParamStore:
         }
 
 
-def _fsync_dir(directory: Path) -> None:
-    """Best-effort fsync of a directory so a rename survives a power cut (POSIX only)."""
-    flags = getattr(os, "O_DIRECTORY", None)
-    if flags is None:  # pragma: no cover - Windows
-        return
-    try:
-        fd = os.open(directory, os.O_RDONLY | flags)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
+def _parse_entries(data: bytes) -> dict[str, Any]:
+    """The {name: value} entries of a params file; ValueError if it is not one."""
+    parsed = json.loads(data.decode("utf-8"))
+    if not isinstance(parsed, dict):
+        raise ValueError("not a JSON object")
+    if "params" in parsed:
+        if not isinstance(parsed["params"], dict):
+            raise ValueError("'params' is not a JSON object")
+        return parsed["params"]
+    # tolerate a hand-written flat {name: value} file
+    return {k: v for k, v in parsed.items() if k != "format"}

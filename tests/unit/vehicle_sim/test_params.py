@@ -10,7 +10,7 @@ import pytest
 
 from flightplan import wire as fw
 from flightplan.trajectory import RAMP_TYPES
-from vehicle_sim.params import store as ps
+from vehicle_sim import persist
 from vehicle_sim.params.store import ParamError, ParamStore
 from vehicle_sim.params.table import INT32, NAV_KEYS, PARAM_DEFS, REAL32
 from vehicle_sim.plant.params import (
@@ -244,7 +244,8 @@ def test_set_persists_and_reloads(tmp_path):
     assert type(again.get("MAV_SYS_ID")) is int and again.warnings == []
     again.reset()
     assert ParamStore(state).snapshot() == ParamStore(None).snapshot()
-    assert sorted(p.name for p in state.iterdir()) == ["params.json"]  # no temp files left
+    # no temp files left; the version before the last save is kept as the previous good copy
+    assert sorted(p.name for p in state.iterdir()) == ["params.json", "params.json.prev"]
 
 
 @pytest.mark.parametrize("text", ["{not json", "", "[1, 2]", '{"params": 3}', "\xff\xfe"])
@@ -255,6 +256,20 @@ def test_corrupt_file_starts_from_defaults(tmp_path, text):
     assert len(store.warnings) == 1 and "params.json" in store.warnings[0]
     store.set("NAV_ACC_RAD", 1.0)  # the bad file was moved aside, not overwritten
     assert ParamStore(tmp_path).get("NAV_ACC_RAD") == 1.0
+
+
+def test_corrupt_file_falls_back_to_the_previous_good_one(tmp_path):
+    store = ParamStore(tmp_path)
+    store.set("NAV_ACC_RAD", 1.5)
+    store.set("MPC_XY_CRUISE", 7.0)            # params.json.prev now holds NAV_ACC_RAD only
+    text = (tmp_path / "params.json").read_bytes()
+    (tmp_path / "params.json").write_bytes(text[: len(text) // 2])    # a half-written file
+    again = ParamStore(tmp_path)
+    assert again.get("NAV_ACC_RAD") == 1.5
+    assert again.get("MPC_XY_CRUISE") == again.definition("MPC_XY_CRUISE").default
+    assert any("corrupt" in w for w in again.warnings)
+    assert any("previous good copy" in w for w in again.warnings)
+    assert (tmp_path / "params.json.corrupt").exists()
 
 
 def test_unknown_and_invalid_entries_are_ignored_with_warnings(tmp_path):
@@ -296,7 +311,7 @@ def test_save_is_atomic(tmp_path, monkeypatch):
     def broken_replace(src, dst):
         raise OSError("disk on fire")
 
-    monkeypatch.setattr(ps.os, "replace", broken_replace)
+    monkeypatch.setattr(persist.os, "replace", broken_replace)
     with pytest.raises(OSError, match="disk on fire"):
         store.save()
     store.set("NAV_ACC_RAD", 2.0)
