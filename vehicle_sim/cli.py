@@ -37,6 +37,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     p.add_argument("--quiet", action="store_true", help="no log lines")
+    p.add_argument("--signing-key-file", metavar="PATH",
+                   help="MAVLink 2 signing key: 32 raw bytes, or a passphrase hashed with "
+                        "SHA-256 (as MAVProxy's 'signing setup'); default: the key stored in "
+                        "--state-dir, or none until a ground station sends SETUP_SIGNING")
     sub = p.add_subparsers(dest="command")
     rp = sub.add_parser("reproduce", help="re-run the paper's section VII simulations")
     rp.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -70,6 +74,11 @@ def _process_config(args):
     cfg.seed, cfg.sysid, cfg.instance = args.seed, args.sysid, args.instance
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
+    if args.signing_key_file:
+        from flightplan.signing import load_key_file
+
+        cfg.signing_key = load_key_file(args.signing_key_file)
+
     return cfg
 
 

@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import select
 import signal
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,10 +32,12 @@ from vehicle_sim.commander.settings import FailsafeSettings
 from vehicle_sim.commander.types import Event, LandedState, Mode, VehicleStatus
 from vehicle_sim.mavlink.endpoint import MavlinkEndpoint
 from vehicle_sim.mavlink.link import Link
+from vehicle_sim.mavlink.signing import VehicleSigning
 from vehicle_sim.mavlink.telemetry import SIM_GPS_HDOP, SIM_GPS_VDOP, Telemetry
 from vehicle_sim.params.store import ParamStore
 from vehicle_sim.payload.camera import MAV_CMD_IMAGE_STOP_CAPTURE, Camera
 from vehicle_sim.payload.gimbal import Gimbal
+from vehicle_sim.persist import read_with_fallback, write_atomic
 from vehicle_sim.plant.battery import Battery, charge_state, rotor_power_w
 from vehicle_sim.plant.params import GRAVITY_MPS2, WindParams
 
@@ -63,6 +63,7 @@ class ProcessConfig:
     sensing: str = "full"
     duration_s: float | None = None      # stop after this much simulated time (tests)
     quiet: bool = False
+    signing_key: bytes | None = None     # --signing-key-file's key (None: stored or none)
 
     def links(self) -> list[tuple[str, tuple[str, int], int]]:
         """(name, remote, local bind port) of every link."""
@@ -113,9 +114,10 @@ class VehicleProcess:
         self._load_missions()
         self.params.on_change(self._param_changed)
         links = [Link(name, remote, port) for name, remote, port in cfg.links()]
+        signing = VehicleSigning(cfg.signing_key, self.state_dir, log=self.log)
         self.endpoint = MavlinkEndpoint(links, self.sysid, self.commander, self.params,
                                         self.telemetry, self._store_mission, self.missions,
-                                        log=self.log)
+                                        log=self.log, signing=signing)
         self.endpoint.payload_command = self._payload_params
         self._apply_missions()
         self.last_sd = np.zeros(11)
@@ -172,16 +174,17 @@ class VehicleProcess:
         return self.state_dir / "missions.json" if self.state_dir is not None else None
 
     def _load_missions(self) -> None:
+        """The stored missions (``missions.json``, else its previous good copy)."""
         path = self._missions_path()
-        if path is None or not path.exists():
+        if path is None:
             return
-        try:
-            data = json.loads(path.read_text())
-            for key, items in data.items():
-                self.missions[int(key)] = [MissionItem(**it) for it in items]
-        except (ValueError, TypeError, KeyError, OSError) as exc:
-            self.log(f"stored missions unreadable ({exc}); starting without")
-            self.missions = {0: [], 1: [], 2: []}
+        stored, warnings = read_with_fallback(path, parse_missions)
+        for w in warnings:
+            self.log(f"stored missions: {w}")
+        if stored is not None:
+            self.missions.update(stored)
+        elif warnings:
+            self.log("stored missions: none usable; starting without")
 
     def _store_mission(self, mission_type: int, items: list) -> None:
         self.missions[mission_type] = list(items)
@@ -189,13 +192,10 @@ class VehicleProcess:
         path = self._missions_path()
         if path is None:
             return
-        data = {str(k): [it.__dict__ for it in v] for k, v in self.missions.items()}
-        fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=".missions.")
-        with os.fdopen(fd, "w") as fh:
-            json.dump(data, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        try:
+            write_atomic(path, dump_missions(self.missions))
+        except OSError as exc:
+            self.log(f"could not store the missions: {exc}")
 
     def _apply_missions(self) -> None:
         c = self.commander
@@ -449,7 +449,27 @@ class VehicleProcess:
         self.running = False
 
 
-def parse_triplet(text: str, name: str) -> tuple[float, float, float]:
+def dump_missions(missions: dict[int, list[MissionItem]]) -> bytes:
+    """The stored form of the missions by mission type (JSON)."""
+    return json.dumps({str(k): [it.__dict__ for it in v] for k, v in missions.items()}
+                      ).encode("utf-8")
+
+
+def parse_missions(data: bytes) -> dict[int, list[MissionItem]]:
+    """The missions of ``dump_missions``' bytes; ValueError, TypeError or KeyError if bad."""
+    parsed = json.loads(data.decode("utf-8"))
+    if not isinstance(parsed, dict):
+        raise ValueError("not a JSON object")
+    out = {}
+    for key, items in parsed.items():
+        if int(key) not in (0, 1, 2) or not isinstance(items, list):
+            raise ValueError(f"mission type {key!r}: not a list of items")
+        out[int(key)] = [MissionItem(**it) for it in items]
+    return out
+
+
+def parse_triplet(
+text: str, name: str) -> tuple[float, float, float]:
     parts = text.split(",")
     if len(parts) != 3:
         raise ValueError(f"{name}: expected three comma-separated numbers (got {text!r})")

@@ -29,6 +29,7 @@ from vehicle_sim.mavlink.link import Link, Peer  # noqa: E402
 from vehicle_sim.mavlink.mission_protocol import MissionProtocol, Transfer  # noqa: E402
 from vehicle_sim.mavlink.offboard_input import OffboardInput  # noqa: E402
 from vehicle_sim.mavlink.param_protocol import ParamProtocol  # noqa: E402
+from vehicle_sim.mavlink.signing import SigningHandling, VehicleSigning  # noqa: E402
 from vehicle_sim.mavlink.streams import Streams  # noqa: E402
 from vehicle_sim.mavlink.telemetry import Telemetry  # noqa: E402
 from vehicle_sim.params.store import ParamStore  # noqa: E402
@@ -39,12 +40,13 @@ M = mavlink
 
 
 class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardInput, Streams,
-                      FtpServer):
+                      FtpServer, SigningHandling):
     """The vehicle's MAVLink side. ``poll`` reads sockets, ``send_streams`` sends due messages."""
 
     def __init__(self, links: list[Link], sysid: int, commander: Commander, params: ParamStore,
                  telemetry: Callable[[], Telemetry], mission_store: Callable[[int, list], None],
-                 stored_missions: dict[int, list], log: Callable[[str], None] = print) -> None:
+                 stored_missions: dict[int, list], log: Callable[[str], None] = print,
+                 signing: VehicleSigning | None = None) -> None:
         self.links = links
         self.sysid = sysid
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)
@@ -54,6 +56,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.mission_store = mission_store
         self.missions = stored_missions            # mission_type -> list[MissionItem]
         self.log = log
+        self.signing = signing if signing is not None else VehicleSigning(log=log)
         self.transfers: dict[int, Transfer] = {}
         self.retransmissions = Retransmissions()
         self.uid = 0x5155414431000000 + sysid     # non-zero, stable per sysid
@@ -72,9 +75,11 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         return [ln.sock for ln in self.links]
 
     def _send(self, link: Link, msg) -> None:
+        self.signing.before_send(self.mav)
         link.send(msg.pack(self.mav))
 
     def broadcast(self, msg) -> None:
+        self.signing.before_send(self.mav)
         data = msg.pack(self.mav)
         for ln in self.links:
             ln.send(data)
@@ -107,7 +112,10 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
             src = msg.get_srcSystem()
             if src == self.sysid and msg.get_srcComponent() == 1:
                 continue            # our own echo
-            link.remote = addr      # answer whoever talks to us
+            if not self.signing.accept(msg):
+                continue            # signing on: unsigned, forged, replayed, ... (counted)
+            if self.signing.trusted(msg):
+                link.remote = addr  # answer whoever talks to us
             link.last_rx_wall = time.monotonic()
             self.rx_count += 1
             try:
