@@ -9,7 +9,7 @@ import sys
 from ..fly.cancel import ON_CANCEL
 from ..link.constants import DEFAULT_URL
 from ..link.errors import CommandError, LinkError, MissionError, ParamError
-from . import fly, mission, report, tui, vehicle
+from . import fly, mission, report, signing, tui, vehicle
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE, InputError
 
 
@@ -23,6 +23,10 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--connect", default=DEFAULT_URL, metavar="URL",
                         help=f"pymavlink connection (default {DEFAULT_URL})")
         sp.add_argument("--sysid", type=int, default=1, help="the vehicle's system id")
+        sp.add_argument("--signing-key-file", metavar="PATH",
+                        help="MAVLink 2 signing key: 32 raw bytes, or a passphrase hashed with "
+                        "SHA-256 (as MAVProxy's 'signing setup'); signs what is sent, drops "
+                        "what the vehicle did not sign with it")
         sp.add_argument("--timeout", type=float, default=15.0, metavar="S",
                         help="seconds to wait for the vehicle (default 15)")
 
@@ -82,6 +86,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--web", type=int, metavar="PORT", help="serve the app in a browser")
     vehicle_args(sp)
     sp.set_defaults(fn=tui.cmd_tui)
+    sp = sub.add_parser("signing", help="set up or turn off the vehicle's MAVLink 2 signing")
+    sp.add_argument("action", choices=("setup", "off"),
+                    help="setup: send the key of --key-file in SETUP_SIGNING and use it; off: "
+                    "send the all-zero key (signing off); a vehicle that signs already takes "
+                    "either only when --signing-key-file holds its current key")
+    sp.add_argument("--key-file", metavar="PATH", help="the new key (setup)")
+    vehicle_args(sp)
+    sp.set_defaults(fn=signing.cmd_signing)
     sp = sub.add_parser("report", help="plots and summary of a .tlog")
     sp.add_argument("tlog", metavar="TLOG")
     sp.add_argument("-o", "--output", metavar="DIR", required=True)

@@ -10,5 +10,7 @@ def cmd_tui(args) -> int:
     if args.web is None:
         check_port_free(args.connect)
     from ..tui import run
+    from .connect import signing_key
 
-    return run(args.input, args.connect, args.sysid, args.tlog, args.web)
+    return run(args.input, args.connect, args.sysid, args.tlog, args.web,
+               signing_key=signing_key(args.signing_key_file))

@@ -16,6 +16,7 @@ from pymavlink import mavutil
 
 from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
+from .signing import LinkSigning
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
 from .tlog import TlogWriter
@@ -61,8 +62,9 @@ class LinkCore:
     """The connection, its reader and heartbeat threads, and the per-sysid state models."""
 
     def __init__(self, url: str, gcs_sysid: int = GCS_SYSID, gcs_compid: int = GCS_COMPID,
-                 tlog: str | None = None) -> None:
+                 tlog: str | None = None, signing_key: bytes | None = None) -> None:
         self.url = url
+        self.signing = LinkSigning(signing_key)
         self.gcs_sysid, self.gcs_compid = gcs_sysid, gcs_compid
         try:
             self.conn = mavutil.mavlink_connection(url, source_system=gcs_sysid,
@@ -119,7 +121,12 @@ class LinkCore:
     def send(self, msg) -> None:
         """Send an encoded message (thread-safe)."""
         with self._send_lock:
+            self.signing.before_send(self.mav)
             self.mav.send(msg)
+
+    def signing_state(self) -> str:
+        """``off``, ``on`` or ``on, N rejected`` (``gcs.link.signing``), for the TUI."""
+        return self.signing.state()
 
     def key_lock(self, *key: object) -> threading.Lock:
         """One lock per key, e.g. (sysid, 'mission', type): serialises what the protocol cannot
@@ -204,7 +211,7 @@ class LinkCore:
             if msg is None:
                 continue
             t = msg.get_type()
-            if t == "BAD_DATA":
+            if t == "BAD_DATA" or not self.signing.accept(msg):
                 continue
             if self.tlog is not None:
                 self.tlog.write(msg.get_msgbuf())

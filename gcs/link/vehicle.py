@@ -44,13 +44,16 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
     """A connection to a vehicle. Use as a context manager or call ``close()``.
 
     ``target_sysid``: the vehicle to talk to; None takes the first autopilot heard.
+    ``signing_key``: sign what is sent and drop what is not signed with it (``link.signing``).
+
     """
 
     def __init__(self, url: str = DEFAULT_URL, target_sysid: int | None = None,
                  gcs_sysid: int = GCS_SYSID, gcs_compid: int = GCS_COMPID, tlog: str | None = None,
-                 *, _core: LinkCore | None = None) -> None:
+                 *, signing_key: bytes | None = None, _core: LinkCore | None = None) -> None:
         self._owns_core = _core is None
-        self._core = LinkCore(url, gcs_sysid, gcs_compid, tlog) if _core is None else _core
+        self._core = (LinkCore(url, gcs_sysid, gcs_compid, tlog, signing_key) if _core is None
+                      else _core)
         self._target = target_sysid
         self._clock_lock = threading.Lock()
         self._last_now = 0.0
@@ -72,6 +75,16 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
     @property
     def tlog(self):
         return self._core.tlog
+
+    @property
+    def signing(self):
+        """The connection's ``gcs.link.signing.LinkSigning``."""
+        return self._core.signing
+
+    def signing_state(self) -> str:
+        """``off``, ``on`` or ``on, N rejected`` (``LinkCore.signing_state``)."""
+        return self._core.signing_state()
+
 
     @property
     def target_sysid(self) -> int:

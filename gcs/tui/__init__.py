@@ -7,7 +7,7 @@ __all__ = ["run"]
 
 
 def run(file: str | None, connect: str, sysid: int | None, tlog: str | None = None,
-        web_port: int | None = None) -> int:
+        web_port: int | None = None, signing_key: bytes | None = None) -> int:
     """Open the app (or serve it on ``web_port`` through textual-serve); returns an exit code."""
     if web_port is not None:
         from .web import serve
@@ -19,7 +19,8 @@ def run(file: str | None, connect: str, sysid: int | None, tlog: str | None = No
 
     tlog = tlog or tlog_name()
     Path(tlog).parent.mkdir(parents=True, exist_ok=True)
-    session = LiveSession(connect, sysid, tlog)
+    session = LiveSession(connect, sysid, tlog, signing_key=signing_key)
+
     GcsApp(session, file).run()
     print(f"telemetry log: {tlog}")
     return 0

@@ -183,11 +183,13 @@ class LiveSession(Session):
     """A live link: ``VehicleLink(url, sysid, tlog)`` opened at once; its reader, heartbeat
     and listener threads do all MAVLink work."""
 
-    def __init__(self, url: str, sysid: int | None = None, tlog: str | None = None) -> None:
+    def __init__(self, url: str, sysid: int | None = None, tlog: str | None = None,
+                 signing_key: bytes | None = None) -> None:
         super().__init__()
         self.url = url
         self.tlog_path = tlog
-        self._root = VehicleLink(url, target_sysid=sysid, tlog=tlog)
+        self._root = VehicleLink(url, target_sysid=sysid, tlog=tlog, signing_key=signing_key)
+
         self._view = self._root
         self._extras: dict[int, Extras] = {}
         self._root.add_listener(self._on_message)
