@@ -3,7 +3,10 @@ microsecond Unix timestamp followed by one raw MAVLink frame, as MAVProxy and QG
 write them and pymavlink's ``mavlogdump.py`` reads them.
 
 Both directions are recorded (what the vehicle sent and what the ground station sent). The
-file is flushed at least once a second, so a crash loses at most the last second.
+file is flushed to the operating system at least once a second, by a writer that has nothing
+more to write too (a flusher thread), and fsynced, so a kill -9 of the ground station loses at
+most the last second and leaves at worst one record cut short at the end, which the readers
+(``gcs.analysis.tlog_records``) skip.
 """
 
 from __future__ import annotations
@@ -27,6 +30,18 @@ class TlogWriter:
         self._flush_interval_s = flush_interval_s
         self._last_flush = time.monotonic()
         self.records = 0
+        self._dirty = False
+        self._stop = threading.Event()
+        self._flusher = threading.Thread(target=self._flush_loop, name="tlog-flush",
+                                         daemon=True)
+        self._flusher.start()
+
+    def _flush_loop(self) -> None:
+        while not self._stop.wait(self._flush_interval_s / 2):
+            with self._lock:
+                if (self._dirty and not self._fh.closed
+                        and time.monotonic() - self._last_flush >= self._flush_interval_s / 2):
+                    self._flush_locked()
 
     def write(self, frame: bytes, t_unix_s: float | None = None) -> None:
         """Record one raw frame (``msg.get_msgbuf()``)."""
@@ -39,21 +54,25 @@ class TlogWriter:
                 return
             self._fh.write(rec)
             self.records += 1
-            now = time.monotonic()
-            if now - self._last_flush >= self._flush_interval_s:
-                self._fh.flush()
-                os.fsync(self._fh.fileno())
-                self._last_flush = now
+            self._dirty = True
+            if time.monotonic() - self._last_flush >= self._flush_interval_s:
+                self._flush_locked()
+
+    def _flush_locked(self) -> None:
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+        self._last_flush = time.monotonic()
+        self._dirty = False
 
     def flush(self) -> None:
         with self._lock:
             if not self._fh.closed:
-                self._fh.flush()
-                os.fsync(self._fh.fileno())
-                self._last_flush = time.monotonic()
+                self._flush_locked()
 
     def close(self) -> None:
+        self._stop.set()
         with self._lock:
+
             if not self._fh.closed:
                 self._fh.flush()
                 os.fsync(self._fh.fileno())
