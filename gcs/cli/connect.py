@@ -3,6 +3,8 @@ busy (``gcs.link.urls.check_port_free``) or its device cannot be opened, before 
 
 from __future__ import annotations
 
+import sys
+
 from flightplan.signing import KeyFileError, load_key_file
 
 from ..link.errors import LinkError
@@ -32,4 +34,8 @@ def open_link(args, tlog: str | None = None) -> VehicleLink:
     except LinkError:
         link.close()
         raise
+    if key is None and link.signing.peer_signs:
+        print(f"gcs: warning: vehicle {link.target_sysid} signs its messages (MAVLink 2 "
+              "signing): without its key (--signing-key-file) it ignores this ground station",
+              file=sys.stderr)
     return link
