@@ -7,12 +7,16 @@ from __future__ import annotations
 import hashlib
 import os
 
+import pytest
+
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.signing import Verifier, timestamp_now  # noqa: E402
 from gcs.link.signing import LinkSigning, setup_signing_message  # noqa: E402
 from tests.unit.flightplan.test_signing import forged_future_frame, packer  # noqa: E402
+from tests.unit.gcs.test_cli import one_line_error, run_main  # noqa: E402
+from vehicle_sim.harness import free_udp_port  # noqa: E402
 
 M = mavlink
 KEY = hashlib.sha256(b"gcs key").digest()
@@ -91,3 +95,16 @@ def test_setup_signing_message():
             ) == (3, 1, KEY, 12345)
     off = decoded(setup_signing_message(mav, 3, None, 12345).pack(mav))
     assert bytes(off.secret_key) == bytes(32) and off.initial_timestamp == 0
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["signing", "setup"], "--key-file PATH is required"),
+    (["signing", "setup", "--key-file", "/nonexistent/new.key"], "cannot read"),
+    (["signing", "off", "--key-file", "/nonexistent/new.key"], "takes no --key-file"),
+    (["param", "get", "MAV_SYS_ID", "--signing-key-file", "/nonexistent/k"], "cannot read"),
+    (["command", "arm", "--signing-key-file", "/nonexistent/k"], "cannot read"),
+])
+def test_bad_signing_arguments_are_exit_2_before_any_vehicle(args, needle, capsys):
+    out = run_main(capsys, *args, "--connect", f"udpin:127.0.0.1:{free_udp_port()}",
+                   "--timeout", "1")
+    one_line_error(out, 2, needle)
