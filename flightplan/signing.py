@@ -25,8 +25,8 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
-__all__ = ["ALLOWED_UNSIGNED", "KEY_LEN", "KeyFileError", "Verifier", "key_from_passphrase",
-           "load_key_file", "signature", "timestamp_now"]
+__all__ = ["ALLOWED_UNSIGNED", "KEY_LEN", "KeyFileError", "Verifier", "is_signed",
+           "key_from_passphrase", "load_key_file", "signature", "timestamp_now"]
 
 M = mavlink
 SIGNING_EPOCH_UNIX_S = 1420070400         # 2015-01-01T00:00:00Z
@@ -39,10 +39,6 @@ NEW_STREAM_LAG_UNITS = 60 * UNITS_PER_S
 #: the messages accepted unsigned while signing is on (the radio's own, and the heartbeat)
 ALLOWED_UNSIGNED = frozenset({M.MAVLINK_MSG_ID_HEARTBEAT, M.MAVLINK_MSG_ID_RADIO_STATUS})
 _V2_OVERHEAD = M.HEADER_LEN_V2 + 2        # header + CRC
-
-#: the reasons ``Verifier.check`` gives for a rejected frame
-REJECT_REASONS = ("mavlink1", "unsigned", "unknown-id", "malformed", "bad-signature", "replay",
-                  "stale")
 
 
 class KeyFileError(ValueError):
@@ -146,7 +142,8 @@ class Verifier:
 
     def check(self, frame: bytes | bytearray) -> str | None:
         """``verify``, then (a valid signed frame) store its stream's timestamp and advance our
-        own to it; counts the outcome. None: accept."""
+        own to it; counts the outcome. None: accept; else the reason: mavlink1, unsigned,
+        unknown-id, malformed, bad-signature, replay or stale."""
         why = self.verify(frame)
         if why is not None:
             self.rejected[why] += 1
