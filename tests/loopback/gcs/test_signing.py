@@ -32,6 +32,12 @@ def vehicle_frames(gcs: Gcs, n: int, timeout_s: float = 10.0) -> list[bytes]:
     return out
 
 
+def assert_signed_with(frames: list[bytes], key: str) -> None:
+    """Every frame signed, and its signature good for the key in file ``key``."""
+    check = Verifier(load_key_file(key), 0)
+    assert all(check.check(f) is None and f[2] & M.MAVLINK_IFLAG_SIGNED for f in frames)
+
+
 def stamp(frame: bytes) -> int:
     return int.from_bytes(frame[-12:-6], "little")
 
@@ -47,9 +53,7 @@ def test_a_keyed_vehicle_obeys_only_a_ground_station_with_its_key(tmp_path):
         url = f"udpin:127.0.0.1:{ports[0]}"
         watcher = Gcs(ports[1])
         try:
-            frames = vehicle_frames(watcher, 30)
-            check = Verifier(load_key_file(key), 0)
-            assert all(check.check(f) is None for f in frames), "an unsigned or badly signed frame"
+            assert_signed_with(vehicle_frames(watcher, 30), key)
             ok(run_gcs("param", "set", "MPC_XY_CRUISE", "6.5", "--connect", url,
                        "--signing-key-file", key))
             out = run_gcs("param", "get", "MPC_XY_CRUISE", "--connect", url,
@@ -107,8 +111,7 @@ def test_provisioning_by_setup_signing_survives_a_restart_and_can_be_undone(tmp_
         watcher = Gcs(ports[1])
         try:
             frames = vehicle_frames(watcher, 5)
-            check = Verifier(load_key_file(key), 0)
-            assert all(check.check(f) is None for f in frames), "the key did not survive"
+            assert_signed_with(frames, key)               # the key survived the restart
             assert stamp(frames[0]) > before
             # a second SETUP_SIGNING, unsigned, is ignored; one signed with the key is not
             out = run_gcs("signing", "off", "--connect", url, "--timeout", "4")
