@@ -7,7 +7,9 @@ translates, one concern per module: commands to ``Commander`` calls and MAV_RESU
 (``command_handler``), the param table to the param protocol (``param_protocol``), mission items
 to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``), the
 param table's component metadata to MAVLink FTP (``ftp_server``, ``metadata_files``) and
-the ``Telemetry`` snapshot to messages at per-link rates (``streams``). It does no control math.
+the ``Telemetry`` snapshot to messages at per-link rates (``streams``), and MAVLink 2 signing
+(``signing``: every received message passes its check before anything else sees it, every
+message sent is signed while a key is set). It does no control math.
 """
 
 from __future__ import annotations
