@@ -152,3 +152,14 @@ def test_a_corrupt_signing_file_falls_back_to_the_previous_one(tmp_path):
     again = VehicleSigning(state_dir=tmp_path, log=logs.append)
     assert again.verifier.key == KEY
     assert any("corrupt" in t for t in logs) and any("previous good" in t for t in logs)
+
+
+def test_vehicle_sim_refuses_an_unusable_key_file(tmp_path, capsys):
+    from vehicle_sim.cli import main
+
+    empty = tmp_path / "empty.key"
+    empty.write_bytes(b"")
+    for path, needle in ((tmp_path / "missing.key", "cannot read"), (empty, "empty")):
+        assert main(["--signing-key-file", str(path)]) == 2
+        err = capsys.readouterr().err
+        assert needle in err and "Traceback" not in err and len(err.splitlines()) == 1
