@@ -50,6 +50,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _process_config(args):
+    from flightplan.signing import load_key_file
+
+    key = load_key_file(args.signing_key_file) if args.signing_key_file else None
     from vehicle_sim.process import ProcessConfig, parse_hostport, parse_triplet
 
     cfg = ProcessConfig()
@@ -74,10 +77,7 @@ def _process_config(args):
     cfg.seed, cfg.sysid, cfg.instance = args.seed, args.sysid, args.instance
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
-    if args.signing_key_file:
-        from flightplan.signing import load_key_file
-
-        cfg.signing_key = load_key_file(args.signing_key_file)
+    cfg.signing_key = key
 
     return cfg
 

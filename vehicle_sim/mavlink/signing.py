@@ -11,8 +11,11 @@ stale timestamps are dropped (``Verifier``).
 
 Key and timestamp persist in ``<state_dir>/signing.bin`` in PX4's layout (32 key bytes, then
 the timestamp as little-endian uint64), written atomically. The stored timestamp is a
-reservation a minute ahead of the one in use, renewed when half of it is spent, so a restart
-(even after kill -9) never signs with a timestamp the ground station has seen already.
+reservation ``RESERVE_UNITS`` (20 s) ahead of the one in use, renewed once half of it is spent,
+so no timestamp ever sent is above the stored one minus half the reservation: a restart (even
+after kill -9, even with a clock that went back) starts there and never signs with a timestamp
+a ground station has seen already, and is at most 10 s ahead of the clock, well inside the
+minute a receiver allows a new stream.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from vehicle_sim.persist import read_with_fallback, write_atomic
 
 SIGNING_FILE = "signing.bin"
 #: how far ahead of the timestamp in use the stored one is (10 µs units)
-RESERVE_UNITS = 60 * UNITS_PER_S
+RESERVE_UNITS = 20 * UNITS_PER_S
 _FILE = struct.Struct("<32sQ")
 
 
@@ -54,8 +57,8 @@ class VehicleSigning:
             if stored is not None:
                 stored_key, stored_ts = stored
         self.source = "key file" if key is not None else "state dir" if stored_key else "none"
-        self.verifier = Verifier(key if key is not None else stored_key,
-                                 max(stored_ts, clock()))
+        floor = max(0, stored_ts - RESERVE_UNITS // 2) if stored_ts else 0
+        self.verifier = Verifier(key if key is not None else stored_key, max(floor, clock()))
         self._reserved = 0
         if self.enabled:
             self._reserve()

@@ -163,3 +163,28 @@ def test_vehicle_sim_refuses_an_unusable_key_file(tmp_path, capsys):
         assert main(["--signing-key-file", str(path)]) == 2
         err = capsys.readouterr().err
         assert needle in err and "Traceback" not in err and len(err.splitlines()) == 1
+
+
+def test_a_restart_at_any_moment_never_reuses_a_timestamp(tmp_path):
+    """Sends over a quarter of an hour of clock, reservations renewed on the way, a "kill -9"
+    after any of them, and a restart whose clock went back an hour: its first timestamp is
+    above every one sent, and at most half a reservation ahead of the last."""
+    import random
+
+    rng = random.Random(5)
+    clock = [timestamp_now()]
+    s = VehicleSigning(KEY, state_dir=tmp_path, clock=lambda: clock[0])
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    sent = 0
+    for step in range(120):
+        clock[0] += rng.randrange(0, 15 * 100_000)             # up to 15 s between sends
+        for _ in range(rng.randrange(1, 30)):
+            s.before_send(mav)
+            sent = max(sent, int.from_bytes(heartbeat(mav)[-12:-6], "little"))
+        if step % 12 == 0:
+            back = clock[0] - 3600 * 100_000
+            again = VehicleSigning(state_dir=tmp_path, clock=lambda b=back: b)
+            m2 = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+            again.before_send(m2)
+            first = int.from_bytes(heartbeat(m2)[-12:-6], "little")
+            assert sent < first <= sent + RESERVE_UNITS // 2 + 100, step
