@@ -4,6 +4,7 @@ format (``vehicle_sim.process.dump_missions`` / ``parse_missions``)."""
 from __future__ import annotations
 
 import json
+import os
 
 import pytest
 
@@ -73,3 +74,37 @@ def test_missions_round_trip_and_bad_content_is_an_error():
     for bad in (b"[]", b'{"0": 3}', b'{"7": []}', b'{"0": [{"nope": 1}]}', b"{"):
         with pytest.raises((ValueError, TypeError, KeyError)):
             parse_missions(bad)
+
+
+@pytest.mark.parametrize("call", ["fsync", "link", "replace"])
+@pytest.mark.parametrize("nth", [1, 2])
+def test_kill_9_at_any_step_of_a_write_leaves_a_whole_old_or_new_file(tmp_path, call, nth):
+    """A child process writes and SIGKILLs itself at the nth call of an os function inside
+    write_atomic (no clean-up runs, as with kill -9): the file reads whole, old or new."""
+    import signal
+
+    p = tmp_path / "state.json"
+    write_atomic(p, b'{"v": "old"}')
+    write_atomic(p, b'{"v": "older"}')
+    write_atomic(p, b'{"v": "old"}')
+    pid = os.fork()
+    if pid == 0:                                     # the child: dies mid-write
+        try:
+            real = getattr(os, call)
+            count = [0]
+
+            def dying(*args, **kw):
+                count[0] += 1
+                if count[0] == nth:
+                    os.kill(os.getpid(), signal.SIGKILL)
+                return real(*args, **kw)
+
+            setattr(os, call, dying)
+            write_atomic(p, b'{"v": "new"}')
+        finally:
+            os._exit(0)
+    os.waitpid(pid, 0)
+    value, _ = read_with_fallback(p, lambda d: json.loads(d.decode())["v"])
+    assert value in ("old", "new")
+    write_atomic(p, b'{"v": "next"}')                # and the next write works
+    assert read_with_fallback(p, lambda d: json.loads(d.decode())["v"]) == ("next", [])
