@@ -78,7 +78,6 @@ def _process_config(args):
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
     cfg.signing_key = key
-
     return cfg
 
 
