@@ -46,6 +46,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--param-file", metavar="FILE",
                    help="set these params at start (QGroundControl .params or MAVProxy "
                         "'NAME VALUE' lines, e.g. from `vehicle-sim tune`)")
+    p.add_argument("--signing-key-file", metavar="PATH",
+                   help="MAVLink 2 signing key: 32 raw bytes, or a passphrase hashed with "
+                        "SHA-256 (as MAVProxy's 'signing setup'); default: the key stored in "
+                        "--state-dir, or none until a ground station sends SETUP_SIGNING")
     sub = p.add_subparsers(dest="command")
     rp = sub.add_parser("reproduce", help="re-run the paper's section VII simulations")
     rp.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -60,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _process_config(args):
+    from flightplan.signing import load_key_file
+
+    key = load_key_file(args.signing_key_file) if args.signing_key_file else None
     from vehicle_sim.process import ProcessConfig, parse_hostport, parse_triplet
 
     cfg = ProcessConfig()
@@ -85,6 +92,7 @@ def _process_config(args):
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
     cfg.param_file = args.param_file
+    cfg.signing_key = key
     return cfg
 
 
