@@ -22,8 +22,11 @@ def cmd_plan(args) -> int:
     """Show a plan's segments and feasibility; write it to ``-o`` in another format."""
     mission = load_plan(args.input)
     print(f"{args.input}: {mission.name}")
-    print_table(mission.segment_table(), SEGMENT_COLS)
     report = feasibility(mission)
+    try:
+        print_table(mission.segment_table(), SEGMENT_COLS)
+    except ValueError:
+        pass                   # no trajectory: the report's error below says why
     tot = report.totals
     print(f"total: {tot.get('length_m', math.nan):.1f} m, {tot.get('duration_s', math.nan):.1f} s")
     for w in report.warnings:

@@ -187,7 +187,7 @@ def _segment(i: int, t: Any) -> Segment:
     typ = t.get("type")
     if typ is None:
         raise ValueError(f"segment {i}: type: missing (one of {', '.join(_SEG_KEYS)})")
-    if typ not in _SEG_KEYS:
+    if not isinstance(typ, str) or typ not in _SEG_KEYS:
         sug = difflib.get_close_matches(str(typ), list(_SEG_KEYS), n=1)
         hint = f" (did you mean {sug[0]}?)" if sug else f" (one of {', '.join(_SEG_KEYS)})"
         raise ValueError(f"segment {i}: type: unknown {typ!r}{hint}")

@@ -15,7 +15,8 @@
   - velocity ramps: peak acceleration delta_v * max r'(s) / t_alter (the ramp time actually
     used; shortened on short paths), its horizontal part; the "jump" ramp is a velocity step
     (infinite acceleration, discontinuous as in the paper): a warning;
-  - ramp and turn combined, from the sampled desired acceleration: atan2(|a_h|, g - a_down);
+  - ramp and turn combined, from the sampled desired acceleration: atan2(|a_h|, g - a_down)
+    (20 Hz; a mission longer than 2.8 h is sampled more coarsely, with a warning);
 
 * every item with a position must be at or above the ground (home's altitude; the land
   item's altitude is ignored, as the vehicle ignores it): "item 5 (NAV_WAYPOINT): 3.0 m
@@ -42,12 +43,14 @@ from flightplan.physics import GRAVITY_MPS2
 
 from .items import cmd_name, item_alt_above_home, item_has_position
 from .mission import Mission
+from .path import sample_rate_hz
 from .segments import Arc, Circle, GeocentricCircle, Line
 
 __all__ = ["G_MPS2", "Limits", "Finding", "SegmentCheck", "Report", "check", "ramp_peak_slope"]
 
 G_MPS2 = GRAVITY_MPS2          # the same g the vehicle flies with
 _SAMPLE_HZ = 20.0
+_MAX_SAMPLES = 200_000         # 2.8 h at 20 Hz; longer missions are sampled more coarsely
 _TOL_DEG = 0.05
 _TOL_MPS = 1e-6
 _GROUND_TOL_M = 0.01
@@ -173,7 +176,13 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
         return rep
     _below_ground(mission, rep)
     groups = mission.trajectory_segments_by_model(traj)
-    st = traj.sample_at_rate(_SAMPLE_HZ)
+    rate_hz = sample_rate_hz(traj.duration_s, _SAMPLE_HZ, _MAX_SAMPLES)
+    if rate_hz < _SAMPLE_HZ:
+        rep.findings.append(Finding(
+            None, "warning", "sampling", rate_hz, _SAMPLE_HZ,
+            f"mission: lasts {traj.duration_s:.3g} s: speeds and tilts sampled at "
+            f"{rate_hz:.3g} Hz only (turns and ramps are still checked per segment)"))
+    st = traj.sample_at_rate(rate_hz)
     model_idx = mission.model_index_of_segments(traj)[st.segment]
     a_h = np.hypot(st.acc_ned[:, 0], st.acc_ned[:, 1])
     tilt_all = np.degrees(np.arctan2(a_h, G_MPS2 - st.acc_ned[:, 2]))
@@ -210,7 +219,7 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
                 late = a.length_m / v_flown - a.length_m / v_req
                 add(i, "warning", "slowdown", v_flown, v_req,
                     f"{lab_r}: the vehicle flies it at {v_flown:.2f} m/s (lateral "
-                    f"acceleration limit {eff.corner_lat_acc_mps2:g} m/s²), about {late:.1f} s "
+                    f"acceleration limit {eff.corner_lat_acc_mps2:g} m/s²), about {late:.4g} s "
                     "later than planned")
 
         # turns as flown

@@ -48,7 +48,7 @@ from . import fence as plan_fence
 from .fence import FenceCircle, FencePolygon
 from .from_items import mission_from_items
 from .items import ItemSource, copy_item, diff_items, items_same, previewable_items
-from .path import PlannedPath
+from .path import PlannedPath, sample_rate_hz
 from .points import GeoPoint, Offset, Point, check_home
 from .segments import (
     POINT_FIELDS,
@@ -294,10 +294,11 @@ class Mission:
     def planned_path(self, rate_hz: float = 10.0,
                      start_pos_ned: Sequence[float] = (0.0, 0.0, 0.0),
                      on_ground: bool = True) -> PlannedPath:
-        """``trajectory`` sampled at ``rate_hz`` (Hz) with the model segment index and, on
+        """``trajectory`` sampled at ``rate_hz`` (Hz; more coarsely past
+        ``path.MAX_SAMPLES`` samples) with the model segment index and, on
         geocentric segments, the nose target (north, east m) per sample."""
         traj = self.trajectory(start_pos_ned, on_ground)
-        st = traj.sample_at_rate(rate_hz)
+        st = traj.sample_at_rate(sample_rate_hz(traj.duration_s, rate_hz))
         seqs = np.asarray(traj.segment_item_seq, dtype=int)[st.segment]
         model = self.model_index_of_segments(traj, on_ground)[st.segment]
         target = np.full((len(st), 2), np.nan)

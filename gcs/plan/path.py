@@ -14,7 +14,20 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PlannedPath"]
+__all__ = ["MAX_SAMPLES", "PlannedPath", "sample_rate_hz"]
+
+#: the most samples a whole-mission sampling takes (100000: 2.8 h at 10 Hz); a longer
+#: mission (a loiter of 10^7 s in a file) is sampled more coarsely instead of filling memory
+MAX_SAMPLES = 100_000
+
+
+def sample_rate_hz(duration_s: float, rate_hz: float, max_samples: int = MAX_SAMPLES
+                   ) -> float:
+    """``rate_hz`` (Hz), or the lower rate at which ``duration_s`` (s) gives at most
+    ``max_samples`` samples."""
+    if duration_s * rate_hz <= max_samples - 2:
+        return rate_hz
+    return (max_samples - 2) / duration_s
 
 
 @dataclass

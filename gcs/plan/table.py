@@ -23,7 +23,9 @@ def segment_table(m: Mission) -> list[dict[str, Any]]:
     """One row per segment for ``gcs plan`` (plus index -1 for an automatic takeoff):
     index, type, start_ned / end_ned (NED m, as flown), length_m (path length), duration_s,
     v_cr_mps, ramp, t_alter_s, climb_rate_mps, sink_rate_mps, notes (remarks joined by
-    "; ", empty if none)."""
+    "; ", empty if none); no rows for a mission without segments."""
+    if not m.segments:
+        return []
     traj = m.trajectory()
     groups = m.trajectory_segments_by_model(traj)
     rows = []
