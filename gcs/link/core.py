@@ -16,6 +16,7 @@ from pymavlink import mavutil
 
 from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
+from .quality import LinkQualityMonitor
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
 from .tlog import TlogWriter
@@ -85,6 +86,7 @@ class LinkCore:
         self._listener_q: queue.Queue = queue.Queue(maxsize=LISTENER_QUEUE)
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
+        self.quality = LinkQualityMonitor()       # frames, losses, retries, signing state
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -216,6 +218,7 @@ class LinkCore:
     def dispatch(self, msg, t: str) -> None:
         """Route one received message (called by the reader thread only)."""
         sid = msg.get_srcSystem()
+        self.quality.note_message(msg)
         model = self._models.get(sid)
         if model is None:
             model = StateModel(sid)

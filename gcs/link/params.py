@@ -38,7 +38,9 @@ class ParamsMixin:
         with core.key_lock(target, "param", name), \
                 core.expect(param_value(target, name=name)) as replies:
             request = make_request(target)
-            for _ in range(retries + 1):
+            for attempt in range(retries + 1):
+                if attempt:
+                    core.quality.note_retry("param")
                 self.send(request)
                 m = replies.get(timeout_s, token, f"param {name}")
                 if m is not None:
@@ -101,6 +103,7 @@ class ParamsMixin:
                         if not missing:
                             break
                         for i in missing[:20]:
+                            core.quality.note_retry("param")
                             self.send(self.mav.param_request_read_encode(target, AP_COMP, b"", i))
                         last_rx = time.monotonic()
                     continue

@@ -35,6 +35,7 @@ from .ftp import FtpMixin
 from .metadata import MetadataMixin
 from .missions import MissionsMixin
 from .params import ParamsMixin
+from .quality import LinkQualityMonitor
 from .replies import command_ack
 from .state import VehicleState
 from .subscription import Subscription
@@ -115,6 +116,12 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
     def vehicles(self) -> dict[int, VehicleState]:
         """The latest snapshot of every autopilot heard on this connection, by sysid."""
         return self._core.states()
+
+    @property
+    def quality(self) -> LinkQualityMonitor:
+        """The connection's link quality (``quality.LinkQualityMonitor``: loss per sysid,
+        retries, signing state)."""
+        return self._core.quality
 
     def subscribe(self, fn: Callable[[VehicleState], None], rate_hz: float = 10.0
                   ) -> Subscription:
