@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 from gcs.link import VehicleLink, VehicleState
 from gcs.link.constants import HEARTBEAT_LOST_S
+from gcs.link.quality import LinkQuality, LinkQualityMonitor
 
 from .tracking import Reference, RunningMean
 
@@ -118,6 +119,11 @@ class Session:
     def extras(self, sysid: int) -> Extras:
         return Extras()
 
+    def link_quality(self) -> LinkQuality | None:
+        """The link figures of the vehicle shown (loss, retries, signing), lock-free; None
+        without a link (a replay with no recorded figures)."""
+        return None
+
     def now(self) -> float:
         return time.monotonic()
 
@@ -219,6 +225,9 @@ class LiveSession(Session):
     def extras(self, sysid: int) -> Extras:
         return self._extras.get(sysid, Extras())
 
+    def link_quality(self) -> LinkQuality:
+        return self._root.quality.snapshot(self.sysid)
+
     def select(self, sysid: int) -> None:
         self._view = self._root.vehicle(sysid)
         self.reference = None
@@ -231,13 +240,16 @@ class LiveSession(Session):
 class ReplaySession(Session):
     """A fixed replay: ``frames`` (snapshots of one or more vehicles, oldest first) are folded
     into the histories at once; the last frame of each vehicle is its state. The clock stands
-    ``age_s`` after the last heartbeat, so nothing depends on the wall clock."""
+    ``age_s`` after the last heartbeat, so nothing depends on the wall clock.  ``quality``:
+    the replay's link figures (a ``LinkQualityMonitor`` fed by whoever replays frames), or
+    None: a replay has no link, its figures show as "—"."""
 
     def __init__(self, frames: list[VehicleState], extras: dict[int, Extras] | None = None,
                  reference: Reference | None = None, age_s: float = 0.2,
-                 url: str = "replay") -> None:
+                 url: str = "replay", quality: LinkQualityMonitor | None = None) -> None:
         super().__init__()
         self.url = url
+        self.quality = quality
         self.reference = reference
         self._extras = extras or {}
         self._latest: dict[int, VehicleState] = {}
@@ -271,6 +283,9 @@ class ReplaySession(Session):
 
     def extras(self, sysid: int) -> Extras:
         return self._extras.get(sysid, Extras())
+
+    def link_quality(self) -> LinkQuality | None:
+        return None if self.quality is None else self.quality.snapshot(self.sysid)
 
     def now(self) -> float:
         return max((s.last_heartbeat_wall for s in self._latest.values()), default=0.0) \

@@ -89,7 +89,7 @@ class FlyScreen(Screen):
         s = ses.state
         x = ses.extras(s.sysid)
         self.query_one(LinkStatus).show(ses, app.transfer)
-        self.query_one(VehicleStatus).show(s, x)
+        self.query_one(VehicleStatus).show(s, x, ses.link_quality())
         self.query_one(FlightNumbers).show(s, x, ses.error_now_m, ses.history().mean_error.mean)
         self.query_one(StatusLog).catch_up(app.messages)
         hist = ses.history()

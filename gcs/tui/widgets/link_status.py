@@ -1,4 +1,5 @@
-"""The top line of every view: link health, the vehicle shown, its mode and the tlog."""
+"""The top line of every view: link health, the vehicle shown, its mode, the link's signing
+state and the tlog."""
 
 from __future__ import annotations
 
@@ -7,7 +8,8 @@ from .text_panel import TextPanel
 
 
 class LinkStatus(TextPanel):
-    """Link health (connected / waiting / LOST / found again), sysid, mode, vehicles."""
+    """Link health (connected / waiting / LOST / found again), sysid, mode, the signing
+    state, vehicles."""
 
     def show(self, session: Session, transfer: tuple[str, int, int] | None = None) -> None:
         kind, text = session.link_status()
@@ -17,6 +19,8 @@ class LinkStatus(TextPanel):
         if s.last_heartbeat_wall:
             parts.append(f"sysid {s.sysid}")
             parts.append(f"{s.mode}{' ARMED' if s.armed else ''}")
+            q = session.link_quality()
+            parts.append(f"signing {q.signing if q is not None else '—'}")
         if transfer is not None:
             what, done, total = transfer
             parts.append(f"{what} {done}/{total} (Esc cancels)")

@@ -8,6 +8,7 @@ import math
 import pytest
 from textual.command import CommandList, CommandPalette
 
+from gcs.link.quality import LinkQualityMonitor
 from gcs.tui.app import GcsApp
 from gcs.tui.library import load
 from gcs.tui.screens.dialogs import PathScreen
@@ -83,6 +84,46 @@ async def test_the_fly_view_shows_a_replayed_flight():
         track = app.screen.query_one("#map").map_layers.track
         assert len(track) > 100 and math.dist(track[-1], (50.0, 0.0)) == \
             pytest.approx(25.0, abs=1.5)                   # on the circle round (50, 0)
+
+
+@pytest.mark.asyncio
+async def test_the_fly_view_shows_link_loss_retries_and_signing():
+    """A replay with link figures: the status panel shows the recent loss rate and the
+    retries, the top line the signing state; injected loss, retries and a signing change
+    show on the next tick.  A replay without figures shows "—"."""
+    clock = [500.0]
+    quality = LinkQualityMonitor(clock=lambda: clock[0])
+    ses = recorded_session()
+    ses.quality = quality
+    for seq in range(40):                                   # a clean link: 0.0 %
+        quality.note_frame(ses.sysid, 1, seq)
+    app = GcsApp(ses, tick=False)
+    app.doc.mission = load(CIRCLE)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        app.tick()
+        await pilot.pause()
+        text = str(app.screen.query_one("#status").render())
+        assert "Loss     0.0 % (10 s)" in text and "Retries  0" in text
+        assert "signing off" in str(app.screen.query_one("#link").render())
+        for seq in range(40, 100, 4):                       # 14 gaps of 3 frames
+            quality.note_frame(ses.sysid, 1, seq)
+        quality.note_retry("mission")
+        quality.note_retry("param")
+        quality.set_signing("on")
+        app.tick()
+        await pilot.pause()
+        text = str(app.screen.query_one("#status").render())
+        q = quality.snapshot(ses.sysid)
+        assert (q.recent_received, q.recent_lost) == (55, 42)
+        assert "Loss     43.3 % (10 s)" in text and "Retries  2" in text
+        assert "signing on" in str(app.screen.query_one("#link").render())
+        ses.quality = None                                  # a replay has no link
+        app.tick()
+        await pilot.pause()
+        text = str(app.screen.query_one("#status").render())
+        assert "Loss     —" in text and "Retries  —" in text
+        assert "signing —" in str(app.screen.query_one("#link").render())
 
 
 @pytest.mark.asyncio
