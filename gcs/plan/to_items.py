@@ -98,7 +98,8 @@ class Resolver:
         if it.frame == vm.MAV_FRAME_LOCAL_NED:
             if not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg)):
                 out[:2] = (it.lat_deg, it.lon_deg)
-        elif it.frame in GLOBAL_FRAMES and vm.latlon_given(it):
+        elif it.frame in GLOBAL_FRAMES and vm.latlon_given(it) and \
+                math.isfinite(it.lat_deg) and math.isfinite(it.lon_deg):   # inf: refused
             lat0, lon0, alt0 = self.home
             n, e, _ = geodetic_to_ned(it.lat_deg, it.lon_deg, alt0, lat0, lon0, alt0)
             out[:2] = (n, e)

@@ -15,16 +15,24 @@ The strategies are shared with ``benchmarks/bench_parsers.py`` (the 20000-exampl
 
 from __future__ import annotations
 
+import copy
 import datetime as dt
 import json
 import math
 import os
 import tempfile
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from hypothesis import HealthCheck, event, given, settings
+try:
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+import numpy as np
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
@@ -36,7 +44,8 @@ from gcs.plan.feasibility import check
 from gcs.plan.mission import Mission
 
 #: examples per property in the fast suite (the benchmark runs 20000 per parser)
-FAST = settings(max_examples=int(os.environ.get("GCS_FUZZ_EXAMPLES", "60")), derandomize=True, deadline=None, database=None,
+FAST = settings(max_examples=int(os.environ.get("GCS_FUZZ_EXAMPLES", "60")),
+                derandomize=True, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                        HealthCheck.filter_too_much])
 HOME = (53.1467, 8.1811, 10.0)
@@ -88,8 +97,9 @@ FINITE = st.floats(allow_nan=False, allow_infinity=False)
 NUMBERS = st.one_of(
     st.integers(min_value=-3, max_value=400),
     st.floats(min_value=-1000.0, max_value=1000.0),
-    st.sampled_from([0, 0.0, -0.0, 1, -1, 2, 0.5, 1e-300, 5e-324, 1e308, -1e308, 1.7976931348623157e308,
-                     2**31, 2**63 - 1, -(2**63), 10**30, 65535, 65536, 360, 90.0001, -180.5,
+    st.sampled_from([0, 0.0, -0.0, 1, -1, 2, 0.5, 1e-300, 5e-324, 1e308, -1e308,
+                     1.7976931348623157e308, 2**31, 2**63 - 1, -(2**63), 10**30, 65535,
+                     65536, 360, 90.0001, -180.5,
                      math.nan, math.inf, -math.inf]),
     FINITE,
 )
@@ -355,7 +365,8 @@ PLAN_TOP = {
     "geoFence": sometimes(table({
         "circles": sometimes(st.lists(sometimes(table({
             "circle": sometimes(table({"center": sometimes(st.tuples(LAT, LON).map(list)),
-                                       "radius": plausible(1, 1000)}, required=("center", "radius"))),
+                                       "radius": plausible(1, 1000)},
+                                      required=("center", "radius"))),
             "inclusion": sometimes(st.booleans())}, required=("circle",))), max_size=2)),
         "polygons": sometimes(st.lists(sometimes(table({
             "polygon": sometimes(POLYGON), "inclusion": sometimes(st.booleans())},
@@ -435,9 +446,91 @@ def wpl_texts(draw: st.DrawFn) -> str:
     return draw(st.sampled_from(["\n", "\r\n"])).join(rows) + "\n"
 
 
+# --------------------------------------------------------------------------- mutated files
+ROOT = Path(__file__).resolve().parents[3]
+TOML_FILES = [tomllib.loads(p.read_text()) for p in sorted((ROOT / "missions").glob("*.toml"))]
+PLAN_FILES = [json.loads(p.read_text()) for p in sorted((ROOT / "tests/data/gcs").glob("*.plan"))]
+WPL_FILES = [p.read_text() for p in sorted((ROOT / "tests/data/gcs").glob("*.waypoints"))]
+
+
+def _nodes(doc: Any, path: tuple = ()) -> list[tuple]:
+    """Paths (keys / indices) to every node below ``doc``."""
+    out = []
+    items = doc.items() if isinstance(doc, dict) else enumerate(doc) \
+        if isinstance(doc, list) else ()
+    for k, v in items:
+        out.append(path + (k,))
+        out += _nodes(v, path + (k,))
+    return out
+
+
+@st.composite
+def mutated(draw: st.DrawFn, bases: list[Any], leaves: st.SearchStrategy[Any]) -> Any:
+    """One of the real files ``bases`` (parsed) with one to three mistakes: a value
+    replaced by a number or junk, a key or element deleted, an element duplicated (the same
+    seq / doJumpId twice), a node wrapped in a list, emptied or given an unknown key."""
+    doc = copy.deepcopy(draw(st.sampled_from(bases)))
+    for _ in range(draw(st.integers(1, 3))):
+        paths = _nodes(doc)
+        if not paths:
+            break
+        path = draw(st.sampled_from(paths))
+        parent = doc
+        for k in path[:-1]:
+            parent = parent[k]
+        k = path[-1]
+        how = draw(st.sampled_from(["number", "number", "number", "junk", "delete", "dup",
+                                    "wrap", "empty", "key"]))
+        if how == "number":
+            parent[k] = draw(NUMBERS)
+        elif how == "junk":
+            parent[k] = draw(leaves)
+        elif how == "delete":
+            del parent[k]
+        elif how == "dup" and isinstance(parent, list):
+            parent.insert(draw(st.integers(0, len(parent))), copy.deepcopy(parent[k]))
+        elif how == "wrap":
+            parent[k] = [parent[k]]
+        elif how == "empty":
+            parent[k] = draw(st.sampled_from([[], {}, ""]))
+        elif isinstance(parent[k], dict):
+            parent[k][draw(TEXT)] = draw(leaves)
+    return doc
+
+
+@st.composite
+def mutated_wpl(draw: st.DrawFn) -> str:
+    """A real WPL file with one to three mistakes: a field replaced, a row deleted,
+    duplicated or moved, a field added or dropped."""
+    rows = [r.split("\t") for r in draw(st.sampled_from(WPL_FILES)).splitlines()]
+    for _ in range(draw(st.integers(1, 3))):
+        i = draw(st.integers(0, len(rows) - 1))
+        how = draw(st.sampled_from(["field", "field", "field", "delete", "dup", "move",
+                                    "add", "drop"]))
+        if how == "field" and rows[i]:
+            rows[i][draw(st.integers(0, len(rows[i]) - 1))] = draw(WPL_FIELD)
+        elif how == "delete" and len(rows) > 1:
+            del rows[i]
+        elif how == "dup":
+            rows.insert(i, list(rows[i]))
+        elif how == "move":
+            rows.insert(draw(st.integers(0, len(rows))), rows.pop(i))
+        elif how == "add":
+            rows[i].append(draw(WPL_FIELD))
+        elif rows[i]:
+            rows[i].pop()
+    return "\n".join("\t".join(r) for r in rows) + "\n"
+
+
+TOML_INPUTS = st.one_of(toml_docs(), mutated(TOML_FILES, TOML_SCALARS).map(toml_doc))
+PLAN_INPUTS = st.one_of(plan_docs(), mutated(PLAN_FILES, st.one_of(JUNK, st.none())).map(
+    json.dumps))
+WPL_INPUTS = st.one_of(wpl_texts(), mutated_wpl())
+
+
 # --------------------------------------------------------------------------- properties
 @FAST
-@given(toml_docs())
+@given(TOML_INPUTS)
 def test_toml_documents_give_a_mission_or_a_clear_error(text: str) -> None:
     outcome(lambda: loads_toml(text))
 
@@ -449,7 +542,7 @@ def test_toml_text_gives_a_mission_or_a_clear_error(text: str) -> None:
 
 
 @FAST
-@given(plan_docs())
+@given(PLAN_INPUTS)
 def test_plan_documents_give_a_mission_or_a_clear_error(text: str) -> None:
     outcome(lambda: loads_plan(text, "fuzz"))
 
@@ -461,7 +554,7 @@ def test_plan_text_gives_a_mission_or_a_clear_error(text: str) -> None:
 
 
 @FAST
-@given(wpl_texts(), st.sampled_from([None, HOME]))
+@given(WPL_INPUTS, st.sampled_from([None, HOME]))
 def test_wpl_texts_give_a_mission_or_a_clear_error(text: str, home: Any) -> None:
     outcome(lambda: loads_wpl(text, "fuzz", home))
 
@@ -476,8 +569,8 @@ _TMP = Path(tempfile.mkdtemp(prefix="fuzz-formats-"))
 
 
 @FAST
-@given(st.one_of(st.binary(max_size=200), toml_docs().map(str.encode),
-                 plan_docs().map(str.encode), wpl_texts().map(str.encode)),
+@given(st.one_of(st.binary(max_size=200), TOML_INPUTS.map(str.encode),
+                 PLAN_INPUTS.map(str.encode), WPL_INPUTS.map(str.encode)),
        st.sampled_from([".toml", ".plan", ".waypoints", ".txt", ".TOML", ".json", ""]))
 def test_load_gives_a_mission_or_one_mission_file_error(data: bytes, ext: str) -> None:
     """Through ``load`` (what the CLI reads files with): bytes of any kind, any extension."""
@@ -489,3 +582,46 @@ def test_load_gives_a_mission_or_one_mission_file_error(data: bytes, ext: str) -
         assert_clear(e, f"{path}: ")
         return
     assert isinstance(m, Mission)
+
+
+def test_an_infinite_latitude_in_a_wpl_row_is_no_nan_geometry() -> None:
+    """Found by the properties: an item at lat inf was converted to NED (NaN, pymap3d's
+    RuntimeWarning); it is refused by the vehicle, and the feasibility check says so."""
+    text = ("QGC WPL 110\n0\t0\t0\t16\t0\t0\t0\t0\t53.15625\t8.1875\t0.0\t0\n"
+            "1\t0\t0\t16\t0\t0\t0\t0\tinf\t8.1875\t0.0\t0\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = loads_wpl(text, "inf", None)
+        geo = m.resolved_geometry()
+        rep = check(m)
+    assert all(np.all(np.isfinite(g.end)) for g in geo)
+    assert not rep.ok and "param5 is infinite" in rep.errors[0]
+
+
+@example('"name" = "m"\n"home" = { "lat" = 53.1, "lon" = 8.1, "alt" = 1 }\n'
+         '"segment" = [{ "type" = [] }]\n')          # found: TypeError unhashable type 'list'
+@example('"name" = "m"\n"home" = { "lat" = 53.1, "lon" = 8.1, "alt" = 1 }\n'
+         '"segment" = [{ "type" = { "a" = 1 } }]\n')
+@FAST
+@given(st.just('name = "m"\n[home]\nlat = 53.1\nlon = 8.1\nalt = 1\n[[segment]]\ntype = 3\n'))
+def test_a_segment_type_that_is_not_a_string_is_a_clear_error(text: str) -> None:
+    try:
+        loads_toml(text)
+    except ValueError as e:
+        assert_clear(e)
+        assert str(e).startswith("segment 0: type: unknown"), e
+    else:
+        raise AssertionError("accepted")
+
+
+def test_gcs_plan_of_a_plan_without_segments_prints_no_traceback(tmp_path, capsys) -> None:
+    """Found by the properties: ``gcs plan`` printed the segment table of a file with no
+    segments through a ValueError traceback; it now shows the feasibility error."""
+    from gcs.cli import main
+
+    p = tmp_path / "empty.toml"
+    p.write_text('name = "m"\n[home]\nlat = 53.1\nlon = 8.1\nalt = 1\n')
+    assert main(["plan", str(p), "--check"]) == 1
+    out = capsys.readouterr()
+    assert "infeasible: mission: the vehicle would refuse it: segments: the mission has no " \
+        "segments" in out.out and "Traceback" not in out.err
