@@ -48,6 +48,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.links = links
         self.sysid = sysid
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)
+        self._tx_seq: dict[int, int] = {}                # id(link) -> its next MAVLink seq
         self.commander = commander
         self.params = params
         self.telemetry = telemetry
@@ -72,12 +73,20 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         return [ln.sock for ln in self.links]
 
     def _send(self, link: Link, msg) -> None:
-        link.send(msg.pack(self.mav))
+        link.send(self._pack(link, msg))
 
     def broadcast(self, msg) -> None:
-        data = msg.pack(self.mav)
         for ln in self.links:
-            ln.send(data)
+            ln.send(self._pack(ln, msg))
+
+    def _pack(self, link: Link, msg) -> bytes:
+        """``msg`` framed for ``link`` with that link's next sequence number (one counter
+        per channel, as PX4 keeps it; the receiver counts lost frames from the gaps)."""
+        seq = self._tx_seq.get(id(link), 0)
+        self.mav.seq = seq
+        data = msg.pack(self.mav)
+        self._tx_seq[id(link)] = (seq + 1) % 256
+        return data
 
     def poll(self, readable: list[socket.socket]) -> None:
         for ln in self.links:

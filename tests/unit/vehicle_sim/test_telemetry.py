@@ -9,6 +9,8 @@ import numpy as np
 
 os.environ["MAVLINK20"] = "1"
 
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
 from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
 from vehicle_sim.mavlink.endpoint import MavlinkEndpoint  # noqa: E402
 from vehicle_sim.mavlink.telemetry import Telemetry  # noqa: E402
@@ -52,3 +54,30 @@ def test_default_home_is_px4_sitl_and_home_flag_sets_it():
     assert _process_config(build_parser().parse_args([])).home == PX4_SITL_HOME
     cfg = _process_config(build_parser().parse_args(["--home", "53.1467,8.1811,10"]))
     assert cfg.home == (53.1467, 8.1811, 10.0)
+
+
+class _FakeLink:
+    """A link that keeps what is sent on it (no socket)."""
+
+    def __init__(self) -> None:
+        self.sent: list[bytes] = []
+
+    def send(self, data: bytes) -> None:
+        self.sent.append(data)
+
+
+def test_every_frame_has_its_links_next_sequence_number():
+    """The receiver counts lost frames from seq gaps (gcs.link.quality): the vehicle numbers
+    its frames per link, 0, 1, 2 ... modulo 256, as PX4 does per channel (it sent seq 0
+    always)."""
+    a, b = _FakeLink(), _FakeLink()
+    ep = MavlinkEndpoint([a, b], 1, None, None, lambda: None, lambda *x: None, {})
+    hb = ep.mav.heartbeat_encode(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4, 0, 0,
+                                 mavlink.MAV_STATE_STANDBY)
+    for _ in range(300):
+        ep.broadcast(hb)
+    ep._send(a, hb)                                          # one more on link a only
+    seqs = {name: [mavlink.MAVLink(None).parse_char(d).get_seq() for d in ln.sent]
+            for name, ln in (("a", a), ("b", b))}
+    assert seqs["a"] == [k % 256 for k in range(301)]
+    assert seqs["b"] == [k % 256 for k in range(300)]

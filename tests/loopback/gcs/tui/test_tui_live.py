@@ -74,6 +74,11 @@ async def test_open_upload_fly_watch_and_land(vehicle, tmp_path):
         assert ses.reference is not None and math.isfinite(ses.error_now_m)
         assert ses.error_now_m < 3.0
         assert "MISSION" in str(app.screen.query_one("#status").render())
+        q = ses.link_quality()                              # counted from the live frames
+        assert q.received > 100 and q.loss_pct < 5.0 and q.signing == "off", q
+        status = str(app.screen.query_one("#status").render())
+        assert "Loss     " in status and " % (10 s)" in status and "Retries  " in status
+        assert "signing off" in str(app.screen.query_one("#link").render())
         await pilot.press("ctrl+q")                         # armed: asks first
         assert await wait_for(pilot, lambda: isinstance(app.screen, ConfirmScreen))
         await pilot.press("n")
