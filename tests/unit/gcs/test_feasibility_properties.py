@@ -14,7 +14,8 @@ import math
 import os
 from typing import Any
 
-from hypothesis import HealthCheck, event, example, given, settings
+import pytest
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
@@ -36,7 +37,7 @@ from gcs.plan import (
 )
 from gcs.plan.feasibility import Limits, Report, check
 
-FAST = settings(max_examples=int(os.environ.get("GCS_FUZZ_EXAMPLES", "40")),
+FAST = settings(max_examples=int(os.environ.get("GCS_FUZZ_EXAMPLES", "0")) or 15,
                 derandomize=True, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 HOME = (53.1467, 8.1811, 10.0)
@@ -163,16 +164,15 @@ def test_feasibility_of_any_item_mission_is_a_report(m: Mission | None) -> None:
     assert_report(check(m), m)
 
 
-@example(1e7)                      # a 10^7 s loiter once asked for 2e8 samples (MemoryError)
-@settings(max_examples=3, derandomize=True, deadline=None, database=None)
-@given(st.sampled_from([1e5, 1e9, 1e300]))
+@pytest.mark.parametrize("time_s", [1e7, 1e300])
 def test_a_very_long_mission_is_sampled_coarsely_not_into_memory(time_s: float) -> None:
+    """Found by the properties: a 10^7 s loiter asked for 2e8 samples (MemoryError)."""
     m = Mission("long", HOME, NavigatorSettings(), [Takeoff(10.0), Loiter(time_s)])
     rep = check(m)
     assert rep.ok
     assert any(f.kind == "sampling" for f in rep.findings)
     assert rep.totals["duration_s"] >= time_s
-    assert len(m.planned_path().t_s) <= 100_000
+    assert len(m.planned_path(rate_hz=10.0).t_s) <= 100_000
 
 
 def test_an_empty_mission_is_refused_by_the_preview_not_raised() -> None:

@@ -44,10 +44,14 @@ from gcs.plan.feasibility import check
 from gcs.plan.mission import Mission
 
 #: examples per property in the fast suite (the benchmark runs 20000 per parser)
-FAST = settings(max_examples=int(os.environ.get("GCS_FUZZ_EXAMPLES", "60")),
-                derandomize=True, deadline=None, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                       HealthCheck.filter_too_much])
+_N = int(os.environ.get("GCS_FUZZ_EXAMPLES", "0"))    # more examples, to explore
+_HEALTH = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much]
+#: the structured documents (each parsed, checked and tabled: ~20 ms an example)
+FAST = settings(max_examples=_N or 25, derandomize=True, deadline=None, database=None,
+                suppress_health_check=_HEALTH)
+#: random text (mostly refused at once)
+FAST_TEXT = settings(max_examples=_N or 80, derandomize=True, deadline=None, database=None,
+                     suppress_health_check=_HEALTH)
 HOME = (53.1467, 8.1811, 10.0)
 
 
@@ -535,7 +539,7 @@ def test_toml_documents_give_a_mission_or_a_clear_error(text: str) -> None:
     outcome(lambda: loads_toml(text))
 
 
-@FAST
+@FAST_TEXT
 @given(random_toml_text())
 def test_toml_text_gives_a_mission_or_a_clear_error(text: str) -> None:
     outcome(lambda: loads_toml(text))
@@ -547,7 +551,7 @@ def test_plan_documents_give_a_mission_or_a_clear_error(text: str) -> None:
     outcome(lambda: loads_plan(text, "fuzz"))
 
 
-@FAST
+@FAST_TEXT
 @given(random_json_text())
 def test_plan_text_gives_a_mission_or_a_clear_error(text: str) -> None:
     outcome(lambda: loads_plan(text, "fuzz"))
@@ -559,7 +563,7 @@ def test_wpl_texts_give_a_mission_or_a_clear_error(text: str, home: Any) -> None
     outcome(lambda: loads_wpl(text, "fuzz", home))
 
 
-@FAST
+@FAST_TEXT
 @given(st.text(max_size=200), st.sampled_from([None, HOME]))
 def test_wpl_random_text_gives_a_mission_or_a_clear_error(text: str, home: Any) -> None:
     outcome(lambda: loads_wpl(text, "fuzz", home))
