@@ -2,6 +2,8 @@
 
 Altitudes (``alt_m``, ``up_m``) are metres above home, as the items' GLOBAL_RELATIVE_ALT
 frame; offsets are north / east / up metres (the local NED frame at home, altitude up = -z).
+A point lies at most ``MAX_OFFSET_M`` (1000 km) north / east and ``MAX_ALT_M`` (100 km) up or
+down from its reference.
 """
 
 from __future__ import annotations
@@ -12,7 +14,20 @@ from typing import Any
 from flightplan import checks
 from flightplan.checks import fmt_number as fmt
 
-__all__ = ["GeoPoint", "Offset", "Point", "check_home", "check_point"]
+__all__ = ["MAX_ALT_M", "MAX_OFFSET_M", "GeoPoint", "Offset", "Point", "check_home",
+           "check_point"]
+
+#: the largest offset (m) north / east a plan point may have: 1000 km (a file's 1e12 m is a
+#: mistake, and the geometry of 1e300 m overflows)
+MAX_OFFSET_M = 1e6
+#: the largest altitude (m) above or below home a plan point may have: 100 km
+MAX_ALT_M = 1e5
+
+
+def _bounded(name: str, v: float, limit: float) -> float:
+    if abs(v) > limit:
+        raise ValueError(f"{name}: must be within ±{limit:g} m (got {fmt(v)})")
+    return v
 
 
 @dataclass(frozen=True)
@@ -31,7 +46,8 @@ class GeoPoint:
             raise ValueError(f"lat_deg: must be in [-90, 90] (got {fmt(lat)})")
         if abs(lon) > 180.0:
             raise ValueError(f"lon_deg: must be in [-180, 180] (got {fmt(lon)})")
-        return GeoPoint(lat, lon, checks.finite("alt_m", self.alt_m, strict=True))
+        alt = _bounded("alt_m", checks.finite("alt_m", self.alt_m, strict=True), MAX_ALT_M)
+        return GeoPoint(lat, lon, alt)
 
 
 @dataclass(frozen=True)
@@ -49,9 +65,12 @@ class Offset:
         """Validated copy with float fields; raises ValueError naming the field."""
         if self.ref not in ("home", "previous"):
             raise ValueError(f"from: must be 'home' or 'previous' (got {self.ref!r})")
-        return Offset(checks.finite("north_m", self.north_m, strict=True),
-                      checks.finite("east_m", self.east_m, strict=True),
-                      checks.finite("up_m", self.up_m, strict=True), self.ref)
+        return Offset(
+            _bounded("north_m", checks.finite("north_m", self.north_m, strict=True),
+                     MAX_OFFSET_M),
+            _bounded("east_m", checks.finite("east_m", self.east_m, strict=True), MAX_OFFSET_M),
+            _bounded("up_m", checks.finite("up_m", self.up_m, strict=True), MAX_ALT_M),
+            self.ref)
 
 
 Point = GeoPoint | Offset

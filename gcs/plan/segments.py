@@ -20,7 +20,7 @@ from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 
 from .items import is_nav
-from .points import Point, check_point
+from .points import MAX_ALT_M, Point, check_point
 
 __all__ = ["OVERRIDE_FIELDS", "SEGMENT_TYPES", "POINT_FIELDS", "Segment", "Takeoff", "Line",
            "Arc", "Circle", "GeocentricCircle", "Loiter", "Land", "ReturnToLaunch", "Items",
@@ -95,6 +95,8 @@ class Takeoff(Segment):
         super().check()
         if self.alt_m is not None:
             self.alt_m = checks.positive("alt_m", self.alt_m, strict=True)
+            if self.alt_m > MAX_ALT_M:
+                raise ValueError(f"alt_m: must be <= {MAX_ALT_M:g} m (got {fmt(self.alt_m)})")
 
 
 @dataclass

@@ -32,6 +32,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
@@ -629,3 +630,22 @@ def test_gcs_plan_of_a_plan_without_segments_prints_no_traceback(tmp_path, capsy
     out = capsys.readouterr()
     assert "infeasible: mission: the vehicle would refuse it: segments: the mission has no " \
         "segments" in out.out and "Traceback" not in out.err
+
+
+@pytest.mark.parametrize("seg, msg", [
+    ('type = "line"\nto = { up_m = 1e308 }',
+     "segment 0 (line): to: up_m: must be within ±100000 m (got 1e+308)"),
+    ('type = "line"\nto = { lat = 53.1, lon = 8.1, alt_m = -1e300 }',
+     "segment 0 (line): to: alt_m: must be within ±100000 m (got -1e+300)"),
+    ('type = "line"\nto = { north_m = 1e12, from = "previous" }',
+     "segment 0 (line): to: north_m: must be within ±1e+06 m (got 1e+12)"),
+    ('type = "takeoff"\nalt_m = 1e200', "segment 0 (takeoff): alt_m: must be <= 100000 m"),
+])
+def test_absurd_distances_and_altitudes_are_refused_at_load(seg: str, msg: str) -> None:
+    """Found by the properties: points 1e300 m away overflowed the geometry (NaN, numpy's
+    RuntimeWarnings) and were refused only by the preview, as "length_m: must be finite";
+    now the file's field is named."""
+    with pytest.raises(ValueError) as e:
+        loads_toml(f'name = "m"\n[home]\nlat = 53.1\nlon = 8.1\nalt = 1\n[[segment]]\n{seg}\n')
+    assert str(e.value).startswith(msg), e.value
+    assert_clear(e.value)
