@@ -1,7 +1,8 @@
 """The ground station's MAVLink link: one reader per connection dispatching to per-sysid state
 snapshots, subscribers and the requests awaiting replies; a blocking face (``VehicleLink``) and
 an asyncio face (``AsyncVehicleLink``) over the same implementation. ``ftp`` reads the
-vehicle's files over MAVLink FTP, ``metadata`` its own param metadata."""
+vehicle's files over MAVLink FTP, ``metadata`` its own param metadata; ``quality`` counts the
+frames received and lost per sysid, the retries and the signing state."""
 
 from .aio import AsyncVehicleLink
 from .cancel import CancelToken
