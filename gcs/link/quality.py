@@ -6,9 +6,10 @@ Lost frames are counted from gaps in the MAVLink sequence number, which every se
 
 * the next frame (seq = last + 1): received;
 * a gap of k (seq = last + 1 + k, k < 128): received, k lost;
-* a frame up to ``LATE_WINDOW`` behind (a reordered one, counted lost when the gap
-  skipped it): received and one lost frame taken back; the same seq again: a duplicate
-  (counted apart, neither received nor lost);
+* a seq among the sender's last ``2 * LATE_WINDOW`` received: a duplicate (counted apart,
+  neither received nor lost);
+* a new frame up to ``LATE_WINDOW`` behind (a reordered one, counted lost when the gap
+  skipped it): received and one lost frame taken back;
 * further behind (the sender restarted, or a gap of 128 and more): the count starts again
   from that frame, nothing lost.
 
