@@ -11,6 +11,17 @@ from .items import MissionItem
 from .planner import _Planner
 from .validation import validate_mission
 
+__all__ = ["MAX_PREVIEW_LEGS", "PreviewTooLong", "legs_preview"]
+
+#: the most trajectory segments a preview builds (about 5 s of work): DO_JUMP repeat counts
+#: of a file (1e9) would otherwise unroll without end; the vehicle flies such a mission leg
+#: by leg and never unrolls it
+MAX_PREVIEW_LEGS = 10_000
+
+
+class PreviewTooLong(ValueError):
+    """The mission unrolls into more than ``MAX_PREVIEW_LEGS`` segments (DO_JUMP repeats)."""
+
 
 def legs_preview(
     items: Sequence[MissionItem],
@@ -25,6 +36,7 @@ def legs_preview(
     leg builder as ``MissionNavigator``: DO_JUMP unrolled (forever capped at
     ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
     satisfied on time, ending with the land descent (at 2 m below ground) or the final hold.
+    ``PreviewTooLong`` (a ValueError) past ``MAX_PREVIEW_LEGS`` segments.
     ``home`` = (lat deg, lon deg, alt m AMSL).  ``MissionNavigator.start(start_seq,
     start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t.
 
@@ -40,6 +52,10 @@ def legs_preview(
     for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
         segs.extend(step.segments)
         seqs.extend([-1 if step.auto_takeoff else step.seq] * len(step.segments))
+        if len(segs) > MAX_PREVIEW_LEGS:
+            raise PreviewTooLong(
+                f"items: more than {MAX_PREVIEW_LEGS} legs to preview (item {step.seq} "
+                "reached again and again: DO_JUMP repeat counts); the preview stops there")
     traj = tj.Trajectory(segs)
     traj.segment_item_seq = seqs
     return traj

@@ -39,6 +39,7 @@ import numpy as np
 
 from flightplan import mission as vm
 from flightplan import trajectory as tj
+from flightplan.mission.preview import PreviewTooLong
 from flightplan.physics import GRAVITY_MPS2
 
 from .items import cmd_name, item_alt_above_home, item_has_position
@@ -170,6 +171,10 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
     alpha = float(limits.alpha_max_deg)
     try:
         traj = mission.trajectory()
+    except PreviewTooLong as e:
+        rep.findings.append(Finding(None, "error", "preview", math.nan, math.nan,
+                                    f"mission: cannot be checked: {e}"))
+        return rep
     except ValueError as e:
         rep.findings.append(Finding(None, "error", "preview", math.nan, math.nan,
                                     f"mission: the vehicle would refuse it: {e}"))

@@ -179,3 +179,17 @@ def test_an_empty_mission_is_refused_by_the_preview_not_raised() -> None:
     rep = check(Mission("empty", HOME))
     assert not rep.ok and rep.findings[0].kind == "preview"
     assert Mission("empty", HOME).segment_table() == []
+
+
+def test_a_do_jump_repeated_a_billion_times_is_not_unrolled() -> None:
+    """Found by the benchmark's properties: a DO_JUMP repeat count of 1e9 (any file may hold
+    one) made the preview unroll the loop without end, gigabytes deep."""
+    nan = math.nan
+    items = [MissionItem(0, mavlink.MAV_CMD_NAV_TAKEOFF, 3, 0, 0, 0, nan, 53.1467, 8.1811, 10),
+             MissionItem(1, mavlink.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, nan, 53.1470, 8.1811, 10),
+             MissionItem(2, mavlink.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, nan, 53.1467, 8.1815, 10),
+             MissionItem(3, mavlink.MAV_CMD_DO_JUMP, 2, 1, 1e9, 0, 0, 0, 0, 0)]
+    m = Mission.from_items(items, HOME, name="jump", keep_items=True)
+    rep = check(m)
+    assert not rep.ok and rep.errors[0].startswith(
+        "mission: cannot be checked: items: more than 10000 legs to preview"), rep.errors
