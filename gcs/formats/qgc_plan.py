@@ -245,7 +245,7 @@ def _plan_items(raw_items: list[Any], home: tuple[float, ...]
         items.append(it)
     for it in items:
         if it.command == mavlink.MAV_CMD_DO_JUMP and not math.isnan(it.param1):
-            target = jump_ids.get(int(it.param1))
+            target = jump_ids.get(int(it.param1)) if math.isfinite(it.param1) else None
             if target is None:
                 raise ValueError(f"item {it.seq} (DO_JUMP): param1: doJumpId "
                                  f"{wnum(it.param1)} is no item of the plan")

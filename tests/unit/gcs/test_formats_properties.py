@@ -649,3 +649,17 @@ def test_absurd_distances_and_altitudes_are_refused_at_load(seg: str, msg: str) 
         loads_toml(f'name = "m"\n[home]\nlat = 53.1\nlon = 8.1\nalt = 1\n[[segment]]\n{seg}\n')
     assert str(e.value).startswith(msg), e.value
     assert_clear(e.value)
+
+
+@example('{"version": 1, "fileType": "Plan", "mission": {"items": [{"type": "SimpleItem", '
+         '"command": 177, "frame": 2, "params": [-Infinity, 0, 0, 0, 0, 0, 0], '
+         '"autoContinue": true, "doJumpId": 1}], "plannedHomePosition": [53.1, 8.1, 0], '
+         '"version": 2}}')        # found by the benchmark: OverflowError, a traceback in gcs
+@FAST
+@given(st.sampled_from(["Infinity", "1e400", "NaN", "1.5", "7"]).map(
+    lambda p1: '{"version": 1, "fileType": "Plan", "mission": {"items": [{"type": '
+               '"SimpleItem", "command": 177, "frame": 2, "params": [' + p1 + ', 0, 0, 0, 0, '
+               '0, 0], "doJumpId": 1}], "plannedHomePosition": [53.1, 8.1, 0], "version": 2}}'))
+def test_a_do_jump_to_an_infinite_doJumpId_is_a_clear_error(text: str) -> None:
+    m = outcome(lambda: loads_plan(text, "jump"))
+    assert m is None or "NaN" in text or "1.5" in text
