@@ -150,6 +150,8 @@ def loads_plan(text: str, name: str) -> Mission:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
         raise ValueError(f"not valid JSON: line {e.lineno} column {e.colno}: {e.msg}") from None
+    except RecursionError:
+        raise ValueError("not valid JSON: arrays or objects nested too deeply") from None
     doc = _jobj("top level", doc)
     if doc.get("fileType") != "Plan":
         raise ValueError(f"fileType: expected 'Plan' (got {doc.get('fileType')!r})")

@@ -222,6 +222,8 @@ def loads_toml(text: str, name_hint: str = "mission") -> Mission:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"not valid TOML: {e}") from None
+    except RecursionError:
+        raise ValueError("not valid TOML: arrays or tables nested too deeply") from None
     _check_keys("top level", doc, ("name", "home", "settings", "segment", "fence", "rally"))
     if "name" not in doc:
         raise ValueError("name: missing (top-level name = \"...\")")

@@ -663,3 +663,18 @@ def test_absurd_distances_and_altitudes_are_refused_at_load(seg: str, msg: str) 
 def test_a_do_jump_to_an_infinite_doJumpId_is_a_clear_error(text: str) -> None:
     m = outcome(lambda: loads_plan(text, "jump"))
     assert m is None or "NaN" in text or "1.5" in text
+
+
+@pytest.mark.parametrize("ext, text", [
+    (".plan", "[" * 100000 + "]" * 100000),
+    (".toml", "a = " + "[" * 100000 + "]" * 100000),
+    (".toml", "a = " + "{ b = " * 5000 + "1" + " }" * 5000),
+], ids=["plan-arrays", "toml-arrays", "toml-tables"])
+def test_documents_nested_too_deeply_are_a_clear_error(tmp_path, ext: str, text: str) -> None:
+    """The decoders' RecursionError was a traceback in gcs."""
+    p = tmp_path / f"deep{ext}"
+    p.write_text(text)
+    with pytest.raises(MissionFileError) as e:
+        load(p)
+    assert_clear(e.value, f"{p}: ")
+    assert "nested too deeply" in str(e.value)
