@@ -63,7 +63,8 @@ def load(path: str | os.PathLike[str], home: tuple[float, float, float] | None =
         return wpl.loads_wpl(text, p.stem, home)
     except ValueError as e:
         raise MissionFileError(f"{p}: {e}") from None
-    except (TypeError, KeyError, IndexError, AttributeError) as e:  # pragma: no cover
+    except (TypeError, KeyError, IndexError, AttributeError, ArithmeticError,
+            RecursionError) as e:  # pragma: no cover - a parser's bug: still one line
         raise MissionFileError(f"{p}: unexpected content ({type(e).__name__}: {e})") from None
 
 
