@@ -150,6 +150,8 @@ def loads_plan(text: str, name: str) -> Mission:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
         raise ValueError(f"not valid JSON: line {e.lineno} column {e.colno}: {e.msg}") from None
+    except RecursionError:
+        raise ValueError("not valid JSON: arrays or objects nested too deeply") from None
     doc = _jobj("top level", doc)
     if doc.get("fileType") != "Plan":
         raise ValueError(f"fileType: expected 'Plan' (got {doc.get('fileType')!r})")
@@ -245,7 +247,7 @@ def _plan_items(raw_items: list[Any], home: tuple[float, ...]
         items.append(it)
     for it in items:
         if it.command == mavlink.MAV_CMD_DO_JUMP and not math.isnan(it.param1):
-            target = jump_ids.get(int(it.param1))
+            target = jump_ids.get(int(it.param1)) if math.isfinite(it.param1) else None
             if target is None:
                 raise ValueError(f"item {it.seq} (DO_JUMP): param1: doJumpId "
                                  f"{wnum(it.param1)} is no item of the plan")

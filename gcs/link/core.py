@@ -16,6 +16,7 @@ from pymavlink import mavutil
 
 from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
+from .quality import LinkQualityMonitor
 from .signing import LinkSigning
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
 from .subscription import Subscription
@@ -87,6 +88,9 @@ class LinkCore:
         self._listener_q: queue.Queue = queue.Queue(maxsize=LISTENER_QUEUE)
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
+        self.quality = LinkQualityMonitor()       # frames, losses, retries, signing state
+        self._signing_shown = ""
+        self._show_signing()
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -211,7 +215,9 @@ class LinkCore:
             if msg is None:
                 continue
             t = msg.get_type()
-            if t == "BAD_DATA" or not self.signing.accept(msg):
+            accepted = t != "BAD_DATA" and self.signing.accept(msg)
+            self._show_signing()
+            if not accepted:
                 continue
             if self.tlog is not None:
                 self.tlog.write(msg.get_msgbuf())
@@ -220,9 +226,17 @@ class LinkCore:
             except Exception:  # noqa: BLE001 - the reader must survive any odd message
                 log.exception("link: could not dispatch %s", t)
 
+    def _show_signing(self) -> None:
+        """Hand the signing state to the link figures when it changes (the TUI shows it)."""
+        state = self.signing.state()
+        if state != self._signing_shown:
+            self._signing_shown = state
+            self.quality.set_signing(state)
+
     def dispatch(self, msg, t: str) -> None:
         """Route one received message (called by the reader thread only)."""
         sid = msg.get_srcSystem()
+        self.quality.note_message(msg)
         model = self._models.get(sid)
         if model is None:
             model = StateModel(sid)
