@@ -14,6 +14,8 @@ from collections.abc import Callable, Iterator
 
 from pymavlink import mavutil
 
+from flightplan.frames import decode_datagram
+
 from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
 from .state import StateModel, VehicleState, is_autopilot_heartbeat
@@ -24,6 +26,9 @@ from .urls import open_error
 log = logging.getLogger(__name__)
 EMPTY_STATE = VehicleState()
 LISTENER_QUEUE = 10000
+#: pymavlink connections whose every read is one datagram (udpin:, udpout:, udp:, udpbcast:,
+#: mcast:): decoded one datagram at a time; the rest (serial, TCP) are byte streams
+DATAGRAM_CONNECTIONS = (mavutil.mavudp, mavutil.mavmcast)
 
 
 class Waiter:
@@ -85,6 +90,7 @@ class LinkCore:
         self._listener_q: queue.Queue = queue.Queue(maxsize=LISTENER_QUEUE)
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
+        self.rx_bad = 0                   # malformed stretches in received UDP datagrams
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -195,23 +201,49 @@ class LinkCore:
                 time.sleep(0.1)
 
     def _receive(self) -> None:
+        datagrams = isinstance(self.conn, DATAGRAM_CONNECTIONS)
         while self.running:
             try:
-                msg = self.conn.recv_match(blocking=True, timeout=0.1)
+                msgs = self._read_datagram() if datagrams else self._read_stream()
             except (OSError, ValueError):
                 time.sleep(0.05)
                 continue
-            if msg is None:
-                continue
-            t = msg.get_type()
-            if t == "BAD_DATA":
-                continue
-            if self.tlog is not None:
-                self.tlog.write(msg.get_msgbuf())
-            try:
-                self.dispatch(msg, t)
-            except Exception:  # noqa: BLE001 - the reader must survive any odd message
-                log.exception("link: could not dispatch %s", t)
+            for msg in msgs:
+                t = msg.get_type()
+                if t == "BAD_DATA":
+                    continue
+                if self.tlog is not None:
+                    self.tlog.write(msg.get_msgbuf())
+                try:
+                    self.dispatch(msg, t)
+                except Exception:  # noqa: BLE001 - the reader must survive any odd message
+                    log.exception("link: could not dispatch %s", t)
+
+    def _read_stream(self) -> list:
+        """The next message of a serial or TCP stream (pymavlink's parser, which carries a
+        partial frame over to the next read, as a byte stream needs)."""
+        msg = self.conn.recv_match(blocking=True, timeout=0.1)
+        return [] if msg is None else [msg]
+
+    def _read_datagram(self) -> list:
+        """The messages of the next UDP datagram, decoded on their own (``flightplan.frames``:
+        nothing carries over, so a malformed datagram never swallows the frames that follow);
+        pymavlink's bookkeeping (its peer list, per-sysid state) as its own reader keeps it."""
+        conn = self.conn
+        if not conn.select(0.1):
+            return []
+        data = conn.recv()            # one datagram; udpin: remembers the sender as a client
+        if not data:
+            return []
+        if conn.first_byte:
+            conn.auto_mavlink_version(data)
+        got = decode_datagram(conn.mav, data)
+        self.rx_bad += got.bad
+        conn.mav.total_receive_errors += got.bad
+        conn.mav.total_packets_received += len(got.messages)
+        for msg in got.messages:
+            conn.post_message(msg)
+        return got.messages
 
     def dispatch(self, msg, t: str) -> None:
         """Route one received message (called by the reader thread only)."""

@@ -1,8 +1,9 @@
 """MAVLink 2 endpoint of the vehicle process: presents the simulated quadrocopter like PX4 SITL.
 
 UDP links (``vehicle_sim.mavlink.link``, one socket each) send to a default peer and answer
-whoever talks to them. Every datagram is decoded by a fresh parser state (one malformed datagram
-cannot swallow the next), and every float that is acted on is checked. The endpoint only
+whoever talks to them. Every datagram is decoded on its own (``flightplan.frames``: a malformed
+frame swallows neither the valid frames after it nor the next datagram), and every float that
+is acted on is checked. The endpoint only
 translates, one concern per module: commands to ``Commander`` calls and MAV_RESULT codes
 (``command_handler``), the param table to the param protocol (``param_protocol``), mission items
 to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``), the
@@ -20,6 +21,7 @@ from collections.abc import Callable
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
+from flightplan.frames import MSG_ID_UNKNOWN, decode_datagram  # noqa: E402
 from vehicle_sim.commander.commander import Commander  # noqa: E402
 from vehicle_sim.mavlink.command_handler import CommandHandling  # noqa: E402
 from vehicle_sim.mavlink.commands import Retransmissions  # noqa: E402
@@ -48,6 +50,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.links = links
         self.sysid = sysid
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)
+        self.rx_mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)   # decodes only
         self.commander = commander
         self.params = params
         self.telemetry = telemetry
@@ -58,7 +61,8 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.retransmissions = Retransmissions()
         self.uid = 0x5155414431000000 + sysid     # non-zero, stable per sysid
         self.rx_count = 0
-        self.rx_bad = 0
+        self.rx_bad = 0             # malformed stretches of datagrams, messages that failed
+        self.rx_unknown = 0         # frames of unknown message ids
         self.last_mission_current: tuple | None = None
         self.offboard_count = 0
         # (command, params 1..7) -> handled? : the simulated camera and gimbal (process)
@@ -93,17 +97,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
                 self._datagram(ln, data, addr)
 
     def _datagram(self, link: Link, data: bytes, addr: tuple) -> None:
-        parser = mavlink.MAVLink(None, srcSystem=self.sysid, srcComponent=1)
-        parser.robust_parsing = True
-        try:
-            msgs = parser.parse_buffer(data) or []
-        except Exception:   # noqa: BLE001 - any malformed input is dropped, never fatal
-            self.rx_bad += 1
-            return
-        for msg in msgs:
-            if msg.get_type() == "BAD_DATA":
-                self.rx_bad += 1
-                continue
+        for msg in self._decode(data):
             src = msg.get_srcSystem()
             if src == self.sysid and msg.get_srcComponent() == 1:
                 continue            # our own echo
@@ -115,6 +109,16 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
             except Exception as exc:  # noqa: BLE001 - a bad message must not kill the vehicle
                 self.rx_bad += 1
                 self.log(f"ignored malformed {msg.get_type()}: {exc}")
+
+    def _decode(self, data: bytes) -> list:
+        """The valid frames of one datagram, decoded on its own (``flightplan.frames``: nothing
+        carries over, a malformed stretch never hides the frames after it). Frames of unknown
+        message ids (no CRC to check them by) are counted and dropped."""
+        got = decode_datagram(self.rx_mav, data)
+        self.rx_bad += got.bad
+        msgs = [m for m in got.messages if m.get_msgId() != MSG_ID_UNKNOWN]
+        self.rx_unknown += len(got.messages) - len(msgs)
+        return msgs
 
     def _for_us(self, msg) -> bool:
         ts = getattr(msg, "target_system", 0)
