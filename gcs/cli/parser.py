@@ -9,7 +9,7 @@ import sys
 from ..fly.cancel import ON_CANCEL
 from ..link.constants import DEFAULT_URL
 from ..link.errors import CommandError, LinkError, MissionError, ParamError
-from . import fly, mission, report, tui, vehicle
+from . import fly, mission, proxy, report, tui, vehicle
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE, InputError
 
 
@@ -87,6 +87,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("-o", "--output", metavar="DIR", required=True)
     sp.add_argument("--plan", metavar="FILE", help="the mission file that was flown")
     sp.set_defaults(fn=report.cmd_report)
+    sp = sub.add_parser("proxy", help="a lossy UDP proxy between a ground station and a "
+                        "vehicle (loss, duplicates, reordering, delay, truncation, corruption)")
+    proxy.add_arguments(sp)
+    sp.set_defaults(fn=proxy.cmd_proxy)
     return p
 
 
