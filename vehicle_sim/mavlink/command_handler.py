@@ -16,7 +16,7 @@ from vehicle_sim.mavlink.commands import (
     MAV_RESULT_UNSUPPORTED_MAV_FRAME,
     decode_command_int,
 )
-from vehicle_sim.mavlink.fields import all_finite
+from vehicle_sim.mavlink.fields import all_finite, alt_in_range
 from vehicle_sim.mavlink.link import Link, Peer
 from vehicle_sim.mavlink.modes import MODE_OF_PX4
 from vehicle_sim.mavlink.streams import DEFAULT_RATES_HZ, STREAM_NAMES
@@ -93,10 +93,15 @@ class CommandHandling:
         self._ack(link, peer, command, result)
 
     def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
-        """Local down (m) of an altitude: above home in the relative frames, else AMSL."""
+        """Local down (m) of an altitude: above home in the relative frames, else AMSL.
+        ValueError for an absurd altitude (``fields.alt_in_range``)."""
         tel = self.telemetry()
         if frame in GLOBAL_RELATIVE_FRAMES:
+            if not alt_in_range(alt + tel.home_alt_m):
+                raise ValueError("altitude out of range")
             return float(tel.home_ned_m[2]) - alt
+        if not alt_in_range(alt):
+            raise ValueError("altitude out of range")
         return -(alt - tel.origin_alt_m)
 
     def _position_param(self, p: tuple, frame: int | None, keep_alt: bool = True):
@@ -131,7 +136,11 @@ class CommandHandling:
             alt = p[6]
             rel = None
             if all_finite(alt):
-                rel = alt - self.telemetry().home_alt_m if frame not in (
+                home_alt = self.telemetry().home_alt_m
+                if not alt_in_range(alt if frame not in GLOBAL_RELATIVE_FRAMES
+                                    else alt + home_alt):
+                    return M.MAV_RESULT_DENIED, "Takeoff: altitude out of range"
+                rel = alt - home_alt if frame not in (
                     M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else alt
                 if rel <= 0:
                     rel = None
@@ -215,6 +224,8 @@ class CommandHandling:
                 return M.MAV_RESULT_DENIED, "Set home: latitude, longitude and altitude needed"
             if not (-90 <= lat <= 90 and -180 <= lon <= 180):
                 return M.MAV_RESULT_DENIED, "Set home: latitude/longitude out of range"
+            if not alt_in_range(alt):
+                return M.MAV_RESULT_DENIED, "Set home: altitude out of range"
             ned = c.ned_of(lat, lon, alt)
             res, text = c.set_home(ned, yaw)
         return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
@@ -239,8 +250,13 @@ class CommandHandling:
         return M.MAV_RESULT_ACCEPTED
 
     def _set_interval(self, link: Link, p: tuple) -> int:
+        """SET_MESSAGE_INTERVAL: -1 stops a stream, 0 restores its default rate. The HEARTBEAT
+        rate is not configurable (PX4's ``set_message_interval`` fails for it), so no command
+        can silence the vehicle's heartbeat."""
         if not all_finite(p[0], p[1]):
             return M.MAV_RESULT_DENIED
+        if int(p[0]) == M.MAVLINK_MSG_ID_HEARTBEAT:
+            return M.MAV_RESULT_FAILED
         name = STREAM_NAMES.get(int(p[0]))
         if name is None:
             return M.MAV_RESULT_UNSUPPORTED

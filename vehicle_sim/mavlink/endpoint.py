@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 import socket
+import struct
 import time
 from collections.abc import Callable
 
@@ -63,6 +64,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.rx_count = 0
         self.rx_bad = 0             # malformed stretches of datagrams, messages that failed
         self.rx_unknown = 0         # frames of unknown message ids
+        self.tx_unpackable = 0      # messages not sent: a field out of its wire type's range
         self.last_mission_current: tuple | None = None
         self.offboard_count = 0
         # (command, params 1..7) -> handled? : the simulated camera and gimbal (process)
@@ -75,11 +77,25 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
     def fileno_list(self) -> list[socket.socket]:
         return [ln.sock for ln in self.links]
 
+    def _pack(self, msg) -> bytes | None:
+        """The frame of ``msg``; None (counted, logged) when a field does not fit its wire type
+        (a value out of range must cost one message, never the vehicle)."""
+        try:
+            return msg.pack(self.mav)
+        except (struct.error, TypeError, ValueError, OverflowError) as exc:
+            self.tx_unpackable += 1
+            self.log(f"not sent {msg.get_type()}: {exc}")
+            return None
+
     def _send(self, link: Link, msg) -> None:
-        link.send(msg.pack(self.mav))
+        data = self._pack(msg)
+        if data is not None:
+            link.send(data)
 
     def broadcast(self, msg) -> None:
-        data = msg.pack(self.mav)
+        data = self._pack(msg)
+        if data is None:
+            return
         for ln in self.links:
             ln.send(data)
 

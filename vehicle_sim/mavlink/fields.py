@@ -6,11 +6,20 @@ import math
 
 #: UINT16_MAX: MAVLink's "unknown" for uint16 fields such as GPS_RAW_INT eph/epv/vel/cog
 UINT16_UNKNOWN = 65535
+#: altitudes (m AMSL) a command may name: below the Dead Sea shore by a margin up to well above
+#: any multicopter's reach; anything beyond is refused as absurd (and would overflow the int32
+#: millimetres of HOME_POSITION / GLOBAL_POSITION_INT long before it was reached)
+ALT_AMSL_MIN_M, ALT_AMSL_MAX_M = -1000.0, 50000.0
 
 
 def all_finite(*vals: float) -> bool:
     """Whether every value is an int or float and finite (a NaN param is "not set")."""
     return all(isinstance(v, int | float) and math.isfinite(v) for v in vals)
+
+
+def alt_in_range(alt_amsl_m: float) -> bool:
+    """Whether an altitude (m AMSL) is finite and within [ALT_AMSL_MIN_M, ALT_AMSL_MAX_M]."""
+    return all_finite(alt_amsl_m) and ALT_AMSL_MIN_M <= alt_amsl_m <= ALT_AMSL_MAX_M
 
 
 def e7(deg: float) -> int:

@@ -57,7 +57,12 @@ class OffboardInput:
             if not (-90 <= lat <= 90 and -180 <= lon <= 180) or not all_finite(msg.alt):
                 return
             ned = self.commander.ned_of(lat, lon, self.telemetry().origin_alt_m)
-            ned[2] = self._alt_to_ned_down(msg.alt, msg.coordinate_frame)
+            try:
+                ned[2] = self._alt_to_ned_down(msg.alt, msg.coordinate_frame)
+            except ValueError:
+                self.statustext("Offboard setpoint rejected: altitude out of range",
+                                M.MAV_SEVERITY_WARNING)
+                return
             pos = tuple(ned)
         self._position_target(m | (POS_BITS if pos is None else 0), pos or (0.0, 0.0, 0.0),
                               (msg.vx, msg.vy, msg.vz), (msg.afx, msg.afy, msg.afz), msg.yaw,

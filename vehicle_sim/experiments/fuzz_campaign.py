@@ -1,0 +1,222 @@
+"""A fuzz campaign against a running vehicle process (the loopback fuzz test and
+``benchmarks/bench_fuzz.py``): seeded hostile datagrams (``vehicle_sim.fuzz``) sent on the ground
+station's own link, while a receiver thread watches the vehicle's heartbeats and every float it
+sends; then a mission upload, which must still be accepted.
+
+The datagrams go out in bursts, each followed by a TIMESYNC probe the vehicle answers once it
+has read everything before it: the campaign runs as fast as the vehicle digests its input, and
+no datagram is lost in a full socket buffer, so ``frames_per_s`` is the vehicle's throughput.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from dataclasses import dataclass, field
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from flightplan.wire import encode_mission_xy
+from vehicle_sim.fuzz import Fuzzer
+from vehicle_sim.harness import Gcs, vehicle_process
+
+#: floats the vehicle sends as NaN by design ("unknown", as PX4 sends them)
+NAN_ALLOWED = frozenset({("ALTITUDE", "altitude_terrain"), ("ALTITUDE", "bottom_clearance"),
+                         ("GIMBAL_DEVICE_ATTITUDE_STATUS", "delta_yaw_velocity")})
+#: messages that echo what a ground station stored (an INT32 param's bits may read as NaN; an
+#: item's params may be NaN, "not set")
+ECHOES = frozenset({"PARAM_VALUE", "MISSION_ITEM_INT", "MISSION_ITEM"})
+M = mavlink
+BURST = 64                     # datagrams between two TIMESYNC probes
+PROBE_TIMEOUT_S = 2.0
+PROBE_BASE = 0x5A5A << 48      # ts1 of the probes (the fuzz's own TIMESYNCs are random)
+
+
+@dataclass
+class CampaignResult:
+    """What a campaign found. Gaps are wall seconds between two vehicle HEARTBEATs."""
+
+    frames: int = 0
+    datagrams: int = 0
+    duration_s: float = 0.0
+    frames_per_s: float = 0.0
+    crashed: bool = False
+    traceback: bool = False
+    traceback_text: str = ""
+    nan_fields: dict[str, int] = field(default_factory=dict)
+    heartbeats: int = 0
+    max_heartbeat_gap_s: float = math.inf
+    probe_timeouts: int = 0
+    upload_after: str = ""
+    vehicle_alive_after: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return (not self.crashed and not self.traceback and not self.nan_fields
+                and self.max_heartbeat_gap_s <= 1.5 and self.upload_after == "ACCEPTED")
+
+
+class _Watcher(threading.Thread):
+    """Reads the ground station's connection: heartbeat times, non-finite floats, probe
+    answers, and mission replies for the upload after the campaign."""
+
+    def __init__(self, gcs: Gcs, result: CampaignResult) -> None:
+        super().__init__(name="fuzz-watch", daemon=True)
+        self.gcs, self.result = gcs, result
+        self.running = True
+        self.last_hb: float | None = None
+        self.probes: queue.Queue = queue.Queue()
+        self.mission: queue.Queue = queue.Queue()
+        self.home: tuple[float, float] | None = None
+        self.max_gap_s = 0.0
+
+    def run(self) -> None:
+        conn = self.gcs.conn
+        while self.running:
+            try:
+                m = conn.recv_match(blocking=True, timeout=0.1)
+            except (OSError, ValueError):
+                continue
+            if m is None or m.get_srcSystem() != 1 or m.get_srcComponent() != 1:
+                continue
+            t = m.get_type()
+            if t == "HEARTBEAT":
+                now = time.monotonic()
+                if self.last_hb is not None:
+                    self.max_gap_s = max(self.max_gap_s, now - self.last_hb)
+                self.last_hb = now
+                self.result.heartbeats += 1
+            elif t == "TIMESYNC" and m.tc1 != 0 and m.ts1 >= PROBE_BASE:
+                self.probes.put(m.ts1)
+            elif t in ("MISSION_REQUEST_INT", "MISSION_ACK") and m.target_system == 255:
+                self.mission.put(m)
+            elif t == "HOME_POSITION":
+                self.home = (m.latitude / 1e7, m.longitude / 1e7)
+            if t not in ECHOES:
+                self._check(m, t)
+
+    def _check(self, m, t: str) -> None:
+        for name in m.get_fieldnames():
+            v = getattr(m, name)
+            vals = v if isinstance(v, list) else (v,)
+            if (t, name) not in NAN_ALLOWED and any(
+                    isinstance(x, float) and not math.isfinite(x) for x in vals):
+                key = f"{t}.{name}"
+                self.result.nan_fields[key] = self.result.nan_fields.get(key, 0) + 1
+
+
+def _probe(gcs: Gcs, watcher: _Watcher, k: int) -> bool:
+    """Send TIMESYNC probe ``k`` and wait for its answer (the vehicle has read all before)."""
+    ts1 = PROBE_BASE + k
+    gcs.mav.timesync_send(0, ts1)
+    deadline = time.monotonic() + PROBE_TIMEOUT_S
+    while time.monotonic() < deadline:
+        try:
+            if watcher.probes.get(timeout=deadline - time.monotonic()) == ts1:
+                return True
+        except queue.Empty:
+            break
+    return False
+
+
+def _upload_after(gcs: Gcs, watcher: _Watcher) -> str:
+    """A 5-item mission at the vehicle's home (GLOBAL_RELATIVE_ALT_INT); the MISSION_ACK
+    result name, or why there was none."""
+    watcher.home = None                 # the home after the campaign (it may have moved)
+    gcs.mav.command_long_send(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0,
+                              M.MAVLINK_MSG_ID_HOME_POSITION, 0, 0, 0, 0, 0, 0)
+    deadline = time.monotonic() + 5.0
+    while watcher.home is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if watcher.home is None:
+        return "no HOME_POSITION"
+    lat, lon = watcher.home
+    fr = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    items = [(M.MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0)] + [
+        (M.MAV_CMD_NAV_WAYPOINT, lat + 2e-4 * k, lon + 1e-4 * k, 10.0 + k) for k in range(1, 5)]
+    while not watcher.mission.empty():
+        watcher.mission.get_nowait()
+    gcs.mav.mission_count_send(1, 1, len(items), M.MAV_MISSION_TYPE_MISSION)
+    deadline = time.monotonic() + 15.0
+    while time.monotonic() < deadline:
+        try:
+            m = watcher.mission.get(timeout=1.0)
+        except queue.Empty:
+            gcs.mav.mission_count_send(1, 1, len(items), M.MAV_MISSION_TYPE_MISSION)
+            continue
+        if m.get_type() == "MISSION_ACK":
+            name = M.enums["MAV_MISSION_RESULT"].get(m.type)
+            return name.name.removeprefix("MAV_MISSION_") if name else str(m.type)
+        if m.seq >= len(items):
+            continue
+        cmd, la, lo, alt = items[m.seq]
+        xi, yi = encode_mission_xy(fr, la, lo)
+        gcs.mav.mission_item_int_send(1, 1, m.seq, fr, cmd, 0, 1, 0, 0, 0, math.nan, xi, yi,
+                                      alt, M.MAV_MISSION_TYPE_MISSION)
+    return "no MISSION_ACK"
+
+
+def run_campaign(frames: int, seed: int = 0, speed: float = 1.0,
+                 progress=None) -> CampaignResult:
+    """Start a vehicle at ``speed``, send it ``frames`` fuzz frames, then upload a mission."""
+    res = CampaignResult()
+    with vehicle_process(speed=speed) as (proc, ports):
+        lines: list[str] = []
+        drain = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+        drain.start()            # a full stdout pipe would stall the vehicle
+        gcs = Gcs(ports[0])
+        try:
+            if gcs.wait("HEARTBEAT", 30) is None:
+                res.crashed = proc.poll() is not None
+                res.upload_after = "no heartbeat at start"
+                return res
+            gcs.heartbeat()
+            watcher = _Watcher(gcs, res)
+            watcher.start()
+            vehicle_addr = next(iter(gcs.conn.clients))
+            sock = gcs.conn.port
+            fuzzer = Fuzzer(seed)
+            t0 = time.monotonic()
+            k = 0
+            burst = 0
+            for d in fuzzer.datagrams(frames):
+                sock.sendto(d.data, vehicle_addr)
+                res.frames += d.frames
+                res.datagrams += 1
+                burst += 1
+                if burst >= BURST:
+                    burst = 0
+                    k += 1
+                    if not _probe(gcs, watcher, k):
+                        res.probe_timeouts += 1
+                        if proc.poll() is not None:
+                            break
+                    if k % 64 == 0:
+                        gcs.heartbeat()
+                        if progress is not None:
+                            progress(res.frames)
+            _probe(gcs, watcher, k + 1)
+            res.duration_s = time.monotonic() - t0
+            res.frames_per_s = res.frames / max(res.duration_s, 1e-9)
+            if proc.poll() is None:
+                res.upload_after = _upload_after(gcs, watcher)
+            else:
+                res.upload_after = "vehicle gone"
+            time.sleep(1.2)                          # one more heartbeat after the upload
+            watcher.running = False
+            watcher.join(timeout=2)
+            res.max_heartbeat_gap_s = watcher.max_gap_s
+            res.vehicle_alive_after = proc.poll() is None
+            res.crashed = not res.vehicle_alive_after
+        finally:
+            gcs.close()
+        proc.terminate()
+        proc.wait(timeout=10)
+        drain.join(timeout=5)
+        at = next((i for i, ln in enumerate(lines) if "Traceback" in ln), None)
+        res.traceback = at is not None
+        if at is not None:
+            res.traceback_text = "".join(lines[at:at + 40])
+    return res
