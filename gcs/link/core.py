@@ -29,6 +29,9 @@ LISTENER_QUEUE = 10000
 #: pymavlink connections whose every read is one datagram (udpin:, udpout:, udp:, udpbcast:,
 #: mcast:): decoded one datagram at a time; the rest (serial, TCP) are byte streams
 DATAGRAM_CONNECTIONS = (mavutil.mavudp, mavutil.mavmcast)
+#: a COMMAND_ACK frame seen again within this long (wall s) is a duplicate (its sequence number
+#: repeats only after 256 more frames from the vehicle, seconds at telemetry rates)
+ACK_REPEAT_WINDOW_S = 1.0
 
 
 class Waiter:
@@ -91,6 +94,7 @@ class LinkCore:
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
         self.rx_bad = 0                   # malformed stretches in received UDP datagrams
+        self._recent_acks: dict[bytes, float] = {}    # COMMAND_ACK frame -> when received
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -122,10 +126,14 @@ class LinkCore:
         if self.tlog is not None:
             self.tlog.write(msg.get_msgbuf())
 
-    def send(self, msg) -> None:
-        """Send an encoded message (thread-safe)."""
+    def send(self, msg, copies: int = 1) -> None:
+        """Send an encoded message (thread-safe); ``copies`` > 1 writes the very same frame
+        (same sequence number) that many times, recorded once in the tlog: redundancy for a
+        lossy link that a receiver recognises as duplicates."""
         with self._send_lock:
             self.mav.send(msg)
+            for _ in range(copies - 1):
+                self.conn.write(msg.get_msgbuf())
 
     def key_lock(self, *key: object) -> threading.Lock:
         """One lock per key, e.g. (sysid, 'mission', type): serialises what the protocol cannot
@@ -245,8 +253,26 @@ class LinkCore:
             conn.post_message(msg)
         return got.messages
 
+    def _repeated_ack(self, msg) -> bool:
+        """Whether this COMMAND_ACK is the very frame (same bytes, sequence number included)
+        received less than ``ACK_REPEAT_WINDOW_S`` ago: a duplicated datagram, or the
+        vehicle's answer to a duplicate of one transmission. It answers the call that already
+        took the first copy, never the next call of the same command."""
+        now = time.monotonic()
+        frame = bytes(msg.get_msgbuf())
+        seen = self._recent_acks
+        if len(seen) > 64:
+            self._recent_acks = seen = {f: t for f, t in seen.items()
+                                        if now - t < ACK_REPEAT_WINDOW_S}
+        t_prev = seen.get(frame)
+        seen[frame] = now
+        return t_prev is not None and now - t_prev < ACK_REPEAT_WINDOW_S
+
     def dispatch(self, msg, t: str) -> None:
-        """Route one received message (called by the reader thread only)."""
+        """Route one received message (called by the reader thread only); a repeated
+        COMMAND_ACK frame is dropped."""
+        if t == "COMMAND_ACK" and self._repeated_ack(msg):
+            return
         sid = msg.get_srcSystem()
         model = self._models.get(sid)
         if model is None:

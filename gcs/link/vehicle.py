@@ -55,6 +55,7 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         self._clock_lock = threading.Lock()
         self._last_now = 0.0
         self._cancel_all = CancelToken()
+        self._tries = threading.local()
 
     # ------------------------------------------------------------------ plumbing
     @property
@@ -211,12 +212,17 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
 
     # ------------------------------------------------------------------ commands
     def command(self, command: int, *params: float, retries: int = 3, timeout_s: float = 1.0,
-                check: bool = True, cancel: CancelToken | None = None) -> int:
+                check: bool = True, cancel: CancelToken | None = None, copies: int = 1) -> int:
         """COMMAND_LONG with retransmission until its COMMAND_ACK; returns the MAV_RESULT.
 
-        The ACK is matched by command and sender, so concurrent callers each get their own;
-        the same command to the same vehicle is sent by one caller at a time (an ACK cannot
-        tell two of them apart). ``check``: raise CommandError unless ACCEPTED.
+        As MAVSDK: each resend after ``timeout_s`` without an ACK counts ``confirmation`` up,
+        at most ``retries`` of them. The ACK is matched by command and sender, so concurrent
+        callers each get their own; the same command to the same vehicle is sent by one caller
+        at a time (an ACK cannot tell two of them apart). ``check``: raise CommandError unless
+        ACCEPTED. ``copies`` > 1 sends each transmission that many times as the same frame:
+        for a very lossy link to a vehicle that recognises duplicated frames (this project's
+        vehicle-sim does; PX4 runs every copy, so keep 1 there for commands that are not
+        idempotent).
         """
         token = self._token(cancel)
         target = self.target_sysid
@@ -226,7 +232,8 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         with core.key_lock(target, "command", command), \
                 core.expect(command_ack(target, command, core.gcs_sysid)) as replies:
             for attempt in range(retries + 1):
-                self.send(self.mav.command_long_encode(target, AP_COMP, command, attempt, *p))
+                core.send(self.mav.command_long_encode(target, AP_COMP, command, attempt, *p),
+                          copies)
                 deadline = time.monotonic() + timeout_s
                 while True:
                     ack = replies.get(deadline - time.monotonic(), token, what)
@@ -235,12 +242,20 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
                     if ack.result == M.MAV_RESULT_IN_PROGRESS:
                         deadline = time.monotonic() + 3.0
                         continue
+                    self._tries.n = attempt + 1
                     if check and ack.result != M.MAV_RESULT_ACCEPTED:
                         raise CommandError(f"{what} refused: "
                                            f"{RESULT_NAMES.get(ack.result, ack.result)}"
                                            f"{self._last_text()}")
                     return ack.result
+        self._tries.n = 0
         raise CommandError(f"{what}: no COMMAND_ACK after {retries + 1} tries")
+
+    @property
+    def last_command_tries(self) -> int:
+        """How many transmissions this thread's last ``command`` took until its ACK (1: no
+        resend); 0 when it got none."""
+        return getattr(self._tries, "n", 0)
 
     def _last_text(self) -> str:
         texts = self.state.texts

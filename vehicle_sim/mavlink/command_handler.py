@@ -48,7 +48,7 @@ class CommandHandling:
 
     def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
         p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
-        self._command(link, peer, msg.command, p, None, msg.confirmation)
+        self._command(link, peer, msg.command, p, None, msg.confirmation, msg.get_seq())
 
     def _on_command_int(self, link: Link, msg, peer: Peer) -> None:
         d = decode_command_int(msg.command, msg.frame,
@@ -61,21 +61,31 @@ class CommandHandling:
         # COMMAND_INT has no confirmation field: every one is a fresh command
         self._command(link, peer, msg.command, d.params, d.frame, 0)
 
-    def _ack(self, link: Link, peer: Peer, command: int, result: int) -> None:
-        self._send(link, self.mav.command_ack_encode(command, result, 0, 0, peer.sysid,
-                                                     peer.compid))
+    def _ack(self, link: Link, peer: Peer, command: int, result: int) -> bytes:
+        """Send a COMMAND_ACK; returns its frame."""
+        data = self._pack(self.mav.command_ack_encode(command, result, 0, 0, peer.sysid,
+                                                      peer.compid), link) or b""
+        if data:
+            link.send(data)
+        return data
 
     def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None,
-                 confirmation: int) -> None:
-        """Run one command and ACK it. A resend (``confirmation`` > 0) of a command that was
-        just executed and ACCEPTED is only ACKed again; everything else runs (PX4 runs every
-        command, so a fresh repeat of ARM while armed is simply ACCEPTED again)."""
+                 confirmation: int, seq: int | None = None) -> None:
+        """Run one command and ACK it. A repeat (a resend, ``confirmation`` > 0, or the same
+        frame duplicated: ``commands.Retransmissions``) of a command that was just executed and
+        ACCEPTED is only ACKed again; everything else runs (PX4 runs every command, so a fresh
+        repeat of ARM while armed is simply ACCEPTED again)."""
         src = (peer.sysid, peer.compid)
         now = time.monotonic()
         if command != M.MAV_CMD_REQUEST_MESSAGE and self.retransmissions.is_resend(
-                src, command, confirmation, p, now):
-            self.retransmissions.answered(src, command, confirmation, p, True, now)
-            self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)
+                src, command, confirmation, p, now, seq):
+            self.command_repeats += 1
+            again = self.retransmissions.ack_frame(src, command, confirmation, seq)
+            if again:                  # a duplicated datagram: the very same ACK frame again
+                link.send(again)
+            else:
+                again = self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)
+            self.retransmissions.answered(src, command, confirmation, p, True, now, seq, again)
             return
         try:
             result, text = self._execute(link, peer, command, p, frame)
@@ -88,9 +98,9 @@ class CommandHandling:
         if text:
             self.statustext(text, M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED
                             else M.MAV_SEVERITY_INFO)
+        ack = self._ack(link, peer, command, result)
         self.retransmissions.answered(src, command, confirmation, p,
-                                      result == M.MAV_RESULT_ACCEPTED, now)
-        self._ack(link, peer, command, result)
+                                      result == M.MAV_RESULT_ACCEPTED, now, seq, ack)
 
     def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
         """Local down (m) of an altitude: above home in the relative frames, else AMSL.

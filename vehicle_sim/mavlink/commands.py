@@ -9,9 +9,10 @@ retransmissions of COMMAND_LONG.
   everything else (local, body, terrain frames) with COMMAND_UNSUPPORTED_MAV_FRAME, rather
   than misread a local x/y as lat/lon.
 * ``Retransmissions`` recognises a resend as MAVLink defines it: ``confirmation`` > 0, from
-  the same source, of the same command with the same params, shortly after it was answered.
-  Only ACCEPTED answers are remembered, so a refused command is re-evaluated when resent, and
-  a fresh command (``confirmation`` 0) always runs, as PX4 runs every command it receives.
+  the same source, of the same command with the same params, shortly after it was answered,
+  and a duplicated datagram (the same frame ``seq``). Only ACCEPTED answers are remembered,
+  so a refused command is re-evaluated when resent, and a fresh command (``confirmation`` 0,
+  a new frame) always runs, as PX4 runs every command it receives.
 """
 
 from __future__ import annotations
@@ -37,9 +38,9 @@ POSITIONAL_COMMANDS = frozenset((
     M.MAV_CMD_NAV_WAYPOINT, M.MAV_CMD_NAV_TAKEOFF, M.MAV_CMD_NAV_LAND, M.MAV_CMD_DO_REPOSITION,
     M.MAV_CMD_DO_ORBIT, M.MAV_CMD_DO_SET_ROI_LOCATION, M.MAV_CMD_DO_SET_HOME,
     M.MAV_CMD_NAV_LOITER_UNLIM, M.MAV_CMD_NAV_LOITER_TIME, M.MAV_CMD_NAV_LOITER_TURNS))
-#: resends are looked for this long (wall s) after the answer; MAVSDK and PX4 resend after
-#: 0.5 s, up to 3 times
-RETRANSMISSION_WINDOW_S = 3.0
+#: resends are looked for this long (wall s) after the last answer: longer than a ground station
+#: takes for its three resends (MAVSDK: 0.5 s apart; this project's gcs: 1 s), with margin
+RETRANSMISSION_WINDOW_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -73,33 +74,66 @@ def _param_key(params: tuple[float, ...]) -> tuple:
 
 
 class Retransmissions:
-    """The ACCEPTED answers of recent commands, to recognise their resends (MAVLink command
-    protocol: a resend carries ``confirmation`` > 0)."""
+    """The ACCEPTED answers of recent commands, to recognise their repeats (MAVLink command
+    protocol: a resend carries ``confirmation`` > 0), so that a command runs exactly once
+    however many of its transmissions and ACKs a link loses, duplicates or reorders.
+
+    A repeat is a COMMAND_LONG from the same source, of the same command with the same params,
+    within ``window_s`` of the last answer, that is either a resend (``confirmation`` > 0, in
+    any order: a late confirmation 1 after a 2 is still a resend) or the very same frame again
+    (a datagram the network duplicated: the same ``confirmation`` and frame ``seq``). It is
+    answered with the remembered result and not run again. PX4 itself runs every command it
+    receives; this is stricter, as the MAVLink command protocol intends.
+
+    MAVLink cannot tell two identical commands apart when the first transmission of the second
+    is lost and its resend arrives within the window: it is taken as a resend of the first.
+    Commands meant to repeat carry what distinguishes them (DO_DIGICAM_CONTROL's param 6,
+    "command identity"). Refusals are not remembered: a refused command is evaluated again
+    when resent (nothing ran, so nothing can run twice)."""
 
     def __init__(self, window_s: float = RETRANSMISSION_WINDOW_S) -> None:
         self.window_s = window_s
-        self._last: dict[tuple[int, int, int], tuple[tuple, int, float]] = {}
+        #: (sysid, compid, command) -> (param key, {(confirmation, seq): the ACK frame sent},
+        #: last answer s)
+        self._last: dict[tuple[int, int, int], tuple[tuple, dict, float]] = {}
 
     def is_resend(self, source: tuple[int, int], command: int, confirmation: int,
-                  params: tuple[float, ...], now_s: float) -> bool:
-        """Whether this COMMAND_LONG resends one already executed and ACCEPTED: then only its
-        ACK is to be repeated."""
-        if confirmation <= 0:
-            return False
+                  params: tuple[float, ...], now_s: float, seq: int | None = None) -> bool:
+        """Whether this COMMAND_LONG repeats one already executed and ACCEPTED: then only its
+        ACK is to be repeated. ``seq``: the frame's sequence number (duplicates share it)."""
         last = self._last.get((*source, command))
         if last is None:
             return False
-        key, conf, t = last
-        return key == _param_key(params) and confirmation > conf and now_s - t <= self.window_s
+        key, seen, t = last
+        if key != _param_key(params) or now_s - t > self.window_s:
+            return False
+        return confirmation > 0 or (seq is not None and (confirmation, seq) in seen)
+
+    def ack_frame(self, source: tuple[int, int], command: int, confirmation: int,
+                  seq: int | None) -> bytes | None:
+        """The ACK frame sent for this very transmission (a duplicated datagram gets the same
+        frame again, which a ground station can tell from an answer to a later command)."""
+        last = self._last.get((*source, command))
+        return None if last is None or seq is None else last[1].get((confirmation, seq))
 
     def answered(self, source: tuple[int, int], command: int, confirmation: int,
-                 params: tuple[float, ...], accepted: bool, now_s: float) -> None:
-        """Record the answer to a command (a resend refreshes the record)."""
+                 params: tuple[float, ...], accepted: bool, now_s: float,
+                 seq: int | None = None, ack: bytes = b"") -> None:
+        """Record the answer (``ack``: its frame) to a command that ran, or to a repeat of it:
+        that refreshes the record and remembers the repeat's frame too."""
         k = (*source, command)
-        if accepted:
-            self._last[k] = (_param_key(params), confirmation, now_s)
-        else:
+        if not accepted:
             self._last.pop(k, None)
+            return
+        key = _param_key(params)
+        last = self._last.get(k)
+        if last is not None and last[0] == key and self.is_resend(source, command,
+                                                                 confirmation, params, now_s,
+                                                                 seq):
+            last[1].setdefault((confirmation, seq), ack)
+            self._last[k] = (key, last[1], now_s)
+        else:
+            self._last[k] = (key, {(confirmation, seq): ack}, now_s)
         if len(self._last) > 256:
             self._last = {kk: v for kk, v in self._last.items()
                           if now_s - v[2] <= self.window_s}

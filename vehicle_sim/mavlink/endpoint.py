@@ -60,6 +60,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.log = log
         self.transfers: dict[int, Transfer] = {}
         self.retransmissions = Retransmissions()
+        self.command_repeats = 0    # resends and duplicates answered without running again
         self.uid = 0x5155414431000000 + sysid     # non-zero, stable per sysid
         self.rx_count = 0
         self.rx_bad = 0             # malformed stretches of datagrams, messages that failed
@@ -77,27 +78,29 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
     def fileno_list(self) -> list[socket.socket]:
         return [ln.sock for ln in self.links]
 
-    def _pack(self, msg) -> bytes | None:
-        """The frame of ``msg``; None (counted, logged) when a field does not fit its wire type
-        (a value out of range must cost one message, never the vehicle)."""
+    def _pack(self, msg, link: Link) -> bytes | None:
+        """The frame of ``msg`` on ``link``, with the link's next sequence number (each link
+        counts its own, as PX4's channels do, so a receiver's loss count is right); None
+        (counted, logged) when a field does not fit its wire type (a value out of range must
+        cost one message, never the vehicle)."""
+        self.mav.seq = link.tx_seq
         try:
-            return msg.pack(self.mav)
+            data = msg.pack(self.mav)
         except (struct.error, TypeError, ValueError, OverflowError) as exc:
             self.tx_unpackable += 1
             self.log(f"not sent {msg.get_type()}: {exc}")
             return None
+        link.tx_seq = (link.tx_seq + 1) % 256
+        return data
 
     def _send(self, link: Link, msg) -> None:
-        data = self._pack(msg)
+        data = self._pack(msg, link)
         if data is not None:
             link.send(data)
 
     def broadcast(self, msg) -> None:
-        data = self._pack(msg)
-        if data is None:
-            return
         for ln in self.links:
-            ln.send(data)
+            self._send(ln, msg)
 
     def poll(self, readable: list[socket.socket]) -> None:
         for ln in self.links:

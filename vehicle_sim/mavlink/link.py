@@ -33,6 +33,7 @@ class Link:
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self.next_due_s = {k: 0.0 for k in DEFAULT_RATES_HZ}
         self.last_rx_wall: float | None = None
+        self.tx_seq = 0               # the MAVLink sequence number of the next frame sent
         self.tx_errors = 0
 
     def send(self, data: bytes) -> None:

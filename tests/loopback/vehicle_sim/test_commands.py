@@ -124,6 +124,43 @@ def test_a_resend_of_an_accepted_command_runs_once(vehicle):
     assert len(texts) == 1, f"takeoff executed {len(texts)} times: {texts}"
 
 
+def test_a_duplicated_datagram_runs_once_and_gets_the_same_ack_frame(vehicle):
+    """A network duplicate (the very same frame twice) is a repeat: one camera shot, and the
+    same ACK frame twice; a fresh command with the same params (a new frame) runs again; a late
+    resend (confirmation 2 after 3) does not."""
+    _, gcs = vehicle
+    shot = gcs.mav.command_long_encode(1, 1, M.MAV_CMD_DO_DIGICAM_CONTROL, 0, 0, 0, 0, 0, 1,
+                                       41, 0)
+    frame = shot.pack(gcs.mav)
+    gcs.mav.seq = (gcs.mav.seq + 1) % 256
+    vehicle_addr = next(iter(gcs.conn.clients))
+    acks, images = [], []
+
+    def collect(seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            m = gcs.wait(["COMMAND_ACK", "CAMERA_IMAGE_CAPTURED"], 0.3)
+            if m is None:
+                continue
+            if m.get_type() == "COMMAND_ACK" and m.command == M.MAV_CMD_DO_DIGICAM_CONTROL:
+                acks.append(bytes(m.get_msgbuf()))
+            elif m.get_type() == "CAMERA_IMAGE_CAPTURED":
+                images.append(m.image_index)
+
+    gcs.conn.port.sendto(frame, vehicle_addr)
+    gcs.conn.port.sendto(frame, vehicle_addr)
+    collect(1.5)
+    assert len(images) == 1 and len(acks) == 2 and acks[0] == acks[1]
+    for conf in (3, 2):
+        gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_DIGICAM_CONTROL, conf, 0, 0, 0, 0, 1, 41,
+                                  0)
+    collect(1.5)
+    assert len(images) == 1 and len(acks) == 4
+    gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_DIGICAM_CONTROL, 0, 0, 0, 0, 0, 1, 41, 0)
+    collect(1.5)
+    assert len(images) == 2 and images[1] == images[0] + 1
+
+
 def test_do_set_home_moves_home_not_the_vehicle_and_rtl_goes_there(vehicle):
     _, gcs = vehicle
     home = wait_ready(gcs)

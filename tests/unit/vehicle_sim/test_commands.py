@@ -50,3 +50,21 @@ def test_retransmissions_only_as_mavlink_defines_them():
     assert not r.is_resend(src, ARM, 1, p, 3.5)              # too late
     r.answered(src, ARM, 0, p, False, 1.0)                   # refusals are not remembered
     assert not r.is_resend(src, ARM, 1, p, 1.1)
+
+
+def test_duplicated_and_reordered_transmissions_are_repeats_not_new_commands():
+    """Exactly once over a link that duplicates and reorders: the same frame again (same seq)
+    and resends in any order are repeats; a fresh frame (confirmation 0, new seq) runs."""
+    r = Retransmissions(window_s=5.0)
+    src, p = (255, 190), (0.0, 0.0, 0.0, 0.0, 1.0, 17.0, 0.0)
+    r.answered(src, ARM, 0, p, True, 0.0, seq=10)
+    assert r.is_resend(src, ARM, 0, p, 0.1, seq=10)          # the datagram duplicated
+    assert not r.is_resend(src, ARM, 0, p, 0.1, seq=11)      # a new command, same params
+    assert r.is_resend(src, ARM, 2, p, 1.0, seq=13)          # confirmation 2 first ...
+    r.answered(src, ARM, 2, p, True, 1.0, seq=13)
+    assert r.is_resend(src, ARM, 1, p, 1.1, seq=12)          # ... then the late 1
+    assert r.is_resend(src, ARM, 0, p, 1.2, seq=10)          # and a late copy of the original
+    assert r.is_resend(src, ARM, 3, p, 5.9, seq=14)          # the window runs from the last
+    assert not r.is_resend(src, ARM, 3, p, 6.1, seq=14)
+    r.answered(src, ARM, 0, p, True, 7.0, seq=20)            # a new one: a new record
+    assert not r.is_resend(src, ARM, 0, p, 7.1, seq=10)

@@ -204,3 +204,18 @@ def test_non_finite_used_setpoint_fields_are_refused_and_are_no_stream(vehicle):
                                                   -5, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN)
     ep._datagram(link, ok.pack(gcs), GCS_ADDR)
     assert ep.offboard_count == before[0] + 1
+
+
+def test_each_link_numbers_its_frames(vehicle):
+    """Every frame the vehicle sends carries the next sequence number of its link (a ground
+    station counts lost frames by the gaps, and tells duplicated datagrams by them)."""
+    _, ep, link = vehicle
+    gcs = _gcs()
+    for _ in range(3):
+        ep._datagram(link, gcs.command_long_encode(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0,
+                                                   M.MAVLINK_MSG_ID_AUTOPILOT_VERSION, 0, 0, 0,
+                                                   0, 0, 0).pack(gcs), GCS_ADDR)
+    ep.statustext("hello")
+    parser = M.MAVLink(None)
+    seqs = [m.get_seq() for d in link.sent for m in parser.parse_buffer(d) or []]
+    assert len(seqs) == 7 and seqs == list(range(seqs[0], seqs[0] + 7))
