@@ -14,7 +14,10 @@ import time
 from pathlib import Path
 
 RESULTS_MD = Path(__file__).resolve().parent / "RESULTS.md"
-SECTIONS = ("paper", "vehicle", "gcs", "tui", "reliability-fuzz", "reliability-commands")
+SECTIONS = ("paper", "vehicle", "gcs", "tui", "reliability-links", "reliability-commands",
+            "reliability-fuzz", "reliability-parsers", "reliability-signing", "sweep", "tune",
+            "fleet")
+# (the order of the sections in the file)
 HEADER = ("# Benchmark results\n\nWritten by the benchmarks (`make bench`); do not edit by "
           "hand. `benchmarks/update_readme.py` copies each section into README.md.\n")
 

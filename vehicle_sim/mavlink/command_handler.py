@@ -1,6 +1,9 @@
 """MAVLink commands to the vehicle (COMMAND_LONG, COMMAND_INT): each becomes a ``Commander``
-call and its result a COMMAND_ACK (MAV_RESULT), with PX4's handling of resends, frames and
-NaN ("not set") params. Part of ``MavlinkEndpoint``."""
+call and its result a COMMAND_ACK (MAV_RESULT), with PX4's handling of frames and NaN ("not
+set") params. Each command runs exactly once however a link loses, duplicates or reorders its
+transmissions: a resend or a duplicated frame of an ACCEPTED command gets the ACK again without
+running again (``commands.Retransmissions``; stricter than PX4, which runs every copy). Part of
+``MavlinkEndpoint``."""
 
 from __future__ import annotations
 

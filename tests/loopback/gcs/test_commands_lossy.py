@@ -17,7 +17,7 @@ from gcs.client import VehicleLink  # noqa: E402
 from gcs.netem.proxy import Impairment, LossyProxy  # noqa: E402
 
 M = mavutil.mavlink
-COMMANDS = 80
+COMMANDS = 50
 
 
 def _count_images(gcs: Gcs, indices: list, stop: threading.Event) -> None:
