@@ -29,9 +29,9 @@ LISTENER_QUEUE = 10000
 #: pymavlink connections whose every read is one datagram (udpin:, udpout:, udp:, udpbcast:,
 #: mcast:): decoded one datagram at a time; the rest (serial, TCP) are byte streams
 DATAGRAM_CONNECTIONS = (mavutil.mavudp, mavutil.mavmcast)
-#: a COMMAND_ACK frame seen again within this long (wall s) is a duplicate (its sequence number
-#: repeats only after 256 more frames from the vehicle, seconds at telemetry rates)
-ACK_REPEAT_WINDOW_S = 1.0
+#: a COMMAND_ACK frame seen again within this many frames of its sender is a repeat (its
+#: sequence number comes round again only after 256)
+ACK_REPEAT_FRAMES = 200
 
 
 class Waiter:
@@ -94,7 +94,8 @@ class LinkCore:
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
         self.rx_bad = 0                   # malformed stretches in received UDP datagrams
-        self._recent_acks: dict[bytes, float] = {}    # COMMAND_ACK frame -> when received
+        self._recent_acks: dict[tuple, int] = {}      # (sender, ACK frame) -> frame clock
+        self._seq_clock: dict[tuple[int, int], tuple[int, int]] = {}  # -> (last seq, clock)
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -253,25 +254,48 @@ class LinkCore:
             conn.post_message(msg)
         return got.messages
 
-    def _repeated_ack(self, msg) -> bool:
-        """Whether this COMMAND_ACK is the very frame (same bytes, sequence number included)
-        received less than ``ACK_REPEAT_WINDOW_S`` ago: a duplicated datagram, or the
-        vehicle's answer to a duplicate of one transmission. It answers the call that already
-        took the first copy, never the next call of the same command."""
-        now = time.monotonic()
-        frame = bytes(msg.get_msgbuf())
+    def _frame_clock(self, msg) -> int:
+        """How many frames the sender of ``msg`` has sent on this link so far, counted by its
+        sequence numbers (lost frames included); a frame older than the latest (a duplicate, a
+        reordered or a repeated one) does not move the count."""
+        key = (msg.get_srcSystem(), msg.get_srcComponent())
+        seq = msg.get_seq()
+        last = self._seq_clock.get(key)
+        if msg.get_msgId() < 0:                   # UNKNOWN_<id>: no header to trust
+            return last[1] if last is not None else 0
+        if last is None:
+            self._seq_clock[key] = (seq, 0)
+            return 0
+        prev_seq, clock = last
+        step = (seq - prev_seq) % 256
+        if 0 < step < 128:
+            clock += step
+            self._seq_clock[key] = (seq, clock)
+        return clock
+
+    def _repeated_ack(self, msg, clock: int) -> bool:
+        """Whether this COMMAND_ACK frame (same bytes, sequence number included) came
+        already, fewer than 200 frames of its sender ago (so not a new ACK whose sequence
+        number wrapped round to the same value): a duplicated datagram, or the vehicle's
+        answer to a resend or duplicate of a command it ran. It answers the call that took the
+        first copy, never the next call of the same command."""
+        src = (msg.get_srcSystem(), msg.get_srcComponent())
+        frame = (src, bytes(msg.get_msgbuf()))
         seen = self._recent_acks
-        if len(seen) > 64:
-            self._recent_acks = seen = {f: t for f, t in seen.items()
-                                        if now - t < ACK_REPEAT_WINDOW_S}
-        t_prev = seen.get(frame)
-        seen[frame] = now
-        return t_prev is not None and now - t_prev < ACK_REPEAT_WINDOW_S
+        if len(seen) > 64:                        # forget this sender's old ones
+            self._recent_acks = seen = {f: c for f, c in seen.items()
+                                        if f[0] != src or clock - c < ACK_REPEAT_FRAMES}
+        first = seen.get(frame)
+        if first is not None and clock - first < ACK_REPEAT_FRAMES:
+            return True
+        seen[frame] = clock
+        return False
 
     def dispatch(self, msg, t: str) -> None:
         """Route one received message (called by the reader thread only); a repeated
         COMMAND_ACK frame is dropped."""
-        if t == "COMMAND_ACK" and self._repeated_ack(msg):
+        clock = self._frame_clock(msg)
+        if t == "COMMAND_ACK" and self._repeated_ack(msg, clock):
             return
         sid = msg.get_srcSystem()
         model = self._models.get(sid)

@@ -83,8 +83,8 @@ class CommandHandling:
         if command != M.MAV_CMD_REQUEST_MESSAGE and self.retransmissions.is_resend(
                 src, command, confirmation, p, now, seq):
             self.command_repeats += 1
-            again = self.retransmissions.ack_frame(src, command, confirmation, seq)
-            if again:                  # a duplicated datagram: the very same ACK frame again
+            again = self.retransmissions.ack_frame(src, command)
+            if again:                  # the very ACK frame the command got when it ran
                 link.send(again)
             else:
                 again = self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)

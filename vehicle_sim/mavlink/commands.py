@@ -93,9 +93,9 @@ class Retransmissions:
 
     def __init__(self, window_s: float = RETRANSMISSION_WINDOW_S) -> None:
         self.window_s = window_s
-        #: (sysid, compid, command) -> (param key, {(confirmation, seq): the ACK frame sent},
-        #: last answer s)
-        self._last: dict[tuple[int, int, int], tuple[tuple, dict, float]] = {}
+        #: (sysid, compid, command) -> (param key, {(confirmation, seq) seen}, last answer s,
+        #: the ACK frame sent)
+        self._last: dict[tuple[int, int, int], tuple[tuple, set, float, bytes]] = {}
 
     def is_resend(self, source: tuple[int, int], command: int, confirmation: int,
                   params: tuple[float, ...], now_s: float, seq: int | None = None) -> bool:
@@ -104,23 +104,23 @@ class Retransmissions:
         last = self._last.get((*source, command))
         if last is None:
             return False
-        key, seen, t = last
+        key, seen, t, _ = last
         if key != _param_key(params) or now_s - t > self.window_s:
             return False
         return confirmation > 0 or (seq is not None and (confirmation, seq) in seen)
 
-    def ack_frame(self, source: tuple[int, int], command: int, confirmation: int,
-                  seq: int | None) -> bytes | None:
-        """The ACK frame sent for this very transmission (a duplicated datagram gets the same
-        frame again, which a ground station can tell from an answer to a later command)."""
+    def ack_frame(self, source: tuple[int, int], command: int) -> bytes:
+        """The ACK frame first sent for the remembered command: every repeat gets this very
+        frame again, so a ground station tells it (by its bytes, sequence number included) from
+        the answer to a later command, and takes the first copy that reaches it."""
         last = self._last.get((*source, command))
-        return None if last is None or seq is None else last[1].get((confirmation, seq))
+        return last[3] if last is not None else b""
 
     def answered(self, source: tuple[int, int], command: int, confirmation: int,
                  params: tuple[float, ...], accepted: bool, now_s: float,
                  seq: int | None = None, ack: bytes = b"") -> None:
         """Record the answer (``ack``: its frame) to a command that ran, or to a repeat of it:
-        that refreshes the record and remembers the repeat's frame too."""
+        that refreshes the record and remembers the repeat's transmission too."""
         k = (*source, command)
         if not accepted:
             self._last.pop(k, None)
@@ -130,10 +130,10 @@ class Retransmissions:
         if last is not None and last[0] == key and self.is_resend(source, command,
                                                                  confirmation, params, now_s,
                                                                  seq):
-            last[1].setdefault((confirmation, seq), ack)
-            self._last[k] = (key, last[1], now_s)
+            last[1].add((confirmation, seq))
+            self._last[k] = (key, last[1], now_s, last[3] or ack)
         else:
-            self._last[k] = (key, {(confirmation, seq): ack}, now_s)
+            self._last[k] = (key, {(confirmation, seq)}, now_s, ack)
         if len(self._last) > 256:
             self._last = {kk: v for kk, v in self._last.items()
                           if now_s - v[2] <= self.window_s}

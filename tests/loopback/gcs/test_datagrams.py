@@ -124,3 +124,36 @@ def test_one_malformed_datagram_then_one_heartbeat(kind):
         assert got == [5]
     finally:
         link.close()
+
+
+def test_a_repeated_ack_frame_answers_one_call_only():
+    """The very same COMMAND_ACK frame twice (a duplicated datagram, or a vehicle answering a
+    resend with the frame it sent first) reaches the link once; after 256 more frames of the
+    vehicle the same bytes are a new ACK (its sequence number came round again)."""
+    port = free_udp_port()
+    link = VehicleLink(f"udpin:127.0.0.1:{port}")
+    acks: list = []
+    link.add_listener(lambda m: acks.append(m) if m.get_type() == "COMMAND_ACK" else None)
+    mav = M.MAVLink(None, srcSystem=FAKE_SYSID, srcComponent=1)
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            addr = ("127.0.0.1", port)
+            ack = mav.command_ack_encode(M.MAV_CMD_DO_DIGICAM_CONTROL, M.MAV_RESULT_ACCEPTED, 0,
+                                         0, 255, 190).pack(mav)
+            mav.seq = 1
+            s.sendto(ack, addr)
+            s.sendto(ack, addr)
+            for n in range(255):                     # the vehicle's seq comes round to 0
+                s.sendto(_heartbeat(mav, n), addr)
+                mav.seq = (mav.seq + 1) % 256
+                if n % 50 == 0:
+                    time.sleep(0.02)
+            assert mav.seq == 0
+            s.sendto(ack, addr)
+            deadline = time.monotonic() + 3
+            while len(acks) < 2 and time.monotonic() < deadline:
+                time.sleep(0.02)
+            time.sleep(0.2)
+        assert len(acks) == 2
+    finally:
+        link.close()

@@ -126,8 +126,8 @@ def test_a_resend_of_an_accepted_command_runs_once(vehicle):
 
 def test_a_duplicated_datagram_runs_once_and_gets_the_same_ack_frame(vehicle):
     """A network duplicate (the very same frame twice) is a repeat: one camera shot, and the
-    same ACK frame twice; a fresh command with the same params (a new frame) runs again; a late
-    resend (confirmation 2 after 3) does not."""
+    same ACK frame twice; resends out of order (confirmation 3, then 2) do not run either and
+    get that frame too; a fresh command with the same params (a new frame) runs again."""
     _, gcs = vehicle
     shot = gcs.mav.command_long_encode(1, 1, M.MAV_CMD_DO_DIGICAM_CONTROL, 0, 0, 0, 0, 0, 1,
                                        41, 0)
@@ -156,6 +156,7 @@ def test_a_duplicated_datagram_runs_once_and_gets_the_same_ack_frame(vehicle):
                                   0)
     collect(1.5)
     assert len(images) == 1 and len(acks) == 4
+    assert len(set(acks)) == 1         # every repeat gets the command's own ACK frame again
     gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_DIGICAM_CONTROL, 0, 0, 0, 0, 0, 1, 41, 0)
     collect(1.5)
     assert len(images) == 2 and images[1] == images[0] + 1
