@@ -54,6 +54,10 @@ SPEED_TYPES: tuple[int, ...] = (
 JUMP_FOREVER: int = -1
 #: the largest arc a NAV_ARC_WAYPOINT may sweep (deg, exclusive)
 ARC_MAX_DEG = 360.0
+#: |altitude| (m, AMSL or above home or terrain) beyond which an item's altitude is absurd: far
+#: above any multicopter's reach, and past it the int32 millimetres of GLOBAL_POSITION_INT
+#: would overflow on the way
+ALT_ABS_MAX_M = 50000.0
 
 def _is_int(x: float) -> bool:
     return math.isfinite(x) and float(x).is_integer()
@@ -127,6 +131,8 @@ def _item_issues(it: MissionItem, n_items: int) -> list[MissionIssue]:
             MAV_CMD_DO_SET_ROI,
         ):
             bad(7, "altitude is NaN")
+        elif not math.isnan(it.alt_m) and not abs(it.alt_m) <= ALT_ABS_MAX_M:
+            bad(7, "altitude out of range")
 
     def nonneg(k: int, v: float, what: str) -> None:
         if math.isnan(v) or v < 0.0:

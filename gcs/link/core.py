@@ -94,8 +94,9 @@ class LinkCore:
         self._listener_thread: threading.Thread | None = None
         self.listener_drops = 0
         self.rx_bad = 0                   # malformed stretches in received UDP datagrams
-        self._recent_acks: dict[tuple, int] = {}      # (sender, ACK frame) -> frame clock
-        self._seq_clock: dict[tuple[int, int], tuple[int, int]] = {}  # -> (last seq, clock)
+        self._recent_acks: dict[tuple, tuple[int, int]] = {}   # (sender, ACK) -> its clock
+        #: (sysid, compid) -> (last seq, frames sent by seq count, frames received)
+        self._seq_clock: dict[tuple[int, int], tuple[int, int, int]] = {}
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -254,39 +255,39 @@ class LinkCore:
             conn.post_message(msg)
         return got.messages
 
-    def _frame_clock(self, msg) -> int:
-        """How many frames the sender of ``msg`` has sent on this link so far, counted by its
-        sequence numbers (lost frames included); a frame older than the latest (a duplicate, a
-        reordered or a repeated one) does not move the count."""
+    def _frame_clock(self, msg) -> tuple[int, int]:
+        """(frames the sender of ``msg`` has sent on this link so far, counted by their
+        sequence numbers, lost ones included; frames received from it). A frame older than the
+        latest (a duplicate, a reordered or a repeated one) does not move the first count."""
         key = (msg.get_srcSystem(), msg.get_srcComponent())
         seq = msg.get_seq()
-        last = self._seq_clock.get(key)
-        if msg.get_msgId() < 0:                   # UNKNOWN_<id>: no header to trust
-            return last[1] if last is not None else 0
-        if last is None:
-            self._seq_clock[key] = (seq, 0)
-            return 0
-        prev_seq, clock = last
-        step = (seq - prev_seq) % 256
-        if 0 < step < 128:
-            clock += step
-            self._seq_clock[key] = (seq, clock)
-        return clock
+        last_seq, clock, received = self._seq_clock.get(key, (seq, 0, 0))
+        step = (seq - last_seq) % 256
+        if msg.get_msgId() >= 0 and 0 < step < 128:       # UNKNOWN_<id>: no header to trust
+            clock, last_seq = clock + step, seq
+        self._seq_clock[key] = (last_seq, clock, received + 1)
+        return clock, received + 1
 
-    def _repeated_ack(self, msg, clock: int) -> bool:
-        """Whether this COMMAND_ACK frame (same bytes, sequence number included) came
-        already, fewer than 200 frames of its sender ago (so not a new ACK whose sequence
-        number wrapped round to the same value): a duplicated datagram, or the vehicle's
-        answer to a resend or duplicate of a command it ran. It answers the call that took the
-        first copy, never the next call of the same command."""
+    def _repeated_ack(self, msg, clock: tuple[int, int]) -> bool:
+        """Whether this COMMAND_ACK frame (same bytes, sequence number included) came already,
+        fewer than ``ACK_REPEAT_FRAMES`` frames of its sender ago (not a new ACK whose sequence
+        number came round to the same value): a duplicated datagram, or the vehicle's answer to
+        a resend or a duplicate of a command it ran. It answers the call that took the first
+        copy, never the next call of the same command. A sender that does not number its frames
+        (its count stands while others arrive) gets no such check."""
         src = (msg.get_srcSystem(), msg.get_srcComponent())
         frame = (src, bytes(msg.get_msgbuf()))
+        count, received = clock
         seen = self._recent_acks
         if len(seen) > 64:                        # forget this sender's old ones
             self._recent_acks = seen = {f: c for f, c in seen.items()
-                                        if f[0] != src or clock - c < ACK_REPEAT_FRAMES}
+                                        if f[0] != src or count - c[0] < ACK_REPEAT_FRAMES}
         first = seen.get(frame)
-        if first is not None and clock - first < ACK_REPEAT_FRAMES:
+        seen[frame] = clock if first is None else first
+        if first is None:
+            return False
+        numbered = count > first[0] or received - first[1] <= 1
+        if numbered and count - first[0] < ACK_REPEAT_FRAMES:
             return True
         seen[frame] = clock
         return False

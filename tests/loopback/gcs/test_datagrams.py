@@ -129,7 +129,8 @@ def test_one_malformed_datagram_then_one_heartbeat(kind):
 def test_a_repeated_ack_frame_answers_one_call_only():
     """The very same COMMAND_ACK frame twice (a duplicated datagram, or a vehicle answering a
     resend with the frame it sent first) reaches the link once; after 256 more frames of the
-    vehicle the same bytes are a new ACK (its sequence number came round again)."""
+    vehicle the same bytes are a new ACK (its sequence number came round again), and so they
+    are after other frames of a sender that does not number its frames."""
     port = free_udp_port()
     link = VehicleLink(f"udpin:127.0.0.1:{port}")
     acks: list = []
@@ -150,10 +151,18 @@ def test_a_repeated_ack_frame_answers_one_call_only():
                     time.sleep(0.02)
             assert mav.seq == 0
             s.sendto(ack, addr)
+            # a sender that never numbers its frames: the same bytes after others are new
+            frozen = M.MAVLink(None, srcSystem=FAKE_SYSID + 1, srcComponent=1)
+            ack2 = frozen.command_ack_encode(M.MAV_CMD_DO_DIGICAM_CONTROL,
+                                             M.MAV_RESULT_ACCEPTED, 0, 0, 255, 190).pack(frozen)
+            s.sendto(ack2, addr)
+            for n in range(3):
+                s.sendto(_heartbeat(frozen, n), addr)
+            s.sendto(ack2, addr)
             deadline = time.monotonic() + 3
-            while len(acks) < 2 and time.monotonic() < deadline:
+            while len(acks) < 4 and time.monotonic() < deadline:
                 time.sleep(0.02)
             time.sleep(0.2)
-        assert len(acks) == 2
+        assert [m.get_srcSystem() for m in acks] == [FAKE_SYSID] * 2 + [FAKE_SYSID + 1] * 2
     finally:
         link.close()

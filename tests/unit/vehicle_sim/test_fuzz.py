@@ -219,3 +219,16 @@ def test_each_link_numbers_its_frames(vehicle):
     parser = M.MAVLink(None)
     seqs = [m.get_seq() for d in link.sent for m in parser.parse_buffer(d) or []]
     assert len(seqs) == 7 and seqs == list(range(seqs[0], seqs[0] + 7))
+
+
+@pytest.mark.parametrize("alt", [1e30, 3.4028234663852886e38, -1e7, math.inf, 60000.0])
+def test_a_mission_with_an_absurd_altitude_is_refused_and_the_old_one_stays(vehicle, alt):
+    vp, ep, link = vehicle
+    tel = vp.telemetry()
+    lat, lon = tel.home_lat_deg, tel.home_lon_deg
+    assert _upload(ep, link, [(lat, lon, 10.0), (lat + 1e-4, lon, 12.0)]) == \
+        M.MAV_MISSION_ACCEPTED
+    link.sent.clear()
+    assert _upload(ep, link, [(lat, lon, 10.0), (lat + 1e-4, lon, alt)]) == \
+        M.MAV_MISSION_INVALID_PARAM7
+    assert [it.alt_m for it in vp.missions[0]] == [10.0, 12.0]
