@@ -173,6 +173,9 @@ def run_campaign(frames: int, seed: int = 0, speed: float = 1.0,
                 res.upload_after = "no heartbeat at start"
                 return res
             gcs.heartbeat()
+            # the ground truth too (HIL_STATE_QUATERNION), checked like every float sent
+            gcs.mav.command_long_send(1, 1, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+                                      M.MAVLINK_MSG_ID_HIL_STATE_QUATERNION, 1e5, 0, 0, 0, 0, 0)
             watcher = _Watcher(gcs, res)
             watcher.start()
             vehicle_addr = next(iter(gcs.conn.clients))
