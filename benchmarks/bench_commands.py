@@ -73,6 +73,8 @@ def campaign(n: int, copies: int, seed: int, loss: float = LOSS) -> dict:
     """``n`` camera-shot commands through the lossy proxy; the figures as a dict."""
     gcs_port = free_udp_port()
     imp = Impairment(loss=loss)
+    # the vehicle is the proxy's client (it sends to the listen port), the gcs its target:
+    # "up" is vehicle -> gcs here
     with LossyProxy(0, ("127.0.0.1", gcs_port), up=imp, down=imp, seed=seed) as proxy, \
             vehicle_process("--udp-out", f"127.0.0.1:{proxy.port}", speed=1.0,
                             ports=1) as (proc, ports):
@@ -153,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
             "transmission twice as the same frame, recognised by the vehicle as a duplicate."
             "\n\n" + markdown_table(
                 ("copies", "commands", "images", "exactly once", "ACKed within 3 retries",
-                 "tries mean / max", "time (s)", "lost up / down"), rows)
+                 "tries mean / max", "time (s)", "lost vehicle→gcs / gcs→vehicle"), rows)
             + f"\nTargets: {len(checks) - len(missed)} of {len(checks)} met.\n")
     print(f"wrote {write_section('reliability-commands', body)}")
     return 0 if not missed else 1
