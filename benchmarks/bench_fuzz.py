@@ -53,8 +53,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     t0 = time.monotonic()
 
+    shown = [0]
+
     def progress(n: int) -> None:
-        if n % 50_000 < 70:
+        if n - shown[0] >= 100_000:
+            shown[0] = n
             print(f"  {n:>8} frames, {time.monotonic() - t0:6.1f} s", flush=True)
 
     r = run_campaign(args.frames, seed=args.seed, speed=1.0, progress=progress)
@@ -66,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{'PASS' if ok else 'FAIL'}  {name:<28} {fmt(value):>10}  ({target})")
     print(f"{r.frames} frames in {r.datagrams} datagrams, {r.duration_s:.1f} s, "
           f"{r.frames_per_s:.0f} frames/s, {r.heartbeats} heartbeats, "
-          f"{r.probe_timeouts} probe timeouts")
+          f"{r.probe_timeouts} probe timeouts, {r.rx_drops} datagrams dropped by the "
+          "ground station's sockets")
     if r.traceback_text:
         print(r.traceback_text)
     out = ROOT / "out" / "bench"
@@ -81,9 +85,10 @@ def main(argv: list[str] | None = None) -> int:
             ("mission upload after", r.upload_after)]
     missed = [c for c in cs if not c[3]]
     body = ("Fuzz campaign (`benchmarks/bench_fuzz.py`): seeded hostile frames "
-            "(`vehicle_sim/fuzz.py`) on the ground station's link to `vehicle-sim --speed 1`, "
-            "in bursts of 64 datagrams each followed by a TIMESYNC probe, so the rate is the "
-            "vehicle's own.\n\n" + markdown_table(("figure", "measured"), rows)
+            "(`vehicle_sim/fuzz.py`) on one link of `vehicle-sim --speed 1`, in bursts of 64 "
+            "datagrams each followed by a TIMESYNC probe, so the rate is the vehicle's own; "
+            "heartbeats and every float sent watched on its second link.\n\n"
+            + markdown_table(("figure", "measured"), rows)
             + f"\nTargets: {len(cs) - len(missed)} of {len(cs)} met.\n")
     print(f"wrote {write_section('reliability-fuzz', body)}")
     return 0 if not missed else 1

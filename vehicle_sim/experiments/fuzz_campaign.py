@@ -1,7 +1,9 @@
 """A fuzz campaign against a running vehicle process (the loopback fuzz test and
-``benchmarks/bench_fuzz.py``): seeded hostile datagrams (``vehicle_sim.fuzz``) sent on the ground
-station's own link, while a receiver thread watches the vehicle's heartbeats and every float it
-sends; then a mission upload, which must still be accepted.
+``benchmarks/bench_fuzz.py``): seeded hostile datagrams (``vehicle_sim.fuzz``) sent on one of the
+vehicle's two links, while a thread on its other, quiet link watches the heartbeats and every
+float it sends (the fuzzed link's streams may run at 250 Hz each: a reader there would fall
+behind and drop datagrams itself); then a mission upload on the fuzzed link, which must still
+be accepted.
 
 The datagrams go out in bursts, each followed by a TIMESYNC probe the vehicle answers once it
 has read everything before it: the campaign runs as fast as the vehicle digests its input, and
@@ -12,6 +14,8 @@ from __future__ import annotations
 
 import math
 import queue
+import select
+import socket
 import threading
 import time
 from dataclasses import dataclass, field
@@ -32,6 +36,7 @@ M = mavlink
 BURST = 64                     # datagrams between two TIMESYNC probes
 PROBE_TIMEOUT_S = 2.0
 PROBE_BASE = 0x5A5A << 48      # ts1 of the probes (the fuzz's own TIMESYNCs are random)
+RCVBUF_BYTES = 4 << 20
 
 
 @dataclass
@@ -49,6 +54,8 @@ class CampaignResult:
     heartbeats: int = 0
     max_heartbeat_gap_s: float = math.inf
     probe_timeouts: int = 0
+    max_gap_at_frame: int = 0     # frames sent when the longest gap ended
+    rx_drops: int = 0             # datagrams the ground station's sockets dropped (full buffer)
     upload_after: str = ""
     vehicle_alive_after: bool = False
 
@@ -58,17 +65,55 @@ class CampaignResult:
                 and self.max_heartbeat_gap_s <= 1.5 and self.upload_after == "ACCEPTED")
 
 
+class _Replies(threading.Thread):
+    """Reads the fuzzed link's socket raw and decodes only the probe answers (TIMESYNC) and
+    the mission replies: everything else the vehicle sends there (streams the fuzz may have
+    set to 250 Hz) is skipped unparsed, so that the reader keeps up."""
+
+    WANTED = frozenset((M.MAVLINK_MSG_ID_TIMESYNC, M.MAVLINK_MSG_ID_MISSION_REQUEST_INT,
+                        M.MAVLINK_MSG_ID_MISSION_ACK))
+
+    def __init__(self, sock) -> None:
+        super().__init__(name="fuzz-replies", daemon=True)
+        self.sock = sock
+        self.running = True
+        self.probes: queue.Queue = queue.Queue()
+        self.mission: queue.Queue = queue.Queue()
+        self.mav = M.MAVLink(None)
+
+    def run(self) -> None:
+        while self.running:
+            try:
+                ready, _, _ = select.select([self.sock], [], [], 0.1)
+                data = self.sock.recv(65535) if ready else b""
+            except (BlockingIOError, InterruptedError):
+                continue
+            except (OSError, ValueError):
+                return
+            if len(data) < 12 or data[0] != M.PROTOCOL_MARKER_V2 or data[5] != 1:
+                continue
+            if (data[7] | data[8] << 8 | data[9] << 16) not in self.WANTED:
+                continue
+            try:
+                m = self.mav.decode(bytearray(data))
+            except Exception:  # noqa: BLE001 - only the vehicle's own answers matter
+                continue
+            t = m.get_type()
+            if t == "TIMESYNC" and m.tc1 != 0 and m.ts1 >= PROBE_BASE:
+                self.probes.put(m.ts1)
+            elif t in ("MISSION_REQUEST_INT", "MISSION_ACK") and m.target_system == 255:
+                self.mission.put(m)
+
+
 class _Watcher(threading.Thread):
-    """Reads the ground station's connection: heartbeat times, non-finite floats, probe
-    answers, and mission replies for the upload after the campaign."""
+    """Reads the vehicle's second, quiet link (no fuzz arrives there, so its stream rates stay
+    the defaults): heartbeat times, every non-finite float, the home position."""
 
     def __init__(self, gcs: Gcs, result: CampaignResult) -> None:
         super().__init__(name="fuzz-watch", daemon=True)
         self.gcs, self.result = gcs, result
         self.running = True
         self.last_hb: float | None = None
-        self.probes: queue.Queue = queue.Queue()
-        self.mission: queue.Queue = queue.Queue()
         self.home: tuple[float, float] | None = None
         self.max_gap_s = 0.0
 
@@ -84,14 +129,11 @@ class _Watcher(threading.Thread):
             t = m.get_type()
             if t == "HEARTBEAT":
                 now = time.monotonic()
-                if self.last_hb is not None:
-                    self.max_gap_s = max(self.max_gap_s, now - self.last_hb)
+                if self.last_hb is not None and now - self.last_hb > self.max_gap_s:
+                    self.max_gap_s = now - self.last_hb
+                    self.result.max_gap_at_frame = self.result.frames
                 self.last_hb = now
                 self.result.heartbeats += 1
-            elif t == "TIMESYNC" and m.tc1 != 0 and m.ts1 >= PROBE_BASE:
-                self.probes.put(m.ts1)
-            elif t in ("MISSION_REQUEST_INT", "MISSION_ACK") and m.target_system == 255:
-                self.mission.put(m)
             elif t == "HOME_POSITION":
                 self.home = (m.latitude / 1e7, m.longitude / 1e7)
             if t not in ECHOES:
@@ -107,7 +149,22 @@ class _Watcher(threading.Thread):
                 self.result.nan_fields[key] = self.result.nan_fields.get(key, 0) + 1
 
 
-def _probe(gcs: Gcs, watcher: _Watcher, k: int) -> bool:
+def udp_drops(port: int) -> int:
+    """Datagrams the kernel dropped for the local UDP socket on ``port`` (Linux
+    /proc/net/udp; 0 where that is not available)."""
+    try:
+        with open("/proc/net/udp") as fh:
+            rows = fh.read().splitlines()[1:]
+    except OSError:
+        return 0
+    for row in rows:
+        f = row.split()
+        if len(f) > 12 and int(f[1].split(":")[1], 16) == port:
+            return int(f[-1])
+    return 0
+
+
+def _probe(gcs: Gcs, watcher: _Replies, k: int) -> bool:
     """Send TIMESYNC probe ``k`` and wait for its answer (the vehicle has read all before)."""
     ts1 = PROBE_BASE + k
     gcs.mav.timesync_send(0, ts1)
@@ -121,7 +178,7 @@ def _probe(gcs: Gcs, watcher: _Watcher, k: int) -> bool:
     return False
 
 
-def _upload_after(gcs: Gcs, watcher: _Watcher) -> str:
+def _upload_after(gcs: Gcs, watcher: _Watcher, replies: _Replies) -> str:
     """A 5-item mission at the vehicle's home (GLOBAL_RELATIVE_ALT_INT); the MISSION_ACK
     result name, or why there was none."""
     watcher.home = None                 # the home after the campaign (it may have moved)
@@ -136,13 +193,13 @@ def _upload_after(gcs: Gcs, watcher: _Watcher) -> str:
     fr = M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
     items = [(M.MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0)] + [
         (M.MAV_CMD_NAV_WAYPOINT, lat + 2e-4 * k, lon + 1e-4 * k, 10.0 + k) for k in range(1, 5)]
-    while not watcher.mission.empty():
-        watcher.mission.get_nowait()
+    while not replies.mission.empty():
+        replies.mission.get_nowait()
     gcs.mav.mission_count_send(1, 1, len(items), M.MAV_MISSION_TYPE_MISSION)
     deadline = time.monotonic() + 15.0
     while time.monotonic() < deadline:
         try:
-            m = watcher.mission.get(timeout=1.0)
+            m = replies.mission.get(timeout=1.0)
         except queue.Empty:
             gcs.mav.mission_count_send(1, 1, len(items), M.MAV_MISSION_TYPE_MISSION)
             continue
@@ -160,26 +217,32 @@ def _upload_after(gcs: Gcs, watcher: _Watcher) -> str:
 
 def run_campaign(frames: int, seed: int = 0, speed: float = 1.0,
                  progress=None) -> CampaignResult:
-    """Start a vehicle at ``speed``, send it ``frames`` fuzz frames, then upload a mission."""
+    """Start a vehicle at ``speed`` with two links, send ``frames`` fuzz frames on the first
+    and watch the second, then upload a mission on the first."""
     res = CampaignResult()
-    with vehicle_process(speed=speed) as (proc, ports):
+    with vehicle_process(speed=speed, ports=2) as (proc, ports):
         lines: list[str] = []
         drain = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
         drain.start()            # a full stdout pipe would stall the vehicle
-        gcs = Gcs(ports[0])
+        gcs, observer = Gcs(ports[0]), Gcs(ports[1])
+        for g in (gcs, observer):
+            g.conn.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RCVBUF_BYTES)
         try:
-            if gcs.wait("HEARTBEAT", 30) is None:
+            if gcs.wait("HEARTBEAT", 30) is None or observer.wait("HEARTBEAT", 10) is None:
                 res.crashed = proc.poll() is not None
                 res.upload_after = "no heartbeat at start"
                 return res
             gcs.heartbeat()
             # the ground truth too (HIL_STATE_QUATERNION), checked like every float sent
-            gcs.mav.command_long_send(1, 1, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
-                                      M.MAVLINK_MSG_ID_HIL_STATE_QUATERNION, 1e5, 0, 0, 0, 0, 0)
-            watcher = _Watcher(gcs, res)
+            observer.mav.command_long_send(1, 1, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+                                           M.MAVLINK_MSG_ID_HIL_STATE_QUATERNION, 1e5, 0, 0, 0,
+                                           0, 0)
+            watcher = _Watcher(observer, res)
             watcher.start()
             vehicle_addr = next(iter(gcs.conn.clients))
             sock = gcs.conn.port
+            replies = _Replies(sock)
+            replies.start()
             fuzzer = Fuzzer(seed)
             t0 = time.monotonic()
             k = 0
@@ -192,7 +255,7 @@ def run_campaign(frames: int, seed: int = 0, speed: float = 1.0,
                 if burst >= BURST:
                     burst = 0
                     k += 1
-                    if not _probe(gcs, watcher, k):
+                    if not _probe(gcs, replies, k):
                         res.probe_timeouts += 1
                         if proc.poll() is not None:
                             break
@@ -200,21 +263,25 @@ def run_campaign(frames: int, seed: int = 0, speed: float = 1.0,
                         gcs.heartbeat()
                         if progress is not None:
                             progress(res.frames)
-            _probe(gcs, watcher, k + 1)
+            _probe(gcs, replies, k + 1)
             res.duration_s = time.monotonic() - t0
             res.frames_per_s = res.frames / max(res.duration_s, 1e-9)
             if proc.poll() is None:
-                res.upload_after = _upload_after(gcs, watcher)
+                res.upload_after = _upload_after(gcs, watcher, replies)
             else:
                 res.upload_after = "vehicle gone"
             time.sleep(1.2)                          # one more heartbeat after the upload
-            watcher.running = False
-            watcher.join(timeout=2)
+            for th in (watcher, replies):
+                th.running = False
+                th.join(timeout=2)
             res.max_heartbeat_gap_s = watcher.max_gap_s
+            res.rx_drops = (udp_drops(sock.getsockname()[1])
+                            + udp_drops(observer.conn.port.getsockname()[1]))
             res.vehicle_alive_after = proc.poll() is None
             res.crashed = not res.vehicle_alive_after
         finally:
             gcs.close()
+            observer.close()
         proc.terminate()
         proc.wait(timeout=10)
         drain.join(timeout=5)
