@@ -14,6 +14,8 @@ from collections.abc import Callable, Iterator
 
 from pymavlink import mavutil
 
+from flightplan.frames import decode_datagram
+
 from .constants import GCS_COMPID, GCS_SYSID, M
 from .errors import LinkError
 from .quality import LinkQualityMonitor
@@ -26,6 +28,12 @@ from .urls import open_error
 log = logging.getLogger(__name__)
 EMPTY_STATE = VehicleState()
 LISTENER_QUEUE = 10000
+#: pymavlink connections whose every read is one datagram (udpin:, udpout:, udp:, udpbcast:,
+#: mcast:): decoded one datagram at a time; the rest (serial, TCP) are byte streams
+DATAGRAM_CONNECTIONS = (mavutil.mavudp, mavutil.mavmcast)
+#: a COMMAND_ACK frame seen again within this many frames of its sender is a repeat (its
+#: sequence number comes round again only after 256)
+ACK_REPEAT_FRAMES = 200
 
 
 class Waiter:
@@ -91,6 +99,10 @@ class LinkCore:
         self.quality = LinkQualityMonitor()       # frames, losses, retries, signing state
         self._signing_shown = ""
         self._show_signing()
+        self.rx_bad = 0                   # malformed stretches in received UDP datagrams
+        self._recent_acks: dict[tuple, tuple[int, int]] = {}   # (sender, ACK) -> its clock
+        #: (sysid, compid) -> (last seq, frames sent by seq count, frames received)
+        self._seq_clock: dict[tuple[int, int], tuple[int, int, int]] = {}
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -122,11 +134,15 @@ class LinkCore:
         if self.tlog is not None:
             self.tlog.write(msg.get_msgbuf())
 
-    def send(self, msg) -> None:
-        """Send an encoded message (thread-safe)."""
+    def send(self, msg, copies: int = 1) -> None:
+        """Send an encoded message (thread-safe); ``copies`` > 1 writes the very same frame
+        (same sequence number) that many times, recorded once in the tlog: redundancy for a
+        lossy link that a receiver recognises as duplicates."""
         with self._send_lock:
             self.signing.before_send(self.mav)
             self.mav.send(msg)
+            for _ in range(copies - 1):
+                self.conn.write(msg.get_msgbuf())
 
     def signing_state(self) -> str:
         """``off``, ``on`` or ``on, N rejected`` (``gcs.link.signing``), for the TUI."""
@@ -206,25 +222,88 @@ class LinkCore:
                 time.sleep(0.1)
 
     def _receive(self) -> None:
+        datagrams = isinstance(self.conn, DATAGRAM_CONNECTIONS)
         while self.running:
             try:
-                msg = self.conn.recv_match(blocking=True, timeout=0.1)
+                msgs = self._read_datagram() if datagrams else self._read_stream()
             except (OSError, ValueError):
                 time.sleep(0.05)
                 continue
-            if msg is None:
-                continue
-            t = msg.get_type()
-            accepted = t != "BAD_DATA" and self.signing.accept(msg)
-            self._show_signing()
-            if not accepted:
-                continue
-            if self.tlog is not None:
-                self.tlog.write(msg.get_msgbuf())
-            try:
-                self.dispatch(msg, t)
-            except Exception:  # noqa: BLE001 - the reader must survive any odd message
-                log.exception("link: could not dispatch %s", t)
+            for msg in msgs:
+                t = msg.get_type()
+                accepted = t != "BAD_DATA" and self.signing.accept(msg)
+                self._show_signing()
+                if not accepted:
+                    continue
+                if self.tlog is not None:
+                    self.tlog.write(msg.get_msgbuf())
+                try:
+                    self.dispatch(msg, t)
+                except Exception:  # noqa: BLE001 - the reader must survive any odd message
+                    log.exception("link: could not dispatch %s", t)
+
+    def _read_stream(self) -> list:
+        """The next message of a serial or TCP stream (pymavlink's parser, which carries a
+        partial frame over to the next read, as a byte stream needs)."""
+        msg = self.conn.recv_match(blocking=True, timeout=0.1)
+        return [] if msg is None else [msg]
+
+    def _read_datagram(self) -> list:
+        """The messages of the next UDP datagram, decoded on their own (``flightplan.frames``:
+        nothing carries over, so a malformed datagram never swallows the frames that follow);
+        pymavlink's bookkeeping (its peer list, per-sysid state) as its own reader keeps it."""
+        conn = self.conn
+        if not conn.select(0.1):
+            return []
+        data = conn.recv()            # one datagram; udpin: remembers the sender as a client
+        if not data:
+            return []
+        if conn.first_byte:
+            conn.auto_mavlink_version(data)
+        got = decode_datagram(conn.mav, data)
+        self.rx_bad += got.bad
+        conn.mav.total_receive_errors += got.bad
+        conn.mav.total_packets_received += len(got.messages)
+        for msg in got.messages:
+            conn.post_message(msg)
+        return got.messages
+
+    def _frame_clock(self, msg) -> tuple[int, int]:
+        """(frames the sender of ``msg`` has sent on this link so far, counted by their
+        sequence numbers, lost ones included; frames received from it). A frame older than the
+        latest (a duplicate, a reordered or a repeated one) does not move the first count."""
+        key = (msg.get_srcSystem(), msg.get_srcComponent())
+        seq = msg.get_seq()
+        last_seq, clock, received = self._seq_clock.get(key, (seq, 0, 0))
+        step = (seq - last_seq) % 256
+        if msg.get_msgId() >= 0 and 0 < step < 128:       # UNKNOWN_<id>: no header to trust
+            clock, last_seq = clock + step, seq
+        self._seq_clock[key] = (last_seq, clock, received + 1)
+        return clock, received + 1
+
+    def _repeated_ack(self, msg, clock: tuple[int, int]) -> bool:
+        """Whether this COMMAND_ACK frame (same bytes, sequence number included) came already,
+        fewer than ``ACK_REPEAT_FRAMES`` frames of its sender ago (not a new ACK whose sequence
+        number came round to the same value): a duplicated datagram, or the vehicle's answer to
+        a resend or a duplicate of a command it ran. It answers the call that took the first
+        copy, never the next call of the same command. A sender that does not number its frames
+        (its count stands while others arrive) gets no such check."""
+        src = (msg.get_srcSystem(), msg.get_srcComponent())
+        frame = (src, bytes(msg.get_msgbuf()))
+        count, received = clock
+        seen = self._recent_acks
+        if len(seen) > 64:                        # forget this sender's old ones
+            self._recent_acks = seen = {f: c for f, c in seen.items()
+                                        if f[0] != src or count - c[0] < ACK_REPEAT_FRAMES}
+        first = seen.get(frame)
+        seen[frame] = clock if first is None else first
+        if first is None:
+            return False
+        numbered = count > first[0] or received - first[1] <= 1
+        if numbered and count - first[0] < ACK_REPEAT_FRAMES:
+            return True
+        seen[frame] = clock
+        return False
 
     def _show_signing(self) -> None:
         """Hand the signing state to the link figures when it changes (the TUI shows it)."""
@@ -234,7 +313,11 @@ class LinkCore:
             self.quality.set_signing(state)
 
     def dispatch(self, msg, t: str) -> None:
-        """Route one received message (called by the reader thread only)."""
+        """Route one received message (called by the reader thread only); a repeated
+        COMMAND_ACK frame is dropped."""
+        clock = self._frame_clock(msg)
+        if t == "COMMAND_ACK" and self._repeated_ack(msg, clock):
+            return
         sid = msg.get_srcSystem()
         self.quality.note_message(msg)
         model = self._models.get(sid)

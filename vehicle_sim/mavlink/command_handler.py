@@ -1,6 +1,9 @@
 """MAVLink commands to the vehicle (COMMAND_LONG, COMMAND_INT): each becomes a ``Commander``
-call and its result a COMMAND_ACK (MAV_RESULT), with PX4's handling of resends, frames and
-NaN ("not set") params. Part of ``MavlinkEndpoint``."""
+call and its result a COMMAND_ACK (MAV_RESULT), with PX4's handling of frames and NaN ("not
+set") params. Each command runs exactly once however a link loses, duplicates or reorders its
+transmissions: a resend or a duplicated frame of an ACCEPTED command gets the ACK again without
+running again (``commands.Retransmissions``; stricter than PX4, which runs every copy). Part of
+``MavlinkEndpoint``."""
 
 from __future__ import annotations
 
@@ -16,7 +19,7 @@ from vehicle_sim.mavlink.commands import (
     MAV_RESULT_UNSUPPORTED_MAV_FRAME,
     decode_command_int,
 )
-from vehicle_sim.mavlink.fields import all_finite
+from vehicle_sim.mavlink.fields import all_finite, alt_in_range
 from vehicle_sim.mavlink.link import Link, Peer
 from vehicle_sim.mavlink.modes import MODE_OF_PX4
 from vehicle_sim.mavlink.streams import DEFAULT_RATES_HZ, STREAM_NAMES
@@ -48,7 +51,7 @@ class CommandHandling:
 
     def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
         p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
-        self._command(link, peer, msg.command, p, None, msg.confirmation)
+        self._command(link, peer, msg.command, p, None, msg.confirmation, msg.get_seq())
 
     def _on_command_int(self, link: Link, msg, peer: Peer) -> None:
         d = decode_command_int(msg.command, msg.frame,
@@ -61,21 +64,31 @@ class CommandHandling:
         # COMMAND_INT has no confirmation field: every one is a fresh command
         self._command(link, peer, msg.command, d.params, d.frame, 0)
 
-    def _ack(self, link: Link, peer: Peer, command: int, result: int) -> None:
-        self._send(link, self.mav.command_ack_encode(command, result, 0, 0, peer.sysid,
-                                                     peer.compid))
+    def _ack(self, link: Link, peer: Peer, command: int, result: int) -> bytes:
+        """Send a COMMAND_ACK; returns its frame."""
+        data = self._pack(self.mav.command_ack_encode(command, result, 0, 0, peer.sysid,
+                                                      peer.compid), link) or b""
+        if data:
+            link.send(data)
+        return data
 
     def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None,
-                 confirmation: int) -> None:
-        """Run one command and ACK it. A resend (``confirmation`` > 0) of a command that was
-        just executed and ACCEPTED is only ACKed again; everything else runs (PX4 runs every
-        command, so a fresh repeat of ARM while armed is simply ACCEPTED again)."""
+                 confirmation: int, seq: int | None = None) -> None:
+        """Run one command and ACK it. A repeat (a resend, ``confirmation`` > 0, or the same
+        frame duplicated: ``commands.Retransmissions``) of a command that was just executed and
+        ACCEPTED is only ACKed again; everything else runs (PX4 runs every command, so a fresh
+        repeat of ARM while armed is simply ACCEPTED again)."""
         src = (peer.sysid, peer.compid)
         now = time.monotonic()
         if command != M.MAV_CMD_REQUEST_MESSAGE and self.retransmissions.is_resend(
-                src, command, confirmation, p, now):
-            self.retransmissions.answered(src, command, confirmation, p, True, now)
-            self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)
+                src, command, confirmation, p, now, seq):
+            self.command_repeats += 1
+            again = self.retransmissions.ack_frame(src, command)
+            if again:                  # the very ACK frame the command got when it ran
+                link.send(again)
+            else:
+                again = self._ack(link, peer, command, M.MAV_RESULT_ACCEPTED)
+            self.retransmissions.answered(src, command, confirmation, p, True, now, seq, again)
             return
         try:
             result, text = self._execute(link, peer, command, p, frame)
@@ -88,15 +101,20 @@ class CommandHandling:
         if text:
             self.statustext(text, M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED
                             else M.MAV_SEVERITY_INFO)
+        ack = self._ack(link, peer, command, result)
         self.retransmissions.answered(src, command, confirmation, p,
-                                      result == M.MAV_RESULT_ACCEPTED, now)
-        self._ack(link, peer, command, result)
+                                      result == M.MAV_RESULT_ACCEPTED, now, seq, ack)
 
     def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
-        """Local down (m) of an altitude: above home in the relative frames, else AMSL."""
+        """Local down (m) of an altitude: above home in the relative frames, else AMSL.
+        ValueError for an absurd altitude (``fields.alt_in_range``)."""
         tel = self.telemetry()
         if frame in GLOBAL_RELATIVE_FRAMES:
+            if not alt_in_range(alt + tel.home_alt_m):
+                raise ValueError("altitude out of range")
             return float(tel.home_ned_m[2]) - alt
+        if not alt_in_range(alt):
+            raise ValueError("altitude out of range")
         return -(alt - tel.origin_alt_m)
 
     def _position_param(self, p: tuple, frame: int | None, keep_alt: bool = True):
@@ -131,7 +149,11 @@ class CommandHandling:
             alt = p[6]
             rel = None
             if all_finite(alt):
-                rel = alt - self.telemetry().home_alt_m if frame not in (
+                home_alt = self.telemetry().home_alt_m
+                if not alt_in_range(alt if frame not in GLOBAL_RELATIVE_FRAMES
+                                    else alt + home_alt):
+                    return M.MAV_RESULT_DENIED, "Takeoff: altitude out of range"
+                rel = alt - home_alt if frame not in (
                     M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else alt
                 if rel <= 0:
                     rel = None
@@ -217,6 +239,8 @@ class CommandHandling:
                 return M.MAV_RESULT_DENIED, "Set home: latitude, longitude and altitude needed"
             if not (-90 <= lat <= 90 and -180 <= lon <= 180):
                 return M.MAV_RESULT_DENIED, "Set home: latitude/longitude out of range"
+            if not alt_in_range(alt):
+                return M.MAV_RESULT_DENIED, "Set home: altitude out of range"
             ned = c.ned_of(lat, lon, alt)
             res, text = c.set_home(ned, yaw)
         return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
@@ -252,8 +276,13 @@ class CommandHandling:
         return M.MAV_RESULT_ACCEPTED
 
     def _set_interval(self, link: Link, p: tuple) -> int:
+        """SET_MESSAGE_INTERVAL: -1 stops a stream, 0 restores its default rate. The HEARTBEAT
+        rate is not configurable (PX4's ``set_message_interval`` fails for it), so no command
+        can silence the vehicle's heartbeat."""
         if not all_finite(p[0], p[1]):
             return M.MAV_RESULT_DENIED
+        if int(p[0]) == M.MAVLINK_MSG_ID_HEARTBEAT:
+            return M.MAV_RESULT_FAILED
         name = STREAM_NAMES.get(int(p[0]))
         if name is None:
             return M.MAV_RESULT_UNSUPPORTED

@@ -1,8 +1,9 @@
 """MAVLink 2 endpoint of the vehicle process: presents the simulated quadrocopter like PX4 SITL.
 
 UDP links (``vehicle_sim.mavlink.link``, one socket each) send to a default peer and answer
-whoever talks to them. Every datagram is decoded by a fresh parser state (one malformed datagram
-cannot swallow the next), and every float that is acted on is checked. The endpoint only
+whoever talks to them. Every datagram is decoded on its own (``flightplan.frames``: a malformed
+frame swallows neither the valid frames after it nor the next datagram), and every float that
+is acted on is checked. The endpoint only
 translates, one concern per module: commands to ``Commander`` calls and MAV_RESULT codes
 (``command_handler``), the param table to the param protocol (``param_protocol``), mission items
 to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``), the
@@ -16,12 +17,14 @@ from __future__ import annotations
 
 import os
 import socket
+import struct
 import time
 from collections.abc import Callable
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
+from flightplan.frames import MSG_ID_UNKNOWN, decode_datagram  # noqa: E402
 from vehicle_sim.commander.commander import Commander  # noqa: E402
 from vehicle_sim.mavlink.command_handler import CommandHandling  # noqa: E402
 from vehicle_sim.mavlink.commands import Retransmissions  # noqa: E402
@@ -52,7 +55,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.links = links
         self.sysid = sysid
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)
-        self._tx_seq: dict[int, int] = {}                # id(link) -> its next MAVLink seq
+        self.rx_mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)   # decodes only
         self.commander = commander
         self.params = params
         self.telemetry = telemetry
@@ -62,9 +65,12 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.signing = signing if signing is not None else VehicleSigning(log=log)
         self.transfers: dict[int, Transfer] = {}
         self.retransmissions = Retransmissions()
+        self.command_repeats = 0    # resends and duplicates answered without running again
         self.uid = 0x5155414431000000 + sysid     # non-zero, stable per sysid
         self.rx_count = 0
-        self.rx_bad = 0
+        self.rx_bad = 0             # malformed stretches of datagrams, messages that failed
+        self.rx_unknown = 0         # frames of unknown message ids
+        self.tx_unpackable = 0      # messages not sent: a field out of its wire type's range
         self.last_mission_current: tuple | None = None
         self.offboard_count = 0
         # (command, params 1..7) -> handled? : the simulated camera and gimbal (process)
@@ -77,22 +83,30 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
     def fileno_list(self) -> list[socket.socket]:
         return [ln.sock for ln in self.links]
 
+    def _pack(self, msg, link: Link) -> bytes | None:
+        """The frame of ``msg`` on ``link``, with the link's next sequence number (each link
+        counts its own, as PX4's channels do, so a receiver's loss count is right); None
+        (counted, logged) when a field does not fit its wire type (a value out of range must
+        cost one message, never the vehicle)."""
+        self.mav.seq = link.tx_seq
+        self.signing.before_send(self.mav)
+        try:
+            data = msg.pack(self.mav)
+        except (struct.error, TypeError, ValueError, OverflowError) as exc:
+            self.tx_unpackable += 1
+            self.log(f"not sent {msg.get_type()}: {exc}")
+            return None
+        link.tx_seq = (link.tx_seq + 1) % 256
+        return data
+
     def _send(self, link: Link, msg) -> None:
-        link.send(self._pack(link, msg))
+        data = self._pack(msg, link)
+        if data is not None:
+            link.send(data)
 
     def broadcast(self, msg) -> None:
         for ln in self.links:
-            ln.send(self._pack(ln, msg))
-
-    def _pack(self, link: Link, msg) -> bytes:
-        """``msg`` framed for ``link`` with that link's next sequence number (one counter
-        per channel, as PX4 keeps it; the receiver counts lost frames from the gaps)."""
-        seq = self._tx_seq.get(id(link), 0)
-        self.mav.seq = seq
-        self.signing.before_send(self.mav)
-        data = msg.pack(self.mav)
-        self._tx_seq[id(link)] = (seq + 1) % 256
-        return data
+            self._send(ln, msg)
 
     def poll(self, readable: list[socket.socket]) -> None:
         for ln in self.links:
@@ -108,17 +122,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
                 self._datagram(ln, data, addr)
 
     def _datagram(self, link: Link, data: bytes, addr: tuple) -> None:
-        parser = mavlink.MAVLink(None, srcSystem=self.sysid, srcComponent=1)
-        parser.robust_parsing = True
-        try:
-            msgs = parser.parse_buffer(data) or []
-        except Exception:   # noqa: BLE001 - any malformed input is dropped, never fatal
-            self.rx_bad += 1
-            return
-        for msg in msgs:
-            if msg.get_type() == "BAD_DATA":
-                self.rx_bad += 1
-                continue
+        for msg in self._decode(data):
             src = msg.get_srcSystem()
             if src == self.sysid and msg.get_srcComponent() == 1:
                 continue            # our own echo
@@ -133,6 +137,16 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
             except Exception as exc:  # noqa: BLE001 - a bad message must not kill the vehicle
                 self.rx_bad += 1
                 self.log(f"ignored malformed {msg.get_type()}: {exc}")
+
+    def _decode(self, data: bytes) -> list:
+        """The valid frames of one datagram, decoded on its own (``flightplan.frames``: nothing
+        carries over, a malformed stretch never hides the frames after it). Frames of unknown
+        message ids (no CRC to check them by) are counted and dropped."""
+        got = decode_datagram(self.rx_mav, data)
+        self.rx_bad += got.bad
+        msgs = [m for m in got.messages if m.get_msgId() != MSG_ID_UNKNOWN]
+        self.rx_unknown += len(got.messages) - len(msgs)
+        return msgs
 
     def _for_us(self, msg) -> bool:
         ts = getattr(msg, "target_system", 0)
