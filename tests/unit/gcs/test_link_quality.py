@@ -182,6 +182,7 @@ def test_the_link_core_counts_what_it_dispatches():
     core.quality = LinkQualityMonitor()
     core._models, core.autopilots, core._waiters, core._subs = {}, (), (), ()
     core._listeners, core.cond = (), threading.Condition()
+    core._seq_clock, core._recent_acks = {}, {}
     mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
     for seq in (0, 1, 4):
         mav.seq = seq

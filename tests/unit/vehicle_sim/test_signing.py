@@ -33,6 +33,7 @@ class FakeLink:
         self.sent: list[bytes] = []
         self.remote = ("127.0.0.1", 14550)
         self.last_rx_wall = None
+        self.tx_seq = 0                  # the link's next MAVLink sequence number
 
     def send(self, data: bytes) -> None:
         self.sent.append(data)
@@ -67,7 +68,9 @@ def test_with_a_key_only_valid_frames_reach_the_handlers():
     for frame in (command(packer(None)), command(packer(NEW)), unknown_id_frame(KEY),
                   command(packer(None), force_mavlink1=True), forged_future_frame(genuine)):
         ep._datagram(link, frame, ADDR)
-    assert seen == [] and ep.signing.rejected == 5
+    # the unknown id never reaches the signature check: the decoder drops every frame of an
+    # unknown id (no CRC extra to check it by), signing or not
+    assert seen == [] and ep.signing.rejected == 4 and ep.rx_unknown == 1
     assert link.remote != ADDR                  # a rejected frame never redirects the replies
     ep._datagram(link, genuine, ADDR)
     ep._datagram(link, genuine, ADDR)           # replayed
@@ -75,7 +78,7 @@ def test_with_a_key_only_valid_frames_reach_the_handlers():
     ep._datagram(link, heartbeat(packer(None)), ("127.0.0.1", 40001))   # unsigned heartbeat
     assert seen == ["COMMAND_LONG", "COMMAND_LONG", "HEARTBEAT"]
     assert link.remote == ADDR                  # steered by signed frames only
-    assert ep.signing.rejected == 6
+    assert ep.signing.rejected == 5
 
 
 def test_everything_sent_is_signed_with_the_key():

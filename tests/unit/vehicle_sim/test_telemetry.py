@@ -61,6 +61,7 @@ class _FakeLink:
 
     def __init__(self) -> None:
         self.sent: list[bytes] = []
+        self.tx_seq = 0                  # the link's next MAVLink sequence number
 
     def send(self, data: bytes) -> None:
         self.sent.append(data)
