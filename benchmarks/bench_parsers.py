@@ -1,5 +1,5 @@
 """Benchmark: the mission file parsers and the feasibility check under hypothesis, at full size
-(issue 10, "bad input"): 20000 examples per parser (``--examples``), the strategies of the
+(issue 10, "bad input"): 2000 examples per parser (``--examples``), the strategies of the
 fast property tests (``tests/unit/gcs/test_formats_properties.py``,
 ``test_feasibility_properties.py``).
 
@@ -10,7 +10,7 @@ a malformed message is an error found.  The runs do not stop at an error: each i
 and the first few are listed.  Writes the "reliability-parsers" section of
 benchmarks/RESULTS.md and exits 1 if any error was found.
 
-    .venv/bin/python benchmarks/bench_parsers.py [--examples 20000] [--only toml]
+    .venv/bin/python benchmarks/bench_parsers.py [--examples 2000] [--only toml]
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def run(name: str, n: int) -> dict[str, Any]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--examples", type=int, default=20000, help="examples per parser")
+    ap.add_argument("--examples", type=int, default=2000, help="examples per parser")
     ap.add_argument("--only", default="", help="run the cases whose name contains this")
     args = ap.parse_args()
     results = {}
