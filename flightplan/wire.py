@@ -40,6 +40,12 @@ _TYPE_FROM_MAV: dict[int, str] = {v: k for k, v in MAV_PARAM_TYPE.items()}
 MISSION_DEFAULT_TIMEOUT_S = 1.5
 MISSION_ITEM_TIMEOUT_S = 0.25
 MISSION_MAX_RETRIES = 5
+#: a mission transfer is given up after this long without progress (PX4's
+#: MAVLINK_MISSION_PROTOCOL_TIMEOUT_DEFAULT on the vehicle; the ground station's time budget)
+MISSION_PROTOCOL_TIMEOUT_S = 5.0
+MISSION_PROGRESS_BUDGET_S = 10.0
+#: the shortest retry timeout an RTT estimate may give (``flightplan.retry``), s
+MISSION_MIN_RETRY_S = 0.02
 
 #: MISSION_ITEM_INT x/y units: 1e-7 degree in the global frames, 1e-4 m (0.1 mm) in LOCAL_NED
 GLOBAL_XY_SCALE = 1e7

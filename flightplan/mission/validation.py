@@ -183,6 +183,12 @@ def _item_issues(it: MissionItem, n_items: int) -> list[MissionIssue]:
     return out
 
 
+def validate_item(item: MissionItem, n_items: int) -> list[MissionIssue]:
+    """The issues of one item of an ``n_items`` mission (``validate_mission``'s per-item
+    checks, without the sequence check): what a vehicle can refuse as the item arrives."""
+    return _item_issues(item, n_items)
+
+
 def validate_mission(items: Sequence[MissionItem]) -> list[MissionIssue]:
     """Check a mission before accepting an upload.  Returns the errors, empty if the
     mission is fine.  Each is a ``MissionIssue`` = ``(seq, reason)`` with

@@ -1,24 +1,38 @@
-"""The mission protocol for mission, fence and rally: upload, download, clear, with the spec's
-timeouts and retries, falling back to MISSION_REQUEST/MISSION_ITEM for autopilots that do not
-send MISSION_REQUEST_INT. Replies are matched by sender, mission type and sequence; one
-transfer per vehicle and mission type runs at a time. Upload and download report progress and
-can be cancelled: the ground station then sends MISSION_ACK OPERATION_CANCELLED, and the
-vehicle keeps the mission it had."""
+"""The mission protocol for mission, fence and rally: upload, download, clear, falling back to
+MISSION_REQUEST/MISSION_ITEM for autopilots that do not send MISSION_REQUEST_INT. Replies are
+matched by sender, mission type and sequence; one transfer per vehicle and mission type runs at
+a time. Upload and download report progress and can be cancelled: the ground station then sends
+MISSION_ACK OPERATION_CANCELLED, and the vehicle keeps the mission it had.
+
+Transfers hold up on a lossy link: a step is retried by a time budget, not a count. What went
+last (the count, an item, a request) is sent again when no answer comes within a timeout from
+the measured round trip (``flightplan.retry``; the spec's timeouts are the ceiling), and the
+transfer is given up only when ``MISSION_PROGRESS_BUDGET_S`` passes without progress (a new
+item asked for or received). Duplicated and reordered replies are tolerated: every request in
+range is answered (a repeated one means our item was lost; an older one is stale or the vehicle
+started over), a stale MISSION_ACK ACCEPTED before the last item is ignored, items of another
+seq than the one asked for are dropped. ``last_transfer`` keeps each transfer's ``retries``."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from flightplan.mission import MissionItem
-from flightplan.wire import decode_mission_xy, encode_mission_xy
+from flightplan.retry import RetryTimer
+from flightplan.wire import (
+    MISSION_MIN_RETRY_S,
+    MISSION_PROGRESS_BUDGET_S,
+    decode_mission_xy,
+    encode_mission_xy,
+)
 
 from .cancel import CancelToken
 from .constants import (
     AP_COMP,
     DEFAULT_TIMEOUT_S,
     ITEM_TIMEOUT_S,
-    MAX_RETRIES,
     MISSION_RESULT_NAMES,
     M,
 )
@@ -27,14 +41,42 @@ from .replies import mission
 
 REQUESTS = ("MISSION_REQUEST_INT", "MISSION_REQUEST")
 ITEMS = ("MISSION_ITEM_INT", "MISSION_ITEM")
+#: a download asks with MISSION_REQUEST after this long without an answer to MISSION_REQUEST_INT
+#: for its first item (then alternates), wall s
+FLOAT_FALLBACK_S = 2 * DEFAULT_TIMEOUT_S
 
 
 def _refused(m) -> str:
     return f"MAV_MISSION_{MISSION_RESULT_NAMES.get(m.type, m.type)}"
 
 
+@dataclass
+class TransferReport:
+    """How one mission transfer went: ``retries`` counts what was sent again (the count, items
+    or requests: sends beyond one per step); times are wall s."""
+
+    direction: str                 # "upload" or "download"
+    mission_type: int
+    count: int
+    retries: int = 0
+    duration_s: float = 0.0
+    ok: bool = False
+
+
 class MissionsMixin:
     """Mission methods of ``VehicleLink`` (uses its core, target and cancel tokens)."""
+
+    #: the report of the last upload or download (also when it failed)
+    last_transfer: TransferReport | None = None
+    #: how long a transfer may go without progress before it is given up (wall s)
+    mission_budget_s: float = MISSION_PROGRESS_BUDGET_S
+
+    def _mission_timer(self) -> RetryTimer:
+        timer = self.__dict__.get("_mission_retry_timer")
+        if timer is None:
+            timer = self.__dict__["_mission_retry_timer"] = RetryTimer(MISSION_MIN_RETRY_S,
+                                                                       DEFAULT_TIMEOUT_S)
+        return timer
 
     def _item_msg(self, target: int, it: MissionItem, mission_type: int, as_int: bool):
         if as_int:
@@ -59,93 +101,149 @@ class MissionsMixin:
 
         ``progress(seq, n)`` as items are sent and ``(n, n)`` at the end. When ``cancel`` is
         cancelled mid-way, MISSION_ACK OPERATION_CANCELLED is sent and Cancelled raised.
+        The transfer's report is kept as ``last_transfer``.
         """
         token = self._token(cancel)
         core = self._core
         target = self.target_sysid
         n = len(items)
-        with core.key_lock(target, "mission", mission_type), \
-                core.expect(mission(target, mission_type, REQUESTS, core.gcs_sysid)) as replies:
-            token.check("upload")
-            count_msg = self.mav.mission_count_encode(target, AP_COMP, n, mission_type)
-            self.send(count_msg)
-            last_sent = count_msg
-            retries = 0
-            while True:
+        report = self.last_transfer = TransferReport("upload", mission_type, n)
+        t0 = time.monotonic()
+        try:
+            with core.key_lock(target, "mission", mission_type), \
+                    core.expect(mission(target, mission_type, REQUESTS,
+                                        core.gcs_sysid)) as replies:
+                token.check("upload")
                 try:
-                    m = replies.get(DEFAULT_TIMEOUT_S, token, "upload")
+                    self._upload(items, mission_type, replies, token, progress, report)
                 except Cancelled:
                     self._send_cancel(target, mission_type)
                     raise
-                if m is None:
-                    retries += 1
-                    if retries > MAX_RETRIES:
-                        raise MissionError(f"upload: no answer from the vehicle after "
-                                           f"{MAX_RETRIES} retries")
-                    self.send(last_sent)
-                    continue
-                t = m.get_type()
-                if t == "MISSION_ACK":
-                    if m.type == M.MAV_MISSION_ACCEPTED:
-                        if mission_type == M.MAV_MISSION_TYPE_MISSION:
-                            self.clear_reached()          # the old items' seqs mean nothing now
-                        if progress:
-                            progress(n, n)
-                        return
-                    raise MissionError(f"upload refused: {_refused(m)}{self._last_text()}")
-                if not 0 <= m.seq < n:
-                    raise MissionError(f"upload: vehicle asked for item {m.seq} of {n}")
-                last_sent = self._item_msg(target, items[m.seq], mission_type,
-                                           as_int=(t == "MISSION_REQUEST_INT"))
+        finally:
+            report.duration_s = time.monotonic() - t0
+
+    def _upload(self, items, mission_type, replies, token, progress, report) -> None:
+        target, n, timer = self.target_sysid, len(items), self._mission_timer()
+        last_sent = self.mav.mission_count_encode(target, AP_COMP, n, mission_type)
+        self.send(last_sent)
+        sent_at = last_progress = time.monotonic()
+        resent = False              # last_sent went more than once: no round-trip sample
+        highest = -1                # the highest seq the vehicle asked for
+        while True:
+            if highest < 0 or highest == n - 1:     # only we can resend the count / last item
+                wait = timer.timeout_s(DEFAULT_TIMEOUT_S)
+            else:                                   # the vehicle re-requests first
+                wait = 2 * timer.timeout_s(ITEM_TIMEOUT_S)
+            m = replies.get(wait, token, "upload")
+            now = time.monotonic()
+            if m is None:
+                if now - last_progress >= self.mission_budget_s:
+                    raise MissionError(
+                        f"upload: no progress from the vehicle for {self.mission_budget_s:g} s "
+                        f"(at item {max(highest, 0)} of {n}, {report.retries} retries)")
                 self.send(last_sent)
-                retries = 0
+                report.retries += 1
+                resent = True
+                timer.retried()
+                continue
+            if m.get_type() == "MISSION_ACK":
+                if m.type != M.MAV_MISSION_ACCEPTED:
+                    raise MissionError(f"upload refused: {_refused(m)}{self._last_text()}")
+                if highest < n - 1:
+                    continue                # stale: an earlier transfer's
+                if mission_type == M.MAV_MISSION_TYPE_MISSION:
+                    self.clear_reached()              # the old items' seqs mean nothing now
+                report.ok = True
                 if progress:
-                    progress(m.seq, n)
+                    progress(n, n)
+                return
+            if not 0 <= m.seq < n:
+                raise MissionError(f"upload: vehicle asked for item {m.seq} of {n}")
+            msg = self._item_msg(target, items[m.seq], mission_type,
+                                 as_int=(m.get_type() == "MISSION_REQUEST_INT"))
+            self.send(msg)
+            if m.seq <= highest:            # asked again (our item was lost) or stale
+                report.retries += 1
+                if m.seq == highest:
+                    last_sent = msg
+                continue
+            if not resent:
+                timer.sample(now - sent_at)
+            highest, last_sent, resent = m.seq, msg, False
+            sent_at = last_progress = now
+            if progress:
+                progress(m.seq, n)
 
     def download(self, mission_type: int = M.MAV_MISSION_TYPE_MISSION,
                  progress: Callable[[int, int], None] | None = None,
                  cancel: CancelToken | None = None) -> list[MissionItem]:
-        """Download a mission (or fence / rally list); ``progress(received, count)``."""
+        """Download a mission (or fence / rally list); ``progress(received, count)``. The
+        transfer's report is kept as ``last_transfer``."""
         token = self._token(cancel)
         core = self._core
         target = self.target_sysid
-        with core.key_lock(target, "mission", mission_type), \
-                core.expect(mission(target, mission_type, ("MISSION_COUNT", *ITEMS),
-                                    core.gcs_sysid)) as replies:
-            try:
-                return self._download(target, mission_type, replies, token, progress)
-            except Cancelled:
-                self._send_cancel(target, mission_type)
-                raise
+        report = self.last_transfer = TransferReport("download", mission_type, 0)
+        t0 = time.monotonic()
+        try:
+            with core.key_lock(target, "mission", mission_type), \
+                    core.expect(mission(target, mission_type, ("MISSION_COUNT", *ITEMS),
+                                        core.gcs_sysid)) as replies:
+                try:
+                    out = self._download(target, mission_type, replies, token, progress,
+                                         report)
+                except Cancelled:
+                    self._send_cancel(target, mission_type)
+                    raise
+        finally:
+            report.duration_s = time.monotonic() - t0
+        report.ok = True
+        return out
 
-    def _download(self, target, mission_type, replies, token, progress) -> list[MissionItem]:
-        req = self.mav.mission_request_list_encode(target, AP_COMP, mission_type)
-        count = None
-        for _ in range(MAX_RETRIES + 1):
-            self.send(req)
-            m = self._wait_mission(replies, ("MISSION_COUNT",), DEFAULT_TIMEOUT_S, token)
+    def _ask(self, req, replies, types, ceiling_s, token, report, what, seq=None):
+        """Send ``req`` (a message, or a callable giving the one to send on each try) until a
+        reply of ``types`` (and ``seq``) comes; MissionError ``what`` after the budget."""
+        timer = self._mission_timer()
+        start = time.monotonic()
+        first = True
+        while True:
+            msg = req() if callable(req) else req
+            sent_at = time.monotonic()
+            self.send(msg)
+            m = self._wait_mission(replies, types, timer.timeout_s(ceiling_s), token, seq=seq)
+            now = time.monotonic()
             if m is not None:
-                count = m.count
-                break
-        if count is None:
-            raise MissionError("download: the vehicle sent no MISSION_COUNT")
+                if first:
+                    timer.sample(now - sent_at)
+                return m
+            if now - start >= self.mission_budget_s:
+                raise MissionError(f"{what} (no answer for {self.mission_budget_s:g} s, "
+                                   f"{report.retries} retries)")
+            report.retries += 1
+            first = False
+            timer.retried()
+
+    def _download(self, target, mission_type, replies, token, progress,
+                  report) -> list[MissionItem]:
+        req = self.mav.mission_request_list_encode(target, AP_COMP, mission_type)
+        count = self._ask(req, replies, ("MISSION_COUNT",), DEFAULT_TIMEOUT_S, token, report,
+                          "download: the vehicle sent no MISSION_COUNT").count
+        report.count = count
         out: list[MissionItem] = []
-        use_int = True
+        use_int, answered = [True], [False]       # the protocol is settled by the first item
+        started = time.monotonic()
+
         for seq in range(count):
-            item = None
-            for attempt in range(MAX_RETRIES + 1):
-                if use_int:
-                    self.send(self.mav.mission_request_int_encode(target, AP_COMP, seq,
-                                                                  mission_type))
-                else:
-                    self.send(self.mav.mission_request_encode(target, AP_COMP, seq, mission_type))
-                item = self._wait_mission(replies, ITEMS, ITEM_TIMEOUT_S * 4, token, seq=seq)
-                if item is not None:
-                    break
-                if attempt == 1:
-                    use_int = not use_int          # fall back to the float protocol
-            if item is None:
-                raise MissionError(f"download: item {seq} never arrived")
+            def request(seq=seq):
+                if not answered[0] and time.monotonic() - started >= FLOAT_FALLBACK_S:
+                    use_int[0] = not use_int[0]   # no answer to either yet: try the other
+                if use_int[0]:
+                    return self.mav.mission_request_int_encode(target, AP_COMP, seq,
+                                                               mission_type)
+                return self.mav.mission_request_encode(target, AP_COMP, seq, mission_type)
+
+            item = self._ask(request, replies, ITEMS, ITEM_TIMEOUT_S * 4, token, report,
+                             f"download: item {seq} never arrived", seq=seq)
+            answered[0] = True
             if item.get_type() == "MISSION_ITEM_INT":
                 lat, lon = decode_mission_xy(item.frame, item.x, item.y)
             else:
@@ -186,11 +284,8 @@ class MissionsMixin:
         target = self.target_sysid
         with core.key_lock(target, "mission", mission_type), \
                 core.expect(mission(target, mission_type, (), core.gcs_sysid)) as replies:
-            for _ in range(MAX_RETRIES + 1):
-                self.send(self.mav.mission_clear_all_encode(target, AP_COMP, mission_type))
-                if self._wait_mission(replies, ("MISSION_ACK",), DEFAULT_TIMEOUT_S,
-                                      token) is not None:
-                    if mission_type == M.MAV_MISSION_TYPE_MISSION:
-                        self.clear_reached()
-                    return
-        raise MissionError("clear: no MISSION_ACK")
+            clear = self.mav.mission_clear_all_encode(target, AP_COMP, mission_type)
+            self._ask(clear, replies, ("MISSION_ACK",), DEFAULT_TIMEOUT_S, token,
+                      TransferReport("clear", mission_type, 0), "clear: no MISSION_ACK")
+        if mission_type == M.MAV_MISSION_TYPE_MISSION:
+            self.clear_reached()

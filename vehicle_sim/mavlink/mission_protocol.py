@@ -1,6 +1,17 @@
 """The MAVLink mission protocol of the vehicle, for missions, fences and rally points: uploads
-(MISSION_COUNT, requests with the spec's timeouts and retries, MISSION_ACK), downloads, clear
-and set-current. MISSION_ITEM_INT scaling is ``flightplan.wire``'s. Part of ``MavlinkEndpoint``."""
+(MISSION_COUNT, requests, MISSION_ACK), downloads, clear and set-current. MISSION_ITEM_INT
+scaling is ``flightplan.wire``'s. Part of ``MavlinkEndpoint``.
+
+Uploads hold up on a lossy link as PX4's mission manager does: the request for the expected
+item is resent while no item comes (after a timeout from the measured round trip,
+``flightplan.retry``, at most PX4's 0.25 s), for as long as the partner keeps sending; the
+transfer is cancelled only after ``MISSION_PROTOCOL_TIMEOUT_S`` (5 s, PX4's) without a word
+from it. Duplicated and reordered items are ignored (only the expected seq is taken), a repeated
+MISSION_COUNT before the first item is answered with the request again, the last item repeated
+after the end (the ground station lost the MISSION_ACK) gets the same MISSION_ACK again. The
+stored mission changes only when a whole upload arrived and is valid; an item the vehicle
+refuses (``validate_item``) or a MISSION_ACK with an error from the partner ends the transfer
+with the old mission in place. Downloads are stateless: any request in range is answered."""
 
 from __future__ import annotations
 
@@ -10,10 +21,12 @@ from dataclasses import dataclass, field
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.mission import MissionItem, validate_mission
+from flightplan.mission.validation import validate_item
+from flightplan.retry import RetryTimer
 from flightplan.wire import (
-    MISSION_DEFAULT_TIMEOUT_S,
     MISSION_ITEM_TIMEOUT_S,
-    MISSION_MAX_RETRIES,
+    MISSION_MIN_RETRY_S,
+    MISSION_PROTOCOL_TIMEOUT_S,
     decode_mission_xy,
     encode_mission_xy,
 )
@@ -27,7 +40,7 @@ MAX_MISSION_ITEMS = 2000
 
 @dataclass
 class Transfer:
-    """An upload in progress (vehicle side)."""
+    """An upload in progress (vehicle side); times are wall (monotonic) s."""
 
     mission_type: int
     count: int
@@ -35,21 +48,65 @@ class Transfer:
     link: Link
     items: list = field(default_factory=list)
     expected: int = 0
-    last_request_wall: float = 0.0
-    retries: int = 0
+    last_request_wall: float = 0.0        # when the request for ``expected`` last went out
+    resent: bool = False                  # that request went more than once (no RTT sample)
+    last_rx_wall: float = 0.0             # when the partner last sent anything for it
+    retries: int = 0                      # requests sent again
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How the last upload of a mission type ended: its partner, the seq of its last (or
+    refused) item and the MISSION_ACK code, to answer a repeated item with the same ACK."""
+
+    peer: Peer
+    seq: int
+    code: int
 
 
 class MissionProtocol:
     """The mission protocol's message handlers (mixin of ``MavlinkEndpoint``)."""
 
+    def _mission_retry(self) -> RetryTimer:
+        timer = getattr(self, "_mission_retry_timer", None)
+        if timer is None:
+            timer = self._mission_retry_timer = RetryTimer(MISSION_MIN_RETRY_S,
+                                                           MISSION_ITEM_TIMEOUT_S)
+        return timer
+
+    def _mission_outcomes(self) -> dict[int, Outcome]:
+        out = getattr(self, "_mission_outcome", None)
+        if out is None:
+            out = self._mission_outcome = {}
+        return out
+
     def _mission_ack(self, link: Link, peer: Peer, code: int, mission_type: int) -> None:
         self._send(link, self.mav.mission_ack_encode(peer.sysid, peer.compid, code, mission_type))
+
+    def _finish(self, tr: Transfer, seq: int, code: int) -> None:
+        """End ``tr`` with MISSION_ACK ``code`` (remembered for a repeated item ``seq``)."""
+        self.transfers.pop(tr.mission_type, None)
+        self._mission_outcomes()[tr.mission_type] = Outcome(tr.peer, seq, code)
+        self._mission_ack(tr.link, tr.peer, code, tr.mission_type)
 
     def _on_mission_count(self, link: Link, msg, peer: Peer) -> None:
         mt = getattr(msg, "mission_type", 0)
         if mt not in MISSION_TYPES:
             self._mission_ack(link, peer, M.MAV_MISSION_UNSUPPORTED, mt)
             return
+        now = time.monotonic()
+        tr = self.transfers.get(mt)
+        if tr is not None and tr.peer != peer and now - tr.last_rx_wall < \
+                MISSION_PROTOCOL_TIMEOUT_S:
+            self._mission_ack(link, peer, M.MAV_MISSION_ERROR, mt)     # busy with another
+            return
+        if tr is not None and tr.count == msg.count and tr.expected == 0:
+            tr.last_rx_wall = now             # our request was lost (or the count repeated)
+            self._request_item(link, tr, resend=True)
+            return
+        # anything else starts over: a new count, or the same count after items arrived (a
+        # new upload whose cancel got lost must not be mixed with the old one's items)
+        self.transfers.pop(mt, None)
         if msg.count > MAX_MISSION_ITEMS:
             self._mission_ack(link, peer, M.MAV_MISSION_NO_SPACE, mt)
             return
@@ -57,12 +114,15 @@ class MissionProtocol:
             self._store(mt, [])
             self._mission_ack(link, peer, M.MAV_MISSION_ACCEPTED, mt)
             return
-        tr = Transfer(mt, msg.count, peer, link)
+        tr = Transfer(mt, msg.count, peer, link, last_rx_wall=now)
         self.transfers[mt] = tr
         self._request_item(link, tr)
 
-    def _request_item(self, link: Link, tr: Transfer) -> None:
+    def _request_item(self, link: Link, tr: Transfer, resend: bool = False) -> None:
         tr.last_request_wall = time.monotonic()
+        tr.resent = resend or tr.resent
+        if resend:
+            tr.retries += 1
         self._send(link, self.mav.mission_request_int_encode(tr.peer.sysid, tr.peer.compid,
                                                              tr.expected, tr.mission_type))
 
@@ -75,39 +135,52 @@ class MissionProtocol:
     def _mission_item(self, link: Link, msg, peer: Peer, lat: float, lon: float) -> None:
         mt = getattr(msg, "mission_type", 0)
         tr = self.transfers.get(mt)
-        if tr is None:
+        if tr is None or tr.peer != peer:
+            done = self._mission_outcomes().get(mt)
+            if tr is None and done is not None and done.peer == peer and msg.seq == done.seq:
+                self._mission_ack(link, peer, done.code, mt)    # our MISSION_ACK was lost
             return
+        now = time.monotonic()
+        tr.last_rx_wall = now
         if msg.seq != tr.expected:
             if msg.seq > tr.expected:           # out of order: ask again for the expected one
-                self._request_item(link, tr)
-            return
+                self._request_item(link, tr, resend=True)
+            return                              # an older one: a duplicate, ignored
+        if not tr.resent:
+            self._mission_retry().sample(now - tr.last_request_wall)
         item = MissionItem(seq=msg.seq, command=msg.command, frame=msg.frame,
                            param1=msg.param1, param2=msg.param2, param3=msg.param3,
                            param4=msg.param4, lat_deg=lat, lon_deg=lon, alt_m=msg.z,
                            autocontinue=bool(msg.autocontinue))
-        if mt != M.MAV_MISSION_TYPE_MISSION and not all_finite(msg.param1, msg.param2, msg.param3,
-                                                            msg.param4, msg.z):
-            del self.transfers[mt]
-            self._mission_ack(link, peer, M.MAV_MISSION_INVALID, mt)
-            return
+        if mt != M.MAV_MISSION_TYPE_MISSION:
+            if not all_finite(msg.param1, msg.param2, msg.param3, msg.param4, msg.z):
+                self._finish(tr, msg.seq, M.MAV_MISSION_INVALID)
+                return
+        else:
+            issues = validate_item(item, tr.count)
+            if issues:
+                self._refuse(tr, issues[0])
+                return
         tr.items.append(item)
         tr.expected += 1
-        tr.retries = 0
+        tr.resent = False
         if tr.expected < tr.count:
             self._request_item(link, tr)
             return
-        del self.transfers[mt]
         if mt == M.MAV_MISSION_TYPE_MISSION:
             errors = validate_mission(tr.items)
             if errors:
-                seq, reason = errors[0][0], errors[0][1]
-                self._mission_ack(link, peer, int(reason), mt)
-                why = getattr(errors[0], "message", "") or getattr(reason, "name", "")
-                self.statustext(f"Mission rejected: item {seq}: {why}"[:50],
-                                M.MAV_SEVERITY_WARNING)
+                self._refuse(tr, errors[0], seq=msg.seq)
                 return           # the stored mission stays as it was
         self._store(mt, tr.items)
-        self._mission_ack(link, peer, M.MAV_MISSION_ACCEPTED, mt)
+        self._finish(tr, msg.seq, M.MAV_MISSION_ACCEPTED)
+
+    def _refuse(self, tr: Transfer, issue, seq: int | None = None) -> None:
+        """End ``tr`` with the MISSION_ACK of a validation ``issue`` and a STATUSTEXT."""
+        item_seq, reason = issue[0], issue[1]
+        self._finish(tr, item_seq if seq is None else seq, int(reason))
+        why = getattr(issue, "message", "") or getattr(reason, "name", "")
+        self.statustext(f"Mission rejected: item {item_seq}: {why}"[:50], M.MAV_SEVERITY_WARNING)
 
     def _store(self, mission_type: int, items: list) -> None:
         self.missions[mission_type] = list(items)
@@ -150,7 +223,8 @@ class MissionProtocol:
 
     def _on_mission_ack(self, link: Link, msg, peer: Peer) -> None:
         mt = getattr(msg, "mission_type", 0)
-        if msg.type != M.MAV_MISSION_ACCEPTED and mt in self.transfers:
+        tr = self.transfers.get(mt)
+        if msg.type != M.MAV_MISSION_ACCEPTED and tr is not None and tr.peer == peer:
             del self.transfers[mt]                 # the client cancelled its upload
 
     def _on_mission_clear_all(self, link: Link, msg, peer: Peer) -> None:
@@ -172,18 +246,14 @@ class MissionProtocol:
             self._mission_ack(link, peer, M.MAV_MISSION_INVALID_SEQUENCE, 0)
 
     def service_transfers(self) -> None:
-        """Re-request items whose answer is late; give up after MISSION_MAX_RETRIES (the spec's
-        timeouts)."""
+        """Resend the request of every upload whose item is late (the retry timer's timeout);
+        cancel one whose partner sent nothing for ``MISSION_PROTOCOL_TIMEOUT_S``."""
         now = time.monotonic()
-        for mt, tr in list(self.transfers.items()):
-            timeout = MISSION_ITEM_TIMEOUT_S if tr.expected > 0 else MISSION_DEFAULT_TIMEOUT_S
-            if now - tr.last_request_wall < timeout:
-                continue
-            link = tr.link
-            if tr.retries >= MISSION_MAX_RETRIES:
-                del self.transfers[mt]
-                self._mission_ack(link, tr.peer, M.MAV_MISSION_OPERATION_CANCELLED, mt)
+        timeout = self._mission_retry().timeout_s()
+        for tr in list(self.transfers.values()):
+            if now - tr.last_rx_wall >= MISSION_PROTOCOL_TIMEOUT_S:
+                self._finish(tr, -1, M.MAV_MISSION_OPERATION_CANCELLED)
                 self.statustext("Mission upload timed out", M.MAV_SEVERITY_WARNING)
-                continue
-            tr.retries += 1
-            self._request_item(link, tr)
+            elif now - tr.last_request_wall >= timeout:
+                self._request_item(tr.link, tr, resend=True)
+                self._mission_retry().retried()
