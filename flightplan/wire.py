@@ -45,7 +45,7 @@ MISSION_MAX_RETRIES = 5
 MISSION_PROTOCOL_TIMEOUT_S = 5.0
 MISSION_PROGRESS_BUDGET_S = 10.0
 #: the shortest retry timeout an RTT estimate may give (``flightplan.retry``), s
-MISSION_MIN_RETRY_S = 0.02
+MISSION_MIN_RETRY_S = 0.01
 
 #: MISSION_ITEM_INT x/y units: 1e-7 degree in the global frames, 1e-4 m (0.1 mm) in LOCAL_NED
 GLOBAL_XY_SCALE = 1e7

@@ -127,13 +127,20 @@ class MissionsMixin:
         last_sent = self.mav.mission_count_encode(target, AP_COMP, n, mission_type)
         self.send(last_sent)
         sent_at = last_progress = time.monotonic()
-        resent = False              # last_sent went more than once: no round-trip sample
+        tries = 1                   # sends of last_sent (one: its answer is an RTT sample)
         highest = -1                # the highest seq the vehicle asked for
+
+        def answered(now: float) -> None:
+            if tries == 1:
+                timer.sample(now - sent_at)
+            else:
+                timer.lower_bound(now - sent_at)
+
         while True:
             if highest < 0 or highest == n - 1:     # only we can resend the count / last item
-                wait = timer.timeout_s(DEFAULT_TIMEOUT_S)
+                wait = timer.timeout_s(DEFAULT_TIMEOUT_S, tries)
             else:                                   # the vehicle re-requests first
-                wait = 2 * timer.timeout_s(ITEM_TIMEOUT_S)
+                wait = 2 * timer.timeout_s(ITEM_TIMEOUT_S, tries)
             m = replies.get(wait, token, "upload")
             now = time.monotonic()
             if m is None:
@@ -143,14 +150,14 @@ class MissionsMixin:
                         f"(at item {max(highest, 0)} of {n}, {report.retries} retries)")
                 self.send(last_sent)
                 report.retries += 1
-                resent = True
-                timer.retried()
+                tries, sent_at = tries + 1, now
                 continue
             if m.get_type() == "MISSION_ACK":
                 if m.type != M.MAV_MISSION_ACCEPTED:
                     raise MissionError(f"upload refused: {_refused(m)}{self._last_text()}")
                 if highest < n - 1:
                     continue                # stale: an earlier transfer's
+                answered(now)
                 if mission_type == M.MAV_MISSION_TYPE_MISSION:
                     self.clear_reached()              # the old items' seqs mean nothing now
                 report.ok = True
@@ -165,11 +172,10 @@ class MissionsMixin:
             if m.seq <= highest:            # asked again (our item was lost) or stale
                 report.retries += 1
                 if m.seq == highest:
-                    last_sent = msg
+                    last_sent, tries, sent_at = msg, tries + 1, now
                 continue
-            if not resent:
-                timer.sample(now - sent_at)
-            highest, last_sent, resent = m.seq, msg, False
+            answered(now)
+            highest, last_sent, tries = m.seq, msg, 1
             sent_at = last_progress = now
             if progress:
                 progress(m.seq, n)
@@ -204,23 +210,25 @@ class MissionsMixin:
         reply of ``types`` (and ``seq``) comes; MissionError ``what`` after the budget."""
         timer = self._mission_timer()
         start = time.monotonic()
-        first = True
+        tries = 0
         while True:
             msg = req() if callable(req) else req
             sent_at = time.monotonic()
             self.send(msg)
-            m = self._wait_mission(replies, types, timer.timeout_s(ceiling_s), token, seq=seq)
+            tries += 1
+            m = self._wait_mission(replies, types, timer.timeout_s(ceiling_s, tries), token,
+                                   seq=seq)
             now = time.monotonic()
             if m is not None:
-                if first:
+                if tries == 1:
                     timer.sample(now - sent_at)
+                else:
+                    timer.lower_bound(now - sent_at)
                 return m
             if now - start >= self.mission_budget_s:
                 raise MissionError(f"{what} (no answer for {self.mission_budget_s:g} s, "
                                    f"{report.retries} retries)")
             report.retries += 1
-            first = False
-            timer.retried()
 
     def _download(self, target, mission_type, replies, token, progress,
                   report) -> list[MissionItem]:

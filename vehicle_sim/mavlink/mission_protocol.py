@@ -49,7 +49,7 @@ class Transfer:
     items: list = field(default_factory=list)
     expected: int = 0
     last_request_wall: float = 0.0        # when the request for ``expected`` last went out
-    resent: bool = False                  # that request went more than once (no RTT sample)
+    tries: int = 0                        # how often it went (once: its answer is an RTT sample)
     last_rx_wall: float = 0.0             # when the partner last sent anything for it
     retries: int = 0                      # requests sent again
 
@@ -120,7 +120,7 @@ class MissionProtocol:
 
     def _request_item(self, link: Link, tr: Transfer, resend: bool = False) -> None:
         tr.last_request_wall = time.monotonic()
-        tr.resent = resend or tr.resent
+        tr.tries = tr.tries + 1 if resend else 1
         if resend:
             tr.retries += 1
         self._send(link, self.mav.mission_request_int_encode(tr.peer.sysid, tr.peer.compid,
@@ -146,8 +146,10 @@ class MissionProtocol:
             if msg.seq > tr.expected:           # out of order: ask again for the expected one
                 self._request_item(link, tr, resend=True)
             return                              # an older one: a duplicate, ignored
-        if not tr.resent:
+        if tr.tries == 1:
             self._mission_retry().sample(now - tr.last_request_wall)
+        else:
+            self._mission_retry().lower_bound(now - tr.last_request_wall)
         item = MissionItem(seq=msg.seq, command=msg.command, frame=msg.frame,
                            param1=msg.param1, param2=msg.param2, param3=msg.param3,
                            param4=msg.param4, lat_deg=lat, lon_deg=lon, alt_m=msg.z,
@@ -163,7 +165,6 @@ class MissionProtocol:
                 return
         tr.items.append(item)
         tr.expected += 1
-        tr.resent = False
         if tr.expected < tr.count:
             self._request_item(link, tr)
             return
@@ -249,11 +250,10 @@ class MissionProtocol:
         """Resend the request of every upload whose item is late (the retry timer's timeout);
         cancel one whose partner sent nothing for ``MISSION_PROTOCOL_TIMEOUT_S``."""
         now = time.monotonic()
-        timeout = self._mission_retry().timeout_s()
+        timer = self._mission_retry()
         for tr in list(self.transfers.values()):
             if now - tr.last_rx_wall >= MISSION_PROTOCOL_TIMEOUT_S:
                 self._finish(tr, -1, M.MAV_MISSION_OPERATION_CANCELLED)
                 self.statustext("Mission upload timed out", M.MAV_SEVERITY_WARNING)
-            elif now - tr.last_request_wall >= timeout:
+            elif now - tr.last_request_wall >= timer.timeout_s(tries=tr.tries):
                 self._request_item(tr.link, tr, resend=True)
-                self._mission_retry().retried()
