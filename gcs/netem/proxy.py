@@ -61,9 +61,9 @@ class Impairment:
 
 @dataclass(frozen=True)
 class DirectionStats:
-    """Counts of one direction. ``forwarded`` counts datagrams sent (a duplicate twice);
-    ``unroutable``: arrived from the target before any client spoke; ``send_errors``: the
-    kernel refused a send (peer port closed)."""
+    """Counts of one direction. ``forwarded`` counts datagrams sent on (a duplicate twice);
+    ``unroutable``: arrived from the target before any client spoke; ``send_errors``: of the
+    forwarded, those the kernel refused (the peer's port closed)."""
 
     received: int = 0
     forwarded: int = 0
@@ -145,6 +145,7 @@ class Impairer:
         out = []
         while self._heap and self._heap[0][0] <= now_s:
             out.append(heapq.heappop(self._heap)[2])
+        self.counts["forwarded"] += len(out)
         return out
 
     def next_due_s(self) -> float | None:
@@ -260,16 +261,14 @@ class LossyProxy:
                                 (self._down, self._client_sock, self.client)):
             with self._lock:
                 due = imp.pop_due(now_s)
-            sent = failed = 0
+            failed = 0
             for data in due:
                 try:
                     sock.sendto(data, dest)
-                    sent += 1
                 except OSError:
                     failed += 1
-            if due:
+            if failed:
                 with self._lock:
-                    imp.counts["forwarded"] += sent
                     imp.counts["send_errors"] += failed
 
     def _run(self) -> None:
