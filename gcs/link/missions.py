@@ -153,6 +153,8 @@ class MissionsMixin:
                 tries, sent_at = tries + 1, now
                 continue
             if m.get_type() == "MISSION_ACK":
+                if m.type == M.MAV_MISSION_OPERATION_CANCELLED and highest < 0:
+                    continue                # stale: the vehicle gave up an earlier upload
                 if m.type != M.MAV_MISSION_ACCEPTED:
                     raise MissionError(f"upload refused: {_refused(m)}{self._last_text()}")
                 if highest < n - 1:
@@ -166,8 +168,10 @@ class MissionsMixin:
                 return
             if not 0 <= m.seq < n:
                 raise MissionError(f"upload: vehicle asked for item {m.seq} of {n}")
-            msg = self._item_msg(target, items[m.seq], mission_type,
-                                 as_int=(m.get_type() == "MISSION_REQUEST_INT"))
+            as_int = m.get_type() == "MISSION_REQUEST_INT"
+            if as_int:
+                self.__dict__["_mission_speaks_int"] = True
+            msg = self._item_msg(target, items[m.seq], mission_type, as_int=as_int)
             self.send(msg)
             if m.seq <= highest:            # asked again (our item was lost) or stale
                 report.retries += 1
@@ -237,7 +241,9 @@ class MissionsMixin:
                           "download: the vehicle sent no MISSION_COUNT").count
         report.count = count
         out: list[MissionItem] = []
-        use_int, answered = [True], [False]       # the protocol is settled by the first item
+        # the protocol is settled by the first item; one that spoke INT before is not asked
+        # with MISSION_REQUEST (its MISSION_ITEM would round the positions to float32)
+        use_int, answered = [True], [bool(self.__dict__.get("_mission_speaks_int"))]
         started = time.monotonic()
 
         for seq in range(count):
@@ -253,6 +259,7 @@ class MissionsMixin:
                              f"download: item {seq} never arrived", seq=seq)
             answered[0] = True
             if item.get_type() == "MISSION_ITEM_INT":
+                self.__dict__["_mission_speaks_int"] = True
                 lat, lon = decode_mission_xy(item.frame, item.x, item.y)
             else:
                 lat, lon = item.x, item.y
@@ -269,13 +276,16 @@ class MissionsMixin:
     def _wait_mission(replies, types: tuple[str, ...], timeout_s: float, token,
                       seq: int | None = None):
         """The next reply of ``types`` (and ``seq``) within ``timeout_s``, else None;
-        MissionError on a refusing MISSION_ACK."""
+        MissionError on a refusing MISSION_ACK (but OPERATION_CANCELLED, unless ``types``
+        wants an ACK: that is the vehicle giving up an upload of ours that has ended)."""
         deadline = time.monotonic() + timeout_s
         while True:
             m = replies.get(deadline - time.monotonic(), token, "mission transfer")
             if m is None:
                 return None
             if m.get_type() == "MISSION_ACK":
+                if m.type == M.MAV_MISSION_OPERATION_CANCELLED and "MISSION_ACK" not in types:
+                    continue        # a download is not the vehicle's to cancel: a stale one
                 if m.type != M.MAV_MISSION_ACCEPTED:
                     raise MissionError(f"vehicle refused: {_refused(m)}")
                 if "MISSION_ACK" in types:

@@ -11,7 +11,8 @@ MISSION_COUNT before the first item is answered with the request again, the last
 after the end (the ground station lost the MISSION_ACK) gets the same MISSION_ACK again. The
 stored mission changes only when a whole upload arrived and is valid; an item the vehicle
 refuses (``validate_item``) or a MISSION_ACK with an error from the partner ends the transfer
-with the old mission in place. Downloads are stateless: any request in range is answered."""
+with the old mission in place, and so does the partner asking for the list (it has given the
+upload up; its cancel was lost). Downloads are stateless: any request in range is answered."""
 
 from __future__ import annotations
 
@@ -189,6 +190,9 @@ class MissionProtocol:
 
     def _on_mission_request_list(self, link: Link, msg, peer: Peer) -> None:
         mt = getattr(msg, "mission_type", 0)
+        tr = self.transfers.get(mt)
+        if tr is not None and tr.peer == peer:
+            del self.transfers[mt]      # it gave up its upload (the cancel got lost): no ACK
         if mt not in MISSION_TYPES:
             self._mission_ack(link, peer, M.MAV_MISSION_UNSUPPORTED, mt)
             return

@@ -202,3 +202,15 @@ def test_the_retry_timeout_follows_the_round_trip(ep):
         waited += 0.001
         ep.service_transfers()
     assert waited < 0.05                     # much sooner than PX4's fixed 0.25 s
+
+
+def test_asking_for_the_list_gives_up_the_partners_upload_silently(ep):
+    # the ground station cancelled, its MISSION_ACK got lost, and it downloads to check: the
+    # upload must not time out later with an OPERATION_CANCELLED into that download
+    count(ep, 6)
+    item(ep, NEW[0])
+    ep._on_mission_request_list(None, ep.mav.mission_request_list_encode(1, 1, 0), GCS)
+    assert ep.take()[-1] == ("MISSION_COUNT", None) and not ep.transfers
+    ep.clock.t += 2 * MISSION_PROTOCOL_TIMEOUT_S
+    ep.service_transfers()
+    assert ep.take() == [] and stored(ep) == wire_bytes(OLD)
