@@ -14,7 +14,8 @@ import time
 from pathlib import Path
 
 RESULTS_MD = Path(__file__).resolve().parent / "RESULTS.md"
-SECTIONS = ("paper", "vehicle", "gcs", "tui")          # the order of the sections in the file
+SECTIONS = ("paper", "vehicle", "gcs", "tui",   # the order of the sections in the file
+            "reliability-links")
 HEADER = ("# Benchmark results\n\nWritten by the benchmarks (`make bench`); do not edit by "
           "hand. `benchmarks/update_readme.py` copies each section into README.md.\n")
 
