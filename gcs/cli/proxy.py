@@ -1,10 +1,11 @@
 """``gcs proxy``: the lossy UDP proxy (``gcs.netem``) between a ground station and a vehicle,
-until Ctrl-C; then its counts. ``--up-*`` flags impair ground station -> vehicle, ``--down-*``
-vehicle -> ground station, the plain flags both; ``--client`` says which of the two sends to
-the listen port (the other is at ``--to``)."""
+until Ctrl-C or SIGTERM; then its counts. ``--up-*`` flags impair ground station -> vehicle,
+``--down-*`` vehicle -> ground station, the plain flags both; ``--client`` says which of the two
+sends to the listen port (the other is at ``--to``)."""
 
 from __future__ import annotations
 
+import signal
 import time
 
 from ..netem import DirectionStats, Impairment, LossyProxy
@@ -90,8 +91,12 @@ def format_counts(label: str, s: DirectionStats) -> str:
     return f"{label}: " + ", ".join(f"{k.replace('_', ' ')} {getattr(s, k)}" for k in COUNTS)
 
 
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def cmd_proxy(args) -> int:
-    """Run the proxy until Ctrl-C, then print both directions' counts."""
+    """Run the proxy until Ctrl-C (or SIGTERM), then print both directions' counts."""
     listen = _port(args.listen, "--listen")
     target = parse_target(args.to)
     try:
@@ -111,12 +116,17 @@ def cmd_proxy(args) -> int:
     print(f"gcs proxy: {args.listen_host}:{proxy.port} ({args.client}) <-> "
           f"{target[0]}:{target[1]} (from port {proxy.target_side_port}), seed {seed}; "
           "Ctrl-C stops", flush=True)
+    # a shell starts background jobs with SIGINT ignored: stop on it (and SIGTERM) anyway
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         with proxy:
             while True:
                 time.sleep(0.5)
     except KeyboardInterrupt:
         pass
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     st = proxy.stats()
     to_vehicle, to_gcs = (st.up, st.down) if client_is_gcs else (st.down, st.up)
     print(format_counts("ground station -> vehicle", to_vehicle))
