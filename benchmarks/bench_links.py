@@ -43,7 +43,10 @@ OLD_ITEMS, NEW_ITEMS = 20, 40
 
 
 class Bench:
-    """One vehicle-sim sending to a proxy in front of the ground station's udpin port."""
+    """One vehicle-sim sending to a proxy in front of the ground station's udpin port. Each
+    seed gets a fresh proxy and a fresh link: pymavlink's udpin connection adds every new
+    sender to a set that its send iterates, unlocked, so a proxy coming up on a new port
+    while the link sends can end the send with "Set changed size during iteration"."""
 
     def __init__(self) -> None:
         self.gcs_port, self.proxy_port = free_udp_port(), free_udp_port()
@@ -51,19 +54,23 @@ class Bench:
             [sys.executable, "-m", "vehicle_sim.cli", "--speed", str(SPEED), "--quiet",
              "--udp-out", f"127.0.0.1:{self.proxy_port}"], cwd=ROOT)
         self.proxy: LossyProxy | None = None
-        self.reseed(0)
-        self.link = VehicleLink(f"udpin:127.0.0.1:{self.gcs_port}", target_sysid=1)
-        self.link.connect(60)
+        self.link: VehicleLink | None = None
 
     def reseed(self, seed: int) -> LossyProxy:
+        """A new proxy with ``seed`` and a new link through it."""
+        if self.link is not None:
+            self.link.close()
         if self.proxy is not None:
             self.proxy.close()
         self.proxy = LossyProxy(self.proxy_port, ("127.0.0.1", self.gcs_port), up=HOSTILE,
                                 down=HOSTILE, seed=seed).start()
+        self.link = VehicleLink(f"udpin:127.0.0.1:{self.gcs_port}", target_sysid=1)
+        self.link.connect(60)
         return self.proxy
 
     def close(self) -> None:
-        self.link.close()
+        if self.link is not None:
+            self.link.close()
         if self.proxy is not None:
             self.proxy.close()
         self.proc.terminate()
@@ -86,8 +93,8 @@ def round_trip(b: Bench, seed: int, n: int) -> dict:
         r["download"] = vars(b.link.last_transfer).copy()
         r["completed"] = True
         r["identical"] = wire_bytes(back) == wire_bytes(items)
-    except MissionError as exc:
-        r["error"] = str(exc)
+    except Exception as exc:  # noqa: BLE001 - a failed run is counted, the campaign goes on
+        r["error"] = f"{type(exc).__name__}: {exc}"
         r.setdefault("upload", vars(b.link.last_transfer).copy())
     st = proxy.stats()
     r["loss_gcs_to_vehicle"] = st.down.dropped / max(1, st.down.received)
@@ -124,8 +131,8 @@ def abort(b: Bench, i: int, old_wire: bytes, rng: random.Random) -> dict:
                 r["aborted"] = "INVALID_PARAM5_X" in str(exc)
                 r["error"] = str(exc)
         r["kept"] = wire_bytes(b.link.download()) == old_wire
-    except MissionError as exc:
-        r["error"] = str(exc)
+    except Exception as exc:  # noqa: BLE001 - a failed trial is counted, the campaign goes on
+        r["error"] = f"{type(exc).__name__}: {exc}"
     return r
 
 

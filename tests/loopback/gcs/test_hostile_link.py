@@ -27,6 +27,7 @@ ROOT = Path(__file__).resolve().parents[3]
 
 def udp(timeout_s: float = 1.0) -> socket.socket:
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
     s.bind(("127.0.0.1", 0))
     s.settimeout(timeout_s)
     return s
@@ -47,29 +48,40 @@ def test_the_proxy_forwards_both_ways_in_order_without_impairment():
     with LossyProxy(0, target.getsockname(), up=Impairment(), down=Impairment()) as px:
         target_side = ("127.0.0.1", px.target_side_port)
         target.sendto(b"early", target_side)              # nobody to send it to yet
+        deadline = time.monotonic() + 5
+        while px.stats().down.unroutable == 0 and time.monotonic() < deadline:
+            time.sleep(0.01)
         sent = [i.to_bytes(2, "big") for i in range(300)]
-        for d in sent:
+        for i, d in enumerate(sent):
             client.sendto(d, ("127.0.0.1", px.port))
+            if i % 50 == 49:
+                time.sleep(0.01)          # no burst beyond the sockets' buffers
         assert drain(target, 300) == sent
-        for d in sent:
+        for i, d in enumerate(sent):
             target.sendto(d, target_side)
+            if i % 50 == 49:
+                time.sleep(0.01)
         assert drain(client, 300) == sent
         st = px.stats()
     assert (st.up.received, st.up.forwarded, st.up.dropped) == (300, 300, 0)
     assert (st.down.received, st.down.forwarded, st.down.unroutable) == (301, 300, 1)
 
 
-def test_gcs_proxy_drops_at_its_rate_and_prints_its_counts_on_ctrl_c():
-    target, client = udp(0.5), udp()
+@pytest.mark.parametrize("client, flag, line", [
+    ("gcs", "--up-loss", "ground station -> vehicle"),
+    ("vehicle", "--down-loss", "vehicle -> ground station"),   # the vehicle sends to --listen
+])
+def test_gcs_proxy_drops_at_its_rate_and_prints_its_counts_on_ctrl_c(client, flag, line):
+    target, client_sock = udp(0.5), udp()
     port = free_udp_port()
     proc = subprocess.Popen([sys.executable, "-m", "gcs.cli", "proxy", "--listen", str(port),
-                             "--to", f"127.0.0.1:{target.getsockname()[1]}", "--up-loss", "0.5",
-                             "--seed", "3"], cwd=ROOT, stdout=subprocess.PIPE,
+                             "--to", f"127.0.0.1:{target.getsockname()[1]}", "--client", client,
+                             flag, "0.5", "--seed", "3"], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         assert "Ctrl-C stops" in proc.stdout.readline()
         for i in range(400):
-            client.sendto(i.to_bytes(2, "big"), ("127.0.0.1", port))
+            client_sock.sendto(i.to_bytes(2, "big"), ("127.0.0.1", port))
             if i % 50 == 0:
                 time.sleep(0.01)
         got = drain(target, 400)
@@ -78,44 +90,37 @@ def test_gcs_proxy_drops_at_its_rate_and_prints_its_counts_on_ctrl_c():
         out, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
     assert 160 < len(got) < 240
-    up = next(ln for ln in out.splitlines() if ln.startswith("ground station -> vehicle"))
-    assert "received 400," in up and f"forwarded {len(got)}," in up
-    assert f"dropped {400 - len(got)}," in up
+    counts = next(ln for ln in out.splitlines() if ln.startswith(line))
+    assert "received 400," in counts and f"forwarded {len(got)}," in counts
+    assert f"dropped {400 - len(got)}," in counts
 
 
 @pytest.fixture
-def hostile():
+def hostile(request):
     """vehicle-sim at 10x sending to a lossy proxy (30 % each way, 5 % duplicates and
-    reordering, seeded per test) in front of the ground station's udpin port; yields
-    (link, proxy, reseed) where ``reseed(seed)`` puts a fresh proxy with that seed in."""
+    reordering, seeded by the test's ``seed``) in front of the ground station's udpin port;
+    yields (link, proxy). One proxy for the link's life: pymavlink's udpin connection adds a
+    new sender to a set its send iterates unlocked, so a proxy on a new port mid-way can break
+    a send."""
     gcs_port, proxy_port = free_udp_port(), free_udp_port()
     proc = subprocess.Popen([sys.executable, "-m", "vehicle_sim.cli", "--speed", "10",
                              "--quiet", "--udp-out", f"127.0.0.1:{proxy_port}"], cwd=ROOT)
-    state = {}
-
-    def reseed(seed: int) -> LossyProxy:
-        if "proxy" in state:
-            state["proxy"].close()
-        state["proxy"] = LossyProxy(proxy_port, ("127.0.0.1", gcs_port), up=HOSTILE,
-                                    down=HOSTILE, seed=seed).start()
-        return state["proxy"]
-
-    reseed(0)
+    proxy = LossyProxy(proxy_port, ("127.0.0.1", gcs_port), up=HOSTILE, down=HOSTILE,
+                       seed=request.node.callspec.params["seed"]).start()
     link = VehicleLink(f"udpin:127.0.0.1:{gcs_port}", target_sysid=1)
     try:
         link.connect(30)
-        yield link, reseed
+        yield link, proxy
     finally:
         link.close()
-        state["proxy"].close()
+        proxy.close()
         proc.terminate()
         proc.wait(10)
 
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_upload_and_download_through_30_percent_loss_are_byte_identical(hostile, seed):
-    link, reseed = hostile
-    proxy = reseed(seed)
+    link, proxy = hostile
     items = random_mission(150, seed)
     t0 = time.monotonic()
     link.upload(items)
@@ -133,8 +138,7 @@ def test_upload_and_download_through_30_percent_loss_are_byte_identical(hostile,
 
 @pytest.mark.parametrize("seed", [3, 4])
 def test_an_upload_cancelled_or_refused_at_a_random_item_keeps_the_old_mission(hostile, seed):
-    link, reseed = hostile
-    reseed(seed)
+    link, _ = hostile
     rng = random.Random(seed)
     old = random_mission(30, 100 + seed)
     link.upload(old)
