@@ -10,8 +10,10 @@ the measured round trip (``flightplan.retry``; the spec's timeouts are the ceili
 transfer is given up only when ``MISSION_PROGRESS_BUDGET_S`` passes without progress (a new
 item asked for or received). Duplicated and reordered replies are tolerated: every request in
 range is answered (a repeated one means our item was lost; an older one is stale or the vehicle
-started over), a stale MISSION_ACK ACCEPTED before the last item is ignored, items of another
-seq than the one asked for are dropped. ``last_transfer`` keeps each transfer's ``retries``."""
+started over), a stale MISSION_ACK (ACCEPTED before the last item; an item refused or the
+upload cancelled before any item went, or during a download: the vehicle repeating its answer
+to an earlier upload's repeated item) is ignored, items of another seq than asked are dropped.
+``last_transfer`` keeps each transfer's ``retries``."""
 
 from __future__ import annotations
 
@@ -41,6 +43,13 @@ from .replies import mission
 
 REQUESTS = ("MISSION_REQUEST_INT", "MISSION_REQUEST")
 ITEMS = ("MISSION_ITEM_INT", "MISSION_ITEM")
+#: MISSION_ACK results that refuse an item of an upload: one that comes before this upload sent
+#: an item, or during a download, is a stale answer to an earlier upload's (repeated) item
+ITEM_REFUSALS = frozenset(
+    code for name, code in vars(M).items()
+    if isinstance(code, int) and name != "MAV_MISSION_INVALID_SEQUENCE"
+    and name.startswith(("MAV_MISSION_INVALID", "MAV_MISSION_UNSUPPORTED_FRAME",
+                         "MAV_MISSION_OPERATION_CANCELLED")))
 #: a download asks with MISSION_REQUEST after this long without an answer to MISSION_REQUEST_INT
 #: for its first item (then alternates), wall s
 FLOAT_FALLBACK_S = 2 * DEFAULT_TIMEOUT_S
@@ -153,8 +162,8 @@ class MissionsMixin:
                 tries, sent_at = tries + 1, now
                 continue
             if m.get_type() == "MISSION_ACK":
-                if m.type == M.MAV_MISSION_OPERATION_CANCELLED and highest < 0:
-                    continue                # stale: the vehicle gave up an earlier upload
+                if m.type in ITEM_REFUSALS and highest < 0:
+                    continue                # stale: about an earlier upload's item
                 if m.type != M.MAV_MISSION_ACCEPTED:
                     raise MissionError(f"upload refused: {_refused(m)}{self._last_text()}")
                 if highest < n - 1:
@@ -276,16 +285,16 @@ class MissionsMixin:
     def _wait_mission(replies, types: tuple[str, ...], timeout_s: float, token,
                       seq: int | None = None):
         """The next reply of ``types`` (and ``seq``) within ``timeout_s``, else None;
-        MissionError on a refusing MISSION_ACK (but OPERATION_CANCELLED, unless ``types``
-        wants an ACK: that is the vehicle giving up an upload of ours that has ended)."""
+        MissionError on a refusing MISSION_ACK (but not on an item's refusal or a cancel,
+        unless ``types`` wants an ACK: those answer an earlier upload, repeated late)."""
         deadline = time.monotonic() + timeout_s
         while True:
             m = replies.get(deadline - time.monotonic(), token, "mission transfer")
             if m is None:
                 return None
             if m.get_type() == "MISSION_ACK":
-                if m.type == M.MAV_MISSION_OPERATION_CANCELLED and "MISSION_ACK" not in types:
-                    continue        # a download is not the vehicle's to cancel: a stale one
+                if m.type in ITEM_REFUSALS and "MISSION_ACK" not in types:
+                    continue        # about an earlier upload's item, not this download
                 if m.type != M.MAV_MISSION_ACCEPTED:
                     raise MissionError(f"vehicle refused: {_refused(m)}")
                 if "MISSION_ACK" in types:

@@ -24,7 +24,8 @@ class FakeAutopilot(threading.Thread):
     """A PX4-looking peer that can drop or alter what it answers."""
 
     def __init__(self, gcs_port: int, drop_first_commands: int = 0, old_requests: bool = False,
-                 drop_item_requests: int = 0, refuse_seq: int | None = None) -> None:
+                 drop_item_requests: int = 0, refuse_seq: int | None = None,
+                 stale_refusals: bool = False) -> None:
         super().__init__(daemon=True)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
@@ -35,6 +36,8 @@ class FakeAutopilot(threading.Thread):
         self.old_requests = old_requests
         self.drop_item_requests = drop_item_requests
         self.refuse_seq = refuse_seq
+        # a refusal repeated late for an earlier upload, ahead of every count and list answer
+        self.stale_refusals = stale_refusals
         self.commands_seen: list[tuple[int, int]] = []      # (command, confirmation)
         self.items: dict[int, object] = {}
         self.count = 0
@@ -69,6 +72,10 @@ class FakeAutopilot(threading.Thread):
             for msg in parser.parse_buffer(data) or []:
                 self.handle(msg)
 
+    def stale_refusal(self) -> None:
+        if self.stale_refusals:
+            self.send(self.mav.mission_ack_encode(255, 190, M.MAV_MISSION_INVALID_PARAM5_X, 0))
+
     def request(self, seq: int) -> None:
         if self.drop_item_requests > 0:
             self.drop_item_requests -= 1
@@ -89,6 +96,7 @@ class FakeAutopilot(threading.Thread):
             self.send(self.mav.command_ack_encode(msg.command, result, 0, 0, 255, 190))
         elif t == "MISSION_COUNT":
             self.count, self.items = msg.count, {}
+            self.stale_refusal()
             self.request(0)
         elif t in ("MISSION_ITEM_INT", "MISSION_ITEM"):
             if self.refuse_seq is not None and msg.seq == self.refuse_seq:
@@ -101,6 +109,7 @@ class FakeAutopilot(threading.Thread):
                 self.stored = [self.items[i] for i in range(self.count)]
                 self.send(self.mav.mission_ack_encode(255, 190, M.MAV_MISSION_ACCEPTED, 0))
         elif t == "MISSION_REQUEST_LIST":
+            self.stale_refusal()
             self.send(self.mav.mission_count_encode(255, 190, len(self.stored), 0))
         elif t == "MISSION_REQUEST_INT":
             it = self.stored[msg.seq]
@@ -173,6 +182,14 @@ def test_upload_falls_back_to_mission_request(pair):
     link.upload(ITEMS)
     assert all(m.get_type() == "MISSION_ITEM" for m in fake.stored)
     assert fake.stored[3].x == pytest.approx(ITEMS[3].lat_deg, abs=1e-6)
+
+
+@pytest.mark.parametrize("pair", [{"stale_refusals": True}], indirect=True)
+def test_a_refusal_repeated_late_for_an_earlier_upload_fails_no_later_transfer(pair):
+    fake, link, _ = pair
+    link.upload(ITEMS)
+    assert [m.seq for m in fake.stored] == [0, 1, 2, 3, 4]
+    assert [b.seq for b in link.download()] == [0, 1, 2, 3, 4]
 
 
 @pytest.mark.parametrize("pair", [{"refuse_seq": 2}], indirect=True)
