@@ -130,6 +130,7 @@ class MissionsMixin:
                     raise
         finally:
             report.duration_s = time.monotonic() - t0
+            core.quality.note_retry("mission", report.retries)
 
     def _upload(self, items, mission_type, replies, token, progress, report) -> None:
         target, n, timer = self.target_sysid, len(items), self._mission_timer()
@@ -215,6 +216,7 @@ class MissionsMixin:
                     raise
         finally:
             report.duration_s = time.monotonic() - t0
+            core.quality.note_retry("mission", report.retries)
         report.ok = True
         return out
 

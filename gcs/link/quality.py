@@ -160,10 +160,13 @@ class LinkQualityMonitor:
                 c.buckets.append((b, rx, lost))
             self._publish(sysid, c, now)
 
-    def note_retry(self, kind: str) -> None:
-        """The link had to send something again: ``kind`` "mission", "command", "param"..."""
+    def note_retry(self, kind: str, n: int = 1) -> None:
+        """The link had to send something again (``n`` times): ``kind`` "mission", "command",
+        "param"..."""
+        if n <= 0:
+            return
         with self._lock:
-            self._retries[kind] = self._retries.get(kind, 0) + 1
+            self._retries[kind] = self._retries.get(kind, 0) + n
             self._republish()
 
     def set_signing(self, state: str) -> None:

@@ -252,6 +252,8 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         with core.key_lock(target, "command", command), \
                 core.expect(command_ack(target, command, core.gcs_sysid)) as replies:
             for attempt in range(retries + 1):
+                if attempt:
+                    core.quality.note_retry("command")
                 core.send(self.mav.command_long_encode(target, AP_COMP, command, attempt, *p),
                           copies)
                 deadline = time.monotonic() + timeout_s

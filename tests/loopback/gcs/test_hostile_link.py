@@ -123,12 +123,17 @@ def test_upload_and_download_through_30_percent_loss_are_byte_identical(hostile,
     link, proxy = hostile
     items = random_mission(150, seed)
     t0 = time.monotonic()
+    before = link.quality.snapshot(link.target_sysid).retries_of("mission")
     link.upload(items)
     up = link.last_transfer
     back = link.download()
     down = link.last_transfer
     assert wire_bytes(back) == wire_bytes(items)
     assert up.ok and down.ok and up.retries > 10 and down.retries > 10
+    # the link figures the TUI shows count them, and the loss the proxy made
+    q = link.quality.snapshot(link.target_sysid)
+    assert q.retries_of("mission") - before == up.retries + down.retries
+    assert 15.0 < q.loss_pct < 45.0
     st = proxy.stats()
     for way in (st.up, st.down):
         assert way.dropped / way.received == pytest.approx(0.3, abs=0.1)

@@ -144,6 +144,9 @@ def test_retries_by_kind_and_signing_state_in_every_snapshot():
     assert s.retries == (("command", 1), ("mission", 2), ("param", 1))
     assert (s.retries_total, s.retries_of("mission"), s.retries_of("ftp")) == (4, 2, 0)
     assert s.signing == "on" and q.snapshot(7).signing == "on"
+    q.note_retry("mission", 3)                                # a transfer's count at once
+    q.note_retry("ftp", 0)                                    # none: nothing noted
+    assert q.snapshot(1).retries == (("command", 1), ("mission", 5), ("param", 1))
 
 
 def test_the_snapshot_is_immutable_and_kept_by_the_reader():
