@@ -70,8 +70,11 @@ def test_a_keyed_vehicle_obeys_only_a_ground_station_with_its_key(tmp_path):
             assert "6.5" in out.stdout                   # the unkeyed sets were ignored
 
             # the forged-future-timestamp attack on the watcher's own stream
+            # the watcher is a second ground station with the sysid and compid of `gcs`: a
+            # link id of its own makes its frames a signing stream of their own, as MAVLink
+            # requires (each stream's timestamps only grow)
             watcher.conn.setup_signing(load_key_file(key), sign_outgoing=True,
-                                       allow_unsigned_callback=lambda *a: True)
+                                       allow_unsigned_callback=lambda *a: True, link_id=7)
             watcher.heartbeat()
             genuine = watcher.mav.command_long_encode(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0,
                                                       M.MAVLINK_MSG_ID_AUTOPILOT_VERSION,
@@ -80,8 +83,15 @@ def test_a_keyed_vehicle_obeys_only_a_ground_station_with_its_key(tmp_path):
             forged[-12:-6] = (timestamp_now() + 10 * 365 * 86400 * 100_000).to_bytes(6, "little")
             forged[-6:] = b"\x00" * 6
             watcher.conn.write(bytes(forged))
-            ack = watcher.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
-            assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED
+            # locked out would mean never answered again; a ground station resends (here up
+            # to three times, as MAVSDK), so one ACK lost on a loaded machine is not a lock-out
+            acks = []
+            for _ in range(3):
+                acks.append(watcher.command(M.MAV_CMD_REQUEST_MESSAGE,
+                                            M.MAVLINK_MSG_ID_AUTOPILOT_VERSION))
+                if acks[-1] is not None:
+                    break
+            assert acks[-1] is not None and acks[-1].result == M.MAV_RESULT_ACCEPTED
         finally:
             watcher.close()
 
