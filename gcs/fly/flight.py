@@ -77,6 +77,9 @@ def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
                                                   f" (was {old:g})"))
     return notes
 
+#: how long (wall s) a vehicle may take from the arm command to flying the mission
+ARM_START_WALL_S = 20.0
+
 # Modes whose pre-arm state depends on what the flight itself brings: the setpoint stream
 # (OFFBOARD) or the mission about to replace the stored one (MISSION).
 FLIGHT_DEPENDENT_MODES = ("OFFBOARD", "MISSION")
@@ -130,7 +133,7 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
         link.arm()
     # the state of the previous mission (COMPLETE, disarmed) must not end this one at once
     link.wait_until(lambda s: s.armed and s.mission_state != M.MISSION_STATE_COMPLETE,
-                    wall_s=10.0,
+                    wall_s=ARM_START_WALL_S,
                     what="the vehicle to arm and start the mission")
     t0 = link.vehicle_now()
     timeout = 2.0 * planned_s + 120.0

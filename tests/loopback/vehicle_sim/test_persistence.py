@@ -46,14 +46,24 @@ def upload(gcs: Gcs, items: list[tuple], stop_after: int | None = None):
             return None
 
 
+def _ask(gcs: Gcs, send, what: str, tries: int = 3, **wait):
+    """Send a request until its answer comes (a ground station re-requests, as the protocol
+    says; one datagram may be late on a loaded machine right after a restart)."""
+    for _ in range(tries):
+        send()
+        got = gcs.wait(what, 5, **wait)
+        if got is not None:
+            return got
+    return None
+
+
 def download_lats(gcs: Gcs) -> list[int]:
-    gcs.mav.mission_request_list_send(1, 1, 0)
-    cnt = gcs.wait("MISSION_COUNT", 5)
+    cnt = _ask(gcs, lambda: gcs.mav.mission_request_list_send(1, 1, 0), "MISSION_COUNT")
     assert cnt is not None
     out = []
     for seq in range(cnt.count):
-        gcs.mav.mission_request_int_send(1, 1, seq, 0)
-        it = gcs.wait("MISSION_ITEM_INT", 5, cond=lambda m, s=seq: m.seq == s)
+        it = _ask(gcs, lambda s=seq: gcs.mav.mission_request_int_send(1, 1, s, 0),
+                  "MISSION_ITEM_INT", cond=lambda m, s=seq: m.seq == s)
         assert it is not None
         out.append(it.x)
     gcs.mav.mission_ack_send(1, 1, M.MAV_MISSION_ACCEPTED, 0)
