@@ -204,6 +204,13 @@ def _upload_after(gcs: Gcs, watcher: _Watcher, replies: _Replies) -> str:
             gcs.mav.mission_count_send(1, 1, len(items), M.MAV_MISSION_TYPE_MISSION)
             continue
         if m.get_type() == "MISSION_ACK":
+            if m.type == M.MAV_MISSION_ERROR:
+                # busy (PX4's answer): a fuzzed sysid's upload is still open, and the vehicle
+                # drops it after MISSION_PROTOCOL_TIMEOUT_S without traffic; a ground
+                # station tries again, as this one does until its deadline
+                time.sleep(1.0)
+                gcs.mav.mission_count_send(1, 1, len(items), M.MAV_MISSION_TYPE_MISSION)
+                continue
             name = M.enums["MAV_MISSION_RESULT"].get(m.type)
             return name.name.removeprefix("MAV_MISSION_") if name else str(m.type)
         if m.seq >= len(items):
