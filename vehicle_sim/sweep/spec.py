@@ -304,8 +304,9 @@ def parse_spec(doc: dict, name: str = "sweep") -> SweepSpec:
     return spec
 
 
-def load_spec(path: str | Path) -> SweepSpec:
-    """Read and check a spec file; SpecError (a ValueError) naming the file and the fault."""
+def load_toml_spec(path: str | Path, parse):
+    """Read a spec file and check it with ``parse(doc, name=stem)`` (sweep and tune specs);
+    SpecError (a ValueError) naming the file and the fault."""
     p = Path(path)
     try:
         doc = tomllib.loads(p.read_text(encoding="utf-8"))
@@ -316,6 +317,11 @@ def load_spec(path: str | Path) -> SweepSpec:
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{p}: not valid TOML ({exc})") from exc
     try:
-        return parse_spec(doc, name=p.stem)
+        return parse(doc, name=p.stem)
     except SpecError as exc:
         raise SpecError(f"{p}: {exc}") from exc
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and check a sweep spec file."""
+    return load_toml_spec(path, parse_spec)

@@ -39,12 +39,7 @@ from vehicle_sim.experiments.scenario import Scenario, run_scenario
 from vehicle_sim.params.table import PARAM_DEFS
 from vehicle_sim.plant.params import CONTROLLER_MODES, DEFAULT_GAINS, SENSING_MODES
 from vehicle_sim.sweep.flight import FIGURES, flight_figures
-from vehicle_sim.sweep.spec import SpecError
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
+from vehicle_sim.sweep.spec import SpecError, load_toml_spec
 
 __all__ = ["TuneSpec", "TuneResult", "load_tune_spec", "parse_tune_spec", "tune"]
 
@@ -140,19 +135,8 @@ def parse_tune_spec(doc: dict, name: str = "tune") -> TuneSpec:
 
 
 def load_tune_spec(path: str | Path) -> TuneSpec:
-    p = Path(path)
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError as exc:
-        raise SpecError(f"{p}: no such file") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"{p}: cannot read ({exc})") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{p}: not valid TOML ({exc})") from exc
-    try:
-        return parse_tune_spec(doc, name=p.stem)
-    except SpecError as exc:
-        raise SpecError(f"{p}: {exc}") from exc
+    """Read and check a tune spec file."""
+    return load_toml_spec(path, parse_tune_spec)
 
 
 def _fly(args: tuple[TuneSpec, str, int, dict[str, float]]) -> float:
