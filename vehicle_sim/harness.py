@@ -21,12 +21,39 @@ from pymavlink import mavutil  # noqa: E402
 
 from flightplan.wire import encode_mission_xy  # noqa: E402
 
+# Ports handed out: below Linux's ephemeral range (32768-60999), where the kernel never puts
+# a socket that sends without binding (a vehicle's or a client's udpout), and one block per
+# pytest-xdist worker, so that a port a test gave up for a moment (between two `gcs fly` runs
+# that listen on it) is never handed to a test of another worker.
+PORT_BASE = 20000
+PORT_BLOCK = 1500
+PORT_WORKERS = 8
+_next_port: list[int] = []
+
+
+def _worker_index() -> int:
+    """This pytest-xdist worker's number (gw3: 3), 0 outside xdist."""
+    name = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    digits = name.lstrip("gw")
+    return int(digits) % PORT_WORKERS if digits.isdigit() else 0
+
 
 def free_udp_port() -> int:
-    """A UDP port on 127.0.0.1 that was free a moment ago."""
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A UDP port on 127.0.0.1, free now, of this worker's block and not handed out before by
+    this process (the block's ports in turn, from a point set by the process id)."""
+    lo = PORT_BASE + _worker_index() * PORT_BLOCK
+    if not _next_port:
+        _next_port.append(os.getpid() % PORT_BLOCK)
+    for _ in range(PORT_BLOCK):
+        port = lo + _next_port[0] % PORT_BLOCK
+        _next_port[0] += 1
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+        return port
+    raise RuntimeError(f"no free UDP port in {lo}-{lo + PORT_BLOCK - 1}")
 
 
 @contextmanager
@@ -58,6 +85,8 @@ class Gcs:
     def __init__(self, port: int) -> None:
         self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255,
                                                source_component=190, dialect="common")
+        # as the gcs link: room for the bursts of a vehicle simulated at a high --speed
+        self.conn.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 << 20)
         self.mav = self.conn.mav
         self.last: dict[str, object] = {}
         self.backlog: list = []          # what arrived while waiting for the last COMMAND_ACK

@@ -20,6 +20,11 @@ from ..link.vehicle import VehicleLink
 from .cancel import cancel_flight
 from .offboard import OffboardStreamer
 
+MISSION_STATE_NAMES = {getattr(M, n): n[len("MISSION_STATE_"):] for n in dir(M)
+                       if n.startswith("MISSION_STATE_") and n != "MISSION_STATE_ENUM_END"}
+LANDED_STATE_NAMES = {getattr(M, n): n[len("MAV_LANDED_STATE_"):].lower().replace("_", " ")
+                      for n in dir(M) if n.startswith("MAV_LANDED_STATE_")
+                      and n != "MAV_LANDED_STATE_ENUM_END"}
 Progress = Callable[[str, VehicleLink, dict], None]
 #: MAV_LANDED_STATE values of a vehicle on the ground (UNDEFINED: it does not say)
 ON_THE_GROUND = (M.MAV_LANDED_STATE_UNDEFINED, M.MAV_LANDED_STATE_ON_GROUND)
@@ -59,6 +64,15 @@ def _cancelled(link: VehicleLink, mode: str, on_cancel: str, t0: float | None,
     return FlightResult(False, mode, f"{why}: {what}",
                         math.nan if t0 is None else t0, link.vehicle_now(),
                         t0 if mode == "offboard" else None, notes, cancelled=True)
+
+
+def describe(s) -> str:
+    """The vehicle's state in a few words, for an error that says what it was doing."""
+    state = MISSION_STATE_NAMES.get(s.mission_state, str(s.mission_state))
+    landed = LANDED_STATE_NAMES.get(s.landed_state, str(s.landed_state))
+    text = f"; last message: {s.texts[-1]!r}" if s.texts else ""
+    return (f"vehicle {'armed' if s.armed else 'disarmed'}, mode {s.mode}, mission {state} "
+            f"at item {s.mission_seq} of {s.mission_total}, {landed}{text}")
 
 
 def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
@@ -131,10 +145,15 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
     link.set_mode("MISSION")
     if not link.state.armed:
         link.arm()
-    # the state of the previous mission (COMPLETE, disarmed) must not end this one at once
-    link.wait_until(lambda s: s.armed and s.mission_state != M.MISSION_STATE_COMPLETE,
-                    wall_s=ARM_START_WALL_S,
-                    what="the vehicle to arm and start the mission")
+    # the state of the previous mission (COMPLETE, disarmed) must not end this one at once;
+    # an item reached since says it started even if the armed snapshots went by unseen
+    try:
+        link.wait_until(lambda s: (s.armed and s.mission_state != M.MISSION_STATE_COMPLETE)
+                        or bool(s.reached),
+                        wall_s=ARM_START_WALL_S,
+                        what="the vehicle to arm and start the mission")
+    except LinkError as exc:
+        raise LinkError(f"{exc} ({describe(link.state)})") from None
     t0 = link.vehicle_now()
     timeout = 2.0 * planned_s + 120.0
     n = len(items)

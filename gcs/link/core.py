@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import queue
+import socket
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -31,6 +32,10 @@ LISTENER_QUEUE = 10000
 #: pymavlink connections whose every read is one datagram (udpin:, udpout:, udp:, udpbcast:,
 #: mcast:): decoded one datagram at a time; the rest (serial, TCP) are byte streams
 DATAGRAM_CONNECTIONS = (mavutil.mavudp, mavutil.mavmcast)
+#: receive buffer asked for on UDP links (the kernel caps it at net.core.rmem_max): a vehicle
+#: simulated at a high --speed sends thousands of messages a second, and a ground station
+#: held up for a moment would otherwise drop them
+UDP_RCVBUF_BYTES = 4 << 20
 #: a COMMAND_ACK frame seen again within this many frames of its sender is a repeat (its
 #: sequence number comes round again only after 256)
 ACK_REPEAT_FRAMES = 200
@@ -82,6 +87,9 @@ class LinkCore:
         except Exception as exc:  # noqa: BLE001 - pymavlink raises many kinds
             raise LinkError(open_error(url, exc)) from exc
         self.mav = self.conn.mav
+        if isinstance(self.conn, DATAGRAM_CONNECTIONS):
+            with contextlib.suppress(OSError):
+                self.conn.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, UDP_RCVBUF_BYTES)
         self.tlog = TlogWriter(tlog) if tlog else None
         self._send_lock = threading.Lock()
         self.cond = threading.Condition()          # notified after every message

@@ -166,3 +166,18 @@ def test_a_repeated_ack_frame_answers_one_call_only():
         assert [m.get_srcSystem() for m in acks] == [FAKE_SYSID] * 2 + [FAKE_SYSID + 1] * 2
     finally:
         link.close()
+
+
+def test_a_udp_link_asks_for_a_large_receive_buffer():
+    """A vehicle at a high --speed sends thousands of messages a second: the link's socket
+    buffers as much as the kernel allows of ``UDP_RCVBUF_BYTES``, not its 208 KiB default."""
+    from gcs.link.core import UDP_RCVBUF_BYTES
+
+    with open("/proc/sys/net/core/rmem_max") as f:
+        rmem_max = int(f.read())
+    link = VehicleLink(f"udpin:127.0.0.1:{free_udp_port()}")
+    try:
+        got = link._core.conn.port.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+    finally:
+        link.close()
+    assert got >= min(UDP_RCVBUF_BYTES, rmem_max)       # Linux reports twice what it keeps

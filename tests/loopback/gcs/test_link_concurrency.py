@@ -48,6 +48,11 @@ class FakeVehicle:
         self.armed = False
         self.armed_at = 0.0
         self.auto_disarm_s: float | None = None      # "lands" this long after arming
+        # on arming, fly the mission at once, unseen: no armed heartbeat, only the items
+        # reached and the mission complete (a short flight at a high --speed on a busy host)
+        self.flies_unseen = False
+        self.flown = False
+        self.never_arms = False               # ACKs the arm command, stays disarmed
 
     def send(self, msg, delay_s: float = 0.0) -> None:
         self.link.send_later(msg.pack(self.mav), delay_s)
@@ -70,7 +75,13 @@ class FakeVehicle:
         mt = getattr(msg, "mission_type", 0)
         if t == "COMMAND_LONG":
             self.commands_seen.append(msg.command)
-            if msg.command == M.MAV_CMD_COMPONENT_ARM_DISARM:
+            if msg.command == M.MAV_CMD_COMPONENT_ARM_DISARM and self.never_arms:
+                pass
+            elif msg.command == M.MAV_CMD_COMPONENT_ARM_DISARM and self.flies_unseen:
+                self.flown = msg.param1 == 1
+                for seq in range(len(self.stored[0]) if self.flown else 0):
+                    self.send(self.mav.mission_item_reached_encode(seq), 0.01)
+            elif msg.command == M.MAV_CMD_COMPONENT_ARM_DISARM:
                 self.armed = msg.param1 == 1
                 self.armed_at = time.monotonic()
             if self.hold_acks:
@@ -173,8 +184,11 @@ class FakeLink(threading.Thread):
                                   0, 0, 0, 0),
                               v.mav.sys_status_encode(ALL_SENSORS, ALL_SENSORS, ALL_SENSORS,
                                                       0, 0, 0, 90, 0, 0, 0, 0, 0, 0),
-                              v.mav.mission_current_encode(0, len(v.stored[0]), 0,
-                                                           2 if v.armed else 1),
+                              v.mav.mission_current_encode(
+                                  max(0, len(v.stored[0]) - 1) if v.flown else 0,
+                                  len(v.stored[0]),
+                                  M.MISSION_STATE_COMPLETE if v.flown else 0,
+                                  2 if v.armed else 1),
                               v.mav.home_position_encode(int(v.lat_deg * 1e7), int(8e7),
                                                          500000, 0, 0, 0, [1, 0, 0, 0],
                                                          0, 0, 0)):
@@ -479,6 +493,30 @@ def test_a_mission_flight_stops_on_cancel_all(pair):
     assert v.armed                         # it was still flying when cancelled
     assert time.monotonic() - t0 < 6.0
     canceller.join(5)
+
+
+def test_a_mission_flown_between_two_snapshots_still_counts(pair, monkeypatch):
+    """A vehicle that armed, flew and disarmed before the ground station saw it armed (the
+    items it reached say it flew): the flight is complete, not a timeout waiting to arm."""
+    from gcs.fly import flight
+
+    monkeypatch.setattr(flight, "ARM_START_WALL_S", 3.0)
+    fake, link = pair
+    fake.vehicles[1].flies_unseen = True
+    result = flight.fly_mission(link, items(3), planned_s=10.0, ready_timeout_s=10.0)
+    assert result.completed, result
+
+
+def test_a_mission_that_never_starts_says_what_the_vehicle_does(pair, monkeypatch):
+    from gcs.client import LinkError
+    from gcs.fly import flight
+
+    monkeypatch.setattr(flight, "ARM_START_WALL_S", 1.0)
+    fake, link = pair
+    fake.vehicles[1].never_arms = True
+    with pytest.raises(LinkError, match=r"arm and start the mission \(vehicle disarmed, "
+                                        r"mode [A-Z]+, mission"):
+        flight.fly_mission(link, items(3), planned_s=10.0, ready_timeout_s=10.0)
 
 
 def test_a_slow_listener_delays_no_reply(pair):
