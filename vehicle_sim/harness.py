@@ -116,6 +116,16 @@ class Gcs:
                 keep.append(m)
         return None
 
+    def drain(self) -> int:
+        """Read and drop what is queued on the socket (a backlog built while nobody read it,
+        which at a high --speed fills the buffer so that new frames, an ACK too, are lost);
+        returns how many messages were dropped. ``last`` still sees them."""
+        n = 0
+        while (m := self.conn.recv_match(blocking=False)) is not None:
+            self.last[m.get_type()] = m
+            n += 1
+        return n
+
     def heartbeat(self) -> None:
         self.mav.heartbeat_send(mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID,
                                 0, 0, 0)

@@ -82,16 +82,13 @@ def test_a_keyed_vehicle_obeys_only_a_ground_station_with_its_key(tmp_path):
             forged = bytearray(genuine)
             forged[-12:-6] = (timestamp_now() + 10 * 365 * 86400 * 100_000).to_bytes(6, "little")
             forged[-6:] = b"\x00" * 6
+            # what queued up while the `gcs` runs went on: a full socket buffer drops new
+            # frames, and the ACK looked for below would be one of them
+            assert watcher.drain() > 0
             watcher.conn.write(bytes(forged))
-            # locked out would mean never answered again; a ground station resends (here up
-            # to three times, as MAVSDK), so one ACK lost on a loaded machine is not a lock-out
-            acks = []
-            for _ in range(3):
-                acks.append(watcher.command(M.MAV_CMD_REQUEST_MESSAGE,
-                                            M.MAVLINK_MSG_ID_AUTOPILOT_VERSION))
-                if acks[-1] is not None:
-                    break
-            assert acks[-1] is not None and acks[-1].result == M.MAV_RESULT_ACCEPTED
+            # locked out would mean never answered again: the very next genuine command is
+            ack = watcher.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
+            assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED
         finally:
             watcher.close()
 
