@@ -178,14 +178,17 @@ def test_orbit_and_rtl_land_near_home(vehicle):
             want = math.degrees(math.atan2(-e, 30 - n)) % 360
             on_circle.append(abs((m.hdg / 100 - want + 180) % 360 - 180))
     assert len(on_circle) > 5 and max(on_circle) < 10
+    # home is where this flight armed: the test before ended with a landing in place, not at
+    # the simulation's origin (LAT, LON)
+    home = gcs.wait("HOME_POSITION", 10)
+    assert home is not None
     assert gcs.command(M.MAV_CMD_NAV_RETURN_TO_LAUNCH).result == M.MAV_RESULT_ACCEPTED
     last = {}
     assert fly_until_disarmed(gcs, 120, lambda m: last.update({m.get_type(): m}))
     g = last["GLOBAL_POSITION_INT"]
-    dist = math.hypot((g.lat / 1e7 - LAT) / DLAT, (g.lon / 1e7 - LON) / DLON)
-    # PX4's own MAVSDK test of RTL: disarmed within 5 m of home (the estimate's GPS noise
-    # and the innovation gates of issue 10 put this landing 2.5 m off on some runs)
-    assert dist < 5.0
+    dist = math.hypot((g.lat - home.latitude) / 1e7 / DLAT,
+                      (g.lon - home.longitude) / 1e7 / DLON)
+    assert dist < 2.0, dist
 
 
 def test_offboard_velocity_body_velocity_and_attitude_setpoints(vehicle):
