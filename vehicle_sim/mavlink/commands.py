@@ -10,7 +10,9 @@ retransmissions of COMMAND_LONG.
   than misread a local x/y as lat/lon.
 * ``Retransmissions`` recognises a resend as MAVLink defines it: ``confirmation`` > 0, from
   the same source, of the same command with the same params, shortly after it was answered,
-  and a duplicated datagram (the same frame ``seq``). Only ACCEPTED answers are remembered,
+  and a duplicated datagram (the same frame ``seq``, soon, and not newer than the frame the
+  sender sent before it: a new process of a ground station numbers its frames from 0 again and
+  may repeat an earlier one's bytes). Only ACCEPTED answers are remembered,
   so a refused command is re-evaluated when resent, and a fresh command (``confirmation`` 0,
   a new frame) always runs, as PX4 runs every command it receives.
 """
@@ -41,6 +43,9 @@ POSITIONAL_COMMANDS = frozenset((
 #: resends are looked for this long (wall s) after the last answer: longer than a ground station
 #: takes for its three resends (MAVSDK: 0.5 s apart; this project's gcs: 1 s), with margin
 RETRANSMISSION_WINDOW_S = 5.0
+#: a duplicated datagram comes this soon (wall s) after the last answer or not at all: a
+#: network's copy, or a sender's second copy, is milliseconds behind the first
+DUPLICATE_WINDOW_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -91,11 +96,26 @@ class Retransmissions:
     "command identity"). Refusals are not remembered: a refused command is evaluated again
     when resent (nothing ran, so nothing can run twice)."""
 
-    def __init__(self, window_s: float = RETRANSMISSION_WINDOW_S) -> None:
+    def __init__(self, window_s: float = RETRANSMISSION_WINDOW_S,
+                 duplicate_window_s: float = DUPLICATE_WINDOW_S) -> None:
         self.window_s = window_s
+        self.duplicate_window_s = duplicate_window_s
         #: (sysid, compid, command) -> (param key, {(confirmation, seq) seen}, last answer s,
         #: the ACK frame sent)
         self._last: dict[tuple[int, int, int], tuple[tuple, set, float, bytes]] = {}
+        #: (sysid, compid) -> the sequence number of the last frame received from it
+        self._prev_seq: dict[tuple[int, int], int] = {}
+
+    def note_frame(self, source: tuple[int, int], seq: int) -> None:
+        """Every frame received from ``source``, after it was handled: its sequence number is
+        what the next frame's is compared with."""
+        self._prev_seq[source] = seq
+
+    def _newer(self, source: tuple[int, int], seq: int) -> bool:
+        """Whether ``seq`` follows the sender's previous frame (1..127 ahead, mod 256): the
+        next frame of a sender, never a copy of one that came already."""
+        prev = self._prev_seq.get(source)
+        return prev is not None and 0 < (seq - prev) % 256 < 128
 
     def is_resend(self, source: tuple[int, int], command: int, confirmation: int,
                   params: tuple[float, ...], now_s: float, seq: int | None = None) -> bool:
@@ -107,7 +127,10 @@ class Retransmissions:
         key, seen, t, _ = last
         if key != _param_key(params) or now_s - t > self.window_s:
             return False
-        return confirmation > 0 or (seq is not None and (confirmation, seq) in seen)
+        if confirmation > 0:
+            return True
+        return seq is not None and (confirmation, seq) in seen and \
+            now_s - t <= self.duplicate_window_s and not self._newer(source, seq)
 
     def ack_frame(self, source: tuple[int, int], command: int) -> bytes:
         """The ACK frame first sent for the remembered command: every repeat gets this very

@@ -137,6 +137,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
             except Exception as exc:  # noqa: BLE001 - a bad message must not kill the vehicle
                 self.rx_bad += 1
                 self.log(f"ignored malformed {msg.get_type()}: {exc}")
+            self.retransmissions.note_frame((src, msg.get_srcComponent()), msg.get_seq())
 
     def _decode(self, data: bytes) -> list:
         """The valid frames of one datagram, decoded on its own (``flightplan.frames``: nothing

@@ -162,6 +162,37 @@ def test_a_duplicated_datagram_runs_once_and_gets_the_same_ack_frame(vehicle):
     assert len(images) == 2 and images[1] == images[0] + 1
 
 
+def test_a_new_ground_station_process_with_the_same_sequence_numbers_is_obeyed(vehicle):
+    """One `gcs fly` after another: the new process numbers its frames from 0 again, so its
+    command may carry the very bytes (sequence number included) of the last process's, answered
+    a moment ago. Frames of the new process came in between: it is a new command and runs (it
+    used to be taken for a duplicated datagram: ACKed, not run, and the vehicle never armed)."""
+    _, gcs = vehicle
+    vehicle_addr = next(iter(gcs.conn.clients))
+    images = []
+
+    def shot_from_a_process_at(seq0: int) -> None:
+        gcs.mav.seq = seq0
+        for _ in range(5):                   # its heartbeats, its params, its upload ...
+            gcs.heartbeat()
+        frame = gcs.mav.command_long_encode(1, 1, M.MAV_CMD_DO_DIGICAM_CONTROL, 0, 0, 0, 0, 0,
+                                            1, 42, 0).pack(gcs.mav)
+        gcs.mav.seq = (gcs.mav.seq + 1) % 256
+        gcs.conn.port.sendto(frame, vehicle_addr)
+        ack = gcs.wait("COMMAND_ACK", 5, cond=lambda m: m.command
+                       == M.MAV_CMD_DO_DIGICAM_CONTROL)
+        assert ack is not None and ack.result == M.MAV_RESULT_ACCEPTED
+        m = gcs.wait("CAMERA_IMAGE_CAPTURED", 1.5)
+        if m is not None:
+            images.append(m.image_index)
+        for _ in range(3):                   # and its heartbeats in flight, until it exits
+            gcs.heartbeat()
+
+    shot_from_a_process_at(0)
+    shot_from_a_process_at(0)                # a second process, well within 5 s
+    assert len(images) == 2 and images[1] == images[0] + 1, images
+
+
 def test_do_set_home_moves_home_not_the_vehicle_and_rtl_goes_there(vehicle):
     _, gcs = vehicle
     home = wait_ready(gcs)

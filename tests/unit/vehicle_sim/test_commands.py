@@ -68,3 +68,32 @@ def test_duplicated_and_reordered_transmissions_are_repeats_not_new_commands():
     assert not r.is_resend(src, ARM, 3, p, 6.1, seq=14)
     r.answered(src, ARM, 0, p, True, 7.0, seq=20)            # a new one: a new record
     assert not r.is_resend(src, ARM, 0, p, 7.1, seq=10)
+
+
+def test_a_new_process_repeating_an_earlier_frames_bytes_is_a_new_command():
+    """A ground station's new process numbers its frames from 0 again: its ARM may have the
+    sequence number of the last process's ARM. It follows the sender's previous frame, so it
+    is new; a true copy follows frames with later numbers, or its own original."""
+    r = Retransmissions(window_s=5.0)
+    src, p = (255, 190), (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for seq in range(5):
+        r.note_frame(src, seq)
+    r.answered(src, ARM, 0, p, True, 0.0, seq=5)
+    r.note_frame(src, 5)
+    assert r.is_resend(src, ARM, 0, p, 0.01, seq=5)          # the datagram right again
+    for seq in (6, 7):
+        r.note_frame(src, seq)
+    assert r.is_resend(src, ARM, 0, p, 0.2, seq=5)           # a copy behind later frames
+    for seq in range(5):                                     # the next process, from 0
+        r.note_frame(src, seq)
+    assert not r.is_resend(src, ARM, 0, p, 0.3, seq=5)
+    assert r.is_resend(src, ARM, 1, p, 0.3, seq=6)           # its resends still count
+
+
+def test_a_duplicate_comes_within_a_second_or_is_a_new_command():
+    r = Retransmissions(window_s=5.0, duplicate_window_s=1.0)
+    src, p = (255, 190), (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    r.answered(src, ARM, 0, p, True, 0.0, seq=9)
+    assert r.is_resend(src, ARM, 0, p, 0.9, seq=9)
+    assert not r.is_resend(src, ARM, 0, p, 1.1, seq=9)
+    assert r.is_resend(src, ARM, 2, p, 4.0, seq=12)          # resends: the longer window
