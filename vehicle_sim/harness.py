@@ -79,6 +79,11 @@ def vehicle_process(*extra: str, speed: float = 10.0, ports: int = 1, state_dir:
             proc.wait()
 
 
+#: ``Gcs.drain`` reads for at most this long (wall s), should the vehicle send faster than
+#: it reads
+DRAIN_MAX_S = 2.0
+
+
 class Gcs:
     """A minimal pymavlink ground station on one port (sysid 255, compid 190)."""
 
@@ -120,8 +125,9 @@ class Gcs:
         """Read and drop what is queued on the socket (a backlog built while nobody read it,
         which at a high --speed fills the buffer so that new frames, an ACK too, are lost);
         returns how many messages were dropped. ``last`` still sees them."""
-        n = 0
-        while (m := self.conn.recv_match(blocking=False)) is not None:
+        n, deadline = 0, time.monotonic() + DRAIN_MAX_S
+        while time.monotonic() < deadline and \
+                (m := self.conn.recv_match(blocking=False)) is not None:
             self.last[m.get_type()] = m
             n += 1
         return n

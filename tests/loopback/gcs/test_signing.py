@@ -108,9 +108,12 @@ def test_provisioning_by_setup_signing_survives_a_restart_and_can_be_undone(tmp_
             assert out.returncode == 3, out.stdout + out.stderr
             ok(run_gcs("param", "get", "MAV_SYS_ID", "--connect", url,
                        "--signing-key-file", key))
-            # (the watcher's socket still holds frames sent before the key: unsigned)
-            before = max(stamp(f) for f in vehicle_frames(watcher, 200)
-                         if f[2] & M.MAVLINK_IFLAG_SIGNED)
+            # the watcher's socket still holds what came while the `gcs` runs went on, frames
+            # from before the key among them (unsigned); from now on every frame is signed
+            watcher.drain()
+            frames = vehicle_frames(watcher, 20)
+            assert_signed_with(frames, key)
+            before = max(stamp(f) for f in frames)
         finally:
             watcher.close()
     with vehicle_process(speed=10.0, ports=2, seed=22, state_dir=state) as (_, ports):
