@@ -39,6 +39,9 @@ UDP_RCVBUF_BYTES = 4 << 20
 #: a COMMAND_ACK frame seen again within this many frames of its sender is a repeat (its
 #: sequence number comes round again only after 256)
 ACK_REPEAT_FRAMES = 200
+#: this many frames in a row older than a sender's latest: it restarted (a reordered or
+#: duplicated datagram is one frame out of place, not a run of them)
+RESYNC_FRAMES = 8
 
 
 class Waiter:
@@ -109,8 +112,9 @@ class LinkCore:
         self._show_signing()
         self.rx_bad = 0                   # malformed stretches in received UDP datagrams
         self._recent_acks: dict[tuple, tuple[int, int]] = {}   # (sender, ACK) -> its clock
-        #: (sysid, compid) -> (last seq, frames sent by seq count, frames received)
-        self._seq_clock: dict[tuple[int, int], tuple[int, int, int]] = {}
+        #: (sysid, compid) -> (last seq, frames sent by seq count, frames received, older
+        #: frames in a row)
+        self._seq_clock: dict[tuple[int, int], tuple[int, int, int, int]] = {}
         #: sysid -> the vehicle's param metadata (``metadata.MetadataMixin``; None: it has none)
         self.param_metadata_cache: dict[int, object] = {}
         self.running = True
@@ -279,14 +283,23 @@ class LinkCore:
     def _frame_clock(self, msg) -> tuple[int, int]:
         """(frames the sender of ``msg`` has sent on this link so far, counted by their
         sequence numbers, lost ones included; frames received from it). A frame older than the
-        latest (a duplicate, a reordered or a repeated one) does not move the first count."""
+        latest (a duplicate, a reordered or a repeated one) does not move the first count.
+        ``RESYNC_FRAMES`` older ones in a row are a sender that restarted and numbers from 0
+        again: the count follows it, a window of ``ACK_REPEAT_FRAMES`` on, so that nothing it
+        sent before counts as recent."""
         key = (msg.get_srcSystem(), msg.get_srcComponent())
         seq = msg.get_seq()
-        last_seq, clock, received = self._seq_clock.get(key, (seq, 0, 0))
+        last_seq, clock, received, behind = self._seq_clock.get(key, (seq, 0, 0, 0))
         step = (seq - last_seq) % 256
-        if msg.get_msgId() >= 0 and 0 < step < 128:       # UNKNOWN_<id>: no header to trust
-            clock, last_seq = clock + step, seq
-        self._seq_clock[key] = (last_seq, clock, received + 1)
+        if msg.get_msgId() < 0:                             # UNKNOWN_<id>: no header to trust
+            pass
+        elif 0 < step < 128:
+            clock, last_seq, behind = clock + step, seq, 0
+        elif step >= 128:
+            behind += 1
+            if behind >= RESYNC_FRAMES:
+                clock, last_seq, behind = clock + ACK_REPEAT_FRAMES, seq, 0
+        self._seq_clock[key] = (last_seq, clock, received + 1, behind)
         return clock, received + 1
 
     def _repeated_ack(self, msg, clock: tuple[int, int]) -> bool:
