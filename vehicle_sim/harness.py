@@ -56,6 +56,11 @@ def free_udp_port() -> int:
     raise RuntimeError(f"no free UDP port in {lo}-{lo + PORT_BLOCK - 1}")
 
 
+#: how long a stopped vehicle process may take to exit before it is killed (wall s; a
+#: ``--count`` fleet stops its instances first)
+STOP_WAIT_S = 15.0
+
+
 @contextmanager
 def vehicle_process(*extra: str, speed: float = 10.0, ports: int = 1, state_dir: str | None = None,
                     seed: int = 1):
@@ -73,7 +78,7 @@ def vehicle_process(*extra: str, speed: float = 10.0, ports: int = 1, state_dir:
     finally:
         proc.terminate()
         try:
-            proc.wait(timeout=10)
+            proc.wait(timeout=STOP_WAIT_S)
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()

@@ -14,17 +14,12 @@ from flightplan.mission import MissionItem
 from flightplan.trajectory import Trajectory
 
 from ..link.cancel import CancelToken
-from ..link.constants import M
+from ..link.constants import LANDED_STATE_NAMES, MISSION_STATE_NAMES, M
 from ..link.errors import Cancelled, CommandError, LinkError, MissionError, ParamError
 from ..link.vehicle import VehicleLink
 from .cancel import cancel_flight
 from .offboard import OffboardStreamer
 
-MISSION_STATE_NAMES = {getattr(M, n): n[len("MISSION_STATE_"):] for n in dir(M)
-                       if n.startswith("MISSION_STATE_") and n != "MISSION_STATE_ENUM_END"}
-LANDED_STATE_NAMES = {getattr(M, n): n[len("MAV_LANDED_STATE_"):].lower().replace("_", " ")
-                      for n in dir(M) if n.startswith("MAV_LANDED_STATE_")
-                      and n != "MAV_LANDED_STATE_ENUM_END"}
 Progress = Callable[[str, VehicleLink, dict], None]
 #: MAV_LANDED_STATE values of a vehicle on the ground (UNDEFINED: it does not say)
 ON_THE_GROUND = (M.MAV_LANDED_STATE_UNDEFINED, M.MAV_LANDED_STATE_ON_GROUND)

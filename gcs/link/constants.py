@@ -31,6 +31,14 @@ RESULT_NAMES = {getattr(M, n): n[len("MAV_RESULT_"):] for n in dir(M)
 MISSION_RESULT_NAMES = {getattr(M, n): n[len("MAV_MISSION_"):] for n in dir(M)
                         if n.startswith("MAV_MISSION_") and not n.startswith("MAV_MISSION_TYPE")
                         and isinstance(getattr(M, n), int) and not n.endswith("ENUM_END")}
+#: MAV_LANDED_STATE in words (the TUI's status panel, flight errors)
+LANDED_STATE_NAMES = {M.MAV_LANDED_STATE_UNDEFINED: "unknown",
+                      M.MAV_LANDED_STATE_ON_GROUND: "on ground",
+                      M.MAV_LANDED_STATE_IN_AIR: "in air",
+                      M.MAV_LANDED_STATE_TAKEOFF: "taking off",
+                      M.MAV_LANDED_STATE_LANDING: "landing"}
+MISSION_STATE_NAMES = {getattr(M, n): n[len("MISSION_STATE_"):] for n in dir(M)
+                       if n.startswith("MISSION_STATE_") and not n.endswith("ENUM_END")}
 MISSION_MSGS = ("MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK", "MISSION_COUNT",
                 "MISSION_ITEM_INT", "MISSION_ITEM")
 # mission protocol timeouts (MAVLink devguide, services/mission; flightplan.wire)

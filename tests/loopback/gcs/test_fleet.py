@@ -10,26 +10,16 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
-from vehicle_sim.harness import free_udp_port
+from vehicle_sim.harness import free_udp_port, vehicle_process
 
 ROOT = Path(__file__).resolve().parents[3]
 
 
 @contextmanager
 def fleet(count: int, speed: float = 10.0):
-    port = free_udp_port()
-    proc = subprocess.Popen([sys.executable, "-m", "vehicle_sim.cli", "--count", str(count),
-                             "--speed", str(speed), "--udp-out", f"127.0.0.1:{port}"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        yield proc, port
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    """`vehicle-sim --count N` (default seed) with one ground-station port; (process, port)."""
+    with vehicle_process("--count", str(count), speed=speed, seed=0) as (proc, ports):
+        yield proc, ports[0]
 
 
 def gcs(*args: str, timeout: float = 240) -> subprocess.CompletedProcess:

@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import math
 
-from gcs.link import M, VehicleState
+from gcs.link import VehicleState
+from gcs.link.constants import LANDED_STATE_NAMES
 from gcs.link.quality import LinkQuality
 
 from ...session import Extras
 from ..text_panel import TextPanel
 
-LANDED = {M.MAV_LANDED_STATE_UNDEFINED: "unknown", M.MAV_LANDED_STATE_ON_GROUND: "on ground",
-          M.MAV_LANDED_STATE_IN_AIR: "in air", M.MAV_LANDED_STATE_TAKEOFF: "taking off",
-          M.MAV_LANDED_STATE_LANDING: "landing"}
 FIX = {0: "no GPS", 1: "no fix", 2: "2D", 3: "3D", 4: "DGPS", 5: "RTK float", 6: "RTK fix"}
 
 
@@ -45,7 +43,7 @@ def status_text(s: VehicleState, x: Extras, q: LinkQuality | None = None) -> str
     return "\n".join([
         f"Mode     [b]{s.mode}[/]",
         f"Armed    {armed}",
-        f"Landed   {LANDED.get(s.landed_state, s.landed_state)}",
+        f"Landed   {LANDED_STATE_NAMES.get(s.landed_state, s.landed_state)}",
         f"GPS      {FIX.get(x.fix_type, x.fix_type)}{sats}",
         f"Battery  {batt}",
         f"Estim.   {_ok(s.health_ok)}",
