@@ -24,18 +24,22 @@ from flightplan.wire import encode_mission_xy  # noqa: E402
 # Ports handed out: below Linux's ephemeral range (32768-60999), where the kernel never puts
 # a socket that sends without binding (a vehicle's or a client's udpout), and one block per
 # pytest-xdist worker, so that a port a test gave up for a moment (between two `gcs fly` runs
-# that listen on it) is never handed to a test of another worker.
+# that listen on it) is never handed to a test of another worker. ``HARNESS_PORT_SLOT`` (0-7)
+# moves a whole test run to blocks of its own, so that two checkouts' suites can run at once.
 PORT_BASE = 20000
-PORT_BLOCK = 1500
-PORT_WORKERS = 8
+PORT_BLOCK = 750
+PORT_WORKERS = 16
 _next_port: list[int] = []
 
 
 def _worker_index() -> int:
-    """This pytest-xdist worker's number (gw3: 3), 0 outside xdist."""
+    """This pytest-xdist worker's block: its number (gw3: 3, 0 outside xdist), two blocks on
+    per ``HARNESS_PORT_SLOT``."""
     name = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
     digits = name.lstrip("gw")
-    return int(digits) % PORT_WORKERS if digits.isdigit() else 0
+    worker = int(digits) if digits.isdigit() else 0
+    slot = os.environ.get("HARNESS_PORT_SLOT", "0")
+    return (worker + 2 * (int(slot) if slot.isdigit() else 0)) % PORT_WORKERS
 
 
 def free_udp_port() -> int:
