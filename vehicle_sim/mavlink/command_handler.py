@@ -14,11 +14,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.component_metadata import MSG_ID_COMPONENT_METADATA
 from vehicle_sim.commander.types import CommandResult, Mode
-from vehicle_sim.mavlink.commands import (
-    GLOBAL_RELATIVE_FRAMES,
-    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
-    decode_command_int,
-)
+from vehicle_sim.mavlink.commands import GLOBAL_RELATIVE_FRAMES, decode_command_int
 from vehicle_sim.mavlink.fields import all_finite, alt_in_range
 from vehicle_sim.mavlink.link import Link, Peer
 from vehicle_sim.mavlink.modes import MODE_OF_PX4
@@ -51,18 +47,21 @@ class CommandHandling:
 
     def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
         p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
-        self._command(link, peer, msg.command, p, None, msg.confirmation, msg.get_seq())
+        self._command(link, peer, msg.command, p, msg.confirmation, msg.get_seq())
 
     def _on_command_int(self, link: Link, msg, peer: Peer) -> None:
+        """As PX4 v1.14-v1.16: the frame is ignored, z is AMSL (``commands``); with
+        ``QT_CMDINT_STRICT`` = 1 only GLOBAL_INT, as PX4 main."""
         d = decode_command_int(msg.command, msg.frame,
                                (msg.param1, msg.param2, msg.param3, msg.param4),
-                               msg.x, msg.y, msg.z)
+                               msg.x, msg.y, msg.z,
+                               strict=int(self.params.get("QT_CMDINT_STRICT")) == 1)
         if d.error:
             self.statustext(d.error, M.MAV_SEVERITY_WARNING)
-            self._ack(link, peer, msg.command, MAV_RESULT_UNSUPPORTED_MAV_FRAME)
+            self._ack(link, peer, msg.command, d.result)
             return
         # COMMAND_INT has no confirmation field: every one is a fresh command
-        self._command(link, peer, msg.command, d.params, d.frame, 0)
+        self._command(link, peer, msg.command, d.params, 0)
 
     def _ack(self, link: Link, peer: Peer, command: int, result: int) -> bytes:
         """Send a COMMAND_ACK; returns its frame."""
@@ -72,8 +71,8 @@ class CommandHandling:
             link.send(data)
         return data
 
-    def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None,
-                 confirmation: int, seq: int | None = None) -> None:
+    def _command(self, link: Link, peer: Peer, command: int, p: tuple, confirmation: int,
+                 seq: int | None = None) -> None:
         """Run one command and ACK it. A repeat (a resend, ``confirmation`` > 0, or the same
         frame duplicated: ``commands.Retransmissions``) of a command that was just executed and
         ACCEPTED is only ACKed again; everything else runs (PX4 runs every command, so a fresh
@@ -91,7 +90,7 @@ class CommandHandling:
             self.retransmissions.answered(src, command, confirmation, p, True, now, seq, again)
             return
         try:
-            result, text = self._execute(link, peer, command, p, frame)
+            result, text = self._execute(link, peer, command, p)
         except (ValueError, TypeError, OverflowError) as exc:
             result, text = M.MAV_RESULT_DENIED, f"command {command} rejected: {exc}"
             self.log(text)
@@ -105,8 +104,9 @@ class CommandHandling:
         self.retransmissions.answered(src, command, confirmation, p,
                                       result == M.MAV_RESULT_ACCEPTED, now, seq, ack)
 
-    def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
-        """Local down (m) of an altitude: above home in the relative frames, else AMSL.
+    def _alt_to_ned_down(self, alt: float, frame: int | None = None) -> float:
+        """Local down (m) of an altitude: above home in the relative frames (of
+        SET_POSITION_TARGET_GLOBAL_INT), else AMSL (every command's param 7, as PX4).
         ValueError for an absurd altitude (``fields.alt_in_range``)."""
         tel = self.telemetry()
         if frame in GLOBAL_RELATIVE_FRAMES:
@@ -117,8 +117,8 @@ class CommandHandling:
             raise ValueError("altitude out of range")
         return -(alt - tel.origin_alt_m)
 
-    def _position_param(self, p: tuple, frame: int | None, keep_alt: bool = True):
-        """NED of (lat p5, lon p6, alt p7); NaN lat/lon keep the current position."""
+    def _position_param(self, p: tuple, keep_alt: bool = True):
+        """NED of (lat p5, lon p6, alt p7 AMSL); NaN lat/lon keep the current position."""
         tel = self.telemetry()
         lat, lon, alt = p[4], p[5], p[6]
         cur = tel.pos_ned_m
@@ -130,13 +130,12 @@ class CommandHandling:
             ned = cur.copy()
         ned = ned.copy()
         if all_finite(alt):
-            ned[2] = self._alt_to_ned_down(alt, frame)
+            ned[2] = self._alt_to_ned_down(alt)
         elif keep_alt:
             ned[2] = cur[2]
         return ned
 
-    def _execute(self, link: Link, peer: Peer, command: int, p: tuple,
-                 frame: int | None) -> tuple[int, str]:
+    def _execute(self, link: Link, peer: Peer, command: int, p: tuple) -> tuple[int, str]:
         c = self.commander
         R = RESULT_CODE
         if command == M.MAV_CMD_COMPONENT_ARM_DISARM:
@@ -146,15 +145,12 @@ class CommandHandling:
             res, text = c.arm(force) if p[0] >= 0.5 else c.disarm(force)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_NAV_TAKEOFF:
-            alt = p[6]
+            alt = p[6]                       # AMSL (PX4; a COMMAND_INT's frame is ignored)
             rel = None
             if all_finite(alt):
-                home_alt = self.telemetry().home_alt_m
-                if not alt_in_range(alt if frame not in GLOBAL_RELATIVE_FRAMES
-                                    else alt + home_alt):
+                if not alt_in_range(alt):
                     return M.MAV_RESULT_DENIED, "Takeoff: altitude out of range"
-                rel = alt - home_alt if frame not in (
-                    M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else alt
+                rel = alt - self.telemetry().home_alt_m
                 if rel <= 0:
                     rel = None
             res, text = c.takeoff(rel)
@@ -182,7 +178,7 @@ class CommandHandling:
             ok = all_finite(p[0]) and c.set_mission_current(int(p[0]))
             return (M.MAV_RESULT_ACCEPTED if ok else M.MAV_RESULT_DENIED), ""
         if command == M.MAV_CMD_DO_REPOSITION:
-            ned = self._position_param(p, frame)
+            ned = self._position_param(p)
             yaw = p[3] if all_finite(p[3]) else None
             if all_finite(p[1]) and int(p[1]) & 1 and c.mode not in (Mode.HOLD, Mode.POSCTL):
                 c.set_mode(Mode.HOLD)
@@ -193,14 +189,14 @@ class CommandHandling:
             res, text = c.change_speed(kind, p[1] if all_finite(p[1]) else -1.0)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_ORBIT:
-            centre = self._position_param(p, frame)
+            centre = self._position_param(p)
             radius = p[0] if all_finite(p[0]) else float("nan")
             speed = p[1] if all_finite(p[1]) else float("nan")
             yaw_b = int(p[2]) if all_finite(p[2]) else 0
             res, text = c.orbit(centre, radius, speed, yaw_b)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_SET_ROI_LOCATION:
-            res, _ = c.set_roi(self._position_param(p, frame))
+            res, _ = c.set_roi(self._position_param(p))
             return R[res], ""
         if command == M.MAV_CMD_DO_SET_ROI_NONE:
             res, _ = c.set_roi(None)

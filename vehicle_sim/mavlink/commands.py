@@ -1,13 +1,16 @@
 """Decoding of incoming MAVLink commands (no I/O, no vehicle state): COMMAND_INT frames and
 retransmissions of COMMAND_LONG.
 
-* ``decode_command_int`` turns a COMMAND_INT into the seven COMMAND_LONG-style params, or says
-  why its frame cannot be read. PX4 v1.14-v1.16 ignores the frame and misreads local x/y as
-  lat/lon; PX4 main refuses every frame but GLOBAL_INT with COMMAND_UNSUPPORTED_MAV_FRAME
-  (px4-semantics.md §6). This vehicle reads the global frames (AMSL 0/5, relative to home
-  3/6) correctly, accepts MAV_FRAME_MISSION for commands that carry no position, and refuses
-  everything else (local, body, terrain frames) with COMMAND_UNSUPPORTED_MAV_FRAME, rather
-  than misread a local x/y as lat/lon.
+* ``decode_command_int`` turns a COMMAND_INT into the seven COMMAND_LONG-style params, as the
+  latest PX4 release reads it (v1.14-v1.16, ``mavlink_receiver.cpp``
+  handle_message_command_int; px4-semantics.md §6): the frame is ignored, x/y are lat/lon
+  degE7 (both INT32_MAX: not set, NaN), z goes to param 7 as it is, and every command that
+  reads an altitude there (DO_REPOSITION, DO_ORBIT, NAV_TAKEOFF, DO_SET_HOME, ...) reads it
+  AMSL. So MAVSDK's ``action.do_orbit`` and ``set_home``, which send frame 3
+  (GLOBAL_RELATIVE_ALT) with an AMSL z, work as against PX4. x = y = 0x7ff80000 (a NaN sent
+  as an int) is DENIED, as PX4 does. ``strict`` (param ``QT_CMDINT_STRICT``, off by default)
+  gives PX4 main's rule since 2026-02 (8a8496d): any frame but GLOBAL_INT (5) is refused with
+  MAV_RESULT_COMMAND_UNSUPPORTED_MAV_FRAME.
 * ``Retransmissions`` recognises a resend as MAVLink defines it: ``confirmation`` > 0, from
   the same source, of the same command with the same params, shortly after it was answered,
   and a duplicated datagram (the same frame ``seq``, soon, and not newer than the frame the
@@ -33,13 +36,11 @@ MAV_RESULT_UNSUPPORTED_MAV_FRAME: int = getattr(
     M, "MAV_RESULT_COMMAND_UNSUPPORTED_MAV_FRAME", 9)
 #: an int32 x/y of this value means "not set" (spec COMMAND_INT)
 INT32_MAX = 2**31 - 1
+#: x and y both this: the bit pattern of a float NaN sent as an int32 (PX4 DENIES it)
+NAN_AS_INT32 = 0x7FF80000
+#: frames of SET_POSITION_TARGET_GLOBAL_INT (the COMMAND_INT frame is ignored, as PX4)
 GLOBAL_AMSL_FRAMES = (M.MAV_FRAME_GLOBAL, M.MAV_FRAME_GLOBAL_INT)
 GLOBAL_RELATIVE_FRAMES = (M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
-#: commands whose x/y/z (params 5-7) hold a position or altitude
-POSITIONAL_COMMANDS = frozenset((
-    M.MAV_CMD_NAV_WAYPOINT, M.MAV_CMD_NAV_TAKEOFF, M.MAV_CMD_NAV_LAND, M.MAV_CMD_DO_REPOSITION,
-    M.MAV_CMD_DO_ORBIT, M.MAV_CMD_DO_SET_ROI_LOCATION, M.MAV_CMD_DO_SET_HOME,
-    M.MAV_CMD_NAV_LOITER_UNLIM, M.MAV_CMD_NAV_LOITER_TIME, M.MAV_CMD_NAV_LOITER_TURNS))
 #: resends are looked for this long (wall s) after the last answer: longer than a ground station
 #: takes for its three resends (MAVSDK: 0.5 s apart; this project's gcs: 1 s), with margin
 RETRANSMISSION_WINDOW_S = 5.0
@@ -50,27 +51,29 @@ DUPLICATE_WINDOW_S = 1.0
 
 @dataclass(frozen=True)
 class DecodedCommandInt:
-    """A COMMAND_INT as params 1-7 (p5/p6 lat/lon deg or NaN, p7 alt m) and its frame; or
-    ``error`` (a STATUSTEXT) when its frame cannot be read."""
+    """A COMMAND_INT as params 1-7 (p5/p6 lat/lon deg or NaN, p7 = z, AMSL where an altitude);
+    or its refusal: ``result`` (a MAV_RESULT, 0 = none) and ``error`` (a STATUSTEXT)."""
 
     params: tuple[float, ...] = ()
-    frame: int | None = None
+    result: int = 0
     error: str = ""
 
 
 def decode_command_int(command: int, frame: int, p1_4: tuple[float, float, float, float],
-                       x: int, y: int, z: float) -> DecodedCommandInt:
-    """COMMAND_INT fields as COMMAND_LONG params: global x/y are degE7 (INT32_MAX, or both 0,
-    = not set -> NaN); the frame tells the altitude reference (AMSL or above home)."""
-    unset = (x == INT32_MAX and y == INT32_MAX) or (x == 0 and y == 0)
-    lat = lon = float("nan")
-    if frame in GLOBAL_AMSL_FRAMES or frame in GLOBAL_RELATIVE_FRAMES:
-        if not unset:
-            lat, lon = x / 1e7, y / 1e7
-        return DecodedCommandInt((*p1_4, lat, lon, z), frame)
-    if frame == M.MAV_FRAME_MISSION and command not in POSITIONAL_COMMANDS:
-        return DecodedCommandInt((*p1_4, lat, lon, float("nan")), None)
-    return DecodedCommandInt(error=f"COMMAND_INT {command}: frame {frame} unsupported")
+                       x: int, y: int, z: float, strict: bool = False) -> DecodedCommandInt:
+    """COMMAND_INT fields as COMMAND_LONG params, the frame ignored (PX4 v1.14-v1.16): x/y
+    degE7 (both INT32_MAX: NaN), z as it is. ``strict``: PX4 main, only GLOBAL_INT (5)."""
+    if x == NAN_AS_INT32 and y == NAN_AS_INT32:
+        return DecodedCommandInt(result=M.MAV_RESULT_DENIED,
+                                 error=f"COMMAND_INT {command}: x/y invalid (NaN as int)")
+    if strict and frame != M.MAV_FRAME_GLOBAL_INT:
+        return DecodedCommandInt(result=MAV_RESULT_UNSUPPORTED_MAV_FRAME,
+                                 error=f"COMMAND_INT {command}: frame {frame} unsupported")
+    if x == INT32_MAX and y == INT32_MAX:
+        lat = lon = float("nan")
+    else:
+        lat, lon = x / 1e7, y / 1e7
+    return DecodedCommandInt((*p1_4, lat, lon, z))
 
 
 def _param_key(params: tuple[float, ...]) -> tuple:

@@ -307,6 +307,16 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("COM_DL_LOSS_T", 10, 5, 300, "s", "GCS heartbeat loss time before NAV_DLL_ACT"),
     _int("NAV_DLL_ACT", 0, 0, 6, "", "GCS link loss action: 0 disabled, 1 hold, 2 return, "
          "3 land, 5 terminate, 6 disarm (4 is not used: taken as hold)"),
+    # --- commands: orbit limits (PX4 names, units and defaults), COMMAND_INT frames ---------
+    _real("MC_ORBIT_RAD_MAX", 1000.0, 1.0, 10000.0, "m", "DO_ORBIT: largest radius; a "
+          "radius outside [1 m, this] is refused (\"Orbit radius limit exceeded\")"),
+    _int("MC_ORBIT_YAW_MOD", 0, 0, 4, "", "DO_ORBIT yaw behaviour when an orbit starts: 0 "
+         "front to centre, 1 hold initial heading, 2 uncontrolled, 3 front tangent, 4 RC"),
+    _real("MPC_XY_VEL_MAX", 12.0, 0.0, 20.0, "m/s", "Maximum horizontal velocity (limits "
+          "the DO_ORBIT speed)"),
+    _int("QT_CMDINT_STRICT", 0, 0, 1, "", "COMMAND_INT frames: 0 the frame is ignored and z "
+         "is AMSL (PX4 v1.14-v1.16); 1 any frame but GLOBAL_INT (5) is refused with "
+         "COMMAND_UNSUPPORTED_MAV_FRAME (PX4 main). Not in PX4"),
     # --- battery and system --------------------------------------------------------------
     _real("BAT1_CAPACITY", 5000.0, 100.0, 100000.0, "mAh", "Battery capacity"),
     _int("BAT1_N_CELLS", 4, 1, 16, "", "Number of cells in series"),

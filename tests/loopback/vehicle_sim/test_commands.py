@@ -5,6 +5,7 @@ arming the moment MAVSDK's health rule says ready (20 fresh starts). The pure de
 
 import math
 import os
+import struct
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -54,8 +55,11 @@ def armed_heartbeat(gcs: Gcs, armed: bool, timeout_s: float = 3.0):
         m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED) == armed)
 
 
-def set_param(gcs: Gcs, name: str, value: float) -> None:
-    gcs.mav.param_set_send(1, 1, name.encode(), value, M.MAV_PARAM_TYPE_REAL32)
+def set_param(gcs: Gcs, name: str, value: float, int32: bool = False) -> None:
+    """PARAM_SET; an INT32 travels bit for bit in the float field (PX4's encoding)."""
+    wire = struct.unpack("<f", struct.pack("<i", int(value)))[0] if int32 else float(value)
+    gcs.mav.param_set_send(1, 1, name.encode(), wire, M.MAV_PARAM_TYPE_INT32 if int32
+                           else M.MAV_PARAM_TYPE_REAL32)
     assert gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == name) is not None
 
 
@@ -230,7 +234,10 @@ def test_do_set_home_moves_home_not_the_vehicle_and_rtl_goes_there(vehicle):
     assert math.dist((h.x, h.y), (lp.x, lp.y)) < 0.5
 
 
-def test_command_int_local_frames_are_refused_not_misread(vehicle):
+def test_command_int_frame_is_ignored_z_is_amsl_and_strict_refuses_as_px4_main(vehicle):
+    """As PX4 v1.14-v1.16, a COMMAND_INT's frame is ignored and z is AMSL: MAVSDK sends
+    frame 3 (GLOBAL_RELATIVE_ALT) with an AMSL altitude. QT_CMDINT_STRICT = 1 refuses all but
+    GLOBAL_INT with COMMAND_UNSUPPORTED_MAV_FRAME, as PX4 main."""
     _, gcs = vehicle
     home = wait_ready(gcs)
     assert command(gcs, ARM, 1.0).result == M.MAV_RESULT_ACCEPTED
@@ -238,26 +245,32 @@ def test_command_int_local_frames_are_refused_not_misread(vehicle):
     assert command(gcs, M.MAV_CMD_NAV_TAKEOFF, NAN, NAN, NAN, NAN, NAN, NAN,
                    alt0 + 5.0).result == M.MAV_RESULT_ACCEPTED
     assert gcs.wait("GLOBAL_POSITION_INT", 60, cond=lambda m: m.relative_alt > 4500)
-    # 5 m north as LOCAL_NED x * 1e4 (the spec's scaling); small x/y (read as lat/lon 5
-    # deg by PX4 v1.14-1.16) too: refused with UNSUPPORTED_MAV_FRAME and a STATUSTEXT
-    for x, y in ((50000, 0), (5, 5)):
-        ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_LOCAL_NED, (-1, 1, 0, NAN),
-                          x, y, -5.0)
-        assert ack is not None and ack.result == MAV_RESULT_UNSUPPORTED_MAV_FRAME, ack
-        assert gcs.wait("STATUSTEXT", 3, cond=lambda m: "frame 1 unsupported" in m.text,
-                        backlog=True) is not None
-    # a global relative-altitude COMMAND_INT is read as such: 8 m above home, 5 m north
+    # 5 m north, 8 m above home given AMSL in frame 3 (MAVSDK's way): flown at 8 m, not 8 m
+    # plus the home altitude
     lat, lon, _ = pymap3d.ned2geodetic(5.0, 0.0, 0.0, home.latitude / 1e7,
                                        home.longitude / 1e7, alt0)
-    ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                      (-1, 1, 0, NAN), int(round(lat * 1e7)), int(round(lon * 1e7)), 8.0)
+    x, y = int(round(lat * 1e7)), int(round(lon * 1e7))
+    ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                      (-1, 1, 0, NAN), x, y, alt0 + 8.0)
     assert ack.result == M.MAV_RESULT_ACCEPTED
     lp = gcs.wait("LOCAL_POSITION_NED", 40, cond=lambda m: math.dist(
         (m.x, m.y, m.z), (home.x + 5.0, home.y, home.z - 8.0)) < 0.4)
-    assert lp is not None, "reposition (COMMAND_INT, relative altitude) not reached"
+    assert lp is not None, "reposition (COMMAND_INT frame 3, AMSL z) not reached"
     # a mode switch in MAV_FRAME_MISSION (no position) is accepted
     ack = command_int(gcs, M.MAV_CMD_DO_SET_MODE, M.MAV_FRAME_MISSION, (1, 4, 3, 0))
     assert ack.result == M.MAV_RESULT_ACCEPTED
+    # PX4 main's rule: only GLOBAL_INT
+    set_param(gcs, "QT_CMDINT_STRICT", 1, int32=True)
+    ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                      (-1, 1, 0, NAN), x, y, alt0 + 3.0)
+    assert ack.result == MAV_RESULT_UNSUPPORTED_MAV_FRAME, ack
+    assert gcs.wait("STATUSTEXT", 3, cond=lambda m: "frame 3 unsupported" in m.text,
+                    backlog=True) is not None
+    ack = command_int(gcs, M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (-1, 1, 0, NAN),
+                      x, y, alt0 + 6.0)
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    assert gcs.wait("LOCAL_POSITION_NED", 40, cond=lambda m: abs(
+        m.z - (home.z - 6.0)) < 0.4) is not None, "GLOBAL_INT reposition not flown"
 
 
 def _arm_when_mavsdk_says_healthy(seed: int) -> tuple[int, float]:

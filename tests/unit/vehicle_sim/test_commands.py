@@ -10,6 +10,7 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.mavlink.commands import (  # noqa: E402
+    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
     Retransmissions,
     decode_command_int,
 )
@@ -20,22 +21,39 @@ ARM = M.MAV_CMD_COMPONENT_ARM_DISARM
 
 
 # ------------------------------------------------------------------ pure decoding
-def test_command_int_frames_decode_or_refuse():
-    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (-1, 1, 0, NAN),
-                           473977420, 85455940, 500.0)
-    assert d.error == "" and d.params[4:] == pytest.approx((47.397742, 8.545594, 500.0))
+def test_command_int_frame_is_ignored_and_z_kept_as_px4_v1_16_does():
+    """PX4 v1.14-v1.16 (mavlink_receiver.cpp handle_message_command_int): x/y are lat/lon
+    degE7 and z is param 7 whatever the frame; MAVSDK's do_orbit sends frame 3 with an AMSL
+    z, and that z must not be read as relative to home."""
+    for frame in (M.MAV_FRAME_GLOBAL_INT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                  M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_FRAME_GLOBAL, M.MAV_FRAME_MISSION,
+                  M.MAV_FRAME_LOCAL_NED):
+        d = decode_command_int(M.MAV_CMD_DO_ORBIT, frame, (10, 2, 0, NAN), 473980362,
+                               85450146, 498.0)
+        assert d.error == "", frame
+        assert d.params[:3] == (10, 2, 0) and math.isnan(d.params[3])
+        assert d.params[4:] == pytest.approx((47.3980362, 8.5450146, 498.0)), frame
     d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
                            (0, 0, 0, 0), 2**31 - 1, 2**31 - 1, 10.0)
-    assert math.isnan(d.params[4]) and math.isnan(d.params[5]) and d.frame == 6
-    for frame in (M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_NED,
-                  M.MAV_FRAME_BODY_FRD, M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT):
-        d = decode_command_int(M.MAV_CMD_DO_REPOSITION, frame, (0, 0, 0, 0), 50000, 0, -5.0)
-        assert d.error == f"COMMAND_INT 192: frame {frame} unsupported"
-    # MAV_FRAME_MISSION carries no position: fine for a mode switch, not for a reposition
-    assert decode_command_int(M.MAV_CMD_DO_SET_MODE, M.MAV_FRAME_MISSION, (1, 4, 3, 0), 0, 0,
-                              0.0).error == ""
-    assert decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_MISSION, (0, 0, 0, 0), 0,
-                              0, 0.0).error
+    assert math.isnan(d.params[4]) and math.isnan(d.params[5]) and d.params[6] == 10.0
+    # a NaN sent as an int in x and y: DENIED, as PX4
+    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (0, 0, 0, 0),
+                           0x7FF80000, 0x7FF80000, 10.0)
+    assert d.error and d.result == M.MAV_RESULT_DENIED
+
+
+def test_command_int_strict_frames_as_px4_main():
+    """QT_CMDINT_STRICT = 1: PX4 main (8a8496d) refuses every frame but GLOBAL_INT, even for
+    commands without a position."""
+    for frame in (M.MAV_FRAME_GLOBAL, M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                  M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_FRAME_MISSION, M.MAV_FRAME_LOCAL_NED):
+        d = decode_command_int(M.MAV_CMD_DO_SET_MODE, frame, (1, 4, 3, 0), 0, 0, 0.0,
+                               strict=True)
+        assert d.result == MAV_RESULT_UNSUPPORTED_MAV_FRAME
+        assert d.error == f"COMMAND_INT 176: frame {frame} unsupported"
+    d = decode_command_int(M.MAV_CMD_DO_REPOSITION, M.MAV_FRAME_GLOBAL_INT, (-1, 1, 0, NAN),
+                           473977420, 85455940, 500.0, strict=True)
+    assert d.error == "" and d.params[4:] == pytest.approx((47.397742, 8.545594, 500.0))
 
 
 def test_retransmissions_only_as_mavlink_defines_them():
