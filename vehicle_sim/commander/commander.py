@@ -108,9 +108,7 @@ class Commander(Manoeuvres):
         self.mission_state = MissionState.NO_MISSION
         self.navigator = None
         self.roi_ne: np.ndarray | None = None
-        self.speed_override_mps: float | None = None
-        self.climb_override_mps: float | None = None
-        self.sink_override_mps: float | None = None
+        self.speed_override_mps: float | None = None   # DO_CHANGE_SPEED's cruise speed
         self.ground_since_s: float | None = None
         self.armed_since_s: float | None = None
         self.fence_breached = False
@@ -129,6 +127,7 @@ class Commander(Manoeuvres):
                                        list[str]] | None = None
         self.took_off = False                  # a takeoff since arming (for COM_DISARM_LAND)
         self.speed_mode: Mode | None = None    # the mode a commanded speed belongs to
+        self.orbit_state = None                # the DO_ORBIT flown (orbit.OrbitState)
         self.datalink = DataLinkMonitor()
         self.battery_monitor = BatteryMonitor()
         self.position_monitor = PositionMonitor()
@@ -145,14 +144,10 @@ class Commander(Manoeuvres):
         s = self.settings()
         if self.speed_mode is not None and self.speed_mode != self.mode:
             # as PX4: a commanded speed lasts while its mode stays active
-            self.speed_override_mps = self.climb_override_mps = self.sink_override_mps = None
+            self.speed_override_mps = None
             self.speed_mode = None
         if self.speed_override_mps is not None:
             s = s._replace(v_cr_mps=self.speed_override_mps)
-        if self.climb_override_mps is not None:
-            s = s._replace(climb_rate_mps=self.climb_override_mps)
-        if self.sink_override_mps is not None:
-            s = s._replace(sink_rate_mps=self.sink_override_mps)
         return s
 
     def _fs(self) -> FailsafeSettings:

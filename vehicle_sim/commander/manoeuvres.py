@@ -13,10 +13,19 @@ from pymavlink.dialects.v20 import common as mavlink
 from flightplan import trajectory as tj
 from flightplan import transition as tr
 from flightplan.speed_change import change_trajectory_speed
+from vehicle_sim.commander.orbit import (
+    YAW_FRONT_TANGENT,
+    YAW_HOLD_INITIAL_HEADING,
+    YAW_RC_CONTROLLED,
+    YAW_UNCONTROLLED,
+    OrbitLimits,
+    OrbitState,
+    apply_orbit_command,
+    start_orbit,
+)
 from vehicle_sim.commander.rtl import rtl_destination_ne
 from vehicle_sim.commander.sources import ChainSource, OrbitSource, TrajectorySource
 from vehicle_sim.commander.types import (
-    HORIZONTAL_SPEED_TYPES,
     CommandResult,
     LandedState,
     Mode,
@@ -25,8 +34,8 @@ from vehicle_sim.commander.types import (
 
 LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
 LAND_LOOKAHEAD_S = 0.3       # without a brake, a landing starts this far ahead along the velocity
-ORBIT_MIN_RADIUS_M = 5.0     # an orbit without a radius circles where the vehicle is, at least this
-ORBIT_DEFAULT_SPEED_MPS = 3.0  # an orbit without a speed flies at most this fast
+ORBIT_ON_CIRCLE_M = 1.0      # farther than this from the circle's nearest point: fly there first
+MIN_ORBIT_MPS = 0.05         # an orbit slower than this waits on the circle
 
 
 class Manoeuvres:
@@ -154,103 +163,128 @@ class Manoeuvres:
         self.mode = Mode.HOLD
         return CommandResult.ACCEPTED, ""
 
-    def orbit(self, centre_ned: np.ndarray, radius_m: float, speed_mps: float,
-              yaw_behaviour: int) -> tuple[CommandResult, str]:
+    def orbit(self, radius_m: float, speed_mps: float, yaw_behaviour: float,
+              centre_ne: np.ndarray | None, centre_down_m: float | None,
+              limits: OrbitLimits | None = None) -> tuple[CommandResult, str]:
+        """DO_ORBIT as PX4's multicopter orbit (``vehicle_sim.commander.orbit``): p1 radius
+        (+ clockwise), p2 speed, p3 yaw behaviour, the centre (NE m; None: keep, or where the
+        vehicle is when the orbit starts) and its down (m; None: keep); NaN keeps a value.
+        Off the circle the vehicle first flies to its nearest point at the centre's altitude,
+        nose to the centre; a radius out of limits is ACCEPTED but not flown (it stays where
+        it is, in ORBIT, as PX4's failsafe task)."""
         st = self.status
         if not self.armed or st is None or st.on_ground:
             return CommandResult.TEMPORARILY_REJECTED, "Orbit: not flying"
         refused = self._no_position("Orbit")
         if refused:
             return refused
+        lim = limits or OrbitLimits()
+        prev = self.orbit_state if self.mode == Mode.ORBIT else None
+        base = prev or start_orbit(st.pos_ned, st.yaw_rad, lim)
+        new, ok = apply_orbit_command(base, radius_m, speed_mps, yaw_behaviour, centre_ne,
+                                      centre_down_m, st.yaw_rad, prev is not None, lim)
+        self._fs_resume = None       # a mode command ends a failsafe that could clear
+        if not ok:
+            self.orbit_state = None  # the next DO_ORBIT starts afresh
+            self.mode = Mode.ORBIT
+            self._hold_here()
+            self._say("Orbit radius limit exceeded", mavlink.MAV_SEVERITY_CRITICAL)
+            return CommandResult.ACCEPTED, ""
+        self.orbit_state = new
+        if prev is not None and self._orbit_speed_only(prev, new, st.t_s):
+            return CommandResult.ACCEPTED, ""
+        self._fly_orbit(new)
+        self.mode = Mode.ORBIT
+        self._say(f"Orbit: radius {new.radius_m:.1f} m at {abs(new.velocity_mps):.1f} m/s")
+        return CommandResult.ACCEPTED, ""
+
+    def _orbit_speed_only(self, prev: OrbitState, new: OrbitState, t_s: float) -> bool:
+        """A DO_ORBIT that changes only the speed of the circle being flown: ramp to it on
+        the circle (True), rather than brake and start again."""
+        src = self.source
+        orbit = src.second if isinstance(src, ChainSource) else src
+        if not isinstance(orbit, OrbitSource) or orbit.yaw_behaviour != new.yaw_behaviour \
+                or np.any(prev.centre_ned != new.centre_ned) or prev.radius_m != new.radius_m \
+                or prev.clockwise != new.clockwise or abs(new.velocity_mps) < MIN_ORBIT_MPS \
+                or new.yaw_behaviour == YAW_HOLD_INITIAL_HEADING:
+            return False
+        if abs(new.velocity_mps) != abs(prev.velocity_mps):
+            s = self._nav()
+            at = max(t_s, src.t_switch_s) if isinstance(src, ChainSource) else t_s
+            orbit.change_speed(at, abs(new.velocity_mps), s)
+        return True
+
+    def _fly_orbit(self, o: OrbitState) -> None:
+        """Build the orbit's S_d source: brake, approach the nearest circle point (nose to the
+        centre, at MPC_XY_CRUISE) if off it, then circle."""
+        st = self.status
         s = self._nav()
         brake = self._brake_here()          # the orbit starts where the vehicle comes to rest
         here = st.pos_ned if brake is None else brake.end_position_ned
-        if not math.isfinite(radius_m) or radius_m == 0:
-            radius_m = max(ORBIT_MIN_RADIUS_M, float(np.hypot(*(here[:2] - centre_ned[:2]))))
-        dir_ = 1 if radius_m > 0 else -1
-        radius = abs(radius_m)
-        if not math.isfinite(speed_mps) or speed_mps <= 0:
-            speed_mps = min(s.v_cr_mps, ORBIT_DEFAULT_SPEED_MPS)
-        # MAVLink ORBIT_YAW_BEHAVIOUR: 0 front to centre, 1 hold initial heading (the yaw
-        # when the command arrives), 2 uncontrolled (no yaw setpoint change: the yaw it has
-        # is kept), 3 front tangent to circle, 4 RC controlled: there is no RC here, so the
-        # current heading is held as for 1. Others (5 unchanged) as 0, as PX4 v1.14/1.15.
-        yaw_mode = {0: "centre", 1: "fixed", 2: "fixed", 3: "tangent",
-                    4: "fixed"}.get(int(yaw_behaviour), "centre")
-        # the heading held is the vehicle's own when the command arrives (as PX4 captures it),
-        # not the desired yaw it may still be turning to
-        yaw_fixed = st.yaw_rad if yaw_mode == "fixed" else None
-        rel = here[:2] - centre_ned[:2]
+        yaw_here = st.yaw_rad if brake is None else brake.end_yaw_rad
+        centre = o.centre_ned
+        rel = here[:2] - centre[:2]
         bearing = math.atan2(rel[1], rel[0]) if np.hypot(*rel) > 0.5 else 0.0
-        entry = np.array([centre_ned[0] + radius * math.cos(bearing),
-                          centre_ned[1] + radius * math.sin(bearing), centre_ned[2]])
-        if np.linalg.norm(entry - here) > 1.0:
-            # fly to the circle first, then orbit
-            yaw = math.atan2(centre_ned[1] - entry[1], centre_ned[0] - entry[0]) \
-                if yaw_mode == "centre" else yaw_fixed if yaw_fixed is not None \
-                else (st.yaw_rad if brake is None else brake.end_yaw_rad)
-            traj = self._lead(brake, self._builder(here, yaw, s).line_to(
-                tuple(entry), yaw_rad=yaw).build())
-            t_entry = st.t_s + traj.duration_s
-            self.source = ChainSource(TrajectorySource(traj, st.t_s), OrbitSource(
-                centre_ned[:2], radius, speed_mps, dir_, centre_ned[2], bearing, t_entry,
-                yaw_mode, s.ramp, s.t_alter_s, yaw_fixed), t_entry)
-        elif brake is not None:
-            t_entry = st.t_s + brake.duration_s
-            self.source = ChainSource(TrajectorySource(tj.Trajectory([brake]), st.t_s),
-                                       OrbitSource(centre_ned[:2], radius, speed_mps, dir_,
-                                                    entry[2], bearing, t_entry, yaw_mode, s.ramp,
-                                                    s.t_alter_s, yaw_fixed), t_entry)
+        entry = np.array([centre[0] + o.radius_m * math.cos(bearing),
+                          centre[1] + o.radius_m * math.sin(bearing), centre[2]])
+        approach = np.linalg.norm(entry - here) > ORBIT_ON_CIRCLE_M
+        to_centre = math.atan2(centre[1] - entry[1], centre[0] - entry[0])
+        yaw_start = to_centre if approach else yaw_here
+        # MAVLink ORBIT_YAW_BEHAVIOUR on the circle (PX4 _generate_circle_yaw_setpoints):
+        # 0 nose to the centre; 1 the heading when the command came; 2 uncontrolled (the yaw
+        # it has is kept); 3 nose along the circle; 4 RC controlled: no RC here, so the yaw
+        # is held as for 2; any other value as 0 (PX4's default branch)
+        b = o.yaw_behaviour
+        yaw_mode = {YAW_HOLD_INITIAL_HEADING: "fixed", YAW_UNCONTROLLED: "fixed",
+                    YAW_FRONT_TANGENT: "tangent", YAW_RC_CONTROLLED: "fixed"}.get(b, "centre")
+        yaw_fixed = o.initial_heading_rad if b == YAW_HOLD_INITIAL_HEADING else yaw_start
+        t0 = st.t_s
+        lead = self._lead(brake, self._builder(here, yaw_start, s).line_to(
+            tuple(entry), yaw_rad=yaw_start).build()) if approach else (
+            tj.Trajectory([brake]) if brake is not None else None)
+        t_entry = t0 + (lead.duration_s if lead is not None else 0.0)
+        speed = abs(o.velocity_mps)
+        if speed < MIN_ORBIT_MPS:           # a zero speed: wait on the circle
+            ring = TrajectorySource(tj.Trajectory([tj.Hold(entry, 0.0, yaw_start)]), t_entry)
         else:
-            self.source = OrbitSource(centre_ned[:2], radius, speed_mps, dir_, entry[2], bearing,
-                                       st.t_s, yaw_mode, s.ramp, s.t_alter_s, yaw_fixed)
-        self.mode = Mode.ORBIT
-        self._say(f"Orbit: radius {radius:.1f} m at {speed_mps:.1f} m/s")
-        return CommandResult.ACCEPTED, ""
+            ring = OrbitSource(centre[:2], o.radius_m, speed, 1 if o.clockwise else -1,
+                               centre[2], bearing, t_entry, yaw_mode, s.ramp, s.t_alter_s,
+                               yaw_fixed if yaw_mode == "fixed" else None)
+            ring.yaw_behaviour = b
+        self.source = ring if lead is None else ChainSource(TrajectorySource(lead, t0), ring,
+                                                            t_entry)
 
-    def change_speed(self, speed_type: int, value_mps: float) -> tuple[CommandResult, str]:
-        """MAV_CMD_DO_CHANGE_SPEED as a command: p1 0/1 horizontal (ground) speed, 2 climb,
-        3 descent rate; ``value_mps`` > 0 sets it, <= 0 (-1, -2) or NaN goes back to the
-        param's value, as PX4's navigator does (the spec's -1 "no change" is not PX4's).
-        The horizontal speed changes at once, ramped over t_alter, in MISSION (rest of the
-        leg and later legs until the next speed item), HOLD (a goto under way and later ones)
-        and ORBIT. PX4's ORBIT ignores DO_CHANGE_SPEED; issue 7 asks for it, so ORBIT ramps
-        to the new tangential speed. The speed lasts while the mode stays (as PX4)."""
-        if speed_type not in (HORIZONTAL_SPEED_TYPES + (mavlink.SPEED_TYPE_CLIMB_SPEED,
-                                                        mavlink.SPEED_TYPE_DESCENT_SPEED)):
-            return CommandResult.DENIED, "Unknown speed type"
-        if math.isfinite(value_mps) and value_mps > 20:
-            return CommandResult.DENIED, "Speed out of range (0, 20] m/s"
+    def change_speed(self, speed_type: float, value_mps: float) -> tuple[CommandResult, str]:
+        """MAV_CMD_DO_CHANGE_SPEED as a command, as PX4 (px4-semantics.md §3): always
+        ACCEPTED. PX4's navigator ignores p1 (``speed_type``) for storing: ``value_mps`` > 0
+        becomes the horizontal cruise speed of the current mode, <= 0 or NaN (the spec's -1
+        "no change" and -2 "default" alike) goes back to MPC_XY_CRUISE
+        (``navigator_main.cpp``). It acts at once only with p1 = 1 (ground speed) and a speed
+        > 0 (``FlightModeManager.cpp`` handleCommand): the leg under way in MISSION, the goto
+        under way in HOLD, ramped over t_alter; otherwise from the next leg or goto on.
+        ORBIT ignores it (PX4's orbit speed comes from DO_ORBIT p2 only). The speed lasts
+        while the mode stays, as PX4's navigator resets it on every mode's activation."""
         value = value_mps if math.isfinite(value_mps) and value_mps > 0 else None
         self._nav()                    # drops a speed left from another mode
-        if speed_type in HORIZONTAL_SPEED_TYPES:
-            self.speed_override_mps = value
-        elif speed_type == mavlink.SPEED_TYPE_CLIMB_SPEED:
-            self.climb_override_mps = value
-        else:
-            self.sink_override_mps = value
-        self.speed_mode = self.mode
-        s = self._nav()
+        self.speed_override_mps = value
+        self.speed_mode = self.mode if value is not None else None
         st = self.status
-        if st is None or not self.armed:
-            return CommandResult.ACCEPTED, ""
+        immediate = value is not None and math.isfinite(speed_type) and \
+            round(speed_type) == mavlink.SPEED_TYPE_GROUNDSPEED
+        s = self._nav()
         if self.mode == Mode.MISSION and self.navigator is not None and \
                 hasattr(self.navigator, "change_speed"):
-            self.navigator.change_speed(speed_type, s, st.t_s)
-        elif speed_type in HORIZONTAL_SPEED_TYPES:
+            self.navigator.change_speed(s, st.t_s if st is not None else 0.0,
+                                        immediate and self.armed)
+        elif immediate and self.armed and st is not None and \
+                self.mode in (Mode.HOLD, Mode.POSCTL) and \
+                isinstance(self.source, TrajectorySource):
             src = self.source
-            if isinstance(src, ChainSource) and isinstance(src.second, OrbitSource):
-                src = src.second if st.t_s >= src.t_switch_s else src
-                if src is self.source:       # still flying to the circle: orbit at it then
-                    src.second.change_speed(src.t_switch_s, s.v_cr_mps, s)
-            if isinstance(src, OrbitSource):
-                src.change_speed(st.t_s, s.v_cr_mps, s)
-            elif isinstance(src, TrajectorySource) and self.mode in (Mode.HOLD, Mode.POSCTL):
-                new = change_trajectory_speed(src.traj, st.t_s - src.t0_s, s.v_cr_mps,
-                                              s.climb_rate_mps, s.sink_rate_mps, s.ramp,
-                                              s.t_alter_s)
-                if new is not None:
-                    src.traj = new
+            new = change_trajectory_speed(src.traj, st.t_s - src.t0_s, s.v_cr_mps,
+                                          s.climb_rate_mps, s.sink_rate_mps, s.ramp,
+                                          s.t_alter_s)
+            if new is not None:
+                src.traj = new
         return CommandResult.ACCEPTED, ""
 
     def set_roi(self, roi_ned: np.ndarray | None) -> tuple[CommandResult, str]:

@@ -15,13 +15,11 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
-from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan.mission import MissionEvent, MissionItem, NavigatorSettings, validate_mission
 from flightplan.mission.planner import _Planner, _Step
 from flightplan.speed_change import change_trajectory_speed
-from vehicle_sim.commander.types import HORIZONTAL_SPEED_TYPES
 
 __all__ = ["MissionNavigator"]
 
@@ -169,22 +167,15 @@ class MissionNavigator:
         out.yaw_rate_radps[sl] = st.yaw_rate_radps
         out.segment[sl] = st.segment + self._seg_offset
 
-    def change_speed(self, speed_type: int, speeds: Any, t_s: float) -> None:
+    def change_speed(self, speeds: Any, t_s: float, immediate: bool = True) -> None:
         """MAV_CMD_DO_CHANGE_SPEED as a command at ``t_s`` (s): ``speeds`` (with ``v_cr_mps``,
         ``climb_rate_mps``, ``sink_rate_mps``, ``ramp``, ``t_alter_s``) are the speeds to fly
-        now. Legs not built yet use them until the next DO_CHANGE_SPEED item; for a
-        horizontal speed (type 0/1) the leg under way ramps to it at once
-        (``speed_change``)."""
+        now. Legs not built yet cruise at ``v_cr_mps`` until the next DO_CHANGE_SPEED item;
+        ``immediate``: the leg under way ramps to it at once too (``speed_change``)."""
         cur = getattr(self._planner, "cursor", None)
         if cur is not None:
-            if speed_type in HORIZONTAL_SPEED_TYPES:
-                cur.v_cr = float(speeds.v_cr_mps)
-            elif speed_type == mavlink.SPEED_TYPE_CLIMB_SPEED:
-                cur.climb = float(speeds.climb_rate_mps)
-            elif speed_type == mavlink.SPEED_TYPE_DESCENT_SPEED:
-                cur.sink = float(speeds.sink_rate_mps)
-        if speed_type not in HORIZONTAL_SPEED_TYPES or self._traj is None or \
-                self._step is None or self._step.forever:
+            cur.v_cr = float(speeds.v_cr_mps)
+        if not immediate or self._traj is None or self._step is None or self._step.forever:
             return
         new = change_trajectory_speed(self._traj, float(t_s) - self._t0,
                                       float(speeds.v_cr_mps), float(speeds.climb_rate_mps),

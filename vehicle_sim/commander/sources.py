@@ -17,6 +17,7 @@ CARROT_LEASH_M = 3.0          # a velocity-driven carrot never runs further from
 CARROT_DT_S = 0.01            # the carrot's integration step per S_d sample (s)
 DESCEND_KV_PER_S = 2.0        # Descend: vertical speed error -> upward acceleration (1/s)
 DESCEND_ACC_MAX_MPS2 = 3.0    # Descend: limit of that acceleration (m/s^2)
+ORBIT_ENDLESS_S = 1.0e6       # an orbit's circle lasts at least this long (s): "forever"
 
 
 class Source:
@@ -42,13 +43,19 @@ class TrajectorySource(Source):
 
 
 class OrbitSource(Source):
-    """Endless geocentric circle: re-started turn after turn at cruise speed."""
+    """An endless circle (DO_ORBIT): ramped up from rest, then flown at ``speed_mps``;
+    ``dir_`` +1 clockwise seen from above. ``yaw_behaviour``: the MAVLink
+    ORBIT_YAW_BEHAVIOUR it flies (set by the caller)."""
+
+    yaw_behaviour: int = 0
 
     def __init__(self, centre_ne: np.ndarray, radius_m: float, speed_mps: float, dir_: int,
                  down_m: float, start_bearing: float, t0_s: float, yaw_mode: str,
                  ramp: str, t_alter_s: float, yaw_rad: float | None = None) -> None:
-        # one ramped-up first turn then steady turns: model as a long multi-turn circle
-        self.circle = tj.Circle(tuple(centre_ne), radius_m, 1000.0, dir_, start_bearing, down_m,
+        # one ramped-up first turn then steady turns: a circle of enough turns to last
+        # ORBIT_ENDLESS_S at the speed flown
+        turns = max(1000.0, ORBIT_ENDLESS_S * speed_mps / (2.0 * np.pi * radius_m))
+        self.circle = tj.Circle(tuple(centre_ne), radius_m, turns, dir_, start_bearing, down_m,
                                 v_cr_mps=speed_mps, ramp=ramp, t_alter_up_s=t_alter_s,
                                 t_alter_down_s=t_alter_s, yaw_mode=yaw_mode, yaw_rad=yaw_rad)
         self.traj = tj.Trajectory([self.circle])

@@ -9,9 +9,6 @@ from dataclasses import dataclass
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-#: DO_CHANGE_SPEED types that set the horizontal speed (air and ground speed alike, as PX4)
-HORIZONTAL_SPEED_TYPES = (mavlink.SPEED_TYPE_AIRSPEED, mavlink.SPEED_TYPE_GROUNDSPEED)
-
 
 class Mode(enum.Enum):
     HOLD = "hold"

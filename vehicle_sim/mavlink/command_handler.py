@@ -13,6 +13,7 @@ import time
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.component_metadata import MSG_ID_COMPONENT_METADATA
+from vehicle_sim.commander.orbit import OrbitLimits
 from vehicle_sim.commander.types import CommandResult, Mode
 from vehicle_sim.mavlink.commands import GLOBAL_RELATIVE_FRAMES, decode_command_int
 from vehicle_sim.mavlink.fields import all_finite, alt_in_range
@@ -185,16 +186,15 @@ class CommandHandling:
             res, text = c.reposition(ned, yaw)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_CHANGE_SPEED:
-            kind = int(p[0]) if all_finite(p[0]) else 1
-            res, text = c.change_speed(kind, p[1] if all_finite(p[1]) else -1.0)
+            # always ACCEPTED, as PX4; the speed flown is at most MPC_XY_VEL_MAX, as PX4's
+            # auto flight tasks limit their cruise speed
+            nan = float("nan")
+            v = min(p[1], float(self.params.get("MPC_XY_VEL_MAX"))) if all_finite(p[1]) \
+                else nan
+            res, text = c.change_speed(p[0] if all_finite(p[0]) else nan, v)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_ORBIT:
-            centre = self._position_param(p)
-            radius = p[0] if all_finite(p[0]) else float("nan")
-            speed = p[1] if all_finite(p[1]) else float("nan")
-            yaw_b = int(p[2]) if all_finite(p[2]) else 0
-            res, text = c.orbit(centre, radius, speed, yaw_b)
-            return R[res], text if res != CommandResult.ACCEPTED else ""
+            return self._orbit(p)
         if command == M.MAV_CMD_DO_SET_ROI_LOCATION:
             res, _ = c.set_roi(self._position_param(p))
             return R[res], ""
@@ -217,6 +217,27 @@ class CommandHandling:
         if self.payload_command is not None and self.payload_command(command, p):
             return M.MAV_RESULT_ACCEPTED, ""
         return M.MAV_RESULT_UNSUPPORTED, ""
+
+    def _orbit(self, p: tuple) -> tuple[int, str]:
+        """DO_ORBIT (34), as PX4's multicopter orbit: p1 radius, p2 speed, p3 yaw behaviour,
+        p5/p6 centre lat/lon, p7 centre altitude AMSL; NaN keeps each (``commander.orbit``);
+        p4 is ignored, as PX4 does. Limits from MC_ORBIT_RAD_MAX, MPC_XY_VEL_MAX and
+        MC_ORBIT_YAW_MOD."""
+        c = self.commander
+        lat, lon, alt = p[4], p[5], p[6]
+        centre_ne = None
+        if all_finite(lat, lon) and not (lat == 0 and lon == 0):
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+                return M.MAV_RESULT_DENIED, "Orbit: latitude/longitude out of range"
+            centre_ne = c.ned_of(lat, lon, self.telemetry().origin_alt_m)[:2]
+        down = self._alt_to_ned_down(alt) if all_finite(alt) else None
+        nan = float("nan")
+        limits = OrbitLimits(float(self.params.get("MC_ORBIT_RAD_MAX")),
+                             float(self.params.get("MPC_XY_VEL_MAX")),
+                             int(self.params.get("MC_ORBIT_YAW_MOD")))
+        res, text = c.orbit(*(v if all_finite(v) else nan for v in p[:3]), centre_ne, down,
+                            limits)
+        return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
 
     def _set_home(self, p: tuple) -> tuple[int, str]:
         """DO_SET_HOME (179), as PX4: p1 = 1 the current position, else p5/p6/p7 (lat, lon,

@@ -23,6 +23,7 @@ from flightplan.mission import (
 from flightplan.settings import NavigatorSettings
 from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.navigator import MissionNavigator
+from vehicle_sim.commander.orbit import OrbitLimits
 from vehicle_sim.commander.settings import FailsafeSettings
 from vehicle_sim.commander.types import Mode, OffboardSetpoint, VehicleStatus
 
@@ -173,18 +174,65 @@ def test_change_speed_in_mission_changes_this_and_later_legs_until_a_speed_item(
     assert f.hspeed()[-1] == pytest.approx(3.0, abs=0.01)
 
 
-def test_change_speed_in_orbit_ramps_the_tangential_speed():
-    # PX4's ORBIT ignores DO_CHANGE_SPEED; issue 7 asks for it
+def test_change_speed_in_mission_other_types_only_from_the_next_leg():
+    """PX4 ignores p1 for storing, but acts at once only for p1 = 1 (ground speed): a climb
+    speed type (2) of 8 m/s leaves the leg under way at 5 m/s and the next leg cruises at 8."""
     c, f = airborne()
-    c.orbit(np.array([0.0, 20.0, -10.0]), 20.0, 3.0, 0)
+    c.set_mission([wp(0, 120, 0), wp(1, 120, 120)])
+    c.set_mode(Mode.MISSION)
+    f.run(10.0)
+    assert c.change_speed(2, 8.0)[0].value == "accepted"
+    f.run(6.0)
+    assert f.hspeed()[-1] == pytest.approx(5.0, abs=0.01)
+    while c.mission_current < 1:
+        f.run(1.0)
+    f.run(8.0)
+    assert f.hspeed()[-1] == pytest.approx(8.0, abs=0.01)
+
+
+@pytest.mark.parametrize("speed_type", [0, 2, 3, 7, math.nan])
+def test_change_speed_any_type_is_accepted_and_stored_for_the_next_goto(speed_type):
+    """Today's refusals (an unknown type, a speed type that is not 1) are PX4's ACCEPTED with
+    no immediate effect: the goto under way keeps 5 m/s, the next goto in HOLD flies 3."""
+    c, f = airborne()
+    c.reposition(np.array([100.0, 0.0, -10.0]), None)
+    f.run(8.0)
+    assert c.change_speed(speed_type, 3.0)[0].value == "accepted"
+    f.run(2.0)
+    assert f.hspeed()[-1] == pytest.approx(5.0, abs=0.01)
+    c.reposition(np.array([100.0, 200.0, -10.0]), None)
     f.run(25.0)
     assert f.hspeed()[-1] == pytest.approx(3.0, abs=0.01)
-    t0 = f.t
+
+
+def test_change_speed_zero_or_negative_resets_without_acting_at_once():
+    """p2 <= 0 (-1, -2 alike: PX4 reads -1 as "reset") goes back to MPC_XY_CRUISE for the next
+    goto; the goto under way keeps its speed (no immediate effect without p2 > 0)."""
+    c, f = airborne()
+    c.reposition(np.array([300.0, 0.0, -10.0]), None)
+    f.run(8.0)
+    c.change_speed(1, 9.0)
+    f.run(6.0)
+    assert f.hspeed()[-1] == pytest.approx(9.0, abs=0.01)
+    for p2 in (-1.0, -2.0, 0.0):
+        assert c.change_speed(1, p2)[0].value == "accepted"
+    f.run(2.0)
+    assert f.hspeed()[-1] == pytest.approx(9.0, abs=0.01)
+    c.reposition(np.array([300.0, 300.0, -10.0]), None)
+    f.run(25.0)
+    assert f.hspeed()[-1] == pytest.approx(5.0, abs=0.01)
+
+
+def test_change_speed_in_orbit_has_no_effect():
+    """PX4's orbit task ignores DO_CHANGE_SPEED (FlightTaskOrbit derives from the manual
+    altitude task); its speed comes from DO_ORBIT p2 only."""
+    c, f = airborne()
+    c.orbit(20.0, 3.0, 0, np.array([0.0, 20.0]), -10.0)
+    f.run(25.0)
+    assert f.hspeed()[-1] == pytest.approx(3.0, abs=0.01)
     c.change_speed(1, 4.5)
     f.run(6.0)
-    assert_ramped(f, t0, 4.5)
-    # still on the circle
-    assert math.hypot(f.pos[0], f.pos[1] - 20.0) == pytest.approx(20.0, abs=0.01)
+    assert f.hspeed()[-1] == pytest.approx(3.0, abs=0.01)
 
 
 def test_commanded_speed_ends_with_its_mode():
@@ -203,13 +251,127 @@ def test_orbit_yaw_behaviours(behaviour):
     yaw0 = 1.0                               # the heading when DO_ORBIT arrives (not north)
     c, f = airborne(yaw=yaw0)
     centre = np.array([0.0, 15.0, -10.0])    # the vehicle starts on the circle (r = 15)
-    c.orbit(centre, 15.0, 3.0, behaviour)
+    c.orbit(15.0, 3.0, behaviour, centre[:2], centre[2])
     f.run(20.0)
     for t, pos, vel, yaw in f.log[-300:]:
         to_centre = math.atan2(centre[1] - pos[1], centre[0] - pos[0])
         along = math.atan2(vel[1], vel[0])
         want = {0: to_centre, 1: yaw0, 2: yaw0, 3: along, 4: yaw0}[behaviour]
         assert abs(math.remainder(yaw - want, 2 * math.pi)) < 1e-6, (behaviour, t, yaw, want)
+
+
+def bearing_deg(pos, centre) -> float:
+    return math.degrees(math.atan2(pos[1] - centre[1], pos[0] - centre[0]))
+
+
+def circle_log(f: Flight, seconds: float, centre) -> tuple[np.ndarray, np.ndarray]:
+    """Radius (m) and unwrapped bearing (deg, increasing = clockwise seen from above) of the
+    S_d around ``centre`` over the last ``seconds``."""
+    rows = [(math.hypot(p[0] - centre[0], p[1] - centre[1]), bearing_deg(p, centre))
+            for t, p, _, _ in f.log if t >= f.t - seconds]
+    r, b = np.array(rows).T
+    return r, np.degrees(np.unwrap(np.radians(b)))
+
+
+def test_orbit_with_nothing_given_circles_1m_at_1mps_around_where_it_was():
+    """PX4 FlightTaskOrbit::activate: radius 1 m, 1 m/s clockwise, the centre where the
+    vehicle is; all-NaN params keep those."""
+    c, f = airborne()
+    here = f.pos.copy()
+    assert c.orbit(math.nan, math.nan, math.nan, None, None)[0].value == "accepted"
+    assert c.mode == Mode.ORBIT
+    f.run(20.0)
+    r, b = circle_log(f, 6.0, here)
+    assert np.allclose(r, 1.0, atol=0.01)
+    assert f.hspeed()[-1] == pytest.approx(1.0, abs=0.01)
+    assert b[-1] > b[0]                                   # clockwise
+    assert abs(f.pos[2] - here[2]) < 0.01
+
+
+def test_orbit_nan_keeps_the_radius_and_centre_and_a_new_speed_ramps_on_the_circle():
+    c, f = airborne()
+    centre = np.array([0.0, 20.0])
+    c.orbit(20.0, 3.0, 0, centre, -10.0)
+    f.run(30.0)
+    t0 = f.t
+    c.orbit(math.nan, 4.0, math.nan, None, None)          # only the speed
+    f.run(8.0)
+    assert_ramped(f, t0, 4.0)
+    r, _ = circle_log(f, 8.0, centre)
+    assert np.allclose(r, 20.0, atol=0.01), "left the circle for a speed change"
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.5, -0.5, 1500.0])
+def test_orbit_radius_out_of_limits_is_accepted_not_flown_and_the_vehicle_stays(radius):
+    """PX4: the ACK is ACCEPTED, then "Orbit radius limit exceeded" and FlightModeManager
+    switches to its failsafe task, which stays where the vehicle is, still in ORBIT."""
+    c, f = airborne()
+    c.reposition(np.array([100.0, 0.0, -10.0]), None)
+    f.run(8.0)                                            # at 5 m/s north
+    assert c.orbit(radius, 3.0, 0, np.array([0.0, 30.0]), -10.0)[0].value == "accepted"
+    assert "Orbit radius limit exceeded" in texts(c)
+    assert c.mode == Mode.ORBIT
+    f.run(10.0)
+    assert f.hspeed()[-1] < 0.01
+    stop = f.pos.copy()
+    f.run(5.0)
+    assert np.allclose(f.pos, stop, atol=0.01)
+    # the next DO_ORBIT starts afresh (radius 1 m around where it is now)
+    c.orbit(math.nan, math.nan, math.nan, None, None)
+    f.run(20.0)
+    r, _ = circle_log(f, 5.0, stop)
+    assert np.allclose(r, 1.0, atol=0.02)
+
+
+def test_orbit_radius_limit_is_mc_orbit_rad_max():
+    c, f = airborne()
+    lim = OrbitLimits(radius_max_m=50.0)
+    c.orbit(60.0, 3.0, 0, np.array([0.0, 60.0]), -10.0, lim)
+    assert "Orbit radius limit exceeded" in texts(c)
+    c.orbit(50.0, 3.0, 0, np.array([0.0, 50.0]), -10.0, lim)
+    f.run(40.0)
+    r, _ = circle_log(f, 5.0, (0.0, 50.0))
+    assert np.allclose(r, 50.0, atol=0.01)
+
+
+@pytest.mark.parametrize("radius, speed, want", [(10.0, 8.0, math.sqrt(20.0)),
+                                                 (1000.0, 15.0, 12.0), (200.0, 15.0, 12.0)])
+def test_orbit_speed_is_clamped_to_mpc_xy_vel_max_and_the_centripetal_limit(radius, speed,
+                                                                             want):
+    """v clamped to MPC_XY_VEL_MAX (12 m/s) and below sqrt(2 m/s^2 * r)."""
+    c, f = airborne()
+    c.orbit(radius, speed, 0, np.array([0.0, radius]), -10.0)
+    f.run(radius / 3.0 + 15.0)
+    assert f.hspeed()[-1] == pytest.approx(want, abs=0.01)
+
+
+def test_orbit_negative_speed_reverses_the_direction():
+    c, f = airborne()
+    centre = np.array([0.0, 15.0])
+    c.orbit(15.0, -3.0, 0, centre, -10.0)                 # + radius, - speed
+    f.run(15.0)
+    _, b = circle_log(f, 5.0, centre)
+    assert b[-1] < b[0] - 30.0                            # counter-clockwise
+    c2, f2 = airborne()
+    c2.orbit(-15.0, 3.0, 0, centre, -10.0)                # - radius: counter-clockwise too
+    f2.run(15.0)
+    _, b2 = circle_log(f2, 5.0, centre)
+    assert b2[-1] < b2[0] - 30.0
+
+
+def test_orbit_approach_flies_to_the_nearest_circle_point_nose_to_the_centre():
+    """Off the circle PX4 first flies straight to its nearest point, at the centre's altitude,
+    nose toward the centre whatever the yaw behaviour; then the behaviour applies."""
+    c, f = airborne(yaw=1.0)
+    centre = np.array([60.0, 0.0])
+    c.orbit(10.0, 2.0, 1, centre, -20.0)                  # hold initial heading (1.0 rad)
+    f.run(4.0)
+    assert abs(math.remainder(f.yaw - 0.0, 2 * math.pi)) < 0.05   # nose north, at the centre
+    f.run(40.0)
+    assert abs(f.pos[2] + 20.0) < 0.01                    # the centre's altitude
+    r, _ = circle_log(f, 10.0, centre)
+    assert np.allclose(r, 10.0, atol=0.01)
+    assert abs(math.remainder(f.yaw - 1.0, 2 * math.pi)) < 1e-6
 
 
 # --- 3. auto-disarm after landing in every mode --------------------------------------------
@@ -491,7 +653,7 @@ def test_without_a_position_only_descend_can_run():
     assert c.mode == Mode.LAND
     for call in (lambda: c.set_mode(Mode.MISSION), lambda: c.set_mode(Mode.HOLD), c.rtl,
                  lambda: c.reposition(np.array([10.0, 0.0, -10.0]), None),
-                 lambda: c.orbit(np.array([10.0, 0.0, -10.0]), 10.0, 3.0, 0)):
+                 lambda: c.orbit(10.0, 3.0, 0, np.array([10.0, 0.0]), -10.0)):
         res, text = call()
         assert res.value == "temporarily_rejected" and "no position estimate" in text
     assert c.land()[0].value == "accepted" and c.mode == Mode.LAND

@@ -156,7 +156,7 @@ class Flight:
     def cruise_on_orbit(self) -> None:
         """At 5 m/s on an orbit of radius 15 m (nose at the centre)."""
         p = self.cmd.status.pos_ned
-        self.cmd.orbit(np.array([p[0] + 15.0, p[1], -ALT_M]), 15.0, SPEED_MPS, 0)
+        self.cmd.orbit(15.0, SPEED_MPS, 0, np.array([p[0] + 15.0, p[1]]), -ALT_M)
         self.fly(14.0)
         assert abs(self.speed() - SPEED_MPS) < 0.2
 
@@ -212,7 +212,8 @@ def _goto(f):
 
 
 def _orbit(f):
-    return f.cmd.orbit(_ahead(f, 40.0, 0.0), 12.0, SPEED_MPS, 0)
+    c = _ahead(f, 40.0, 0.0)
+    return f.cmd.orbit(12.0, SPEED_MPS, 0, c[:2], c[2])
 
 
 def _mission(f):
