@@ -32,6 +32,7 @@ from mavsdk.asyncio.plugins.offboard import OffboardAsync, PositionNedYaw
 from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import FlightMode, LandedState, TelemetryAsync
 from mavsdk.autopilot import Autopilot
+from mavsdk.plugins.action import OrbitYawBehavior
 
 from vehicle_sim.harness import vehicle_process
 
@@ -555,5 +556,58 @@ def test_set_current_speed_changes_the_speed_of_a_goto():
         await d.wait_for(d.telemetry.subscribe_position_velocity_ned(),
                          lambda pv: pv.velocity.north_m_s > 8.5, 15.0,
                          "9 m/s after set_current_speed")
+
+    fly(scenario)
+
+
+# MAVSDK-Python's examples/do_orbit.py: its orbit centre (near PX4 SITL's home) and parameters
+ORBIT_EXAMPLE_LAT, ORBIT_EXAMPLE_LON = 47.398036222362471, 8.5450146439425509
+
+
+def test_do_orbit_as_mavsdk_examples_do_orbit_flies_10m_above_the_start():
+    """The calls of MAVSDK-Python's ``examples/do_orbit.py`` in its order: the position's
+    absolute altitude + 10 m, arm, takeoff, then ``action.do_orbit`` (radius 10 m, 2 m/s, nose
+    to the centre, its centre, that AMSL altitude), 60 s of orbit, RTL. MAVSDK sends DO_ORBIT
+    as COMMAND_INT in frame 3 with the AMSL altitude in z; PX4 v1.14-v1.16 ignore the frame,
+    and so must the vehicle (read as relative to home it climbed without end). Judged on
+    ground truth: the circle's altitude, radius and speed."""
+    async def scenario(d: Drone):
+        await d.wait_for(d.telemetry.subscribe_health(),
+                         lambda h: h.is_global_position_ok and h.is_home_position_ok,
+                         30.0, "global position and home OK")
+        pos = await d.telemetry.position()
+        orbit_height = pos.absolute_altitude_m + 10.0
+        await d.action.arm()
+        await d.action.takeoff()
+        await d.wait_for(d.telemetry.subscribe_landed_state(),
+                         lambda s: s == LandedState.IN_AIR, 15.0, "in the air after takeoff")
+        d.max_truth_alt_m = float("-inf")
+        await d.action.do_orbit(10.0, 2.0, OrbitYawBehavior.HOLD_FRONT_TO_CIRCLE_CENTER,
+                                ORBIT_EXAMPLE_LAT, ORBIT_EXAMPLE_LON, orbit_height)
+        # PX4's ORBIT is main mode POSCTL, sub mode ORBIT: MAVSDK shows it as POSCTL
+        await d.wait_for(d.telemetry.subscribe_flight_mode(),
+                         lambda m: m == FlightMode.POSCTL, 3.0, "flight mode Orbit (POSCTL)")
+        truth = await d.truth_for(60.0)                 # the example's asyncio.sleep(60)
+        assert d.max_truth_alt_m < orbit_height + 1.0, (
+            f"climbed to {d.max_truth_alt_m - orbit_height:+.1f} m of the orbit altitude\n"
+            + d.diagnostics())
+        t_end = truth[-1].timestamp_us / 1e6
+        late = [gt for gt in truth if gt.timestamp_us / 1e6 > t_end - 25.0]   # on the circle
+        radii, alts, ne = [], [], []
+        for gt in late:
+            n, e, _ = pymap3d.geodetic2ned(gt.latitude_deg, gt.longitude_deg, orbit_height,
+                                           ORBIT_EXAMPLE_LAT, ORBIT_EXAMPLE_LON, orbit_height)
+            radii.append(math.hypot(n, e))
+            alts.append(gt.absolute_altitude_m - orbit_height)
+            ne.append((n, e))
+        assert len(late) > 50, f"{len(late)} ground truth samples on the circle"
+        assert max(abs(r - 10.0) for r in radii) < 0.6, (min(radii), max(radii))
+        assert max(abs(a) for a in alts) < 0.5, (min(alts), max(alts))
+        path_m = sum(math.dist(a, b) for a, b in zip(ne, ne[1:], strict=False))
+        span_s = (late[-1].timestamp_us - late[0].timestamp_us) / 1e6
+        assert abs(path_m / span_s - 2.0) < 0.2, f"mean speed {path_m / span_s:.2f} m/s"
+        await d.action.return_to_launch()
+        await d.wait_for(d.telemetry.subscribe_flight_mode(),
+                         lambda m: m == FlightMode.RETURN_TO_LAUNCH, 3.0, "flight mode RTL")
 
     fly(scenario)
