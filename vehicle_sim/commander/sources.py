@@ -73,8 +73,25 @@ class OrbitSource(Source):
         return new is not None
 
 
+def _axes3(v: np.ndarray | None) -> np.ndarray:
+    """A setpoint vector as 3 floats, NaN for an axis not set (all NaN for None)."""
+    return np.full(3, np.nan) if v is None else np.asarray(v, dtype=float).reshape(3)
+
+
+def offboard_setpoint_valid(pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> bool:
+    """PX4's PositionControl::_inputValid: every axis has a position, velocity or
+    acceleration setpoint, and x and y come in pairs for each kind (NaN = not set)."""
+    f = [np.isfinite(pos), np.isfinite(vel), np.isfinite(acc)]
+    return bool(np.all(f[0] | f[1] | f[2])) and all(k[0] == k[1] for k in f)
+
+
 class OffboardSource(Source):
-    """Offboard setpoints become S_d; velocity-only setpoints drive a carrot position."""
+    """Offboard setpoints become S_d, axis by axis as PX4's position controller takes them
+    (a NaN axis is not controlled by that kind of setpoint): a position axis is flown
+    (carried forward along its velocity and acceleration for OFFBOARD_EXTRAPOLATE_S); a
+    velocity-only axis drives a carrot position; an acceleration-only axis integrates. A
+    setpoint PX4 would refuse (an axis with nothing, x without y) holds where the carrot is,
+    as PX4's position-control failsafe holds."""
 
     def __init__(self, status: VehicleStatus) -> None:
         self.carrot = status.pos_ned.copy()
@@ -88,44 +105,53 @@ class OffboardSource(Source):
         st.t_s = t.copy()
         sp = self.sp
         dt = CARROT_DT_S
+        if sp is None:
+            pos = vel = acc = _axes3(None)
+        else:
+            pos, vel, acc = _axes3(sp.pos), _axes3(sp.vel), _axes3(sp.acc)
+        has_p, has_v, has_a = np.isfinite(pos), np.isfinite(vel), np.isfinite(acc)
+        valid = sp is not None and offboard_setpoint_valid(pos, vel, acc)
+        v0 = np.where(has_v, vel, 0.0)
+        a0 = np.where(has_a, acc, 0.0)
         for i in range(t.size):
-            pos = vel = acc = None
             if sp is not None:
-                pos, vel, acc = sp.pos, sp.vel, sp.acc
                 if sp.yaw is not None:
                     self.yaw = sp.yaw
                 elif sp.yaw_rate is not None:
                     self.yaw = wrap_angle(self.yaw + sp.yaw_rate * dt)
-            if pos is not None:
-                # a position with its velocity (and acceleration) is carried forward from
-                # when it arrived, for at most OFFBOARD_EXTRAPOLATE_S: the vehicle keeps to
+            if not valid:
+                self.carrot_vel = np.zeros(3)
+                held = np.ones(3, dtype=bool)
+            else:
+                # a position axis is carried forward from when it arrived along its velocity
+                # (and acceleration), for at most OFFBOARD_EXTRAPOLATE_S: the vehicle keeps to
                 # the streamed trajectory between setpoints that arrive with jitter
                 age = min(max(float(t[i]) - sp.t_s, 0.0), OFFBOARD_EXTRAPOLATE_S)
-                p = np.array(pos, dtype=float)
-                v = np.zeros(3) if vel is None else np.array(vel, dtype=float)
-                if vel is not None:
-                    p = p + v * age
-                    if acc is not None:
-                        p = p + 0.5 * np.asarray(acc, dtype=float) * age * age
-                        v = v + np.asarray(acc, dtype=float) * age
-                self.carrot = p
-                self.carrot_vel = v
-            elif vel is not None:
-                self.carrot_vel = np.array(vel, dtype=float)
-                self.carrot = self.carrot + self.carrot_vel * dt
-            elif acc is not None:
-                self.carrot_vel = self.carrot_vel + np.array(acc) * dt
-                self.carrot = self.carrot + self.carrot_vel * dt
-            else:
-                self.carrot_vel = np.zeros(3)
-            # the carrot never runs away from the vehicle (no wind-up of the position error)
-            off = self.carrot - status.pos_ned
+                fwd = np.where(has_v, 1.0, 0.0)
+                p_ax = pos + fwd * (v0 * age + 0.5 * a0 * age * age)
+                v_ax = v0 + fwd * a0 * age
+                vel_ax = has_v & ~has_p
+                acc_ax = has_a & ~has_p & ~has_v
+                cv = self.carrot_vel.copy()
+                cv[has_p] = v_ax[has_p]
+                cv[vel_ax] = vel[vel_ax]
+                cv[acc_ax] = cv[acc_ax] + acc[acc_ax] * dt
+                cv[~(has_p | has_v | has_a)] = 0.0
+                self.carrot_vel = cv
+                c = self.carrot + cv * dt
+                c[has_p] = p_ax[has_p]
+                self.carrot = c
+                held = ~has_p
+            # the carrot never runs away from the vehicle on the axes no position holds (no
+            # wind-up of the position error)
+            off = np.where(held, self.carrot - status.pos_ned, 0.0)
             n = float(np.linalg.norm(off))
-            if pos is None and n > CARROT_LEASH_M:
-                self.carrot = status.pos_ned + off * (CARROT_LEASH_M / n)
+            if n > CARROT_LEASH_M:
+                self.carrot = np.where(held, status.pos_ned + off * (CARROT_LEASH_M / n),
+                                       self.carrot)
             st.pos_ned[i] = self.carrot
             st.vel_ned[i] = self.carrot_vel
-            st.acc_ned[i] = acc if acc is not None else 0.0
+            st.acc_ned[i] = a0 if valid else 0.0
             st.yaw_rad[i] = self.yaw
             # a yaw rate is flown as such without a yaw, and fed forward with one
             st.yaw_rate_radps[i] = (sp.yaw_rate if (sp is not None and sp.yaw_rate is not None)

@@ -15,10 +15,12 @@ This follows PX4, not the wider MAVLink spec, and says so:
 * yaw and yaw_rate are absolute NED values in every frame.
 * FORCE (type_mask bit 9) with a used acceleration: the whole message is refused, as PX4 does.
 
-Groups: PX4 makes each ignored axis NaN in frame 1, and drops a whole velocity/acceleration in
-frame 8 when any of its bits is set. The vehicle's offboard source takes whole vectors, so in
-frame 1 a partly ignored position, velocity or acceleration group is refused (clearly, with a
-STATUSTEXT) rather than silently dropped; in frame 8 the PX4 rule applies.
+Masks, as PX4: in frame 1 each ignore bit makes only its own axis NaN ("not set"), so e.g.
+position x/y with a climb rate vz is one setpoint; in frame 8 any of a group's bits drops the
+whole velocity or acceleration. A vector with some axes used comes out with NaN in the others;
+what a NaN axis means for the flight (PX4's PositionControl: not controlled by that kind of
+setpoint) is the offboard source's business (``vehicle_sim.commander.sources``). The used
+fields must be finite.
 """
 
 from __future__ import annotations
@@ -44,8 +46,9 @@ SUPPORTED_FRAMES = (M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_BODY_NED)
 
 @dataclass
 class LocalTarget:
-    """A decoded setpoint in NED (m, m/s, m/s^2, rad, rad/s); None = not commanded. ``error``
-    is the STATUSTEXT to send when the message is refused (then nothing else is set)."""
+    """A decoded setpoint in NED (m, m/s, m/s^2, rad, rad/s); None = not commanded, a NaN axis
+    = that axis not commanded. ``error`` is the STATUSTEXT to send when the message is refused
+    (then nothing else is set)."""
 
     pos_ned_m: np.ndarray | None = None
     vel_ned_mps: np.ndarray | None = None
@@ -66,10 +69,15 @@ def rotation_body_to_ned(roll_rad: float, pitch_rad: float, yaw_rad: float) -> n
         [-sp, sr * cp, cr * cp]])
 
 
-def _group(mask: int, bits: int) -> str:
-    """'used', 'ignored' or 'partial' for one group of three type_mask bits."""
-    m = mask & bits
-    return "used" if m == 0 else ("ignored" if m == bits else "partial")
+def _axes(mask: int, bits: int) -> list[bool]:
+    """Which of the three axes of one type_mask group are used (their ignore bit clear)."""
+    low = bits & -bits
+    return [not mask & (low << k) for k in range(3)]
+
+
+def _masked(v: tuple[float, float, float], use: list[bool]) -> np.ndarray:
+    """The vector with NaN in its unused axes."""
+    return np.array([float(x) if u else math.nan for x, u in zip(v, use, strict=True)])
 
 
 def decode_local_ned(frame: int, type_mask: int, pos: tuple[float, float, float],
@@ -80,26 +88,18 @@ def decode_local_ned(frame: int, type_mask: int, pos: tuple[float, float, float]
     current (roll, pitch, yaw) estimate, used to rotate body-frame vectors to NED."""
     if frame not in SUPPORTED_FRAMES:
         return LocalTarget(error=f"Offboard: coordinate frame {frame} unsupported")
-    g_pos, g_vel, g_acc = (_group(type_mask, b) for b in (POS_BITS, VEL_BITS, ACC_BITS))
+    use_pos, use_vel, use_acc = (_axes(type_mask, b) for b in (POS_BITS, VEL_BITS, ACC_BITS))
     body = frame == M.MAV_FRAME_BODY_NED
     if body:
         # PX4: any ignore bit drops the whole body-frame velocity / acceleration; a position
         # in BODY_NED is never used
-        g_pos = "ignored"
-        g_vel = "used" if g_vel == "used" else "ignored"
-        g_acc = "used" if g_acc == "used" else "ignored"
-    for name, g in (("position", g_pos), ("velocity", g_vel), ("acceleration", g_acc)):
-        if g == "partial":
-            return LocalTarget(error=f"Offboard: partial {name} mask unsupported")
-    if g_acc == "used" and type_mask & FORCE_BIT:
+        use_pos = [False] * 3
+        use_vel = [all(use_vel)] * 3
+        use_acc = [all(use_acc)] * 3
+    if any(use_acc) and type_mask & FORCE_BIT:
         return LocalTarget(error="Offboard: force setpoints not supported")
-    used = []
-    if g_pos == "used":
-        used += list(pos)
-    if g_vel == "used":
-        used += list(vel)
-    if g_acc == "used":
-        used += list(acc)
+    used = [v for v, u in zip((*pos, *vel, *acc), use_pos + use_vel + use_acc, strict=True)
+            if u]
     use_yaw = not type_mask & YAW_BIT
     use_rate = not type_mask & YAW_RATE_BIT
     if use_yaw:
@@ -111,16 +111,16 @@ def decode_local_ned(frame: int, type_mask: int, pos: tuple[float, float, float]
         return LocalTarget(error="Offboard setpoint rejected: NaN or out of range")
     out = LocalTarget(yaw_rad=float(yaw) if use_yaw else None,
                       yaw_rate_radps=float(yaw_rate) if use_rate else None)
-    if g_pos == "used":
-        out.pos_ned_m = np.array(pos, dtype=float)
-    if g_vel == "used":
-        v = np.array(vel, dtype=float)
+    if any(use_pos):
+        out.pos_ned_m = _masked(pos, use_pos)
+    if any(use_vel):
+        v = _masked(vel, use_vel)
         if body:
             c, s = math.cos(attitude_rad[2]), math.sin(attitude_rad[2])
             v = np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
         out.vel_ned_mps = v
-    if g_acc == "used":
-        a = np.array(acc, dtype=float)
+    if any(use_acc):
+        a = _masked(acc, use_acc)
         if body:
             a = rotation_body_to_ned(*attitude_rad) @ a
         out.acc_ned_mps2 = a

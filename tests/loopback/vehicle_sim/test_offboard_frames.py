@@ -1,5 +1,6 @@
 """SET_POSITION_TARGET_LOCAL_NED frames in flight, with the vehicle at a non-zero yaw: frames 1
-and 8 flown as PX4's receiver reads them, 7, 9 and the rest refused with PX4's STATUSTEXT. The
+and 8 flown as PX4's receiver reads them (frame 1 axis by axis), 7, 9 and the rest refused
+with PX4's STATUSTEXT. The
 pure decoding is in ``tests/unit/vehicle_sim/test_offboard.py``."""
 
 import math
@@ -15,6 +16,7 @@ NAN = float("nan")
 YAW = math.radians(90.0)
 POS_ONLY, VEL_ONLY, ACC_ONLY = 0x09F8, 0x09C7, 0x0C3F   # as MAVSDK sends them
 BODY_VEL_YAWRATE = 0x05C7
+POS_XY_VEL_Z = 0x0800 | 0b111_011_100   # x, y position, vz; yaw (yaw rate ignored)
 
 
 # ------------------------------------------------------------------ in flight
@@ -72,3 +74,12 @@ def test_frames_in_flight_at_yaw_90(vehicle):
                                                ACC_ONLY | (1 << 9), 0, 0, 0, 0, 0, 0, 1.0, 0,
                                                0, 0, 0)
     assert gcs.wait("STATUSTEXT", 3, cond=lambda m: "force" in m.text) is not None
+    # LOCAL_NED position x/y with a climb rate vz (z position ignored: PX4 makes only that
+    # axis NaN): the vehicle goes to x/y and climbs at 1 m/s
+    target = (b.x + 3.0, b.y, -6.0)
+    stream(gcs, 4.0, M.MAV_FRAME_LOCAL_NED, POS_ONLY, pos=target, yaw=YAW)
+    a, b = stream(gcs, 4.0, M.MAV_FRAME_LOCAL_NED, POS_XY_VEL_Z, pos=(*target[:2], NAN),
+                  vel=(NAN, NAN, -1.0), yaw=YAW)
+    dt = (b.time_boot_ms - a.time_boot_ms) / 1000
+    assert (a.z - b.z) / dt == pytest.approx(1.0, abs=0.25), (a, b)
+    assert math.dist((b.x, b.y), target[:2]) < 0.5, (b, target)
