@@ -144,6 +144,7 @@ class VehicleProcess:
                                         self.telemetry, self._store_mission, self.missions,
                                         log=self.log, signing=signing)
         self.endpoint.payload_command = self._payload_params
+        self.endpoint.gimbal = self.gimbal
         self.failures = InjectedFailures()
         self.endpoint.inject_failure = self._inject_failure
         self._apply_missions()
@@ -379,7 +380,7 @@ class VehicleProcess:
     def _update_payload(self) -> None:
         """Advance camera and gimbal to the end of the block; send the shots taken."""
         core = self.core
-        self.gimbal.update(core.t_s, float(core.euler()[2]))
+        self.gimbal.update(core.t_s, float(core.euler()[2]), core.position_ned())
         shots = self.camera.update(core.t_s, core.position_ned(), tuple(core.quaternion()))
         h = core.home_rad
         for sh in shots:
@@ -437,6 +438,7 @@ class VehicleProcess:
         tel.gimbal_rates_radps = self.gimbal.rates_radps.copy()
         tel.gimbal_yaw_lock = self.gimbal.yaw_lock
         tel.gimbal_primary_control = self.gimbal.primary_control
+        tel.gimbal_secondary_control = self.gimbal.secondary_control
         if fix is not None and core.gps_fix_age_s() < GPS_FIX_STALE_S:
             tel.gps_lat_deg, tel.gps_lon_deg, tel.gps_alt_m = fix.lat_deg, fix.lon_deg, fix.alt_m
             tel.gps_vel_ned_mps = fix.vel_ned_mps

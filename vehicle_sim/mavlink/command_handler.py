@@ -196,11 +196,21 @@ class CommandHandling:
         if command == M.MAV_CMD_DO_ORBIT:
             return self._orbit(p)
         if command == M.MAV_CMD_DO_SET_ROI_LOCATION:
-            res, _ = c.set_roi(self._position_param(p))
+            roi = self._position_param(p)
+            res, _ = c.set_roi(roi)
+            if self.gimbal is not None:          # the gimbal points there too, as PX4's
+                self.gimbal.set_roi(roi)
             return R[res], ""
         if command == M.MAV_CMD_DO_SET_ROI_NONE:
             res, _ = c.set_roi(None)
+            if self.gimbal is not None:
+                self.gimbal.set_roi(None)
             return R[res], ""
+        if command == M.MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE:
+            # -2 in a sysid/compid pair means "the sender" (gimbal protocol v2)
+            ids = (peer.sysid, peer.compid, peer.sysid, peer.compid)
+            p = tuple(ids[i] if i < 4 and all_finite(v) and v == -2 else v
+                      for i, v in enumerate(p))
         if command == M.MAV_CMD_REQUEST_MESSAGE:
             return self._request_message(link, p), ""
         if command == M.MAV_CMD_SET_MESSAGE_INTERVAL:

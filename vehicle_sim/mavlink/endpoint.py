@@ -30,6 +30,7 @@ from vehicle_sim.mavlink.command_handler import CommandHandling  # noqa: E402
 from vehicle_sim.mavlink.commands import Retransmissions  # noqa: E402
 from vehicle_sim.mavlink.fields import e7, scaled  # noqa: E402
 from vehicle_sim.mavlink.ftp_server import FtpServer  # noqa: E402
+from vehicle_sim.mavlink.gimbal_input import GimbalInput  # noqa: E402
 from vehicle_sim.mavlink.link import Link, Peer  # noqa: E402
 from vehicle_sim.mavlink.mission_protocol import MissionProtocol, Transfer  # noqa: E402
 from vehicle_sim.mavlink.offboard_input import OffboardInput  # noqa: E402
@@ -45,7 +46,7 @@ M = mavlink
 
 
 class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardInput, Streams,
-                      FtpServer, SigningHandling):
+                      FtpServer, SigningHandling, GimbalInput):
     """The vehicle's MAVLink side. ``poll`` reads sockets, ``send_streams`` sends due messages."""
 
     def __init__(self, links: list[Link], sysid: int, commander: Commander, params: ParamStore,
@@ -75,6 +76,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.offboard_count = 0
         # (command, params 1..7) -> handled? : the simulated camera and gimbal (process)
         self.payload_command: Callable[[int, tuple], bool] | None = None
+        self.gimbal = None          # the simulated gimbal (process), for gimbal_input
         self.gcs_heartbeat_t_s: float | None = None      # last GCS HEARTBEAT, simulated s
         self.gcs_heartbeat_wall_s: float | None = None   # and wall (monotonic) s
         self._ftp_init()

@@ -13,6 +13,7 @@ from vehicle_sim.commander.types import Mode
 from vehicle_sim.mavlink.fields import UINT16_UNKNOWN, dop_x100, e7, scaled
 from vehicle_sim.mavlink.modes import PX4_AUTO_MAIN, PX4_MODES
 from vehicle_sim.mavlink.telemetry import Telemetry
+from vehicle_sim.payload import gimbal
 
 M = mavlink
 SENSOR_BITS = (M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCEL
@@ -23,6 +24,19 @@ SENSOR_BITS = (M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCE
                | M.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL | M.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
                | M.MAV_SYS_STATUS_SENSOR_BATTERY | M.MAV_SYS_STATUS_AHRS)
 PREARM_BIT = M.MAV_SYS_STATUS_PREARM_CHECK
+#: the simulated gimbal: device id 1 (1..6: a gimbal without MAVLink of its own, managed and
+#: answered for by the autopilot component, as PX4's gimbal module does for its outputs)
+GIMBAL_DEVICE_ID = 1
+GIMBAL_DEVICE_CAPS = (M.GIMBAL_DEVICE_CAP_FLAGS_HAS_NEUTRAL
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_ROLL_AXIS
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_ROLL_LOCK
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_PITCH_AXIS
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_PITCH_LOCK
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_YAW_AXIS
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_YAW_FOLLOW
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_HAS_YAW_LOCK
+                      | M.GIMBAL_DEVICE_CAP_FLAGS_SUPPORTS_INFINITE_YAW)
+GIMBAL_MANAGER_CAPS = GIMBAL_DEVICE_CAPS | M.GIMBAL_MANAGER_CAP_FLAGS_CAN_POINT_LOCATION_GLOBAL
 # default stream rates (Hz, simulated time) as PX4 SITL's links send them
 DEFAULT_RATES_HZ = {
     "HEARTBEAT": 1.0, "SYS_STATUS": 2.0, "ATTITUDE": 20.0, "ATTITUDE_QUATERNION": 10.0,
@@ -31,6 +45,8 @@ DEFAULT_RATES_HZ = {
     "VFR_HUD": 4.0, "POSITION_TARGET_LOCAL_NED": 10.0, "MISSION_CURRENT": 1.0,
     "HIL_STATE_QUATERNION": 0.0, "TIMESYNC": 0.0, "ATTITUDE_TARGET": 10.0,
     "GIMBAL_DEVICE_ATTITUDE_STATUS": 5.0, "GIMBAL_MANAGER_STATUS": 1.0,
+    # gimbal protocol v2 discovery, sent on REQUEST_MESSAGE (MAVSDK asks each component)
+    "GIMBAL_MANAGER_INFORMATION": 0.0, "GIMBAL_DEVICE_INFORMATION": 0.0,
 }
 STREAM_IDS = {name: getattr(M, f"MAVLINK_MSG_ID_{name}") for name in DEFAULT_RATES_HZ}
 STREAM_NAMES = {v: k for k, v in STREAM_IDS.items()}
@@ -196,11 +212,24 @@ class Streams:
             r = tel.gimbal_rates_radps
             return mav.gimbal_device_attitude_status_encode(
                 0, 0, tb, flags, [float(v) for v in tel.gimbal_q], float(r[0]), float(r[1]),
-                float(r[2]), 0, float(tel.euler_rad[2]), float("nan"), 1)
+                float(r[2]), 0, float(tel.euler_rad[2]), float("nan"), GIMBAL_DEVICE_ID)
         if name == "GIMBAL_MANAGER_STATUS":
             flags = M.GIMBAL_MANAGER_FLAGS_ROLL_LOCK | M.GIMBAL_MANAGER_FLAGS_PITCH_LOCK
             if tel.gimbal_yaw_lock:
                 flags |= M.GIMBAL_MANAGER_FLAGS_YAW_LOCK
             sysid, compid = tel.gimbal_primary_control
-            return mav.gimbal_manager_status_encode(tb, flags, 1, sysid, compid, 0, 0)
+            sys2, comp2 = tel.gimbal_secondary_control
+            return mav.gimbal_manager_status_encode(tb, flags, GIMBAL_DEVICE_ID, sysid, compid,
+                                                    sys2, comp2)
+        if name == "GIMBAL_MANAGER_INFORMATION":
+            # the autopilot is the gimbal manager of its (non-MAVLink) gimbal device 1, as
+            # PX4's gimbal module announces it
+            lim = gimbal.LIMITS_RAD
+            return mav.gimbal_manager_information_encode(tb, GIMBAL_MANAGER_CAPS,
+                                                         GIMBAL_DEVICE_ID, *lim)
+        if name == "GIMBAL_DEVICE_INFORMATION":
+            lim = gimbal.LIMITS_RAD
+            return mav.gimbal_device_information_encode(
+                tb, b"quad-trajectory", b"simulated gimbal", b"", 0, 0, self.uid,
+                GIMBAL_DEVICE_CAPS, 0, *lim, GIMBAL_DEVICE_ID)
         return None

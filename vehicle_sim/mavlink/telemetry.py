@@ -106,3 +106,4 @@ class Telemetry:
     gimbal_rates_radps: np.ndarray = _zeros3()
     gimbal_yaw_lock: bool = False
     gimbal_primary_control: tuple[int, int] = (0, 0)
+    gimbal_secondary_control: tuple[int, int] = (0, 0)

@@ -22,6 +22,7 @@ import pymap3d
 import pytest
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 from mavsdk.asyncio.plugins.action import ActionAsync
+from mavsdk.asyncio.plugins.gimbal import GimbalAsync
 from mavsdk.asyncio.plugins.mavlink_direct import (
     MavlinkDirectAsync,
     MavlinkDirectError,
@@ -33,6 +34,7 @@ from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import FlightMode, LandedState, TelemetryAsync
 from mavsdk.autopilot import Autopilot
 from mavsdk.plugins.action import OrbitYawBehavior
+from mavsdk.plugins.gimbal import ControlMode, GimbalMode, SendMode
 
 from vehicle_sim.harness import vehicle_process
 
@@ -609,5 +611,68 @@ def test_do_orbit_as_mavsdk_examples_do_orbit_flies_10m_above_the_start():
         await d.action.return_to_launch()
         await d.wait_for(d.telemetry.subscribe_flight_mode(),
                          lambda m: m == FlightMode.RETURN_TO_LAUNCH, 3.0, "flight mode RTL")
+
+    fly(scenario)
+
+
+def test_gimbal_as_mavsdk_examples_gimbal_is_found_taken_and_moved():
+    """The calls of MAVSDK-Python's ``examples/gimbal.py``: the gimbal list (gimbal protocol
+    v2 discovery: GIMBAL_MANAGER_INFORMATION and GIMBAL_DEVICE_INFORMATION on REQUEST_MESSAGE
+    from the autopilot component, as PX4 announces its gimbal), take control, angles once
+    (DO_GIMBAL_MANAGER_PITCHYAW), rates streamed (GIMBAL_MANAGER_SET_ATTITUDE), a ROI,
+    release. Each move is judged on the gimbal's attitude the vehicle reports
+    (GIMBAL_DEVICE_ATTITUDE_STATUS, as MAVSDK decodes it)."""
+    async def scenario(d: Drone):
+        gimbal = GimbalAsync(d.system)
+        try:
+            found = await d.wait_for(gimbal.subscribe_gimbal_list(), lambda g: g.gimbals, 10.0,
+                                     "a gimbal in MAVSDK's gimbal list")
+            item = found.gimbals[0]
+            gid = item.gimbal_id
+            assert item.gimbal_manager_component_id == 1 and item.gimbal_device_id == 1, item
+            assert item.model_name == "simulated gimbal", item
+
+            def pitch_yaw(a):
+                return a.euler_angle_forward.pitch_deg, a.euler_angle_forward.yaw_deg
+
+            async def attitude(pred, what, sim_s=3.0):
+                return await d.wait_for(gimbal.subscribe_attitude(),
+                                        lambda a: a.gimbal_id == gid and pred(*pitch_yaw(a)),
+                                        sim_s, what)
+
+            await gimbal.take_control(gid, ControlMode.PRIMARY)
+            await d.wait_for(gimbal.subscribe_control_status(),
+                             lambda c: c.control_mode == ControlMode.PRIMARY, 3.0,
+                             "primary control")
+            await gimbal.set_angles(gid, 0, 0, 0, GimbalMode.YAW_FOLLOW, SendMode.ONCE)
+            await gimbal.set_angles(gid, 0, -90, 0, GimbalMode.YAW_FOLLOW, SendMode.ONCE)
+            await attitude(lambda p, y: abs(p + 90.0) < 1.0, "look down (pitch -90)")
+            await gimbal.set_angles(gid, 0, 0, 0, GimbalMode.YAW_FOLLOW, SendMode.ONCE)
+            await attitude(lambda p, y: abs(p) < 1.0, "back to horizontal")
+            await gimbal.set_angular_rates(gid, 0, 5, 0, GimbalMode.YAW_FOLLOW,
+                                           SendMode.STREAM)
+            a = await attitude(lambda p, y: p > 15.0, "slowly look up (5 deg/s)", 5.0)
+            assert pitch_yaw(a)[0] < 25.0, pitch_yaw(a)
+            await gimbal.set_angles(gid, 0, 0, 90, GimbalMode.YAW_FOLLOW, SendMode.ONCE)
+            await attitude(lambda p, y: abs(p) < 1.0 and abs(y - 90.0) < 1.0, "look right")
+            await gimbal.set_angular_rates(gid, 0, 0, -5, GimbalMode.YAW_FOLLOW,
+                                           SendMode.STREAM)
+            await attitude(lambda p, y: 65.0 < y < 80.0, "slowly look to the left", 5.0)
+            # the example's ROI, on the ground 34 m south and 56 m east of PX4 SITL's home:
+            # the gimbal turns to its bearing (the vehicle stands at home, nose north)
+            lat, lon = 47.39743832, 8.5463316
+            n, e, _ = pymap3d.geodetic2ned(lat, lon, 488.0, d.truth.latitude_deg,
+                                           d.truth.longitude_deg, 488.0)
+            heading = (await d.telemetry.attitude_euler()).yaw_deg
+            bearing = (math.degrees(math.atan2(e, n)) - heading + 180.0) % 360.0 - 180.0
+            await gimbal.set_roi_location(gid, lat, lon, 488)
+            await attitude(lambda p, y: abs((y - bearing + 180.0) % 360.0 - 180.0) < 2.0,
+                           f"look at the ROI (bearing {bearing:.0f} deg)")
+            await gimbal.release_control(gid)
+            await d.wait_for(gimbal.subscribe_control_status(),
+                             lambda c: c.control_mode == ControlMode.NONE, 3.0,
+                             "control released")
+        finally:
+            gimbal.destroy()
 
     fly(scenario)
