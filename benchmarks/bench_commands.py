@@ -1,5 +1,10 @@
 """Benchmark: 1000 commands through 30 % loss each way (issue 10, "Hostile links"): each one
-executed exactly once, >= 99 % acknowledged within three retries.
+executed exactly once against vehicle-sim, >= 99 % acknowledged within three retries.
+
+Exactly once holds against vehicle-sim only: it answers a resend or a duplicated frame of an
+ACCEPTED command with its first ACK (``vehicle_sim.mavlink.commands.Retransmissions``). PX4 runs
+every COMMAND_LONG it receives, so there each resend after a lost ACK, and each extra copy, is
+one more photo; the gcs sends one copy by default.
 
 The ground station (``gcs.client.VehicleLink``) talks to ``vehicle-sim --speed 1`` through the
 seeded proxy (``gcs.netem.LossyProxy``, 30 % loss in each direction). Each command is a single
@@ -135,10 +140,11 @@ def main(argv: list[str] | None = None) -> int:
                      f"{r['mean_tries']:.2f} / {r['max_tries']}", f"{r['duration_s']:.0f}",
                      f"{100 * up['dropped'] / max(1, up['received']):.0f} / "
                      f"{100 * down['dropped'] / max(1, down['received']):.0f} %"))
-        checks.append((f"copies {r['copies']}: each executed exactly once", r["exactly_once"],
-                       "yes", r["exactly_once"]))
+        checks.append((f"copies {r['copies']}: exactly once against vehicle-sim",
+                       r["exactly_once"], "yes", r["exactly_once"]))
     best = runs[-1]
-    checks.append(("copies 2: acknowledged within three retries", best["acked_fraction"],
+    checks.append(("copies 2 (vehicle-sim only): ACKed within three retries",
+                   best["acked_fraction"],
                    f">= {TARGET_ACKED}", best["acked_fraction"] >= TARGET_ACKED))
     for name, value, target, ok in checks:
         print(f"{'PASS' if ok else 'FAIL'}  {name:<48} {fmt(value):>8}  ({target})")
@@ -152,9 +158,13 @@ def main(argv: list[str] | None = None) -> int:
             "with its own command identity), counted as images on a direct link; resend after "
             f"{TIMEOUT_S} s, confirmation counting up. `copies 1` is MAVSDK's way (at most "
             "93.2 % can be answered within three retries at this loss); `copies 2` sends each "
-            "transmission twice as the same frame, recognised by the vehicle as a duplicate."
+            "transmission twice as the same frame, recognised by vehicle-sim as a duplicate. "
+            "Exactly once is vehicle-sim's (beyond PX4): PX4 runs every copy and every resend "
+            "it receives, so against PX4 a lost ACK means a second photo and `copies 2` "
+            "doubles them; `gcs` sends one copy by default."
             "\n\n" + markdown_table(
-                ("copies", "commands", "images", "exactly once", "ACKed within 3 retries",
+                ("copies", "commands", "images", "exactly once (vehicle-sim)",
+                 "ACKed within 3 retries",
                  "tries mean / max", "time (s)", "lost vehicle→gcs / gcs→vehicle"), rows)
             + f"\nTargets: {len(checks) - len(missed)} of {len(checks)} met.\n")
     print(f"wrote {write_section('reliability-commands', body)}")

@@ -147,9 +147,10 @@ class LinkCore:
             self.tlog.write(msg.get_msgbuf())
 
     def send(self, msg, copies: int = 1) -> None:
-        """Send an encoded message (thread-safe); ``copies`` > 1 writes the very same frame
-        (same sequence number) that many times, recorded once in the tlog: redundancy for a
-        lossy link that a receiver recognises as duplicates."""
+        """Send an encoded message (thread-safe); ``copies`` (default 1) > 1 writes the very
+        same frame (same sequence number) that many times, recorded once in the tlog:
+        redundancy for a lossy link to a receiver that drops duplicates (vehicle-sim does;
+        PX4 does not, and runs a duplicated command twice)."""
         with self._send_lock:
             self.signing.before_send(self.mav)
             self.mav.send(msg)

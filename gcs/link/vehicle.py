@@ -239,10 +239,13 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         at most ``retries`` of them. The ACK is matched by command and sender, so concurrent
         callers each get their own; the same command to the same vehicle is sent by one caller
         at a time (an ACK cannot tell two of them apart). ``check``: raise CommandError unless
-        ACCEPTED. ``copies`` > 1 sends each transmission that many times as the same frame:
-        for a very lossy link to a vehicle that recognises duplicated frames (this project's
-        vehicle-sim does; PX4 runs every copy, so keep 1 there for commands that are not
-        idempotent).
+        ACCEPTED. ``copies`` (default 1: one frame per transmission, as MAVSDK and
+        QGroundControl send) > 1 sends each transmission that many times as the same frame.
+        Only for vehicle-sim, which answers a duplicated frame or a resend of an ACCEPTED
+        command with its first ACK: PX4 runs every COMMAND_LONG it receives
+        (mavlink_receiver.cpp), so against PX4 two copies of DO_DIGICAM_CONTROL take two
+        photos. Even with one copy a resend after a lost ACK runs again on PX4, as it does for
+        MAVSDK: send commands that are safe to repeat, or that carry their own identity.
         """
         token = self._token(cancel)
         target = self.target_sysid
