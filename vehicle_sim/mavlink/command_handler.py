@@ -13,12 +13,9 @@ import time
 from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.component_metadata import MSG_ID_COMPONENT_METADATA
+from vehicle_sim.commander.orbit import OrbitLimits
 from vehicle_sim.commander.types import CommandResult, Mode
-from vehicle_sim.mavlink.commands import (
-    GLOBAL_RELATIVE_FRAMES,
-    MAV_RESULT_UNSUPPORTED_MAV_FRAME,
-    decode_command_int,
-)
+from vehicle_sim.mavlink.commands import GLOBAL_RELATIVE_FRAMES, decode_command_int
 from vehicle_sim.mavlink.fields import all_finite, alt_in_range
 from vehicle_sim.mavlink.link import Link, Peer
 from vehicle_sim.mavlink.modes import MODE_OF_PX4
@@ -51,18 +48,21 @@ class CommandHandling:
 
     def _on_command_long(self, link: Link, msg, peer: Peer) -> None:
         p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
-        self._command(link, peer, msg.command, p, None, msg.confirmation, msg.get_seq())
+        self._command(link, peer, msg.command, p, msg.confirmation, msg.get_seq())
 
     def _on_command_int(self, link: Link, msg, peer: Peer) -> None:
+        """As PX4 v1.14-v1.16: the frame is ignored, z is AMSL (``commands``); with
+        ``QT_CMDINT_STRICT`` = 1 only GLOBAL_INT, as PX4 main."""
         d = decode_command_int(msg.command, msg.frame,
                                (msg.param1, msg.param2, msg.param3, msg.param4),
-                               msg.x, msg.y, msg.z)
+                               msg.x, msg.y, msg.z,
+                               strict=int(self.params.get("QT_CMDINT_STRICT")) == 1)
         if d.error:
             self.statustext(d.error, M.MAV_SEVERITY_WARNING)
-            self._ack(link, peer, msg.command, MAV_RESULT_UNSUPPORTED_MAV_FRAME)
+            self._ack(link, peer, msg.command, d.result)
             return
         # COMMAND_INT has no confirmation field: every one is a fresh command
-        self._command(link, peer, msg.command, d.params, d.frame, 0)
+        self._command(link, peer, msg.command, d.params, 0)
 
     def _ack(self, link: Link, peer: Peer, command: int, result: int) -> bytes:
         """Send a COMMAND_ACK; returns its frame."""
@@ -72,8 +72,8 @@ class CommandHandling:
             link.send(data)
         return data
 
-    def _command(self, link: Link, peer: Peer, command: int, p: tuple, frame: int | None,
-                 confirmation: int, seq: int | None = None) -> None:
+    def _command(self, link: Link, peer: Peer, command: int, p: tuple, confirmation: int,
+                 seq: int | None = None) -> None:
         """Run one command and ACK it. A repeat (a resend, ``confirmation`` > 0, or the same
         frame duplicated: ``commands.Retransmissions``) of a command that was just executed and
         ACCEPTED is only ACKed again; everything else runs (PX4 runs every command, so a fresh
@@ -91,7 +91,7 @@ class CommandHandling:
             self.retransmissions.answered(src, command, confirmation, p, True, now, seq, again)
             return
         try:
-            result, text = self._execute(link, peer, command, p, frame)
+            result, text = self._execute(link, peer, command, p)
         except (ValueError, TypeError, OverflowError) as exc:
             result, text = M.MAV_RESULT_DENIED, f"command {command} rejected: {exc}"
             self.log(text)
@@ -105,8 +105,9 @@ class CommandHandling:
         self.retransmissions.answered(src, command, confirmation, p,
                                       result == M.MAV_RESULT_ACCEPTED, now, seq, ack)
 
-    def _alt_to_ned_down(self, alt: float, frame: int | None) -> float:
-        """Local down (m) of an altitude: above home in the relative frames, else AMSL.
+    def _alt_to_ned_down(self, alt: float, frame: int | None = None) -> float:
+        """Local down (m) of an altitude: above home in the relative frames (of
+        SET_POSITION_TARGET_GLOBAL_INT), else AMSL (every command's param 7, as PX4).
         ValueError for an absurd altitude (``fields.alt_in_range``)."""
         tel = self.telemetry()
         if frame in GLOBAL_RELATIVE_FRAMES:
@@ -117,8 +118,8 @@ class CommandHandling:
             raise ValueError("altitude out of range")
         return -(alt - tel.origin_alt_m)
 
-    def _position_param(self, p: tuple, frame: int | None, keep_alt: bool = True):
-        """NED of (lat p5, lon p6, alt p7); NaN lat/lon keep the current position."""
+    def _position_param(self, p: tuple, keep_alt: bool = True):
+        """NED of (lat p5, lon p6, alt p7 AMSL); NaN lat/lon keep the current position."""
         tel = self.telemetry()
         lat, lon, alt = p[4], p[5], p[6]
         cur = tel.pos_ned_m
@@ -130,13 +131,12 @@ class CommandHandling:
             ned = cur.copy()
         ned = ned.copy()
         if all_finite(alt):
-            ned[2] = self._alt_to_ned_down(alt, frame)
+            ned[2] = self._alt_to_ned_down(alt)
         elif keep_alt:
             ned[2] = cur[2]
         return ned
 
-    def _execute(self, link: Link, peer: Peer, command: int, p: tuple,
-                 frame: int | None) -> tuple[int, str]:
+    def _execute(self, link: Link, peer: Peer, command: int, p: tuple) -> tuple[int, str]:
         c = self.commander
         R = RESULT_CODE
         if command == M.MAV_CMD_COMPONENT_ARM_DISARM:
@@ -146,15 +146,12 @@ class CommandHandling:
             res, text = c.arm(force) if p[0] >= 0.5 else c.disarm(force)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_NAV_TAKEOFF:
-            alt = p[6]
+            alt = p[6]                       # AMSL (PX4; a COMMAND_INT's frame is ignored)
             rel = None
             if all_finite(alt):
-                home_alt = self.telemetry().home_alt_m
-                if not alt_in_range(alt if frame not in GLOBAL_RELATIVE_FRAMES
-                                    else alt + home_alt):
+                if not alt_in_range(alt):
                     return M.MAV_RESULT_DENIED, "Takeoff: altitude out of range"
-                rel = alt - home_alt if frame not in (
-                    M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) else alt
+                rel = alt - self.telemetry().home_alt_m
                 if rel <= 0:
                     rel = None
             res, text = c.takeoff(rel)
@@ -182,29 +179,38 @@ class CommandHandling:
             ok = all_finite(p[0]) and c.set_mission_current(int(p[0]))
             return (M.MAV_RESULT_ACCEPTED if ok else M.MAV_RESULT_DENIED), ""
         if command == M.MAV_CMD_DO_REPOSITION:
-            ned = self._position_param(p, frame)
+            ned = self._position_param(p)
             yaw = p[3] if all_finite(p[3]) else None
             if all_finite(p[1]) and int(p[1]) & 1 and c.mode not in (Mode.HOLD, Mode.POSCTL):
                 c.set_mode(Mode.HOLD)
             res, text = c.reposition(ned, yaw)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_CHANGE_SPEED:
-            kind = int(p[0]) if all_finite(p[0]) else 1
-            res, text = c.change_speed(kind, p[1] if all_finite(p[1]) else -1.0)
+            # always ACCEPTED, as PX4; the speed flown is at most MPC_XY_VEL_MAX, as PX4's
+            # auto flight tasks limit their cruise speed
+            nan = float("nan")
+            v = min(p[1], float(self.params.get("MPC_XY_VEL_MAX"))) if all_finite(p[1]) \
+                else nan
+            res, text = c.change_speed(p[0] if all_finite(p[0]) else nan, v)
             return R[res], text if res != CommandResult.ACCEPTED else ""
         if command == M.MAV_CMD_DO_ORBIT:
-            centre = self._position_param(p, frame)
-            radius = p[0] if all_finite(p[0]) else float("nan")
-            speed = p[1] if all_finite(p[1]) else float("nan")
-            yaw_b = int(p[2]) if all_finite(p[2]) else 0
-            res, text = c.orbit(centre, radius, speed, yaw_b)
-            return R[res], text if res != CommandResult.ACCEPTED else ""
+            return self._orbit(p)
         if command == M.MAV_CMD_DO_SET_ROI_LOCATION:
-            res, _ = c.set_roi(self._position_param(p, frame))
+            roi = self._position_param(p)
+            res, _ = c.set_roi(roi)
+            if self.gimbal is not None:          # the gimbal points there too, as PX4's
+                self.gimbal.set_roi(roi)
             return R[res], ""
         if command == M.MAV_CMD_DO_SET_ROI_NONE:
             res, _ = c.set_roi(None)
+            if self.gimbal is not None:
+                self.gimbal.set_roi(None)
             return R[res], ""
+        if command == M.MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE:
+            # -2 in a sysid/compid pair means "the sender" (gimbal protocol v2)
+            ids = (peer.sysid, peer.compid, peer.sysid, peer.compid)
+            p = tuple(ids[i] if i < 4 and all_finite(v) and v == -2 else v
+                      for i, v in enumerate(p))
         if command == M.MAV_CMD_REQUEST_MESSAGE:
             return self._request_message(link, p), ""
         if command == M.MAV_CMD_SET_MESSAGE_INTERVAL:
@@ -221,6 +227,27 @@ class CommandHandling:
         if self.payload_command is not None and self.payload_command(command, p):
             return M.MAV_RESULT_ACCEPTED, ""
         return M.MAV_RESULT_UNSUPPORTED, ""
+
+    def _orbit(self, p: tuple) -> tuple[int, str]:
+        """DO_ORBIT (34), as PX4's multicopter orbit: p1 radius, p2 speed, p3 yaw behaviour,
+        p5/p6 centre lat/lon, p7 centre altitude AMSL; NaN keeps each (``commander.orbit``);
+        p4 is ignored, as PX4 does. Limits from MC_ORBIT_RAD_MAX, MPC_XY_VEL_MAX and
+        MC_ORBIT_YAW_MOD."""
+        c = self.commander
+        lat, lon, alt = p[4], p[5], p[6]
+        centre_ne = None
+        if all_finite(lat, lon) and not (lat == 0 and lon == 0):
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+                return M.MAV_RESULT_DENIED, "Orbit: latitude/longitude out of range"
+            centre_ne = c.ned_of(lat, lon, self.telemetry().origin_alt_m)[:2]
+        down = self._alt_to_ned_down(alt) if all_finite(alt) else None
+        nan = float("nan")
+        limits = OrbitLimits(float(self.params.get("MC_ORBIT_RAD_MAX")),
+                             float(self.params.get("MPC_XY_VEL_MAX")),
+                             int(self.params.get("MC_ORBIT_YAW_MOD")))
+        res, text = c.orbit(*(v if all_finite(v) else nan for v in p[:3]), centre_ne, down,
+                            limits)
+        return RESULT_CODE[res], text if res != CommandResult.ACCEPTED else ""
 
     def _set_home(self, p: tuple) -> tuple[int, str]:
         """DO_SET_HOME (179), as PX4: p1 = 1 the current position, else p5/p6/p7 (lat, lon,
