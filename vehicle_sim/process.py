@@ -29,7 +29,7 @@ from vehicle_sim.autopilot.estimation import euler_to_quat
 from vehicle_sim.autopilot.geo import ned_to_geodetic_fast
 from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
-from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.settings import FailsafeSettings, ManualSettings
 from vehicle_sim.commander.types import Event, LandedState, Mode, VehicleStatus
 from vehicle_sim.mavlink.endpoint import MavlinkEndpoint
 from vehicle_sim.mavlink.failure_injection import (
@@ -109,6 +109,7 @@ class VehicleProcess:
         self.params = ParamStore(self.state_dir)
         self._nav_cache: NavigatorSettings | None = None
         self._fs_cache: FailsafeSettings | None = None
+        self._man_cache: ManualSettings | None = None
         for w in self.params.warnings:
             self.log(f"params: {w}")
         # the system id: --sysid if given, else MAV_SYS_ID as stored (read once at start, as
@@ -131,7 +132,7 @@ class VehicleProcess:
                                seed=cfg.seed, home=cfg.home)
         self.battery = Battery(**self.params.battery_settings())
         self.commander = Commander(cfg.home, self.nav_settings, self._make_navigator,
-                                   self.failsafe_settings)
+                                   self.failsafe_settings, self.manual_settings)
         self.commander.mission_checker = self._check_mission
         self.camera = Camera()
         self.gimbal = Gimbal()
@@ -170,6 +171,12 @@ class VehicleProcess:
             self._fs_cache = FailsafeSettings.from_params(self.params.get)
         return self._fs_cache
 
+    def manual_settings(self) -> ManualSettings:
+        """The stick-to-setpoint settings from the params (cached until a param changes)."""
+        if self._man_cache is None:
+            self._man_cache = ManualSettings.from_params(self.params.get)
+        return self._man_cache
+
     def _make_navigator(self, items, home, settings: NavigatorSettings):
         from vehicle_sim.commander.navigator import MissionNavigator
 
@@ -186,7 +193,7 @@ class VehicleProcess:
         return check_mission(items, tuple(self.commander.home), s, pos, landed, fence).errors
 
     def _param_changed(self, name: str, value) -> None:
-        self._nav_cache = self._fs_cache = None
+        self._nav_cache = self._fs_cache = self._man_cache = None
         self.core.gains = self.params.controller_gains()
         self.core.estimator = self.params.estimator_params()
         self.core.kf.ep = self.core.estimator
@@ -305,7 +312,8 @@ class VehicleProcess:
         if att is not None:
             thr = min(att[3] * self._full_thrust_n(), core.gains.thr_max_n)
             att_sp = np.array([att[0], att[1], att[2], thr])
-        core.advance(rows, armed=c.armed, reset_integrators=resting, attitude_sp=att_sp)
+        core.advance(rows, armed=c.armed, reset_integrators=resting, attitude_sp=att_sp,
+                     free_xy=c.free_horizontal())
         if not np.all(np.isfinite(core.x)):
             raise FloatingPointError("vehicle state became non-finite")
         power = 5.0
@@ -427,6 +435,7 @@ class VehicleProcess:
             battery_ok=self._battery_remaining() >= self.failsafe_settings().bat_crit_thr
             and not self.failures.battery_off,
             battery_connected=not self.failures.battery_off,
+            manual_control_ok=c.manual_control_ok(),
             throttle=min(1.0, core.thrust_n() / core.gains.thr_max_n) if c.armed else 0.0,
             origin_alt_m=self.cfg.home[2], home_valid=c.home_ned is not None,
             home_lat_deg=hlat, home_lon_deg=hlon, home_alt_m=halt, home_ned_m=hp,

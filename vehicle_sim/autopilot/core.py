@@ -75,7 +75,7 @@ def sd_rows(pos_ned: np.ndarray, vel_ned: np.ndarray, acc_ned: np.ndarray, yaw_r
 @njit(cache=True)
 def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est: bool,
                armed: bool, reset_integrators: bool, att_override: bool, att_sp: np.ndarray,
-               dt_s: float,
+               free_xy: bool, dt_s: float,
                x: np.ndarray, w_cmd: np.ndarray, gust: np.ndarray, sens: np.ndarray,
                est: np.ndarray, buf: np.ndarray, ctrl: np.ndarray, sd: np.ndarray,
                log: np.ndarray, noise: np.ndarray, home: np.ndarray,
@@ -85,7 +85,8 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
 
     ``sd`` and ``log`` rows belong to controller cycles ``k0, k0 + 1, ...``. Disarmed, the
     rotors are stopped and the controllers idle; ``reset_integrators`` keeps every integral at
-    zero (the vehicle rests on the ground).
+    zero (the vehicle rests on the ground); ``free_xy`` keeps the horizontal position integrals
+    at zero (Altitude mode: the horizontal channel flies the S_d acceleration alone).
     """
     work = np.empty((5, dyn.N_STATE))
     dx = np.empty(dyn.N_STATE)
@@ -133,6 +134,9 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
             row = sd[k]
             if reset_integrators or not armed:
                 for i in range(9):
+                    ctrl[i] = 0.0
+            if free_xy:
+                for i in (ctl.I_XYZ, ctl.I_XYZ + 1, ctl.I_FF, ctl.I_FF + 1):
                     ctrl[i] = 0.0
             if not armed:
                 pass
@@ -264,11 +268,12 @@ class FlightCore:
 
     def advance(self, sd: np.ndarray, armed: bool = True, reset_integrators: bool = False,
                 log: np.ndarray | None = None,
-                attitude_sp: np.ndarray | None = None) -> np.ndarray:
+                attitude_sp: np.ndarray | None = None, free_xy: bool = False) -> np.ndarray:
         """Fly ``len(sd)`` controller cycles (S_d rows from ``sd_rows``); returns their log rows.
 
         ``attitude_sp`` = (roll rad, pitch rad, yaw rad, thrust N) bypasses the trajectory
         controller (offboard attitude control); the attitude controller flies it.
+        ``free_xy``: no horizontal integral action (Altitude mode, no position hold).
         """
         att_override = attitude_sp is not None
         att = np.zeros(4) if attitude_sp is None else np.asarray(attitude_sp, dtype=np.float64)
@@ -289,7 +294,8 @@ class FlightCore:
                     nxt = min(nxt, arr)
             noise = self.rng.standard_normal((nxt - step, N_NOISE))
             _run_block(step, nxt, k0, self.mode, self.ideal, self.run_est, armed,
-                       reset_integrators, att_override, att, self.dt_s, self.x, self.w_cmd,
+                       reset_integrators, att_override, att, free_xy, self.dt_s, self.x,
+                       self.w_cmd,
                        self.gust, self.sens, self.est, self.buf, self.ctrl, sd, log, noise,
                        self.home_rad, self.vehicle, self.sensors, self.estimator, self.gains,
                        self.wind)

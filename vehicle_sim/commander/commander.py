@@ -13,12 +13,14 @@ first becomes valid, then set automatically on the ground while disarmed (again 
 vehicle has moved away from it) and at arming, unless a DO_SET_HOME with coordinates made it
 manual; it then sticks until DO_SET_HOME "use current position" (PX4 HomePosition.cpp).
 
-Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
-LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes (decided by
-``vehicle_sim.commander.failsafe``, applied here, PX4's parameters and numbering): offboard
-setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``, then ``COM_OBL_LAND_T``), low battery
-(``COM_LOW_BAT_ACT``), geofence (``GF_*``), GCS data-link loss (``NAV_DLL_ACT``,
-``COM_DL_LOSS_T``), loss of the position estimate (``EKF2_NOAID_TOUT``, ``COM_POS_FS_EPH``:
+Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL and ALTCTL (MANUAL_CONTROL sticks,
+``vehicle_sim.commander.manual``; POSCTL without sticks, as a failsafe fallback, holds
+position), TAKEOFF, MISSION, RTL, LAND, OFFBOARD, ORBIT (a geocentric circle on command).
+Failsafes (decided by ``vehicle_sim.commander.failsafe``, applied here, PX4's parameters and
+numbering): offboard setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``, then
+``COM_OBL_LAND_T``), low battery (``COM_LOW_BAT_ACT``), geofence (``GF_*``), GCS data-link
+loss (``NAV_DLL_ACT``, ``COM_DL_LOSS_T``), manual control loss (``NAV_RCL_ACT``,
+``COM_RC_LOSS_T``), loss of the position estimate (``EKF2_NOAID_TOUT``, ``COM_POS_FS_EPH``:
 Descend, and no other mode runs meanwhile), and auto-disarm after a
 landing in any mode (``COM_DISARM_LAND``) or when no takeoff follows arming
 (``COM_DISARM_PRFLT``).
@@ -44,6 +46,7 @@ from vehicle_sim.commander.failsafe import (
     BatteryMonitor,
     DataLinkMonitor,
     Decision,
+    ManualControlMonitor,
     PositionMonitor,
     geofence_action,
     offboard_land_due,
@@ -52,7 +55,8 @@ from vehicle_sim.commander.failsafe import (
 from vehicle_sim.commander.geofence import fence_violation
 from vehicle_sim.commander.land_detector import detect_landing
 from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M, Manoeuvres
-from vehicle_sim.commander.settings import FailsafeSettings
+from vehicle_sim.commander.manual import MANUAL_MODES, ManualModes
+from vehicle_sim.commander.settings import FailsafeSettings, ManualSettings
 from vehicle_sim.commander.sources import (
     DescendSource,
     MissionSource,
@@ -80,21 +84,26 @@ SD_NEAR_M = 1.0              # a brake starts from the current S_d when it is th
 SD_NEAR_MPS = 1.0            # vehicle's estimate (position m, velocity m/s), else from the estimate
 
 
-class Commander(Manoeuvres):
+class Commander(Manoeuvres, ManualModes):
     """Modes, arming, failsafes and the S_d they produce.
 
-    ``settings`` and ``failsafe_settings`` are called whenever fresh settings are needed (so
-    param changes apply to the next leg); without ``failsafe_settings`` the defaults apply.
+    ``settings``, ``failsafe_settings`` and ``manual_settings`` are called whenever fresh
+    settings are needed (so param changes apply to the next leg); without the last two the
+    defaults apply.
     ``navigator_factory(items, home, settings)`` builds the mission navigator.
     """
 
     def __init__(self, home: tuple[float, float, float],
                  settings: Callable[[], NavigatorSettings],
                  navigator_factory: Callable | None = None,
-                 failsafe_settings: Callable[[], FailsafeSettings] | None = None) -> None:
+                 failsafe_settings: Callable[[], FailsafeSettings] | None = None,
+                 manual_settings: Callable[[], ManualSettings] | None = None) -> None:
         self.home = home
         self.settings = settings
         self.failsafe_settings = failsafe_settings or FailsafeSettings
+        self.manual_settings = manual_settings or ManualSettings
+        self.manual = None                    # the latest stick input (ManualInput) or None
+        self.manual_monitor = ManualControlMonitor()
         self.navigator_factory = navigator_factory
         self.armed = False
         self.mode = Mode.HOLD
@@ -294,7 +303,7 @@ class Commander(Manoeuvres):
             return "Arming denied: battery critically low"
         if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
             return "Arming denied: no offboard setpoints"
-        return self._arm_mission_check()
+        return self._manual_arm_failure() or self._arm_mission_check()
 
     def arm(self, force: bool = False) -> tuple[CommandResult, str]:
         st = self.status
@@ -316,7 +325,9 @@ class Commander(Manoeuvres):
             self.battery_monitor.armed(charge_state(st.battery_remaining, f.bat_low_thr,
                                                     f.bat_crit_thr, f.bat_emergen_thr))
         self._say("Armed by external command")
-        if self.mode in (Mode.HOLD, Mode.POSCTL, Mode.LAND, Mode.RTL):
+        if self.mode in MANUAL_MODES and self.manual_control_ok():
+            self._start_manual()
+        elif self.mode in (Mode.HOLD, Mode.POSCTL, Mode.LAND, Mode.RTL):
             if self.mode in (Mode.LAND, Mode.RTL):
                 self.mode = Mode.HOLD
             self._hold_here()
@@ -392,7 +403,9 @@ class Commander(Manoeuvres):
             return self.rtl()
         if mode == Mode.ORBIT:
             return CommandResult.TEMPORARILY_REJECTED, "Orbit needs DO_ORBIT"
-        # HOLD / POSCTL
+        if mode in MANUAL_MODES:
+            return self._set_manual_mode(mode)
+        # HOLD
         self.mode = mode
         if self.armed:
             self._hold_here()
@@ -607,6 +620,7 @@ class Commander(Manoeuvres):
                     self._resume(fs[2], "")
             else:
                 self._apply_failsafe(dl)
+        self._manual_update(status)    # sticks and their loss (NAV_RCL_ACT)
         if not self.armed or status.on_ground:
             return
         # battery
@@ -672,7 +686,7 @@ class Commander(Manoeuvres):
             return
         if text:
             self._say(text)
-        if mode in (Mode.HOLD, Mode.POSCTL, Mode.MISSION, Mode.OFFBOARD, Mode.RTL):
+        if mode in (Mode.HOLD, Mode.POSCTL, Mode.ALTCTL, Mode.MISSION, Mode.OFFBOARD, Mode.RTL):
             self.set_mode(mode)
 
     def sample(self, t: np.ndarray) -> tuple[tj.DesiredState, bool]:

@@ -23,6 +23,13 @@ every action parameter is PX4's (src/modules/commander/commander_params.c, fails
 * Offboard loss, second stage (``COM_OBL_LAND_T``, not a PX4 param): PX4's position
   fallback waits for the pilot's sticks (and, without RC, for ``NAV_RCL_ACT``); the simulator
   has no RC, so a hold fallback that lasts ``COM_OBL_LAND_T`` lands (0: holds for ever).
+* ``NAV_RCL_ACT`` (manual control loss; numbering as NAV_DLL_ACT, default 2 Return): MANUAL_CONTROL
+  sticks count as lost after ``COM_RC_LOSS_T`` without one (PX4 rcAndDataLinkCheck.cpp), but
+  the failsafe acts only once sticks were seen: lost when the vehicle armed, the loss is
+  ignored until sticks come (failsafe.cpp ``_manual_control_lost_at_arming``). Not in modes
+  ``COM_RCL_EXCEPT`` excepts (bit 0 Mission, bit 1 Hold and Takeoff, bit 2 Offboard), never
+  with ``COM_RC_IN_MODE`` 4. Clearing as the data-link failsafe: Hold and Land clear when the
+  sticks return, Return stays until a mode change.
 * Position loss (PX4 ``checkModeFallback``: Mission, Hold, RTL, Offboard cannot run without a
   horizontal position; Land, or Descend without a local position, is what is left; PX4 has no
   action param for it). The estimate counts as lost when the estimator stopped dead reckoning
@@ -30,7 +37,8 @@ every action parameter is PX4's (src/modules/commander/commander_params.c, fails
   exceeds ``COM_POS_FS_EPH``. Descend is flown as Land on the dead-reckoned estimate (PX4
   reports Descend as AUTO.LAND too). A mode fallback: it clears when the estimate returns.
 
-Not modelled: PX4's ``COM_FAIL_ACT_T`` delay (the action here runs at once), RC loss.
+Not modelled: PX4's ``COM_FAIL_ACT_T`` delay (the action here runs at once), loss of an RC
+receiver (the simulator has none; MANUAL_CONTROL is its only stick input).
 """
 
 from __future__ import annotations
@@ -52,6 +60,7 @@ __all__ = [
     "DataLinkMonitor",
     "BatteryMonitor",
     "PositionMonitor",
+    "ManualControlMonitor",
     "offboard_land_due",
 ]
 
@@ -219,3 +228,51 @@ class PositionMonitor:
             return Decision(Action.NONE, "position", "Position estimate regained",
                             mavlink.MAV_SEVERITY_INFO, clears=True)
         return None
+
+
+class ManualControlMonitor:
+    """Manual control (MANUAL_CONTROL sticks) loss and regain, as PX4's failsafe.cpp judges
+    ``manual_control_signal_lost``: the failsafe condition is "lost, armed, not lost when it
+    armed, not in an excepted mode"; it acts when that condition starts."""
+
+    def __init__(self) -> None:
+        self.lost = True               # no sticks yet
+        self.lost_at_arming = True     # PX4: ignored until sticks were seen since arming
+        self.seen = False              # any stick input ever (for the lost/regained texts)
+        self.active = False            # the failsafe condition held at the last update
+        self.lost_since_s: float | None = None
+
+    def update(self, t_s: float, fresh: bool, armed: bool, excepted: bool, nav_rcl_act: int,
+               rc_in_mode: int) -> Decision | None:
+        """One check at ``t_s`` (simulated s): ``fresh`` stick input present (within
+        ``COM_RC_LOSS_T``), ``armed``, ``excepted`` (``COM_RCL_EXCEPT`` covers the mode).
+        Returns the loss decision (action per ``NAV_RCL_ACT``) once when the failsafe
+        condition starts, a plain "lost" notice when sticks go without it, and a ``clears``
+        decision once when they return after a loss."""
+        was_lost = self.lost
+        self.lost = not fresh
+        if not armed or not self.lost:
+            # while disarmed the state at arming is tracked; sticks seen: no longer optional
+            self.lost_at_arming = self.lost
+        active = self.lost and armed and not self.lost_at_arming and not excepted \
+            and rc_in_mode != 4
+        started = active and not self.active
+        self.active = active
+        out = None
+        if self.lost and not was_lost:
+            self.lost_since_s = t_s
+        if started:
+            act = datalink_action(nav_rcl_act)
+            words = f", {ACTION_WORDS[act]}" if act in ACTION_WORDS else ""
+            out = Decision(act, "manual", f"Manual control lost{words}",
+                           mavlink.MAV_SEVERITY_CRITICAL)
+        elif self.lost and not was_lost and self.seen:
+            out = Decision(Action.NONE, "manual", "Manual control lost",
+                           mavlink.MAV_SEVERITY_WARNING)
+        elif not self.lost and was_lost and self.seen:
+            gone = t_s - self.lost_since_s if self.lost_since_s is not None else 0.0
+            out = Decision(Action.NONE, "manual", f"Manual control regained after {gone:.1f} s",
+                           mavlink.MAV_SEVERITY_INFO, clears=True)
+        if not self.lost:
+            self.seen = True
+        return out

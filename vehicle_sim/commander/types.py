@@ -16,6 +16,7 @@ HORIZONTAL_SPEED_TYPES = (mavlink.SPEED_TYPE_AIRSPEED, mavlink.SPEED_TYPE_GROUND
 class Mode(enum.Enum):
     HOLD = "hold"
     POSCTL = "posctl"
+    ALTCTL = "altctl"
     TAKEOFF = "takeoff"
     MISSION = "mission"
     RTL = "rtl"
@@ -84,6 +85,23 @@ class OffboardSetpoint:
     attitude: tuple[float, float, float, float] | None = None   # roll, pitch, yaw, thrust 0..1
     wall_s: float = 0.0          # wall clock (monotonic s) when it arrived
     attitude_rates: tuple[float, float, float, float] | None = None  # p, q, r rad/s, thrust
+
+
+@dataclass(frozen=True)
+class ManualInput:
+    """One stick sample (MANUAL_CONTROL as PX4's receiver scales it), each axis -1..1: roll
+    (right +), pitch (forward +), yaw (clockwise seen from above +), throttle (up +, 0 =
+    centre). ``source`` names the link it came by (PX4 keeps to the first MAVLink channel),
+    ``t_s`` / ``wall_s``: when it arrived, simulated / monotonic wall seconds."""
+
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+    throttle: float = 0.0
+    buttons: int = 0
+    source: str = ""
+    t_s: float = 0.0
+    wall_s: float = 0.0
 
 
 @dataclass

@@ -6,7 +6,8 @@ frame swallows neither the valid frames after it nor the next datagram), and eve
 is acted on is checked. The endpoint only
 translates, one concern per module: commands to ``Commander`` calls and MAV_RESULT codes
 (``command_handler``), the param table to the param protocol (``param_protocol``), mission items
-to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``), the
+to the mission protocol (``mission_protocol``), offboard setpoints in (``offboard_input``),
+joystick sticks in (``manual_control``), the
 param table's component metadata to MAVLink FTP (``ftp_server``, ``metadata_files``) and
 the ``Telemetry`` snapshot to messages at per-link rates (``streams``), and MAVLink 2 signing
 (``signing``: every received message passes its check before anything else sees it, every
@@ -31,6 +32,7 @@ from vehicle_sim.mavlink.commands import Retransmissions  # noqa: E402
 from vehicle_sim.mavlink.fields import e7, scaled  # noqa: E402
 from vehicle_sim.mavlink.ftp_server import FtpServer  # noqa: E402
 from vehicle_sim.mavlink.link import Link, Peer  # noqa: E402
+from vehicle_sim.mavlink.manual_control import ManualControlHandling  # noqa: E402
 from vehicle_sim.mavlink.mission_protocol import MissionProtocol, Transfer  # noqa: E402
 from vehicle_sim.mavlink.offboard_input import OffboardInput  # noqa: E402
 from vehicle_sim.mavlink.param_protocol import ParamProtocol  # noqa: E402
@@ -45,7 +47,7 @@ M = mavlink
 
 
 class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardInput, Streams,
-                      FtpServer, SigningHandling):
+                      FtpServer, SigningHandling, ManualControlHandling):
     """The vehicle's MAVLink side. ``poll`` reads sockets, ``send_streams`` sends due messages."""
 
     def __init__(self, links: list[Link], sysid: int, commander: Commander, params: ParamStore,
@@ -73,6 +75,7 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.tx_unpackable = 0      # messages not sent: a field out of its wire type's range
         self.last_mission_current: tuple | None = None
         self.offboard_count = 0
+        self.manual_control_count = 0   # MANUAL_CONTROL messages taken (``manual_control``)
         # (command, params 1..7) -> handled? : the simulated camera and gimbal (process)
         self.payload_command: Callable[[int, tuple], bool] | None = None
         self.gcs_heartbeat_t_s: float | None = None      # last GCS HEARTBEAT, simulated s

@@ -74,11 +74,18 @@ class Streams:
         tb = int(tel.time_s * 1000) & 0xFFFFFFFF
         tu = int(tel.time_s * 1e6)
         if name == "HEARTBEAT":
-            main, sub = PX4_MODES.get(Mode(tel.mode), PX4_MODES[Mode.HOLD])
+            mode = Mode(tel.mode)
+            main, sub = PX4_MODES.get(mode, PX4_MODES[Mode.HOLD])
             base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | M.MAV_MODE_FLAG_STABILIZE_ENABLED \
                 | M.MAV_MODE_FLAG_GUIDED_ENABLED
             if main == PX4_AUTO_MAIN:
                 base |= M.MAV_MODE_FLAG_AUTO_ENABLED
+            if mode in (Mode.POSCTL, Mode.ALTCTL):
+                # PX4 (mavlink_messages.cpp get_mavlink_navigation_mode): stick modes set
+                # MANUAL_INPUT_ENABLED; Altitude mode is not GUIDED
+                base |= M.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+                if mode == Mode.ALTCTL:
+                    base &= ~M.MAV_MODE_FLAG_GUIDED_ENABLED
             if tel.armed:
                 base |= M.MAV_MODE_FLAG_SAFETY_ARMED
             status = M.MAV_STATE_ACTIVE if tel.armed else M.MAV_STATE_STANDBY
@@ -97,6 +104,11 @@ class Streams:
             if tel.prearm_ok and not tel.armed:
                 health |= PREARM_BIT
             present = SENSOR_BITS | PREARM_BIT
+            if tel.manual_control_ok:
+                # PX4 (SYS_STATUS.hpp, rcAndDataLinkCheck.cpp): the RC receiver bit is present
+                # while manual control (here MANUAL_CONTROL) is valid
+                present |= M.MAV_SYS_STATUS_SENSOR_RC_RECEIVER
+                health |= M.MAV_SYS_STATUS_SENSOR_RC_RECEIVER
             if not tel.battery_connected:           # no pack: unknown, as the spec says
                 return mav.sys_status_encode(present, present,
                                              health & ~M.MAV_SYS_STATUS_SENSOR_BATTERY, 250,

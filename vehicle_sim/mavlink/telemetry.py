@@ -87,6 +87,7 @@ class Telemetry:
     prearm_ok: bool = False               # a (not forced) arm would be accepted now
     battery_ok: bool = True               # above the critical level
     battery_connected: bool = True        # False: no BATTERY_STATUS, SYS_STATUS says unknown
+    manual_control_ok: bool = False       # MANUAL_CONTROL sticks present (SYS_STATUS RC bit)
     throttle: float = 0.0
     # the local frame's origin (alt m AMSL) and the home position (valid once set)
     origin_alt_m: float = 0.0

@@ -307,6 +307,34 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("COM_DL_LOSS_T", 10, 5, 300, "s", "GCS heartbeat loss time before NAV_DLL_ACT"),
     _int("NAV_DLL_ACT", 0, 0, 6, "", "GCS link loss action: 0 disabled, 1 hold, 2 return, "
          "3 land, 5 terminate, 6 disarm (4 is not used: taken as hold)"),
+    # --- manual control: MANUAL_CONTROL sticks in Position/Altitude mode and their loss, PX4's
+    # names, units, defaults and ranges (vehicle_sim.commander.manual, docs/px4-manual-control.md)
+    _real("MPC_VEL_MANUAL", 10.0, 3.0, 20.0, "m/s", "Position mode: horizontal speed at full "
+          "stick"),
+    _real("MPC_ACC_HOR", 3.0, 2.0, 15.0, "m/s^2", "Position mode: horizontal acceleration by "
+          "stick (here manual modes only; auto modes ramp with TRJ_RAMP/TRJ_T_ALTER)"),
+    _real("MPC_JERK_MAX", 8.0, 0.5, 500.0, "m/s^3", "Position/Altitude mode: jerk limit"),
+    _real("MPC_Z_VEL_MAX_UP", 3.0, 0.5, 8.0, "m/s", "Position/Altitude mode: climb rate at "
+          "full throttle stick"),
+    _real("MPC_Z_VEL_MAX_DN", 1.5, 0.5, 4.0, "m/s", "Position/Altitude mode: descent rate at "
+          "lowest throttle stick"),
+    _real("MPC_ACC_UP_MAX", 4.0, 2.0, 15.0, "m/s^2", "Position/Altitude mode: upward "
+          "acceleration limit"),
+    _real("MPC_ACC_DOWN_MAX", 3.0, 2.0, 15.0, "m/s^2", "Position/Altitude mode: downward "
+          "acceleration limit"),
+    _real("MPC_MAN_Y_MAX", 150.0, 0.0, 400.0, "deg/s", "Yaw rate at full yaw stick"),
+    _real("MPC_MAN_TILT_MAX", 35.0, 1.0, 70.0, "deg", "Altitude mode: tilt at full stick"),
+    _real("MAN_DEADZONE", 0.1, 0.0, 1.0, "", "Stick deadzone around the centre (fraction "
+          "of the travel; not for the Altitude mode tilt)"),
+    _real("COM_RC_LOSS_T", 0.5, 0.0, 35.0, "s", "Manual control counts as lost after this "
+          "long without MANUAL_CONTROL (wall time as well at --speed > 1, as PX4 SITL)"),
+    _int("COM_RC_IN_MODE", 1, 0, 4, "", "Stick input: 0 RC only (none here: MANUAL_CONTROL "
+         "ignored), 1 joystick only, 2 RC and joystick with fallback, 3 RC or joystick keep "
+         "first, 4 stick input disabled (PX4 SITL's default 1)"),
+    _int("NAV_RCL_ACT", 2, 1, 6, "", "Manual control loss action: 1 hold, 2 return, 3 land, "
+         "5 terminate, 6 disarm (4 is not used: taken as hold)"),
+    _int("COM_RCL_EXCEPT", 0, 0, 31, "", "Manual control loss ignored in: bit 0 Mission, "
+         "bit 1 Hold (and Takeoff), bit 2 Offboard"),
     # --- battery and system --------------------------------------------------------------
     _real("BAT1_CAPACITY", 5000.0, 100.0, 100000.0, "mAh", "Battery capacity"),
     _int("BAT1_N_CELLS", 4, 1, 16, "", "Number of cells in series"),

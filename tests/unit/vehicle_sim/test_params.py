@@ -66,7 +66,8 @@ def test_required_parameters_present_with_types():
     assert "SIM_SPEED" not in names
     ints = {"TRJ_RAMP", "TRJ_CTRL_MODE", "EKF2_DELAY_COMP", "COM_LOW_BAT_ACT", "GF_ACTION",
             "NAV_DLL_ACT", "COM_DL_LOSS_T", "COM_OBL_RC_ACT", "BAT1_N_CELLS", "MAV_SYS_ID",
-            "EKF2_NOAID_TOUT", "SYS_FAILURE_EN", "SYS_FAIL_BAT_LVL"}
+            "EKF2_NOAID_TOUT", "SYS_FAILURE_EN", "SYS_FAIL_BAT_LVL", "NAV_RCL_ACT",
+            "COM_RC_IN_MODE", "COM_RCL_EXCEPT"}
     for d in PARAM_DEFS:
         assert d.type == (INT32 if d.name in ints else REAL32), d.name
         assert d.min <= d.default <= d.max

@@ -28,7 +28,7 @@ from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
 from vehicle_sim.commander.commander import Commander
 from vehicle_sim.commander.navigator import MissionNavigator
 from vehicle_sim.commander.settings import FailsafeSettings
-from vehicle_sim.commander.types import Mode, OffboardSetpoint, VehicleStatus
+from vehicle_sim.commander.types import ManualInput, Mode, OffboardSetpoint, VehicleStatus
 
 ALT_M = 10.0
 SPEED_MPS = 5.0
@@ -101,6 +101,7 @@ class Flight:
         self.log: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         self.true_log: list[np.ndarray] = []
         self.offboard_vel: np.ndarray | None = None
+        self.sticks: ManualInput | None = None     # streamed as MANUAL_CONTROL would be
         self.cmd.status = self.status()
 
     @staticmethod
@@ -119,6 +120,8 @@ class Flight:
         if self.offboard_vel is not None:
             c.offboard_setpoint(OffboardSetpoint(vel=self.offboard_vel.copy(), t_s=st.t_s,
                                                  wall_s=st.t_s))
+        if self.sticks is not None:
+            c.manual_control_input(dataclasses.replace(self.sticks, t_s=st.t_s, wall_s=st.t_s))
         c.update_status(st)
         t = (core.cycle + np.arange(n)) * CONTROL_DT_S
         sd, resting = c.sample(t)
@@ -203,8 +206,15 @@ def _land(f):
 
 
 def _hold(f):
-    # a goto flies in HOLD already (as PX4's reposition in LOITER): then position mode
-    return f.cmd.set_mode(Mode.POSCTL if f.cmd.mode == Mode.HOLD else Mode.HOLD)
+    # a goto flies in HOLD already (as PX4's reposition in LOITER): then position mode, with
+    # the sticks centred (PX4 takes Position mode only with stick input)
+    if f.cmd.mode != Mode.HOLD:
+        return f.cmd.set_mode(Mode.HOLD)
+    f.sticks = ManualInput(source="test")
+    f.step()
+    res = f.cmd.set_mode(Mode.POSCTL)
+    assert res[0].value == "accepted" and f.cmd.mode == Mode.POSCTL, res
+    return res
 
 
 def _goto(f):
