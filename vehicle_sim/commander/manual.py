@@ -9,7 +9,11 @@ PX4 fact used here with its file). Positions NED m in the local frame, yaw compa
   horizontal acceleration of 2 ``MPC_ACC_HOR`` (jerk limited by ``MPC_JERK_MAX``) against a
   virtual drag that makes full stick settle at ``MPC_VEL_MANUAL``; with the stick centred the
   drag is boosted (to max(2, sqrt(MPC_VEL_MANUAL)), filtered over 0.8 s) and grows like a square
-  root below 1 m/s, so the velocity setpoint reaches zero and the position is held there.
+  root below 1 m/s, so the velocity setpoint reaches zero. While the velocity setpoint is not
+  zero PX4 holds no position (velocity control): S_d's position is the estimate's. Then the
+  position is locked where the vehicle is; PX4 locks at once, here the lock waits until the
+  vehicle itself is slower than ``HOLD_LOCK_MPS`` (at most ``HOLD_LOCK_WAIT_S``), so that the
+  trajectory controller, a position loop, does not pull it back from its braking overshoot.
 * ALTCTL (tasks/ManualAltitude/FlightTaskManualAltitude.cpp): the raw stick (no deadzone, no
   expo) commands a horizontal acceleration of g tan(``MPC_MAN_TILT_MAX``), i.e. a tilt; no
   horizontal position or velocity is held: S_d follows the estimate and asks for the
@@ -57,6 +61,8 @@ TAKEOFF_THROTTLE = 0.3      # FlightTaskManualAltitude::_checkTakeoff: stick abo
 STEP_S = 0.01               # integration step (s): the trajectory controller's period
 SD_NEAR_M = 1.0             # a mode starts from the current S_d when this close to the
 SD_NEAR_MPS = 1.0           # vehicle's estimate (m, m/s), else from the estimate
+HOLD_LOCK_MPS = 0.3         # POSCTL: the position locks once the vehicle is this slow (m/s)
+HOLD_LOCK_WAIT_S = 2.0      # ... or this long after the velocity setpoint reached zero (s)
 #: the modes whose setpoints come from the sticks
 MANUAL_MODES = (Mode.POSCTL, Mode.ALTCTL)
 
@@ -128,6 +134,8 @@ class ManualSource(Source):
         self.yaw_rate = float(yaw_rate)
         self.boost = 1.0                          # StickAccelerationXY's brake boost filter
         self._anchor_t: float | None = None       # the status time last anchored to
+        self.xy_locked = not np.any(self.vel[:2])  # POSCTL: the horizontal position is held
+        self._stopped_s: float | None = None      # when the velocity setpoint reached zero
         self.yaw_locked = abs(self.yaw_rate) <= YAW_INPUT_RADPS
 
     # ---- stick values
@@ -213,7 +221,15 @@ class ManualSource(Source):
         v_new = v + acc * dt
         self.pos[:2] += 0.5 * (v + v_new) * dt
         self.vel[:2], self.acc[:2] = v_new, acc
-        # a carrot never runs away from the vehicle (nothing winds up behind an obstacle)
+        if np.any(v_new):
+            self.xy_locked, self._stopped_s = False, None
+        elif not self.xy_locked:
+            if self._stopped_s is None:
+                self._stopped_s = self.t_s
+            if math.hypot(status.vel_ned[0], status.vel_ned[1]) < HOLD_LOCK_MPS or \
+                    self.t_s - self._stopped_s >= HOLD_LOCK_WAIT_S:
+                self.xy_locked = True             # held from here on
+        # a held point never runs away from the vehicle (nothing winds up behind an obstacle)
         off = self.pos[:2] - status.pos_ned[:2]
         d = float(np.linalg.norm(off))
         if d > CARROT_LEASH_M:
@@ -241,6 +257,8 @@ class ManualSource(Source):
             if self.altitude:      # no horizontal hold: every block starts from the vehicle
                 self.pos[:2], self.vel[:2] = status.pos_ned[:2], status.vel_ned[:2]
                 self.t_s = max(self.t_s, status.t_s)
+            elif not self.xy_locked:   # velocity control: no position error builds up
+                self.pos[:2] = status.pos_ned[:2]
             if not self.yaw_locked:    # turning: the yaw setpoint leads the vehicle's heading
                 self.yaw = float(status.yaw_rad)
         out = tj.DesiredState.empty(t.size)
@@ -293,10 +311,13 @@ class ManualModes:
         return self.manual_settings()
 
     def free_horizontal(self) -> bool:
-        """Whether the horizontal channel holds no position (Altitude mode): the flight core
-        then keeps the horizontal integrals at zero, as PX4's position controller has no
-        horizontal velocity loop without a velocity setpoint."""
-        return self.armed and isinstance(self.source, ManualSource) and self.source.altitude
+        """Whether the horizontal channel holds no position: Altitude mode, and Position mode
+        while the sticks fly a velocity (until the position locks). The flight core then
+        keeps the horizontal integrals at zero: they are a position loop's, and what they
+        gather at speed (drag the feedforward misses) would push on after the stop."""
+        src = self.source
+        return self.armed and isinstance(src, ManualSource) and (src.altitude
+                                                                  or not src.xy_locked)
 
     def _set_manual_mode(self, mode: Mode) -> tuple[CommandResult, str]:
         """Switch to POSCTL or ALTCTL. As PX4 (modeCheck.cpp, UserModeIntention): always while
