@@ -233,7 +233,8 @@ class PositionMonitor:
 class ManualControlMonitor:
     """Manual control (MANUAL_CONTROL sticks) loss and regain, as PX4's failsafe.cpp judges
     ``manual_control_signal_lost``: the failsafe condition is "lost, armed, not lost when it
-    armed, not in an excepted mode"; it acts when that condition starts."""
+    armed, not in an excepted mode" (and, here, in the air: on the ground the commander runs
+    no failsafe); it acts when that condition starts, e.g. at liftoff with the sticks gone."""
 
     def __init__(self) -> None:
         self.lost = True               # no sticks yet
@@ -243,9 +244,10 @@ class ManualControlMonitor:
         self.lost_since_s: float | None = None
 
     def update(self, t_s: float, fresh: bool, armed: bool, excepted: bool, nav_rcl_act: int,
-               rc_in_mode: int) -> Decision | None:
+               rc_in_mode: int, flying: bool = True) -> Decision | None:
         """One check at ``t_s`` (simulated s): ``fresh`` stick input present (within
-        ``COM_RC_LOSS_T``), ``armed``, ``excepted`` (``COM_RCL_EXCEPT`` covers the mode).
+        ``COM_RC_LOSS_T``), ``armed``, ``excepted`` (``COM_RCL_EXCEPT`` covers the mode),
+        ``flying`` (off the ground).
         Returns the loss decision (action per ``NAV_RCL_ACT``) once when the failsafe
         condition starts, a plain "lost" notice when sticks go without it, and a ``clears``
         decision once when they return after a loss."""
@@ -254,8 +256,8 @@ class ManualControlMonitor:
         if not armed or not self.lost:
             # while disarmed the state at arming is tracked; sticks seen: no longer optional
             self.lost_at_arming = self.lost
-        active = self.lost and armed and not self.lost_at_arming and not excepted \
-            and rc_in_mode != 4
+        active = self.lost and armed and flying and not self.lost_at_arming \
+            and not excepted and rc_in_mode != 4
         started = active and not self.active
         self.active = active
         out = None

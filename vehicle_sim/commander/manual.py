@@ -367,7 +367,7 @@ class ManualModes:
     def _manual_update(self, status: VehicleStatus) -> None:
         """Each block: sticks that time out are centred (PX4's Sticks), a stick mode entered
         without sticks (a failsafe fallback) takes them once they come, and the loss detector
-        runs (its decision is applied here, in the air)."""
+        runs (its decision is applied here; it acts only in the air)."""
         fresh = self.manual_control_ok()
         if isinstance(self.source, ManualSource):
             self.source.sticks = self.manual if fresh else None
@@ -379,7 +379,7 @@ class ManualModes:
             (self.mode in (Mode.HOLD, Mode.TAKEOFF) and bits & 2) or \
             (self.mode == Mode.OFFBOARD and bits & 4)
         d = self.manual_monitor.update(status.t_s, fresh, self.armed, bool(excepted),
-                                       f.rc_loss_action, f.rc_in_mode)
+                                       f.rc_loss_action, f.rc_in_mode, not status.on_ground)
         if d is None:
             return
         if d.clears:
@@ -387,7 +387,7 @@ class ManualModes:
             fs = self._fs_resume
             if fs is not None and fs[0] == "manual" and fs[1] in (Action.HOLD, Action.LAND):
                 self._resume(fs[2], "")        # as the data-link failsafe (PX4 v1.14/1.15)
-        elif self.armed and not status.on_ground:
+        elif d.action != Action.NONE:
             self._apply_failsafe(d)
         else:
             self._say(d.text, d.severity)

@@ -335,6 +335,25 @@ def test_no_failsafe_when_sticks_were_lost_at_arming_until_they_come():
     assert c.mode == Mode.RTL
 
 
+def test_a_loss_on_the_ground_acts_once_the_vehicle_is_in_the_air():
+    # as MAVSDK's manual_control.py: one stick sample, arm, take off, no sticks for 5 s
+    c = make_commander()
+    f = StickFlight(c)
+    f.sticks = CENTRE
+    f.run(0.1)
+    assert c.arm()[0].value == "accepted"
+    f.sticks = None
+    f.run(1.0)                                  # lost on the ground: announced only
+    assert c.mode == Mode.HOLD and "Manual control lost" in texts(c)
+    c.takeoff(10.0)
+    assert c.mode == Mode.TAKEOFF
+    while f.on_ground and f.t < 10.0:
+        f.run(BLOCK * 0.01)
+    f.run(2 * BLOCK * 0.01)
+    assert c.mode == Mode.RTL, "the loss did not act after liftoff"
+    assert "Manual control lost, returning" in texts(c)
+
+
 def test_rc_loss_exceptions_and_stick_input_disabled():
     c, f = in_posctl(rc_loss_except=2)          # bit 1: Hold
     c.set_mode(Mode.HOLD)
