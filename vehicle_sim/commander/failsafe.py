@@ -240,7 +240,7 @@ class ManualControlMonitor:
         self.lost = True               # no sticks yet
         self.lost_at_arming = True     # PX4: ignored until sticks were seen since arming
         self.seen = False              # any stick input ever (for the lost/regained texts)
-        self.active = False            # the failsafe condition held at the last update
+        self.fired = False             # the action was returned for this loss
         self.lost_since_s: float | None = None
 
     def update(self, t_s: float, fresh: bool, armed: bool, excepted: bool, nav_rcl_act: int,
@@ -256,10 +256,13 @@ class ManualControlMonitor:
         if not armed or not self.lost:
             # while disarmed the state at arming is tracked; sticks seen: no longer optional
             self.lost_at_arming = self.lost
-        active = self.lost and armed and flying and not self.lost_at_arming \
-            and not excepted and rc_in_mode != 4
-        started = active and not self.active
-        self.active = active
+        if not self.lost or not armed:
+            self.fired = False
+        # the condition's rising edge, once per loss (PX4's checkFailsafe: a mode change that
+        # ends the action does not bring it back while the sticks stay lost)
+        started = self.lost and armed and flying and not self.lost_at_arming \
+            and not excepted and rc_in_mode != 4 and not self.fired
+        self.fired = self.fired or started
         out = None
         if self.lost and not was_lost:
             self.lost_since_s = t_s

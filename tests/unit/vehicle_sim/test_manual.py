@@ -304,6 +304,10 @@ def test_loss_in_position_mode_returns_after_com_rc_loss_t():
     assert c.mode == Mode.RTL                    # NAV_RCL_ACT 2 (default): Return
     assert t_last + 0.5 < f.t <= t_last + 0.5 + 2 * BLOCK * 0.01 + 1e-9
     assert any(t.startswith("Manual control lost, returning") for t in texts(c))
+    c.set_mode(Mode.HOLD)                        # a mode change ends it: not again
+    f.run(1.0)
+    assert c.mode == Mode.HOLD
+    c.rtl()
     f.sticks = CENTRE
     f.run(1.0)
     assert c.mode == Mode.RTL                    # Return stays until a mode change
@@ -381,6 +385,13 @@ def test_monitor_acts_when_the_condition_starts_and_maps_nav_rcl_act():
     assert m.update(0.5, False, True, False, 2, 1) is None       # once
     d = m.update(1.5, True, True, False, 2, 1)
     assert d.clears and d.text == "Manual control regained after 1.2 s"
+    # once per loss: not again when the ground contact flickers at liftoff
+    m = ManualControlMonitor()
+    m.update(0.0, True, True, False, 2, 1)
+    assert m.update(1.0, False, True, False, 2, 1, flying=False).action == Action.NONE
+    assert m.update(1.1, False, True, False, 2, 1).action == Action.RTL
+    assert m.update(1.2, False, True, False, 2, 1, flying=False) is None
+    assert m.update(1.3, False, True, False, 2, 1) is None
     for act, want in ((1, Action.HOLD), (3, Action.LAND), (5, Action.TERMINATE),
                       (6, Action.DISARM)):
         m = ManualControlMonitor()
