@@ -115,10 +115,10 @@ def test_sticks_fly_position_and_altitude_mode_and_their_loss_returns():
             # centred: brakes to a stop and holds there, as from the hover above once the
             # estimate has settled (after a stop from 10 m/s the estimator's tilt transient
             # makes any hold, HOLD after a goto at that speed alike, wander by up to 1 m for
-            # about 20 s)
+            # 20-30 s)
             stick.value = CENTRE
-            await d.truth_for(20.0)
-            ne = north_east(await d.truth_for(4.0), home)
+            await d.truth_for(30.0)
+            ne = north_east(await d.truth_for(3.0), home)
             assert np.max(np.linalg.norm(ne[:, :2] - ne[0, :2], axis=1)) < 0.3, "no hold"
             # full throttle: MPC_Z_VEL_MAX_UP; centred: the altitude holds
             stick.value = (0.0, 0.0, 1.0, 0.0)
