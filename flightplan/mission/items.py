@@ -4,7 +4,9 @@
 
 Frames: GLOBAL / GLOBAL_INT (alt AMSL), GLOBAL_RELATIVE_ALT / ..._INT (alt above home),
 MISSION (no position), LOCAL_NED (the position fields hold NED metres relative to home:
-``lat_deg`` = x north, ``lon_deg`` = y east, ``alt_m`` = z down).
+``lat_deg`` = x north, ``lon_deg`` = y east, ``alt_m`` = z down).  GLOBAL_TERRAIN_ALT /
+..._INT (alt above the terrain under the item) are named here but not flown: the vehicle
+has no terrain data and refuses them, as PX4 does (``TERRAIN_FRAMES``).
 """
 
 from __future__ import annotations
@@ -23,6 +25,14 @@ MAV_FRAME_MISSION: int = mavlink.MAV_FRAME_MISSION
 MAV_FRAME_GLOBAL_RELATIVE_ALT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
 MAV_FRAME_GLOBAL_INT: int = mavlink.MAV_FRAME_GLOBAL_INT
 MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+MAV_FRAME_GLOBAL_TERRAIN_ALT: int = mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT
+MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: int = mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT
+#: altitude (m) above the terrain under the item: needs a terrain database.  PX4 refuses an
+#: item in these frames with MAV_MISSION_UNSUPPORTED_FRAME (src/modules/mavlink/
+#: mavlink_mission.cpp, parse_mavlink_mission_item: only GLOBAL, GLOBAL_RELATIVE_ALT, their
+#: _INT forms and MISSION are read), and so does this library: never flown as AMSL
+TERRAIN_FRAMES: frozenset[int] = frozenset(
+    {MAV_FRAME_GLOBAL_TERRAIN_ALT, MAV_FRAME_GLOBAL_TERRAIN_ALT_INT})
 
 # MAV_CMD
 MAV_CMD_NAV_WAYPOINT: int = mavlink.MAV_CMD_NAV_WAYPOINT
@@ -240,3 +250,21 @@ _CMD_NAMES: dict[int, str] = {
 def cmd_name(cmd: int) -> str:
     """The MAV_CMD name without its prefix ("NAV_WAYPOINT"), or "command N" if unknown."""
     return _CMD_NAMES.get(cmd, f"command {cmd}")
+
+
+#: MAV_FRAME id -> its name without the prefix ("GLOBAL_TERRAIN_ALT"), from pymavlink
+_FRAME_NAMES: dict[int, str] = {
+    v: k[len("MAV_FRAME_"):] for k, v in vars(mavlink).items()
+    if k.startswith("MAV_FRAME_") and isinstance(v, int) and not k.endswith("ENUM_END")
+}
+
+
+def frame_name(frame: int) -> str:
+    """``frame N (NAME)`` for messages, e.g. "frame 10 (GLOBAL_TERRAIN_ALT: altitude above
+    terrain)"; "frame N" if pymavlink does not know it."""
+    name = _FRAME_NAMES.get(frame)
+    if name is None:
+        return f"frame {frame}"
+    if frame in TERRAIN_FRAMES:
+        name += ": altitude above terrain"
+    return f"frame {frame} ({name})"

@@ -30,12 +30,14 @@ from .items import (
     MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     SUPPORTED_COMMANDS,
     SUPPORTED_FRAMES,
+    TERRAIN_FRAMES,
     YAW_ABSOLUTE,
     YAW_DIRECTIONS,
     YAW_RELATIVE,
     MissionIssue,
     MissionItem,
     MissionResult,
+    frame_name,
     latlon_given,
     roi_kind,
 )
@@ -85,7 +87,10 @@ def _item_issues(it: MissionItem, n_items: int) -> list[MissionIssue]:
     if it.command not in SUPPORTED_COMMANDS:
         return [MissionIssue(seq, MissionResult.UNSUPPORTED, f"command {it.command} unsupported")]
     if it.frame not in SUPPORTED_FRAMES:
-        return [MissionIssue(seq, MissionResult.UNSUPPORTED_FRAME, f"frame {it.frame}")]
+        why = (": no terrain data (PX4 refuses terrain frames too)"
+               if it.frame in TERRAIN_FRAMES else "")
+        return [MissionIssue(seq, MissionResult.UNSUPPORTED_FRAME,
+                             f"{frame_name(it.frame)} unsupported{why}")]
     vals = [it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m]
     for k, v in enumerate(vals, start=1):
         if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -201,7 +206,8 @@ def validate_mission(items: Sequence[MissionItem]) -> list[MissionIssue]:
     ``reason`` a ``MissionResult`` (MAV_MISSION_RESULT number) and a ``message``:
 
     * unsupported command -> UNSUPPORTED; unsupported frame (or a frame without position for
-      a command that needs one) -> UNSUPPORTED_FRAME;
+      a command that needs one) -> UNSUPPORTED_FRAME; the terrain frames (altitude above
+      terrain) among them, as PX4 refuses them (``items.TERRAIN_FRAMES``);
     * non-finite (inf; NaN where a value is needed) or invalid param k -> INVALID_PARAMk
       (k = 5 / 6 / 7 for x-latitude / y-longitude / z-altitude; latitude outside +-90 deg ->
       INVALID_PARAM5_X, longitude outside +-180 deg -> INVALID_PARAM6_Y);

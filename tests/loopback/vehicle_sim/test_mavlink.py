@@ -179,6 +179,10 @@ def test_mission_upload_download_and_errors(vehicle):
     assert _upload(gcs, bad).type == M.MAV_MISSION_UNSUPPORTED
     bad_frame = [(M.MAV_FRAME_BODY_FRD, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, LAT, LON, 10.0)]
     assert _upload(gcs, bad_frame).type == M.MAV_MISSION_UNSUPPORTED_FRAME
+    # altitude above terrain: refused as PX4 refuses it (mavlink_mission.cpp), never AMSL
+    terrain = [(M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, LAT,
+                LON, 10.0)]
+    assert _upload(gcs, terrain).type == M.MAV_MISSION_UNSUPPORTED_FRAME
     bad_lat = [(M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, 95.0,
                 LON, 10.0)]
     assert _upload(gcs, bad_lat).type == M.MAV_MISSION_INVALID_PARAM5_X
