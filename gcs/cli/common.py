@@ -13,16 +13,33 @@ class InputError(Exception):
     """Bad file or argument (exit 2)."""
 
 
-def load_plan(path: str):
-    """The plan in ``path`` (any format ``gcs.formats`` reads), else InputError (exit 2)."""
+def load_plan(path: str, home: tuple[float, float, float] | None = None):
+    """The plan in ``path`` (any format ``gcs.formats`` reads), else InputError (exit 2);
+    ``home`` (lat, lon, alt AMSL: ``--home``) stands in for a home the file does not give."""
     from ..formats import load
 
     if not os.path.exists(path):
         raise InputError(f"{path}: no such file")
     try:
-        return load(path)
+        return load(path, home)
     except (ValueError, KeyError, TypeError, OSError) as exc:
         raise InputError(str(exc)) from exc
+
+
+def home_arg(text: str | None) -> tuple[float, float, float] | None:
+    """``--home LAT,LON,ALT`` (deg, deg, m AMSL) as a tuple (None if not given), else
+    InputError naming what is wrong."""
+    if text is None:
+        return None
+    parts = [t.strip() for t in text.split(",")]
+    if len(parts) != 3:
+        raise InputError(f"--home: expected LAT,LON,ALT (deg, deg, m AMSL) (got {text!r})")
+    lat, lon, alt = (number(t, f"--home {w}") for t, w in zip(parts, ("lat", "lon", "alt"),
+                                                               strict=True))
+    if abs(lat) > 90.0 or abs(lon) > 180.0 or (lat == 0.0 and lon == 0.0):
+        raise InputError(f"--home: lat must be in [-90, 90], lon in [-180, 180], not 0, 0 "
+                         f"(got {text!r})")
+    return (lat, lon, alt)
 
 
 def feasibility(mission):

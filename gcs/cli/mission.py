@@ -9,7 +9,15 @@ from pathlib import Path
 
 from ..link.constants import M
 from ..link.vehicle import VehicleLink
-from .common import EXIT_FAILED, EXIT_OK, InputError, feasibility, load_plan, print_table
+from .common import (
+    EXIT_FAILED,
+    EXIT_OK,
+    InputError,
+    feasibility,
+    home_arg,
+    load_plan,
+    print_table,
+)
 from .connect import open_link
 
 SEGMENT_COLS = [("index", "#", ""), ("type", "segment", ""), ("length_m", "length m", ".1f"),
@@ -20,15 +28,22 @@ SEGMENT_COLS = [("index", "#", ""), ("type", "segment", ""), ("length_m", "lengt
 
 def cmd_plan(args) -> int:
     """Show a plan's segments and feasibility; write it to ``-o`` in another format."""
-    mission = load_plan(args.input)
+    mission = load_plan(args.input, home_arg(args.home))
     print(f"{args.input}: {mission.name}")
+    for w in (mission.source.warnings if mission.source is not None else []):
+        print(f"warning: {w}")
     report = feasibility(mission)
     try:
-        print_table(mission.segment_table(), SEGMENT_COLS)
+        if mission.segments:
+            print_table(mission.segment_table(), SEGMENT_COLS)
     except ValueError:
         pass                   # no trajectory: the report's error below says why
     tot = report.totals
-    print(f"total: {tot.get('length_m', math.nan):.1f} m, {tot.get('duration_s', math.nan):.1f} s")
+    length, duration = tot.get("length_m", math.nan), tot.get("duration_s", math.nan)
+    if math.isfinite(length) and math.isfinite(duration):
+        print(f"total: {length:.1f} m, {duration:.1f} s")
+    else:                      # no trajectory: the report's errors below say why
+        print("total: - (no trajectory: the plan cannot be flown as it stands, see below)")
     for w in report.warnings:
         print(f"warning: {w}")
     for e in report.errors:
@@ -55,14 +70,34 @@ def cmd_plan(args) -> int:
 def check_vehicle_ranges(link: VehicleLink, mission) -> None:
     """The plan's settings checked against the connected vehicle's own param metadata
     (``VehicleLink.param_metadata``); InputError (exit 2) naming the setting, the param and
-    the vehicle's range. Without metadata the table's check (at load) stands, silently."""
+    the vehicle's range. Without metadata the table's check (at load) stands, silently.
+
+    A file's planning speed outside the vehicle range (``ItemSource.speed_mps``: a plan made
+    for another vehicle type, previewed at the nearest speed in range) is checked here, and
+    only here: refused if it lies outside this vehicle's range (its metadata, else the
+    navigation param table's, PX4's), else flown at the nearest speed the plan model takes."""
     from flightplan.component_metadata import bounds_of
 
+    from ..formats.qgc_plan import clamp_speed
+
     meta = link.param_metadata()
+    bounds = bounds_of(meta) if meta else None
+    src = mission.source
+    if src is not None and src.speed_mps is not None and \
+            mission.settings.v_cr_mps == clamp_speed(src.speed_mps)[0]:
+        try:
+            mission.settings._replace(v_cr_mps=src.speed_mps).checked(bounds)
+        except ValueError as exc:
+            whose = ("the vehicle's own range (its param metadata)" if meta else
+                     "the vehicle range (the vehicle offers no param metadata: PX4's)")
+            raise InputError(f"the plan's planning speed {src.speed_mps:g} m/s (a plan made "
+                             f"for another vehicle type?): {exc}: outside {whose}") from None
+        print(f"note: the plan's speed {src.speed_mps:g} m/s is within the vehicle's range but "
+              f"not the plan model's: flown at {mission.settings.v_cr_mps:g} m/s")
     if not meta:
         return
     try:
-        mission.check(bounds=bounds_of(meta))
+        mission.check(bounds=bounds)
     except ValueError as exc:
         raise InputError(f"{exc}: outside the vehicle's own range (its param metadata)") \
             from None
@@ -98,7 +133,7 @@ def place(link: VehicleLink, mission, keep_home: bool, cmd: str, force: bool = F
 
 def cmd_upload(args) -> int:
     """Upload a plan (mission, fence, rally and the params it needs), placed at the vehicle."""
-    mission = load_plan(args.input)
+    mission = load_plan(args.input, home_arg(args.home))
     report = feasibility(mission)
     if not report.ok and not args.force:
         for e in report.errors:

@@ -35,14 +35,21 @@ def build_parser() -> argparse.ArgumentParser:
                         help="fly a TOML plan where the file says instead of placing it at "
                         "the vehicle's home")
 
+    def home_file_arg(sp):
+        sp.add_argument("--home", metavar="LAT,LON,ALT",
+                        help="home (deg, deg, m AMSL) for a file that gives none: a WPL row 0 "
+                        "or .plan home at 0, 0, a null home altitude, a fence or rally list")
+
     sp = sub.add_parser("plan", help="convert, validate and show a mission file")
     sp.add_argument("input", metavar="IN")
+    home_file_arg(sp)
     sp.add_argument("-o", "--output", metavar="OUT", help="write to OUT (.toml, .plan, "
                     ".waypoints)")
     sp.add_argument("--check", action="store_true", help="exit 1 unless the plan is feasible")
     sp.set_defaults(fn=mission.cmd_plan)
     sp = sub.add_parser("upload", help="upload a mission file to the vehicle")
     sp.add_argument("input", metavar="IN")
+    home_file_arg(sp)
     sp.add_argument("--force", action="store_true", help="upload even if infeasible")
     keep_home_arg(sp)
     vehicle_args(sp)

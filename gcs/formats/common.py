@@ -5,21 +5,25 @@ settings a format cannot hold.
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
+from flightplan.mission import TERRAIN_FRAMES, MissionItem, latlon_given
 from flightplan.settings import SETTING_PARAM, NavigatorSettings
 
-from ..plan.items import ItemSource
+from ..plan.items import GLOBAL_FRAMES, ItemSource, is_nav
 from ..plan.mission import Mission
 from ..plan.settings import PLAN_DEFAULTS, PLAN_KEYS
 
-__all__ = ["EXTENSIONS", "FILE_DEFAULTS", "MissionFileError", "load", "save",
-           "settings_dropped", "wnum"]
+__all__ = ["EXTENSIONS", "FILE_DEFAULTS", "MissionFileError", "first_position", "load",
+           "save", "settings_dropped", "stand_in_home", "wnum"]
 
 EXTENSIONS: dict[str, str] = {
     ".toml": "toml", ".plan": "plan", ".waypoints": "wpl", ".txt": "wpl",
+    ".mission": "mission",
 }
 
 #: the settings of a file that does not give them: the navigation params' defaults, but a
@@ -45,9 +49,10 @@ def _kind(path: Path) -> str:
 
 def load(path: str | os.PathLike[str], home: tuple[float, float, float] | None = None
          ) -> Mission:
-    """Read a mission file (format by extension).  ``home`` (lat, lon, alt AMSL) is used
-    only when a WPL file's row 0 has no home position (0, 0)."""
-    from . import qgc_plan, toml_plan, wpl
+    """Read a mission file (format by extension).  ``home`` (lat, lon, alt AMSL, the
+    command line's ``--home``) stands in for a home the file does not give: a WPL row 0 or
+    a .plan home at 0, 0, a null home altitude, a fence or rally list (which have none)."""
+    from . import mavproxy_fence, qgc_plan, toml_plan, wpl
 
     p = Path(path)
     kind = _kind(p)
@@ -59,7 +64,11 @@ def load(path: str | os.PathLike[str], home: tuple[float, float, float] | None =
         if kind == "toml":
             return toml_plan.loads_toml(text, name_hint=p.stem)
         if kind == "plan":
-            return qgc_plan.loads_plan(text, p.stem)
+            return qgc_plan.loads_plan(text, p.stem, home)
+        if kind == "mission":
+            return qgc_plan.loads_mission(text, p.stem, home)
+        if mavproxy_fence.legacy_kind(text) is not None:
+            return mavproxy_fence.loads_legacy(text, p.stem, home)
         return wpl.loads_wpl(text, p.stem, home)
     except ValueError as e:
         raise MissionFileError(f"{p}: {e}") from None
@@ -72,6 +81,7 @@ def save(mission: Mission, path: str | os.PathLike[str]) -> list[str]:
     """Write ``mission`` (format by extension, atomically); returns what the format could
     not hold (human-readable strings; for TOML the normalisation of a file-read mission)."""
     from . import qgc_plan, toml_plan, wpl
+    from .altitude_modes import losses as altitude_losses
 
     p = Path(path)
     kind = _kind(p)
@@ -79,11 +89,19 @@ def save(mission: Mission, path: str | os.PathLike[str]) -> list[str]:
         if kind == "toml":
             text = toml_plan.dumps_toml(mission)
             dropped = settings_dropped(mission, "TOML", PLAN_KEYS)
+            dropped += altitude_losses(mission, "TOML")
             dropped += [f"normalised: {d}" for d in mission.normalisation()]
         elif kind == "plan":
             text, dropped = qgc_plan.dumps_plan(mission)
+        elif kind == "mission":
+            raise ValueError("QGroundControl's old .mission format is read, not written: "
+                             "write .plan (QGroundControl's format since 2017)")
         else:
             text, dropped = wpl.dumps_wpl(mission)
+        src = mission.source
+        if kind != "wpl" and src is not None and src.comments:
+            dropped.append(f"comments: {len(src.comments)} comment block(s) of the WPL file "
+                           f"not stored ({p.suffix} has no place for them)")
     except ValueError as e:
         raise MissionFileError(f"{p}: {e}") from None
     try:
@@ -114,6 +132,49 @@ def settings_dropped(m: Mission, fmt: str, keep: tuple[str, ...]) -> list[str]:
             how = "a vehicle setting"
         out.append(f"settings.{key} = {v!r} not stored in {fmt} ({how})")
     return out
+
+
+def first_position(items: Sequence[MissionItem]) -> tuple[int, float, float] | None:
+    """(index, lat deg, lon deg) of the first item with a global position, or None."""
+    for k, it in enumerate(items):
+        if it.frame in GLOBAL_FRAMES + tuple(TERRAIN_FRAMES) and latlon_given(it) and \
+                is_nav(it.command):
+            return k, float(it.lat_deg), float(it.lon_deg)
+    return None
+
+
+def stand_in_home(file_home: tuple[float, ...], given: tuple[float, float, float] | None,
+                  items: Sequence[MissionItem] = ()
+                  ) -> tuple[tuple[float, float, float], str]:
+    """The mission's home for a file whose home is ``file_home`` (lat, lon, alt AMSL; NaN
+    for null; lat/lon 0, 0 = not set), and a note when something stood in for it: ``given``
+    (``--home``) if the file gives none, else the first item with a position (at the file's
+    altitude, or 0 m AMSL).  ValueError if nothing can."""
+    lat, lon, alt = (float(x) for x in file_home)
+    no_pos = math.isnan(lat) or math.isnan(lon) or (lat == 0.0 and lon == 0.0)
+    if not no_pos and not math.isnan(alt):
+        return (lat, lon, alt), ("" if given is None else
+                                 "--home not used: the file gives its home")
+    if given is not None:
+        what = "no home position (0, 0)" if no_pos else "home altitude null"
+        return given, f"{what}: --home stands in ({wnum(given[0])}, {wnum(given[1])}, " \
+                      f"{wnum(given[2])} m AMSL)"
+    alt0 = 0.0 if math.isnan(alt) else alt
+    if not no_pos:
+        return (lat, lon, 0.0), ("home altitude null (read as NaN, as QGroundControl "
+                                 "does): 0 m AMSL stands in for it (give --home LAT,LON,ALT "
+                                 "for the real one)")
+    first = first_position(items)
+    if first is None:
+        if math.isnan(lat) or math.isnan(lon):
+            raise ValueError("home position not set (null) and no item gives a position: "
+                             "give --home LAT,LON,ALT")
+        return (0.0, 0.0, alt0), ("home position not set (0, 0) and no item gives a position: "
+                                  "kept at 0, 0 (give --home LAT,LON,ALT for the real one)")
+    k, la, lo = first
+    return (la, lo, alt0), (f"no home position (0, 0): item {k}'s position stands in "
+                            f"({wnum(la)}, {wnum(lo)}, {wnum(alt0)} m AMSL; give --home "
+                            "LAT,LON,ALT for the real one)")
 
 
 def wnum(x: float) -> str:

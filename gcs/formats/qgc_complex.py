@@ -38,6 +38,9 @@ __all__ = ["TRANSECT_KINDS", "complex_items", "offset_polygon", "structure_scan_
 
 #: complexItemType values that hold their items in TransectStyleComplexItem.Items
 TRANSECT_KINDS = ("survey", "CorridorScan")
+#: the survey versions that store their items (TransectStyleComplexItem); QGroundControl
+#: reads 2 to 5 (src/MissionManager/SurveyComplexItem.cc, load), 2 and 3 without items
+SURVEY_VERSIONS = (4, 5)
 
 
 def complex_items(where: str, raw: dict[str, Any], home: tuple[float, ...], first_seq: int,
@@ -46,6 +49,13 @@ def complex_items(where: str, raw: dict[str, Any], home: tuple[float, ...], firs
     """The MAVLink items of one complex item, numbered from ``first_seq``; ValueError naming
     ``where`` and the field for anything that cannot be read."""
     kind = raw.get("complexItemType")
+    if kind == "survey" and raw.get("version") not in SURVEY_VERSIONS:
+        v = raw.get("version")
+        why = ("it stores no items (QGroundControl regenerates them; open and save the plan in "
+               "a QGroundControl of 2019 or later)" if v in (2, 3) else
+               "QGroundControl reads versions 2 to 5 (SurveyComplexItem::load)")
+        raise ValueError(f"{where}: version: survey version {v!r} cannot be read: {why}; "
+                         f"versions {', '.join(map(str, SURVEY_VERSIONS))} store their items")
     if kind in TRANSECT_KINDS:
         inner = raw.get("TransectStyleComplexItem")
         if not isinstance(inner, dict):

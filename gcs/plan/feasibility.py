@@ -18,6 +18,9 @@
   - ramp and turn combined, from the sampled desired acceleration: atan2(|a_h|, g - a_down)
     (20 Hz; a mission longer than 2.8 h is sampled more coarsely, with a warning);
 
+* every item the vehicle would refuse (its mission validation: unsupported frames such as the
+  terrain frames, NaN altitudes, ...) is an error naming the item and the MAV_MISSION_RESULT;
+* items after a mid-mission NAV_LAND / NAV_RETURN_TO_LAUNCH are a warning (never flown);
 * every item with a position must be at or above the ground (home's altitude; the land
   item's altitude is ignored, as the vehicle ignores it): "item 5 (NAV_WAYPOINT): 3.0 m
   below the ground";
@@ -42,7 +45,7 @@ from flightplan import trajectory as tj
 from flightplan.mission.preview import PreviewTooLong
 from flightplan.physics import GRAVITY_MPS2
 
-from .items import cmd_name, item_alt_above_home, item_has_position
+from .items import cmd_name, item_alt_above_home, item_has_position, previewable_items
 from .mission import Mission
 from .path import sample_rate_hz
 from .segments import Arc, Circle, GeocentricCircle, Line
@@ -71,9 +74,10 @@ class Limits:
 @dataclass
 class Finding:
     """One problem: ``segment`` (model index, -1 the automatic takeoff, None the whole
-    mission), ``severity`` "error" / "warning", ``kind`` (tilt, ramp, climb, sink, speed,
-    slowdown, preview), the ``value`` that broke the ``limit`` (deg or m/s) and the
-    ``message``."""
+    mission), ``severity`` "error" / "warning", ``kind`` (tilt, corner, turn, ramp, climb,
+    sink, speed, slowdown, preview, ground, sampling; refused: an item the vehicle would
+    refuse; unreachable: items after a mid-mission landing), the ``value`` that broke the
+    ``limit`` (deg or m/s; NaN where none) and the ``message``."""
 
     segment: int | None
     severity: str
@@ -165,10 +169,64 @@ def _below_ground(mission: Mission, rep: Report) -> None:
             f"(altitude {alt:.1f} m above home, home at {home[2]:g} m AMSL)"))
 
 
+def _refused_items(mission: Mission, rep: Report) -> bool:
+    """One error per item the vehicle would refuse at upload (its mission validation, on the
+    items the preview flies), naming the item, the MAV_MISSION_RESULT and why; True if any."""
+    items, _ = previewable_items(mission.to_items())
+    issues = vm.validate_mission(items)
+    if not issues:
+        return False
+    seg_of = mission.segment_of_item()
+    src = mission.source
+    alts = src.altitudes if (src is not None and not mission.edited) else {}
+    for i in issues:
+        cmd = items[i.seq].command if 0 <= i.seq < len(items) else None
+        if src is not None and not mission.edited and 0 <= i.seq < len(src.items):
+            cmd = src.items[i.seq].command
+        alt = alts.get(i.seq)
+        hint = ""
+        if alt is not None and alt.above_terrain and \
+                i.reason == vm.MissionResult.INVALID_PARAM7:
+            hint = (f" ({alt.describe()}: QGroundControl had no terrain data to compute its "
+                    "AMSL altitude; open the plan in QGroundControl with terrain data and "
+                    "save it again)")
+        what = f"item {i.seq} ({cmd_name(cmd)})" if cmd is not None else f"item {i.seq}"
+        rep.findings.append(Finding(
+            seg_of.get(i.seq), "error", "refused", math.nan, math.nan,
+            f"{what}: the vehicle would refuse it: {i.reason.mavlink_name}: {i.message}{hint}"))
+    return True
+
+
+def _after_the_end(mission: Mission, rep: Report) -> None:
+    """A warning for items after a mid-mission NAV_LAND / NAV_RETURN_TO_LAUNCH: the vehicle
+    lands there (the mission ends on the ground) and never flies them, unless a DO_JUMP
+    before leads past it."""
+    items = mission.to_items()
+    for k, it in enumerate(items):
+        if it.command not in (vm.MAV_CMD_NAV_LAND, vm.MAV_CMD_NAV_RETURN_TO_LAUNCH):
+            continue
+        rest = items[k + 1:]
+        jumped = any(j.command == vm.MAV_CMD_DO_JUMP and j.param1 > k for j in items[:k])
+        if rest and not jumped:
+            names = ", ".join(dict.fromkeys(cmd_name(r.command) for r in rest))
+            rep.findings.append(Finding(
+                mission.segment_of_item().get(k), "warning", "unreachable", float(len(rest)),
+                0.0, f"items {k + 1} to {len(items) - 1} ({names}) follow item {k} "
+                f"({cmd_name(it.command)}): the vehicle lands there and never flies them"))
+        return
+
+
 def check(mission: Mission, limits: Limits = Limits()) -> Report:
     """Check ``mission`` against ``limits``; see the module docstring."""
     rep = Report()
     alpha = float(limits.alpha_max_deg)
+    try:
+        refused = bool(mission.segments) and _refused_items(mission, rep)
+        _after_the_end(mission, rep)
+    except ValueError:
+        refused = False           # the model itself is broken: the preview below says how
+    if refused:
+        return rep
     try:
         traj = mission.trajectory()
     except PreviewTooLong as e:

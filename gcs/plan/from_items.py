@@ -70,6 +70,11 @@ def mission_from_items(cls: type[Mission], items: Sequence[MissionItem], home: S
     h = (float(home[0]), float(home[1]), float(home[2]))
     src = [copy_item(it, k) for k, it in enumerate(items)]
     imp = Importer(list(src), h, s)
+    def raw(e: ValueError) -> tuple[list[Segment], list[int], list[str]]:
+        segs, owner = raw_segments([copy_item(it, it.seq) for it in src])
+        return segs, owner, [f"{e}: the mission is kept as raw items ({len(segs)} segments, "
+                             "one per NAV item), sent and written as they are"]
+
     try:
         segs = imp.run()
         owner = imp.owner
@@ -77,11 +82,17 @@ def mission_from_items(cls: type[Mission], items: Sequence[MissionItem], home: S
     except ValueError as e:
         if not keep_items:
             raise
-        segs, owner = raw_segments([copy_item(it, it.seq) for it in src])
-        notes = [f"{e}: the mission is kept as raw items ({len(segs)} segments, one per "
-                 "NAV item), sent and written as they are"]
-    m = cls(name=name, home=h, settings=s, segments=segs, fence=list(fence),
-            rally=list(rally))
+        segs, owner, notes = raw(e)
+    try:
+        m = cls(name=name, home=h, settings=s, segments=segs, fence=list(fence),
+                rally=list(rally))
+    except ValueError as e:
+        # e.g. items after a RETURN_TO_LAUNCH: the model cannot say them, the file can
+        if not keep_items:
+            raise
+        segs, owner, notes = raw(e)
+        m = cls(name=name, home=h, settings=s, segments=segs, fence=list(fence),
+                rally=list(rally))
     m.notes = notes
     if keep_items:
         m.source = ItemSource(src, m.model_items(), owner)

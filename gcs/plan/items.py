@@ -20,6 +20,8 @@ from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 from flightplan.mission.items import cmd_name
 
+from .altitudes import ItemAltitude
+
 __all__ = ["ItemSource", "cmd_name", "copy_item", "describe_item", "diff_items", "is_nav",
            "item_alt_above_home", "item_has_position", "items_same", "previewable_items"]
 
@@ -72,13 +74,40 @@ class ItemSource:
     ``to_items`` of the model still gives these is unedited); ``owner``: model segment index
     of each item; ``complex``: QGroundControl complex items as they came (``first`` item
     index, ``count`` items, ``raw`` JSON object, ``kind`` complexItemType); ``fmt`` the
-    file format the items came from."""
+    file format the items came from.
+
+    What else the file held, written back when the mission is saved in its format again:
+    ``altitudes`` (item index -> the .plan item's altitude keys,
+    ``gcs.plan.altitudes.ItemAltitude``), ``fields`` (the .plan's own keys by
+    section: "top", "mission", "geoFence", "rallyPoints" -> {key: value}, e.g.
+    firmwareType, vehicleType, cruiseSpeed and keys this project does not know),
+    ``item_fields`` (item index -> a .plan item's keys this project does not know),
+    ``comments`` (WPL ``#`` lines: row index -> text, row 0 being home), ``file_home`` (the
+    file's own home, NaN for null, when the mission's home ``home_stand_in`` stands in for
+    it: a null altitude, a home at 0, 0 or none at all; written back while the home is not
+    changed), ``speed_mps`` (the file's planning speed when the model flies another one: outside the
+    vehicle range) and ``warnings`` (what ``gcs plan`` says about the file)."""
 
     items: list[MissionItem]
     model_items: list[MissionItem]
     owner: list[int]
     complex: list[dict[str, Any]] = field(default_factory=list)
     fmt: str = ""
+    altitudes: dict[int, ItemAltitude] = field(default_factory=dict)
+    fields: dict[str, dict[str, Any]] = field(default_factory=dict)
+    item_fields: dict[int, dict[str, Any]] = field(default_factory=dict)
+    comments: dict[int, str] = field(default_factory=dict)
+    file_home: tuple[float, float, float] | None = None
+    home_stand_in: tuple[float, float, float] | None = None
+    speed_mps: float | None = None
+    warnings: list[str] = field(default_factory=list)
+
+    def written_home(self, home: tuple[float, float, float]) -> tuple[float, float, float]:
+        """The home to write for a mission whose home is ``home``: the file's own (NaN for
+        null) while the stand-in is unchanged, else ``home``."""
+        if self.file_home is not None and self.home_stand_in == tuple(home):
+            return self.file_home
+        return home
 
 
 # --------------------------------------------------------------------------------------

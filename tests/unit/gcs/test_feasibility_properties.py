@@ -42,7 +42,7 @@ FAST = settings(max_examples=int(os.environ.get("GCS_FUZZ_EXAMPLES", "0")) or 15
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 HOME = (53.1467, 8.1811, 10.0)
 KINDS = {"tilt", "corner", "turn", "ramp", "climb", "sink", "speed", "slowdown", "preview",
-         "ground", "sampling"}
+         "ground", "sampling", "refused", "unreachable"}
 
 
 def span(lo: float, hi: float) -> st.SearchStrategy[float]:
@@ -135,7 +135,7 @@ def assert_report(rep: Report, m: Mission) -> None:
         assert f.severity in ("error", "warning") and f.kind in KINDS, f
         assert f.message and "\n" not in f.message, f.message
         assert isinstance(f.value, float) and isinstance(f.limit, float)
-    if any(f.kind == "preview" for f in rep.findings):
+    if any(f.kind in ("preview", "refused") for f in rep.findings):
         assert not rep.ok and not rep.segments
         event("refused by the preview")
         return

@@ -237,9 +237,12 @@ def test_wpl_errors(tmp_path):
         formats.load(p)
     p.write_text("\n".join([good[0], good[1].replace("53.146700\t8.181100", "0\t0")]
                            + good[2:]) + "\n")
-    with pytest.raises(MissionFileError, match="home position not set"):
-        formats.load(p)
+    # a row 0 at 0, 0 gives no home (issue 16: QGroundControl and MAVProxy open such a file):
+    # --home stands in, else the first item's position
     assert formats.load(p, home=(53.1467, 8.1811, 10.0)).home == (53.1467, 8.1811, 10.0)
+    assert formats.load(p).home[:2] == (53.1467, 8.1811)
+    p.write_text(good[0] + "\n" + good[1].replace("53.146700\t8.181100", "0\t0") + "\n")
+    assert formats.load(p).home == (0.0, 0.0, 12.5)     # nothing to stand in: as QGC reads it
 
 
 def test_the_documented_toml_example_loads():
