@@ -102,6 +102,15 @@ def test_terrain_items_are_refused_before_the_vehicle_naming_each(tmp_path):
     assert len(ardu.errors) == 3 and all("UNSUPPORTED_FRAME" in e for e in ardu.errors)
 
 
+def test_gcs_upload_refuses_a_terrain_plan_before_the_vehicle(tmp_path, capsys):
+    src = write(tmp_path, terrain_doc())
+    assert gcs_main(["upload", str(src), "--connect", "udpin:127.0.0.1:1",
+                     "--timeout", "0.1"]) == 1
+    err = capsys.readouterr().err
+    assert "item 3 (NAV_WAYPOINT): the vehicle would refuse it: " \
+        "MAV_MISSION_UNSUPPORTED_FRAME: frame 10 (GLOBAL_TERRAIN_ALT" in err
+
+
 def test_no_nan_totals(tmp_path, capsys):
     assert gcs_main(["plan", str(write(tmp_path, terrain_doc()))]) == 0
     (total,) = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("total:")]
@@ -130,6 +139,31 @@ def test_fence_and_rally_files_are_read_as_fence_and_rally(name, fence, rally, c
     # never flown: gcs fly refuses it before looking for a vehicle
     assert gcs_main(["fly", str(CORPUS / name), "--connect", "udpin:127.0.0.1:1",
                      "--timeout", "0.1"]) == 1
+
+
+def test_what_is_written_for_a_fence_or_rally_file_loads_in_mavproxys_own_loader(tmp_path):
+    """MAVProxy's fence and rally modules load files with pymavlink's MissionItemProtocol_Fence
+    / _Rally (mavwp.py); run in a child so that the dialect it needs stays out of this one."""
+    formats.save(formats.load(CORPUS / "pymavlink" / "fence.txt"), tmp_path / "f.txt")
+    formats.save(formats.load(CORPUS / "pymavlink" / "rally.txt"), tmp_path / "r.txt")
+    code = (
+        "import sys\n"
+        "from pymavlink import mavutil, mavwp\n"
+        "mavutil.set_dialect('ardupilotmega')\n"
+        "f = mavwp.MissionItemProtocol_Fence(); f.load(sys.argv[1])\n"
+        "r = mavwp.MissionItemProtocol_Rally(); r.load(sys.argv[2])\n"
+        "for w in f.wpoints + r.wpoints:\n"
+        "    print(w.command, int(w.param1), round(w.x, 7), round(w.y, 7), w.z)\n")
+    import os
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f.txt"),
+                          str(tmp_path / "r.txt")], capture_output=True, text=True, timeout=60,
+                         env={**os.environ, "MAVLINK20": "1"}, check=True).stdout.split("\n")
+    lines = (CORPUS / "pymavlink" / "fence.txt").read_text().split()
+    verts = [(float(lines[i]), float(lines[i + 1])) for i in range(2, len(lines) - 2, 2)]
+    assert out[:4] == [f"5001 4 {la} {lo} 0.0" for la, lo in verts]
+    assert out[4:6] == ["5100 0 40.071553 -105.229401 0.0", "5100 0 40.072265 -105.231136 0.0"]
 
 
 def test_a_fence_file_reads_its_vertices_as_mavproxy_does():
