@@ -99,6 +99,12 @@ def save(mission: Mission, path: str | os.PathLike[str]) -> list[str]:
         else:
             text, dropped = wpl.dumps_wpl(mission)
         src = mission.source
+        if kind == "toml" and src is not None and src.file_home is not None and \
+                src.home_stand_in == mission.home:
+            h = ", ".join(wnum(x) for x in mission.home)
+            dropped.append(f"home: the file's own ({', '.join(wnum(x) for x in src.file_home)})"
+                           f" not stored in TOML (it holds no unset home): written as the "
+                           f"stand-in ({h})")
         if kind != "wpl" and src is not None and src.comments:
             dropped.append(f"comments: {len(src.comments)} comment block(s) of the WPL file "
                            f"not stored ({p.suffix} has no place for them)")
