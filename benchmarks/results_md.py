@@ -16,7 +16,7 @@ from pathlib import Path
 RESULTS_MD = Path(__file__).resolve().parent / "RESULTS.md"
 SECTIONS = ("paper", "vehicle", "gcs", "tui", "reliability-links", "reliability-commands",
             "reliability-fuzz", "reliability-parsers", "reliability-signing",
-            "reliability-failsafes", "sweep", "tune", "fleet")
+            "reliability-failsafes", "sweep", "tune", "fleet", "mutation")
 # (the order of the sections in the file)
 HEADER = ("# Benchmark results\n\nWritten by the benchmarks (`make bench`); do not edit by "
           "hand. `benchmarks/update_readme.py` copies each section into README.md.\n")
