@@ -15,10 +15,10 @@ injected with MAV_CMD_INJECT_FAILURE's own handler (SYS_FAILURE_EN = 1):
 
 Writes the "reliability-failsafes" section of benchmarks/RESULTS.md; exits 1 if a threshold
 is missed: GPS off: Descend 4-7 s after the loss, disarmed within 30 s, drift at the Descend <= 5 m,
-distance flown while descending <= 55 m (Descend has no horizontal control, as PX4's: a level
-coast from 5 m/s against this airframe's drag, m/c_d ln(1 + c_d v0 T / m), covers 50 m in
-the 17 s of the descent); GPS wrong: estimate error <= 2 m, off the line
-<= 2 m, still MISSION; on every seed.
+distance flown from the Descend to touchdown within the drag-limited level coast
+(``descend_coast_m``: 41-50 m, worked out below from the airframe and the params, not from a
+measurement); GPS wrong: estimate error <= 2 m, off the line <= 2 m, still MISSION; on every
+seed.
 
     .venv/bin/python benchmarks/bench_failsafes.py [--seeds N]
 """
@@ -35,15 +35,52 @@ from results_md import fmt, markdown_table, write_section
 
 from flightplan.geodesy import ned_to_geodetic
 from flightplan.mission import MissionItem
+from flightplan.settings import NavigatorSettings
+from vehicle_sim.commander.sources import DESCEND_KV_PER_S
 from vehicle_sim.commander.types import Mode
 from vehicle_sim.harness import free_udp_port
+from vehicle_sim.plant.params import DEFAULT_VEHICLE, VehicleParams
 from vehicle_sim.process import ProcessConfig, VehicleProcess
 
 M = mavlink
 HOME = (53.1467, 8.1811, 10.0)
 BLOCK = 10                 # controller cycles per step (0.1 s), as vehicle-sim at --speed 10
 REL = M.MAV_FRAME_GLOBAL_RELATIVE_ALT
-DESCEND_COAST_MAX_M = 55.0  # a level coast from 5 m/s for the 17 s of a descent (module doc)
+ALT_M = 10.0               # the mission's altitude above home (the ground)
+
+
+NAV = NavigatorSettings()  # the navigation params' defaults (cruise speed, MPC_LAND_SPEED)
+
+
+def descend_coast_m(v0_mps: float, height_m: float, vp: VehicleParams = DEFAULT_VEHICLE,
+                    nav: NavigatorSettings = NAV) -> float:
+    """Horizontal distance (m) a Descend covers from ``v0_mps`` at ``height_m`` to touchdown.
+
+    Descend has no horizontal control (PX4's neither: src/modules/flight_mode_manager/tasks/
+    Descend/FlightTaskDescend.cpp sets a zero horizontal acceleration, "stay level", and only
+    the sink rate MPC_LAND_SPEED), so the vehicle coasts level against its quadratic drag alone:
+    m dv/dt = -c_d1 v^2 gives x(T) = m/c_d1 ln(1 + c_d1 v0 T / m). It sinks at MPC_LAND_SPEED,
+    reached with the first-order lag 1/DESCEND_KV_PER_S, so touchdown comes after
+    T = height / MPC_LAND_SPEED + 1/DESCEND_KV_PER_S; on the ground static friction stops it.
+    This bench has no wind; a steady wind w would add about w T of drift to the coast.
+    """
+    t_s = height_m / nav.land_speed_mps + 1.0 / DESCEND_KV_PER_S
+    k = vp.c_d1 / vp.mass_kg
+    return math.log1p(k * v0_mps * t_s) / k
+
+
+# The band for the distance flown while descending, fixed before measuring. At the Descend the
+# vehicle flies the mission's cruise speed on the dead-reckoned estimate, 5 m/s, at 10 m: the
+# nominal coast is descend_coast_m(5, 10) = 45.4 m. Allowances: the true speed differs from the
+# estimate's by its dead-reckoning velocity error after EKF2_NOAID_TOUT (5 s x (0.03 m/s^2
+# accelerometer bias + 0.03 m/s^2 from a 3 mrad tilt error) = 0.3 m/s) plus the cruise tracking
+# error (0.2 m/s): +-0.5 m/s; the height +-0.5 m (altitude tracking, baro). Band: 40.9-49.8 m.
+# (Before, the bound was 40 m, below the nominal coast: wrong; then 55 m from a 17 s descent,
+# which counts the time on the ground before the disarm, when the vehicle no longer moves.)
+SPEED_ALLOW_MPS = 0.5
+HEIGHT_ALLOW_M = 0.5
+DESCEND_COAST_MIN_M = descend_coast_m(NAV.v_cr_mps - SPEED_ALLOW_MPS, ALT_M - HEIGHT_ALLOW_M)
+DESCEND_COAST_MAX_M = descend_coast_m(NAV.v_cr_mps + SPEED_ALLOW_MPS, ALT_M + HEIGHT_ALLOW_M)
 
 
 def item(seq: int, cmd: int, north_m: float, alt_m: float) -> MissionItem:
@@ -56,8 +93,8 @@ def vehicle(seed: int) -> VehicleProcess:
                         quiet=True)
     p = VehicleProcess(cfg)
     p.params.set("SYS_FAILURE_EN", 1)
-    p._store_mission(0, [item(0, M.MAV_CMD_NAV_TAKEOFF, 0.0, 10.0),
-                         item(1, M.MAV_CMD_NAV_WAYPOINT, 600.0, 10.0)])
+    p._store_mission(0, [item(0, M.MAV_CMD_NAV_TAKEOFF, 0.0, ALT_M),
+                         item(1, M.MAV_CMD_NAV_WAYPOINT, 600.0, ALT_M)])
     return p
 
 
@@ -138,9 +175,12 @@ def checks(off: list[dict], wrong: list[dict]) -> list[tuple[str, float, str, bo
             "<= 30", all(r["disarmed"] and r["disarm_s"] <= 30.0 for r in off)),
            ("GPS off: dead-reckoning drift at the Descend (m), max",
             max(r["drift_m"] for r in off), "<= 5", all(r["drift_m"] <= 5.0 for r in off)),
-           ("GPS off: distance flown while descending (m), max",
-            max(r["descent_travel_m"] for r in off), "<= 55",
-            all(r["descent_travel_m"] <= DESCEND_COAST_MAX_M for r in off)),
+           ("GPS off: distance flown while descending (m), min..max",
+            f"{fmt(min(r['descent_travel_m'] for r in off))}.."
+            f"{fmt(max(r['descent_travel_m'] for r in off))}",
+            f"{fmt(DESCEND_COAST_MIN_M)}..{fmt(DESCEND_COAST_MAX_M)}",
+            all(DESCEND_COAST_MIN_M <= r["descent_travel_m"] <= DESCEND_COAST_MAX_M
+                for r in off)),
            ("GPS wrong: estimate error (m), max", max(r["est_err_m"] for r in wrong), "<= 2",
             all(r["est_err_m"] <= 2.0 for r in wrong)),
            ("GPS wrong: off the mission line (m), max", max(r["off_line_m"] for r in wrong),
