@@ -94,13 +94,17 @@ def test_asymmetric_integral_picks_k_ih_when_moving_away():
 
 def test_integrals_are_limited():
     ctrl = np.zeros(ctl.N_CTRL)
-    for _ in range(20000):
+    # d_x = 50 m moving away (k_ih), e_z = 10 m at zero climb (k_il_z): twice the steps needed
+    steps = 2 * max(G.i_xy_limit_rad / (G.k_ih * 50.0 * 0.01),
+                    G.i_z_limit_n / (G.k_il_z * 10.0 * 0.01))
+    for _ in range(int(steps) + 1):
         step_paper(pos=(-50.0, 0.0, 0.0), vel=(-1.0, 0, 0), ctrl=ctrl)
     assert ctrl[ctl.I_XYZ] == pytest.approx(G.i_xy_limit_rad)
     assert ctrl[ctl.I_XYZ + 2] == pytest.approx(G.i_z_limit_n)
 
 
-def test_velocity_damping_and_thrust_tilt_compensation_and_limits():
+def test_velocity_damping_and_thrust_and_tilt_limits():
+    # level flight only (phi = theta = 0): the tilt compensation is in test_control_terms.py
     still = step_paper(pos=(0.0, 0.0, -10.0))
     assert still[ctl.THR] == pytest.approx(DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2, rel=1e-6)
     moving = step_paper(pos=(0.0, 0.0, -10.0), vel=(1.0, 0.0, 0.0))   # desired 0: brake
