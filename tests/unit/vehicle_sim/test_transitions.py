@@ -272,19 +272,32 @@ def test_offboard_loss_at_speed_brakes_into_the_failsafe_mode(action, mode):
 
 
 def test_mission_from_hover_has_no_brake_and_unchanged_timing():
-    """A mission started in a hover starts its first leg at once, as before (zero brake)."""
+    """A mission started in a hover starts its first leg at once, as before (zero brake): the
+    commander's S_d over the whole leg is, sample for sample, that of a navigator started
+    without any lead-in at the same time, place and yaw, and it is moving 0.2 s after the
+    start."""
     f = Flight(seed=3)
     f.take_off()
     f.fly(3.0)
-    p = f.cmd.status.pos_ned
+    st = f.cmd.status
+    p = st.pos_ned
     lat, lon, _ = f.cmd.geodetic_of(np.array([p[0] + 20.0, p[1], -ALT_M]))
-    f.cmd.set_mission([MissionItem(0, mavlink.MAV_CMD_NAV_WAYPOINT,
-                                   mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0,
-                                   float("nan"), lat, lon, ALT_M)])
+    items = [MissionItem(0, mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                         0, 0, 0, float("nan"), lat, lon, ALT_M)]
+    f.cmd.set_mission(items)
     f.cmd.start_mission(0)
     nav = f.cmd.navigator
     assert not any(isinstance(s, tr.Brake) for s in nav._traj.segments)
     assert isinstance(nav._traj.segments[0], tj.Line)
+    plain = Flight._navigator(items, DEFAULT_HOME, nav.settings)
+    plain.start(0, st.pos_ned.copy(), st.yaw_rad, st.t_s, on_ground=False)
+    t = st.t_s + np.arange(0.0, nav._traj.duration_s + 1.0, 0.05)
+    got, _ = nav.sample(t, st.pos_ned)
+    want, _ = plain.sample(t, st.pos_ned)
+    assert nav._traj.duration_s == plain._traj.duration_s
+    assert np.array_equal(got.pos_ned, want.pos_ned)
+    assert np.array_equal(got.vel_ned, want.vel_ned)
+    assert got.vel_ned[4, 0] > 0.0 and t[4] - st.t_s == pytest.approx(0.2)
 
 
 def test_blend_line_only_straight_on_and_with_room_to_stop():
