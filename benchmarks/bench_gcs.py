@@ -20,6 +20,10 @@ section of benchmarks/RESULTS.md. Exits 1 if a threshold is missed:
   position error <= 0.33 m (Fig. 6), the altitude change's mean altitude error <= 0.17 m
   (Fig. 10), the windy 3D line's per-axis position and velocity errors <= Table 2's.
 
+The calm flights' speed and climb errors are not thresholds (the paper's section VII
+simulation gives them for its own model and sensing); every figure worse than the paper's,
+threshold or not, is named with both values in the summary line (``worse_than_paper``).
+
     .venv/bin/python benchmarks/bench_gcs.py
 """
 
@@ -123,10 +127,14 @@ def main() -> int:
     print()
     for name, value, target, passed in checks:
         print(f"{'PASS' if passed else 'FAIL'}  {name:<58} {fmt(value):>8}  ({target})")
+    print(summary_line(results, checks))
     os.makedirs(ROOT / "out" / "bench", exist_ok=True)
+    worse = worse_than_paper(results)
     for key, r in results.items():           # each flight's checks beside its figures
         r["checks"] = [{"check": c[0].split(": ", 1)[1], "value": c[1], "target": c[2],
                         "pass": c[3]} for c in checks if c[0].startswith(key + ": ")]
+        r["worse_than_paper"] = [{"figure": fig, "value": v, "paper": pv}
+                                 for k, fig, v, pv in worse if k == key]
     (ROOT / "out" / "bench" / "gcs.json").write_text(json.dumps(results, indent=2))
     print("\nwrote out/bench/gcs.json")
     print(f"wrote {write_section('gcs', results_markdown(results, checks))}")
@@ -153,6 +161,31 @@ def gcs_checks(results: dict) -> list[tuple[str, float, str, bool]]:
                 v = r.get(fig, nan)
                 checks.append((f"{key}: {fig} (paper {paper})", v, f"<= {paper}", v <= paper))
     return checks
+
+
+def worse_than_paper(results: dict) -> list[tuple[str, str, float, float]]:
+    """(flight key, figure, measured, paper's) for every figure with a paper value that is
+    worse (larger) here, thresholds or not."""
+    out = []
+    for key, r in results.items():
+        for fig, paper in r["paper"].items():
+            v = r.get(fig)
+            if isinstance(paper, float) and isinstance(v, float) and v > paper:
+                out.append((key, fig, v, paper))
+    return out
+
+
+def summary_line(results: dict, checks: list) -> str:
+    """"Thresholds: N of M met" and, by name, the figures that are worse than the paper's."""
+    met = sum(1 for c in checks if c[3])
+    worse = worse_than_paper(results)
+    if worse:
+        named = "; ".join(f"{key} {LABELS.get(fig, fig)} {fmt(v)} against {fmt(pv)} "
+                          f"({(v / pv - 1.0) * 100:+.0f} %)" for key, fig, v, pv in worse)
+        tail = f"; {len(worse)} figures worse than the paper's: {named}"
+    else:
+        tail = "; no figure worse than the paper's"
+    return f"Thresholds (see `bench_gcs.py`): {met} of {len(checks)} met{tail}."
 
 
 LABELS = {"pos_mean_m": "position (m)", "speed_mean_mps": "speed (m/s)",
@@ -182,8 +215,7 @@ def results_markdown(results: dict, checks: list) -> str:
             "paper's:\n\n"
             + markdown_table(("flight", "mode", "completed", "tracking rms (m)",
                               "path rms (m)", "figures (here / paper)"), rows)
-            + f"\nThresholds (see `bench_gcs.py`): {len(checks) - len(missed)} of {len(checks)}"
-            " met.\n")
+            + f"\n{summary_line(results, checks)}\n")
     if missed:
         body += "\n" + markdown_table(("missed", "measured", "target"),
                                       [(c[0], fmt(c[1]), c[2]) for c in missed])
