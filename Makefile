@@ -39,7 +39,7 @@ test: install
 # Every benchmark runs (each exits 1 when a target is missed), writes its section of
 # benchmarks/RESULTS.md, and the README's figures are copied from there.
 bench: install
-	@status=0; for b in paper vehicle gcs tui sweep tune fleet links commands fuzz parsers signing failsafes; do \
+	@status=0; for b in paper vehicle gcs tui sweep tune fleet links commands fuzz parsers signing failsafes mutation; do \
 	    $(BIN)/python benchmarks/bench_$$b.py || status=1; done; \
 	$(BIN)/python benchmarks/update_readme.py; exit $$status
 
