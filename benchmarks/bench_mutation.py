@@ -1,17 +1,20 @@
-"""Mutation check of the controllers: does a unit test notice when one term is deleted?
+"""Mutation check of the controllers and the ramps: does a unit test notice a deleted term?
 
 Each entry of ``MUTANTS`` deletes one term of ``vehicle_sim/autopilot/control.py`` (the
 paper's trajectory controller of section VI.A/B, the feedforward controller, the 500 Hz
 attitude/rate controller and the mixer) by a source-text replacement: a term multiplied away,
-a factor dropped, a limit opened. Every mutant is applied to a temporary copy of the packages
-(the real file is never edited), then the controller unit tests
-(``tests/unit/vehicle_sim/test_control*.py``) run against that copy with numba's JIT off
-(``NUMBA_DISABLE_JIT=1``: the same Python source, no compile time). A mutant is *caught* when at
-least one test fails, *survived* when all pass. The unmutated copy must pass first.
+a factor dropped, a limit opened; ``RAMP_MUTANTS`` do the same to the velocity ramps of
+Fig. 5 (``flightplan/trajectory/ramps.py``). Every mutant is applied to a temporary copy of the
+packages (the real files are never edited), then the unit tests of that file
+(``tests/unit/vehicle_sim/test_control*.py``, ``tests/unit/flightplan/test_trajectory*.py``)
+run against the copy with numba's JIT off (``NUMBA_DISABLE_JIT=1``: the same Python source, no
+compile time), each run a fork of a process that imported pytest and numpy once. A mutant is
+*caught* when at least one test fails, *survived* when all pass. The unmutated copy must pass
+first.
 
 Writes the "mutation" section of benchmarks/RESULTS.md (term -> the tests that caught it);
-exits 1 if any term survived, 2 if a mutant no longer matches the source (the controller
-changed: update its entry) or the unmutated tests fail.
+exits 1 if any term survived, 2 if a mutant no longer matches the source (the file changed:
+update its entry) or the unmutated tests fail.
 
     .venv/bin/python benchmarks/bench_mutation.py [--only TEXT] [--list] [--no-write]
 """
@@ -19,6 +22,7 @@ changed: update its entry) or the unmutated tests fail.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import shutil
 import sys
@@ -32,7 +36,7 @@ from results_md import markdown_table, write_section
 
 ROOT = Path(__file__).resolve().parent.parent
 CONTROL = Path("vehicle_sim/autopilot/control.py")
-TEST_GLOB = "tests/unit/vehicle_sim/test_control*.py"
+RAMPS = Path("flightplan/trajectory/ramps.py")
 RUN_TIMEOUT_S = 300.0
 # plugins the controller tests do not use (their start-up is most of a run's time)
 NO_PLUGINS = ("no:cacheprovider", "no:xdist", "no:hypothesispytest", "no:textual-snapshot",
@@ -40,7 +44,7 @@ NO_PLUGINS = ("no:cacheprovider", "no:xdist", "no:hypothesispytest", "no:textual
 
 
 class Mutant(NamedTuple):
-    """One deleted term: ``old`` (text occurring exactly once in control.py) becomes ``new``."""
+    """One deleted term: ``old`` (text occurring exactly once in its file) becomes ``new``."""
 
     name: str
     old: str
@@ -252,12 +256,69 @@ MUTANTS: tuple[Mutant, ...] = (
 )
 
 
-def apply(source: str, m: Mutant) -> str:
+COS_R = "lambda s: 0.5 * (1.0 - np.cos(np.pi * np.asarray(s, dtype=float))),"
+COS_DR = "lambda s: 0.5 * np.pi * np.sin(np.pi * np.asarray(s, dtype=float)),"
+COS_I = ("0.5 * np.asarray(s, dtype=float)\n"
+         "            - np.sin(np.pi * np.asarray(s, dtype=float)) / (2.0 * np.pi)")
+JERK = 'Ramp("jerk", *_poly([0.0, 0.0, 0.0, 10.0, -15.0, 6.0]))'
+
+RAMP_MUTANTS: tuple[Mutant, ...] = (
+    Mutant("ramp jump: a step", "is_step=True)", "is_step=False)"),
+    Mutant("ramp jump: R(s) = s", "lambda s: np.asarray(s, dtype=float), is_step",
+           "lambda s: 0.0 * np.asarray(s, dtype=float), is_step"),
+    Mutant("ramp x: s", 'Ramp("x", *_poly([0.0, 1.0]))', 'Ramp("x", *_poly([0.0, 0.0]))'),
+    Mutant("ramp x2: s^2", 'Ramp("x2", *_poly([0.0, 0.0, 1.0]))',
+           'Ramp("x2", *_poly([0.0, 0.0, 0.0]))'),
+    Mutant("ramp -x2: 2 s", 'Ramp("-x2", *_poly([0.0, 2.0, -1.0]))',
+           'Ramp("-x2", *_poly([0.0, 0.0, -1.0]))'),
+    Mutant("ramp -x2: -s^2", 'Ramp("-x2", *_poly([0.0, 2.0, -1.0]))',
+           'Ramp("-x2", *_poly([0.0, 2.0, 0.0]))'),
+    Mutant("ramp x3: 3 s^2", 'Ramp("x3", *_poly([0.0, 0.0, 3.0, -2.0]))',
+           'Ramp("x3", *_poly([0.0, 0.0, 0.0, -2.0]))'),
+    Mutant("ramp x3: -2 s^3", 'Ramp("x3", *_poly([0.0, 0.0, 3.0, -2.0]))',
+           'Ramp("x3", *_poly([0.0, 0.0, 3.0, 0.0]))'),
+    Mutant("ramp cos: r, cos(pi s)", COS_R, COS_R.replace("np.cos(np.pi * np.asarray(s, "
+                                                          "dtype=float))", "0.0")),
+    Mutant("ramp cos: dr/ds", COS_DR, "lambda s: 0.0 * np.asarray(s, dtype=float),"),
+    Mutant("ramp cos: R, s / 2", COS_I, COS_I.replace("0.5 * np.asarray(s, dtype=float)",
+                                                      "0.0")),
+    Mutant("ramp cos: R, sin(pi s) / (2 pi)", COS_I,
+           COS_I.replace("np.sin(np.pi * np.asarray(s, dtype=float))", "0.0")),
+    Mutant("ramp jerk: 10 s^3", JERK, JERK.replace("10.0", "0.0")),
+    Mutant("ramp jerk: -15 s^4", JERK, JERK.replace("-15.0", "0.0")),
+    Mutant("ramp jerk: 6 s^5", JERK, JERK.replace("6.0", "0.0")),
+)
+
+
+class Target(NamedTuple):
+    """A file, the unit tests that must catch its mutants, and modules worth importing once
+    before the runs (never the file itself)."""
+
+    path: Path
+    tests: str
+    preload: tuple[str, ...]
+    mutants: tuple[Mutant, ...]
+
+
+TARGETS = (
+    # the ramps first: the controller's preloads import flightplan
+    Target(RAMPS, "tests/unit/flightplan/test_trajectory*.py", (), RAMP_MUTANTS),
+    Target(CONTROL, "tests/unit/vehicle_sim/test_control*.py",
+           ("vehicle_sim.plant.params", "vehicle_sim.plant.dynamics",
+            "vehicle_sim.autopilot.geo"), MUTANTS),
+)
+
+
+def module_name(path: Path) -> str:
+    return ".".join(path.with_suffix("").parts)
+
+
+def apply(source: str, m: Mutant, path: Path = CONTROL) -> str:
     """``source`` with ``m`` applied; ValueError unless ``m.old`` occurs exactly once."""
     n = source.count(m.old)
     if n != 1:
-        raise ValueError(f"mutant {m.name!r}: its text occurs {n} times in {CONTROL} "
-                         "(expected once; the controller changed, update the entry)")
+        raise ValueError(f"mutant {m.name!r}: its text occurs {n} times in {path} "
+                         "(expected once; the file changed, update the entry)")
     return source.replace(m.old, m.new, 1)
 
 
@@ -270,21 +331,27 @@ def copy_tree(dst: Path) -> None:
 
 
 def warm_up(tree: Path) -> None:
-    """Import what every test run needs (pytest, its plugins, numpy, numba with the JIT off, the
-    packages of ``tree`` except control.py) once, in this process: each run is then a fork of
-    it, so a mutant costs its tests' time, not the interpreter's start."""
+    """Import what every test run needs (pytest, numpy, numba with the JIT off) once, in this
+    process, with ``tree``'s packages first on the path: each run is then a fork of it, so a
+    mutant costs its tests' time, not the interpreter's start."""
     os.environ["NUMBA_DISABLE_JIT"] = "1"
     os.environ["PYTHONDONTWRITEBYTECODE"] = "1"
     sys.dont_write_bytecode = True
     sys.path.insert(0, str(tree))
-    import importlib
-
-    for mod in ("pytest", "pytest_timeout", "numpy", "numba", "vehicle_sim.plant.params",
-                "vehicle_sim.plant.dynamics", "vehicle_sim.autopilot.geo"):
+    for mod in ("pytest", "pytest_timeout", "numpy", "numba"):
         importlib.import_module(mod)
-    loaded = [m for m in sys.modules if m.startswith("vehicle_sim.autopilot.control")]
-    if loaded or not str(sys.modules["vehicle_sim"].__file__).startswith(str(tree)):
-        raise RuntimeError("the warm-up imported the controller or the real packages")
+
+
+def preload(tree: Path, target: Target) -> None:
+    """Import ``target.preload`` from ``tree``; RuntimeError if that brought in the target file
+    or packages from elsewhere."""
+    for mod in target.preload:
+        importlib.import_module(mod)
+    if module_name(target.path) in sys.modules:
+        raise RuntimeError(f"the warm-up imported {target.path}")
+    for pkg in ("vehicle_sim", "flightplan"):
+        if pkg in sys.modules and not str(sys.modules[pkg].__file__).startswith(str(tree)):
+            raise RuntimeError(f"the warm-up imported {pkg} from outside the copy")
 
 
 def run_tests(tree: Path, tests: list[str]) -> tuple[list[str], str]:
@@ -327,62 +394,74 @@ def run_tests(tree: Path, tests: list[str]) -> tuple[list[str], str]:
     return failed, ""
 
 
+def run_target(tree: Path, target: Target, mutants: list[Mutant]) -> tuple[list, list, str]:
+    """Every mutant of ``target`` in ``tree``: (rows for the table, names survived, the test
+    files); RuntimeError if the unmutated tests fail or a run breaks."""
+    source = (tree / target.path).read_text()
+    mutated = [(m, apply(source, m, target.path)) for m in mutants]
+    preload(tree, target)
+    tests = sorted(str(p.relative_to(tree)) for p in tree.glob(target.tests))
+    failed, problem = run_tests(tree, tests)
+    if failed or problem:
+        raise RuntimeError(f"the unmutated tests of {target.path} fail: {failed or problem}")
+    rows, survived = [], []
+    try:
+        for m, text in mutated:
+            (tree / target.path).write_text(text)
+            failed, problem = run_tests(tree, tests)
+            if problem:
+                raise RuntimeError(f"{m.name}: {problem}")
+            if not failed:
+                survived.append(m.name)
+            shown = ", ".join(f"`{t}`" for t in failed[:3])
+            if len(failed) > 3:
+                shown += f" (+{len(failed) - 3})"
+            rows.append((f"{m.name}", "caught" if failed else "**SURVIVED**", shown or "-"))
+            print(f"{'caught  ' if failed else 'SURVIVED'} {m.name}: {shown or '-'}",
+                  flush=True)
+    finally:
+        (tree / target.path).write_text(source)
+    return rows, survived, ", ".join(f"`{t}`" for t in tests)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default="", help="only the mutants whose name contains TEXT")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
     ap.add_argument("--no-write", action="store_true", help="do not write RESULTS.md")
     args = ap.parse_args(argv)
-    mutants = [m for m in MUTANTS if args.only in m.name]
+    chosen = [(t, [m for m in t.mutants if args.only in m.name]) for t in TARGETS]
+    chosen = [(t, ms) for t, ms in chosen if ms]
     if args.list:
-        print("\n".join(m.name for m in mutants))
+        print("\n".join(f"{t.path}: {m.name}" for t, ms in chosen for m in ms))
         return 0
-    source = (ROOT / CONTROL).read_text()
-    try:
-        mutated = [(m, apply(source, m)) for m in mutants]
-    except ValueError as exc:
-        print(f"bench_mutation: error: {exc}", file=sys.stderr)
-        return 2
     t0 = time.monotonic()
+    parts, all_survived, total = [], [], 0
     with tempfile.TemporaryDirectory(prefix="mutation-") as tmp:
         tree = Path(tmp)
         copy_tree(tree)
         warm_up(tree)
-        tests = sorted(str(p.relative_to(tree)) for p in tree.glob(TEST_GLOB))
-        failed, problem = run_tests(tree, tests)
-        if failed or problem:
-            print(f"bench_mutation: error: the unmutated tests fail: {failed or problem}",
-                  file=sys.stderr)
-            return 2
-        rows, survived = [], []
-        for m, text in mutated:
-            (tree / CONTROL).write_text(text)
-            failed, problem = run_tests(tree, tests)
-            if problem:
-                print(f"bench_mutation: error: {m.name}: {problem}", file=sys.stderr)
+        for target, mutants in chosen:
+            try:
+                rows, survived, tests = run_target(tree, target, mutants)
+            except (RuntimeError, ValueError) as exc:
+                print(f"bench_mutation: error: {exc}", file=sys.stderr)
                 return 2
-            caught = bool(failed)
-            if not caught:
-                survived.append(m.name)
-            shown = ", ".join(f"`{t}`" for t in failed[:3])
-            if len(failed) > 3:
-                shown += f" (+{len(failed) - 3})"
-            rows.append((m.name, "caught" if caught else "**SURVIVED**", shown or "-"))
-            print(f"{'caught  ' if caught else 'SURVIVED'} {m.name}: {shown or '-'}",
-                  flush=True)
-        (tree / CONTROL).write_text(source)
+            total += len(rows)
+            all_survived += survived
+            summary = (f"{len(rows) - len(survived)} of {len(rows)} deleted terms of "
+                       f"`{target.path}` caught by {tests}"
+                       + (f"; survived: {', '.join(survived)}" if survived else ""))
+            print(summary)
+            parts.append(markdown_table((f"deleted term ({target.path.name})", "result",
+                                         "failing tests"), rows) + f"\n{summary}.\n")
     elapsed = time.monotonic() - t0
-    summary = (f"{len(rows) - len(survived)} of {len(rows)} deleted terms caught by "
-               f"{', '.join(tests)}" + (f"; survived: {', '.join(survived)}" if survived else ""))
-    body = ("Each row deletes one term of `vehicle_sim/autopilot/control.py` in a temporary copy "
-            "and runs the controller unit tests against it (`benchmarks/bench_mutation.py`, "
-            f"{elapsed:.0f} s).\n\n"
-            + markdown_table(("deleted term", "result", "failing tests"), rows)
-            + f"\n{summary}.\n")
-    print(summary)
+    body = ("Each row deletes one term of the file in a temporary copy and runs that file's "
+            "unit tests against it (`benchmarks/bench_mutation.py`, numba's JIT off, "
+            f"{elapsed:.0f} s for {total} mutants).\n\n" + "\n".join(parts))
     if not args.no_write and not args.only:
         write_section("mutation", body)
-    return 1 if survived else 0
+    return 1 if all_survived else 0
 
 
 if __name__ == "__main__":
