@@ -7,7 +7,8 @@ injected with MAV_CMD_INJECT_FAILURE's own handler (SYS_FAILURE_EN = 1):
 * GPS off: the estimate dead-reckons for EKF2_NOAID_TOUT, then Descend, landed, disarmed.
   Figures: time from the loss to Descend and to disarm, the estimate's horizontal error at
   the Descend (dead-reckoning drift), the true horizontal distance flown from the Descend to
-  touchdown.
+  touchdown, and (no thresholds) the largest true tilt in the Descend and the horizontal
+  speed 0.3 m above the ground: a level Descend coasts, slowed by drag alone.
 * GPS wrong (every fix 50 m north, SIM_GPS_JUMP): the innovation gate rejects the positions.
   Figures over 30 s after the jump: the largest horizontal error of the estimate and the
   largest distance of the true position from the mission's line, and whether the mode
@@ -47,6 +48,7 @@ HOME = (53.1467, 8.1811, 10.0)
 BLOCK = 10                 # controller cycles per step (0.1 s), as vehicle-sim at --speed 10
 REL = M.MAV_FRAME_GLOBAL_RELATIVE_ALT
 ALT_M = 10.0               # the mission's altitude above home (the ground)
+TOUCH_HEIGHT_M = 0.3       # true height (m) of the "touchdown" speed: > a 0.1 s step of sink
 
 
 NAV = NavigatorSettings()  # the navigation params' defaults (cruise speed, MPC_LAND_SPEED)
@@ -128,16 +130,25 @@ def gps_off(seed: int) -> dict:
         t_fs = core.t_s
         drift = float(np.linalg.norm(core.position_ned()[:2] - core.true_position_ned()[:2]))
         at = core.true_position_ned()
-        far = 0.0
+        far = tilt = 0.0
+        v_touch = math.nan
 
         def landed() -> bool:
-            nonlocal far
+            nonlocal far, tilt, v_touch
             far = max(far, float(np.linalg.norm(core.true_position_ned()[:2] - at[:2])))
+            if math.isnan(v_touch):
+                # down to TOUCH_HEIGHT_M: the true tilt (PX4's Descend holds the
+                # attitude level), then the horizontal speed there, just before touchdown
+                phi, theta, _ = core.true_euler()
+                tilt = max(tilt, math.degrees(math.hypot(phi, theta)))
+                if core.true_position_ned()[2] > -TOUCH_HEIGHT_M:
+                    v_touch = float(np.linalg.norm(core.true_velocity_ned()[:2]))
             return not c.armed
 
         step(p, 60.0, landed)
         return {"descend_s": t_fs - t0, "disarm_s": core.t_s - t0, "drift_m": drift,
-                "descent_travel_m": far, "disarmed": not c.armed}
+                "descent_travel_m": far, "disarmed": not c.armed, "descend_tilt_deg": tilt,
+                "touchdown_speed_mps": v_touch}
     finally:
         p.endpoint.close()
 
@@ -213,6 +224,9 @@ def main(argv: list[str] | None = None) -> int:
                 ("GPS off", "dead-reckoning drift at the Descend (m)", span(off, "drift_m")),
                 ("GPS off", "distance flown while descending (m)",
                  span(off, "descent_travel_m")),
+                ("GPS off", "true tilt in the Descend, max (deg)", span(off, "descend_tilt_deg")),
+                ("GPS off", "horizontal speed 0.3 m above the ground (m/s)",
+                 span(off, "touchdown_speed_mps")),
                 ("GPS 50 m jump", "estimate error, 30 s (m)", span(wrong, "est_err_m")),
                 ("GPS 50 m jump", "true position off the line, 30 s (m)",
                  span(wrong, "off_line_m")),
