@@ -8,7 +8,7 @@ injected with MAV_CMD_INJECT_FAILURE's own handler (SYS_FAILURE_EN = 1):
   Figures: time from the loss to Descend and to disarm, the estimate's horizontal error at
   the Descend (dead-reckoning drift), the true horizontal distance flown from the Descend to
   touchdown.
-* GPS wrong (every fix 50 m north, SIM_GPS_JUMP): the innovation gate rejects the positions.
+* GPS wrong (every fix 50 m north, QT_GPS_JUMP): the innovation gate rejects the positions.
   Figures over 30 s after the jump: the largest horizontal error of the estimate and the
   largest distance of the true position from the mission's line, and whether the mode
   stayed MISSION.
@@ -108,7 +108,7 @@ def gps_off(seed: int) -> dict:
 def gps_wrong(seed: int) -> dict:
     p = vehicle(seed)
     try:
-        p.params.set("SIM_GPS_JUMP", 50.0)
+        p.params.set("QT_GPS_JUMP", 50.0)
         airborne_on_the_leg(p)
         c, core = p.commander, p.core
         assert p._inject_failure(M.FAILURE_UNIT_SENSOR_GPS, M.FAILURE_TYPE_WRONG, 0) == \

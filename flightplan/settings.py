@@ -7,6 +7,7 @@ the table's by default or the connected vehicle's own (its PARAM metadata) when 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import NamedTuple
 
@@ -66,9 +67,13 @@ class NavigatorSettings(NamedTuple):
                 lo, hi = (float(v) for v in (bounds or {}).get(p.name, (p.min, p.max)))
                 open_low = key not in _ZERO_ALLOWED and lo <= 0.0
                 if not ((x > 0.0 if open_low else x >= lo) and x <= hi):
-                    rng = (f"(0, {checks.fmt_number(hi)}]" if open_low else
-                           f"[{checks.fmt_number(lo)}, {checks.fmt_number(hi)}]")
-                    raise ValueError(f"{key}: must be in {rng} {p.unit} (vehicle param "
+                    low = "0" if open_low else checks.fmt_number(lo)
+                    if math.isinf(hi):          # no upper bound (none in PX4's metadata)
+                        rng = f"{'>' if open_low else '>='} {low}"
+                    else:
+                        rng = (f"in ({low}, " if open_low else f"in [{low}, ") + \
+                            f"{checks.fmt_number(hi)}]"
+                    raise ValueError(f"{key}: must be {rng} {p.unit} (vehicle param "
                                      f"{p.name}) (got {checks.fmt_number(x)})")
             vals[key] = x
         return NavigatorSettings(**vals)  # type: ignore[arg-type]

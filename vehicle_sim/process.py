@@ -191,9 +191,9 @@ class VehicleProcess:
         self.core.estimator = self.params.estimator_params()
         self.core.kf.ep = self.core.estimator
         self.core.set_controller(self.params.controller_mode())
-        if name == "EKF2_GPS_DELAY":
+        if name == "QT_GPS_DELAY":
             self.core.set_gps_latency(self.params.sensor_params().gps_latency_s)
-        if name == "SIM_GPS_JUMP" and hasattr(self, "failures"):
+        if name == "QT_GPS_JUMP" and hasattr(self, "failures"):
             self._apply_failures()
         if name == "MAV_SYS_ID" and hasattr(self, "endpoint"):
             self.endpoint.statustext(f"MAV_SYS_ID {value}: applies at the next start")
@@ -261,7 +261,7 @@ class VehicleProcess:
         ``_battery_remaining``)."""
         gps = self.core.gps
         gps.off = self.failures.gps_off
-        jump = float(self.params.get("SIM_GPS_JUMP")) if self.failures.gps_wrong else 0.0
+        jump = float(self.params.get("QT_GPS_JUMP")) if self.failures.gps_wrong else 0.0
         gps.offset_ned_m = np.array([jump, 0.0, 0.0])
 
     def _battery_remaining(self) -> float:
@@ -271,7 +271,7 @@ class VehicleProcess:
             return 1.0
         f = self.failsafe_settings()
         return battery_reading(self.battery.remaining, self.failures,
-                               int(self.params.get("SYS_FAIL_BAT_LVL")), f.bat_low_thr,
+                               int(self.params.get("QT_FAIL_BAT_LVL")), f.bat_low_thr,
                                f.bat_crit_thr, f.bat_emergen_thr)
 
     # ------------------------------------------------------------------ the loop

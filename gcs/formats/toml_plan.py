@@ -12,7 +12,7 @@ model).  Units are in the key names; altitudes are metres above home::
 
     [settings]                              # optional; these are the defaults
     v_cr_mps = 5.0          # horizontal cruise speed (vehicle param MPC_XY_CRUISE)
-    climb_rate_mps = 2.0    # MPC_Z_V_AUTO_UP
+    climb_rate_mps = 3.0    # MPC_Z_V_AUTO_UP
     sink_rate_mps = 1.5     # MPC_Z_V_AUTO_DN
     ramp = "cos"            # jump | x | x2 | -x2 | x3 | cos | jerk (TRJ_RAMP)
     t_alter_s = 3.0         # ramp time (TRJ_T_ALTER)

@@ -1,22 +1,22 @@
-"""Controllers: the paper's 100 Hz trajectory controller (section VI.A/VI.B), a feedforward
-variant that goes beyond the paper, and the 500 Hz attitude/rate controller with the motor mixer.
+"""Controllers: the paper's 100 Hz trajectory controller (section VI.A/VI.B), a feedforward variant
+that goes beyond the paper, and the 500 Hz attitude/rate controller with the motor mixer.
 
-Sign conventions. The simulator uses NED and aerospace angles (roll phi > 0 right side down,
-pitch theta > 0 nose up, yaw psi compass). The paper's formulas are implemented exactly as
-printed; with compass bearings omega and yaw psi_c they yield angles whose signs are the
-opposite of NED's for both roll and pitch (the paper's theta_d > 0 flies forward, i.e. nose
-down), so ``paper_trajectory_control`` returns ``(-phi_d, -theta_d)``. The altitude error
-e_z = z_d - z_c is taken with z up (altitude), as in the paper.
+Sign conventions. The simulator uses NED and aerospace angles (roll phi > 0 right side down, pitch
+theta > 0 nose up, yaw psi compass). The paper's formulas are implemented exactly as printed; with
+compass bearings omega and yaw psi_c they yield angles whose signs are the opposite of NED's for
+both roll and pitch (the paper's theta_d > 0 flies forward, i.e. nose down), so
+``paper_trajectory_control`` returns ``(-phi_d, -theta_d)``. The altitude error e_z = z_d - z_c is
+taken with z up (altitude), as in the paper.
 
-Controller state (``ctrl``, float64, length ``N_CTRL``): 0:3 the integrals I_x, I_y, I_z of
-VI.A (rad, rad, N); 3:6 feedforward-mode integrals (m/s^2, NED); 6:9 rate-loop integrals;
-9 phi_d, 10 theta_d (rad, NED convention), 11 thr (N), 12 psi_d (rad), 13 psi_dot_d (rad/s):
-the outputs handed to the attitude controller; 14 z_loss; 15 alpha before limiting (rad);
+Controller state (``ctrl``, float64, length ``N_CTRL``): 0:3 the integrals I_x, I_y, I_z of VI.A
+(rad, rad, N); 3:6 feedforward-mode integrals (m/s^2, NED); 6:9 rate-loop integrals (normalized
+torque); 9 phi_d, 10 theta_d (rad, NED convention), 11 thr (N), 12 psi_d (rad), 13 psi_dot_d
+(rad/s): the outputs handed to the attitude controller; 14 z_loss; 15 alpha before limiting (rad);
 16:18 the roll and pitch rates of the previous 500 Hz step (rad/s), 18:20 their derivative,
 low-passed (rad/s^2, the rate loop's D input), 20 1.0 once 16:18 hold a sample.
 
-Desired-state row (``sd``, length 11): position NED (3), velocity NED (3), acceleration NED (3),
-yaw (rad), yaw rate (rad/s).
+Desired-state row (``sd``, length 11): position NED (3), velocity NED (3), acceleration NED (3), yaw
+(rad), yaw rate (rad/s).
 """
 
 from __future__ import annotations
@@ -35,6 +35,9 @@ I_XYZ, I_FF, I_RATE, PHI_D, THETA_D, THR, PSI_D, PSI_RATE_D, Z_LOSS, ALPHA = (
 LAST_RATE, ANG_ACC, D_VALID = 16, 18, 20
 N_SD = 11
 DGYRO_CUTOFF_HZ = 30.0     # low-pass of the rate derivative (PX4's IMU_DGYRO_CUTOFF default)
+RATE_INT_LIM = 0.3         # rate integrator limit, normalized torque (PX4's MC_RR_INT_LIM,
+#                            MC_PR_INT_LIM, MC_YR_INT_LIM defaults)
+RATE_I_ERR_RADPS = math.radians(400.0)  # rate error at which PX4 stops integrating
 
 
 @njit(cache=True)
@@ -187,19 +190,50 @@ def feedforward_trajectory_control(pos: np.ndarray, vel: np.ndarray, acc: np.nda
 
 
 @njit(cache=True)
+def torque_scale_nm(vp: VehicleParams) -> tuple[float, float]:
+    """(roll/pitch, yaw) torque in N m of one unit of PX4's normalized torque on this vehicle.
+
+    PX4's rate controller outputs a normalized torque that its control allocation turns into
+    actuator outputs through the pseudo-inverse of the effectiveness matrix, normalized so that
+    the roll and pitch columns have the scale sqrt(|col|^2 / (n/2)) over the n rotors that act
+    and the yaw column's largest entry is 1 (ControlAllocationPseudoInverse.cpp,
+    updateControlAllocationMatrixScale): for this "+" quadrocopter one unit of roll or pitch
+    moves its two rotors by -+1/sqrt(2) of an actuator output, one unit of yaw all four by -+1.
+    An actuator output u (0..1) commands the rotor speed linearly between the motor limits,
+    w = w_min + u (w_max - w_min), as PX4 SITL's ESC model (SIM_GZ_EC_MIN/MAX) and an ESC do,
+    so about hover (w_h, all rotors carrying m g) u changes a rotor's thrust by
+    dT/du = 2 k w_h (w_max - w_min). Roll/pitch: sqrt(2) l dT/du; yaw: 4 k_m dT/du.
+    """
+    kf = vp.k_thrust_n_per_rad2s2
+    w_hover = math.sqrt(vp.mass_kg * GRAVITY_MPS2 / (4.0 * kf))
+    dthrust_du = 2.0 * kf * w_hover * (vp.rotor_speed_max_radps - vp.rotor_speed_min_radps)
+    return math.sqrt(2.0) * vp.arm_length_m * dthrust_du, 4.0 * vp.k_moment_m * dthrust_du
+
+
+@njit(cache=True)
+def _i_factor(err_radps: float) -> float:
+    """PX4's integrator scaling: less integration for large rate errors (RateControl.cpp)."""
+    r = err_radps / RATE_I_ERR_RADPS
+    return max(0.0, 1.0 - r * r)
+
+
+@njit(cache=True)
 def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
                      vp: VehicleParams, ctrl: np.ndarray, dt_s: float,
                      w_cmd: np.ndarray) -> None:
     """500 Hz attitude (P on angles -> Euler-rate commands) and rate control, then the "+"
     mixer from (u1, u2, u3, u4) to rotor speed commands (rad/s) with saturation.
 
-    The roll/pitch rate loop is PID as PX4's: P and I on the rate error, D (``k_rate_d``,
-    MC_ROLLRATE_D) on the measured angular acceleration, i.e. the derivative of the rate
-    low-passed at ``DGYRO_CUTOFF_HZ``, so a setpoint step gives no derivative kick.
+    The rate loop is PX4's (RateControl.cpp): per axis K (P e + I_int - D dw/dt) in normalized
+    torque, the integral I_int = sum of K I e dt (scaled down for large errors) kept within
+    +-RATE_INT_LIM, D (MC_ROLLRATE_D, MC_PITCHRATE_D) on the measured angular acceleration,
+    i.e. the derivative of the rate low-passed at ``DGYRO_CUTOFF_HZ``, so a setpoint step gives
+    no derivative kick; ``torque_scale_nm`` turns it into N m.
     """
     phi, theta, psi = euler[0], euler[1], euler[2]
     dphi_c = _clip(g.k_att * (ctrl[PHI_D] - phi), -g.rate_max_radps, g.rate_max_radps)
-    dtheta_c = _clip(g.k_att * (ctrl[THETA_D] - theta), -g.rate_max_radps, g.rate_max_radps)
+    dtheta_c = _clip(g.k_att_pitch * (ctrl[THETA_D] - theta), -g.pitch_rate_max_radps,
+                     g.pitch_rate_max_radps)
     dpsi_c = _clip(g.k_att_yaw * wrap_pi(ctrl[PSI_D] - psi) + ctrl[PSI_RATE_D],
                    -g.yaw_rate_max_radps, g.yaw_rate_max_radps)
     cph, sph = math.cos(phi), math.sin(phi)
@@ -208,9 +242,14 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
     q_c = cph * dtheta_c + sph * cth * dpsi_c
     r_c = -sph * dtheta_c + cph * cth * dpsi_c
     ep, eq, er = p_c - rates[0], q_c - rates[1], r_c - rates[2]
-    ctrl[I_RATE] = _clip(ctrl[I_RATE] + ep * dt_s, -0.3, 0.3)
-    ctrl[I_RATE + 1] = _clip(ctrl[I_RATE + 1] + eq * dt_s, -0.3, 0.3)
-    ctrl[I_RATE + 2] = _clip(ctrl[I_RATE + 2] + er * dt_s, -0.3, 0.3)
+    kp = (g.rate_k_roll * g.rate_p_roll, g.rate_k_pitch * g.rate_p_pitch,
+          g.rate_k_yaw * g.rate_p_yaw)
+    ki = (g.rate_k_roll * g.rate_i_roll, g.rate_k_pitch * g.rate_i_pitch,
+          g.rate_k_yaw * g.rate_i_yaw)
+    errs = (ep, eq, er)
+    for i in range(3):
+        ctrl[I_RATE + i] = _clip(ctrl[I_RATE + i] + _i_factor(errs[i]) * ki[i] * errs[i] * dt_s,
+                                 -RATE_INT_LIM, RATE_INT_LIM)
     if ctrl[D_VALID] != 0.0:
         a_lp = dt_s / (dt_s + 1.0 / (2.0 * math.pi * DGYRO_CUTOFF_HZ))
         for i in range(2):
@@ -219,11 +258,11 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
     ctrl[LAST_RATE] = rates[0]
     ctrl[LAST_RATE + 1] = rates[1]
     ctrl[D_VALID] = 1.0
-    tau_x = vp.i_xx_kgm2 * (g.k_rate * ep + g.k_rate_i * ctrl[I_RATE]
-                            - g.k_rate_d * ctrl[ANG_ACC])
-    tau_y = vp.i_yy_kgm2 * (g.k_rate * eq + g.k_rate_i * ctrl[I_RATE + 1]
-                            - g.k_rate_d * ctrl[ANG_ACC + 1])
-    tau_z = vp.i_zz_kgm2 * (g.k_rate_yaw * er + 0.25 * g.k_rate_i * ctrl[I_RATE + 2])
+    u_roll = kp[0] * ep + ctrl[I_RATE] - g.rate_k_roll * g.rate_d_roll * ctrl[ANG_ACC]
+    u_pitch = kp[1] * eq + ctrl[I_RATE + 1] - g.rate_k_pitch * g.rate_d_pitch * ctrl[ANG_ACC + 1]
+    u_yaw = kp[2] * er + ctrl[I_RATE + 2]
+    s_rp, s_yaw = torque_scale_nm(vp)
+    tau_x, tau_y, tau_z = u_roll * s_rp, u_pitch * s_rp, u_yaw * s_yaw
     mix(ctrl[THR], tau_x / vp.arm_length_m, tau_y / vp.arm_length_m, tau_z, vp, w_cmd)
 
 

@@ -16,7 +16,7 @@ manual; it then sticks until DO_SET_HOME "use current position" (PX4 HomePositio
 Modes, as PX4 names them: HOLD (AUTO.LOITER), POSCTL (position hold), TAKEOFF, MISSION, RTL,
 LAND, OFFBOARD, ORBIT (a geocentric circle on command). Failsafes (decided by
 ``vehicle_sim.commander.failsafe``, applied here, PX4's parameters and numbering): offboard
-setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``, then ``COM_OBL_LAND_T``), low battery
+setpoint loss (``COM_OF_LOSS_T``, ``COM_OBL_RC_ACT``, then ``QT_OBL_LAND_T``), low battery
 (``COM_LOW_BAT_ACT``), geofence (``GF_*``), GCS data-link loss (``NAV_DLL_ACT``,
 ``COM_DL_LOSS_T``), loss of the position estimate (``EKF2_NOAID_TOUT``, ``COM_POS_FS_EPH``:
 Descend, and no other mode runs meanwhile), and auto-disarm after a
@@ -568,7 +568,7 @@ class Commander(Manoeuvres):
                     status.vel_ned[2] > RTL_DESCENDING_MPS:
                 self.landed_state = LandedState.LANDING
         # offboard loss: a mode fallback, undone when setpoints arrive again (as PX4); a hold
-        # fallback that lasts COM_OBL_LAND_T lands (the simulator has no RC to take over)
+        # fallback that lasts QT_OBL_LAND_T (> 0; off by default, as PX4) lands
         fs = self._fs_resume
         if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
             act = offboard_loss_action(s.of_loss_action)

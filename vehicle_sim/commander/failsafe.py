@@ -20,9 +20,10 @@ every action parameter is PX4's (src/modules/commander/commander_params.c, fails
   fallback as in PX4: when setpoints arrive again the vehicle returns to Offboard (unless the
   mode was changed meanwhile).
 
-* Offboard loss, second stage (``COM_OBL_LAND_T``, not a PX4 param): PX4's position
-  fallback waits for the pilot's sticks (and, without RC, for ``NAV_RCL_ACT``); the simulator
-  has no RC, so a hold fallback that lasts ``COM_OBL_LAND_T`` lands (0: holds for ever).
+* Offboard loss, second stage (``QT_OBL_LAND_T``, not a PX4 param; off by default): PX4's
+  position fallback waits for the pilot's sticks (and, without RC, for ``NAV_RCL_ACT``), so
+  by default the hold lasts until setpoints return or the mode changes, as in PX4; with
+  ``QT_OBL_LAND_T`` > 0 a hold fallback that lasts that long lands (beyond PX4).
 * Position loss (PX4 ``checkModeFallback``: Mission, Hold, RTL, Offboard cannot run without a
   horizontal position; Land, or Descend without a local position, is what is left; PX4 has no
   action param for it). The estimate counts as lost when the estimator stopped dead reckoning
@@ -193,7 +194,7 @@ class BatteryMonitor:
 
 def offboard_land_due(t_s: float, fallback_since_s: float | None, land_after_s: float) -> bool:
     """Whether an offboard-loss hold fallback that began at ``fallback_since_s`` (simulated
-    s; None: none) has lasted ``COM_OBL_LAND_T`` = ``land_after_s`` (<= 0: never) at ``t_s``."""
+    s; None: none) has lasted ``QT_OBL_LAND_T`` = ``land_after_s`` (<= 0: never) at ``t_s``."""
     return fallback_since_s is not None and land_after_s > 0 and \
         t_s - fallback_since_s >= land_after_s
 

@@ -17,7 +17,7 @@ class FailsafeSettings:
 
     of_loss_timeout_s: float = 1.0     # COM_OF_LOSS_T
     of_loss_action: int = 0            # COM_OBL_RC_ACT
-    of_loss_land_s: float = 10.0       # COM_OBL_LAND_T (not PX4: the hold fallback then lands)
+    of_loss_land_s: float = 0.0        # QT_OBL_LAND_T (not PX4: > 0, the hold fallback then lands)
     pos_fs_eph_m: float = 5.0          # COM_POS_FS_EPH
     disarm_land_s: float = 2.0         # COM_DISARM_LAND
     disarm_preflight_s: float = 10.0   # COM_DISARM_PRFLT
@@ -37,7 +37,7 @@ class FailsafeSettings:
         return cls(
             of_loss_timeout_s=float(get("COM_OF_LOSS_T")),
             of_loss_action=int(get("COM_OBL_RC_ACT")),
-            of_loss_land_s=float(get("COM_OBL_LAND_T")),
+            of_loss_land_s=float(get("QT_OBL_LAND_T")),
             pos_fs_eph_m=float(get("COM_POS_FS_EPH")),
             disarm_land_s=float(get("COM_DISARM_LAND")),
             disarm_preflight_s=float(get("COM_DISARM_PRFLT")),

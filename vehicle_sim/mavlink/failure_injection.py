@@ -6,9 +6,9 @@ the instance (0 all, else 1-based); a unit or type the simulation does not model
 UNSUPPORTED; FAILURE_TYPE_OK clears the unit's failures. Modelled here, one instance each:
 
 * SENSOR_GPS: OFF (the receiver measures nothing), WRONG (every fix offset north by
-  ``SIM_GPS_JUMP`` m; PX4's older injector shifted by 1 degree, its newest reports a wrong fix
+  ``QT_GPS_JUMP`` m; PX4's older injector shifted by 1 degree, its newest reports a wrong fix
   type instead), OK.
-* SYSTEM_BATTERY: WRONG (the pack reports the warning level ``SYS_FAIL_BAT_LVL`` with the
+* SYSTEM_BATTERY: WRONG (the pack reports the warning level ``QT_FAIL_BAT_LVL`` with the
   remaining charge 0.01 below that level's threshold, as PX4's ``process_battery``), OFF (the
   pack reads disconnected: no BATTERY_STATUS, SYS_STATUS battery unknown and unhealthy, a
   warning, no battery failsafe; PX4 ``battery_unhealthy`` only warns in flight), OK.

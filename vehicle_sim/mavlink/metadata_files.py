@@ -8,6 +8,7 @@ COMPONENT_METADATA message carries the general file's URI and CRC32. Pure: no MA
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -32,9 +33,16 @@ def _uri(path: str) -> str:
     return "mftp://" + path
 
 
+def _bound(v: float) -> float | None:
+    """A bound as the metadata gives it: none where the param has none (infinite)."""
+    return v if math.isfinite(v) else None
+
+
 def param_meta(d: ParamDef) -> ParamMeta:
-    """The metadata a ground station gets for one param definition."""
-    return ParamMeta(d.name, d.type, d.default, d.min, d.max, d.unit, d.description)
+    """The metadata a ground station gets for one param definition (a TRJ_/QT_ param's
+    description says "not in PX4"; a bound PX4 does not give is left out, as in PX4's)."""
+    return ParamMeta(d.name, d.type, d.default, _bound(d.min), _bound(d.max), d.unit,
+                     d.description)
 
 
 @dataclass(frozen=True)

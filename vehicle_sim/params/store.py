@@ -316,7 +316,7 @@ class ParamStore:
         return base._replace(**{k: float(v) for k, v in self._mapped("EstimatorParams.").items()})
 
     def sensor_params(self, base: SensorParams = DEFAULT_SENSORS) -> SensorParams:
-        """``base`` with EKF2_GPS_DELAY applied as gps_latency_s (s)."""
+        """``base`` with QT_GPS_DELAY applied as gps_latency_s (s)."""
         return base._replace(**{k: float(v) for k, v in self._mapped("SensorParams.").items()})
 
     def controller_mode(self) -> str:
@@ -337,9 +337,9 @@ class ParamStore:
         """Keyword arguments for ``battery.Battery``: capacity_mah, n_cells,
         internal_resistance_ohm."""
         return {
-            "capacity_mah": float(self.get("BAT1_CAPACITY")),
+            "capacity_mah": float(self.get("QT_BAT_CAPACITY")),
             "n_cells": int(self.get("BAT1_N_CELLS")),
-            "internal_resistance_ohm": float(self.get("BAT1_R_INTERNAL")),
+            "internal_resistance_ohm": float(self.get("QT_BAT_R_PACK")),
         }
 
 

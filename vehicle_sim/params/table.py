@@ -1,13 +1,16 @@
 """The PX4-style parameter table of the simulated vehicle: every parameter's definition.
 
 ``PARAM_DEFS``: every parameter as a frozen ``ParamDef``, sorted by name; a parameter's MAVLink
-index is its position in that order. Names follow PX4 where PX4 has the concept and use
-``TRJ_*`` for the paper's own trajectory-controller settings. Each definition says where its
-value goes (``target``, e.g. ``"ControllerGains.alpha_max_rad"``) and how its unit is converted
-on the way (``convert``, e.g. degrees -> radians). Defaults of mapped parameters are derived
-from ``vehicle_sim.plant.params`` so that a fresh store reproduces ``DEFAULT_GAINS``,
-``DEFAULT_SENSORS`` and ``DEFAULT_ESTIMATOR`` exactly. The navigation parameters come from
-``flightplan.nav_params`` (the ground station reads the same table). Pure: no MAVLink I/O.
+index is its position in that order. A param with a PX4 name has PX4's meaning, unit, type, default
+and range (PX4 v1.16's parameter metadata; the default a PX4 multicopter gets where ROMFS
+rc.mc_defaults or PX4 SITL's start script sets one, each said in its description); the project's own
+params are ``TRJ_*`` (the paper's trajectory controller and generator) and ``QT_*`` (the rest), and
+say "not in PX4". A bound PX4 does not give is infinite. Each definition says where its value goes
+(``target``, e.g. ``"ControllerGains.alpha_max_rad"``) and how its unit is converted on the way
+(``convert``, e.g. degrees -> radians). Defaults of mapped parameters are derived from
+``vehicle_sim.plant.params`` so that a fresh store reproduces ``DEFAULT_GAINS``, ``DEFAULT_SENSORS``
+and ``DEFAULT_ESTIMATOR`` exactly. The navigation parameters come from ``flightplan.nav_params``
+(the ground station reads the same table). Pure: no MAVLink I/O.
 """
 
 from __future__ import annotations
@@ -17,7 +20,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from flightplan.nav_params import INT32, NAV_PARAMS, REAL32, NavParam
+from flightplan.nav_params import (
+    INT32,
+    NAV_PARAMS,
+    PROJECT_NOTE,
+    PROJECT_PREFIXES,
+    REAL32,
+    NavParam,
+)
 from flightplan.trajectory import RAMP_TYPES
 from flightplan.wire import MAV_PARAM_TYPE, PARAM_TYPES
 from vehicle_sim.plant.params import (
@@ -39,6 +49,8 @@ __all__ = [
 ]
 
 MAX_NAME_LEN = 16  # PARAM_VALUE.param_id is char[16]
+#: a bound PX4's metadata does not give (no min or no max): not served, not enforced
+_UNBOUNDED = math.inf
 
 #: Keys of ``ParamStore.nav_settings()`` (the fields of ``NavigatorSettings`` params carry).
 NAV_KEYS: tuple[str, ...] = (
@@ -126,13 +138,23 @@ class ParamDef:
         if self.convert not in _TO_SIM:
             raise ValueError(f"{self.name}: unknown conversion {self.convert!r}")
         for label, v in (("default", self.default), ("min", self.min), ("max", self.max)):
-            if isinstance(v, bool) or not math.isfinite(v):
+            unbounded = (label == "min" and v == -math.inf) or (label == "max" and v == math.inf)
+            if isinstance(v, bool) or not (math.isfinite(v) or
+                                           (unbounded and self.type == REAL32)):
                 raise ValueError(f"{self.name}: {label} must be a finite number (got {v!r})")
             if self.type == INT32 and not isinstance(v, int):
                 raise ValueError(f"{self.name}: INT32 {label} must be an int (got {v!r})")
+        if self.project != (PROJECT_NOTE in self.description):
+            raise ValueError(f"{self.name}: a {'/'.join(PROJECT_PREFIXES)} param, and only such "
+                             f"a param, says {PROJECT_NOTE!r} in its description")
         if not self.min <= self.default <= self.max:
             raise ValueError(
                 f"{self.name}: default {self.default} outside [{self.min}, {self.max}]")
+
+    @property
+    def project(self) -> bool:
+        """True for this project's own params (``TRJ_``, ``QT_``: not in PX4)."""
+        return self.name.startswith(PROJECT_PREFIXES)
 
     @property
     def mav_type(self) -> int:
@@ -160,15 +182,22 @@ _SETS: dict[str, Any] = {
 }
 
 
+def _desc(name: str, desc: str) -> str:
+    """``desc``, for a project param (TRJ_, QT_) with the note that PX4 has no such param."""
+    if name.startswith(PROJECT_PREFIXES) and PROJECT_NOTE not in desc:
+        return f"{desc}; {PROJECT_NOTE}"
+    return desc
+
+
 def _real(name: str, default: float, lo: float, hi: float, unit: str, desc: str,
           target: str = "", convert: str = "") -> ParamDef:
-    return ParamDef(name, REAL32, float(default), float(lo), float(hi), unit, desc, target,
-                    convert)
+    return ParamDef(name, REAL32, float(default), float(lo), float(hi), unit, _desc(name, desc),
+                    target, convert)
 
 
 def _int(name: str, default: int, lo: int, hi: int, unit: str, desc: str, target: str = "",
          convert: str = "") -> ParamDef:
-    return ParamDef(name, INT32, default, lo, hi, unit, desc, target, convert)
+    return ParamDef(name, INT32, default, lo, hi, unit, _desc(name, desc), target, convert)
 
 
 def _mapped(name: str, target: str, lo: float, hi: float, unit: str, desc: str,
@@ -181,7 +210,7 @@ def _mapped(name: str, target: str, lo: float, hi: float, unit: str, desc: str,
 
 def _nav_def(p: NavParam) -> ParamDef:
     """The store's entry for a navigation parameter of ``flightplan.nav_params``."""
-    return ParamDef(p.name, p.type, p.default, p.min, p.max, p.unit, p.description,
+    return ParamDef(p.name, p.type, p.default, p.min, p.max, p.unit, _desc(p.name, p.description),
                     "nav." + p.nav_key if p.nav_key else "",
                     "ramp_name" if p.nav_key == "ramp" else "")
 
@@ -196,8 +225,8 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("TRJ_CTRL_MODE", CONTROLLER_MODES.index("feedforward"), 0, len(CONTROLLER_MODES) - 1,
          "", "Trajectory controller: 0 paper (section VI), 1 feedforward", "mode", "mode_name"),
     # --- trajectory controller, section VI.A/B -----------------------------------------
-    _mapped("MPC_TILTMAX_AIR", _G + "alpha_max_rad", 1.0, 89.0, "deg",
-            "Maximum tilt alpha_max", "deg2rad"),
+    _mapped("MPC_TILTMAX_AIR", _G + "alpha_max_rad", 20.0, 89.0, "deg",
+            "Maximum tilt in the air: the paper's alpha_max", "deg2rad"),
     _mapped("TRJ_THR_MIN", _G + "thr_min_n", 0.0, 100.0, "N", "Minimum collective thrust"),
     _mapped("TRJ_THR_MAX", _G + "thr_max_n", 0.0, 100.0, "N", "Maximum collective thrust"),
     _mapped("TRJ_KP_XY", _G + "k_p_xy", 0.0, 10.0, "rad/m", "Horizontal position gain k_p"),
@@ -235,44 +264,71 @@ _UNSORTED: tuple[ParamDef, ...] = (
             "Feedforward mode vertical integral gain"),
     _mapped("TRJ_FF_I_LIM", _G + "ff_i_limit_mps2", 0.0, 20.0, "m/s^2",
             "Feedforward mode integrator limit"),
-    # --- attitude and rate control (500 Hz); roll gains apply to pitch as well -----------
-    _mapped("MC_ROLL_P", _G + "k_att", 0.0, 50.0, "1/s",
-            "Roll and pitch angle gain (angle error -> rate command)"),
-    _mapped("MC_YAW_P", _G + "k_att_yaw", 0.0, 50.0, "1/s", "Yaw angle gain"),
-    _mapped("MC_ROLLRATE_P", _G + "k_rate", 0.0, 500.0, "1/s",
-            "Roll and pitch rate gain (times inertia -> torque)"),
-    _mapped("MC_ROLLRATE_I", _G + "k_rate_i", 0.0, 500.0, "1/s^2",
-            "Roll and pitch rate integral gain"),
-    _mapped("MC_ROLLRATE_D", _G + "k_rate_d", 0.0, 50.0, "",
-            "Roll and pitch rate derivative gain"),
-    _mapped("MC_YAWRATE_P", _G + "k_rate_yaw", 0.0, 200.0, "1/s", "Yaw rate gain"),
-    _mapped("MC_ROLLRATE_MAX", _G + "rate_max_radps", 1.0, 1800.0, "deg/s",
-            "Maximum roll and pitch rate", "deg2rad"),
-    _mapped("MC_YAWRATE_MAX", _G + "yaw_rate_max_radps", 1.0, 1800.0, "deg/s",
+    # --- attitude and rate control (500 Hz): PX4's params, units and defaults; the rate loop's
+    #     output is PX4's normalized torque (control.torque_scale_nm) ---------------------
+    _mapped("MC_ROLL_P", _G + "k_att", 0.0, 12.0, "1/s",
+            "Roll P gain: rate command (rad/s) per rad of roll error"),
+    _mapped("MC_PITCH_P", _G + "k_att_pitch", 0.0, 12.0, "1/s",
+            "Pitch P gain: rate command (rad/s) per rad of pitch error"),
+    _mapped("MC_YAW_P", _G + "k_att_yaw", 0.0, 5.0, "1/s",
+            "Yaw P gain: rate command (rad/s) per rad of yaw error"),
+    _mapped("MC_ROLLRATE_P", _G + "rate_p_roll", 0.01, 0.5, "",
+            "Roll rate P gain: normalized torque per rad/s of rate error"),
+    _mapped("MC_ROLLRATE_I", _G + "rate_i_roll", 0.0, _UNBOUNDED, "",
+            "Roll rate I gain (the integral is held within +-0.3 normalized torque)"),
+    _mapped("MC_ROLLRATE_D", _G + "rate_d_roll", 0.0, 0.01, "",
+            "Roll rate D gain, on the measured angular acceleration"),
+    _mapped("MC_ROLLRATE_K", _G + "rate_k_roll", 0.01, 5.0, "",
+            "Roll rate controller gain: scales the P, I and D terms"),
+    _mapped("MC_PITCHRATE_P", _G + "rate_p_pitch", 0.01, 0.6, "",
+            "Pitch rate P gain: normalized torque per rad/s of rate error"),
+    _mapped("MC_PITCHRATE_I", _G + "rate_i_pitch", 0.0, _UNBOUNDED, "",
+            "Pitch rate I gain (the integral is held within +-0.3 normalized torque)"),
+    _mapped("MC_PITCHRATE_D", _G + "rate_d_pitch", 0.0, _UNBOUNDED, "",
+            "Pitch rate D gain, on the measured angular acceleration"),
+    _mapped("MC_PITCHRATE_K", _G + "rate_k_pitch", 0.01, 5.0, "",
+            "Pitch rate controller gain: scales the P, I and D terms"),
+    _mapped("MC_YAWRATE_P", _G + "rate_p_yaw", 0.0, 0.6, "",
+            "Yaw rate P gain: normalized torque per rad/s of rate error"),
+    _mapped("MC_YAWRATE_I", _G + "rate_i_yaw", 0.0, _UNBOUNDED, "",
+            "Yaw rate I gain (the integral is held within +-0.3 normalized torque)"),
+    _mapped("MC_YAWRATE_K", _G + "rate_k_yaw", 0.01, 5.0, "",
+            "Yaw rate controller gain: scales the P and I terms"),
+    _mapped("MC_ROLLRATE_MAX", _G + "rate_max_radps", 0.0, 1800.0, "deg/s",
+            "Maximum roll rate", "deg2rad"),
+    _mapped("MC_PITCHRATE_MAX", _G + "pitch_rate_max_radps", 0.0, 1800.0, "deg/s",
+            "Maximum pitch rate", "deg2rad"),
+    _mapped("MC_YAWRATE_MAX", _G + "yaw_rate_max_radps", 0.0, 1800.0, "deg/s",
             "Maximum yaw rate", "deg2rad"),
     # --- estimator -----------------------------------------------------------------------
-    _mapped("EKF2_GPS_DELAY", _S + "gps_latency_s", 0.0, 2000.0, "ms",
-            "GPS delay t_p: the simulated GPS latency, which the delayed-GPS filter "
-            "looks back by (its ring buffer is sized from it)", "ms2s"),
+    _mapped("QT_GPS_DELAY", _S + "gps_latency_s", 0.0, 2000.0, "ms",
+            "GPS delay t_p: the simulated GPS latency, which the delayed-GPS filter looks back "
+            "by (its ring buffer is sized from it); not in PX4, whose EKF2_GPS_DELAY (at most "
+            "300 ms) sets only the filter's assumed delay", "ms2s"),
     _mapped("EKF2_GPS_P_NOISE", _E + "gps_pos_sigma_m", 0.01, 10.0, "m",
-            "GPS position measurement noise assumed by the filter (1 sigma)"),
-    _mapped("EKF2_GPS_V_NOISE", _E + "gps_vel_sigma_mps", 0.01, 5.0, "m/s",
-            "GPS velocity measurement noise assumed by the filter (1 sigma)"),
-    _mapped("EKF2_BARO_NOISE", _E + "baro_sigma_m", 0.01, 15.0, "m",
-            "Barometric altitude noise assumed by the filter (1 sigma)"),
-    _mapped("EKF2_ACC_NOISE", _E + "acc_noise_psd", 1.0e-6, 10.0, "(m/s^2)^2/Hz",
-            "Acceleration process noise PSD of the filter (a PSD, not PX4's amplitude)"),
-    _mapped("EKF2_GPS_P_GATE", _E + "gps_pos_gate_sd", 1.0, 20.0, "SD",
+            "Measurement noise for GNSS position assumed by the filter (1 sigma)"),
+    _mapped("QT_GPS_V_NOISE", _E + "gps_vel_sigma_mps", 0.01, 5.0, "m/s",
+            "GNSS velocity noise the delayed-GPS filter assumes (1 sigma), matched to the "
+            "simulated receiver; not in PX4 (EKF2_GPS_V_NOISE, 0.3 m/s by default, tunes PX4's "
+            "EKF2 for real receivers)"),
+    _mapped("QT_BARO_NOISE", _E + "baro_sigma_m", 0.01, 15.0, "m",
+            "Barometric altitude noise the delayed-GPS filter assumes (1 sigma), matched to "
+            "the simulated barometer; not in PX4 (EKF2_BARO_NOISE, 3.5 m by default, tunes "
+            "PX4's EKF2 for real barometers)"),
+    _mapped("QT_KF_ACC_PSD", _E + "acc_noise_psd", 1.0e-6, 10.0, "(m/s^2)^2/Hz",
+            "Acceleration process noise PSD of the delayed-GPS filter; not in PX4 (EKF2_ACC_NOISE "
+            "is an IMU noise amplitude of another filter)"),
+    _mapped("EKF2_GPS_P_GATE", _E + "gps_pos_gate_sd", 1.0, _UNBOUNDED, "SD",
             "Gate of the GPS position innovation (standard deviations): a fix further off "
             "is not fused (horizontal and vertical separately)"),
-    _mapped("EKF2_GPS_V_GATE", _E + "gps_vel_gate_sd", 1.0, 20.0, "SD",
+    _mapped("EKF2_GPS_V_GATE", _E + "gps_vel_gate_sd", 1.0, _UNBOUNDED, "SD",
             "Gate of the GPS velocity innovation (standard deviations)"),
     _int("EKF2_NOAID_TOUT", 5_000_000, 500_000, 10_000_000, "us",
          "Dead reckoning without GPS position or velocity for longer than this: the "
          "horizontal position is invalid (the position-loss failsafe lands)",
          _E + "noaid_timeout_s", "us2s"),
-    _int("EKF2_DELAY_COMP", int(DEFAULT_ESTIMATOR.delay_compensation), 0, 1, "",
-         "1: fuse GPS against the buffered state of its own time; 0: naive filter",
+    _int("QT_DELAY_COMP", int(DEFAULT_ESTIMATOR.delay_compensation), 0, 1, "",
+         "1: fuse GPS against the buffered state of its own time; 0: naive filter; not in PX4",
          _E + "delay_compensation"),
     # --- failsafes (PX4 names, numbering and defaults; see vehicle_sim.commander.failsafe) --------
     _real("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "s", "Offboard setpoint loss time before the "
@@ -280,25 +336,26 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("COM_OBL_RC_ACT", 0, 0, 7, "", "Offboard loss action: 0 position, 1 altitude, "
          "2 stabilized (all three: position hold, no RC here), 3 return, 4 land, 5 hold, "
          "6 terminate, 7 disarm"),
-    _real("COM_OBL_LAND_T", 10.0, 0.0, 300.0, "s", "Offboard loss: land after this long "
-          "in the COM_OBL_RC_ACT hold fallback (0: stay; not in PX4, whose fallback then "
-          "waits for RC that the simulator does not have)"),
-    _real("COM_POS_FS_EPH", 5.0, 0.0, 1000.0, "m", "Horizontal position uncertainty above "
-          "which the position estimate counts as lost (position-loss failsafe)"),
+    _real("QT_OBL_LAND_T", 0.0, 0.0, 300.0, "s", "Offboard loss: land after this long in "
+          "the COM_OBL_RC_ACT hold fallback; 0: hold until setpoints return or a mode "
+          "change, as PX4 (whose fallback waits for RC); not in PX4"),
+    _real("COM_POS_FS_EPH", 5.0, -1.0, 400.0, "m", "Horizontal position uncertainty above "
+          "which the position estimate counts as lost (position-loss failsafe); -1: off"),
     _int("SYS_FAILURE_EN", 0, 0, 1, "", "1: accept MAV_CMD_INJECT_FAILURE (simulation only)"),
-    _int("SYS_FAIL_BAT_LVL", 2, 1, 3, "", "Battery warning level an injected battery "
-         "FAILURE_TYPE_WRONG reports: 1 low, 2 critical, 3 emergency"),
-    _real("SIM_GPS_JUMP", 50.0, 0.0, 100000.0, "m", "Northward offset of every GPS fix "
-          "while a GPS FAILURE_TYPE_WRONG is injected"),
-    _real("COM_DISARM_LAND", 2.0, -1.0, 20.0, "s",
+    _int("QT_FAIL_BAT_LVL", 2, 1, 3, "", "Battery warning level an injected battery "
+         "FAILURE_TYPE_WRONG reports: 1 low, 2 critical, 3 emergency; not in PX4"),
+    _real("QT_GPS_JUMP", 50.0, 0.0, 100000.0, "m", "Northward offset of every GPS fix "
+          "while a GPS FAILURE_TYPE_WRONG is injected; not in PX4"),
+    _real("COM_DISARM_LAND", 2.0, -_UNBOUNDED, _UNBOUNDED, "s",
           "Auto-disarm time after a landing (any mode, after a takeoff); <= 0: off"),
-    _real("COM_DISARM_PRFLT", 10.0, -1.0, 60.0, "s",
+    _real("COM_DISARM_PRFLT", 10.0, -_UNBOUNDED, _UNBOUNDED, "s",
           "Auto-disarm time when armed on the ground without taking off; <= 0: off"),
     _int("COM_LOW_BAT_ACT", 3, 0, 3, "", "Battery failsafe: 0 warning, 1 return (deprecated), "
-         "2 land at critical, 3 return at critical and land at emergency"),
+         "2 land at critical, 3 return at critical and land at emergency (3 as PX4 SITL "
+         "sets it; PX4's metadata default is 0)"),
     _real("BAT_LOW_THR", 0.15, 0.12, 0.5, "", "Low battery threshold (remaining, 0..1)"),
-    _real("BAT_CRIT_THR", 0.07, 0.05, 0.25, "", "Critical battery threshold (remaining, 0..1)"),
-    _real("BAT_EMERGEN_THR", 0.05, 0.03, 0.1, "",
+    _real("BAT_CRIT_THR", 0.07, 0.05, 0.5, "", "Critical battery threshold (remaining, 0..1)"),
+    _real("BAT_EMERGEN_THR", 0.05, 0.03, 0.5, "",
           "Emergency battery threshold (remaining, 0..1)"),
     _int("GF_ACTION", 2, 0, 5, "", "Geofence action: 0 none, 1 warning, 2 hold, 3 return, "
          "4 terminate, 5 land"),
@@ -308,10 +365,12 @@ _UNSORTED: tuple[ParamDef, ...] = (
     _int("NAV_DLL_ACT", 0, 0, 6, "", "GCS link loss action: 0 disabled, 1 hold, 2 return, "
          "3 land, 5 terminate, 6 disarm (4 is not used: taken as hold)"),
     # --- battery and system --------------------------------------------------------------
-    _real("BAT1_CAPACITY", 5000.0, 100.0, 100000.0, "mAh", "Battery capacity"),
-    _int("BAT1_N_CELLS", 4, 1, 16, "", "Number of cells in series"),
-    _real("BAT1_R_INTERNAL", 0.02, 0.0, 1.0, "Ohm", "Battery pack internal resistance"),
-    _int("MAV_SYS_ID", 1, 1, 254, "", "MAVLink system ID, from the next start (--sysid "
+    _real("QT_BAT_CAPACITY", 5000.0, 100.0, 100000.0, "mAh", "Capacity of the simulated "
+          "pack; not in PX4 (BAT1_CAPACITY configures PX4's estimate of a real pack)"),
+    _int("BAT1_N_CELLS", 4, 1, 16, "", "Number of cells in series (4 as PX4 SITL sets it)"),
+    _real("QT_BAT_R_PACK", 0.02, 0.0, 1.0, "Ohm", "Internal resistance of the simulated "
+          "pack; not in PX4 (BAT1_R_INTERNAL is PX4's per-cell estimate)"),
+    _int("MAV_SYS_ID", 1, 1, 250, "", "MAVLink system ID, from the next start (--sysid "
          "other than 1 overrides it)"),
 )
 

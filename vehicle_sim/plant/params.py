@@ -124,7 +124,7 @@ class ControllerGains(NamedTuple):
     k_a: float = 0.124                     # rad/(m/s^2)
     k_v_z: float = 5.0                     # N/(m/s)
     k_a_z: float = 0.5                     # N/(m/s^2)
-    alpha_max_rad: float = math.radians(30.0)
+    alpha_max_rad: float = math.radians(45.0)
     thr_min_n: float = 2.0
     thr_max_n: float = 26.0
     e_z_err_m: float = 1.0                 # z_loss threshold e_z^err
@@ -136,16 +136,27 @@ class ControllerGains(NamedTuple):
     ff_k_v_z: float = 4.0
     ff_k_i_z: float = 1.0
     ff_i_limit_mps2: float = 2.0
-    # attitude and rate control (500 Hz)
-    k_att: float = 8.0                     # 1/s, angle error -> rate command
-    k_att_yaw: float = 3.0
-    k_rate: float = 30.0                   # 1/s^2 per rad/s (times inertia -> torque)
-    k_rate_i: float = 20.0
-    k_rate_d: float = 0.0                  # D on the angular acceleration (times inertia)
-    k_rate_yaw: float = 8.0
-    rate_max_radps: float = 3.5
-    yaw_rate_max_radps: float = 1.5
-
+    # attitude and rate control (500 Hz), in PX4's units and with PX4's defaults (v1.16;
+    # mc_att_control_params, mc_rate_control_params): the angle gains MC_*_P map an angle error
+    # (rad) to a rate command (rad/s); the rate loop's output is PX4's normalized torque, which
+    # ``control.torque_scale_nm`` turns into N m the way PX4's control allocation does
+    k_att: float = 6.5                     # 1/s, MC_ROLL_P
+    k_att_pitch: float = 6.5               # 1/s, MC_PITCH_P
+    k_att_yaw: float = 2.8                 # 1/s, MC_YAW_P
+    rate_p_roll: float = 0.15              # normalized torque per rad/s, MC_ROLLRATE_P
+    rate_i_roll: float = 0.2               # per rad, MC_ROLLRATE_I
+    rate_d_roll: float = 0.003             # per rad/s^2, MC_ROLLRATE_D
+    rate_k_roll: float = 1.0               # MC_ROLLRATE_K, scales P, I and D
+    rate_p_pitch: float = 0.15             # MC_PITCHRATE_P
+    rate_i_pitch: float = 0.2              # MC_PITCHRATE_I
+    rate_d_pitch: float = 0.003            # MC_PITCHRATE_D
+    rate_k_pitch: float = 1.0              # MC_PITCHRATE_K
+    rate_p_yaw: float = 0.2                # MC_YAWRATE_P
+    rate_i_yaw: float = 0.1                # MC_YAWRATE_I
+    rate_k_yaw: float = 1.0                # MC_YAWRATE_K
+    rate_max_radps: float = math.radians(220.0)        # MC_ROLLRATE_MAX
+    pitch_rate_max_radps: float = math.radians(220.0)  # MC_PITCHRATE_MAX
+    yaw_rate_max_radps: float = math.radians(200.0)    # MC_YAWRATE_MAX
 
 DEFAULT_VEHICLE = VehicleParams()
 DEFAULT_SENSORS = SensorParams()

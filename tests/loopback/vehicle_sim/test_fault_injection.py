@@ -184,8 +184,8 @@ def test_inject_failure_answers_as_px4_sitl(vehicle):
         "GPS_RAW_INT still reports a fix with the receiver off"
     assert inject(gcs, G, M.FAILURE_TYPE_OK) == M.MAV_RESULT_ACCEPTED
     assert listen(gcs, seen, 10, lambda s: s.gps[0] >= 3), "the fix did not come back"
-    # battery WRONG: the level SYS_FAIL_BAT_LVL names, 0.01 below its threshold
-    set_param(gcs, "SYS_FAIL_BAT_LVL", 1)
+    # battery WRONG: the level QT_FAIL_BAT_LVL names, 0.01 below its threshold
+    set_param(gcs, "QT_FAIL_BAT_LVL", 1)
     assert inject(gcs, B, M.FAILURE_TYPE_WRONG) == M.MAV_RESULT_ACCEPTED
     bs = gcs.wait("BATTERY_STATUS", 5, cond=lambda m: m.charge_state ==
                   M.MAV_BATTERY_CHARGE_STATE_LOW)
@@ -247,7 +247,7 @@ def test_gps_jump_is_gated_and_the_mission_flies_on(vehicle):
     velocity still aids, the estimate stays on the truth and the vehicle on its path."""
     _, gcs = vehicle
     set_param(gcs, "SYS_FAILURE_EN", 1)
-    set_param(gcs, "SIM_GPS_JUMP", 50.0, int32=False)
+    set_param(gcs, "QT_GPS_JUMP", 50.0, int32=False)
     seen = Seen()
     cruise_north(gcs, seen)
     assert inject(gcs, M.FAILURE_UNIT_SENSOR_GPS, M.FAILURE_TYPE_WRONG) == \
@@ -285,18 +285,18 @@ def test_battery_low_then_critical_then_emergency_warns_returns_lands(vehicle):
     seen = Seen()
     cruise_north(gcs, seen)
     listen(gcs, seen, 3, lambda s: s.est[0] > 40.0)
-    set_param(gcs, "SYS_FAIL_BAT_LVL", 1)
+    set_param(gcs, "QT_FAIL_BAT_LVL", 1)
     assert inject(gcs, M.FAILURE_UNIT_SYSTEM_BATTERY, M.FAILURE_TYPE_WRONG) == \
         M.MAV_RESULT_ACCEPTED
     assert listen(gcs, seen, 5, lambda s: s.text("Battery low") is not None)
     assert not listen(gcs, seen, 1, lambda s: s.mode != MISSION), "low battery changed mode"
-    set_param(gcs, "SYS_FAIL_BAT_LVL", 2)
+    set_param(gcs, "QT_FAIL_BAT_LVL", 2)
     assert listen(gcs, seen, 5, lambda s: s.mode == RTL), "critical battery: no RTL"
     assert seen.text("Battery critical, returning") is not None
     # heading home
     n0 = seen.est[0]
     assert listen(gcs, seen, 10, lambda s: s.est[0] < n0 - 10.0), "RTL did not head home"
-    set_param(gcs, "SYS_FAIL_BAT_LVL", 3)
+    set_param(gcs, "QT_FAIL_BAT_LVL", 3)
     assert listen(gcs, seen, 5, lambda s: s.mode == LAND), "emergency battery: no land"
     assert seen.text("dangerously low, landing") is not None
     assert listen(gcs, seen, 40, lambda s: not s.armed), "did not land and disarm"
@@ -350,12 +350,12 @@ def test_geofence_max_altitude_breach_returns_home(vehicle):
 def test_offboard_stream_stop_holds_in_time_then_lands():
     """At --speed 3 (the 0.25 s wall grace is 0.75 s of simulated time, inside
     COM_OF_LOSS_T): no stream, OFFBOARD is TEMPORARILY_REJECTED; the stream stops: position
-    hold within COM_OF_LOSS_T + 0.1 s, a landing COM_OBL_LAND_T later, disarmed."""
+    hold within COM_OF_LOSS_T + 0.1 s, a landing QT_OBL_LAND_T later, disarmed."""
     with start_vehicle(3.0) as (_, ports):
         gcs = Gcs(ports[0])
         try:
             assert gcs.wait("HEARTBEAT", 20) is not None
-            set_param(gcs, "COM_OBL_LAND_T", 3.0, int32=False)
+            set_param(gcs, "QT_OBL_LAND_T", 3.0, int32=False)
             take_off(gcs, 5.0, 4600)
             assert gcs.command(M.MAV_CMD_DO_SET_MODE, 1, 6, 0).result == \
                 M.MAV_RESULT_TEMPORARILY_REJECTED
@@ -396,7 +396,7 @@ def test_action_params_zero_change_no_mode(vehicle):
     link is lost: the vehicle stays in Hold."""
     _, gcs = vehicle
     for name, value in (("SYS_FAILURE_EN", 1), ("COM_LOW_BAT_ACT", 0), ("GF_ACTION", 0),
-                        ("SYS_FAIL_BAT_LVL", 3)):
+                        ("QT_FAIL_BAT_LVL", 3)):
         set_param(gcs, name, value)
     set_param(gcs, "GF_MAX_VER_DIST", 5.0, int32=False)
     set_param(gcs, "COM_DL_LOSS_T", 5)

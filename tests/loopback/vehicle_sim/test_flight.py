@@ -128,7 +128,7 @@ def set_int_param(gcs, name: str, value: int) -> None:
 def test_offboard_goto_then_setpoint_loss_lands(vehicle):
     proc, gcs = vehicle
     # PX4's COM_OBL_RC_ACT 4: land at once when the setpoints stop (the hold fallback and
-    # its COM_OBL_LAND_T landing: test_fault_injection.py)
+    # its QT_OBL_LAND_T landing: test_fault_injection.py)
     set_int_param(gcs, "COM_OBL_RC_ACT", 4)
     take_off(gcs, 5.0, 4600)
 

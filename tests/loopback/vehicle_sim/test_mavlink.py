@@ -102,7 +102,7 @@ def test_params_list_read_set_and_int32_encoding(vehicle):
         got[m.param_index] = m
     names = {m.param_id for m in got.values()}
     for n in ("MIS_TAKEOFF_ALT", "RTL_RETURN_ALT", "TRJ_KIH", "TRJ_KIL", "TRJ_T_ALTER",
-              "MPC_TILTMAX_AIR", "EKF2_GPS_DELAY", "COM_OF_LOSS_T"):
+              "MPC_TILTMAX_AIR", "QT_GPS_DELAY", "COM_OF_LOSS_T"):
         assert n in names
     gcs.mav.param_request_read_send(1, 1, b"TRJ_RAMP", -1)
     m = gcs.wait("PARAM_VALUE", 5, cond=lambda m: m.param_id == "TRJ_RAMP")

@@ -18,7 +18,7 @@ def test_defaults_are_the_nav_params_defaults():
 @pytest.mark.parametrize("field,value,words", [
     ("v_cr_mps", 0.0, "MPC_XY_CRUISE"),
     ("v_cr_mps", 25.0, "[0.1, 20] m/s"),
-    ("takeoff_alt_m", 0.0, "(0, 100] m"),
+    ("takeoff_alt_m", 0.0, "> 0 m"),
     ("t_alter_s", -1.0, ">= 0"),
     ("ramp", "square", "unknown ramp"),
     ("climb_rate_mps", "2", "must be a number"),

@@ -4,6 +4,7 @@ station's check of a plan against the vehicle's own param ranges (gcs fly / gcs 
 
 from __future__ import annotations
 
+import math
 import os
 import struct
 import zlib
@@ -114,8 +115,10 @@ def test_vehicle_param_metadata_file_equals_the_param_table():
     params = parse_params(decode_file(meta.files[PARAMS_PATH], PARAMS_PATH))
     assert list(params) == [d.name for d in PARAM_DEFS]
     for d in PARAM_DEFS:
-        assert params[d.name] == ParamMeta(d.name, d.type, d.default, d.min, d.max, d.unit,
+        bounds = [b if math.isfinite(b) else None for b in (d.min, d.max)]  # none: not given
+        assert params[d.name] == ParamMeta(d.name, d.type, d.default, *bounds, d.unit,
                                            d.description), d.name
+        assert ("not in PX4" in params[d.name].description) == d.project, d.name
 
 
 # ------------------------------------------------------------------ the vehicle's FTP server

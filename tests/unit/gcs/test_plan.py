@@ -156,7 +156,7 @@ def test_to_items_mapping():
         vm.MAV_CMD_NAV_ARC_WAYPOINT,
         vm.MAV_CMD_DO_CHANGE_SPEED,                  # climb 1 m/s for segment 4
         vm.MAV_CMD_NAV_WAYPOINT,
-        vm.MAV_CMD_DO_CHANGE_SPEED,                  # climb back to 2 m/s
+        vm.MAV_CMD_DO_CHANGE_SPEED,                  # climb back to 3 m/s
         vm.MAV_CMD_DO_SET_ROI_LOCATION,
         vm.MAV_CMD_NAV_LOITER_TURNS,
         vm.MAV_CMD_DO_SET_ROI_NONE,
@@ -169,7 +169,7 @@ def test_to_items_mapping():
     assert items[1].param3 == 10.0 and items[3].param3 == 0.0  # next is an arc: no corner
     assert (items[2].param1, items[2].param2) == (1.0, 4.0)
     assert (items[4].param1, items[4].param2) == (1.0, 5.0)
-    assert (items[6].param1, items[6].param2, items[8].param2) == (2.0, 1.0, 2.0)
+    assert (items[6].param1, items[6].param2, items[8].param2) == (2.0, 1.0, 3.0)
     assert items[5].param1 == 180.0
     assert items[10].param3 == -25.0 and items[10].param1 == 1.0  # ccw: negative radius
     assert items[12].param3 == 10.0 and items[12].param1 == 0.5

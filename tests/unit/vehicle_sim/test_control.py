@@ -134,12 +134,12 @@ def test_mixer_inverts_rotor_forces():
     assert np.allclose(u, (15.0, 0.4, -0.3, 0.05), rtol=1e-9)
 
 
-def _roll_torque(k_rate_d, rates_seq):
+def _roll_torque(rate_d, rates_seq, **gains):
     """Roll torque (N m) of the 500 Hz rate loop after the given sequence of measured rates,
     holding level with the rate integral off."""
     from vehicle_sim.plant.dynamics import rotor_forces
 
-    g = G._replace(k_rate_d=k_rate_d, k_rate_i=0.0)
+    g = G._replace(rate_d_roll=rate_d, rate_i_roll=0.0, **gains)
     ctrl = np.zeros(ctl.N_CTRL)
     ctrl[ctl.THR] = DEFAULT_VEHICLE.mass_kg * GRAVITY_MPS2
     w = np.empty(4)
@@ -150,15 +150,16 @@ def _roll_torque(k_rate_d, rates_seq):
 
 
 def test_rate_loop_d_term_acts_on_the_measured_angular_acceleration():
-    """MC_ROLLRATE_D (k_rate_d): torque -I_xx k_d d(p)/dt, the derivative low-passed at
-    DGYRO_CUTOFF_HZ; a constant rate gives no D torque."""
+    """MC_ROLLRATE_D (rate_d_roll): normalized torque -K D d(p)/dt, the derivative low-passed
+    at DGYRO_CUTOFF_HZ, times the vehicle's torque per unit; a constant rate gives no D
+    torque."""
     seq = (0.0, 0.0, 0.1)                                   # p steps by 0.1 rad/s in 2 ms
     tau0, _ = _roll_torque(0.0, seq)
-    tau_d, ctrl = _roll_torque(0.5, seq)
+    tau_d, ctrl = _roll_torque(0.005, seq)
     a_lp = 0.002 / (0.002 + 1.0 / (2 * math.pi * ctl.DGYRO_CUTOFF_HZ))
     assert ctrl[ctl.ANG_ACC] == pytest.approx(a_lp * 0.1 / 0.002)
-    assert tau_d - tau0 == pytest.approx(-DEFAULT_VEHICLE.i_xx_kgm2 * 0.5 * ctrl[ctl.ANG_ACC],
-                                         rel=1e-6)
+    scale = ctl.torque_scale_nm(DEFAULT_VEHICLE)[0]
+    assert tau_d - tau0 == pytest.approx(-scale * 0.005 * ctrl[ctl.ANG_ACC], rel=1e-6)
     steady0, _ = _roll_torque(0.0, (0.1,) * 400)
-    steady_d, _ = _roll_torque(0.5, (0.1,) * 400)
+    steady_d, _ = _roll_torque(0.005, (0.1,) * 400)
     assert steady_d == pytest.approx(steady0, rel=1e-6, abs=1e-9)

@@ -32,12 +32,14 @@ def test_short_closed_loop_flight_per_controller_mode(controller, bound_m):
 def test_z_loss_recovers_altitude_before_the_horizontal_error(controller):
     """S_d moves off north at v_cr (jump ramp) while the vehicle starts 5 m below it: z_loss
     cuts the tilt, so the altitude error falls below e_z^err before the horizontal error has
-    stopped growing."""
+    stopped growing (with the 30 deg tilt limit this was written for; PX4's 45 deg default
+    lets the horizontal error peak sooner)."""
     traj = tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="jump", t_alter_s=6).line_by(
         60, 0, 0).build()
     t = np.arange(int(6.0 / CONTROL_DT_S)) * CONTROL_DT_S
     s = traj.sample(t)
-    core = FlightCore((0.0, 0.0, -5.0), 0.0, controller=controller, sensing="ideal", seed=1)
+    core = FlightCore((0.0, 0.0, -5.0), 0.0, controller=controller, sensing="ideal", seed=1,
+                      gains=DEFAULT_GAINS._replace(alpha_max_rad=math.radians(30.0)))
     log = core.advance(sd_rows(s.pos_ned, s.vel_ned, s.acc_ned, s.yaw_rad, s.yaw_rate_radps))
     e_z = np.abs(log[:, LOG_COLUMNS.index("true_d")] - s.pos_ned[:, 2])
     e_h = np.hypot(log[:, LOG_COLUMNS.index("true_n")] - s.pos_ned[:, 0],
@@ -116,8 +118,9 @@ def test_invalid_scenario_names_the_field(kwargs, field):
 
 
 def test_mc_rollrate_d_damps_the_roll_rate_loop():
-    """MC_ROLLRATE_D set in the param table slows the closed rate loop, (1 + k_d) I p_dot =
-    I k_p (p_c - p): a roll step of 0.3 rad takes longer to reach 63 %."""
+    """MC_ROLLRATE_D set in the param table slows the closed rate loop, (I + S k_d) p_dot =
+    S k_p (p_c - p) with S the torque of one unit of normalized torque: a roll step of 0.3 rad
+    takes longer to reach 63 % with PX4's largest D (0.01) than without D."""
     def rise_s(gains):
         core = FlightCore((0.0, 0.0, -50.0), 0.0, sensing="ideal", gains=gains, seed=1)
         sd = np.zeros((60, 11))
@@ -128,9 +131,10 @@ def test_mc_rollrate_d_damps_the_roll_rate_loop():
         return log[np.argmax(phi > 0.63 * 0.3), 0] - log[0, 0], phi
 
     params = ParamStore()
-    assert params.get("MC_ROLLRATE_D") == 0.0
+    assert params.get("MC_ROLLRATE_D") == 0.003                # PX4's default
+    params.set("MC_ROLLRATE_D", 0.0)
     base_s, base_phi = rise_s(params.controller_gains())
-    params.set("MC_ROLLRATE_D", 1.0)
+    params.set("MC_ROLLRATE_D", 0.01)
     damped_s, damped_phi = rise_s(params.controller_gains())
     assert damped_s >= base_s + 0.02
     assert np.abs(damped_phi - base_phi).max() > 0.01

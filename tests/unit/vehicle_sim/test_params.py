@@ -20,27 +20,81 @@ from vehicle_sim.plant.params import (
     ControllerGains,
 )
 
-REQUIRED = """MIS_TAKEOFF_ALT RTL_RETURN_ALT NAV_ACC_RAD MPC_XY_CRUISE MPC_Z_V_AUTO_UP
-MPC_Z_V_AUTO_DN MPC_LAND_SPEED MPC_TILTMAX_AIR TRJ_THR_MIN TRJ_THR_MAX TRJ_RAMP TRJ_T_ALTER
+INF = math.inf
+# PX4 v1.16's metadata of every PX4 param the vehicle has: (type, default, min, max, unit);
+# an infinite bound where PX4 gives none. Sources (PX4/PX4-Autopilot): navigator
+# mission_params.c, rtl_params.c, navigator_params.c, geofence_params.c; mc_pos_control
+# params; mc_att_control_params; mc_rate_control_params; ekf2 params; commander_params.c;
+# src/lib/battery/module.yaml; systemlib system_params.c; mavlink_params.c. The multicopter
+# defaults of ROMFS rc.mc_defaults (NAV_ACC_RAD 2, RTL_RETURN_ALT 30) and PX4 SITL's
+# (BAT1_N_CELLS 4, COM_LOW_BAT_ACT 3) replace the metadata default where they set one;
+# MPC_XY_CRUISE's minimum is 0.1 here, not 3 (the paper's Fig. 13 flies 2.4 m/s).
+PX4 = {
+    "MIS_TAKEOFF_ALT": (REAL32, 2.5, 0.0, INF, "m"),
+    "RTL_RETURN_ALT": (REAL32, 30.0, 0.0, 150.0, "m"),
+    "NAV_ACC_RAD": (REAL32, 2.0, 0.05, 200.0, "m"),
+    "MIS_DIST_1WP": (REAL32, 10000.0, -1.0, 100000.0, "m"),
+    "MPC_XY_CRUISE": (REAL32, 5.0, 0.1, 20.0, "m/s"),
+    "MPC_Z_V_AUTO_UP": (REAL32, 3.0, 0.5, 8.0, "m/s"),
+    "MPC_Z_V_AUTO_DN": (REAL32, 1.5, 0.5, 4.0, "m/s"),
+    "MPC_LAND_SPEED": (REAL32, 0.7, 0.6, INF, "m/s"),
+    "MPC_TILTMAX_AIR": (REAL32, 45.0, 20.0, 89.0, "deg"),
+    "MC_ROLL_P": (REAL32, 6.5, 0.0, 12.0, "1/s"),
+    "MC_PITCH_P": (REAL32, 6.5, 0.0, 12.0, "1/s"),
+    "MC_YAW_P": (REAL32, 2.8, 0.0, 5.0, "1/s"),
+    "MC_ROLLRATE_P": (REAL32, 0.15, 0.01, 0.5, ""),
+    "MC_ROLLRATE_I": (REAL32, 0.2, 0.0, INF, ""),
+    "MC_ROLLRATE_D": (REAL32, 0.003, 0.0, 0.01, ""),
+    "MC_ROLLRATE_K": (REAL32, 1.0, 0.01, 5.0, ""),
+    "MC_PITCHRATE_P": (REAL32, 0.15, 0.01, 0.6, ""),
+    "MC_PITCHRATE_I": (REAL32, 0.2, 0.0, INF, ""),
+    "MC_PITCHRATE_D": (REAL32, 0.003, 0.0, INF, ""),
+    "MC_PITCHRATE_K": (REAL32, 1.0, 0.01, 5.0, ""),
+    "MC_YAWRATE_P": (REAL32, 0.2, 0.0, 0.6, ""),
+    "MC_YAWRATE_I": (REAL32, 0.1, 0.0, INF, ""),
+    "MC_YAWRATE_K": (REAL32, 1.0, 0.01, 5.0, ""),
+    "MC_ROLLRATE_MAX": (REAL32, 220.0, 0.0, 1800.0, "deg/s"),
+    "MC_PITCHRATE_MAX": (REAL32, 220.0, 0.0, 1800.0, "deg/s"),
+    "MC_YAWRATE_MAX": (REAL32, 200.0, 0.0, 1800.0, "deg/s"),
+    "EKF2_GPS_P_NOISE": (REAL32, 0.5, 0.01, 10.0, "m"),
+    "EKF2_GPS_P_GATE": (REAL32, 5.0, 1.0, INF, "SD"),
+    "EKF2_GPS_V_GATE": (REAL32, 5.0, 1.0, INF, "SD"),
+    "EKF2_NOAID_TOUT": (INT32, 5_000_000, 500_000, 10_000_000, "us"),
+    "COM_OF_LOSS_T": (REAL32, 1.0, 0.0, 60.0, "s"),
+    "COM_OBL_RC_ACT": (INT32, 0, 0, 7, ""),
+    "COM_POS_FS_EPH": (REAL32, 5.0, -1.0, 400.0, "m"),
+    "SYS_FAILURE_EN": (INT32, 0, 0, 1, ""),
+    "COM_DISARM_LAND": (REAL32, 2.0, -INF, INF, "s"),
+    "COM_DISARM_PRFLT": (REAL32, 10.0, -INF, INF, "s"),
+    "COM_LOW_BAT_ACT": (INT32, 3, 0, 3, ""),
+    "BAT_LOW_THR": (REAL32, 0.15, 0.12, 0.5, ""),
+    "BAT_CRIT_THR": (REAL32, 0.07, 0.05, 0.5, ""),
+    "BAT_EMERGEN_THR": (REAL32, 0.05, 0.03, 0.5, ""),
+    "GF_ACTION": (INT32, 2, 0, 5, ""),
+    "GF_MAX_HOR_DIST": (REAL32, 0.0, 0.0, 10000.0, "m"),
+    "GF_MAX_VER_DIST": (REAL32, 0.0, 0.0, 10000.0, "m"),
+    "COM_DL_LOSS_T": (INT32, 10, 5, 300, "s"),
+    "NAV_DLL_ACT": (INT32, 0, 0, 6, ""),
+    "BAT1_N_CELLS": (INT32, 4, 1, 16, ""),
+    "MAV_SYS_ID": (INT32, 1, 1, 250, ""),
+}
+#: params of the project's own that once had PX4-looking names
+RENAMED = {"EKF2_DELAY_COMP": "QT_DELAY_COMP", "SIM_GPS_JUMP": "QT_GPS_JUMP",
+           "COM_OBL_LAND_T": "QT_OBL_LAND_T", "SYS_FAIL_BAT_LVL": "QT_FAIL_BAT_LVL",
+           "EKF2_GPS_DELAY": "QT_GPS_DELAY", "EKF2_ACC_NOISE": "QT_KF_ACC_PSD",
+           "EKF2_GPS_V_NOISE": "QT_GPS_V_NOISE", "EKF2_BARO_NOISE": "QT_BARO_NOISE",
+           "BAT1_CAPACITY": "QT_BAT_CAPACITY", "BAT1_R_INTERNAL": "QT_BAT_R_PACK"}
+
+REQUIRED = [*PX4, *RENAMED.values(), *"""TRJ_THR_MIN TRJ_THR_MAX TRJ_RAMP TRJ_T_ALTER
 TRJ_CTRL_MODE TRJ_KP_XY TRJ_KP_Z TRJ_KIH TRJ_KIL TRJ_KIH_Z TRJ_KIL_Z TRJ_I_XY_LIM
 TRJ_I_Z_LIM TRJ_KV TRJ_KA TRJ_KV_Z TRJ_KA_Z TRJ_EZ_ERR TRJ_FF_KP_XY TRJ_FF_KV_XY
-TRJ_FF_KI_XY TRJ_FF_KP_Z TRJ_FF_KV_Z TRJ_FF_KI_Z TRJ_FF_I_LIM MC_ROLL_P MC_YAW_P
-MC_ROLLRATE_P MC_ROLLRATE_I MC_YAWRATE_P MC_ROLLRATE_MAX MC_YAWRATE_MAX EKF2_GPS_DELAY
-EKF2_GPS_P_NOISE EKF2_GPS_V_NOISE EKF2_BARO_NOISE EKF2_ACC_NOISE EKF2_DELAY_COMP
-COM_OF_LOSS_T COM_OBL_RC_ACT COM_DISARM_LAND COM_LOW_BAT_ACT BAT_LOW_THR BAT_CRIT_THR
-BAT_EMERGEN_THR GF_ACTION GF_MAX_HOR_DIST GF_MAX_VER_DIST COM_DL_LOSS_T NAV_DLL_ACT
-BAT1_CAPACITY BAT1_N_CELLS MAV_SYS_ID""".split()
+TRJ_FF_KI_XY TRJ_FF_KP_Z TRJ_FF_KV_Z TRJ_FF_KI_Z TRJ_FF_I_LIM""".split()]
 
 EXPECTED_DEFAULTS = {
-    "MIS_TAKEOFF_ALT": 2.5, "RTL_RETURN_ALT": 30.0, "NAV_ACC_RAD": 0.5, "MPC_XY_CRUISE": 5.0,
-    "MPC_Z_V_AUTO_UP": 2.0, "MPC_Z_V_AUTO_DN": 1.5, "MPC_LAND_SPEED": 0.7,
-    "MPC_TILTMAX_AIR": 30.0, "TRJ_RAMP": RAMP_TYPES.index("cos"), "TRJ_T_ALTER": 3.0,
-    "TRJ_CTRL_MODE": 1, "EKF2_GPS_DELAY": 500.0, "EKF2_DELAY_COMP": 1, "COM_OF_LOSS_T": 1.0,
-    # failsafe params with PX4's numbering and defaults (COM_LOW_BAT_ACT as PX4 SITL sets it)
-    "COM_OBL_RC_ACT": 0, "COM_DISARM_LAND": 2.0, "COM_LOW_BAT_ACT": 3, "BAT_LOW_THR": 0.15,
-    "BAT_CRIT_THR": 0.07, "BAT_EMERGEN_THR": 0.05, "GF_ACTION": 2, "GF_MAX_HOR_DIST": 0.0,
-    "GF_MAX_VER_DIST": 0.0, "COM_DL_LOSS_T": 10, "NAV_DLL_ACT": 0, "BAT1_CAPACITY": 5000.0,
-    "BAT1_N_CELLS": 4, "MAV_SYS_ID": 1,
+    **{n: m[1] for n, m in PX4.items()},
+    "TRJ_RAMP": RAMP_TYPES.index("cos"), "TRJ_T_ALTER": 3.0, "TRJ_CTRL_MODE": 1,
+    "QT_GPS_DELAY": 500.0, "QT_DELAY_COMP": 1, "QT_OBL_LAND_T": 0.0,
+    "QT_BAT_CAPACITY": 5000.0,
 }
 
 
@@ -64,13 +118,34 @@ def test_required_parameters_present_with_types():
     names = set(ParamStore(None).names())
     assert set(REQUIRED) <= names
     assert "SIM_SPEED" not in names
-    ints = {"TRJ_RAMP", "TRJ_CTRL_MODE", "EKF2_DELAY_COMP", "COM_LOW_BAT_ACT", "GF_ACTION",
+    ints = {"TRJ_RAMP", "TRJ_CTRL_MODE", "QT_DELAY_COMP", "COM_LOW_BAT_ACT", "GF_ACTION",
             "NAV_DLL_ACT", "COM_DL_LOSS_T", "COM_OBL_RC_ACT", "BAT1_N_CELLS", "MAV_SYS_ID",
-            "EKF2_NOAID_TOUT", "SYS_FAILURE_EN", "SYS_FAIL_BAT_LVL"}
+            "EKF2_NOAID_TOUT", "SYS_FAILURE_EN", "QT_FAIL_BAT_LVL"}
     for d in PARAM_DEFS:
-        assert d.type == (INT32 if d.name in ints else REAL32), d.name
+        if d.name in REQUIRED:
+            assert d.type == (INT32 if d.name in ints else REAL32), d.name
         assert d.min <= d.default <= d.max
         assert d.description and d.mav_type in (6, 9)
+
+
+@pytest.mark.parametrize("name", sorted(PX4))
+def test_a_px4_param_has_px4s_type_default_range_and_unit(name):
+    """A PX4 name carries PX4's meaning: a PX4 parameter file means here what it means on
+    PX4 (MC_ROLLRATE_P was 30 here, PX4's is 0.15)."""
+    d = ParamStore(None).definition(name)
+    assert (d.type, d.default, d.min, d.max, d.unit) == PX4[name]
+    assert not d.project and "not in PX4" not in d.description
+
+
+def test_project_params_say_so_and_none_keeps_a_px4_looking_name():
+    """TRJ_/QT_ params are the project's and say "not in PX4" (in the metadata the vehicle
+    serves too); every other name is PX4's, and the old PX4-looking names are gone."""
+    names = set(ParamStore(None).names())
+    for d in PARAM_DEFS:
+        assert d.project == d.name.startswith(("TRJ_", "QT_")), d.name
+        assert ("not in PX4" in d.description) == d.project, d.name
+    assert not names & set(RENAMED)
+    assert len(max(names, key=len)) <= 16
 
 
 def test_defaults():
@@ -88,9 +163,9 @@ def test_fresh_store_reproduces_params_py_defaults():
     assert store.controller_mode() == "feedforward"
     assert store.ramp() == "cos"
     assert store.nav_settings() == {
-        "v_cr_mps": 5.0, "climb_rate_mps": 2.0, "sink_rate_mps": 1.5, "land_speed_mps": 0.7,
+        "v_cr_mps": 5.0, "climb_rate_mps": 3.0, "sink_rate_mps": 1.5, "land_speed_mps": 0.7,
         "ramp": "cos", "t_alter_s": 3.0, "takeoff_alt_m": 2.5, "rtl_return_alt_m": 30.0,
-        "acceptance_radius_m": 0.5,
+        "acceptance_radius_m": 2.0,
     }
     assert set(store.nav_settings()) == set(NAV_KEYS)
 
@@ -105,17 +180,19 @@ def test_unit_conversions_into_the_simulator():
     store = ParamStore(None)
     store.set("MPC_TILTMAX_AIR", 45)
     store.set("MC_ROLLRATE_MAX", 180.0)
+    store.set("MC_PITCHRATE_MAX", 120.0)
     store.set("MC_YAWRATE_MAX", 90.0)
     store.set("TRJ_KP_XY", 0.2)
-    store.set("EKF2_GPS_DELAY", 200)
+    store.set("QT_GPS_DELAY", 200)
     store.set("EKF2_GPS_P_NOISE", 1.0)
-    store.set("EKF2_DELAY_COMP", 0)
+    store.set("QT_DELAY_COMP", 0)
     store.set("TRJ_CTRL_MODE", 0)
     store.set("TRJ_RAMP", RAMP_TYPES.index("jerk"))
     store.set("MPC_XY_CRUISE", 3.0)
     g = store.controller_gains()
     assert g.alpha_max_rad == pytest.approx(math.radians(45))
     assert g.rate_max_radps == pytest.approx(math.pi)
+    assert g.pitch_rate_max_radps == pytest.approx(math.pi * 2 / 3)
     assert g.yaw_rate_max_radps == pytest.approx(math.pi / 2)
     assert g.k_p_xy == 0.2
     assert store.sensor_params().gps_latency_s == pytest.approx(0.2)
@@ -150,7 +227,7 @@ def test_base_supplies_unmapped_fields():
     ("MAV_SYS_ID", math.nan, "finite"),
     ("MAV_SYS_ID", "3", "number"),
     ("MAV_SYS_ID", None, "number"),
-    ("EKF2_DELAY_COMP", True, "number"),
+    ("QT_DELAY_COMP", True, "number"),
 ])
 def test_set_rejects_bad_values_naming_the_parameter(name, value, words):
     store = ParamStore(None)
@@ -166,7 +243,7 @@ def test_int32_values_stored_as_int():
     store = ParamStore(None)
     assert store.set("MAV_SYS_ID", 42.0) == 42
     assert type(store.get("MAV_SYS_ID")) is int
-    assert type(store.set("BAT1_CAPACITY", 4000)) is float
+    assert type(store.set("QT_BAT_CAPACITY", 4000)) is float
 
 
 def test_ordering_constraints():
@@ -190,9 +267,9 @@ def test_float32_round_trips_keep_exact_values():
     assert changes == []
     # float32 copies of a bound are the bound (0.01 rounds below 0.01 in float32)
     assert f32(0.01) < 0.01
-    assert store.set("EKF2_GPS_V_NOISE", f32(0.01)) == 0.01
-    assert store.set("EKF2_GPS_V_NOISE", f32(0.3)) == f32(0.3)
-    assert store.set("EKF2_GPS_V_NOISE", 0.3) == f32(0.3)  # same float32: unchanged
+    assert store.set("QT_GPS_V_NOISE", f32(0.01)) == 0.01
+    assert store.set("QT_GPS_V_NOISE", f32(0.3)) == f32(0.3)
+    assert store.set("QT_GPS_V_NOISE", 0.3) == f32(0.3)  # same float32: unchanged
 
 
 def test_index_and_name_errors():
@@ -210,18 +287,18 @@ def test_listeners_and_reset():
     store = ParamStore(None)
     seen = []
     unsubscribe = store.on_change(lambda n, v: seen.append((n, v)))
-    store.set("NAV_ACC_RAD", 2.0)
-    store.set("NAV_ACC_RAD", 2.0)  # unchanged: no event
+    store.set("NAV_ACC_RAD", 3.0)
+    store.set("NAV_ACC_RAD", 3.0)  # unchanged: no event
     store.set("GF_ACTION", 3)
-    assert seen == [("NAV_ACC_RAD", 2.0), ("GF_ACTION", 3)]
+    assert seen == [("NAV_ACC_RAD", 3.0), ("GF_ACTION", 3)]
     store.reset("GF_ACTION")
     assert seen[-1] == ("GF_ACTION", 2)
     store.reset()
-    assert seen[-1] == ("NAV_ACC_RAD", 0.5)
+    assert seen[-1] == ("NAV_ACC_RAD", 2.0)
     unsubscribe()
-    store.set("NAV_ACC_RAD", 3.0)
+    store.set("NAV_ACC_RAD", 4.0)
     assert len(seen) == 4
-    assert ParamStore(None).snapshot() == {**store.snapshot(), "NAV_ACC_RAD": 0.5}
+    assert ParamStore(None).snapshot() == {**store.snapshot(), "NAV_ACC_RAD": 2.0}
 
 
 def test_battery_settings_fit_battery():

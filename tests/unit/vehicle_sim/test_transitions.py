@@ -248,7 +248,7 @@ def test_switch_at_speed_keeps_sd_on_the_vehicle_without_swing_back(cruise, swit
 def test_offboard_loss_at_speed_brakes_into_the_failsafe_mode(action, mode):
     """COM_OBL_RC_ACT 0 (position), 5 (hold) and 4 (land): each brakes from 5 m/s."""
     f = Flight(seed=2)
-    # the first stage only: no COM_OBL_LAND_T landing within the window
+    # the first stage only: no QT_OBL_LAND_T landing within the window
     f.failsafe = dataclasses.replace(f.failsafe, of_loss_action=action, of_loss_land_s=0.0)
     f.take_off()
     f.offboard_vel = np.array([SPEED_MPS, 0.0, 0.0])

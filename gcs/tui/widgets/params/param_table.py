@@ -20,12 +20,16 @@ def param_range(name: str, meta: Meta | None = None
     has the param, else the navigation params' table; (None, None, "", "") if neither knows."""
     m = (meta or {}).get(name)
     if m is not None:
-        return (None if m.min is None else float(m.min), None if m.max is None else float(m.max),
-                m.units, m.description)
+        return _bound(m.min), _bound(m.max), m.units, m.description
     d = NAV_PARAM_BY_NAME.get(name)
     if d is not None:
-        return float(d.min), float(d.max), d.unit, d.description
+        return _bound(d.min), _bound(d.max), d.unit, d.description
     return None, None, "", ""
+
+
+def _bound(v: float | int | None) -> float | None:
+    """A bound as a float; None where there is none (not given, or infinite)."""
+    return None if v is None or not math.isfinite(v) else float(v)
 
 
 def describe(name: str, meta: Meta | None = None) -> str:

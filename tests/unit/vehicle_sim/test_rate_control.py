@@ -1,0 +1,115 @@
+"""The 500 Hz attitude and rate loop in PX4's units: MC_*_P angle gains, the rate loop's
+normalized torque and its scale on this vehicle, PX4's defaults flying well damped."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.autopilot.core import FlightCore
+from vehicle_sim.experiments.scenario import LOG_COLUMNS
+from vehicle_sim.params.store import ParamStore
+from vehicle_sim.plant.dynamics import rotor_forces
+from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
+
+V = DEFAULT_VEHICLE
+HOVER_N = V.mass_kg * GRAVITY_MPS2
+
+
+def _px4_normalized_mix(thrust_per_output_n: float) -> np.ndarray:
+    """PX4's allocation for this "+" vehicle: the pseudo-inverse of the effectiveness matrix
+    (rows roll, pitch, yaw torque, thrust; columns the four rotors' actuator outputs), its
+    roll/pitch columns scaled by sqrt(|col|^2 / (n/2)) (the larger of the two) and its yaw
+    column by its largest entry (ControlAllocationPseudoInverse.cpp)."""
+    c, arm, km = thrust_per_output_n, V.arm_length_m, V.k_moment_m
+    # rotor order and signs of control.mix: 1 and 3 pitch, 2 and 4 roll, yaw from the drag
+    effectiveness = c * np.array([[0.0, -arm, 0.0, arm],
+                                  [arm, 0.0, -arm, 0.0],
+                                  [-km, km, -km, km],
+                                  [1.0, 1.0, 1.0, 1.0]])
+    mix = np.linalg.pinv(effectiveness)
+    scales = [math.sqrt(np.sum(mix[:, j] ** 2) / (np.count_nonzero(np.abs(mix[:, j]) > 1e-9)
+                                                  / 2.0)) for j in (0, 1)]
+    mix[:, 0:2] /= max(scales)
+    mix[:, 2] /= mix[:, 2].max()
+    return mix, effectiveness
+
+
+def test_one_unit_of_normalized_torque_is_what_px4s_allocation_makes_of_it():
+    """The torque of one unit of roll and yaw torque: PX4's normalized allocation moves the
+    rotors' outputs, an output moves a rotor between its speed limits (thrust slope at
+    hover), and the effectiveness gives the torque back."""
+    w_hover = math.sqrt(HOVER_N / (4 * V.k_thrust_n_per_rad2s2))
+    slope = 2 * V.k_thrust_n_per_rad2s2 * w_hover * (V.rotor_speed_max_radps
+                                                     - V.rotor_speed_min_radps)
+    mix, eff = _px4_normalized_mix(slope)
+    roll_nm, yaw_nm = ctl.torque_scale_nm(V)
+    assert (eff @ mix[:, 0])[0] == pytest.approx(roll_nm, rel=1e-9)
+    assert (eff @ mix[:, 1])[1] == pytest.approx(roll_nm, rel=1e-9)
+    assert (eff @ mix[:, 2])[2] == pytest.approx(yaw_nm, rel=1e-9)
+    assert np.abs(mix[:, 0]).max() == pytest.approx(1 / math.sqrt(2))   # +-0.707 output
+
+
+def _torques(euler_sp, rates, gains, steps=1):
+    ctrl = np.zeros(ctl.N_CTRL)
+    ctrl[ctl.THR] = HOVER_N
+    ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D] = euler_sp
+    w = np.empty(4)
+    for _ in range(steps):
+        ctl.attitude_control(np.zeros(3), np.array(rates, float), gains, V, ctrl, 0.002, w)
+    u = rotor_forces(w, V)
+    return np.array([u[1] * V.arm_length_m, u[2] * V.arm_length_m, u[3]]), ctrl
+
+
+def test_rate_p_gains_are_normalized_torque_per_rad_s_per_axis_and_k_scales_them():
+    """MC_ROLL_P 6.5: 0.02 rad of roll error asks 0.13 rad/s; MC_ROLLRATE_P x MC_ROLLRATE_K
+    normalized torque per rad/s of it; pitch and yaw have their own gains."""
+    g = DEFAULT_GAINS._replace(rate_i_roll=0.0, rate_i_pitch=0.0, rate_i_yaw=0.0,
+                               rate_d_roll=0.0, rate_d_pitch=0.0)
+    roll_nm, yaw_nm = ctl.torque_scale_nm(V)
+    tau, _ = _torques((0.02, 0.0, 0.0), (0.0, 0.0, 0.0), g)
+    assert tau[0] == pytest.approx(0.15 * 6.5 * 0.02 * roll_nm, rel=1e-6)
+    assert tau[1] == pytest.approx(0.0, abs=1e-9) and tau[2] == pytest.approx(0.0, abs=1e-9)
+    tau, _ = _torques((0.0, 0.0, 0.0), (0.0, 0.1, 0.05),
+                      g._replace(rate_p_pitch=0.3, rate_k_yaw=2.0))
+    assert tau[1] == pytest.approx(-0.3 * 0.1 * roll_nm, rel=1e-6)
+    assert tau[2] == pytest.approx(-2.0 * 0.2 * 0.05 * yaw_nm, rel=1e-6)
+    tau, _ = _torques((0.02, 0.0, 0.0), (0.0, 0.0, 0.0), g._replace(rate_k_roll=0.5))
+    assert tau[0] == pytest.approx(0.5 * 0.15 * 6.5 * 0.02 * roll_nm, rel=1e-6)
+
+
+def test_rate_integral_is_normalized_torque_held_within_px4s_limit():
+    """The integral adds K I e dt per step (normalized torque), less for large errors by PX4's
+    factor 1 - (e / 400 deg/s)^2, and stops at +-0.3."""
+    g = DEFAULT_GAINS._replace(rate_d_roll=0.0)
+    _, ctrl = _torques((0.0, 0.0, 0.0), (-0.5, 0.0, 0.0), g, steps=10)
+    i_factor = 1.0 - (0.5 / math.radians(400.0)) ** 2
+    assert ctrl[ctl.I_RATE] == pytest.approx(10 * i_factor * 0.2 * 0.5 * 0.002, rel=1e-9)
+    _, ctrl = _torques((0.0, 0.0, 0.0), (-2.0, 0.0, 0.0), g._replace(rate_i_roll=50.0),
+                       steps=200)
+    assert ctrl[ctl.I_RATE] == pytest.approx(ctl.RATE_INT_LIM)
+
+
+def _roll_step(gains):
+    """A 0.3 rad roll step from hover: (time to 63 %, overshoot fraction, last 0.5 s spread)."""
+    core = FlightCore((0.0, 0.0, -50.0), 0.0, sensing="ideal", gains=gains, seed=1)
+    sd = np.zeros((200, 11))
+    sd[:, 2] = -50.0
+    log = core.advance(sd, attitude_sp=np.array([0.3, 0.0, 0.0, HOVER_N / math.cos(0.3)]))
+    t = log[:, 0] - log[0, 0]
+    phi = log[:, LOG_COLUMNS.index("true_phi")]
+    tail = phi[t > t[-1] - 0.5]
+    return t[np.argmax(phi > 0.63 * 0.3)], phi.max() / 0.3 - 1.0, tail.max() - tail.min()
+
+
+@pytest.mark.parametrize("roll_p", [6.5, 4.0])     # PX4 v1.16's MC_ROLL_P, and main's
+def test_px4_default_gains_fly_well_damped(roll_p):
+    """PX4's defaults, as a fresh param store holds them: a roll step is fast, overshoots
+    little and settles."""
+    store = ParamStore()
+    store.set("MC_ROLL_P", roll_p)
+    t63, overshoot, spread = _roll_step(store.controller_gains())
+    assert t63 < 0.3
+    assert overshoot < 0.1
+    assert spread < 0.01
