@@ -4,7 +4,8 @@ QGroundControl (``.params``): ``#`` comment lines, then one tab-separated line p
 ``sysid  compid  NAME  VALUE  TYPE`` (TYPE: MAV_PARAM_TYPE, 6 INT32, 9 REAL32).
 MAVProxy (``param save``): ``NAME VALUE`` per line. Both are read; QGroundControl's is
 written. Both sides use this: the simulator's ``tune`` writes the file, ``vehicle-sim
---param-file`` and ``gcs param load`` read it.
+--param-file`` and ``gcs param load`` read it, and skip (``split_known``) the params the
+vehicle does not have, as QGroundControl does with a file from another vehicle.
 """
 
 from __future__ import annotations
@@ -12,13 +13,15 @@ from __future__ import annotations
 import math
 import os
 import re
+import struct
+from collections.abc import Collection, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
-__all__ = ["ParamEntry", "ParamFileError", "read_param_file", "write_param_file",
-           "MAV_PARAM_TYPE_INT32", "MAV_PARAM_TYPE_REAL32"]
+__all__ = ["ParamEntry", "ParamFileError", "read_param_file", "write_param_file", "split_known",
+           "same_value", "MAV_PARAM_TYPE_INT32", "MAV_PARAM_TYPE_REAL32"]
 
 #: the MAV_PARAM_TYPE values PX4 uses
 MAV_PARAM_TYPE_INT32 = mavlink.MAV_PARAM_TYPE_INT32
@@ -95,6 +98,30 @@ def read_param_file(path: str | Path) -> list[ParamEntry]:
     if not out:
         raise ParamFileError(f"{p}: holds no params")
     return out
+
+
+def same_value(a: float | int, b: float | int) -> bool:
+    """Whether two param values are the same on the wire (as float32: a REAL32 read back
+    from a vehicle is the float32 of what a file holds)."""
+    try:
+        return struct.pack("<f", float(a)) == struct.pack("<f", float(b))
+    except (OverflowError, struct.error):
+        return a == b
+
+
+def split_known(entries: Iterable[ParamEntry], have: Collection[str]
+                ) -> tuple[list[ParamEntry], list[str]]:
+    """(the entries of the params in ``have``, in file order; the names of the others): a
+    file saved from another vehicle (a PX4 one: ~1000 params) holds many a vehicle lacks,
+    which are skipped, not an error, as QGroundControl skips them on load."""
+    known: list[ParamEntry] = []
+    unknown: list[str] = []
+    for e in entries:
+        if e.name in have:
+            known.append(e)
+        else:
+            unknown.append(e.name)
+    return known, unknown
 
 
 def write_param_file(path: str | Path, entries: list[ParamEntry], *, sysid: int = 1,

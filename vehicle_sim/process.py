@@ -87,18 +87,23 @@ class VehicleProcess:
     """One simulated vehicle on the network."""
 
     def _load_param_file(self, path: str) -> None:
-        """Set every param of a param file (``vehicle-sim tune`` writes one); ValueError
-        naming the file and the param at the first that is unknown or out of range. Each
-        set is stored like a PARAM_SET (in --state-dir when given)."""
-        from flightplan.param_file import read_param_file
+        """Set every param of a param file (``vehicle-sim tune`` writes one, so does
+        QGroundControl from a PX4 vehicle) that this vehicle has; the others are listed in
+        one warning line and skipped, as QGroundControl skips params a vehicle lacks.
+        ValueError naming the file and the param at the first value out of range. Each set is
+        stored like a PARAM_SET (in --state-dir when given)."""
+        from flightplan.param_file import read_param_file, split_known
 
-        entries = read_param_file(path)
-        for e in entries:
-            try:
-                self.params.set(e.name, e.value)
-            except ValueError as exc:
-                raise ValueError(f"--param-file {path}: {exc}") from exc
-        self.log(f"params: {len(entries)} set from {path}")
+        known, unknown = split_known(read_param_file(path), set(self.params.names()))
+        if unknown:        # one line, on stderr even with --quiet
+            print(f"vehicle-sim: warning: --param-file {path}: {len(unknown)} params this "
+                  f"vehicle does not have, skipped: {' '.join(unknown)}", file=sys.stderr,
+                  flush=True)
+        try:
+            self.params.set_many({e.name: e.value for e in known})
+        except ValueError as exc:
+            raise ValueError(f"--param-file {path}: {exc}") from exc
+        self.log(f"params: {len(known)} set from {path}")
 
     def __init__(self, cfg: ProcessConfig) -> None:
         self.cfg = cfg
@@ -183,7 +188,11 @@ class VehicleProcess:
                                 takeoff_alt_m=float(g("MIS_TAKEOFF_ALT")))
         pos = status.pos_ned if status is not None else None
         landed = status.on_ground if status is not None else True
-        return check_mission(items, tuple(self.commander.home), s, pos, landed, fence).errors
+        res = check_mission(items, tuple(self.commander.home), s, pos, landed, fence)
+        endpoint = getattr(self, "endpoint", None)
+        for w in res.warnings if endpoint is not None else ():   # said; the mission stays valid
+            endpoint.statustext(w, mavlink.MAV_SEVERITY_WARNING)
+        return res.errors
 
     def _param_changed(self, name: str, value) -> None:
         self._nav_cache = self._fs_cache = None

@@ -51,9 +51,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("-o", "--output", metavar="OUT", required=True)
     vehicle_args(sp)
     sp.set_defaults(fn=mission.cmd_download)
-    sp = sub.add_parser("param", help="list, get, set, load (a file) or save vehicle params")
-    sp.add_argument("action", choices=("list", "get", "set", "load", "save"))
-    sp.add_argument("name", nargs="?", help="the param (get, set) or the file (load, save)")
+    sp = sub.add_parser("param", help="list, get, set, show (its metadata), load (a file) or "
+                        "save vehicle params")
+    sp.add_argument("action", choices=("list", "get", "set", "show", "load", "save"))
+    sp.add_argument("name", nargs="?",
+                    help="the param (get, set, show) or the file (load, save)")
     sp.add_argument("value", nargs="?")
     vehicle_args(sp)
     sp.set_defaults(fn=vehicle.cmd_param)

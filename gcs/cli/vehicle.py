@@ -3,6 +3,8 @@ takeoff, land, rtl, hold, mode), their values checked before the link opens."""
 
 from __future__ import annotations
 
+import sys
+
 from ..link.constants import PX4_MODES
 from .common import EXIT_FAILED, EXIT_OK, InputError, number
 from .connect import open_link
@@ -13,9 +15,18 @@ def _show(name: str, value: int | float) -> str:
 
 
 def _param_load(args) -> int:
-    """Set every param of a QGroundControl or MAVProxy param file; each result is printed;
-    exit 1 if the vehicle refused any (the others are set)."""
-    from flightplan.param_file import ParamFileError, read_param_file
+    """Set the params of a QGroundControl or MAVProxy param file, as QGroundControl loads one:
+    params the vehicle does not have, or of another type, are skipped (one warning line
+    naming them), params that already hold the file's value are left alone; each set is
+    printed; exit 1 if the vehicle refused any (the others are set)."""
+    from flightplan.param_file import (
+        MAV_PARAM_TYPE_INT32,
+        MAV_PARAM_TYPE_REAL32,
+        ParamFileError,
+        read_param_file,
+        same_value,
+        split_known,
+    )
 
     from ..link.errors import ParamError
 
@@ -25,15 +36,33 @@ def _param_load(args) -> int:
         entries = read_param_file(args.name)
     except ParamFileError as exc:
         raise InputError(f"param load: {exc}") from None
-    refused = 0
+    refused = unchanged = 0
     with open_link(args) as link:
-        for e in entries:
+        current = link.param_list()
+        known, missing = split_known(entries, current)
+        types = {n: MAV_PARAM_TYPE_INT32 if isinstance(v, int) else MAV_PARAM_TYPE_REAL32
+                 for n, v in current.items()}
+        mismatched = [e.name for e in known if e.type is not None and e.type != types[e.name]]
+        if missing:
+            print(f"gcs param load: warning: {len(missing)} params the vehicle does not have, "
+                  f"skipped: {' '.join(missing)}", file=sys.stderr)
+        if mismatched:
+            print(f"gcs param load: warning: {len(mismatched)} params of another type on the "
+                  f"vehicle, skipped: {' '.join(mismatched)}", file=sys.stderr)
+        for e in known:
+            if e.name in mismatched:
+                continue
+            if same_value(current[e.name], e.value):
+                unchanged += 1
+                continue
             try:
-                print(_show(e.name, link.param_set(e.name, e.value)))
+                print(_show(e.name, link.param_set(e.name, e.value, types[e.name])))
             except ParamError as exc:
                 refused += 1
                 print(f"{e.name}: not set: {exc}")
-    print(f"param load: {len(entries) - refused} of {len(entries)} params set from {args.name}")
+    n = len(known) - len(mismatched)
+    print(f"param load: {n - refused} of {n} params the vehicle has set from {args.name} "
+          f"({unchanged} already had the value; {len(missing) + len(mismatched)} skipped)")
     return EXIT_FAILED if refused else EXIT_OK
 
 
@@ -56,12 +85,36 @@ def _param_save(args) -> int:
     return EXIT_OK
 
 
+def _bound(v: float | int | None) -> str:
+    return "" if v is None else f"{v:g}"
+
+
+def _param_show(args) -> int:
+    """A param's value and the vehicle's metadata for it: type, default, range, units and
+    description (a TRJ_/QT_ param's says "not in PX4")."""
+    if not args.name:
+        raise InputError("param show: NAME is missing")
+    with open_link(args) as link:
+        value, _ = link.param_get(args.name)
+        meta = (link.param_metadata() or {}).get(args.name)
+    print(_show(args.name, value))
+    if meta is None:
+        print("  (the vehicle gives no metadata for it)")
+        return EXIT_OK
+    print(f"  {meta.type}, default {_bound(meta.default)}, range [{_bound(meta.min)}, "
+          f"{_bound(meta.max)}]{' ' + meta.units if meta.units else ''}")
+    print(f"  {meta.description}")
+    return EXIT_OK
+
+
 def cmd_param(args) -> int:
-    """List, get, set, load or save params."""
+    """List, get, set, show, load or save params."""
     if args.action == "load":
         return _param_load(args)
     if args.action == "save":
         return _param_save(args)
+    if args.action == "show":
+        return _param_show(args)
     value = None
     if args.action == "set":
         if not args.name or args.value is None:

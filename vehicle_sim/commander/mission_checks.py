@@ -9,9 +9,9 @@ enter Mission mode (and to arm in it) while a check fails; the vehicle does the 
 
 Checks (item numbers in the texts count from 1, as PX4's do):
 
-* first waypoint: the horizontal distance from the vehicle (home when its position is not
-  known) to the first item with a position must be below ``MIS_DIST_1WP`` (<= 0: off).
-  Newer PX4 measures from the current position, older from home; on the ground they agree.
+* first waypoint: a first item with a position ``MIS_DIST_1WP`` or more from home (<= 0: off)
+  gives a *warning* only, as PX4 since v1.16 (PR 23568: the check only warns, against home;
+  up to v1.15 it refused the mission, measured from the current position).
 * takeoff: the NAV_TAKEOFF altitude (``MIS_TAKEOFF_ALT`` when the item gives 0 or NaN, this
   simulator's convention) must exceed the acceptance radius ``NAV_ACC_RAD`` by 1 m, and no
   item with a position may come before it (unlike PX4, items at the vehicle's own position
@@ -26,7 +26,7 @@ Checks (item numbers in the texts count from 1, as PX4's do):
 * ``takeoff_land_req`` 0..5: a takeoff and / or land item required, as PX4's
   ``MIS_TKO_LAND_REQ`` (no such param on this vehicle yet: 0, nothing required).
 
-Params: ``MIS_DIST_1WP`` (default 900 m, PX4's mission_params.c default), ``NAV_ACC_RAD``,
+Params: ``MIS_DIST_1WP`` (default 10000 m, PX4's mission_params.c default), ``NAV_ACC_RAD``,
 ``MIS_TAKEOFF_ALT``; the fence checks follow ``GF_ACTION`` (0: no fence, no check).
 """
 
@@ -71,8 +71,8 @@ class FeasibilitySettings:
     ``acceptance_radius_m`` NAV_ACC_RAD (m), ``takeoff_alt_m`` MIS_TAKEOFF_ALT (m above
     home), ``takeoff_land_req`` as PX4's MIS_TKO_LAND_REQ."""
 
-    dist_1wp_m: float = 900.0
-    acceptance_radius_m: float = 0.5
+    dist_1wp_m: float = 10000.0
+    acceptance_radius_m: float = 2.0
     takeoff_alt_m: float = 2.5
     takeoff_land_req: int = 0
 
@@ -172,10 +172,11 @@ def check_mission(
         if cmd in _POSITION_ITEMS:
             if ned is not None and not dist_checked and s.dist_1wp_m > 0.0:
                 dist_checked = True
-                d = float(math.hypot(ned[0] - here[0], ned[1] - here[1]))
+                d = float(math.hypot(ned[0], ned[1]))          # from home, as PX4 v1.16
                 if d >= s.dist_1wp_m:
-                    out.errors.append(
-                        f"First waypoint too far away: {int(d)}m, {int(s.dist_1wp_m)} max")
+                    out.warnings.append(
+                        f"First waypoint far away from home: {int(d)}m, MIS_DIST_1WP "
+                        f"{int(s.dist_1wp_m)}m")
             if cmd not in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_TAKEOFF):
                 alt = _alt_above_home_m(it, home[2])
                 if alt is not None and alt < 0.0:

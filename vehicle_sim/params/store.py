@@ -212,6 +212,39 @@ class ParamStore:
         self._notify([(name, v)])
         return v
 
+    def set_many(self, values: dict[str, Number]) -> dict[str, Number]:
+        """Validate and store several values at once (a param file): each as ``set`` checks
+        it, the orderings on the final values (so a file may raise BAT_CRIT_THR above the
+        old BAT_LOW_THR along with BAT_LOW_THR); nothing is stored if any is refused
+        (ParamError naming the first). Returns the stored values; one save, listeners
+        called for each change."""
+        checked: dict[str, Number] = {}
+        for name, value in values.items():
+            d = PARAM_DEFS[_lookup(name)]
+            v = _check_value(d, value)
+            if d.type == REAL32:
+                old = self.get(name)
+                if v != old and _f32(v) == _f32(old):
+                    v = old
+                elif v != d.default and _f32(v) == _f32(d.default):
+                    v = d.default
+            checked[name] = v
+        changed: list[tuple[str, Number]] = []
+        with self._lock:
+            candidate = {**self.snapshot(), **checked}
+            err = _ordering_error(candidate)
+            if err is not None:
+                raise ParamError(f"rejected, {err}")
+            for name, v in checked.items():
+                i = PARAM_INDEX[name]
+                if self._values[i] != v:
+                    self._values[i] = v
+                    changed.append((name, v))
+            if changed:
+                self._autosave()
+        self._notify(changed)
+        return checked
+
     def reset(self, name: str | None = None) -> None:
         """Return one parameter (``name``) or all of them to their defaults."""
         indices = [_lookup(name)] if name is not None else range(len(PARAM_DEFS))

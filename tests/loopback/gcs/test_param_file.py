@@ -27,12 +27,18 @@ def test_a_param_file_at_start_then_loaded_and_saved_by_the_ground_station(tmp_p
         got = run("gcs.cli", "param", "get", "TRJ_KP_XY", "--connect", url)
         assert got.returncode == 0 and got.stdout.strip() == "TRJ_KP_XY = 0.25", got.stderr
         mavproxy = tmp_path / "tuned.parm"
-        mavproxy.write_text("TRJ_KV 0.2\nNAV_DLL_ACT 1\nNOT_A_PARAM 1\n")
+        mavproxy.write_text("TRJ_KV 0.2\nNAV_DLL_ACT 1\nNOT_A_PARAM 1\nTRJ_KP_XY 0.25\n"
+                            "GF_ACTION 9\n")
         load = run("gcs.cli", "param", "load", str(mavproxy), "--connect", url)
         assert load.returncode == 1, load.stderr                  # one was refused
         assert "TRJ_KV = 0.2" in load.stdout and "NAV_DLL_ACT = 1" in load.stdout
-        assert "NOT_A_PARAM: not set" in load.stdout
-        assert "2 of 3 params set" in load.stdout
+        assert "GF_ACTION: not set" in load.stdout                # out of range: refused
+        # a param the vehicle lacks is skipped with a warning (as QGroundControl), not refused
+        assert "NOT_A_PARAM: not set" not in load.stdout
+        assert "1 params the vehicle does not have, skipped: NOT_A_PARAM" in load.stderr
+        assert "TRJ_KP_XY =" not in load.stdout                   # unchanged: not sent
+        assert "3 of 4 params the vehicle has set" in load.stdout     # refused: GF_ACTION
+        assert "(1 already had the value; 1 skipped)" in load.stdout
         saved = tmp_path / "saved.params"
         save = run("gcs.cli", "param", "save", str(saved), "--connect", url)
         assert save.returncode == 0, save.stderr

@@ -45,14 +45,16 @@ def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
             texts: list[str] = []
             # PX4 stores the upload (ACCEPTED) and says why it cannot be flown
             assert gcs.upload(_plan_for(*OLDENBURG[:2])) == M.MAV_MISSION_ACCEPTED
+            # (the first waypoint 660 km from home: a warning only, as PX4 v1.16's MIS_DIST_1WP)
             st = gcs.wait("STATUSTEXT", 10, cond=lambda m: "First waypoint" in m.text)
+            assert st is not None and st.severity == M.MAV_SEVERITY_WARNING
+            st = gcs.wait("STATUSTEXT", 10, cond=lambda m: "below home" in m.text)
             assert st is not None and st.severity == M.MAV_SEVERITY_CRITICAL
-            assert gcs.wait("STATUSTEXT", 10, cond=lambda m: "below home" in m.text) is not None
             # it is not started, neither by MISSION_START nor by Mission mode, nor armed in it
             ack = gcs.command(M.MAV_CMD_MISSION_START, 0, 0)
             assert ack is not None and ack.result == M.MAV_RESULT_DENIED
             texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
-            assert any("First waypoint too far away" in t for t in texts), texts
+            assert any("below home" in t for t in texts), texts
             ack = gcs.command(M.MAV_CMD_DO_SET_MODE, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4, 4)
             assert ack.result == M.MAV_RESULT_DENIED
             hb = gcs.wait("HEARTBEAT", 5, cond=lambda m: m.get_srcSystem() == 1)
@@ -79,7 +81,7 @@ def test_vehicle_refuses_to_start_a_plan_made_for_another_home():
             ack = gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
             assert ack.result == M.MAV_RESULT_DENIED
             texts = [m.text for m in gcs.backlog if m.get_type() == "STATUSTEXT"]
-            assert any("First waypoint too far away" in t for t in texts), texts
+            assert any("below home" in t for t in texts), texts
             assert gcs.upload(good) == M.MAV_MISSION_ACCEPTED
             assert gcs.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, 1).result \
                 == M.MAV_RESULT_ACCEPTED          # (p2 1: not taken for a retransmission)

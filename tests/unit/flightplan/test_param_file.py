@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from flightplan.param_file import (
@@ -10,6 +12,8 @@ from flightplan.param_file import (
     ParamEntry,
     ParamFileError,
     read_param_file,
+    same_value,
+    split_known,
     write_param_file,
 )
 
@@ -60,3 +64,25 @@ def test_a_missing_or_binary_file(tmp_path):
     p.write_bytes(b"\xff\xfe\x00\x01")
     with pytest.raises(ParamFileError, match="cannot read"):
         read_param_file(p)
+
+
+def test_px4_dumps_read_and_split_into_the_params_a_vehicle_has():
+    """The PX4 SITL files of tests/data/px4_params: all params read, typed as the file says,
+    and split into those a vehicle has (in file order) and the names of the others."""
+    data = Path(__file__).resolve().parents[2] / "data" / "px4_params"
+    dump = read_param_file(data / "qgc_px4mocklink_gz_x500_v1.17.params")
+    assert len(dump) == 1016 and [e.name for e in dump] == sorted(e.name for e in dump)
+    by_name = {e.name: e for e in dump}
+    assert by_name["MC_ROLLRATE_P"] == ParamEntry("MC_ROLLRATE_P", 0.150000005960464478, 9)
+    assert by_name["SYS_AUTOSTART"] == ParamEntry("SYS_AUTOSTART", 4001, 6)
+    known, unknown = split_known(dump, {"SYS_AUTOSTART", "MC_ROLLRATE_P", "NOT_IN_FILE"})
+    assert [e.name for e in known] == ["MC_ROLLRATE_P", "SYS_AUTOSTART"]
+    assert len(unknown) == 1014 and unknown[0] == "ASPD_SCALE_1" and "MC_ROLL_P" in unknown
+    assembled = read_param_file(data / "px4_v1.16_gz_x500_defaults.params")
+    assert {e.name: e.value for e in assembled}["NAV_ACC_RAD"] == 2.0   # rc.mc_defaults
+
+
+def test_same_value_compares_as_the_wire_carries_it():
+    assert same_value(0.15, 0.150000005960464478)          # float32 of 0.15 either way
+    assert not same_value(0.15, 0.1500001)
+    assert same_value(4, 4.0) and not same_value(4, 5)

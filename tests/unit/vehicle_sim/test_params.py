@@ -473,3 +473,20 @@ def test_navigation_params_come_from_the_flightplan_table():
             p.type, p.default, p.min, p.max, p.unit, p.description)
         assert d.target == ("nav." + p.nav_key if p.nav_key else "")
     assert set(ParamStore().nav_settings()) == {p.nav_key for p in NAV_PARAMS if p.nav_key}
+
+
+def test_set_many_checks_orderings_on_the_final_values_and_is_all_or_nothing():
+    """A param file may move BAT_CRIT_THR above the old BAT_LOW_THR along with BAT_LOW_THR
+    (QGroundControl sorts the file by name: CRIT comes first); a refused value stores none."""
+    store = ParamStore(None)
+    seen = []
+    store.on_change(lambda n, v: seen.append(n))
+    assert store.set_many({"BAT_CRIT_THR": 0.2, "BAT_LOW_THR": 0.3, "TRJ_KV": 0.144}) == {
+        "BAT_CRIT_THR": 0.2, "BAT_LOW_THR": 0.3, "TRJ_KV": 0.144}
+    assert seen == ["BAT_CRIT_THR", "BAT_LOW_THR"]              # TRJ_KV was unchanged
+    before = store.snapshot()
+    with pytest.raises(ParamError, match="GF_ACTION"):
+        store.set_many({"TRJ_KV": 0.3, "GF_ACTION": 9})
+    with pytest.raises(ParamError, match="BAT_EMERGEN_THR"):
+        store.set_many({"BAT_EMERGEN_THR": 0.25})                # above BAT_CRIT_THR 0.2
+    assert store.snapshot() == before

@@ -271,6 +271,25 @@ def test_offboard_loss_at_speed_brakes_into_the_failsafe_mode(action, mode):
         assert np.linalg.norm(f.cmd.status.pos_ned[:2] - p[:2]) < 0.3
 
 
+def test_offboard_loss_with_the_default_params_holds_and_does_not_land():
+    """With the vehicle's default params the offboard-loss fallback (COM_OBL_RC_ACT 0) holds
+    position until setpoints return, as PX4's waits for RC: QT_OBL_LAND_T is off (0)."""
+    from vehicle_sim.params.store import ParamStore
+
+    f = Flight(seed=2)
+    f.failsafe = FailsafeSettings.from_params(ParamStore().get)
+    assert f.failsafe.of_loss_land_s == 0.0
+    f.take_off()
+    f.offboard_vel = np.array([2.0, 0.0, 0.0])
+    f.fly(1.0)
+    assert f.cmd.set_mode(Mode.OFFBOARD)[0].value == "accepted"
+    f.fly(3.0)
+    f.offboard_vel = None
+    f.fly(25.0)                        # well past the 10 s the landing used to follow
+    assert f.cmd.mode == Mode.POSCTL and f.cmd.failsafe is not None
+    assert -f.cmd.status.pos_ned[2] > ALT_M - 1.0 and not f.core.on_ground()
+
+
 def test_mission_from_hover_has_no_brake_and_unchanged_timing():
     """A mission started in a hover starts its first leg at once, as before (zero brake)."""
     f = Flight(seed=3)
