@@ -26,6 +26,15 @@ def test_a_param_file_at_start_then_loaded_and_saved_by_the_ground_station(tmp_p
         url = f"udpin:127.0.0.1:{ports[0]}"
         got = run("gcs.cli", "param", "get", "TRJ_KP_XY", "--connect", url)
         assert got.returncode == 0 and got.stdout.strip() == "TRJ_KP_XY = 0.25", got.stderr
+        # gcs param show: the value with the vehicle's metadata; project params say so
+        show = run("gcs.cli", "param", "show", "TRJ_KP_XY", "--connect", url)
+        assert show.returncode == 0, show.stderr
+        assert show.stdout.splitlines()[0] == "TRJ_KP_XY = 0.25"
+        assert "REAL32, default 0.198, range [0, 10] rad/m" in show.stdout
+        assert "not in PX4" in show.stdout
+        show = run("gcs.cli", "param", "show", "MC_ROLLRATE_P", "--connect", url)
+        assert "REAL32, default 0.15, range [0.01, 0.5]" in show.stdout, show.stdout
+        assert "not in PX4" not in show.stdout
         mavproxy = tmp_path / "tuned.parm"
         mavproxy.write_text("TRJ_KV 0.2\nNAV_DLL_ACT 1\nNOT_A_PARAM 1\nTRJ_KP_XY 0.25\n"
                             "GF_ACTION 9\n")

@@ -6,6 +6,7 @@ do not answer give None quickly."""
 from __future__ import annotations
 
 import asyncio
+import math
 import os
 import threading
 import time
@@ -33,8 +34,11 @@ M = mavutil.mavlink
 
 
 def _table() -> dict[str, ParamMeta]:
-    return {d.name: ParamMeta(d.name, d.type, d.default, d.min, d.max, d.unit, d.description)
-            for d in PARAM_DEFS}
+    def bound(v: float) -> float | None:
+        return v if math.isfinite(v) else None          # none given where PX4 gives none
+
+    return {d.name: ParamMeta(d.name, d.type, d.default, bound(d.min), bound(d.max), d.unit,
+                              d.description) for d in PARAM_DEFS}
 
 
 @pytest.fixture(scope="module")
