@@ -119,7 +119,8 @@ def test_params_list_read_set_and_int32_encoding(vehicle):
     gcs.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", 12.5, M.MAV_PARAM_TYPE_REAL32)
     echo = gcs.wait("PARAM_VALUE", 5, cond=lambda x: x.param_id == "MIS_TAKEOFF_ALT")
     assert echo.param_value == pytest.approx(12.5) and echo.param_type == 9
-    gcs.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", 1e9, M.MAV_PARAM_TYPE_REAL32)  # too big
+    # below PX4's minimum 0 (PX4 gives MIS_TAKEOFF_ALT no maximum): refused, the old value kept
+    gcs.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", -5.0, M.MAV_PARAM_TYPE_REAL32)
     echo = gcs.wait("PARAM_VALUE", 5, cond=lambda x: x.param_id == "MIS_TAKEOFF_ALT")
     assert echo.param_value == pytest.approx(12.5)
     gcs.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", NAN, M.MAV_PARAM_TYPE_REAL32)
