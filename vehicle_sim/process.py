@@ -189,9 +189,9 @@ class VehicleProcess:
         pos = status.pos_ned if status is not None else None
         landed = status.on_ground if status is not None else True
         res = check_mission(items, tuple(self.commander.home), s, pos, landed, fence)
-        endpoint = getattr(self, "endpoint", None)
-        for w in res.warnings if endpoint is not None else ():   # said; the mission stays valid
-            endpoint.statustext(w, mavlink.MAV_SEVERITY_WARNING)
+        for w in res.warnings:         # said (with the errors' STATUSTEXTs); still feasible
+            self.commander.events.append(Event("text", text=w,
+                                               severity=mavlink.MAV_SEVERITY_WARNING))
         return res.errors
 
     def _param_changed(self, name: str, value) -> None:

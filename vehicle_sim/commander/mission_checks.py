@@ -174,9 +174,8 @@ def check_mission(
                 dist_checked = True
                 d = float(math.hypot(ned[0], ned[1]))          # from home, as PX4 v1.16
                 if d >= s.dist_1wp_m:
-                    out.warnings.append(
-                        f"First waypoint far away from home: {int(d)}m, MIS_DIST_1WP "
-                        f"{int(s.dist_1wp_m)}m")
+                    out.warnings.append(      # (fits STATUSTEXT's 50 characters)
+                        f"First waypoint {int(d)}m from home: > MIS_DIST_1WP")
             if cmd not in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_TAKEOFF):
                 alt = _alt_above_home_m(it, home[2])
                 if alt is not None and alt < 0.0:

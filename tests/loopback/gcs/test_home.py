@@ -88,7 +88,7 @@ def test_keep_home_is_refused_by_mis_dist_1wp(px4_home_vehicle, tmp_path):
     assert math.hypot(*ne(float(m[1]), float(m[2]), PX4_HOME)) < 150.0
     out = run_gcs("upload", str(DATA / "qgc_square_orbit.plan"), "--connect",
                   px4_home_vehicle, "--timeout", "60")
-    assert out.returncode == 1 and "farther than MIS_DIST_1WP 900 m" in out.stderr, \
+    assert out.returncode == 1 and "farther than MIS_DIST_1WP 10000 m" in out.stderr, \
         out.stdout + out.stderr
 
 

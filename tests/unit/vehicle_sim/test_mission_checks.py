@@ -50,16 +50,17 @@ def test_first_waypoint_far_from_home_only_warns_as_px4_v1_16():
     """MIS_DIST_1WP (PX4 v1.16: warns, no effect on validity, measured from home)."""
     res = check_mission(plan(OLDENBURG), ZURICH)
     assert not any("First waypoint" in e for e in res.errors)
-    (warning,) = [w for w in res.warnings if w.startswith("First waypoint far away from home: ")]
-    dist_m = int(warning.split(": ")[1].split("m")[0])
-    assert 600_000 < dist_m < 700_000 and warning.endswith("MIS_DIST_1WP 10000m")
+    (warning,) = [w for w in res.warnings if w.startswith("First waypoint ")]
+    dist_m = int(warning.split(" ")[2].rstrip("m"))
+    assert 600_000 < dist_m < 700_000 and warning.endswith("m from home: > MIS_DIST_1WP")
+    assert len(warning) <= 50                                    # one STATUSTEXT
     # MIS_DIST_1WP is the limit; 0 switches the check off (as PX4)
     # (the first item with a position counts, a takeoff too, as PX4's item_contains_position)
     near = [item(0, MAV_CMD_NAV_WAYPOINT, ZURICH, 500.5, 0.0, 12.0),
             item(1, MAV_CMD_NAV_LAND, ZURICH, 500.5, 0.0, 0.0)]
     assert check_mission(near, ZURICH).warnings == []
     res = check_mission(near, ZURICH, FeasibilitySettings(dist_1wp_m=400.0))
-    assert res.ok and res.warnings == ["First waypoint far away from home: 500m, MIS_DIST_1WP 400m"]
+    assert res.ok and res.warnings == ["First waypoint 500m from home: > MIS_DIST_1WP"]
     far_ok = check_mission(plan(OLDENBURG), ZURICH, FeasibilitySettings(dist_1wp_m=0.0))
     assert not any("First waypoint" in w for w in far_ok.warnings + far_ok.errors)
     # measured from home, as PX4 v1.16, wherever the vehicle is
