@@ -74,8 +74,11 @@ def test_rtl_from_an_orbit_at_5mps_brakes_without_swing_back(sensing, err_margin
             assert ack.result == M.MAV_RESULT_ACCEPTED
             _pairs(gcs, 10.0)                                 # onto the circle, up to speed
             steady = _pairs(gcs, 4.0)
+            # at speed on the orbit: the estimated speed's mean, and its dips (with the
+            # estimator in the loop and PX4's attitude gains they reach about 4.55 m/s)
             speeds = [math.hypot(v[0], v[1]) for _, _, _, v in steady]
-            assert min(speeds) > 4.6, f"not at 5 m/s on the orbit: {min(speeds):.2f}"
+            assert np.mean(speeds) > 4.8 and min(speeds) > 4.5, \
+                f"not at 5 m/s on the orbit: mean {np.mean(speeds):.2f}, min {min(speeds):.2f}"
             tracking = max(float(np.linalg.norm(sd - p)) for _, sd, p, _ in steady)
             _, _, p0, v0 = steady[-1]
             u = np.array([v0[0], v0[1], 0.0]) / math.hypot(v0[0], v0[1])
