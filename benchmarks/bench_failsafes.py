@@ -9,7 +9,7 @@ injected with MAV_CMD_INJECT_FAILURE's own handler (SYS_FAILURE_EN = 1):
   the Descend (dead-reckoning drift), the true horizontal distance flown from the Descend to
   touchdown, and (no thresholds) the largest true tilt in the Descend and the horizontal
   speed 0.3 m above the ground: a level Descend coasts, slowed by drag alone.
-* GPS wrong (every fix 50 m north, SIM_GPS_JUMP): the innovation gate rejects the positions.
+* GPS wrong (every fix 50 m north, QT_GPS_JUMP): the innovation gate rejects the positions.
   Figures over 30 s after the jump: the largest horizontal error of the estimate and the
   largest distance of the true position from the mission's line, and whether the mode
   stayed MISSION.
@@ -156,7 +156,7 @@ def gps_off(seed: int) -> dict:
 def gps_wrong(seed: int) -> dict:
     p = vehicle(seed)
     try:
-        p.params.set("SIM_GPS_JUMP", 50.0)
+        p.params.set("QT_GPS_JUMP", 50.0)
         airborne_on_the_leg(p)
         c, core = p.commander, p.core
         assert p._inject_failure(M.FAILURE_UNIT_SENSOR_GPS, M.FAILURE_TYPE_WRONG, 0) == \

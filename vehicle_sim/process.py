@@ -87,18 +87,23 @@ class VehicleProcess:
     """One simulated vehicle on the network."""
 
     def _load_param_file(self, path: str) -> None:
-        """Set every param of a param file (``vehicle-sim tune`` writes one); ValueError
-        naming the file and the param at the first that is unknown or out of range. Each
-        set is stored like a PARAM_SET (in --state-dir when given)."""
-        from flightplan.param_file import read_param_file
+        """Set every param of a param file (``vehicle-sim tune`` writes one, so does
+        QGroundControl from a PX4 vehicle) that this vehicle has; the others are listed in
+        one warning line and skipped, as QGroundControl skips params a vehicle lacks.
+        ValueError naming the file and the param at the first value out of range. Each set is
+        stored like a PARAM_SET (in --state-dir when given)."""
+        from flightplan.param_file import read_param_file, split_known
 
-        entries = read_param_file(path)
-        for e in entries:
-            try:
-                self.params.set(e.name, e.value)
-            except ValueError as exc:
-                raise ValueError(f"--param-file {path}: {exc}") from exc
-        self.log(f"params: {len(entries)} set from {path}")
+        known, unknown = split_known(read_param_file(path), set(self.params.names()))
+        if unknown:        # one line, on stderr even with --quiet
+            print(f"vehicle-sim: warning: --param-file {path}: {len(unknown)} params this "
+                  f"vehicle does not have, skipped: {' '.join(unknown)}", file=sys.stderr,
+                  flush=True)
+        try:
+            self.params.set_many({e.name: e.value for e in known})
+        except ValueError as exc:
+            raise ValueError(f"--param-file {path}: {exc}") from exc
+        self.log(f"params: {len(known)} set from {path}")
 
     def __init__(self, cfg: ProcessConfig) -> None:
         self.cfg = cfg
@@ -191,7 +196,11 @@ class VehicleProcess:
                                 takeoff_alt_m=float(g("MIS_TAKEOFF_ALT")))
         pos = status.pos_ned if status is not None else None
         landed = status.on_ground if status is not None else True
-        return check_mission(items, tuple(self.commander.home), s, pos, landed, fence).errors
+        res = check_mission(items, tuple(self.commander.home), s, pos, landed, fence)
+        for w in res.warnings:         # said (with the errors' STATUSTEXTs); still feasible
+            self.commander.events.append(Event("text", text=w,
+                                               severity=mavlink.MAV_SEVERITY_WARNING))
+        return res.errors
 
     def _param_changed(self, name: str, value) -> None:
         self._nav_cache = self._fs_cache = self._man_cache = None
@@ -199,9 +208,9 @@ class VehicleProcess:
         self.core.estimator = self.params.estimator_params()
         self.core.kf.ep = self.core.estimator
         self.core.set_controller(self.params.controller_mode())
-        if name == "EKF2_GPS_DELAY":
+        if name == "QT_GPS_DELAY":
             self.core.set_gps_latency(self.params.sensor_params().gps_latency_s)
-        if name == "SIM_GPS_JUMP" and hasattr(self, "failures"):
+        if name == "QT_GPS_JUMP" and hasattr(self, "failures"):
             self._apply_failures()
         if name == "MAV_SYS_ID" and hasattr(self, "endpoint"):
             self.endpoint.statustext(f"MAV_SYS_ID {value}: applies at the next start")
@@ -269,7 +278,7 @@ class VehicleProcess:
         ``_battery_remaining``)."""
         gps = self.core.gps
         gps.off = self.failures.gps_off
-        jump = float(self.params.get("SIM_GPS_JUMP")) if self.failures.gps_wrong else 0.0
+        jump = float(self.params.get("QT_GPS_JUMP")) if self.failures.gps_wrong else 0.0
         gps.offset_ned_m = np.array([jump, 0.0, 0.0])
 
     def _battery_remaining(self) -> float:
@@ -279,7 +288,7 @@ class VehicleProcess:
             return 1.0
         f = self.failsafe_settings()
         return battery_reading(self.battery.remaining, self.failures,
-                               int(self.params.get("SYS_FAIL_BAT_LVL")), f.bat_low_thr,
+                               int(self.params.get("QT_FAIL_BAT_LVL")), f.bat_low_thr,
                                f.bat_crit_thr, f.bat_emergen_thr)
 
     # ------------------------------------------------------------------ the loop
