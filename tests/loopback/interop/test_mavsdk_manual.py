@@ -98,9 +98,11 @@ def test_sticks_fly_position_and_altitude_mode_and_their_loss_returns():
             await stick.mc.start_position_control()
             await d.wait_for(d.telemetry.subscribe_flight_mode(),
                              lambda m: m == FlightMode.POSCTL, 3.0, "Position mode")
-            # centred sticks hold the position
+            # centred sticks hold the position (horizontally, as the hold below; the altitude is
+            # still settling from the takeoff here and its hold is judged further down)
             ne = north_east(await d.truth_for(3.0), home)
-            assert np.max(np.linalg.norm(ne - ne[0], axis=1)) < 0.3, "drifted when centred"
+            assert np.max(np.linalg.norm(ne[:, :2] - ne[0, :2], axis=1)) < 0.3, \
+                "drifted when centred"
             # full forward: MPC_VEL_MANUAL along the nose
             stick.value = (1.0, 0.0, 0.5, 0.0)
             await d.truth_for(10.0)
