@@ -1,6 +1,7 @@
 """Decoding a flight log's MAVLink messages into the ``FlightLog``'s series: the vehicle's
 messages by type, the ground station's (setpoints, commands, the last accepted mission upload),
-the vehicle clock given to untimed messages, and home (the one in force at the first arming)."""
+the vehicle clock given to untimed messages (one time line across autopilot restarts:
+``boot_clock``), and home (the one in force at the first arming)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from flightplan.geodesy import geodetic_array_to_ned
 from flightplan.mission import MissionItem
 from flightplan.wire import decode_mission_xy
 
+from .boot_clock import continuous_clock
 from .events import GcsCommand, OffboardSetpoint, StatusText
 
 if TYPE_CHECKING:
@@ -58,9 +60,10 @@ class LogBuilder:
 
     # ---- clock
     def _timed(self, name: str, t_log: float, vt: float, row: tuple) -> None:
+        # the row keeps the sample's index: its time is set once restarts are known (_finish)
+        self.rows.setdefault(name, []).append((len(self.timed_vt), *row))
         self.timed_log_t.append(t_log)
         self.timed_vt.append(vt)
-        self.rows.setdefault(name, []).append((vt, *row))
 
     def _event(self, t_log: float, name: str, row: tuple) -> None:
         self.untimed.append((len(self.timed_vt), t_log, name, row))
@@ -196,10 +199,14 @@ class LogBuilder:
     # ---- assembly
     def _finish(self) -> None:
         log = self.log
+        vt_joined, restarts = continuous_clock(np.asarray(self.timed_log_t, dtype=float),
+                                               np.asarray(self.timed_vt, dtype=float))
+        log.clock_restarts_t_s = [float(vt_joined[i]) for i in restarts]
+        for rows in self.rows.values():      # timed rows: sample index -> vehicle time
+            rows[:] = [(float(vt_joined[r[0]]), *r[1:]) for r in rows]
         lt = np.maximum.accumulate(np.asarray(self.timed_log_t, dtype=float)) \
             if self.timed_log_t else np.zeros(0)
-        vt = np.maximum.accumulate(np.asarray(self.timed_vt, dtype=float)) \
-            if self.timed_vt else np.zeros(0)
+        vt = np.maximum.accumulate(vt_joined) if vt_joined.size else np.zeros(0)
 
         def vclock(order: int, t_log: float) -> float:
             if vt.size == 0:

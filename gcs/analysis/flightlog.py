@@ -13,6 +13,9 @@ Conventions
   their own (HEARTBEAT, MISSION_CURRENT, STATUSTEXT, everything the GCS sent...) get the
   vehicle time interpolated, in log time, between the nearest vehicle-timed messages around
   them, so this stays right when the vehicle runs faster than wall time (``--speed``).
+  When the autopilot restarts (``time_boot_ms`` starts again) the times go on from the
+  previous boot's last time plus the receive time in between (``clock_restarts_t_s``: where
+  each later boot begins), so a log that spans a reboot keeps one time line.
   ``*_t_log_s`` are the log's Unix timestamps (s).
 * Positions are local NED metres relative to home (x north, y east, z down), velocities
   m/s in NED, angles radians (Euler roll, pitch, yaw, ZYX; yaw compass style, 0 = north,
@@ -110,7 +113,8 @@ class FlightLog:
     Ground-station side: ``uploaded_items`` (the last complete mission upload, not rejected
     by the vehicle; ``uploaded_t_s`` when it completed), ``offboard_setpoints``,
     ``gcs_commands``.  ``home`` = (lat deg, lon deg, alt m AMSL) or None; ``truncated``:
-    the file ended inside a record; ``n_records`` read, ``n_bad`` frames skipped.
+    the file ended inside a record; ``n_records`` read, ``n_bad`` frames skipped;
+    ``clock_restarts_t_s``: vehicle times (s) at which the autopilot's clock restarted.
     """
 
     path: Path | None = None
@@ -159,6 +163,7 @@ class FlightLog:
     n_records: int = 0
     n_bad: int = 0
     n_known: int = 0          # records decoded as messages of the common dialect
+    clock_restarts_t_s: list[float] = field(default_factory=list)   # autopilot reboots
 
     @property
     def ended_armed(self) -> bool:

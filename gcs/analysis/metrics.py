@@ -256,7 +256,8 @@ def summarize(
     ``index``, ``type``, ``samples``, ``duration_s`` and the same figures; null without a
     plan), ``tlog`` (path), ``truth`` ("ground_truth" / "estimate" / null), ``truncated``,
     ``samples`` (samples the figures are taken over), ``ended_armed`` (the log ends before the
-    vehicle disarmed; ``duration_s`` then runs to the log's end)."""
+    vehicle disarmed; ``duration_s`` then runs to the log's end), ``clock_restarts`` (times
+    the autopilot's clock restarted in the log: reboots; the times go on across them)."""
     ev = evaluation if evaluation is not None else evaluate(log, plan, mode)
     if completed is None:
         completed = default_completed(log, mode, plan)
@@ -272,6 +273,8 @@ def summarize(
         "samples": int(np.count_nonzero(ev.valid)),
         # added: the log ends with the vehicle still armed (duration_s then runs to the end)
         "ended_armed": log.ended_armed,
+        # added: autopilot reboots within the log (its times continue on the receive clock)
+        "clock_restarts": len(log.clock_restarts_t_s),
     }
     if plan is not None:
         dt = np.diff(ev.t_s, append=ev.t_s[-1]) if ev.t_s.size else np.zeros(0)

@@ -47,6 +47,8 @@ def summary_markdown(summary: dict) -> str:
         f"| position source | {_f(s.get('truth'))} |",
         f"| samples evaluated (armed, airborne) | {_f(s.get('samples'))} |",
         f"| log truncated | {_truncated(s)} |",
+        f"| autopilot restarts in the log (times go on across them) | "
+        f"{_f(s.get('clock_restarts', 0))} |",
         "",
         "## Overall",
         "",

@@ -44,6 +44,10 @@ def print_summary(summary: dict) -> None:
     print(f"{dur}, mode {summary['mode']}")
     if summary.get("truncated"):
         print("log truncated: cut mid-record")
+    if summary.get("clock_restarts"):
+        n = summary["clock_restarts"]
+        print(f"the autopilot restarted {n} time{'s' if n > 1 else ''} in the log (its clock "
+              "started again): times go on across the restart on the log's receive clock")
     rows = []
     for name, key in (("tracking error (m)", "tracking_error_m"),
                       ("path deviation (m)", "path_deviation_m"),
