@@ -1,9 +1,9 @@
 """Benchmark: the vehicle process's cost and timing (issue 3).
 
 * CPU at --speed 1 while flying (armed, holding at 10 m), streaming to two links: <= 10 % of
-  one core.
+  one core; the same with the onboard ULog written (``--log-dir``).
 * At --speed 20 the simulated clock (time_boot_ms seen by a client) keeps within 5 % of
-  20x wall time while streaming to two links.
+  20x wall time while streaming to two links, with the ULog written too.
 * A 500-item mission uploads through MAVSDK (Mission Raw plugin) in under 2 s.
 
 Prints the checks, writes JSON to out/bench/vehicle.json and the figures to the "vehicle"
@@ -18,6 +18,7 @@ import asyncio
 import json
 import os
 import sys
+import tempfile
 import time
 
 from results_md import fmt, markdown_table, write_section
@@ -49,8 +50,8 @@ def take_off(gcs: Gcs, alt_m: float) -> None:
     assert gcs.wait("GLOBAL_POSITION_INT", 120, cond=lambda m: m.relative_alt > alt_m * 950)
 
 
-def bench_cpu_speed1() -> dict:
-    with vehicle_process(speed=1.0, ports=2) as (proc, ports):
+def bench_cpu_speed1(*extra: str) -> dict:
+    with vehicle_process(*extra, speed=1.0, ports=2) as (proc, ports):
         gcs = Gcs(ports[0])
         other = Gcs(ports[1])
         take_off(gcs, 5.0)
@@ -66,8 +67,8 @@ def bench_cpu_speed1() -> dict:
     return {"cpu_fraction_of_one_core": cpu, "window_s": window}
 
 
-def bench_speed20() -> dict:
-    with vehicle_process(speed=20.0, ports=2) as (proc, ports):
+def bench_speed20(*extra: str) -> dict:
+    with vehicle_process(*extra, speed=20.0, ports=2) as (proc, ports):
         gcs = Gcs(ports[0])
         other = Gcs(ports[1])
         take_off(gcs, 5.0)
@@ -120,14 +121,23 @@ def bench_upload500() -> dict:
 
 
 def main() -> int:
-    results = {"speed1_cpu": bench_cpu_speed1(), "speed20": bench_speed20(),
-               "upload500": bench_upload500()}
+    with tempfile.TemporaryDirectory() as log_dir:
+        ulog = ("--log-dir", log_dir)
+        results = {"speed1_cpu": bench_cpu_speed1(), "speed20": bench_speed20(),
+                   "speed1_cpu_ulog": bench_cpu_speed1(*ulog),
+                   "speed20_ulog": bench_speed20(*ulog), "upload500": bench_upload500()}
     checks = [
         ("CPU at --speed 1, flying, two links (fraction of one core)",
          results["speed1_cpu"]["cpu_fraction_of_one_core"], "<= 0.10",
          results["speed1_cpu"]["cpu_fraction_of_one_core"] <= 0.10),
+        ("the same, writing the onboard ULog (--log-dir)",
+         results["speed1_cpu_ulog"]["cpu_fraction_of_one_core"], "<= 0.10",
+         results["speed1_cpu_ulog"]["cpu_fraction_of_one_core"] <= 0.10),
         ("--speed 20: simulated / wall time", results["speed20"]["sim_per_wall"],
          "20 +- 5 %", results["speed20"]["error"] <= 0.05),
+        ("--speed 20 writing the onboard ULog: simulated / wall time",
+         results["speed20_ulog"]["sim_per_wall"], "20 +- 5 %",
+         results["speed20_ulog"]["error"] <= 0.05),
         ("500-item mission upload through MAVSDK (s)",
          results["upload500"]["upload_500_items_s"], "< 2", results["upload500"][
              "upload_500_items_s"] < 2.0),

@@ -36,6 +36,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spacing", type=float, default=None, metavar="M",
                    help="metres between the vehicles of --count (default 5)")
     p.add_argument("--state-dir", metavar="DIR", help="where params and missions persist")
+    p.add_argument("--log-dir", metavar="DIR",
+                   help="write a PX4 ULog file per flight (arming to disarming) under "
+                        "DIR/YYYY-MM-DD/HH_MM_SS.ulg (default: DIR = --state-dir's log/; "
+                        "without either, no log)")
     p.add_argument("--controller", choices=CONTROLLER_MODES, default=None,
                    help="trajectory controller (default: the TRJ_CTRL_MODE param)")
     p.add_argument("--sensing", choices=SENSING_MODES, default="full",
@@ -92,6 +96,7 @@ def _process_config(args):
     cfg.state_dir, cfg.controller, cfg.sensing = args.state_dir, args.controller, args.sensing
     cfg.duration_s, cfg.quiet = args.duration, args.quiet
     cfg.param_file = args.param_file
+    cfg.log_dir = args.log_dir
     cfg.signing_key = key
     return cfg
 

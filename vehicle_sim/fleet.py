@@ -45,7 +45,9 @@ def fleet_configs(cfg: ProcessConfig, count: int,
             cfg, instance=cfg.instance + i, home=(float(lat), float(lon), float(alt)),
             seed=cfg.seed + i,
             state_dir=str(Path(cfg.state_dir) / f"instance_{cfg.instance + i}")
-            if cfg.state_dir else None))
+            if cfg.state_dir else None,
+            log_dir=str(Path(cfg.log_dir) / f"instance_{cfg.instance + i}")
+            if cfg.log_dir else None))
     return out
 
 

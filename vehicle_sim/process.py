@@ -72,6 +72,7 @@ class ProcessConfig:
     quiet: bool = False
     param_file: str | None = None        # params to set at start (QGroundControl/MAVProxy file)
     signing_key: bytes | None = None     # --signing-key-file's key (None: stored or none)
+    log_dir: str | None = None           # ULog per flight here (None: <state_dir>/log, if any)
 
     def links(self) -> list[tuple[str, tuple[str, int], int]]:
         """(name, remote, local bind port) of every link: PX4 SITL's for instance n (the API
@@ -147,11 +148,28 @@ class VehicleProcess:
         self.failures = InjectedFailures()
         self.endpoint.inject_failure = self._inject_failure
         self._apply_missions()
+        self.flight_log = self._flight_logger()
         self.last_sd = np.zeros(11)
         self._tel: Telemetry | None = None
         self._tel_step = -1
         self.running = True
         self.wall0 = time.monotonic()
+
+    def _flight_logger(self):
+        """The onboard ULog logger (``vehicle_sim.ulog``), if a log folder is known."""
+        log_dir = self.cfg.log_dir or (self.state_dir / "log" if self.state_dir else None)
+        if log_dir is None:
+            return None
+        from importlib.metadata import version
+
+        from vehicle_sim.mavlink.modes import PX4_MODES
+        from vehicle_sim.ulog import FlightLogger
+
+        fl = FlightLogger(log_dir, self.cfg.home, self.sysid,
+                          lambda mode: PX4_MODES[Mode(mode)], self.params,
+                          {"ver_sw": version("quad-trajectory")}, warn=self.log)
+        self.endpoint.on_statustext = fl.text
+        return fl
 
     # ------------------------------------------------------------------ settings
     def log(self, text: str) -> None:
@@ -356,6 +374,8 @@ class VehicleProcess:
                 self.log(ev.text)
             elif ev.kind == "mission_reached":
                 ep.broadcast(ep.mav.mission_item_reached_encode(ev.seq))
+                if self.flight_log is not None:
+                    self.flight_log.reached(ev.seq)
                 self._payload_item(self.commander.mission_items, ev.seq)
             elif ev.kind in ("mission_current", "mission_finished"):
                 ep.send_mission_current()
@@ -487,6 +507,9 @@ class VehicleProcess:
                     n = min(due, max_block)
                     self.step_block(n)
                     self.endpoint.send_streams(self.core.t_s)
+                    fl = self.flight_log
+                    if fl is not None and fl.due(self.core.t_s, self.commander.armed):
+                        fl.update(self.telemetry(), self.core.true_position_ned())
                     self.endpoint.service_transfers()
                     if due > 50 * max_block:      # far behind (paused machine): do not sprint
                         self.wall0 = time.monotonic()
@@ -502,6 +525,8 @@ class VehicleProcess:
                 if self.cfg.duration_s is not None and self.core.t_s >= self.cfg.duration_s:
                     break
         finally:
+            if self.flight_log is not None:
+                self.flight_log.close()
             self.endpoint.close()
             try:
                 self.params.save()

@@ -43,6 +43,7 @@ from .decode import LogBuilder  # noqa: E402
 from .events import GcsCommand, OffboardSetpoint, StatusText  # noqa: E402
 from .series import interp, interp_angle, step_at  # noqa: E402
 from .tlog_records import split_records  # noqa: E402
+from .ulog_reader import is_ulog, read_ulog  # noqa: E402
 
 __all__ = [
     "FlightLog",
@@ -54,6 +55,11 @@ __all__ = [
     "interp_angle",
     "step_at",
 ]
+
+
+#: where a tlog's streams come from (``FlightLog.stream_names``)
+TLOG_STREAMS = {"sd": "POSITION_TARGET_LOCAL_NED", "att": "ATTITUDE",
+                "att_target": "ATTITUDE_TARGET"}
 
 
 @dataclass
@@ -164,6 +170,8 @@ class FlightLog:
     n_bad: int = 0
     n_known: int = 0          # records decoded as messages of the common dialect
     clock_restarts_t_s: list[float] = field(default_factory=list)   # autopilot reboots
+    #: the messages (tlog) or topics (ULog) the streams came from, as plots name them
+    stream_names: dict[str, str] = field(default_factory=lambda: dict(TLOG_STREAMS))
 
     @property
     def ended_armed(self) -> bool:
@@ -248,14 +256,20 @@ class FlightLog:
     def read(cls, path: str | os.PathLike, sysid: int = 1,
              home: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
              ) -> FlightLog:
-        """Read ``path`` (a .tlog) for the vehicle with MAVLink system id ``sysid``. Positions
+        """Read ``path`` (a .tlog, or a PX4 ULog ``.ulg``: told apart by its first bytes, see
+        ``ulog_reader``) for the vehicle with MAVLink system id ``sysid`` (a tlog's). Positions
         are referred to ``home`` ((lat deg, lon deg, alt m AMSL), (x, y, z) m in the vehicle's
         local frame) if given, else to the home in force at the first arming.
 
-        Raises only for an unreadable file (``OSError``); truncated or corrupt content is
-        read as far as it goes (``truncated``, ``n_bad``)."""
+        Raises only for an unreadable file (``OSError``) or a ULog pyulog cannot parse
+        (``UlogError``, a ``ValueError``); truncated or corrupt tlog content is read as far as
+        it goes (``truncated``, ``n_bad``), as is a ULog cut mid-message."""
         p = Path(path)
         data = p.read_bytes()
+        if is_ulog(data):
+            log = cls(path=p, sysid=sysid)
+            read_ulog(log, home)
+            return log
         records, truncated, n_bad = split_records(data)
         log = cls(path=p, sysid=sysid, truncated=truncated, n_bad=n_bad)
         LogBuilder(log, home).build(records)

@@ -277,7 +277,7 @@ def _plot_tracking(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, pat
             ax.legend(loc="best", fontsize=8, framealpha=0.85)
             _segment_marks(ax, ev, t_ref, plan)
         else:
-            _no_data(ax, "needs position and POSITION_TARGET_LOCAL_NED")
+            _no_data(ax, f"needs position and {log.stream_names['sd']}")
         ax.set_ylabel(f"{name} error (m)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time since arming (s)")
@@ -299,25 +299,26 @@ def _plot_attitude(log: FlightLog, ev: Evaluation, plan: PlannedPath | None, pat
                    title: str, t_ref: float) -> Path:
     fig = _figure(10, 6.5)
     axes = fig.subplots(2, 1, sharex=True)
+    att, target = log.stream_names["att"], log.stream_names["att_target"]
     for ax, i, sym, name in ((axes[0], 1, "theta", "pitch"), (axes[1], 0, "phi", "roll")):
         any_data = False
         if log.att_target_t_s.size:
             ax.plot(log.att_target_t_s - t_ref, np.degrees(log.att_target_euler[:, i]),
-                    color=C_SD, ls="--", lw=1.2, label=f"desired $\\{sym}_d$ (ATTITUDE_TARGET)")
+                    color=C_SD, ls="--", lw=1.2, label=f"desired $\\{sym}_d$ ({target})")
             any_data = True
         if log.att_t_s.size:
             ax.plot(log.att_t_s - t_ref, np.degrees(log.euler[:, i]), color=C_FLOWN, lw=1.0,
-                    label=f"actual $\\{sym}$ (ATTITUDE)")
+                    label=f"actual $\\{sym}$ ({att})")
             any_data = True
         if any_data:
             ax.legend(loc="best", fontsize=8, framealpha=0.85)
             _segment_marks(ax, ev, t_ref, plan)
         if not log.att_target_t_s.size:
-            ax.text(0.01, 0.04, "no ATTITUDE_TARGET in the log", transform=ax.transAxes,
+            ax.text(0.01, 0.04, f"no {target} in the log", transform=ax.transAxes,
                     color="0.4", fontsize=9,
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
         if not any_data:
-            _no_data(ax, "no ATTITUDE / ATTITUDE_TARGET")
+            _no_data(ax, f"no {att} / {target}")
         ax.set_ylabel(f"{name} $\\{sym}$ (deg)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time since arming (s)")

@@ -78,10 +78,14 @@ def cmd_report(args) -> int:
 
     if not os.path.exists(args.tlog):
         raise InputError(f"{args.tlog}: no such file")
+    from ..analysis.ulog_reader import UlogError
+
     try:
         log = FlightLog.read(args.tlog)
     except OSError as exc:
         raise InputError(f"{args.tlog}: cannot read: {exc.strerror or exc}") from None
+    except UlogError as exc:
+        raise InputError(f"{args.tlog}: {exc}") from None
     size = os.path.getsize(args.tlog)
     if size == 0:
         raise InputError(f"{args.tlog}: empty file, not a telemetry log (.tlog)")

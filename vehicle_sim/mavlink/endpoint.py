@@ -77,6 +77,8 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
         self.payload_command: Callable[[int, tuple], bool] | None = None
         self.gcs_heartbeat_t_s: float | None = None      # last GCS HEARTBEAT, simulated s
         self.gcs_heartbeat_wall_s: float | None = None   # and wall (monotonic) s
+        # (severity, text) of every STATUSTEXT sent: the onboard log (process)
+        self.on_statustext: Callable[[int, str], None] | None = None
         self._ftp_init()
 
     # ------------------------------------------------------------------ I/O
@@ -187,6 +189,8 @@ class MavlinkEndpoint(CommandHandling, ParamProtocol, MissionProtocol, OffboardI
     def statustext(self, text: str, severity: int = M.MAV_SEVERITY_INFO) -> None:
         data = text.encode("ascii", "replace")[:50]
         self.broadcast(self.mav.statustext_encode(severity, data))
+        if self.on_statustext is not None:
+            self.on_statustext(severity, text)
 
     def close(self) -> None:
         for ln in self.links:
