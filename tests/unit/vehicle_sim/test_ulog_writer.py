@@ -69,8 +69,11 @@ def _telemetry(t_s: float, armed: bool, mode: str, alt_m: float) -> Telemetry:
     return tel
 
 
-def _fly(logger: FlightLogger, t0: float, t1: float, texts: dict[float, str]) -> float:
-    """Disarmed 0.5 s, armed from t0 to t1 (takeoff, then mission at 5 m), disarmed 0.5 s."""
+def _fly(logger: FlightLogger, t0: float, t1: float, texts: dict[float, str],
+         actions: dict | None = None) -> float:
+    """Disarmed 0.5 s, armed from t0 to t1 (takeoff, then mission at 5 m), disarmed 0.5 s;
+    ``texts`` STATUSTEXTs and ``actions`` calls at their times."""
+    actions = dict(actions or {})
     t = t0 - 0.5
     while t < t1 + 0.5:
         armed = t0 <= t < t1
@@ -81,6 +84,10 @@ def _fly(logger: FlightLogger, t0: float, t1: float, texts: dict[float, str]) ->
             if at <= t:
                 logger.text(M.MAV_SEVERITY_WARNING, text)
                 del texts[at]
+        for at, fn in list(actions.items()):
+            if at <= t:
+                fn()
+                del actions[at]
         t = round(t + DT_S, 6)
     return t
 
@@ -91,7 +98,8 @@ def two_flights(tmp_path):
     warnings: list[str] = []
     logger = FlightLogger(tmp_path / "log", ORIGIN, 7, MODES.__getitem__, params,
                           {"ver_sw": "test"}, warn=warnings.append)
-    _fly(logger, 1.0, 5.0, {3.0: "Mission started at item 0"})
+    _fly(logger, 1.0, 5.0, {3.0: "Mission started at item 0"},
+         {4.0: lambda: params.set("MPC_XY_CRUISE", 6.0)})      # in flight
     params.set("MPC_XY_CRUISE", 7.5)           # between flights: the next file's initial value
     _fly(logger, 10.0, 12.0, {})
     assert not logger.active and not warnings
@@ -123,6 +131,9 @@ def test_pyulog_reads_every_topic_and_field(two_flights):
     assert info["time_ref_utc"] == 0
     assert len(u.initial_parameters) == params.count
     assert u.start_timestamp == pytest.approx(1.0e6, abs=DT_S * 1e6)
+    (t_us, name, value), = u.changed_parameters                     # the change in flight
+    assert name == "MPC_XY_CRUISE" and value == pytest.approx(6.0)
+    assert t_us == pytest.approx(4.0e6, abs=0.06e6)
     # the second flight's file has the param set between the flights, and its PX4 default
     u2 = ULog(str(logger.files[1]))
     assert u2.initial_parameters["MPC_XY_CRUISE"] == pytest.approx(7.5)
