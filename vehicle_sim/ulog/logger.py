@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import platform
+import struct
 from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
@@ -49,6 +50,7 @@ INTERVALS_S = {
 #: the state topics are logged on change and at least this often (s)
 STATE_REFRESH_S = 1.0
 _SYNC_INTERVAL_S = 1.0
+_WRITE_ERRORS = (OSError, ValueError, OverflowError, struct.error)
 _INF = float("inf")
 _NAN = float("nan")
 _VEHICLE_TYPE_ROTARY_WING = 1      # vehicle_status.VEHICLE_TYPE_ROTARY_WING
@@ -122,15 +124,15 @@ class FlightLogger:
             self._next_any_s = min(self._next_due.values())
             if not tel.armed:                # disarmed: the last state samples, then close
                 self._close()
-        except OSError as exc:
-            self._fail(exc)
+        except _WRITE_ERRORS as exc:         # a full disk, a value no field holds: the log
+            self._fail(exc)                  # stops, the flight goes on
 
     def text(self, severity: int, text: str) -> None:
         """A STATUSTEXT of the vehicle: a logged string in the open file."""
         if self._w is not None:
             try:
                 self._w.log(severity, self._t_us, text)
-            except OSError as exc:
+            except _WRITE_ERRORS as exc:
                 self._fail(exc)
 
     def reached(self, seq: int) -> None:
@@ -143,7 +145,7 @@ class FlightLogger:
             return
         try:
             self._w.param(name, value, self.params.definition(name).type == "INT32")
-        except (OSError, ValueError) as exc:
+        except _WRITE_ERRORS as exc:
             self._fail(exc)
 
     def close(self) -> None:
@@ -168,7 +170,7 @@ class FlightLogger:
             self._out = open(path, "wb")     # noqa: SIM115 (closed at disarm / shutdown)
             self._w = UlogWriter(self._out)
             self._definitions(int(tel.time_s * _US_PER_S))
-        except OSError as exc:
+        except _WRITE_ERRORS as exc:
             self._fail(exc, path)
             return
         self.files.append(path)

@@ -199,3 +199,20 @@ def test_unwritable_log_dir_is_reported_not_fatal(tmp_path):
     logger = FlightLogger(blocker, ORIGIN, 1, MODES.__getitem__, warn=warnings.append)
     _fly(logger, 1.0, 2.0, {})
     assert logger.files == [] and len(warnings) == 1 and "not_a_dir" in warnings[0]
+
+
+def test_a_value_no_field_holds_stops_that_flights_log_only(tmp_path):
+    """mission_result.seq_total is uint16: a 70000-item mission cannot be logged; the vehicle
+    must not fall over, and the next flight is logged again."""
+    warnings: list[str] = []
+    logger = FlightLogger(tmp_path, ORIGIN, 1, MODES.__getitem__, warn=warnings.append)
+    tel = _telemetry(1.0, True, "mission", 2.0)
+    tel.mission_total = 70000
+    logger.update(tel, np.zeros(3))
+    assert not logger.active and len(warnings) == 1
+    for t in (1.02, 1.04):                               # the rest of that flight: quiet
+        logger.update(_telemetry(t, True, "mission", 2.0), np.zeros(3))
+    logger.update(_telemetry(1.06, False, "mission", 0.0), np.zeros(3))
+    _fly(logger, 2.0, 3.0, {})
+    assert len(logger.files) == 2 and len(warnings) == 1
+    assert ULog(str(logger.files[1])).get_dataset("vehicle_status").data["arming_state"][0] == 2
