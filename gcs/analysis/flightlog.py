@@ -170,6 +170,7 @@ class FlightLog:
     n_bad: int = 0
     n_known: int = 0          # records decoded as messages of the common dialect
     clock_restarts_t_s: list[float] = field(default_factory=list)   # autopilot reboots
+    source: str = "tlog"      # the file's format: "tlog" or "ulog"
     #: the messages (tlog) or topics (ULog) the streams came from, as plots name them
     stream_names: dict[str, str] = field(default_factory=lambda: dict(TLOG_STREAMS))
 
@@ -267,7 +268,7 @@ class FlightLog:
         p = Path(path)
         data = p.read_bytes()
         if is_ulog(data):
-            log = cls(path=p, sysid=sysid)
+            log = cls(path=p, sysid=sysid, source="ulog")
             read_ulog(log, home)
             return log
         records, truncated, n_bad = split_records(data)

@@ -1,4 +1,4 @@
-"""``gcs report`` and the flight summary both ``report`` and ``fly`` print: a .tlog read,
+"""``gcs report`` and the flight summary both ``report`` and ``fly`` print: a .tlog (or ULog) read,
 checked to be a flight's, summarised (``gcs.analysis``) and printed as tables."""
 
 from __future__ import annotations
@@ -71,7 +71,8 @@ def print_summary(summary: dict) -> None:
 
 
 def cmd_report(args) -> int:
-    """Plots and summary of a .tlog; anything that is not a flight's log is exit 2."""
+    """Plots and summary of a .tlog or PX4 ULog; anything that is not a flight's log is
+    exit 2."""
     from ..analysis.flightlog import FlightLog
     from ..analysis.metrics import summarize
     from ..analysis.report import write_report
@@ -89,6 +90,10 @@ def cmd_report(args) -> int:
     size = os.path.getsize(args.tlog)
     if size == 0:
         raise InputError(f"{args.tlog}: empty file, not a telemetry log (.tlog)")
+    if log.time_range() is None and log.source == "ulog":
+        raise InputError(f"{args.tlog}: a PX4 ULog without a flight: none of its "
+                         f"{log.n_records} samples is of the vehicle topics (vehicle_status, "
+                         "vehicle_local_position, vehicle_attitude, ...)")
     if log.time_range() is None:
         what = (f"no MAVLink frames in its {size} bytes" if log.n_known == 0 else
                 f"no telemetry from the vehicle (system id {log.sysid}) in its "

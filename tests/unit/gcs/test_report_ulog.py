@@ -16,6 +16,8 @@ from gcs.analysis.flightlog import FlightLog
 from gcs.analysis.metrics import summarize
 from gcs.analysis.report import REPORT_PNGS
 from gcs.cli import main as gcs_main
+from vehicle_sim.ulog.topics import Topic
+from vehicle_sim.ulog.writer import UlogWriter
 
 ROOT = Path(__file__).resolve().parents[3]
 DATA = ROOT / "tests" / "data" / "logs"
@@ -131,3 +133,14 @@ def test_cut_and_broken_ulogs(tmp_path, capsys):
     assert gcs_main(["report", str(bad), "-o", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.ulg: not a readable ULog file" in err[0], err
+    # a well-formed ULog of other topics only: no flight in it
+    other = tmp_path / "other.ulg"
+    with open(other, "wb") as fh:
+        w = UlogWriter(fh)
+        w.header(0)
+        w.format(Topic("cpuload", (("uint64", "timestamp", 0), ("float32", "load", 0))))
+        w.subscribe("cpuload")
+        w.data("cpuload", {"timestamp": 1000, "load": 0.5})
+    assert gcs_main(["report", str(other), "-o", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "a PX4 ULog without a flight" in err[0], err
