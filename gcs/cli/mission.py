@@ -141,8 +141,7 @@ def cmd_download(args) -> int:
         items = link.download(M.MAV_MISSION_TYPE_MISSION)
         fence = link.download(M.MAV_MISSION_TYPE_FENCE)
         rally = link.download(M.MAV_MISSION_TYPE_RALLY)
-        link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
-        home = link.state.home
+        home = link.wait_home(5.0)
     try:
         mission = Mission.from_items(items, home, name=f"downloaded from {args.connect}",
                                      fence=Mission.fence_from_items(fence),

@@ -106,7 +106,7 @@ def cmd_command(args) -> int:
         elif a == "disarm":
             link.disarm(force=args.force)
         elif a == "takeoff":
-            link.wait_until(lambda s: s.home is not None, wall_s=5.0, what="HOME_POSITION")
+            link.wait_home(5.0)
             link.takeoff(alt)
         elif a == "land":
             link.land()

@@ -88,6 +88,9 @@ def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
 
 #: how long (wall s) a vehicle may take from the arm command to flying the mission
 ARM_START_WALL_S = 20.0
+#: how long (wall s) a disarmed vehicle is asked for its MISSION_CURRENT before its mission
+#: is judged unfinished
+MISSION_CURRENT_WAIT_S = 5.0
 
 # Modes whose pre-arm state depends on what the flight itself brings: the setpoint stream
 # (OFFBOARD) or the mission about to replace the stored one (MISSION).
@@ -105,6 +108,23 @@ def _ready(link: VehicleLink, timeout_s: float) -> None:
         return s.prearm_ok or (s.health_ok and s.home is not None
                                and s.mode in FLIGHT_DEPENDENT_MODES)
     link.wait_until(ready, wall_s=timeout_s, what="the vehicle to be armable (pre-arm checks)")
+
+
+def _mission_finished(link: VehicleLink, n: int) -> bool:
+    """Whether the mission of ``n`` items finished, for a vehicle that disarmed on the
+    ground: its last item reported reached, or MISSION_CURRENT saying COMPLETE. Either can
+    be lost on the way (and the disarm be seen first), so without them MISSION_CURRENT is
+    asked for (``request_message``) before the flight is judged unfinished."""
+    def finished() -> bool:
+        s = link.state
+        return (n - 1) in s.reached or s.mission_state == M.MISSION_STATE_COMPLETE
+    if finished():
+        return True
+    try:
+        link.request_message(M.MAVLINK_MSG_ID_MISSION_CURRENT, MISSION_CURRENT_WAIT_S)
+    except LinkError:
+        pass                     # judged on what was seen
+    return finished()
 
 
 def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
@@ -162,7 +182,7 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
                                 link.vehicle_now(), notes=notes)
         if not s.armed and link.vehicle_now() - t0 > 5.0 and \
                 s.landed_state in ON_THE_GROUND:
-            done = (n - 1) in s.reached
+            done = _mission_finished(link, n)
             return FlightResult(done, "mission", "landed and disarmed" if done else
                                 "the vehicle disarmed before the mission ended", t0,
                                 link.vehicle_now(), notes=notes)

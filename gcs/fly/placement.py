@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from flightplan.geodesy import geodetic_to_ned
 
 from ..link.constants import M
-from ..link.errors import CommandError, ParamError
+from ..link.errors import ParamError
 from ..link.vehicle import VehicleLink
 from ..plan import Mission
 from ..plan.items import cmd_name as _cmd_name
@@ -27,16 +27,9 @@ PX4_MIS_DIST_1WP_M = 900.0
 SAME_HOME_M = 1.0
 
 def vehicle_home(link: VehicleLink, timeout_s: float = 5.0) -> tuple[float, float, float]:
-    """The vehicle's home (lat, lon deg, alt m AMSL) from HOME_POSITION; asked for with
-    MAV_CMD_REQUEST_MESSAGE if none has been seen yet."""
-    if link.state.home is None:
-        try:
-            link.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_HOME_POSITION)
-        except CommandError:
-            pass                         # an older vehicle: wait for its periodic stream
-    link.wait_until(lambda s: s.home is not None, wall_s=timeout_s, what="HOME_POSITION")
-    assert link.state.home is not None
-    return link.state.home
+    """The vehicle's home (lat, lon deg, alt m AMSL) from HOME_POSITION, asked for until it
+    comes (``VehicleLink.wait_home``)."""
+    return link.wait_home(timeout_s)
 
 
 def first_waypoint_limit(link: VehicleLink) -> tuple[float, str | None]:

@@ -2,7 +2,8 @@
 ReadFile for any chunk a burst lost, TerminateSession.
 
 Each request is resent with the same sequence number until its reply (sequence + 1, its opcode
-in ``req_opcode``) comes or the operation's time budget runs out; a NAK ends the read with an
+in ``req_opcode``) comes or the operation's time budget runs out, after a timeout from the
+measured round trip (``FTP_MIN_RETRY_S`` .. ``FTP_RETRY_S``); a NAK ends the read with an
 ``FtpError`` naming the path and the MAV_FTP_ERR. One transfer per vehicle at a time (PX4 has a
 single session); a vehicle that says NOSESSIONSAVAILABLE gets ResetSessions and one more try,
 as QGroundControl resets them.
@@ -22,8 +23,10 @@ from .constants import AP_COMP, M
 from .errors import FtpError
 from .replies import ftp_reply
 
-#: wait for one reply before resending (wall s); MAVLink recommends 50 ms on a fast link
+#: wait for one reply before resending (wall s) at most, and at least (a fast link, whose
+#: measured round trip is shorter: MAVLink recommends 50 ms there)
 FTP_RETRY_S = 0.2
+FTP_MIN_RETRY_S = 0.05
 #: a whole file read gives up after this long (wall s)
 FTP_BUDGET_S = 10.0
 _seq_lock = threading.Lock()
@@ -41,6 +44,13 @@ def _next_seq() -> int:
 class FtpMixin:
     """``ftp_read`` of ``VehicleLink`` (uses its core, target and cancel tokens)."""
 
+    def _ftp_retry_s(self, tries: int) -> float:
+        """Wait for a reply this long after the ``tries``-th send: the vehicle's round-trip
+        estimate (shared with the param and mission exchanges, ``flightplan.retry``) within
+        [``FTP_MIN_RETRY_S``, ``FTP_RETRY_S``]."""
+        est = self._round_trip().timeout_s(FTP_RETRY_S, tries)
+        return min(FTP_RETRY_S, max(FTP_MIN_RETRY_S, est))
+
     def _ftp_send(self, p: FtpPayload, comp: int) -> None:
         self.send(self.mav.file_transfer_protocol_encode(0, self.target_sysid, comp, p.pack()))
 
@@ -48,15 +58,23 @@ class FtpMixin:
                      token: CancelToken, what: str) -> FtpPayload:
         """Send ``req`` until its ACK or NAK arrives; FtpError when the budget runs out."""
         want_seq = (req.seq + 1) & 0xFFFF
+        tries = 0
         while True:
             self._ftp_send(req, comp)
-            end = min(deadline, time.monotonic() + FTP_RETRY_S)
+            tries += 1
+            sent_at = time.monotonic()
+            end = min(deadline, sent_at + self._ftp_retry_s(tries))
             while True:
                 m = replies.get(end - time.monotonic(), token, what)
                 if m is None:
                     break
                 p = FtpPayload.unpack(m.payload)
                 if p.seq == want_seq and p.req_opcode == req.opcode:
+                    rtt = time.monotonic() - sent_at
+                    if tries == 1:
+                        self._round_trip().sample(rtt)
+                    else:
+                        self._round_trip().lower_bound(rtt)
                     return p
             if time.monotonic() >= deadline:
                 raise FtpError(f"{what}: no answer to {OPCODE_NAMES.get(req.opcode)} "
@@ -118,7 +136,7 @@ class FtpMixin:
             burst = FtpPayload.request(_next_seq(), M.MAV_FTP_OPCODE_BURSTREADFILE, session,
                                        0, size=MAX_DATA_LEN)
             self._ftp_send(burst, comp)
-            end = min(deadline, time.monotonic() + FTP_RETRY_S)
+            end = min(deadline, time.monotonic() + self._ftp_retry_s(1))
             while time.monotonic() < end:
                 m = replies.get(end - time.monotonic(), token, what)
                 if m is None:
@@ -135,7 +153,7 @@ class FtpMixin:
                     have += len(p.data)
                     if progress:
                         progress(min(have, size), size)
-                end = min(deadline, time.monotonic() + FTP_RETRY_S)
+                end = min(deadline, time.monotonic() + self._ftp_retry_s(1))
                 if p.burst_complete:
                     break
         offset = 0

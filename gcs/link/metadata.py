@@ -26,6 +26,8 @@ from .replies import message
 log = logging.getLogger(__name__)
 #: how long a vehicle may take to answer the COMPONENT_METADATA request (wall s per try)
 METADATA_TIMEOUT_S = 0.5
+#: sends of that request on a clean link
+METADATA_TRIES = 2
 _NONE = object()
 
 
@@ -58,16 +60,24 @@ class MetadataMixin:
         core = self._core
         token = self._token(cancel)
         with core.expect(message(self.target_sysid, "COMPONENT_METADATA")) as replies:
-            try:
-                result = self.command(M.MAV_CMD_REQUEST_MESSAGE, MSG_ID_COMPONENT_METADATA,
-                                      retries=1, timeout_s=timeout_s, check=False,
-                                      cancel=token)
-            except CommandError:
-                return None                       # no COMMAND_ACK: no such service
-            if result != M.MAV_RESULT_ACCEPTED:
+            # two tries on a clean link, more as the measured loss needs (the command, then
+            # the message it asks for, can each be lost): a vehicle that has metadata must
+            # not be taken for one without on a lossy link
+            for _ in range(self.loss_tries(METADATA_TRIES)):
+                try:
+                    result = self.command(M.MAV_CMD_REQUEST_MESSAGE, MSG_ID_COMPONENT_METADATA,
+                                          retries=self.loss_tries(METADATA_TRIES) - 1,
+                                          timeout_s=timeout_s, check=False, cancel=token)
+                except CommandError:
+                    return None                   # no COMMAND_ACK: no such service
+                if result != M.MAV_RESULT_ACCEPTED:
+                    return None
+                msg = replies.get(timeout_s, token, "COMPONENT_METADATA")
+                if msg is not None:
+                    break
+            else:
                 return None
-            msg = replies.get(timeout_s, token, "COMPONENT_METADATA")
-        if msg is None or not msg.uri:
+        if not msg.uri:
             return None
         general = self._read_metadata_file(msg.uri, msg.file_crc, token)
         entry = parse_general(general).get(COMP_METADATA_TYPE_PARAMETER)

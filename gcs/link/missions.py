@@ -80,11 +80,13 @@ class MissionsMixin:
     #: how long a transfer may go without progress before it is given up (wall s)
     mission_budget_s: float = MISSION_PROGRESS_BUDGET_S
 
-    def _mission_timer(self) -> RetryTimer:
-        timer = self.__dict__.get("_mission_retry_timer")
+    def _round_trip(self) -> RetryTimer:
+        """The vehicle's round-trip estimate, shared with the param and FTP exchanges (one
+        link, one round trip): a transfer starts from what they measured."""
+        timer = self.__dict__.get("_round_trip_timer")
         if timer is None:
-            timer = self.__dict__["_mission_retry_timer"] = RetryTimer(MISSION_MIN_RETRY_S,
-                                                                       DEFAULT_TIMEOUT_S)
+            timer = self.__dict__["_round_trip_timer"] = RetryTimer(MISSION_MIN_RETRY_S,
+                                                                    DEFAULT_TIMEOUT_S)
         return timer
 
     def _item_msg(self, target: int, it: MissionItem, mission_type: int, as_int: bool):
@@ -133,7 +135,7 @@ class MissionsMixin:
             core.quality.note_retry("mission", report.retries)
 
     def _upload(self, items, mission_type, replies, token, progress, report) -> None:
-        target, n, timer = self.target_sysid, len(items), self._mission_timer()
+        target, n, timer = self.target_sysid, len(items), self._round_trip()
         last_sent = self.mav.mission_count_encode(target, AP_COMP, n, mission_type)
         self.send(last_sent)
         sent_at = last_progress = time.monotonic()
@@ -223,7 +225,7 @@ class MissionsMixin:
     def _ask(self, req, replies, types, ceiling_s, token, report, what, seq=None):
         """Send ``req`` (a message, or a callable giving the one to send on each try) until a
         reply of ``types`` (and ``seq``) comes; MissionError ``what`` after the budget."""
-        timer = self._mission_timer()
+        timer = self._round_trip()
         start = time.monotonic()
         tries = 0
         while True:

@@ -32,13 +32,35 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-__all__ = ["LATE_WINDOW", "RECENT_WINDOW_S", "LinkQuality", "LinkQualityMonitor"]
+__all__ = ["LATE_WINDOW", "MAX_TRIES", "MISS_PROBABILITY", "RECENT_WINDOW_S", "LinkQuality",
+           "LinkQualityMonitor", "tries_for"]
 
 RECENT_WINDOW_S = 10.0       # the recent loss % is over this many seconds
 BUCKET_S = 1.0               # ... counted in buckets of this length
 LATE_WINDOW = 16             # a frame this many seqs behind is late (reordered), not a restart
 _SEQ_MOD = 256               # MAVLink's 8-bit sequence number
 _HALF = _SEQ_MOD // 2
+
+
+#: a request is sent until the chance that every try (or every answer) was lost is below this
+MISS_PROBABILITY = 1e-3
+#: the most tries ``tries_for`` ever gives (a link losing more than half is unusable anyway)
+MAX_TRIES = 20
+
+
+def tries_for(loss_pct: float, least: int, miss: float = MISS_PROBABILITY,
+              most: int = MAX_TRIES) -> int:
+    """How many sends a request and its answer need on a link losing ``loss_pct`` % of the
+    frames (as measured from the vehicle, taken as the same toward it: a round trip comes
+    through with (1 - p)^2) so that all of them fail with a chance below ``miss``; never fewer
+    than ``least`` (a clean link, an unknown loss: NaN), never more than ``most``. At 30 %
+    loss each way: 11 (0.51^11 < 0.001), where a fixed 4 (MAVSDK's 3 retries) fails 6.8 %."""
+    if not math.isfinite(loss_pct) or loss_pct <= 0.0:
+        return least
+    p = min(loss_pct / 100.0, 0.95)
+    fail = 1.0 - (1.0 - p) ** 2
+    n = math.ceil(math.log(miss) / math.log(fail))
+    return max(least, min(most, n))
 
 
 def _pct(lost: int, received: int) -> float:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from flightplan.px4 import unpack_custom_mode
 
 from .constants import AP_COMP, HEADING_UNKNOWN, MODE_NAMES, M
+from .liveness import FRAME_TIME_RESOLUTION_S, counts_as_life
 
 NAN3 = (math.nan, math.nan, math.nan)
 MAX_TEXTS = 200
@@ -31,6 +32,10 @@ class VehicleState:
     sysid: int = 0
     seq: int = 0
     last_heartbeat_wall: float = 0.0     # time.monotonic() of its last HEARTBEAT
+    #: time.monotonic() of its last frame of any kind (``liveness``; moved at most every
+    #: ``FRAME_TIME_RESOLUTION_S`` by frames that change nothing else)
+    last_frame_wall: float = 0.0
+    heartbeats: int = 0                  # its autopilot HEARTBEATs received so far
     armed: bool = False
     custom_mode: int = 0
     base_mode: int = 0
@@ -111,14 +116,24 @@ class StateModel:
         ch["vehicle_time_s"] = seconds
         ch["vehicle_time_wall"] = now
 
+    def _alive(self, t: str, now: float) -> bool:
+        """A frame that changes nothing else: ``last_frame_wall`` moved if it is older than
+        the resolution; False if nothing was published."""
+        if not counts_as_life(t) or \
+                now - self.snapshot.last_frame_wall < FRAME_TIME_RESOLUTION_S:
+            return False
+        with self._lock:
+            self._publish({"last_frame_wall": now})
+        return True
+
     def apply(self, msg, t: str, now: float | None = None) -> bool:
         """Fold one message of this vehicle into a new snapshot; False if it changed nothing."""
         now = time.monotonic() if now is None else now
         ch: dict = {}
         if t == "HEARTBEAT":
             if msg.get_srcComponent() != AP_COMP and msg.autopilot == M.MAV_AUTOPILOT_INVALID:
-                return False
-            ch.update(last_heartbeat_wall=now,
+                return self._alive(t, now)
+            ch.update(last_heartbeat_wall=now, heartbeats=self.snapshot.heartbeats + 1,
                       armed=bool(msg.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED),
                       custom_mode=msg.custom_mode, base_mode=msg.base_mode,
                       system_status=msg.system_status, autopilot=msg.autopilot,
@@ -149,7 +164,7 @@ class StateModel:
                       mission_state=getattr(msg, "mission_state", 0))
         elif t == "MISSION_ITEM_REACHED":
             if msg.seq in self.snapshot.reached:
-                return False
+                return self._alive(t, now)
             ch["reached"] = self.snapshot.reached | {msg.seq}
         elif t == "HOME_POSITION":
             ch["home"] = (msg.latitude / 1e7, msg.longitude / 1e7, msg.altitude / 1000.0)
@@ -158,7 +173,9 @@ class StateModel:
         elif t == "STATUSTEXT":
             ch["texts"] = self.snapshot.texts[-(MAX_TEXTS - 1):] + (msg.text,)
         if not ch:
-            return False
+            return self._alive(t, now)
+        if counts_as_life(t):
+            ch["last_frame_wall"] = now
         with self._lock:
             if "reached" in ch:                    # re-read under the lock (forget_reached)
                 ch["reached"] = self.snapshot.reached | {msg.seq}

@@ -24,7 +24,6 @@ from .constants import (
     FORCE_ARM_DISARM,
     GCS_COMPID,
     GCS_SYSID,
-    HEARTBEAT_LOST_S,
     PX4_MODES,
     RESULT_NAMES,
     M,
@@ -32,13 +31,21 @@ from .constants import (
 from .core import LinkCore
 from .errors import Cancelled, CommandError, LinkError
 from .ftp import FtpMixin
+from .liveness import LINK_LOST_S, link_lost, link_silent_s
 from .metadata import MetadataMixin
 from .missions import MissionsMixin
 from .params import ParamsMixin
-from .quality import LinkQualityMonitor
-from .replies import command_ack
+from .quality import LinkQualityMonitor, tries_for
+from .replies import command_ack, message
 from .state import VehicleState
 from .subscription import Subscription
+
+#: sends of an operator's command on a clean link (MAVSDK: the first and 3 retries)
+COMMAND_TRIES = 4
+#: a message asked for (``request_message``) is asked for again after at most this long
+#: without it, and at least (wall s)
+REQUEST_AGAIN_S = 1.0
+REQUEST_MIN_AGAIN_S = 0.1
 
 
 class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
@@ -137,6 +144,13 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         retries, signing state)."""
         return self._core.quality
 
+    def loss_tries(self, least: int) -> int:
+        """How many sends a request to this vehicle needs at the loss measured over the last
+        seconds (``quality.tries_for``: all lost with a chance below 0.1 %), at least
+        ``least``."""
+        q = self._core.quality.refreshed(self.target_sysid)
+        return tries_for(q.recent_loss_pct, least)
+
     def subscribe(self, fn: Callable[[VehicleState], None], rate_hz: float = 10.0
                   ) -> Subscription:
         """Call ``fn(snapshot)`` with this vehicle's latest snapshot, at most ``rate_hz`` times a
@@ -177,7 +191,15 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
                    vehicle_s: float | None = None, what: str = "condition",
                    cancel: CancelToken | None = None) -> None:
         """Block until ``pred(state)``; raise LinkError on timeout (wall or vehicle seconds)
-        or when the vehicle's heartbeats stop for 3 s, Cancelled when cancelled."""
+        or when the link is lost (no frame of any kind from the vehicle for ``LINK_LOST_S``:
+        ``liveness``), Cancelled when cancelled."""
+        late = self._wait_for(pred, wall_s, vehicle_s, what, cancel)
+        if late is not None:
+            raise LinkError(late)
+
+    def _wait_for(self, pred: Callable[[VehicleState], bool], wall_s: float | None,
+                  vehicle_s: float | None, what: str, cancel: CancelToken | None) -> str | None:
+        """``wait_until``, but a timeout is returned (its message), not raised; None: met."""
         token = self._token(cancel)
         w0 = time.monotonic()
         v0 = self.vehicle_now()
@@ -187,14 +209,20 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
                 token.check(f"waiting for {what}")
                 now = time.monotonic()
                 if wall_s is not None and now - w0 > wall_s:
-                    raise LinkError(f"timed out after {wall_s:.0f} s waiting for {what}")
+                    return f"timed out after {wall_s:.0f} s waiting for {what}"
                 if vehicle_s is not None and self.vehicle_now() - v0 > vehicle_s:
-                    raise LinkError(f"timed out after {vehicle_s:.0f} s (vehicle time) "
-                                    f"waiting for {what}")
-                hb = self.state.last_heartbeat_wall
-                if hb and now - hb > HEARTBEAT_LOST_S:
-                    raise LinkError(f"vehicle heartbeats stopped while waiting for {what}")
+                    return (f"timed out after {vehicle_s:.0f} s (vehicle time) "
+                            f"waiting for {what}")
+                self._check_link(now, f" while waiting for {what}")
                 cond.wait(0.1)
+        return None
+
+    def _check_link(self, now: float, during: str = "") -> None:
+        """LinkError if the link rule (``liveness.link_lost``) says the vehicle is gone."""
+        s = self.state
+        if link_lost(s, now):
+            raise LinkError(f"link lost: nothing heard from vehicle {s.sysid} for "
+                            f"{link_silent_s(s, now):.0f} s (more than {LINK_LOST_S:g} s){during}")
 
     @property
     def clock_known(self) -> bool:
@@ -202,16 +230,14 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         return self.state.clock_known
 
     def pause(self, wall_s: float, cancel: CancelToken | None = None) -> None:
-        """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the vehicle went silent,
-        Cancelled when cancelled."""
+        """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the link is lost (as
+        ``wait_until``), Cancelled when cancelled."""
         token = self._token(cancel)
         token.check("pause")
         with self._core.cond:
             self._core.cond.wait(wall_s)
         token.check("pause")
-        hb = self.state.last_heartbeat_wall
-        if hb and time.monotonic() - hb > HEARTBEAT_LOST_S:
-            raise LinkError("vehicle heartbeats stopped")
+        self._check_link(time.monotonic())
 
     def connect(self, timeout_s: float = 15.0) -> VehicleState:
         """Wait for the vehicle's heartbeat and first position."""
@@ -229,6 +255,46 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
                             f" {timeout_s:.0f} s: is vehicle-sim running, and sending there?")\
                 from None
         return self.state
+
+    def request_message(self, msg_id: int, timeout_s: float = 5.0,
+                        cancel: CancelToken | None = None):
+        """One message of the vehicle (``msg_id``, e.g. HOME_POSITION), asked for with
+        MAV_CMD_REQUEST_MESSAGE again and again until it comes (as MAVSDK asks until it is
+        answered; a vehicle that does not know the command may still stream it), after the
+        round trip's retry timeout (``flightplan.retry``) within ``REQUEST_MIN_AGAIN_S`` ..
+        ``REQUEST_AGAIN_S``: a request or its answer lost on the way is no failure. The
+        message (its state is folded in as usual), or None after ``timeout_s`` (wall s);
+        LinkError when the link is lost."""
+        name = M.mavlink_map[msg_id].msgname
+        core = self._core
+        t0 = time.monotonic()
+        confirmation = 0
+        with core.expect(message(self.target_sysid, name)) as replies:
+            while (left := timeout_s - (time.monotonic() - t0)) > 0:
+                # no wait for the ACK: the answer that counts is the message itself
+                core.send(self.mav.command_long_encode(
+                    self.target_sysid, AP_COMP, M.MAV_CMD_REQUEST_MESSAGE, confirmation,
+                    msg_id, 0, 0, 0, 0, 0, 0))
+                confirmation = min(confirmation + 1, 255)
+                again = min(REQUEST_AGAIN_S, max(REQUEST_MIN_AGAIN_S,
+                                                 self._round_trip().timeout_s(
+                                                     REQUEST_AGAIN_S, confirmation)))
+                msg = replies.get(min(again, left), self._token(cancel), name)
+                if msg is not None:
+                    return msg
+                self._check_link(time.monotonic(), f" while waiting for {name}")
+        return None
+
+    def wait_home(self, timeout_s: float = 5.0, cancel: CancelToken | None = None
+                  ) -> tuple[float, float, float]:
+        """The vehicle's home (lat, lon deg, alt m AMSL) from HOME_POSITION, asked for until it
+        comes (``request_message``) if none was seen yet; LinkError after ``timeout_s``."""
+        if self.state.home is None and self.request_message(
+                M.MAVLINK_MSG_ID_HOME_POSITION, timeout_s, cancel) is None \
+                and self.state.home is None:
+            raise LinkError(f"timed out after {timeout_s:.0f} s waiting for HOME_POSITION")
+        assert self.state.home is not None
+        return self.state.home
 
     # ------------------------------------------------------------------ commands
     def command(self, command: int, *params: float, retries: int = 3, timeout_s: float = 1.0,
@@ -283,6 +349,12 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         texts = self.state.texts
         return f" ({texts[-1]})" if texts else ""
 
+    # The operator's commands below are idempotent (a second run of one leaves the vehicle as
+    # the first did), so they are resent as long as the measured loss needs (``loss_tries``):
+    # at 30 % loss each way MAVSDK's 3 retries leave 6.8 % of them unanswered.
+    def _idempotent(self, command: int, *params: float) -> int:
+        return self.command(command, *params, retries=self.loss_tries(COMMAND_TRIES) - 1)
+
     def set_mode(self, name: str) -> None:
         key = name.upper()
         if key not in PX4_MODES:
@@ -290,36 +362,37 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         main, sub = PX4_MODES[key]
         base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (
             M.MAV_MODE_FLAG_SAFETY_ARMED if self.state.armed else 0)
-        self.command(M.MAV_CMD_DO_SET_MODE, base, main, sub)
+        self._idempotent(M.MAV_CMD_DO_SET_MODE, base, main, sub)
 
     def arm(self, force: bool = False) -> None:
-        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_ARM_DISARM if force else 0)
+        self._idempotent(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_ARM_DISARM if force else 0)
 
     def disarm(self, force: bool = False) -> None:
-        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_ARM_DISARM if force else 0)
+        self._idempotent(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_ARM_DISARM if force else 0)
 
     def takeoff(self, alt_above_home_m: float | None = None) -> None:
         alt = math.nan
         home = self.state.home
         if alt_above_home_m is not None and home is not None:
             alt = home[2] + alt_above_home_m
-        self.command(M.MAV_CMD_NAV_TAKEOFF, math.nan, 0, 0, math.nan, math.nan, math.nan, alt)
+        self._idempotent(M.MAV_CMD_NAV_TAKEOFF, math.nan, 0, 0, math.nan, math.nan, math.nan,
+                         alt)
 
     def land(self) -> None:
-        self.command(M.MAV_CMD_NAV_LAND, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
+        self._idempotent(M.MAV_CMD_NAV_LAND, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
 
     def rtl(self) -> None:
-        self.command(M.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+        self._idempotent(M.MAV_CMD_NAV_RETURN_TO_LAUNCH)
 
     def hold(self) -> None:
         self.set_mode("HOLD")
 
     def request_message_interval(self, msg_id: int, rate_hz: float) -> None:
-        self.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, 1e6 / rate_hz if rate_hz > 0
-                     else -1)
+        self._idempotent(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, 1e6 / rate_hz if rate_hz > 0
+                         else -1)
 
     def set_current(self, seq: int) -> None:
-        self.command(M.MAV_CMD_DO_SET_MISSION_CURRENT, seq)
+        self._idempotent(M.MAV_CMD_DO_SET_MISSION_CURRENT, seq)
 
     def clear_reached(self) -> None:
         """Forget the mission items reported reached (from the next snapshot on)."""

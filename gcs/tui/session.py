@@ -3,7 +3,8 @@ never the UI's event loop) or a fixed replay of recorded snapshots (tests, scree
 
 The UI polls ``Session.poll()`` at about 10 Hz: it reads the latest immutable
 ``VehicleState`` snapshot (lock-free), folds it into the ``History`` the plots and the map are
-drawn from, and tracks the link's health (connected, lost, found again).
+drawn from, and tracks the link's health (connected, lost, found again: ``gcs.link.liveness``'
+display rule, with its hysteresis, per vehicle).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from gcs.link import VehicleLink, VehicleState
-from gcs.link.constants import HEARTBEAT_LOST_S
+from gcs.link.liveness import VehicleLiveness, Verdict, last_heard_wall
 from gcs.link.quality import LinkQuality, LinkQualityMonitor
 
 from .tracking import Reference, RunningMean
@@ -103,6 +104,8 @@ class Session:
         self.lost = False
         self.was_lost = False
         self.events: list[str] = []            # link events since the last poll
+        self._liveness: dict[int, VehicleLiveness] = {}
+        self._verdicts: dict[int, Verdict] = {}
 
     # to be given by subclasses
     @property
@@ -154,9 +157,11 @@ class Session:
             return "none", "no link"
         if not s.last_heartbeat_wall:
             return "waiting", f"waiting for a vehicle on {self.url}"
-        age = self.now() - s.last_heartbeat_wall
-        if age > HEARTBEAT_LOST_S:
-            return "lost", f"LINK LOST {age:.0f} s"
+        verdict = self._verdicts.get(s.sysid)
+        if verdict is None:                     # not polled yet: the rule without hysteresis
+            verdict = VehicleLiveness().judge(s, self.now())
+        if verdict.lost:
+            return "lost", verdict.text
         if self.was_lost:
             return "found", "link found again"
         return "ok", "connected"
@@ -174,6 +179,10 @@ class Session:
                 self.sd_ned, self.error_now_m = sd, smp.error_m
                 if s.armed:
                     h.mean_error.add(smp.error_m)
+        s = self.state
+        if s.last_heartbeat_wall:
+            live = self._liveness.setdefault(s.sysid, VehicleLiveness())
+            self._verdicts[s.sysid] = live.update(s, self.now())
         kind, _ = self.link_status()
         if kind == "lost" and not self.lost:
             self.lost = True
@@ -242,7 +251,7 @@ class LiveSession(Session):
 class ReplaySession(Session):
     """A fixed replay: ``frames`` (snapshots of one or more vehicles, oldest first) are folded
     into the histories at once; the last frame of each vehicle is its state. The clock stands
-    ``age_s`` after the last heartbeat, so nothing depends on the wall clock.  ``quality``:
+    ``age_s`` after the last frame heard, so nothing depends on the wall clock.  ``quality``:
     the replay's link figures (a ``LinkQualityMonitor`` fed by whoever replays frames), or
     None: a replay has no link, its figures show as "—"."""
 
@@ -290,7 +299,7 @@ class ReplaySession(Session):
         return None if self.quality is None else self.quality.snapshot(self.sysid)
 
     def now(self) -> float:
-        return max((s.last_heartbeat_wall for s in self._latest.values()), default=0.0) \
+        return max((last_heard_wall(s) for s in self._latest.values()), default=0.0) \
             + self._age_s
 
     def select(self, sysid: int) -> None:

@@ -66,15 +66,37 @@ def test_link_health_lost_and_found_from_the_snapshots():
     ses = replay_session(t_end_s=5.0)
     assert ses.link_status()[0] == "ok"
     last = ses.state
-    ses._age_s = 5.0                                  # no heartbeat for 5 s
+    ses._age_s = 5.0                                  # nothing heard for 5 s: not yet lost
     ses.poll()
-    assert ses.link_status() == ("lost", "LINK LOST 5 s") and ses.lost
+    assert ses.link_status()[0] == "ok" and not ses.lost
+    ses._age_s = 6.0                                  # 6 s: the link rule (5 s)
+    ses.poll()
+    assert ses.link_status() == ("lost", "LINK LOST 6 s") and ses.lost
     ses._age_s = 0.2
-    ses.feed(replace(last, seq=last.seq + 1, last_heartbeat_wall=last.last_heartbeat_wall + 6))
+    hb = last.last_heartbeat_wall
+    ses.feed(replace(last, seq=last.seq + 1, last_heartbeat_wall=hb + 7,
+                     heartbeats=last.heartbeats + 1))
+    ses.poll()                                        # one heartbeat is no recovery
+    assert ses.link_status()[0] == "lost" and "1 of 2 heartbeats" in ses.link_status()[1]
+    ses.feed(replace(last, seq=last.seq + 2, last_heartbeat_wall=hb + 8,
+                     heartbeats=last.heartbeats + 2))
     ses.poll()
     assert ses.link_status()[0] == "found" and not ses.lost
     assert ses.events[-2:] == ["vehicle 1: link lost", "vehicle 1: link found again"]
     assert ReplaySession([]).link_status()[0] == "none"
+
+
+def test_frames_without_heartbeats_show_the_vehicle_lost_after_10_s():
+    ses = replay_session(t_end_s=5.0)
+    last = ses.state
+    hb = last.last_heartbeat_wall
+    # other frames keep coming (the link lives), the autopilot's heartbeats stopped
+    ses.feed(replace(last, seq=last.seq + 1, last_frame_wall=hb + 9.5))
+    ses.poll()
+    assert ses.link_status()[0] == "ok"
+    ses.feed(replace(last, seq=last.seq + 2, last_frame_wall=hb + 10.5))
+    ses.poll()
+    assert ses.link_status() == ("lost", "VEHICLE LOST: no heartbeat for 11 s")
 
 
 def test_the_tracking_error_is_against_the_reference_and_its_mean_runs():
