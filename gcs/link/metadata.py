@@ -19,14 +19,13 @@ from flightplan.component_metadata import (
 from flightplan.ftp import crc32
 
 from .cancel import CancelToken
-from .constants import AP_COMP, M
-from .errors import Cancelled, CommandError, FtpError
-from .replies import message
+from .constants import AP_COMP
+from .errors import Cancelled, FtpError
 
 log = logging.getLogger(__name__)
-#: how long a vehicle may take to answer the COMPONENT_METADATA request (wall s per try)
+#: how long a vehicle may take to answer the COMPONENT_METADATA request (wall s per try), and
+#: the tries it gets on a clean link (the request is sent again sooner on a fast link)
 METADATA_TIMEOUT_S = 0.5
-#: sends of that request on a clean link
 METADATA_TRIES = 2
 _NONE = object()
 
@@ -57,26 +56,13 @@ class MetadataMixin:
 
     def _fetch_param_metadata(self, timeout_s: float, cancel: CancelToken | None
                               ) -> dict[str, ParamMeta] | None:
-        core = self._core
         token = self._token(cancel)
-        with core.expect(message(self.target_sysid, "COMPONENT_METADATA")) as replies:
-            # two tries on a clean link, more as the measured loss needs (the command, then
-            # the message it asks for, can each be lost): a vehicle that has metadata must
-            # not be taken for one without on a lossy link
-            for _ in range(self.loss_tries(METADATA_TRIES)):
-                try:
-                    result = self.command(M.MAV_CMD_REQUEST_MESSAGE, MSG_ID_COMPONENT_METADATA,
-                                          retries=self.loss_tries(METADATA_TRIES) - 1,
-                                          timeout_s=timeout_s, check=False, cancel=token)
-                except CommandError:
-                    return None                   # no COMMAND_ACK: no such service
-                if result != M.MAV_RESULT_ACCEPTED:
-                    return None
-                msg = replies.get(timeout_s, token, "COMPONENT_METADATA")
-                if msg is not None:
-                    break
-            else:
-                return None
+        # as long as two tries took on a clean link, longer as the measured loss needs: a
+        # vehicle that has metadata must not be taken for one without on a lossy link
+        wait_s = timeout_s * (self.loss_tries(METADATA_TRIES) + 1)
+        msg = self.request_message(MSG_ID_COMPONENT_METADATA, wait_s, token, refusal_ends=True)
+        if msg is None:
+            return None                           # refused or silent: no such service
         if not msg.uri:
             return None
         general = self._read_metadata_file(msg.uri, msg.file_crc, token)

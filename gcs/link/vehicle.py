@@ -11,6 +11,7 @@ also stops on ``cancel_all()``.
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -40,8 +41,15 @@ from .replies import command_ack, message
 from .state import VehicleState
 from .subscription import Subscription
 
-#: sends of an operator's command on a clean link (MAVSDK: the first and 3 retries)
+#: sends of an operator's command on a clean link (MAVSDK: the first and 3 retries), and its
+#: timeout: at most ``command``'s default, at least this (wall s; a command may take a moment
+#: to run, and a resend while it runs would be answered twice)
 COMMAND_TRIES = 4
+COMMAND_TIMEOUT_S = 1.0
+COMMAND_MIN_RETRY_S = 0.25
+#: round-trip probes (TIMESYNC) at connect: one every this long, for at most the budget (s)
+PROBE_EVERY_S = 0.05
+PROBE_BUDGET_S = 0.5
 #: a message asked for (``request_message``) is asked for again after at most this long
 #: without it, and at least (wall s)
 REQUEST_AGAIN_S = 1.0
@@ -240,7 +248,8 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         self._check_link(time.monotonic())
 
     def connect(self, timeout_s: float = 15.0) -> VehicleState:
-        """Wait for the vehicle's heartbeat and first position."""
+        """Wait for the vehicle's heartbeat, then measure the round trip to it
+        (``measure_round_trip``)."""
         who = f"sysid {self._target}" if self._target is not None else "any autopilot"
         try:
             if self._target is None:
@@ -254,34 +263,74 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
             raise LinkError(f"no vehicle ({who}) heard on {self.url} within"
                             f" {timeout_s:.0f} s: is vehicle-sim running, and sending there?")\
                 from None
+        self.measure_round_trip()
         return self.state
 
+    def measure_round_trip(self, budget_s: float = PROBE_BUDGET_S) -> float | None:
+        """One round trip to the vehicle (wall s), measured with TIMESYNC (tc1 = 0, which PX4,
+        ArduPilot and vehicle-sim answer with ts1 echoed: each answer names its probe, so the
+        sample is exact even when probes were resent), a probe every ``PROBE_EVERY_S`` for at
+        most ``budget_s``. It starts the retry timeouts of every protocol
+        (``flightplan.retry``), which would otherwise wait their ceiling on the first loss.
+        None if no answer came (nothing is changed)."""
+        core = self._core
+        target = self.target_sysid
+        sent: dict[int, float] = {}
+        t0 = time.monotonic()
+
+        def answer(m) -> bool:
+            return (m.get_type() == "TIMESYNC" and m.get_srcSystem() == target
+                    and m.tc1 != 0 and m.ts1 in sent)
+
+        with core.expect(answer) as replies:
+            while time.monotonic() - t0 < budget_s:
+                ts1 = time.monotonic_ns()
+                sent[ts1] = time.monotonic()
+                core.send(self.mav.timesync_encode(0, ts1))
+                m = replies.get(PROBE_EVERY_S)
+                if m is not None:
+                    rtt = time.monotonic() - sent[m.ts1]
+                    self._round_trip().sample(rtt)
+                    return rtt
+        return None
+
     def request_message(self, msg_id: int, timeout_s: float = 5.0,
-                        cancel: CancelToken | None = None):
+                        cancel: CancelToken | None = None, refusal_ends: bool = False):
         """One message of the vehicle (``msg_id``, e.g. HOME_POSITION), asked for with
         MAV_CMD_REQUEST_MESSAGE again and again until it comes (as MAVSDK asks until it is
         answered; a vehicle that does not know the command may still stream it), after the
         round trip's retry timeout (``flightplan.retry``) within ``REQUEST_MIN_AGAIN_S`` ..
         ``REQUEST_AGAIN_S``: a request or its answer lost on the way is no failure. The
-        message (its state is folded in as usual), or None after ``timeout_s`` (wall s);
-        LinkError when the link is lost."""
-        name = M.mavlink_map[msg_id].msgname
+        message (its state is folded in as usual), or None after ``timeout_s`` (wall s) or,
+        with ``refusal_ends``, as soon as the vehicle refuses the request (a COMMAND_ACK
+        other than ACCEPTED / IN_PROGRESS: it has no such message); LinkError when the link
+        is lost."""
+        # the message's name in the dialect the link decodes (which may know more messages
+        # than ``M``: COMPONENT_METADATA, ``flightplan.component_metadata``)
+        name = sys.modules[type(self.mav).__module__].mavlink_map[msg_id].msgname
         core = self._core
+        target = self.target_sysid
+        is_msg = message(target, name)
+        is_ack = command_ack(target, M.MAV_CMD_REQUEST_MESSAGE, core.gcs_sysid)
+        token = self._token(cancel)
         t0 = time.monotonic()
         confirmation = 0
-        with core.expect(message(self.target_sysid, name)) as replies:
+        with core.expect(lambda m: is_msg(m) or (refusal_ends and is_ack(m))) as replies:
             while (left := timeout_s - (time.monotonic() - t0)) > 0:
                 # no wait for the ACK: the answer that counts is the message itself
                 core.send(self.mav.command_long_encode(
-                    self.target_sysid, AP_COMP, M.MAV_CMD_REQUEST_MESSAGE, confirmation,
-                    msg_id, 0, 0, 0, 0, 0, 0))
+                    target, AP_COMP, M.MAV_CMD_REQUEST_MESSAGE, confirmation, msg_id,
+                    0, 0, 0, 0, 0, 0))
                 confirmation = min(confirmation + 1, 255)
                 again = min(REQUEST_AGAIN_S, max(REQUEST_MIN_AGAIN_S,
                                                  self._round_trip().timeout_s(
                                                      REQUEST_AGAIN_S, confirmation)))
-                msg = replies.get(min(again, left), self._token(cancel), name)
-                if msg is not None:
-                    return msg
+                end = time.monotonic() + min(again, left)
+                while (m := replies.get(end - time.monotonic(), token, name)) is not None:
+                    if m.get_type() == name:
+                        return m
+                    if m.result not in (M.MAV_RESULT_ACCEPTED, M.MAV_RESULT_IN_PROGRESS):
+                        return None
                 self._check_link(time.monotonic(), f" while waiting for {name}")
         return None
 
@@ -350,10 +399,14 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         return f" ({texts[-1]})" if texts else ""
 
     # The operator's commands below are idempotent (a second run of one leaves the vehicle as
-    # the first did), so they are resent as long as the measured loss needs (``loss_tries``):
-    # at 30 % loss each way MAVSDK's 3 retries leave 6.8 % of them unanswered.
+    # the first did), so they are resent as often as the measured loss needs (``loss_tries``:
+    # at 30 % loss each way MAVSDK's 3 retries leave 6.8 % of them unanswered), and sooner
+    # than after the full second where the round trip is known to be short.
     def _idempotent(self, command: int, *params: float) -> int:
-        return self.command(command, *params, retries=self.loss_tries(COMMAND_TRIES) - 1)
+        wait = min(COMMAND_TIMEOUT_S, max(COMMAND_MIN_RETRY_S,
+                                          self._round_trip().timeout_s(COMMAND_TIMEOUT_S, 1)))
+        return self.command(command, *params, retries=self.loss_tries(COMMAND_TRIES) - 1,
+                            timeout_s=wait)
 
     def set_mode(self, name: str) -> None:
         key = name.upper()
