@@ -91,6 +91,8 @@ ARM_START_WALL_S = 20.0
 #: how long (wall s) a disarmed vehicle is asked for its MISSION_CURRENT before its mission
 #: is judged unfinished
 MISSION_CURRENT_WAIT_S = 5.0
+#: ... and for its landed state, before a disarm in the air is taken for one
+LANDED_STATE_WAIT_S = 3.0
 
 # Modes whose pre-arm state depends on what the flight itself brings: the setpoint stream
 # (OFFBOARD) or the mission about to replace the stored one (MISSION).
@@ -125,6 +127,19 @@ def _mission_finished(link: VehicleLink, n: int) -> bool:
     except LinkError:
         pass                     # judged on what was seen
     return finished()
+
+
+def _fresh_landed_state(link: VehicleLink) -> None:
+    """For a vehicle seen disarmed: its landed state as it is now, asked for
+    (EXTENDED_SYS_STATE, ``request_message``) unless it says on the ground already; the
+    EXTENDED_SYS_STATE that followed the touchdown may have been lost, and the disarm be the
+    first news of it."""
+    if link.state.landed_state in ON_THE_GROUND:
+        return
+    try:
+        link.request_message(M.MAVLINK_MSG_ID_EXTENDED_SYS_STATE, LANDED_STATE_WAIT_S)
+    except LinkError:
+        pass                     # judged on what was seen
 
 
 def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
@@ -229,6 +244,7 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
                 progress("offboard", link, {"t": streamer.elapsed_s,
                                             "duration": trajectory.duration_s})
             if not link.state.armed and streamer.elapsed_s > 3.0:
+                _fresh_landed_state(link)
                 if link.state.landed_state in ON_THE_GROUND and \
                         trajectory.segments[-1].end_position_ned[2] >= 0.0 and \
                         streamer.elapsed_s >= float(trajectory.start_times_s[-1]):

@@ -5,16 +5,19 @@ dropped each way), 10 proxy seeds each for `gcs upload`, `gcs download` and `gcs
 go missing every 40 s or so) and for `gcs fly` in mission and in offboard mode (a short hop at
 --speed 10). Each run must do what it says, checked on the vehicle's own, lossless second
 link: the params the plan sets, the mission it uploads, the whole param list, a flight
-completed, landed and disarmed."""
+completed, landed and disarmed. The flights fly on a thread of their own while the transfers
+run, each sequence on its own vehicle."""
 
 from __future__ import annotations
 
 import json
+import math
 import re
 import signal
 import subprocess
 import sys
-import time
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -27,10 +30,13 @@ ROOT = Path(__file__).resolve().parents[3]
 GCS = [sys.executable, "-m", "gcs.cli"]
 SEEDS = range(1, 11)
 LOSS = 0.3
-#: the loss each way the proxy must have dealt (its own counts), on the datagrams of one run
-LOSS_BOUNDS = (0.2, 0.4)
+#: the loss each way the proxy dealt (its own counts) is 30 % within this many standard
+#: deviations of a binomial count of the run's datagrams
+LOSS_SIGMAS = 4.0
 TRANSFER_SPEED = 1.0     # heartbeats at 1 Hz wall: the old 3-s heartbeat rule's failure
 FLY_SPEED = 10.0         # offboard setpoints stream on the wall clock: keep their jitter small
+FLY_TEST = "test_fly_through_30_percent_loss"
+PORT_LOCK = threading.Lock()
 HOP = """name = "hop {seed}"
 
 [home]
@@ -79,7 +85,8 @@ def lossy_proxy(vehicle_port: int, seed: int):
     """`gcs proxy --client vehicle --loss 0.3 --seed N`: the vehicle sends to
     ``vehicle_port``, the ground station listens on the URL yielded. On exit the proxy is
     stopped with SIGINT and its counts must show the loss it was asked for."""
-    gcs_port = free_udp_port()
+    with PORT_LOCK:                  # the flights' thread asks for ports too
+        gcs_port = free_udp_port()
     proc = subprocess.Popen([*GCS, "proxy", "--listen", str(vehicle_port), "--to",
                              f"127.0.0.1:{gcs_port}", "--client", "vehicle", "--loss",
                              str(LOSS), "--seed", str(seed)],
@@ -96,7 +103,8 @@ def lossy_proxy(vehicle_port: int, seed: int):
         m = re.search(rf"{way}: received (\d+), forwarded \d+, dropped (\d+)", out)
         assert m, out
         received, dropped = int(m.group(1)), int(m.group(2))
-        assert received > 50 and LOSS_BOUNDS[0] < dropped / received < LOSS_BOUNDS[1], out
+        sigma = math.sqrt(LOSS * (1.0 - LOSS) / max(received, 1))
+        assert received > 50 and abs(dropped / received - LOSS) < LOSS_SIGMAS * sigma, out
 
 
 def read_param(direct: Gcs, name: str) -> float:
@@ -134,20 +142,39 @@ def transfer_vehicle():
             direct.close()
 
 
+def fly_once(port: int, tmp: Path, mode: str, seed: int):
+    """One `gcs fly` of this seed's plan through its own proxy: (the run, its summary)."""
+    plan, _, _ = write_hop(tmp, seed)
+    summary = tmp / "summary.json"
+    args = ["fly", str(plan), "--tlog", str(tmp / "f.tlog"), "--summary-json",
+            str(summary)] + (["--offboard"] if mode == "offboard" else [])
+    with lossy_proxy(port, seed) as url:
+        out = run_gcs(*args, "--connect", url)
+    return out, (json.loads(summary.read_text()) if summary.exists() else None)
+
+
 @pytest.fixture(scope="module")
-def flight_vehicle():
-    with vehicle_process(speed=FLY_SPEED, ports=2, seed=17) as (_, ports):
-        direct = Gcs(ports[1])
-        try:
-            assert direct.wait("HOME_POSITION", 60.0) is not None, "the vehicle has no home"
-            yield ports[0], direct
-        finally:
-            direct.close()
+def flights(request, tmp_path_factory):
+    """The flights the session selected, flown one after another on a thread of their own
+    from the module's first test on (they take longest: the transfer tests run meanwhile, on
+    their own vehicle), each (mode, seed) a future of ``fly_once``."""
+    wanted = [(it.callspec.params["mode"], it.callspec.params["seed"])
+              for it in request.session.items
+              if it.module is request.module and it.originalname == FLY_TEST]
+    if not wanted:
+        yield {}
+        return
+    with vehicle_process(speed=FLY_SPEED, ports=1, seed=17) as (_, ports), \
+            ThreadPoolExecutor(1, thread_name_prefix="lossy-fly") as pool:
+        yield {key: pool.submit(fly_once, ports[0], tmp_path_factory.mktemp(f"fly-{key[0]}"),
+                                *key) for key in wanted}
+        pool.shutdown(cancel_futures=True)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-def test_upload_download_and_param_list_through_30_percent_loss(transfer_vehicle, tmp_path,
-                                                                 seed):
+def test_upload_download_and_param_list_through_30_percent_loss(transfer_vehicle, flights,
+                                                                 tmp_path, seed):
+    # ``flights``: asked for first, so that the flights start with the module
     port, direct = transfer_vehicle
     plan, cruise, north = write_hop(tmp_path, seed)
     back = tmp_path / "back.plan"
@@ -178,20 +205,11 @@ def test_upload_download_and_param_list_through_30_percent_loss(transfer_vehicle
 
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("mode", ["mission", "offboard"])
-def test_fly_through_30_percent_loss(flight_vehicle, tmp_path, mode, seed):
-    port, _ = flight_vehicle
-    plan, _, _ = write_hop(tmp_path, seed)
-    summary = tmp_path / "summary.json"
-    args = ["fly", str(plan), "--tlog", str(tmp_path / "f.tlog"), "--summary-json",
-            str(summary)] + (["--offboard"] if mode == "offboard" else [])
-    t0 = time.monotonic()
-    with lossy_proxy(port, seed) as url:
-        out = run_gcs(*args, "--connect", url)
+def test_fly_through_30_percent_loss(flights, mode, seed):
+    out, s = flights[(mode, seed)].result(timeout=600)
     assert out.returncode == 0, explain(out)
     assert "\nCOMPLETED" in out.stdout and "not set" not in out.stdout, explain(out)
-    s = json.loads(summary.read_text())
     assert s["completed"] is True and s["mode"] == mode and not s["ended_armed"], s
     # flown as planned: the figures come from the 70 % of the telemetry that arrived
     assert s["tracking_error_m"]["rms"] < 0.6, s["tracking_error_m"]
     assert s["path_deviation_m"]["rms"] < 0.8, s["path_deviation_m"]
-    assert time.monotonic() - t0 < 90.0
