@@ -268,7 +268,8 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
 
     def measure_round_trip(self, budget_s: float = PROBE_BUDGET_S) -> float | None:
         """One round trip to the vehicle (wall s), measured with TIMESYNC (tc1 = 0, which PX4,
-        ArduPilot and vehicle-sim answer with ts1 echoed: each answer names its probe, so the
+        ArduPilot and vehicle-sim answer with ts1 echoed, PX4's mavlink_receiver.cpp /
+        ArduPilot's GCS_Common.cpp ``handle_timesync``: each answer names its probe, so the
         sample is exact even when probes were resent), a probe every ``PROBE_EVERY_S`` for at
         most ``budget_s``. It starts the retry timeouts of every protocol
         (``flightplan.retry``), which would otherwise wait their ceiling on the first loss.
@@ -303,8 +304,9 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         ``REQUEST_AGAIN_S``: a request or its answer lost on the way is no failure. The
         message (its state is folded in as usual), or None after ``timeout_s`` (wall s) or,
         with ``refusal_ends``, as soon as the vehicle refuses the request (a COMMAND_ACK
-        other than ACCEPTED / IN_PROGRESS: it has no such message); LinkError when the link
-        is lost."""
+        other than ACCEPTED / IN_PROGRESS: it has no such message; an ACK does not say which
+        message it answers, so a refused request of another caller at the same moment ends
+        this one too); LinkError when the link is lost."""
         # the message's name in the dialect the link decodes (which may know more messages
         # than ``M``: COMPONENT_METADATA, ``flightplan.component_metadata``)
         name = sys.modules[type(self.mav).__module__].mavlink_map[msg_id].msgname

@@ -196,3 +196,70 @@ def test_tries_from_the_measured_loss():
     assert fail ** n < 1e-3 <= fail ** (n - 1)
     assert n == 11
     assert tries_for(99.0, 4) == 20      # capped
+
+
+class FakeParams:
+    """An in-process vehicle for the param protocol: what the link sends is answered through
+    its reader (``dispatch``), each answer dropped with ``loss`` (seeded), as a lossy link."""
+
+    def __init__(self, link, values: dict[str, float], loss: float = 0.0, seed: int = 0,
+                 stale: dict[str, float] | None = None) -> None:
+        self.link, self.values, self.loss = link, dict(values), loss
+        self.rng = random.Random(seed)
+        self.stale = dict(stale or {})       # one late answer with an old value, first
+        self.tx = Sender()
+        self.requests = 0
+        link._core.send = self.receive
+
+    def _answer(self, name: str, value: float) -> None:
+        names = sorted(self.values)
+        msg = self.tx.frame(self.tx.mav.param_value_encode(
+            name.encode(), value, M.MAV_PARAM_TYPE_REAL32, len(names), names.index(name)))
+        self.link._core.dispatch(msg, "PARAM_VALUE")
+
+    def receive(self, msg, copies: int = 1) -> None:
+        t = msg.get_type()
+        if t not in ("PARAM_REQUEST_READ", "PARAM_SET"):
+            return
+        self.requests += 1
+        if self.rng.random() < self.loss:
+            return                                         # the request lost
+        name = msg.param_id
+        if name not in self.values:
+            return                                         # as PX4: no answer
+        if name in self.stale:
+            self._answer(name, self.stale.pop(name))
+        if t == "PARAM_SET" and name != "REFUSES":
+            self.values[name] = msg.param_value
+        if self.rng.random() >= self.loss:                 # the answer lost, or not
+            self._answer(name, self.values[name])
+
+
+def test_a_set_takes_the_echo_of_its_value_after_a_late_answer_with_the_old_one(link):
+    FakeParams(link, {"MPC_XY_CRUISE": 5.0}, stale={"MPC_XY_CRUISE": 5.0})
+    assert link.param_set("MPC_XY_CRUISE", 6.5, param_type=M.MAV_PARAM_TYPE_REAL32) == 6.5
+
+
+def test_two_disagreeing_echoes_are_a_refusal(link):
+    from gcs.link.errors import ParamError
+
+    fake = FakeParams(link, {"REFUSES": 1.0})
+    with pytest.raises(ParamError, match="kept 1.0"):
+        link.param_set("REFUSES", 2.0, param_type=M.MAV_PARAM_TYPE_REAL32)
+    assert fake.requests == 2
+
+
+def test_reads_and_sets_get_through_30_percent_loss_each_way(link):
+    # the loss the link measured on the vehicle's frames decides the tries
+    q = link._core.quality
+    for k in range(1000):
+        if k % 10 >= 3:                                    # 30 % of the frames missing
+            q.note_frame(1, 1, k % 256)
+    assert link.loss_tries(4) == 11
+    names = {f"P{i}": float(i) for i in range(12)}
+    fake = FakeParams(link, names, loss=0.3, seed=16)
+    for name, value in names.items():
+        assert link.param_get(name)[0] == pytest.approx(value)
+        assert link.param_set(name, value + 0.5, param_type=M.MAV_PARAM_TYPE_REAL32) == \
+            pytest.approx(value + 0.5)
+    assert fake.requests > 24                              # resends were needed
