@@ -79,13 +79,17 @@ class ParamsMixin:
             request = make_request(target)
             while attempt < tries or (adaptive and
                                       time.monotonic() - t0 < PARAM_TRIES * timeout_s):
-                if attempt:
-                    core.quality.note_retry("param")
-                attempt += 1
-                sent_at = time.monotonic()
-                self.send(request)
-                wait = self._param_timeout_s(timeout_s, attempt) if adaptive else timeout_s
-                deadline = sent_at + wait
+                if attempt < tries:
+                    if attempt:
+                        core.quality.note_retry("param")
+                    attempt += 1
+                    sent_at = time.monotonic()
+                    self.send(request)
+                    wait = self._param_timeout_s(timeout_s, attempt) if adaptive \
+                        else timeout_s
+                    deadline = sent_at + wait
+                else:                     # all sent: a late answer may still come
+                    deadline = t0 + PARAM_TRIES * timeout_s
                 answered = False
                 while (m := replies.get(deadline - time.monotonic(), token,
                                         f"param {name}")) is not None:
