@@ -234,10 +234,11 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
         link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream",
                         cancel=token)
         link.set_mode("OFFBOARD")
+        streamer.begin_when_armed()          # not after the ACK: it may come late
         if not link.state.armed:
             link.arm()
-        link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm")
-        streamer.begin()
+        link.wait_until(lambda s: streamer.t0_vehicle is not None, wall_s=10.0,
+                        what="the vehicle to arm")
         t0 = streamer.t0_vehicle
         while not streamer.finished:
             if progress:

@@ -49,6 +49,7 @@ class OffboardStreamer:
         self.home_local_ned = np.array(link.state.home_local_ned if home_local_ned is None
                                        else home_local_ned, dtype=float)
         self.t0_vehicle: float | None = None
+        self._begin_when_armed = False
         self.sent = 0
         self.samples: list[tuple[float, float]] = []      # (vehicle time, trajectory time)
         self._token = link.cancel_token(cancel)
@@ -82,6 +83,14 @@ class OffboardStreamer:
         """Start the trajectory clock now (vehicle time)."""
         self.t0_vehicle = self.link.vehicle_now()
 
+    def begin_when_armed(self) -> None:
+        """Start the trajectory clock at the first snapshot that shows the vehicle armed (seen
+        by the stream's thread), whether or not the arm command's ACK has come: on a lossy
+        link the ACK may take many resends, and a vehicle armed on the ground without a
+        takeoff disarms again after COM_DISARM_PRFLT (PX4: 10 s; a second of wall time at
+        --speed 10)."""
+        self._begin_when_armed = True
+
     def stop(self) -> None:
         """Stop the stream and wait for its thread."""
         self._running = False
@@ -104,6 +113,8 @@ class OffboardStreamer:
 
     def _loop(self) -> None:
         while self._running and not self._token.cancelled:
+            if self._begin_when_armed and self.t0_vehicle is None and self.link.state.armed:
+                self.begin()
             self.send_once()
             wall_rate = min(MAX_WALL_RATE_HZ, self.rate_hz * max(self.link.state.speed_factor,
                                                                  1e-3))

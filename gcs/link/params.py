@@ -6,7 +6,7 @@ On a lossy link (unless the caller gives ``retries``: then exactly that many res
 after ``timeout_s``): a read or a set is sent again after a timeout from the measured round
 trip (``flightplan.retry``, the estimate the mission protocol keeps; ``timeout_s``, MAVSDK's 0.5 s,
 is the ceiling), as often as the measured loss needs (``VehicleLink.loss_tries``: at 30 % loss each
-way 11 sends, where MAVSDK's and QGroundControl's fixed 4-6 leave 2-7 % unanswered), and is
+way 18 sends, where MAVSDK's and QGroundControl's fixed 4-6 leave 2-7 % unanswered), and is
 given up no sooner than MAVSDK would (4 x ``timeout_s``: a vehicle without the param stays
 silent, as PX4 does, and a slow one is not taken for it). A set whose echo disagrees is sent
 once more before it counts as refused (a late answer to an earlier read may carry the old

@@ -42,8 +42,9 @@ _SEQ_MOD = 256               # MAVLink's 8-bit sequence number
 _HALF = _SEQ_MOD // 2
 
 
-#: a request is sent until the chance that every try (or every answer) was lost is below this
-MISS_PROBABILITY = 1e-3
+#: a request is sent until the chance that every try (or every answer) was lost is below this:
+#: a flight sends a few dozen requests, and must fail on the link less than once in 1000
+MISS_PROBABILITY = 1e-5
 #: the most tries ``tries_for`` ever gives (a link losing more than half is unusable anyway)
 MAX_TRIES = 20
 
@@ -54,7 +55,7 @@ def tries_for(loss_pct: float, least: int, miss: float = MISS_PROBABILITY,
     frames (as measured from the vehicle, taken as the same toward it: a round trip comes
     through with (1 - p)^2) so that all of them fail with a chance below ``miss``; never fewer
     than ``least`` (a clean link, an unknown loss: NaN), never more than ``most``. At 30 %
-    loss each way: 11 (0.51^11 < 0.001), where a fixed 4 (MAVSDK's 3 retries) fails 6.8 %."""
+    loss each way: 18 (0.51^18 < 1e-5), where a fixed 4 (MAVSDK's 3 retries) fails 6.8 %."""
     if not math.isfinite(loss_pct) or loss_pct <= 0.0:
         return least
     p = min(loss_pct / 100.0, 0.95)

@@ -154,7 +154,7 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
 
     def loss_tries(self, least: int) -> int:
         """How many sends a request to this vehicle needs at the loss measured over the last
-        seconds (``quality.tries_for``: all lost with a chance below 0.1 %), at least
+        seconds (``quality.tries_for``: all lost with a chance below 1e-5), at least
         ``least``."""
         q = self._core.quality.refreshed(self.target_sysid)
         return tries_for(q.recent_loss_pct, least)

@@ -193,8 +193,8 @@ def test_tries_from_the_measured_loss():
     assert tries_for(math.nan, 4) == 4 and tries_for(0.0, 4) == 4 and tries_for(1.0, 4) == 4
     n = tries_for(30.0, 4)
     fail = 1.0 - 0.7 ** 2                # a round trip at 30 % loss each way
-    assert fail ** n < 1e-3 <= fail ** (n - 1)
-    assert n == 11
+    assert fail ** n < 1e-5 <= fail ** (n - 1)
+    assert n == 18
     assert tries_for(99.0, 4) == 20      # capped
 
 
@@ -255,7 +255,7 @@ def test_reads_and_sets_get_through_30_percent_loss_each_way(link):
     for k in range(1000):
         if k % 10 >= 3:                                    # 30 % of the frames missing
             q.note_frame(1, 1, k % 256)
-    assert link.loss_tries(4) == 11
+    assert link.loss_tries(4) == 18
     names = {f"P{i}": float(i) for i in range(12)}
     fake = FakeParams(link, names, loss=0.3, seed=16)
     for name, value in names.items():
