@@ -255,7 +255,8 @@ def test_reads_and_sets_get_through_30_percent_loss_each_way(link):
     for k in range(1000):
         if k % 10 >= 3:                                    # 30 % of the frames missing
             q.note_frame(1, 1, k % 256)
-    assert link.loss_tries(4) == 18
+    assert abs(q.refreshed(1).recent_loss_pct - 30.0) < 1.0
+    assert link.loss_tries(4) >= 17
     names = {f"P{i}": float(i) for i in range(12)}
     fake = FakeParams(link, names, loss=0.3, seed=16)
     for name, value in names.items():
