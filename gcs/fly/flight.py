@@ -133,7 +133,8 @@ def _fresh_landed_state(link: VehicleLink) -> None:
     """For a vehicle seen disarmed: its landed state as it is now, asked for
     (EXTENDED_SYS_STATE, ``request_message``) unless it says on the ground already; the
     EXTENDED_SYS_STATE that followed the touchdown may have been lost, and the disarm be the
-    first news of it."""
+    first news of it (the flight's verdict, and the summary judged on the .tlog, whose last
+    landed state must say on the ground, need it)."""
     if link.state.landed_state in ON_THE_GROUND:
         return
     try:
@@ -193,6 +194,7 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
         if progress:
             progress("mission", link, {"seq": s.mission_seq, "total": n})
         if s.mission_state == M.MISSION_STATE_COMPLETE and not s.armed:
+            _fresh_landed_state(link)         # the log's last word on it, too
             return FlightResult(True, "mission", "mission complete, landed and disarmed", t0,
                                 link.vehicle_now(), notes=notes)
         if not s.armed and link.vehicle_now() - t0 > 5.0 and \
@@ -266,6 +268,7 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
             link.land()
         link.wait_until(lambda s: not s.armed, vehicle_s=120.0, what="landing and disarm",
                         cancel=token)
+        _fresh_landed_state(link)
         return FlightResult(True, "offboard", "trajectory flown, landed and disarmed", t0,
                             link.vehicle_now(), t0, notes)
     except KeyboardInterrupt:
