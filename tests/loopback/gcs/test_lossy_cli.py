@@ -5,8 +5,9 @@ dropped each way), 10 proxy seeds each for `gcs upload`, `gcs download` and `gcs
 go missing every 40 s or so) and for `gcs fly` in mission and in offboard mode (a short hop at
 --speed 10). Each run must do what it says, checked on the vehicle's own, lossless second
 link: the params the plan sets, the mission it uploads, the whole param list, a flight
-completed, landed and disarmed. The flights fly on a thread of their own while the transfers
-run, each sequence on its own vehicle."""
+completed, landed and disarmed. The runs go in two lanes at once (the transfers, the
+flights), each on its own vehicle and thread, started with the module: a run mostly waits on
+the link."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import subprocess
 import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import pytest
@@ -36,6 +37,12 @@ LOSS_SIGMAS = 4.0
 TRANSFER_SPEED = 1.0     # heartbeats at 1 Hz wall: the old 3-s heartbeat rule's failure
 FLY_SPEED = 10.0         # offboard setpoints stream on the wall clock: keep their jitter small
 FLY_TEST = "test_fly_through_30_percent_loss"
+TRANSFER_TEST = "test_upload_download_and_param_list_through_30_percent_loss"
+#: vehicles the transfer seeds are dealt out to, each with its own sequence of runs (one: on
+#: two shared cores a second lane made the module slower, 293 s against 155-212 s)
+TRANSFER_LANES = 1
+#: how long a test waits for its run (wall s; runs queue behind the others of their lane)
+RESULT_TIMEOUT_S = 900.0
 PORT_LOCK = threading.Lock()
 HOP = """name = "hop {seed}"
 
@@ -85,7 +92,7 @@ def lossy_proxy(vehicle_port: int, seed: int):
     """`gcs proxy --client vehicle --loss 0.3 --seed N`: the vehicle sends to
     ``vehicle_port``, the ground station listens on the URL yielded. On exit the proxy is
     stopped with SIGINT and its counts must show the loss it was asked for."""
-    with PORT_LOCK:                  # the flights' thread asks for ports too
+    with PORT_LOCK:                  # the other lanes ask for ports too
         gcs_port = free_udp_port()
     proc = subprocess.Popen([*GCS, "proxy", "--listen", str(vehicle_port), "--to",
                              f"127.0.0.1:{gcs_port}", "--client", "vehicle", "--loss",
@@ -130,83 +137,102 @@ def explain(out: subprocess.CompletedProcess) -> str:
     return f"exit {out.returncode}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}"
 
 
-@pytest.fixture(scope="module")
-def transfer_vehicle():
-    """vehicle-sim at 1x: ports[0] to the proxy, ports[1] the lossless check link."""
-    with vehicle_process(speed=TRANSFER_SPEED, ports=2, seed=16) as (_, ports):
-        direct = Gcs(ports[1])
-        try:
-            assert direct.wait("HOME_POSITION", 60.0) is not None, "the vehicle has no home"
-            yield ports[0], direct
-        finally:
-            direct.close()
+def transfer_once(vehicle_port: int, direct: Gcs, tmp: Path, seed: int) -> dict:
+    """This seed's upload, download and param list through one proxy, then what the vehicle
+    holds, read on its lossless link."""
+    plan, cruise, north = write_hop(tmp, seed)
+    back = tmp / "back.plan"
+    with lossy_proxy(vehicle_port, seed) as url:
+        up = run_gcs("upload", str(plan), "--connect", url)
+        down = run_gcs("download", "-o", str(back), "--connect", url)
+        listed = run_gcs("param", "list", "--connect", url)
+    return {"up": up, "down": down, "listed": listed, "cruise": cruise, "north": north,
+            "back": back, "held": read_param(direct, "MPC_XY_CRUISE"),
+            "count": param_count(direct)}
 
 
-def fly_once(port: int, tmp: Path, mode: str, seed: int):
+def fly_once(vehicle_port: int, tmp: Path, mode: str, seed: int):
     """One `gcs fly` of this seed's plan through its own proxy: (the run, its summary)."""
     plan, _, _ = write_hop(tmp, seed)
     summary = tmp / "summary.json"
     args = ["fly", str(plan), "--tlog", str(tmp / "f.tlog"), "--summary-json",
             str(summary)] + (["--offboard"] if mode == "offboard" else [])
-    with lossy_proxy(port, seed) as url:
+    with lossy_proxy(vehicle_port, seed) as url:
         out = run_gcs(*args, "--connect", url)
     return out, (json.loads(summary.read_text()) if summary.exists() else None)
 
 
+def _selected(request, test: str, *names: str) -> list[tuple]:
+    return [tuple(it.callspec.params[n] for n in names) for it in request.session.items
+            if it.module is request.module and it.originalname == test]
+
+
 @pytest.fixture(scope="module")
-def flights(request, tmp_path_factory):
-    """The flights the session selected, flown one after another on a thread of their own
-    from the module's first test on (they take longest: the transfer tests run meanwhile, on
-    their own vehicle), each (mode, seed) a future of ``fly_once``."""
-    wanted = [(it.callspec.params["mode"], it.callspec.params["seed"])
-              for it in request.session.items
-              if it.module is request.module and it.originalname == FLY_TEST]
-    if not wanted:
-        yield {}
-        return
-    with vehicle_process(speed=FLY_SPEED, ports=1, seed=17) as (_, ports), \
-            ThreadPoolExecutor(1, thread_name_prefix="lossy-fly") as pool:
-        yield {key: pool.submit(fly_once, ports[0], tmp_path_factory.mktemp(f"fly-{key[0]}"),
-                                *key) for key in wanted}
-        pool.shutdown(cancel_futures=True)
+def campaign(request, tmp_path_factory):
+    """Every run the session selected, started with the module's first test: the transfers
+    on ``TRANSFER_LANES`` vehicles at 1x (seeds dealt out in turn), the flights on one at
+    ``FLY_SPEED``, each lane one run after another on a thread of its own (a run mostly waits
+    on the link). (kind, ...) -> a future of ``transfer_once`` / ``fly_once``."""
+    transfers = _selected(request, TRANSFER_TEST, "seed")
+    flights = _selected(request, FLY_TEST, "mode", "seed")
+    futures: dict[tuple, object] = {}
+    with ExitStack() as stack:
+        for lane in range(TRANSFER_LANES):
+            seeds = [s for (s,) in transfers[lane::TRANSFER_LANES]]
+            if not seeds:
+                continue
+            with PORT_LOCK:               # the lanes started already ask for ports too
+                _, ports = stack.enter_context(vehicle_process(speed=TRANSFER_SPEED, ports=2,
+                                                               seed=16 + lane))
+            direct = Gcs(ports[1])
+            stack.callback(direct.close)
+            assert direct.wait("HOME_POSITION", 60.0) is not None, "the vehicle has no home"
+            pool = stack.enter_context(ThreadPoolExecutor(1, f"lossy-transfer-{lane}"))
+            for seed in seeds:
+                futures[("transfer", seed)] = pool.submit(
+                    transfer_once, ports[0], direct, tmp_path_factory.mktemp("transfer"), seed)
+        if flights:
+            with PORT_LOCK:
+                _, ports = stack.enter_context(vehicle_process(speed=FLY_SPEED, ports=1,
+                                                               seed=15))
+            pool = stack.enter_context(ThreadPoolExecutor(1, "lossy-fly"))
+            for mode, seed in flights:
+                futures[(mode, seed)] = pool.submit(
+                    fly_once, ports[0], tmp_path_factory.mktemp(f"fly-{mode}"), mode, seed)
+        yield futures
+        for f in futures.values():
+            f.cancel()
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-def test_upload_download_and_param_list_through_30_percent_loss(transfer_vehicle, flights,
-                                                                 tmp_path, seed):
-    # ``flights``: asked for first, so that the flights start with the module
-    port, direct = transfer_vehicle
-    plan, cruise, north = write_hop(tmp_path, seed)
-    back = tmp_path / "back.plan"
-    with lossy_proxy(port, seed) as url:
-        up = run_gcs("upload", str(plan), "--connect", url)
-        down = run_gcs("download", "-o", str(back), "--connect", url)
-        listed = run_gcs("param", "list", "--connect", url)
+def test_upload_download_and_param_list_through_30_percent_loss(campaign, seed):
+    r = campaign[("transfer", seed)].result(timeout=RESULT_TIMEOUT_S)
+    up, down, listed, cruise = r["up"], r["down"], r["listed"], r["cruise"]
     # upload: every param the plan needs set (none "not set", MIS_DIST_1WP read), the mission
     assert up.returncode == 0, explain(up)
     assert "uploaded 3 mission items" in up.stdout, explain(up)
     assert "not set" not in up.stdout and "MIS_DIST_1WP" not in up.stdout, explain(up)
     assert f"param MPC_XY_CRUISE = {cruise:g}" in up.stdout, explain(up)
-    assert read_param(direct, "MPC_XY_CRUISE") == pytest.approx(cruise)
+    assert r["held"] == pytest.approx(cruise)
     # download: this run's mission, its waypoint `north` m north of the vehicle's home
     assert down.returncode == 0, explain(down)
     assert "downloaded 3 mission items" in down.stdout, explain(down)
-    doc = json.loads(back.read_text())
+    doc = json.loads(r["back"].read_text())
     items = doc["mission"]["items"]
     home = doc["mission"]["plannedHomePosition"]
     n, e, _ = geodetic_to_ned(*items[1]["params"][4:7], *home)
-    assert (float(n), float(e)) == pytest.approx((north, 0.0), abs=0.5)
+    assert (float(n), float(e)) == pytest.approx((r["north"], 0.0), abs=0.5)
     # param list: all of them, the plan's value among them
     assert listed.returncode == 0, explain(listed)
     rows = dict(line.split() for line in listed.stdout.splitlines() if line.strip())
-    assert len(rows) == param_count(direct)
+    assert len(rows) == r["count"]
     assert float(rows["MPC_XY_CRUISE"]) == pytest.approx(cruise)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("mode", ["mission", "offboard"])
-def test_fly_through_30_percent_loss(flights, mode, seed):
-    out, s = flights[(mode, seed)].result(timeout=600)
+def test_fly_through_30_percent_loss(campaign, mode, seed):
+    out, s = campaign[(mode, seed)].result(timeout=RESULT_TIMEOUT_S)
     assert out.returncode == 0, explain(out)
     assert "\nCOMPLETED" in out.stdout and "not set" not in out.stdout, explain(out)
     assert s["completed"] is True and s["mode"] == mode and not s["ended_armed"], s
