@@ -88,6 +88,11 @@ def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
 
 #: how long (wall s) a vehicle may take from the arm command to flying the mission
 ARM_START_WALL_S = 20.0
+#: how long (wall s) a disarmed vehicle is asked for its MISSION_CURRENT before its mission
+#: is judged unfinished
+MISSION_CURRENT_WAIT_S = 5.0
+#: ... and for its landed state, before a disarm in the air is taken for one
+LANDED_STATE_WAIT_S = 3.0
 
 # Modes whose pre-arm state depends on what the flight itself brings: the setpoint stream
 # (OFFBOARD) or the mission about to replace the stored one (MISSION).
@@ -105,6 +110,37 @@ def _ready(link: VehicleLink, timeout_s: float) -> None:
         return s.prearm_ok or (s.health_ok and s.home is not None
                                and s.mode in FLIGHT_DEPENDENT_MODES)
     link.wait_until(ready, wall_s=timeout_s, what="the vehicle to be armable (pre-arm checks)")
+
+
+def _mission_finished(link: VehicleLink, n: int) -> bool:
+    """Whether the mission of ``n`` items finished, for a vehicle that disarmed on the
+    ground: its last item reported reached, or MISSION_CURRENT saying COMPLETE. Either can
+    be lost on the way (and the disarm be seen first), so without them MISSION_CURRENT is
+    asked for (``request_message``) before the flight is judged unfinished."""
+    def finished() -> bool:
+        s = link.state
+        return (n - 1) in s.reached or s.mission_state == M.MISSION_STATE_COMPLETE
+    if finished():
+        return True
+    try:
+        link.request_message(M.MAVLINK_MSG_ID_MISSION_CURRENT, MISSION_CURRENT_WAIT_S)
+    except LinkError:
+        pass                     # judged on what was seen
+    return finished()
+
+
+def _fresh_landed_state(link: VehicleLink) -> None:
+    """For a vehicle seen disarmed: its landed state as it is now, asked for
+    (EXTENDED_SYS_STATE, ``request_message``) unless it says on the ground already; the
+    EXTENDED_SYS_STATE that followed the touchdown may have been lost, and the disarm be the
+    first news of it (the flight's verdict, and the summary judged on the .tlog, whose last
+    landed state must say on the ground, need it)."""
+    if link.state.landed_state in ON_THE_GROUND:
+        return
+    try:
+        link.request_message(M.MAVLINK_MSG_ID_EXTENDED_SYS_STATE, LANDED_STATE_WAIT_S)
+    except LinkError:
+        pass                     # judged on what was seen
 
 
 def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
@@ -158,11 +194,12 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
         if progress:
             progress("mission", link, {"seq": s.mission_seq, "total": n})
         if s.mission_state == M.MISSION_STATE_COMPLETE and not s.armed:
+            _fresh_landed_state(link)         # the log's last word on it, too
             return FlightResult(True, "mission", "mission complete, landed and disarmed", t0,
                                 link.vehicle_now(), notes=notes)
         if not s.armed and link.vehicle_now() - t0 > 5.0 and \
                 s.landed_state in ON_THE_GROUND:
-            done = (n - 1) in s.reached
+            done = _mission_finished(link, n)
             return FlightResult(done, "mission", "landed and disarmed" if done else
                                 "the vehicle disarmed before the mission ended", t0,
                                 link.vehicle_now(), notes=notes)
@@ -199,16 +236,18 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
         link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream",
                         cancel=token)
         link.set_mode("OFFBOARD")
+        streamer.begin_when_armed()          # not after the ACK: it may come late
         if not link.state.armed:
             link.arm()
-        link.wait_until(lambda s: s.armed, wall_s=10.0, what="the vehicle to arm")
-        streamer.begin()
+        link.wait_until(lambda s: streamer.t0_vehicle is not None, wall_s=10.0,
+                        what="the vehicle to arm")
         t0 = streamer.t0_vehicle
         while not streamer.finished:
             if progress:
                 progress("offboard", link, {"t": streamer.elapsed_s,
                                             "duration": trajectory.duration_s})
             if not link.state.armed and streamer.elapsed_s > 3.0:
+                _fresh_landed_state(link)
                 if link.state.landed_state in ON_THE_GROUND and \
                         trajectory.segments[-1].end_position_ned[2] >= 0.0 and \
                         streamer.elapsed_s >= float(trajectory.start_times_s[-1]):
@@ -229,6 +268,7 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
             link.land()
         link.wait_until(lambda s: not s.armed, vehicle_s=120.0, what="landing and disarm",
                         cancel=token)
+        _fresh_landed_state(link)
         return FlightResult(True, "offboard", "trajectory flown, landed and disarmed", t0,
                             link.vehicle_now(), t0, notes)
     except KeyboardInterrupt:

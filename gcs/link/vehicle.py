@@ -11,6 +11,7 @@ also stops on ``cancel_all()``.
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -24,7 +25,6 @@ from .constants import (
     FORCE_ARM_DISARM,
     GCS_COMPID,
     GCS_SYSID,
-    HEARTBEAT_LOST_S,
     PX4_MODES,
     RESULT_NAMES,
     M,
@@ -32,13 +32,28 @@ from .constants import (
 from .core import LinkCore
 from .errors import Cancelled, CommandError, LinkError
 from .ftp import FtpMixin
+from .liveness import LINK_LOST_S, link_lost, link_silent_s
 from .metadata import MetadataMixin
 from .missions import MissionsMixin
 from .params import ParamsMixin
-from .quality import LinkQualityMonitor
-from .replies import command_ack
+from .quality import LinkQualityMonitor, tries_for
+from .replies import command_ack, message
 from .state import VehicleState
 from .subscription import Subscription
+
+#: sends of an operator's command on a clean link (MAVSDK: the first and 3 retries), and its
+#: timeout: at most ``command``'s default, at least this (wall s; a command may take a moment
+#: to run, and a resend while it runs would be answered twice)
+COMMAND_TRIES = 4
+COMMAND_TIMEOUT_S = 1.0
+COMMAND_MIN_RETRY_S = 0.25
+#: round-trip probes (TIMESYNC) at connect: one every this long, for at most the budget (s)
+PROBE_EVERY_S = 0.05
+PROBE_BUDGET_S = 0.5
+#: a message asked for (``request_message``) is asked for again after at most this long
+#: without it, and at least (wall s)
+REQUEST_AGAIN_S = 1.0
+REQUEST_MIN_AGAIN_S = 0.1
 
 
 class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
@@ -137,6 +152,13 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         retries, signing state)."""
         return self._core.quality
 
+    def loss_tries(self, least: int) -> int:
+        """How many sends a request to this vehicle needs at the loss measured over the last
+        seconds (``quality.tries_for``: all lost with a chance below 1e-5), at least
+        ``least``."""
+        q = self._core.quality.refreshed(self.target_sysid)
+        return tries_for(q.recent_loss_pct, least)
+
     def subscribe(self, fn: Callable[[VehicleState], None], rate_hz: float = 10.0
                   ) -> Subscription:
         """Call ``fn(snapshot)`` with this vehicle's latest snapshot, at most ``rate_hz`` times a
@@ -177,7 +199,15 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
                    vehicle_s: float | None = None, what: str = "condition",
                    cancel: CancelToken | None = None) -> None:
         """Block until ``pred(state)``; raise LinkError on timeout (wall or vehicle seconds)
-        or when the vehicle's heartbeats stop for 3 s, Cancelled when cancelled."""
+        or when the link is lost (no frame of any kind from the vehicle for ``LINK_LOST_S``:
+        ``liveness``), Cancelled when cancelled."""
+        late = self._wait_for(pred, wall_s, vehicle_s, what, cancel)
+        if late is not None:
+            raise LinkError(late)
+
+    def _wait_for(self, pred: Callable[[VehicleState], bool], wall_s: float | None,
+                  vehicle_s: float | None, what: str, cancel: CancelToken | None) -> str | None:
+        """``wait_until``, but a timeout is returned (its message), not raised; None: met."""
         token = self._token(cancel)
         w0 = time.monotonic()
         v0 = self.vehicle_now()
@@ -187,14 +217,20 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
                 token.check(f"waiting for {what}")
                 now = time.monotonic()
                 if wall_s is not None and now - w0 > wall_s:
-                    raise LinkError(f"timed out after {wall_s:.0f} s waiting for {what}")
+                    return f"timed out after {wall_s:.0f} s waiting for {what}"
                 if vehicle_s is not None and self.vehicle_now() - v0 > vehicle_s:
-                    raise LinkError(f"timed out after {vehicle_s:.0f} s (vehicle time) "
-                                    f"waiting for {what}")
-                hb = self.state.last_heartbeat_wall
-                if hb and now - hb > HEARTBEAT_LOST_S:
-                    raise LinkError(f"vehicle heartbeats stopped while waiting for {what}")
+                    return (f"timed out after {vehicle_s:.0f} s (vehicle time) "
+                            f"waiting for {what}")
+                self._check_link(now, f" while waiting for {what}")
                 cond.wait(0.1)
+        return None
+
+    def _check_link(self, now: float, during: str = "") -> None:
+        """LinkError if the link rule (``liveness.link_lost``) says the vehicle is gone."""
+        s = self.state
+        if link_lost(s, now):
+            raise LinkError(f"link lost: nothing heard from vehicle {s.sysid} for "
+                            f"{link_silent_s(s, now):.0f} s (more than {LINK_LOST_S:g} s){during}")
 
     @property
     def clock_known(self) -> bool:
@@ -202,19 +238,18 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         return self.state.clock_known
 
     def pause(self, wall_s: float, cancel: CancelToken | None = None) -> None:
-        """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the vehicle went silent,
-        Cancelled when cancelled."""
+        """Sleep up to ``wall_s`` (woken by telemetry); LinkError if the link is lost (as
+        ``wait_until``), Cancelled when cancelled."""
         token = self._token(cancel)
         token.check("pause")
         with self._core.cond:
             self._core.cond.wait(wall_s)
         token.check("pause")
-        hb = self.state.last_heartbeat_wall
-        if hb and time.monotonic() - hb > HEARTBEAT_LOST_S:
-            raise LinkError("vehicle heartbeats stopped")
+        self._check_link(time.monotonic())
 
     def connect(self, timeout_s: float = 15.0) -> VehicleState:
-        """Wait for the vehicle's heartbeat and first position."""
+        """Wait for the vehicle's heartbeat, then measure the round trip to it
+        (``measure_round_trip``)."""
         who = f"sysid {self._target}" if self._target is not None else "any autopilot"
         try:
             if self._target is None:
@@ -228,7 +263,89 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
             raise LinkError(f"no vehicle ({who}) heard on {self.url} within"
                             f" {timeout_s:.0f} s: is vehicle-sim running, and sending there?")\
                 from None
+        self.measure_round_trip()
         return self.state
+
+    def measure_round_trip(self, budget_s: float = PROBE_BUDGET_S) -> float | None:
+        """One round trip to the vehicle (wall s), measured with TIMESYNC (tc1 = 0, which PX4,
+        ArduPilot and vehicle-sim answer with ts1 echoed, PX4's mavlink_receiver.cpp /
+        ArduPilot's GCS_Common.cpp ``handle_timesync``: each answer names its probe, so the
+        sample is exact even when probes were resent), a probe every ``PROBE_EVERY_S`` for at
+        most ``budget_s``. It starts the retry timeouts of every protocol
+        (``flightplan.retry``), which would otherwise wait their ceiling on the first loss.
+        None if no answer came (nothing is changed)."""
+        core = self._core
+        target = self.target_sysid
+        sent: dict[int, float] = {}
+        t0 = time.monotonic()
+
+        def answer(m) -> bool:
+            return (m.get_type() == "TIMESYNC" and m.get_srcSystem() == target
+                    and m.tc1 != 0 and m.ts1 in sent)
+
+        with core.expect(answer) as replies:
+            while time.monotonic() - t0 < budget_s:
+                ts1 = time.monotonic_ns()
+                sent[ts1] = time.monotonic()
+                core.send(self.mav.timesync_encode(0, ts1))
+                m = replies.get(PROBE_EVERY_S)
+                if m is not None:
+                    rtt = time.monotonic() - sent[m.ts1]
+                    self._round_trip().sample(rtt)
+                    return rtt
+        return None
+
+    def request_message(self, msg_id: int, timeout_s: float = 5.0,
+                        cancel: CancelToken | None = None, refusal_ends: bool = False):
+        """One message of the vehicle (``msg_id``, e.g. HOME_POSITION), asked for with
+        MAV_CMD_REQUEST_MESSAGE again and again until it comes (as MAVSDK asks until it is
+        answered; a vehicle that does not know the command may still stream it), after the
+        round trip's retry timeout (``flightplan.retry``) within ``REQUEST_MIN_AGAIN_S`` ..
+        ``REQUEST_AGAIN_S``: a request or its answer lost on the way is no failure. The
+        message (its state is folded in as usual), or None after ``timeout_s`` (wall s) or,
+        with ``refusal_ends``, as soon as the vehicle refuses the request (a COMMAND_ACK
+        other than ACCEPTED / IN_PROGRESS: it has no such message; an ACK does not say which
+        message it answers, so a refused request of another caller at the same moment ends
+        this one too); LinkError when the link is lost."""
+        # the message's name in the dialect the link decodes (which may know more messages
+        # than ``M``: COMPONENT_METADATA, ``flightplan.component_metadata``)
+        name = sys.modules[type(self.mav).__module__].mavlink_map[msg_id].msgname
+        core = self._core
+        target = self.target_sysid
+        is_msg = message(target, name)
+        is_ack = command_ack(target, M.MAV_CMD_REQUEST_MESSAGE, core.gcs_sysid)
+        token = self._token(cancel)
+        t0 = time.monotonic()
+        confirmation = 0
+        with core.expect(lambda m: is_msg(m) or (refusal_ends and is_ack(m))) as replies:
+            while (left := timeout_s - (time.monotonic() - t0)) > 0:
+                # no wait for the ACK: the answer that counts is the message itself
+                core.send(self.mav.command_long_encode(
+                    target, AP_COMP, M.MAV_CMD_REQUEST_MESSAGE, confirmation, msg_id,
+                    0, 0, 0, 0, 0, 0))
+                confirmation = min(confirmation + 1, 255)
+                again = min(REQUEST_AGAIN_S, max(REQUEST_MIN_AGAIN_S,
+                                                 self._round_trip().timeout_s(
+                                                     REQUEST_AGAIN_S, confirmation)))
+                end = time.monotonic() + min(again, left)
+                while (m := replies.get(end - time.monotonic(), token, name)) is not None:
+                    if m.get_type() == name:
+                        return m
+                    if m.result not in (M.MAV_RESULT_ACCEPTED, M.MAV_RESULT_IN_PROGRESS):
+                        return None
+                self._check_link(time.monotonic(), f" while waiting for {name}")
+        return None
+
+    def wait_home(self, timeout_s: float = 5.0, cancel: CancelToken | None = None
+                  ) -> tuple[float, float, float]:
+        """The vehicle's home (lat, lon deg, alt m AMSL) from HOME_POSITION, asked for until it
+        comes (``request_message``) if none was seen yet; LinkError after ``timeout_s``."""
+        if self.state.home is None and self.request_message(
+                M.MAVLINK_MSG_ID_HOME_POSITION, timeout_s, cancel) is None \
+                and self.state.home is None:
+            raise LinkError(f"timed out after {timeout_s:.0f} s waiting for HOME_POSITION")
+        assert self.state.home is not None
+        return self.state.home
 
     # ------------------------------------------------------------------ commands
     def command(self, command: int, *params: float, retries: int = 3, timeout_s: float = 1.0,
@@ -286,6 +403,16 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         texts = self.state.texts
         return f" ({texts[-1]})" if texts else ""
 
+    # The operator's commands below are idempotent (a second run of one leaves the vehicle as
+    # the first did), so they are resent as often as the measured loss needs (``loss_tries``:
+    # at 30 % loss each way MAVSDK's 3 retries leave 6.8 % of them unanswered), and sooner
+    # than after the full second where the round trip is known to be short.
+    def _idempotent(self, command: int, *params: float) -> int:
+        wait = min(COMMAND_TIMEOUT_S, max(COMMAND_MIN_RETRY_S,
+                                          self._round_trip().timeout_s(COMMAND_TIMEOUT_S, 1)))
+        return self.command(command, *params, retries=self.loss_tries(COMMAND_TRIES) - 1,
+                            timeout_s=wait)
+
     def set_mode(self, name: str) -> None:
         key = name.upper()
         if key not in PX4_MODES:
@@ -293,36 +420,37 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         main, sub = PX4_MODES[key]
         base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (
             M.MAV_MODE_FLAG_SAFETY_ARMED if self.state.armed else 0)
-        self.command(M.MAV_CMD_DO_SET_MODE, base, main, sub)
+        self._idempotent(M.MAV_CMD_DO_SET_MODE, base, main, sub)
 
     def arm(self, force: bool = False) -> None:
-        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_ARM_DISARM if force else 0)
+        self._idempotent(M.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_ARM_DISARM if force else 0)
 
     def disarm(self, force: bool = False) -> None:
-        self.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_ARM_DISARM if force else 0)
+        self._idempotent(M.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_ARM_DISARM if force else 0)
 
     def takeoff(self, alt_above_home_m: float | None = None) -> None:
         alt = math.nan
         home = self.state.home
         if alt_above_home_m is not None and home is not None:
             alt = home[2] + alt_above_home_m
-        self.command(M.MAV_CMD_NAV_TAKEOFF, math.nan, 0, 0, math.nan, math.nan, math.nan, alt)
+        self._idempotent(M.MAV_CMD_NAV_TAKEOFF, math.nan, 0, 0, math.nan, math.nan, math.nan,
+                         alt)
 
     def land(self) -> None:
-        self.command(M.MAV_CMD_NAV_LAND, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
+        self._idempotent(M.MAV_CMD_NAV_LAND, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
 
     def rtl(self) -> None:
-        self.command(M.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+        self._idempotent(M.MAV_CMD_NAV_RETURN_TO_LAUNCH)
 
     def hold(self) -> None:
         self.set_mode("HOLD")
 
     def request_message_interval(self, msg_id: int, rate_hz: float) -> None:
-        self.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, 1e6 / rate_hz if rate_hz > 0
-                     else -1)
+        self._idempotent(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, 1e6 / rate_hz if rate_hz > 0
+                         else -1)
 
     def set_current(self, seq: int) -> None:
-        self.command(M.MAV_CMD_DO_SET_MISSION_CURRENT, seq)
+        self._idempotent(M.MAV_CMD_DO_SET_MISSION_CURRENT, seq)
 
     def clear_reached(self) -> None:
         """Forget the mission items reported reached (from the next snapshot on)."""
