@@ -225,10 +225,11 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
     mixer from (u1, u2, u3, u4) to rotor speed commands (rad/s) with saturation.
 
     The rate loop is PX4's (RateControl.cpp): per axis K (P e + I_int - D dw/dt) in normalized
-    torque, the integral I_int = sum of K I e dt (scaled down for large errors) kept within
-    +-RATE_INT_LIM, D (MC_ROLLRATE_D, MC_PITCHRATE_D) on the measured angular acceleration,
-    i.e. the derivative of the rate low-passed at ``DGYRO_CUTOFF_HZ``, so a setpoint step gives
-    no derivative kick; ``torque_scale_nm`` turns it into N m.
+    torque, the integral I_int = sum of K I e dt (scaled down for large errors) of the steps
+    before this one, kept within +-RATE_INT_LIM, D (MC_ROLLRATE_D, MC_PITCHRATE_D) on the
+    measured angular acceleration, i.e. the derivative of the rate low-passed at
+    ``DGYRO_CUTOFF_HZ``, so a setpoint step gives no derivative kick; ``torque_scale_nm`` turns
+    it into N m.
     """
     phi, theta, psi = euler[0], euler[1], euler[2]
     dphi_c = _clip(g.k_att * (ctrl[PHI_D] - phi), -g.rate_max_radps, g.rate_max_radps)
@@ -246,10 +247,6 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
           g.rate_k_yaw * g.rate_p_yaw)
     ki = (g.rate_k_roll * g.rate_i_roll, g.rate_k_pitch * g.rate_i_pitch,
           g.rate_k_yaw * g.rate_i_yaw)
-    errs = (ep, eq, er)
-    for i in range(3):
-        ctrl[I_RATE + i] = _clip(ctrl[I_RATE + i] + _i_factor(errs[i]) * ki[i] * errs[i] * dt_s,
-                                 -RATE_INT_LIM, RATE_INT_LIM)
     if ctrl[D_VALID] != 0.0:
         a_lp = dt_s / (dt_s + 1.0 / (2.0 * math.pi * DGYRO_CUTOFF_HZ))
         for i in range(2):
@@ -261,6 +258,11 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
     u_roll = kp[0] * ep + ctrl[I_RATE] - g.rate_k_roll * g.rate_d_roll * ctrl[ANG_ACC]
     u_pitch = kp[1] * eq + ctrl[I_RATE + 1] - g.rate_k_pitch * g.rate_d_pitch * ctrl[ANG_ACC + 1]
     u_yaw = kp[2] * er + ctrl[I_RATE + 2]
+    # the integral takes this step's error after the torque (RateControl::update)
+    errs = (ep, eq, er)
+    for i in range(3):
+        ctrl[I_RATE + i] = _clip(ctrl[I_RATE + i] + _i_factor(errs[i]) * ki[i] * errs[i] * dt_s,
+                                 -RATE_INT_LIM, RATE_INT_LIM)
     s_rp, s_yaw = torque_scale_nm(vp)
     tau_x, tau_y, tau_z = u_roll * s_rp, u_pitch * s_rp, u_yaw * s_yaw
     mix(ctrl[THR], tau_x / vp.arm_length_m, tau_y / vp.arm_length_m, tau_z, vp, w_cmd)

@@ -13,42 +13,21 @@ from vehicle_sim.params.store import ParamStore
 from vehicle_sim.plant.dynamics import rotor_forces
 from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
 
+from . import px4_reference as px4
+
 V = DEFAULT_VEHICLE
 HOVER_N = V.mass_kg * GRAVITY_MPS2
 
 
-def _px4_normalized_mix(thrust_per_output_n: float) -> np.ndarray:
-    """PX4's allocation for this "+" vehicle: the pseudo-inverse of the effectiveness matrix
-    (rows roll, pitch, yaw torque, thrust; columns the four rotors' actuator outputs), its
-    roll/pitch columns scaled by sqrt(|col|^2 / (n/2)) (the larger of the two) and its yaw
-    column by its largest entry (ControlAllocationPseudoInverse.cpp)."""
-    c, arm, km = thrust_per_output_n, V.arm_length_m, V.k_moment_m
-    # rotor order and signs of control.mix: 1 and 3 pitch, 2 and 4 roll, yaw from the drag
-    effectiveness = c * np.array([[0.0, -arm, 0.0, arm],
-                                  [arm, 0.0, -arm, 0.0],
-                                  [-km, km, -km, km],
-                                  [1.0, 1.0, 1.0, 1.0]])
-    mix = np.linalg.pinv(effectiveness)
-    scales = [math.sqrt(np.sum(mix[:, j] ** 2) / (np.count_nonzero(np.abs(mix[:, j]) > 1e-9)
-                                                  / 2.0)) for j in (0, 1)]
-    mix[:, 0:2] /= max(scales)
-    mix[:, 2] /= mix[:, 2].max()
-    return mix, effectiveness
-
-
 def test_one_unit_of_normalized_torque_is_what_px4s_allocation_makes_of_it():
-    """The torque of one unit of roll and yaw torque: PX4's normalized allocation moves the
-    rotors' outputs, an output moves a rotor between its speed limits (thrust slope at
-    hover), and the effectiveness gives the torque back."""
-    w_hover = math.sqrt(HOVER_N / (4 * V.k_thrust_n_per_rad2s2))
-    slope = 2 * V.k_thrust_n_per_rad2s2 * w_hover * (V.rotor_speed_max_radps
-                                                     - V.rotor_speed_min_radps)
-    mix, eff = _px4_normalized_mix(slope)
+    """The torque of one unit of roll, pitch and yaw torque: PX4's normalized allocation moves
+    the rotors' outputs, an output moves a rotor between its speed limits (thrust slope at
+    hover), and the plant's rotor forces give the torque back (px4_reference)."""
     roll_nm, yaw_nm = ctl.torque_scale_nm(V)
-    assert (eff @ mix[:, 0])[0] == pytest.approx(roll_nm, rel=1e-9)
-    assert (eff @ mix[:, 1])[1] == pytest.approx(roll_nm, rel=1e-9)
-    assert (eff @ mix[:, 2])[2] == pytest.approx(yaw_nm, rel=1e-9)
+    assert px4.torque_per_unit_nm(V) == pytest.approx([roll_nm, roll_nm, yaw_nm], rel=1e-9)
+    mix = px4.normalized_allocation(px4.actuator_effectiveness(V))
     assert np.abs(mix[:, 0]).max() == pytest.approx(1 / math.sqrt(2))   # +-0.707 output
+    assert np.abs(mix[:, 2]).max() == pytest.approx(1.0)
 
 
 def _torques(euler_sp, rates, gains, steps=1):
@@ -89,6 +68,30 @@ def test_rate_integral_is_normalized_torque_held_within_px4s_limit():
     _, ctrl = _torques((0.0, 0.0, 0.0), (-2.0, 0.0, 0.0), g._replace(rate_i_roll=50.0),
                        steps=200)
     assert ctrl[ctl.I_RATE] == pytest.approx(ctl.RATE_INT_LIM)
+
+
+def test_each_step_adds_its_integral_after_its_torque_as_px4s_rate_control():
+    """RateControl::update: the torque is K (P e + I_int - D w_dot) with the integral of the
+    steps before, and only then does the integral take this step's K I e dt (scaled by
+    i_factor): from rest the first step's torque has no I part, the second has the first's."""
+    g = DEFAULT_GAINS._replace(rate_d_roll=0.0, rate_d_pitch=0.0, rate_i_roll=0.4,
+                               rate_i_pitch=0.3, rate_i_yaw=0.25, rate_k_roll=1.2,
+                               rate_k_pitch=0.9, rate_k_yaw=1.3)
+    ref = px4.RateControl(p=(g.rate_p_roll, g.rate_p_pitch, g.rate_p_yaw),
+                          i=(g.rate_i_roll, g.rate_i_pitch, g.rate_i_yaw), d=(0.0, 0.0, 0.0),
+                          k=(g.rate_k_roll, g.rate_k_pitch, g.rate_k_yaw))
+    scale = px4.torque_per_unit_nm(V)
+    rates = np.array([-0.8, 0.6, -0.5])                   # the setpoint is level and still
+    ctrl = np.zeros(ctl.N_CTRL)
+    ctrl[ctl.THR] = HOVER_N
+    w = np.empty(4)
+    for _ in range(3):
+        ctl.attitude_control(np.zeros(3), rates, g, V, ctrl, 0.002, w)
+        u = rotor_forces(w, V)
+        tau = np.array([u[1] * V.arm_length_m, u[2] * V.arm_length_m, u[3]])
+        expected = ref.update(rates, np.zeros(3), np.zeros(3), 0.002) * scale
+        assert tau == pytest.approx(expected, rel=1e-9)
+        assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
 
 
 def _roll_step(gains):
