@@ -221,8 +221,9 @@ def _i_factor(err_radps: float) -> float:
 def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
                      vp: VehicleParams, ctrl: np.ndarray, dt_s: float,
                      w_cmd: np.ndarray) -> None:
-    """500 Hz attitude (P on angles -> Euler-rate commands) and rate control, then the "+"
-    mixer from (u1, u2, u3, u4) to rotor speed commands (rad/s) with saturation.
+    """500 Hz attitude (P on angles -> Euler-rate commands -> body rates, each within its
+    MC_*RATE_MAX) and rate control, then the "+" mixer from (u1, u2, u3, u4) to rotor speed
+    commands (rad/s) with saturation.
 
     The rate loop is PX4's (RateControl.cpp): per axis K (P e + I_int - D dw/dt) in normalized
     torque, the integral I_int = sum of K I e dt (scaled down for large errors) of the steps
@@ -232,16 +233,18 @@ def attitude_control(euler: np.ndarray, rates: np.ndarray, g: ControllerGains,
     it into N m.
     """
     phi, theta, psi = euler[0], euler[1], euler[2]
-    dphi_c = _clip(g.k_att * (ctrl[PHI_D] - phi), -g.rate_max_radps, g.rate_max_radps)
-    dtheta_c = _clip(g.k_att_pitch * (ctrl[THETA_D] - theta), -g.pitch_rate_max_radps,
-                     g.pitch_rate_max_radps)
-    dpsi_c = _clip(g.k_att_yaw * wrap_pi(ctrl[PSI_D] - psi) + ctrl[PSI_RATE_D],
-                   -g.yaw_rate_max_radps, g.yaw_rate_max_radps)
+    dphi_c = g.k_att * (ctrl[PHI_D] - phi)
+    dtheta_c = g.k_att_pitch * (ctrl[THETA_D] - theta)
+    dpsi_c = g.k_att_yaw * wrap_pi(ctrl[PSI_D] - psi) + ctrl[PSI_RATE_D]
     cph, sph = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
-    p_c = dphi_c - sth * dpsi_c
-    q_c = cph * dtheta_c + sph * cth * dpsi_c
-    r_c = -sph * dtheta_c + cph * cth * dpsi_c
+    # body rates; MC_*RATE_MAX limit them, the yaw rate fed forward included
+    # (AttitudeControl::update)
+    p_c = _clip(dphi_c - sth * dpsi_c, -g.rate_max_radps, g.rate_max_radps)
+    q_c = _clip(cph * dtheta_c + sph * cth * dpsi_c, -g.pitch_rate_max_radps,
+                g.pitch_rate_max_radps)
+    r_c = _clip(-sph * dtheta_c + cph * cth * dpsi_c, -g.yaw_rate_max_radps,
+                g.yaw_rate_max_radps)
     ep, eq, er = p_c - rates[0], q_c - rates[1], r_c - rates[2]
     kp = (g.rate_k_roll * g.rate_p_roll, g.rate_k_pitch * g.rate_p_pitch,
           g.rate_k_yaw * g.rate_p_yaw)

@@ -94,6 +94,32 @@ def test_each_step_adds_its_integral_after_its_torque_as_px4s_rate_control():
         assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
 
 
+def test_rate_limits_cap_the_body_rate_setpoint_as_px4s_attitude_control():
+    """MC_ROLLRATE_MAX, MC_PITCHRATE_MAX and MC_YAWRATE_MAX limit the body rate setpoint, after
+    the yaw rate is fed forward about the world z axis (AttitudeControl::update). Rolled 0.5,
+    nose up 0.6 and turning at 1.4 rad/s on the attitude setpoint, the body rates asked are
+    (-0.79, 0.55, 1.01) rad/s, each beyond its limit (0.5, 0.4, 0.9), while the Euler roll and
+    pitch rates asked are 0."""
+    g = DEFAULT_GAINS._replace(rate_i_roll=0.0, rate_i_pitch=0.0, rate_i_yaw=0.0,
+                               rate_d_roll=0.0, rate_d_pitch=0.0, rate_max_radps=0.5,
+                               pitch_rate_max_radps=0.4, yaw_rate_max_radps=0.9)
+    euler = (0.5, 0.6, 0.3)
+    q = px4.from_euler(*euler)
+    limits = (g.rate_max_radps, g.pitch_rate_max_radps, g.yaw_rate_max_radps)
+    rate_sp = px4.attitude_rate_setpoint(q, q, (g.k_att, g.k_att_pitch, g.k_att_yaw), 1.4, limits)
+    assert list(np.abs(rate_sp)) == pytest.approx(limits)
+    ctrl = np.zeros(ctl.N_CTRL)
+    ctrl[ctl.THR] = HOVER_N
+    ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D], ctrl[ctl.PSI_RATE_D] = (*euler, 1.4)
+    w = np.empty(4)
+    ctl.attitude_control(np.array(euler), np.zeros(3), g, V, ctrl, 0.002, w)
+    u = rotor_forces(w, V)
+    kp = np.array([g.rate_k_roll * g.rate_p_roll, g.rate_k_pitch * g.rate_p_pitch,
+                   g.rate_k_yaw * g.rate_p_yaw])
+    assert np.array([u[1] * V.arm_length_m, u[2] * V.arm_length_m, u[3]]) == pytest.approx(
+        kp * rate_sp * px4.torque_per_unit_nm(V), rel=1e-9)
+
+
 def _roll_step(gains):
     """A 0.3 rad roll step from hover: (time to 63 %, overshoot fraction, last 0.5 s spread)."""
     core = FlightCore((0.0, 0.0, -50.0), 0.0, sensing="ideal", gains=gains, seed=1)
