@@ -2,10 +2,11 @@
 
 Each test sets the inputs a term acts on to non-zero values (tilted attitudes, a yaw that is
 not north, velocities and accelerations on every axis) and compares the controller's output
-with the value worked out here from the paper's equations (section VI.A/B) or from the
-physics (the thrust vector, the Euler-angle kinematics), not from the controller's code.
-``benchmarks/bench_mutation.py`` deletes the terms one at a time and checks that a test here
-or in test_control.py fails for each.
+with the value worked out here from the paper's equations (section VI.A/B), from the
+physics (the thrust vector, the Euler-angle kinematics) or, for the 500 Hz attitude and rate
+loop, from PX4's formulas (``px4_reference``), not from the controller's code.
+``benchmarks/bench_mutation.py`` deletes the terms one at a time and checks that a test here,
+in test_control.py or in test_rate_control.py fails for each.
 """
 
 import math
@@ -16,6 +17,8 @@ import pytest
 from vehicle_sim.autopilot import control as ctl
 from vehicle_sim.plant.dynamics import rotor_forces
 from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
+
+from . import px4_reference as px4
 
 HOME = np.array([math.radians(53.1467), math.radians(8.1811), 10.0])
 G = DEFAULT_GAINS
@@ -300,22 +303,47 @@ def test_ff_z_loss_scales_roll_and_pitch():
 
 
 # ------------------------------------------------------------------ 500 Hz attitude and rates
+# The expected values come from PX4's formulas (px4_reference: AttitudeControl.cpp,
+# rate_control.cpp, MulticopterRateControl.cpp, the AlphaFilter D input and the normalized
+# allocation with the plant's rotor forces), never from control.py. Every gain and limit differs
+# from the others, so a term that takes another axis's gain is seen.
 
-ATT = G._replace(k_att=8.0, k_att_yaw=3.0, k_rate=30.0, k_rate_i=20.0, k_rate_d=0.0,
-                 k_rate_yaw=8.0, rate_max_radps=3.5, yaw_rate_max_radps=1.5)
+ATT = G._replace(k_att=7.0, k_att_pitch=5.0, k_att_yaw=2.5,
+                 rate_p_roll=0.15, rate_i_roll=0.3, rate_d_roll=0.004, rate_k_roll=1.2,
+                 rate_p_pitch=0.11, rate_i_pitch=0.25, rate_d_pitch=0.002, rate_k_pitch=0.8,
+                 rate_p_yaw=0.22, rate_i_yaw=0.15, rate_k_yaw=1.5,
+                 rate_max_radps=3.5, pitch_rate_max_radps=3.0, yaw_rate_max_radps=1.5)
+P_ONLY = ATT._replace(rate_i_roll=0.0, rate_i_pitch=0.0, rate_i_yaw=0.0, rate_d_roll=0.0,
+                      rate_d_pitch=0.0)
 DT_ATT_S = 0.002
+TORQUE_PER_UNIT_NM = px4.torque_per_unit_nm(VP)
+LEVEL_STILL = (0.0, 0.0, 0.0, 0.0)
 
 
-def attitude(euler, rates, setpoint, gains=ATT, ctrl=None):
-    """One 500 Hz step; (thrust N, torques N m about x, y, z) the rotors then give, ctrl."""
+def attitude_steps(steps, gains=ATT, ctrl=None):
+    """500 Hz steps, each (euler, rates, setpoint (phi_d, theta_d, psi_d, psi_rate_d)): the
+    torques (N m about x, y, z) the rotors give after each step, the last thrust (N), ctrl."""
     ctrl = np.zeros(ctl.N_CTRL) if ctrl is None else ctrl
-    ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D], ctrl[ctl.PSI_RATE_D] = setpoint
-    ctrl[ctl.THR] = W_N
-    w = np.empty(4)
-    ctl.attitude_control(np.array(euler, float), np.array(rates, float), gains, VP, ctrl,
-                         DT_ATT_S, w)
-    u1, u2, u3, u4 = rotor_forces(w, VP)
-    return (u1, u2 * VP.arm_length_m, u3 * VP.arm_length_m, u4), ctrl
+    torques, w = [], np.empty(4)
+    for euler, rates, setpoint in steps:
+        ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D], ctrl[ctl.PSI_RATE_D] = setpoint
+        ctrl[ctl.THR] = W_N
+        ctl.attitude_control(np.array(euler, float), np.array(rates, float), gains, VP, ctrl,
+                             DT_ATT_S, w)
+        u1, u2, u3, u4 = rotor_forces(w, VP)
+        torques.append(np.array([u2 * VP.arm_length_m, u3 * VP.arm_length_m, u4]))
+    return torques, u1, ctrl
+
+
+def px4_rate_control(gains) -> px4.RateControl:
+    return px4.RateControl(p=(gains.rate_p_roll, gains.rate_p_pitch, gains.rate_p_yaw),
+                           i=(gains.rate_i_roll, gains.rate_i_pitch, gains.rate_i_yaw),
+                           d=(gains.rate_d_roll, gains.rate_d_pitch, 0.0),
+                           k=(gains.rate_k_roll, gains.rate_k_pitch, gains.rate_k_yaw))
+
+
+def rate_limits(gains) -> tuple[float, float, float]:
+    return gains.rate_max_radps, gains.pitch_rate_max_radps, gains.yaw_rate_max_radps
 
 
 def euler_rates_to_body(euler, euler_rates) -> np.ndarray:
@@ -327,64 +355,127 @@ def euler_rates_to_body(euler, euler_rates) -> np.ndarray:
     return w @ np.array(euler_rates, float)
 
 
-def rate_loop_torques(err, integral, gains=ATT) -> np.ndarray:
-    """The rate PI (D off): inertia times (k_rate e + k_rate_i I), yaw with a quarter of I."""
-    return np.array([VP.i_xx_kgm2 * (gains.k_rate * err[0] + gains.k_rate_i * integral[0]),
-                     VP.i_yy_kgm2 * (gains.k_rate * err[1] + gains.k_rate_i * integral[1]),
-                     VP.i_zz_kgm2 * (gains.k_rate_yaw * err[2]
-                                     + 0.25 * gains.k_rate_i * integral[2])])
+def test_attitude_p_per_axis_is_px4s_attitude_control_near_level():
+    """MC_ROLL_P, MC_PITCH_P, MC_YAW_P: for small errors from a level attitude (yaw 0.7 rad)
+    the rate setpoint is PX4's quaternion law with the yaw weight MC_YAW_WEIGHT 0.4 and the yaw
+    gain divided by it, i.e. MC_*_P times each axis's error (vehicle-sim has no yaw weight:
+    its Euler-angle P agrees to first order)."""
+    euler, sp = (0.0, 0.0, 0.7), (0.001, -0.0015, 0.702, 0.0)
+    rate_sp = px4.attitude_rate_setpoint(px4.from_euler(*euler), px4.from_euler(*sp[:3]),
+                                         (P_ONLY.k_att, P_ONLY.k_att_pitch, P_ONLY.k_att_yaw),
+                                         0.0, rate_limits(P_ONLY))
+    (tau,), _, _ = attitude_steps([(euler, (0.0, 0.0, 0.0), sp)], gains=P_ONLY)
+    assert tau == pytest.approx(px4_rate_control(P_ONLY).gain_p * rate_sp * TORQUE_PER_UNIT_NM,
+                                rel=1e-2)
 
 
 def test_attitude_and_rate_loop_tilted_and_turning():
-    """Angle errors -> Euler-rate commands (with the yaw rate fed forward) -> body rates at the
-    current roll and pitch -> rate PI -> torques, all axes at once."""
-    euler = (0.2, -0.15, 0.4)
-    rates = (0.05, -0.02, 0.03)
-    (u1, *tau), ctrl = attitude(euler, rates, (0.25, -0.1, 0.6, 0.1))
-    cmd = euler_rates_to_body(euler, (8.0 * 0.05, 8.0 * 0.05, 3.0 * 0.2 + 0.1))
-    err = cmd - np.array(rates)
-    assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(err * DT_ATT_S, rel=1e-12)
-    assert tau == pytest.approx(rate_loop_torques(err, err * DT_ATT_S), rel=1e-9)
-    assert u1 == pytest.approx(W_N, rel=1e-9)
+    """Angle errors times MC_*_P -> Euler-rate commands (the yaw rate fed forward) -> body rates
+    at the current roll and pitch -> PX4's rate loop, all axes at once. The first step from rest
+    has no I part (the integral is of the steps before) and no D part (no previous rate); the
+    integral then holds K I e dt."""
+    euler, rates = (0.2, -0.15, 0.4), (0.05, -0.02, 0.03)
+    sp = (0.25, -0.1, 0.6, 0.1)
+    (tau,), thrust, ctrl = attitude_steps([(euler, rates, sp)])
+    rate_sp = euler_rates_to_body(euler, (7.0 * 0.05, 5.0 * 0.05, 2.5 * 0.2 + 0.1))
+    ref = px4_rate_control(ATT)
+    expected = ref.update(rates, rate_sp, np.zeros(3), DT_ATT_S) * TORQUE_PER_UNIT_NM
+    assert tau == pytest.approx(expected, rel=1e-9)
+    assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
+    assert thrust == pytest.approx(W_N, rel=1e-9)
 
 
-def test_attitude_rate_commands_are_limited():
-    g = ATT._replace(k_rate=2.0, k_rate_yaw=2.0, k_rate_i=0.0)
-    (_, *tau), _ = attitude((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, -1.0, 1.0, 0.0), gains=g)
-    limited = (g.rate_max_radps, -g.rate_max_radps, g.yaw_rate_max_radps)
-    assert 8.0 * 1.0 > g.rate_max_radps and 3.0 * 1.0 > g.yaw_rate_max_radps
-    assert tau == pytest.approx(rate_loop_torques(limited, (0.0, 0.0, 0.0), g), rel=1e-9)
+def test_attitude_yaw_rate_is_fed_forward_about_the_world_z_axis():
+    """On its attitude setpoint and turning: the yaw rate setpoint is about the world z axis, so
+    tilted it is q^-1 dcm_z times the rate in body axes (PX4: q.inversed().dcm_z())."""
+    euler = (0.3, -0.4, 1.0)
+    rate_sp = px4.attitude_rate_setpoint(px4.from_euler(*euler), px4.from_euler(*euler),
+                                         (P_ONLY.k_att, P_ONLY.k_att_pitch, P_ONLY.k_att_yaw),
+                                         0.8, rate_limits(P_ONLY))
+    assert np.all(np.abs(rate_sp) > 0.2)
+    (tau,), _, _ = attitude_steps([(euler, (0.0, 0.0, 0.0), (*euler, 0.8))], gains=P_ONLY)
+    assert tau == pytest.approx(px4_rate_control(P_ONLY).gain_p * rate_sp * TORQUE_PER_UNIT_NM,
+                                rel=1e-9)
 
 
 def test_attitude_yaw_error_is_wrapped():
     """From -3.0 rad to 3.0 rad is 0.28 rad the short way (negative), not 6 rad."""
-    g = ATT._replace(k_rate_i=0.0)
-    (_, *tau), _ = attitude((0.0, 0.0, -3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 3.0, 0.0), gains=g)
+    (tau,), _, _ = attitude_steps([((0.0, 0.0, -3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 3.0, 0.0))],
+                                  gains=P_ONLY)
     short = 6.0 - 2.0 * math.pi
-    assert tau[2] == pytest.approx(VP.i_zz_kgm2 * 8.0 * 3.0 * short, rel=1e-9)
+    assert tau[2] == pytest.approx(1.5 * 0.22 * 2.5 * short * TORQUE_PER_UNIT_NM[2], rel=1e-9)
+
+
+def test_rate_setpoints_are_limited_per_axis():
+    """MC_ROLLRATE_MAX, MC_PITCHRATE_MAX, MC_YAWRATE_MAX, each its own: errors of 1 rad ask 7,
+    -5 and 2.5 rad/s, the limits give 1.0, -0.8 and 0.5."""
+    g = P_ONLY._replace(rate_max_radps=1.0, pitch_rate_max_radps=0.8, yaw_rate_max_radps=0.5)
+    (tau,), _, _ = attitude_steps([((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, -1.0, 1.0, 0.0))],
+                                  gains=g)
+    limited = np.array([1.0, -0.8, 0.5])
+    assert tau == pytest.approx(px4_rate_control(g).gain_p * limited * TORQUE_PER_UNIT_NM,
+                                rel=1e-9)
+
+
+def test_rate_p_is_k_times_p_per_axis():
+    """MC_*RATE_P times MC_*RATE_K, normalized torque per rad/s of rate error, each axis its own
+    gains (the first step: no integral yet, no derivative)."""
+    rates = (0.3, -0.2, 0.1)
+    (tau,), _, _ = attitude_steps([((0.0, 0.0, 0.0), rates, LEVEL_STILL)])
+    expected = np.array([1.2 * 0.15, 0.8 * 0.11, 1.5 * 0.22]) * np.negative(rates)
+    assert tau == pytest.approx(expected * TORQUE_PER_UNIT_NM, rel=1e-9)
+
+
+def test_rate_integral_is_k_times_i_scaled_by_i_factor_and_used_from_the_next_step():
+    """MC_*RATE_I times MC_*RATE_K times the error and dt, scaled by PX4's i_factor
+    1 - (e / 400 deg/s)^2 (0.87, 0.92 and 0.95 here), each step's torque using the integral of
+    the steps before (P and D off: the torque is the integral alone)."""
+    g = ATT._replace(rate_p_roll=0.0, rate_p_pitch=0.0, rate_p_yaw=0.0, rate_d_roll=0.0,
+                     rate_d_pitch=0.0)
+    rates = (-2.5, 2.0, -1.5)
+    torques, _, ctrl = attitude_steps([((0.0, 0.0, 0.0), rates, LEVEL_STILL)] * 3, gains=g)
+    step = [k * i * (1.0 - (e / math.radians(400.0)) ** 2) * e * DT_ATT_S
+            for k, i, e in zip((1.2, 0.8, 1.5), (0.3, 0.25, 0.15), np.negative(rates),
+                               strict=True)]
+    assert torques[0] == pytest.approx(np.zeros(3), abs=1e-12)
+    for n in (1, 2):
+        assert torques[n] == pytest.approx(n * np.array(step) * TORQUE_PER_UNIT_NM, rel=1e-9)
+    assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(3 * np.array(step), rel=1e-12)
+
+
+def test_rate_integral_stops_beyond_400_deg_s():
+    """i_factor is at least 0: an error beyond 400 deg/s (6.98 rad/s) leaves the integral as it
+    is, it never integrates backwards."""
+    ctrl = np.zeros(ctl.N_CTRL)
+    ctrl[ctl.I_RATE:ctl.I_RATE + 3] = (0.1, -0.1, 0.05)
+    attitude_steps([((0.0, 0.0, 0.0), (-8.0, 7.5, -9.0), LEVEL_STILL)], ctrl=ctrl)
+    assert list(ctrl[ctl.I_RATE:ctl.I_RATE + 3]) == [0.1, -0.1, 0.05]
 
 
 def test_rate_integrals_are_limited():
+    """MC_RR_INT_LIM, MC_PR_INT_LIM, MC_YR_INT_LIM: PX4's default 0.3 normalized torque."""
+    g = ATT._replace(rate_i_roll=50.0, rate_i_pitch=50.0, rate_i_yaw=50.0)
     ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_RATE:ctl.I_RATE + 3] = (0.3, -0.3, 0.3)
-    attitude((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.1, -0.1, 0.1, 0.0), ctrl=ctrl)
-    assert list(ctrl[ctl.I_RATE:ctl.I_RATE + 3]) == [0.3, -0.3, 0.3]
+    ctrl[ctl.I_RATE:ctl.I_RATE + 3] = (0.29, -0.29, 0.29)
+    attitude_steps([((0.0, 0.0, 0.0), (-1.0, 1.0, -1.0), LEVEL_STILL)], gains=g, ctrl=ctrl)
+    assert list(ctrl[ctl.I_RATE:ctl.I_RATE + 3]) == [px4.RATE_INT_LIM, -px4.RATE_INT_LIM,
+                                                     px4.RATE_INT_LIM]
 
 
-def test_rate_d_term_on_roll_and_pitch_and_no_kick_on_the_first_sample():
-    g = ATT._replace(k_rate_i=0.0, k_rate_d=0.5)
-    first = np.zeros(ctl.N_CTRL)
-    attitude((0.0, 0.0, 0.0), (0.5, -0.3, 0.0), (0.0, 0.0, 0.0, 0.0), gains=g, ctrl=first)
-    assert list(first[ctl.ANG_ACC:ctl.ANG_ACC + 2]) == [0.0, 0.0]     # no previous sample
-    a_lp = DT_ATT_S / (DT_ATT_S + 1.0 / (2 * math.pi * ctl.DGYRO_CUTOFF_HZ))
-    prev = first.copy()
-    (_, *tau_d), c = attitude((0.0, 0.0, 0.0), (0.6, -0.5, 0.0), (0.0, 0.0, 0.0, 0.0),
-                              gains=g, ctrl=prev)
-    acc = a_lp * np.array([0.1, -0.2]) / DT_ATT_S
-    assert c[ctl.ANG_ACC:ctl.ANG_ACC + 2] == pytest.approx(acc, rel=1e-9)
-    pd = rate_loop_torques((-0.6, 0.5, 0.0), (0.0, 0.0, 0.0), g)
-    assert tau_d[0] == pytest.approx(pd[0] - VP.i_xx_kgm2 * 0.5 * acc[0], rel=1e-9)
-    assert tau_d[1] == pytest.approx(pd[1] - VP.i_yy_kgm2 * 0.5 * acc[1], rel=1e-9)
+def test_rate_d_term_on_the_low_passed_angular_acceleration_roll_and_pitch():
+    """MC_ROLLRATE_D, MC_PITCHRATE_D (times K): -K D w_dot, w_dot the rate's difference quotient
+    through PX4's AlphaFilter at IMU_DGYRO_CUTOFF 30 Hz; the first sample has no derivative (no
+    kick); yaw has no D. Four steps with P and I on, against PX4's rate loop step by step."""
+    seq = [(0.2, -0.1, 0.05), (0.25, -0.2, 0.08), (0.4, -0.05, 0.02), (0.4, -0.05, 0.02)]
+    torques, _, ctrl = attitude_steps([((0.0, 0.0, 0.0), r, LEVEL_STILL) for r in seq])
+    ref, acc = px4_rate_control(ATT), px4.AngularAcceleration(DT_ATT_S)
+    for n, rates in enumerate(seq):
+        w_dot = acc.update(rates)
+        expected = ref.update(rates, np.zeros(3), w_dot, DT_ATT_S) * TORQUE_PER_UNIT_NM
+        assert torques[n] == pytest.approx(expected, rel=1e-9), f"step {n}"
+    assert list(px4.AngularAcceleration(DT_ATT_S).update(seq[0])) == [0.0, 0.0, 0.0]
+    assert ctrl[ctl.ANG_ACC:ctl.ANG_ACC + 2] == pytest.approx(w_dot[:2], rel=1e-12)
+    assert abs(w_dot[0]) > 5.0 and abs(w_dot[1]) > 5.0          # the D parts are not small
 
 
 # ------------------------------------------------------------------ the mixer
