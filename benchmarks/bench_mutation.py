@@ -6,7 +6,7 @@ attitude/rate controller and the mixer) by a source-text replacement: a term mul
 a factor dropped, a limit opened; ``RAMP_MUTANTS`` do the same to the velocity ramps of
 Fig. 5 (``flightplan/trajectory/ramps.py``). Every mutant is applied to a temporary copy of the
 packages (the real files are never edited), then the unit tests of that file
-(``tests/unit/vehicle_sim/test_control*.py``, ``tests/unit/flightplan/test_trajectory*.py``)
+(``tests/unit/vehicle_sim/test_*control*.py``, ``tests/unit/flightplan/test_trajectory*.py``)
 run against the copy with numba's JIT off (``NUMBA_DISABLE_JIT=1``: the same Python source, no
 compile time), each run a fork of a process that imported pytest and numpy once. A mutant is
 *caught* when at least one test fails, *survived* when all pass. The unmutated copy must pass
@@ -73,11 +73,39 @@ TILT_COMP = "thr = thr / max(0.2, math.cos(euler[0]) * math.cos(euler[1]))"
 F_ACMD = ("a_cmd[i] = sd[6 + i] + drag + kp[i] * e + kv[i] * (sd[3 + i] - vel[i])"
           " + ctrl[I_FF + i]")
 F_CAP = "thr = min(thr, -fd / max(0.2, math.cos(phi_d) * math.cos(theta_d)))"
-TAU_X = ("tau_x = vp.i_xx_kgm2 * (g.k_rate * ep + g.k_rate_i * ctrl[I_RATE]\n"
-         "                            - g.k_rate_d * ctrl[ANG_ACC])")
-TAU_Y = ("tau_y = vp.i_yy_kgm2 * (g.k_rate * eq + g.k_rate_i * ctrl[I_RATE + 1]\n"
-         "                            - g.k_rate_d * ctrl[ANG_ACC + 1])")
-TAU_Z = "tau_z = vp.i_zz_kgm2 * (g.k_rate_yaw * er + 0.25 * g.k_rate_i * ctrl[I_RATE + 2])"
+P_C = "p_c = _clip(dphi_c - sth * dpsi_c, -g.rate_max_radps, g.rate_max_radps)"
+Q_C = ("q_c = _clip(cph * dtheta_c + sph * cth * dpsi_c, -g.pitch_rate_max_radps,\n"
+       "                g.pitch_rate_max_radps)")
+R_C = ("r_c = _clip(-sph * dtheta_c + cph * cth * dpsi_c, -g.yaw_rate_max_radps,\n"
+       "                g.yaw_rate_max_radps)")
+KP = ("kp = (g.rate_k_roll * g.rate_p_roll, g.rate_k_pitch * g.rate_p_pitch,\n"
+      "          g.rate_k_yaw * g.rate_p_yaw)")
+KI = ("ki = (g.rate_k_roll * g.rate_i_roll, g.rate_k_pitch * g.rate_i_pitch,\n"
+      "          g.rate_k_yaw * g.rate_i_yaw)")
+U_ROLL = "u_roll = kp[0] * ep + ctrl[I_RATE] - g.rate_k_roll * g.rate_d_roll * ctrl[ANG_ACC]"
+U_PITCH = ("u_pitch = kp[1] * eq + ctrl[I_RATE + 1] - g.rate_k_pitch * g.rate_d_pitch"
+           " * ctrl[ANG_ACC + 1]")
+U_YAW = "u_yaw = kp[2] * er + ctrl[I_RATE + 2]"
+I_RATE_UPD = ("ctrl[I_RATE + i] = _clip(ctrl[I_RATE + i] + _i_factor(errs[i]) * ki[i] * errs[i]"
+              " * dt_s,\n                                 -RATE_INT_LIM, RATE_INT_LIM)")
+I_RATE_LOOP = ("    # the integral takes this step's error after the torque (RateControl::update)\n"
+               "    errs = (ep, eq, er)\n    for i in range(3):\n        " + I_RATE_UPD + "\n")
+# from the D input to the torques: the integral's update moved ahead of it is the order before
+# PX4's (this step's K I e dt in this step's torque)
+TORQUE_PART = ("    if ctrl[D_VALID] != 0.0:\n"
+               "        a_lp = dt_s / (dt_s + 1.0 / (2.0 * math.pi * DGYRO_CUTOFF_HZ))\n"
+               "        for i in range(2):\n"
+               "            raw = (rates[i] - ctrl[LAST_RATE + i]) / dt_s\n"
+               "            ctrl[ANG_ACC + i] += a_lp * (raw - ctrl[ANG_ACC + i])\n"
+               "    ctrl[LAST_RATE] = rates[0]\n    ctrl[LAST_RATE + 1] = rates[1]\n"
+               "    ctrl[D_VALID] = 1.0\n    " + U_ROLL + "\n    " + U_PITCH + "\n    " + U_YAW
+               + "\n")
+D_LP = "ctrl[ANG_ACC + i] += a_lp * (raw - ctrl[ANG_ACC + i])"
+D_RAW = "raw = (rates[i] - ctrl[LAST_RATE + i]) / dt_s"
+D_KEEP = "    ctrl[LAST_RATE] = rates[0]\n    ctrl[LAST_RATE + 1] = rates[1]\n"
+DTHRUST = "dthrust_du = 2.0 * kf * w_hover * (vp.rotor_speed_max_radps - vp.rotor_speed_min_radps)"
+SCALE_RET = "return math.sqrt(2.0) * vp.arm_length_m * dthrust_du, 4.0 * vp.k_moment_m * dthrust_du"
+TAUS = "tau_x, tau_y, tau_z = u_roll * s_rp, u_pitch * s_rp, u_yaw * s_yaw"
 MIX_CALL = "mix(ctrl[THR], tau_x / vp.arm_length_m, tau_y / vp.arm_length_m, tau_z, vp, w_cmd)"
 
 
@@ -199,50 +227,108 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant("ff psi_d from S_d", "ctrl[PSI_D] = sd[9]\n    ctrl[PSI_RATE_D] = sd[10]",
            "ctrl[PSI_D] = 0.0\n    ctrl[PSI_RATE_D] = sd[10]"),
     Mutant("ff yaw rate feedforward", "ctrl[PSI_RATE_D] = sd[10]", "ctrl[PSI_RATE_D] = 0.0"),
-    # --- 500 Hz attitude and rate control
+    # --- 500 Hz attitude control (PX4's MC_*_P, MC_*RATE_MAX)
     Mutant("att roll: measured phi", "g.k_att * (ctrl[PHI_D] - phi)", "g.k_att * ctrl[PHI_D]"),
-    Mutant("att pitch: measured theta", "g.k_att * (ctrl[THETA_D] - theta)",
-           "g.k_att * ctrl[THETA_D]"),
-    Mutant("att roll rate limit", "dphi_c = _clip(g.k_att * (ctrl[PHI_D] - phi), "
-                                  "-g.rate_max_radps, g.rate_max_radps)",
-           "dphi_c = g.k_att * (ctrl[PHI_D] - phi)"),
-    Mutant("att pitch rate limit", "dtheta_c = _clip(g.k_att * (ctrl[THETA_D] - theta), "
-                                   "-g.rate_max_radps, g.rate_max_radps)",
-           "dtheta_c = g.k_att * (ctrl[THETA_D] - theta)"),
+    Mutant("att roll: P gain MC_ROLL_P", "dphi_c = g.k_att * (", "dphi_c = ("),
+    Mutant("att pitch: measured theta", "g.k_att_pitch * (ctrl[THETA_D] - theta)",
+           "g.k_att_pitch * ctrl[THETA_D]"),
+    Mutant("att pitch: its own P (MC_PITCH_P)", "dtheta_c = g.k_att_pitch * (",
+           "dtheta_c = g.k_att * ("),
     Mutant("att yaw: wrap_pi", "wrap_pi(ctrl[PSI_D] - psi)", "(ctrl[PSI_D] - psi)"),
     Mutant("att yaw: P on the angle", "g.k_att_yaw * wrap_pi(ctrl[PSI_D] - psi) + ", ""),
+    Mutant("att yaw: its own P (MC_YAW_P)", "g.k_att_yaw * wrap_pi(", "g.k_att * wrap_pi("),
     Mutant("att yaw: rate feedforward", "wrap_pi(ctrl[PSI_D] - psi) + ctrl[PSI_RATE_D]",
            "wrap_pi(ctrl[PSI_D] - psi)"),
-    Mutant("att yaw rate limit", "-g.yaw_rate_max_radps, g.yaw_rate_max_radps)", "-1e9, 1e9)"),
-    Mutant("att p = dphi - sin(theta) dpsi", "p_c = dphi_c - sth * dpsi_c", "p_c = dphi_c"),
-    Mutant("att q: cos(phi) dtheta", "q_c = cph * dtheta_c + sph * cth * dpsi_c",
-           "q_c = dtheta_c + sph * cth * dpsi_c"),
-    Mutant("att q: sin(phi) cos(theta) dpsi", "q_c = cph * dtheta_c + sph * cth * dpsi_c",
-           "q_c = cph * dtheta_c"),
-    Mutant("att r: -sin(phi) dtheta", "r_c = -sph * dtheta_c + cph * cth * dpsi_c",
-           "r_c = cph * cth * dpsi_c"),
-    Mutant("att r: cos(phi) cos(theta) dpsi", "r_c = -sph * dtheta_c + cph * cth * dpsi_c",
-           "r_c = -sph * dtheta_c + dpsi_c"),
-    Mutant("rate roll P", TAU_X, _drop(TAU_X, "g.k_rate * ep + ")),
-    Mutant("rate roll I", TAU_X, _drop(TAU_X, " + g.k_rate_i * ctrl[I_RATE]")),
-    Mutant("rate roll D", TAU_X, _drop(TAU_X, "\n                            - g.k_rate_d * "
-                                              "ctrl[ANG_ACC]")),
-    Mutant("rate roll inertia I_xx", TAU_X, TAU_X.replace("vp.i_xx_kgm2", "1.0")),
-    Mutant("rate pitch P", TAU_Y, _drop(TAU_Y, "g.k_rate * eq + ")),
-    Mutant("rate pitch I", TAU_Y, _drop(TAU_Y, " + g.k_rate_i * ctrl[I_RATE + 1]")),
-    Mutant("rate pitch D", TAU_Y, _drop(TAU_Y, "\n                            - g.k_rate_d * "
-                                               "ctrl[ANG_ACC + 1]")),
-    Mutant("rate pitch inertia I_yy", TAU_Y, TAU_Y.replace("vp.i_yy_kgm2", "1.0")),
-    Mutant("rate yaw P", TAU_Z, _drop(TAU_Z, "g.k_rate_yaw * er + ")),
-    Mutant("rate yaw I", TAU_Z, _drop(TAU_Z, " + 0.25 * g.k_rate_i * ctrl[I_RATE + 2]")),
-    Mutant("rate yaw inertia I_zz", TAU_Z, TAU_Z.replace("vp.i_zz_kgm2", "1.0")),
-    Mutant("rate integral limit +-0.3",
-           "ctrl[I_RATE] = _clip(ctrl[I_RATE] + ep * dt_s, -0.3, 0.3)",
-           "ctrl[I_RATE] = ctrl[I_RATE] + ep * dt_s"),
-    Mutant("rate D: low-pass of the derivative", "ctrl[ANG_ACC + i] += a_lp * (raw - "
-                                                 "ctrl[ANG_ACC + i])", "ctrl[ANG_ACC + i] = raw"),
+    Mutant("att p = dphi - sin(theta) dpsi", P_C, P_C.replace(" - sth * dpsi_c", "")),
+    Mutant("att q: cos(phi) dtheta", Q_C, Q_C.replace("cph * dtheta_c", "dtheta_c")),
+    Mutant("att q: sin(phi) cos(theta) dpsi", Q_C, Q_C.replace(" + sph * cth * dpsi_c", "")),
+    Mutant("att r: -sin(phi) dtheta", R_C, R_C.replace("-sph * dtheta_c + ", "")),
+    Mutant("att r: cos(phi) cos(theta) dpsi", R_C, R_C.replace("cph * cth * dpsi_c",
+                                                               "dpsi_c")),
+    Mutant("att roll rate limit MC_ROLLRATE_MAX", P_C, "p_c = dphi_c - sth * dpsi_c"),
+    Mutant("att pitch rate limit MC_PITCHRATE_MAX", Q_C,
+           "q_c = cph * dtheta_c + sph * cth * dpsi_c"),
+    Mutant("att pitch rate limit: its own", Q_C, Q_C.replace("g.pitch_rate_max_radps",
+                                                             "g.rate_max_radps")),
+    Mutant("att yaw rate limit MC_YAWRATE_MAX", R_C,
+           "r_c = -sph * dtheta_c + cph * cth * dpsi_c"),
+    Mutant("att roll rate limit on the body rate, not on dphi", P_C,
+           "p_c = _clip(dphi_c, -g.rate_max_radps, g.rate_max_radps) - sth * dpsi_c"),
+    # --- PX4's rate loop (RateControl.cpp: K (P e + I_int - D w_dot), normalized torque)
+    Mutant("rate roll P", U_ROLL, U_ROLL.replace("kp[0] * ep + ", "")),
+    Mutant("rate pitch P", U_PITCH, U_PITCH.replace("kp[1] * eq + ", "")),
+    Mutant("rate yaw P", U_YAW, U_YAW.replace("kp[2] * er + ", "")),
+    Mutant("rate roll P: K (MC_ROLLRATE_K)", KP, KP.replace("g.rate_k_roll * ", "", 1)),
+    Mutant("rate pitch P: K", KP, KP.replace("g.rate_k_pitch * ", "", 1)),
+    Mutant("rate yaw P: K", KP, KP.replace("g.rate_k_yaw * ", "", 1)),
+    Mutant("rate pitch P: its own (MC_PITCHRATE_P)", KP, KP.replace("g.rate_p_pitch",
+                                                                    "g.rate_p_roll")),
+    Mutant("rate yaw P: its own (MC_YAWRATE_P)", KP, KP.replace("g.rate_p_yaw",
+                                                                "g.rate_p_roll")),
+    Mutant("rate roll I", U_ROLL, U_ROLL.replace(" + ctrl[I_RATE]", "")),
+    Mutant("rate pitch I", U_PITCH, U_PITCH.replace(" + ctrl[I_RATE + 1]", "")),
+    Mutant("rate yaw I", U_YAW, U_YAW.replace(" + ctrl[I_RATE + 2]", "")),
+    Mutant("rate roll I: K", KI, KI.replace("g.rate_k_roll * ", "", 1)),
+    Mutant("rate pitch I: K", KI, KI.replace("g.rate_k_pitch * ", "", 1)),
+    Mutant("rate yaw I: K", KI, KI.replace("g.rate_k_yaw * ", "", 1)),
+    Mutant("rate pitch I: its own (MC_PITCHRATE_I)", KI, KI.replace("g.rate_i_pitch",
+                                                                    "g.rate_i_roll")),
+    Mutant("rate yaw I: its own (MC_YAWRATE_I)", KI, KI.replace("g.rate_i_yaw",
+                                                                "g.rate_i_roll")),
+    Mutant("rate I: the error", I_RATE_UPD, I_RATE_UPD.replace(" * errs[i] * dt_s", " * dt_s")),
+    Mutant("rate I: dt", I_RATE_UPD, I_RATE_UPD.replace(" * errs[i] * dt_s", " * errs[i]")),
+    Mutant("rate I: i_factor", I_RATE_UPD, I_RATE_UPD.replace("_i_factor(errs[i]) * ", "")),
+    Mutant("rate I: i_factor 1 - (e / 400 deg/s)^2", "return max(0.0, 1.0 - r * r)",
+           "return max(0.0, 1.0 - abs(r))"),
+    Mutant("rate I: i_factor at least 0", "return max(0.0, 1.0 - r * r)",
+           "return 1.0 - r * r"),
+    Mutant("rate I: 400 deg/s", "RATE_I_ERR_RADPS = math.radians(400.0)",
+           "RATE_I_ERR_RADPS = math.radians(4000.0)"),
+    Mutant("rate I: used from the next step (PX4's order)", TORQUE_PART + I_RATE_LOOP,
+           I_RATE_LOOP + TORQUE_PART),
+    Mutant("rate I: the integral's update", I_RATE_LOOP, ""),
+    Mutant("rate integral limit", I_RATE_UPD, I_RATE_UPD.replace("-RATE_INT_LIM, RATE_INT_LIM",
+                                                                 "-1e9, 1e9")),
+    Mutant("rate integral limit 0.3 (MC_RR_INT_LIM)", "RATE_INT_LIM = 0.3 ",
+           "RATE_INT_LIM = 0.5 "),
+    Mutant("rate roll D", U_ROLL, U_ROLL.replace(
+        " - g.rate_k_roll * g.rate_d_roll * ctrl[ANG_ACC]", "")),
+    Mutant("rate pitch D", U_PITCH, U_PITCH.replace(
+        " - g.rate_k_pitch * g.rate_d_pitch * ctrl[ANG_ACC + 1]", "")),
+    Mutant("rate roll D: K", U_ROLL, U_ROLL.replace("g.rate_k_roll * g.rate_d_roll",
+                                                    "g.rate_d_roll")),
+    Mutant("rate pitch D: K", U_PITCH, U_PITCH.replace("g.rate_k_pitch * g.rate_d_pitch",
+                                                       "g.rate_d_pitch")),
+    Mutant("rate pitch D: its own (MC_PITCHRATE_D)", U_PITCH, U_PITCH.replace(
+        "g.rate_d_pitch", "g.rate_d_roll")),
+    Mutant("rate D: low-pass of the derivative", D_LP, "ctrl[ANG_ACC + i] = raw"),
+    Mutant("rate D: cutoff IMU_DGYRO_CUTOFF 30 Hz", "DGYRO_CUTOFF_HZ = 30.0 ",
+           "DGYRO_CUTOFF_HZ = 60.0 "),
+    Mutant("rate D: / dt", D_RAW, D_RAW.replace(" / dt_s", "")),
+    Mutant("rate D: the previous rate", D_KEEP, ""),
     Mutant("rate D: no kick on the first sample", "if ctrl[D_VALID] != 0.0:", "if True:"),
-    Mutant("torque / arm length", MIX_CALL, MIX_CALL.replace(" / vp.arm_length_m", "")),
+    # --- normalized torque -> N m (PX4's allocation on this vehicle)
+    Mutant("torque scale: roll/pitch sqrt(2)", SCALE_RET,
+           SCALE_RET.replace("math.sqrt(2.0) * ", "")),
+    Mutant("torque scale: roll/pitch arm length", SCALE_RET,
+           SCALE_RET.replace("vp.arm_length_m * ", "")),
+    Mutant("torque scale: yaw 4 k_m", SCALE_RET, SCALE_RET.replace("4.0 * vp.k_moment_m * ", "")),
+    Mutant("torque scale: yaw k_m", SCALE_RET, SCALE_RET.replace(" * vp.k_moment_m", "")),
+    Mutant("torque scale: dT/du = 2 k w_h", DTHRUST, DTHRUST.replace("2.0 * kf * ", "kf * ")),
+    Mutant("torque scale: hover rotor speed", DTHRUST, DTHRUST.replace(" * w_hover", "")),
+    Mutant("torque scale: motor range w_max - w_min", DTHRUST,
+           DTHRUST.replace(" - vp.rotor_speed_min_radps", "")),
+    Mutant("torque scale: hover from m g", "w_hover = math.sqrt(vp.mass_kg * GRAVITY_MPS2 / "
+                                           "(4.0 * kf))",
+           "w_hover = math.sqrt(GRAVITY_MPS2 / (4.0 * kf))"),
+    Mutant("torque: roll scale", TAUS, TAUS.replace("u_roll * s_rp", "u_roll")),
+    Mutant("torque: pitch scale", TAUS, TAUS.replace("u_pitch * s_rp", "u_pitch")),
+    Mutant("torque: yaw scale", TAUS, TAUS.replace("u_yaw * s_yaw", "u_yaw")),
+    Mutant("torque / arm length (roll)", MIX_CALL, MIX_CALL.replace("tau_x / vp.arm_length_m",
+                                                                    "tau_x")),
+    Mutant("torque / arm length (pitch)", MIX_CALL, MIX_CALL.replace("tau_y / vp.arm_length_m",
+                                                                     "tau_y")),
+    Mutant("thrust to the mixer", MIX_CALL, MIX_CALL.replace("ctrl[THR]", "0.0")),
     # --- the mixer
     Mutant("mix: u1 / 4", "base = u1 / 4.0", "base = 0.0"),
     Mutant("mix: roll force on rotors 2, 4", "t2 = base - u2 / 2.0\n    t4 = base + u2 / 2.0",
@@ -303,9 +389,12 @@ class Target(NamedTuple):
 TARGETS = (
     # the ramps first: the controller's preloads import flightplan
     Target(RAMPS, "tests/unit/flightplan/test_trajectory*.py", (), RAMP_MUTANTS),
-    Target(CONTROL, "tests/unit/vehicle_sim/test_control*.py",
+    Target(CONTROL, "tests/unit/vehicle_sim/test_*control*.py",
+           # the estimator (filterpy, scipy: 1.2 s an import) and the param store are
+           # test_rate_control's flights' and do not import control.py
            ("vehicle_sim.plant.params", "vehicle_sim.plant.dynamics",
-            "vehicle_sim.autopilot.geo"), MUTANTS),
+            "vehicle_sim.autopilot.geo", "vehicle_sim.autopilot.estimation",
+            "vehicle_sim.params.store"), MUTANTS),
 )
 
 
