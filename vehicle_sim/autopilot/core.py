@@ -192,7 +192,7 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
         # --- sensors and estimator
         if run_est:
             sample_imu(x, wind, vp, sp, sens, nz, dt_s, imu, scratch)
-            est_mod.propagate(est, buf, s + 1, imu, ep, sp, dt_s, rmat)
+            est_mod.propagate(est, buf, s + 1, imu, ep, sp, vp, not armed, dt_s, rmat)
 
 
 

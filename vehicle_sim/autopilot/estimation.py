@@ -38,12 +38,15 @@ from filterpy.kalman import KalmanFilter
 from numba import njit
 
 from vehicle_sim.autopilot.geo import geodetic_to_ned_fast
-from vehicle_sim.plant.params import GRAVITY_MPS2, EstimatorParams, SensorParams
+from vehicle_sim.plant.params import GRAVITY_MPS2, EstimatorParams, SensorParams, VehicleParams
 from vehicle_sim.plant.sensors import GpsFix
 
-N_EST = 35
+N_EST = 38
 Q0, GBIAS, P, V, ABIAS, ACC, BARO, AREF, EULER, RATES = 0, 4, 7, 10, 13, 16, 19, 20, 23, 26
 OUT_P, OUT_V = 29, 32
+AREF_W, MOVED_S, REST_N = 35, 36, 37
+REST_GYRO_MAX_RADPS = math.radians(3.0)   # PX4 LandDetector: moving above 3 deg/s ...
+REST_HOLD_S = 1.0                         # ... within the last second: not at rest
 N_BUF_COLS = 7
 AREF_FADE_PER_FIX = 0.5   # the kinematic tilt reference's fade per missing GPS fix (5 Hz)
 
@@ -64,6 +67,8 @@ def initial_estimate(pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray, euler_rad: 
     est[EULER:EULER + 3] = euler_rad
     est[OUT_P:OUT_P + 3] = pos_ned_m
     est[OUT_V:OUT_V + 3] = vel_ned_mps
+    est[AREF_W] = 1.0
+    est[MOVED_S] = REST_HOLD_S         # as PX4's land detector: at rest from the start
     buf[:, 0:3] = pos_ned_m
     buf[:, 3:6] = vel_ned_mps
     buf[:, 6] = -pos_ned_m[2]
@@ -96,26 +101,63 @@ def quat_to_dcm(q: np.ndarray, r: np.ndarray) -> None:
 
 @njit(cache=True)
 def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
-              ep: EstimatorParams, sp: SensorParams, dt_s: float, r: np.ndarray) -> None:
-    """One 500 Hz estimator step from an IMU sample; stores the new state in the ring buffer."""
+              ep: EstimatorParams, sp: SensorParams, vp: VehicleParams, landed: bool,
+              dt_s: float, r: np.ndarray) -> None:
+    """One 500 Hz estimator step from an IMU sample; stores the new state in the ring buffer.
+
+    ``landed``: the vehicle is on the ground (disarmed); with no rotation above
+    REST_GYRO_MAX_RADPS for REST_HOLD_S it is at rest and the gyro reads its own bias."""
     q = est[Q0:Q0 + 4]
+    # --- at rest, the gyro measures its bias (PX4 ekf2 ZeroGyroUpdate): averaged directly
+    if math.sqrt(imu[0] * imu[0] + imu[1] * imu[1] + imu[2] * imu[2]) > REST_GYRO_MAX_RADPS \
+            or not landed:
+        est[MOVED_S] = 0.0
+        est[REST_N] = 0.0
+    else:
+        est[MOVED_S] += dt_s
+    if est[MOVED_S] >= REST_HOLD_S and ep.rest_gyro_tau_s > 0.0:
+        est[REST_N] += 1.0
+        k = max(1.0 / est[REST_N], min(1.0, dt_s / ep.rest_gyro_tau_s))
+        for i in range(3):
+            est[GBIAS + i] += k * (imu[i] - est[GBIAS + i])
     quat_to_dcm(q, r)
     # --- attitude: tilt from the specific force, heading from the magnetometer
     fx, fy, fz = imu[3], imu[4], imu[5]
-    # expected specific force in NED is a_ref - g; rotate into body
+    # expected specific force in body: with GPS, a_ref - g (NED) rotated into body
     en, ee, ed = est[AREF], est[AREF + 1], est[AREF + 2] - GRAVITY_MPS2
     bx = r[0, 0] * en + r[1, 0] * ee + r[2, 0] * ed
     by = r[0, 1] * en + r[1, 1] * ee + r[2, 1] * ed
     bz = r[0, 2] * en + r[1, 2] * ee + r[2, 2] * ed
+    w = est[AREF_W]
+    if w < 1.0 and ep.drag_tilt_ref != 0.0:
+        # without GPS: the airframe's model of what its accelerometer reads, the thrust along
+        # body z (as measured) plus the drag of the estimated velocity (no wind) and the
+        # accelerometer bias: no tilt is assumed, so a level coast's drag is not taken as tilt
+        dn = -vp.c_d1 * est[V] * abs(est[V]) / vp.mass_kg
+        de = -vp.c_d2 * est[V + 1] * abs(est[V + 1]) / vp.mass_kg
+        dd = -vp.c_d3 * est[V + 2] * abs(est[V + 2]) / vp.mass_kg
+        mx = r[0, 0] * dn + r[1, 0] * de + r[2, 0] * dd
+        my = r[0, 1] * dn + r[1, 1] * de + r[2, 1] * dd
+        # the drag innovation (body x, y) also corrects the velocity (NED)
+        ix, iy = fx - mx, fy - my
+        cv = ep.drag_k_vel * (1.0 - w) * dt_s
+        est[V] -= cv * (r[0, 0] * ix + r[0, 1] * iy)
+        est[V + 1] -= cv * (r[1, 0] * ix + r[1, 1] * iy)
+        bx = w * bx + (1.0 - w) * mx
+        by = w * by + (1.0 - w) * my
+        bz = w * bz + (1.0 - w) * fz
     nf = math.sqrt(fx * fx + fy * fy + fz * fz)
     nb = math.sqrt(bx * bx + by * by + bz * bz)
     ex = ey = ez = 0.0
     if nf > 1e-3 and nb > 1e-3 and abs(nf - GRAVITY_MPS2) < 0.5 * GRAVITY_MPS2:
         fx, fy, fz = fx / nf, fy / nf, fz / nf
         bx, by, bz = bx / nb, by / nb, bz / nb
-        ex = ep.att_k_acc * (fy * bz - fz * by)
-        ey = ep.att_k_acc * (fz * bx - fx * bz)
-        ez = ep.att_k_acc * (fx * by - fy * bx)
+        ka = ep.att_k_acc
+        if ep.drag_tilt_ref != 0.0:
+            ka = w * ep.att_k_acc + (1.0 - w) * ep.drag_k_tilt
+        ex = ka * (fy * bz - fz * by)
+        ey = ka * (fz * bx - fx * bz)
+        ez = ka * (fx * by - fy * bx)
     mn = r[0, 0] * imu[6] + r[0, 1] * imu[7] + r[0, 2] * imu[8]
     me = r[1, 0] * imu[6] + r[1, 1] * imu[7] + r[1, 2] * imu[8]
     if mn * mn + me * me > 1e-8:
@@ -125,9 +167,10 @@ def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
         ex += r[2, 0] * wz_ned
         ey += r[2, 1] * wz_ned
         ez += r[2, 2] * wz_ned
-    est[GBIAS] -= ep.att_k_bias * ex * dt_s
-    est[GBIAS + 1] -= ep.att_k_bias * ey * dt_s
-    est[GBIAS + 2] -= ep.att_k_bias * ez * dt_s
+    kb = ep.att_k_bias * dt_s * (w if ep.drag_tilt_ref != 0.0 else 1.0)
+    est[GBIAS] -= kb * ex
+    est[GBIAS + 1] -= kb * ey
+    est[GBIAS + 2] -= kb * ez
     wx = imu[0] - est[GBIAS]
     wy = imu[1] - est[GBIAS + 1]
     wz = imu[2] - est[GBIAS + 2]
@@ -350,6 +393,7 @@ class DelayedGpsFilter:
         # no GPS velocities: the tilt reference's kinematic acceleration fades to zero (the
         # vehicle is taken as unaccelerated on average) instead of holding its last value
         est[AREF:AREF + 3] *= AREF_FADE_PER_FIX
+        est[AREF_W] *= AREF_FADE_PER_FIX
         return self._update(z, [6], x_prior, est, buf, step_ref, step_now)
 
     def aid_age_s(self, step_now: int) -> float:
@@ -373,6 +417,7 @@ class DelayedGpsFilter:
             a = (fix.vel_ned_mps - self.last_vel) / (fix.t_measured_s - self.last_vel_t)
             alpha = 0.15
             est[AREF:AREF + 3] += alpha * (a - est[AREF:AREF + 3])
+        est[AREF_W] = 1.0
         self.last_vel = fix.vel_ned_mps.copy()
         self.last_vel_t = fix.t_measured_s
 

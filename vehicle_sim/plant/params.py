@@ -83,7 +83,7 @@ class EstimatorParams(NamedTuple):
 
     att_k_acc: float = 0.2                 # rad/s per unit tilt error
     att_k_mag: float = 0.3
-    att_k_bias: float = 0.01               # gyro bias learning gain
+    att_k_bias: float = 0.05               # gyro bias learning gain
     acc_noise_psd: float = 0.05            # (m/s^2)^2/Hz process noise for the KF
     acc_bias_walk_psd: float = 1.0e-4
     gps_pos_sigma_m: float = 0.5
@@ -97,6 +97,11 @@ class EstimatorParams(NamedTuple):
     gps_vel_gate_sd: float = 5.0           # GPS velocity innovation gate, SD (EKF2_GPS_V_GATE)
     noaid_timeout_s: float = 5.0           # dead reckoning without aiding this long: the
     #                                        horizontal position is invalid (EKF2_NOAID_TOUT)
+    drag_tilt_ref: float = 1.0             # without GPS, the tilt reference is the airframe's
+    #                                        drag model (0.0: zero acceleration, as before)
+    drag_k_tilt: float = 0.2
+    rest_gyro_tau_s: float = 10.0
+    drag_k_vel: float = 0.0
 
 
 class ControllerGains(NamedTuple):
