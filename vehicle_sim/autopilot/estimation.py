@@ -5,7 +5,22 @@ Two parts, joined by plain arrays:
 
 * ``propagate`` (numba, 500 Hz): a Mahony-type complementary filter for attitude (quaternion,
   body FRD -> NED) with gyro-bias learning, then the IMU-propagated ("onboard-calculated")
-  position and velocity, and a ring buffer of the past states p_{t-k}, v_{t-k}.
+  position and velocity, and a ring buffer of the past states p_{t-k}, v_{t-k}. What the
+  accelerometer's specific force is held against depends on what is known:
+
+  - at rest on the ground (disarmed, no rotation above 3 deg/s for 1 s, as PX4's land detector
+    judges ``at_rest``): gravity alone, and the gyro reads its own bias, which is averaged
+    directly (PX4 ekf2's ZeroGyroUpdate, src/modules/ekf2/EKF/aid_sources/ZeroGyroUpdate.cpp);
+  - with GPS: the kinematic acceleration from consecutive GPS velocities against the mean
+    specific force (NED) over the same interval, taken from the buffer at the times the
+    receiver measured them (not the present specific force against a reference t_p old:
+    during an acceleration that lag read as a tilt of several degrees and taught the gyro
+    bias a wrong value);
+  - in flight without GPS: what a multicopter's accelerometer reads whatever its tilt, the
+    thrust along body z plus the airframe's drag of the estimated velocity, weakly
+    (``att_k_drag``). Taking the specific force for gravity (zero acceleration) instead
+    would read a level coast's drag deceleration (c_d v^2 / m, 0.5 m/s^2 at 5 m/s) as a
+    tilt of 3 deg and fly the vehicle there. The gyro bias is not learned meanwhile.
 * ``DelayedGpsFilter`` (Python, 5 Hz): the Kalman filter of section V, built on filterpy. Each
   fix describes the state S_{t-t_p} of t_p ago; it is fused against the buffered state of that
   time, p_{t+1} = p_t + K (p^gps - p_{t-t_p}), and the same correction, carried forward through
@@ -20,13 +35,17 @@ Estimate layout (``est``, float64, length ``N_EST``):
 0:4 quaternion w, x, y, z (body -> NED); 4:7 gyro bias (rad/s); 7:10 position NED (m);
 10:13 velocity NED (m/s); 13:16 accelerometer bias expressed in NED (m/s^2); 16:19 acceleration
 NED, low-passed (m/s^2); 19 barometric altitude, low-passed (m); 20:23 reference kinematic
-acceleration from GPS (NED m/s^2, for the tilt reference); 23:26 roll, pitch, yaw (rad);
+acceleration from GPS (NED m/s^2, low-passed, for the tilt reference); 23:26 roll, pitch, yaw (rad);
 26:29 body rates (rad/s); 29:35 the output position and velocity (NED): the filter state seen
 through an output complementary filter, as PX4's ekf2 hands its controllers. It is propagated
 with the same IMU increments and pulled towards the filter state with time constants
 ``out_tau_pos_s`` / ``out_tau_vel_s``, so a GPS correction reaches the controllers smoothly
-instead of as a step every 200 ms.
-Ring buffer (``buf``, shape (N_BUF, 7)): position (3), velocity (3), barometric altitude.
+instead of as a step every 200 ms. 35 weight of the GPS tilt reference (1 while GPS
+velocities arrive, fading without); 36 time without rotation while landed (s); 37 samples
+averaged into the gyro bias at rest; 38:41 mean specific force (NED m/s^2) over the GPS
+velocity intervals, low-passed as 20:23; 41:44 integral of the specific force (NED, m/s).
+Ring buffer (``buf``, shape (N_BUF, 10)): position (3), velocity (3), barometric altitude,
+specific-force integral (3).
 """
 
 from __future__ import annotations
@@ -41,14 +60,15 @@ from vehicle_sim.autopilot.geo import geodetic_to_ned_fast
 from vehicle_sim.plant.params import GRAVITY_MPS2, EstimatorParams, SensorParams, VehicleParams
 from vehicle_sim.plant.sensors import GpsFix
 
-N_EST = 38
+N_EST = 44
 Q0, GBIAS, P, V, ABIAS, ACC, BARO, AREF, EULER, RATES = 0, 4, 7, 10, 13, 16, 19, 20, 23, 26
 OUT_P, OUT_V = 29, 32
-AREF_W, MOVED_S, REST_N = 35, 36, 37
-REST_GYRO_MAX_RADPS = math.radians(3.0)   # PX4 LandDetector: moving above 3 deg/s ...
+AREF_W, MOVED_S, REST_N, SREF, SINT = 35, 36, 37, 38, 41
+N_BUF_COLS = 10
+AREF_ALPHA = 0.15         # low-pass of the GPS tilt reference, per fix (5 Hz)
+AREF_FADE_PER_FIX = 0.5   # the GPS tilt reference's weight, per missing GPS fix
+REST_GYRO_MAX_RADPS = math.radians(3.0)   # PX4 LandDetector: rotating faster than 3 deg/s ...
 REST_HOLD_S = 1.0                         # ... within the last second: not at rest
-N_BUF_COLS = 7
-AREF_FADE_PER_FIX = 0.5   # the kinematic tilt reference's fade per missing GPS fix (5 Hz)
 
 
 def buffer_length(gps_latency_s: float, dt_s: float) -> int:
@@ -69,6 +89,7 @@ def initial_estimate(pos_ned_m: np.ndarray, vel_ned_mps: np.ndarray, euler_rad: 
     est[OUT_V:OUT_V + 3] = vel_ned_mps
     est[AREF_W] = 1.0
     est[MOVED_S] = REST_HOLD_S         # as PX4's land detector: at rest from the start
+    est[SREF + 2] = -GRAVITY_MPS2
     buf[:, 0:3] = pos_ned_m
     buf[:, 3:6] = vel_ned_mps
     buf[:, 6] = -pos_ned_m[2]
@@ -100,6 +121,20 @@ def quat_to_dcm(q: np.ndarray, r: np.ndarray) -> None:
 
 
 @njit(cache=True)
+def _tilt_correction(fx: float, fy: float, fz: float, bx: float, by: float, bz: float,
+                     gain: float) -> tuple[float, float, float]:
+    """Mahony correction rate (rad/s) turning the measured specific force ``f`` towards the
+    expected ``b`` (same frame): gain * (f x b) of the unit vectors; none for a specific
+    force far from 1 g (free fall, a hard manoeuvre) or a degenerate vector."""
+    nf = math.sqrt(fx * fx + fy * fy + fz * fz)
+    nb = math.sqrt(bx * bx + by * by + bz * bz)
+    if nf < 1e-3 or nb < 1e-3 or abs(nf - GRAVITY_MPS2) >= 0.5 * GRAVITY_MPS2:
+        return 0.0, 0.0, 0.0
+    k = gain / (nf * nb)
+    return k * (fy * bz - fz * by), k * (fz * bx - fx * bz), k * (fx * by - fy * bx)
+
+
+@njit(cache=True)
 def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
               ep: EstimatorParams, sp: SensorParams, vp: VehicleParams, landed: bool,
               dt_s: float, r: np.ndarray) -> None:
@@ -123,41 +158,35 @@ def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
     quat_to_dcm(q, r)
     # --- attitude: tilt from the specific force, heading from the magnetometer
     fx, fy, fz = imu[3], imu[4], imu[5]
-    # expected specific force in body: with GPS, a_ref - g (NED) rotated into body
-    en, ee, ed = est[AREF], est[AREF + 1], est[AREF + 2] - GRAVITY_MPS2
-    bx = r[0, 0] * en + r[1, 0] * ee + r[2, 0] * ed
-    by = r[0, 1] * en + r[1, 1] * ee + r[2, 1] * ed
-    bz = r[0, 2] * en + r[1, 2] * ee + r[2, 2] * ed
+    ex = ey = ez = 0.0            # corrections that also teach the gyro bias
     w = est[AREF_W]
-    if w < 1.0 and ep.drag_tilt_ref != 0.0:
-        # without GPS: the airframe's model of what its accelerometer reads, the thrust along
-        # body z (as measured) plus the drag of the estimated velocity (no wind) and the
-        # accelerometer bias: no tilt is assumed, so a level coast's drag is not taken as tilt
-        dn = -vp.c_d1 * est[V] * abs(est[V]) / vp.mass_kg
-        de = -vp.c_d2 * est[V + 1] * abs(est[V + 1]) / vp.mass_kg
-        dd = -vp.c_d3 * est[V + 2] * abs(est[V + 2]) / vp.mass_kg
-        mx = r[0, 0] * dn + r[1, 0] * de + r[2, 0] * dd
-        my = r[0, 1] * dn + r[1, 1] * de + r[2, 1] * dd
-        # the drag innovation (body x, y) also corrects the velocity (NED)
-        ix, iy = fx - mx, fy - my
-        cv = ep.drag_k_vel * (1.0 - w) * dt_s
-        est[V] -= cv * (r[0, 0] * ix + r[0, 1] * iy)
-        est[V + 1] -= cv * (r[1, 0] * ix + r[1, 1] * iy)
-        bx = w * bx + (1.0 - w) * mx
-        by = w * by + (1.0 - w) * my
-        bz = w * bz + (1.0 - w) * fz
-    nf = math.sqrt(fx * fx + fy * fy + fz * fz)
-    nb = math.sqrt(bx * bx + by * by + bz * bz)
-    ex = ey = ez = 0.0
-    if nf > 1e-3 and nb > 1e-3 and abs(nf - GRAVITY_MPS2) < 0.5 * GRAVITY_MPS2:
-        fx, fy, fz = fx / nf, fy / nf, fz / nf
-        bx, by, bz = bx / nb, by / nb, bz / nb
-        ka = ep.att_k_acc
-        if ep.drag_tilt_ref != 0.0:
-            ka = w * ep.att_k_acc + (1.0 - w) * ep.drag_k_tilt
-        ex = ka * (fy * bz - fz * by)
-        ey = ka * (fz * bx - fx * bz)
-        ez = ka * (fx * by - fy * bx)
+    if est[MOVED_S] >= REST_HOLD_S:
+        # at rest the specific force is gravity's reaction alone
+        ex, ey, ez = _tilt_correction(fx, fy, fz, -GRAVITY_MPS2 * r[2, 0],
+                                      -GRAVITY_MPS2 * r[2, 1], -GRAVITY_MPS2 * r[2, 2],
+                                      ep.att_k_acc)
+    elif w > 0.0:
+        # GPS: the specific force (NED) over the interval of two GPS velocities against their
+        # kinematic acceleration, both taken at the time the receiver measured them
+        sn, se, sd = est[SREF], est[SREF + 1], est[SREF + 2]
+        en, ee, ed = est[AREF], est[AREF + 1], est[AREF + 2] - GRAVITY_MPS2
+        cn, ce, cd = _tilt_correction(sn, se, sd, en, ee, ed, w * ep.att_k_acc)
+        ex = r[0, 0] * cn + r[1, 0] * ce + r[2, 0] * cd
+        ey = r[0, 1] * cn + r[1, 1] * ce + r[2, 1] * cd
+        ez = r[0, 2] * cn + r[1, 2] * ce + r[2, 2] * cd
+    mx = my = mz = 0.0            # corrections from the airframe model (no bias learning)
+    if w < 1.0 and est[MOVED_S] < REST_HOLD_S and ep.att_k_drag > 0.0:
+        # in flight without GPS: what a multicopter's accelerometer reads, the thrust along
+        # body z (as measured) plus the drag of the estimated velocity; no tilt and no
+        # acceleration is assumed, so a level coast's drag is not taken for tilt
+        m = vp.mass_kg
+        dn = -vp.c_d1 * est[V] * abs(est[V]) / m
+        de = -vp.c_d2 * est[V + 1] * abs(est[V + 1]) / m
+        dd = -vp.c_d3 * est[V + 2] * abs(est[V + 2]) / m
+        mx, my, mz = _tilt_correction(fx, fy, fz,
+                                      r[0, 0] * dn + r[1, 0] * de + r[2, 0] * dd,
+                                      r[0, 1] * dn + r[1, 1] * de + r[2, 1] * dd, fz,
+                                      (1.0 - w) * ep.att_k_drag)
     mn = r[0, 0] * imu[6] + r[0, 1] * imu[7] + r[0, 2] * imu[8]
     me = r[1, 0] * imu[6] + r[1, 1] * imu[7] + r[1, 2] * imu[8]
     if mn * mn + me * me > 1e-8:
@@ -167,10 +196,13 @@ def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
         ex += r[2, 0] * wz_ned
         ey += r[2, 1] * wz_ned
         ez += r[2, 2] * wz_ned
-    kb = ep.att_k_bias * dt_s * (w if ep.drag_tilt_ref != 0.0 else 1.0)
+    kb = ep.att_k_bias * dt_s
     est[GBIAS] -= kb * ex
     est[GBIAS + 1] -= kb * ey
     est[GBIAS + 2] -= kb * ez
+    ex += mx
+    ey += my
+    ez += mz
     wx = imu[0] - est[GBIAS]
     wy = imu[1] - est[GBIAS + 1]
     wz = imu[2] - est[GBIAS + 2]
@@ -209,11 +241,14 @@ def propagate(est: np.ndarray, buf: np.ndarray, step: int, imu: np.ndarray,
         op = est[OUT_P + i] + 0.5 * (ov_old + ov) * dt_s
         op += (est[P + i] - op) * min(1.0, dt_s / ep.out_tau_pos_s)
         est[OUT_P + i] = op
+        # the integral of the specific force (NED, as measured): the tilt reference's other side
+        est[SINT + i] += (r[i, 0] * fx + r[i, 1] * fy + r[i, 2] * fz) * dt_s
     est[BARO] += (imu[9] - est[BARO]) * min(1.0, dt_s / ep.baro_lp_tau_s)
     k = step % buf.shape[0]
     for i in range(3):
         buf[k, i] = est[P + i]
         buf[k, 3 + i] = est[V + i]
+        buf[k, 7 + i] = est[SINT + i]
     buf[k, 6] = est[BARO]
 
 
@@ -274,6 +309,7 @@ class DelayedGpsFilter:
         self.step_last: int | None = None
         self.last_vel: np.ndarray | None = None
         self.last_vel_t: float | None = None
+        self.last_sint: np.ndarray | None = None   # specific-force integral at last_vel_t
         #: the last fix's innovation z - H x (7: GPS position NED, velocity NED, baro), NaN
         #: where a measurement was gated out or absent
         self.last_innovation = np.full(7, np.nan)
@@ -373,7 +409,7 @@ class DelayedGpsFilter:
             self.rejected += 1
         if 0 in rows or 3 in rows:
             self.last_aid_step = step_now
-        self._update_reference_acceleration(fix, est)
+        self._update_reference_acceleration(fix, est, buf, step_now)
         self.fused += 1
         return dx
 
@@ -390,9 +426,7 @@ class DelayedGpsFilter:
         z = np.zeros(7)
         z[6] = buf[k, 6]
         self.last_innovation = np.full(7, np.nan)
-        # no GPS velocities: the tilt reference's kinematic acceleration fades to zero (the
-        # vehicle is taken as unaccelerated on average) instead of holding its last value
-        est[AREF:AREF + 3] *= AREF_FADE_PER_FIX
+        # no GPS velocities: the GPS tilt reference fades out (the airframe model takes over)
         est[AREF_W] *= AREF_FADE_PER_FIX
         return self._update(z, [6], x_prior, est, buf, step_ref, step_now)
 
@@ -411,15 +445,26 @@ class DelayedGpsFilter:
             p = f @ p @ f.T + q
         return float(math.sqrt(p[0, 0] + p[1, 1]))
 
-    def _update_reference_acceleration(self, fix: GpsFix, est: np.ndarray) -> None:
-        """Kinematic acceleration from consecutive GPS velocities, low-passed (tilt reference)."""
-        if self.last_vel is not None and fix.t_measured_s > self.last_vel_t:
-            a = (fix.vel_ned_mps - self.last_vel) / (fix.t_measured_s - self.last_vel_t)
-            alpha = 0.15
+    def _update_reference_acceleration(self, fix: GpsFix, est: np.ndarray, buf: np.ndarray,
+                                       step_now: int) -> None:
+        """The tilt reference: the kinematic acceleration from consecutive GPS velocities and
+        the mean specific force (NED) the IMU measured over the same interval (from the
+        buffer, at the receiver's measurement times), both low-passed alike."""
+        n = buf.shape[0]
+        s_int = buf[fix.step_measured % n, 7:10].copy() \
+            if 0 <= step_now - fix.step_measured < n else None
+        if self.last_vel is not None and self.last_sint is not None and s_int is not None \
+                and fix.t_measured_s > self.last_vel_t:
+            dt = fix.t_measured_s - self.last_vel_t
+            a = (fix.vel_ned_mps - self.last_vel) / dt
+            s_mean = (s_int - self.last_sint) / dt
+            alpha = AREF_ALPHA if est[AREF_W] >= 1.0 else 1.0   # after a gap: afresh
             est[AREF:AREF + 3] += alpha * (a - est[AREF:AREF + 3])
-        est[AREF_W] = 1.0
+            est[SREF:SREF + 3] += alpha * (s_mean - est[SREF:SREF + 3])
+            est[AREF_W] = 1.0
         self.last_vel = fix.vel_ned_mps.copy()
         self.last_vel_t = fix.t_measured_s
+        self.last_sint = s_int
 
     def position_sigma_m(self) -> float:
         """1-sigma horizontal position uncertainty on the delayed horizon."""

@@ -83,7 +83,8 @@ class EstimatorParams(NamedTuple):
 
     att_k_acc: float = 0.2                 # rad/s per unit tilt error
     att_k_mag: float = 0.3
-    att_k_bias: float = 0.05               # gyro bias learning gain
+    att_k_bias: float = 0.1                # gyro bias learning gain (x att_k_acc: 0.02 /s^2,
+    #                                        the bias loop damped at 0.7)
     acc_noise_psd: float = 0.05            # (m/s^2)^2/Hz process noise for the KF
     acc_bias_walk_psd: float = 1.0e-4
     gps_pos_sigma_m: float = 0.5
@@ -97,11 +98,10 @@ class EstimatorParams(NamedTuple):
     gps_vel_gate_sd: float = 5.0           # GPS velocity innovation gate, SD (EKF2_GPS_V_GATE)
     noaid_timeout_s: float = 5.0           # dead reckoning without aiding this long: the
     #                                        horizontal position is invalid (EKF2_NOAID_TOUT)
-    drag_tilt_ref: float = 1.0             # without GPS, the tilt reference is the airframe's
-    #                                        drag model (0.0: zero acceleration, as before)
-    drag_k_tilt: float = 0.2
-    rest_gyro_tau_s: float = 10.0
-    drag_k_vel: float = 0.0
+    att_k_drag: float = 0.05               # rad/s per unit error: in flight without GPS, the
+    #                                        tilt kept to the airframe's drag model (weakly)
+    rest_gyro_tau_s: float = 10.0          # at rest the gyro bias is its mean reading over
+    #                                        the rest so far, then over this time constant
 
 
 class ControllerGains(NamedTuple):
