@@ -17,10 +17,14 @@ Two parts, joined by plain arrays:
     during an acceleration that lag read as a tilt of several degrees and taught the gyro
     bias a wrong value);
   - in flight without GPS: what a multicopter's accelerometer reads whatever its tilt, the
-    thrust along body z plus the airframe's drag of the estimated velocity, weakly
-    (``att_k_drag``). Taking the specific force for gravity (zero acceleration) instead
-    would read a level coast's drag deceleration (c_d v^2 / m, 0.5 m/s^2 at 5 m/s) as a
-    tilt of 3 deg and fly the vehicle there. The gyro bias is not learned meanwhile.
+    thrust along body z plus the airframe's drag of the estimated velocity. Taking the
+    specific force for gravity (zero acceleration) instead, as before, read a level coast's
+    drag deceleration (c_d v^2 / m, 0.5 m/s^2 at 5 m/s) as a tilt of 3 deg within
+    1 / att_k_acc = 5 s and flew the vehicle there. The horizontal specific force is drag
+    plus the accelerometer's bias, so it tells velocity rather than tilt: the correction
+    keeps the tilt consistent with the velocity through the drag (which bounds the gyro's
+    drift in a long descent) and is weak (``att_k_drag``), as the bias (and any wind) is
+    in it too. The gyro bias is not learned meanwhile.
 * ``DelayedGpsFilter`` (Python, 5 Hz): the Kalman filter of section V, built on filterpy. Each
   fix describes the state S_{t-t_p} of t_p ago; it is fused against the buffered state of that
   time, p_{t+1} = p_t + K (p^gps - p_{t-t_p}), and the same correction, carried forward through
