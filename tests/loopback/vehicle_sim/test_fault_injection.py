@@ -10,8 +10,10 @@ from __future__ import annotations
 import math
 import os
 import struct
+import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import pytest
 
@@ -21,6 +23,9 @@ from .test_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))
+from bench_failsafes import DESCEND_COAST_MAX_M, DESCEND_COAST_MIN_M  # noqa: E402
 
 M = mavutil.mavlink
 
@@ -237,9 +242,12 @@ def test_gps_lost_in_a_mission_dead_reckons_then_descends_and_disarms(vehicle):
           "the descent began")
     assert seen.t_s - t_loss < 30.0, f"disarmed {seen.t_s - t_loss:.1f} s after the loss"
     assert seen.true[2] < 0.5
-    # Descend has no horizontal control (PX4's neither): a level coast from 5 m/s against the
-    # airframe's drag covers ~50 m in the 17 s of the descent (benchmarks/bench_failsafes.py)
-    assert far[0] < 55.0, f"drifted {far[0]:.0f} m while descending without a position"
+    # Descend has no horizontal control (PX4's neither): a level coast from 5 m/s at 10 m
+    # against the airframe's drag, 41-50 m (benchmarks/bench_failsafes.py works the band out;
+    # this vehicle's seed-0 accelerometer bias along the track, 0.004 m/s^2, moves it 0.4 m)
+    assert DESCEND_COAST_MIN_M <= far[0] <= DESCEND_COAST_MAX_M, \
+        f"flew {far[0]:.1f} m while descending, not the level coast's " \
+        f"{DESCEND_COAST_MIN_M:.1f}-{DESCEND_COAST_MAX_M:.1f} m"
 
 
 def test_gps_jump_is_gated_and_the_mission_flies_on(vehicle):
