@@ -34,8 +34,10 @@ every action parameter is PX4's (src/modules/commander/commander_params.c, fails
   horizontal position; Land, or Descend without a local position, is what is left; PX4 has no
   action param for it). The estimate counts as lost when the estimator stopped dead reckoning
   (no GPS position or velocity fused for ``EKF2_NOAID_TOUT``) or its horizontal uncertainty
-  exceeds ``COM_POS_FS_EPH``. Descend is flown as Land on the dead-reckoned estimate (PX4
-  reports Descend as AUTO.LAND too). A mode fallback: it clears when the estimate returns.
+  exceeds ``COM_POS_FS_EPH``. The commander flies it as PX4's Descend (FlightTaskDescend,
+  reported as AUTO.LAND): no horizontal control, the attitude level and the heading held, the
+  thrust holding MPC_LAND_SPEED on the estimated vertical speed (``DescendSource``); the
+  vehicle coasts against its drag. A mode fallback: it clears when the estimate returns.
 
 Not modelled: PX4's ``COM_FAIL_ACT_T`` delay (the action here runs at once), loss of an RC
 receiver (the simulator has none; MANUAL_CONTROL is its only stick input).
