@@ -83,6 +83,20 @@ SPEED_ALLOW_MPS = 0.5
 HEIGHT_ALLOW_M = 0.5
 DESCEND_COAST_MIN_M = descend_coast_m(NAV.v_cr_mps - SPEED_ALLOW_MPS, ALT_M - HEIGHT_ALLOW_M)
 DESCEND_COAST_MAX_M = descend_coast_m(NAV.v_cr_mps + SPEED_ALLOW_MPS, ALT_M + HEIGHT_ALLOW_M)
+# That band missed one physical term (found when the level Descend first flew, 2026-12-23):
+# the accelerometer's horizontal bias b is unobservable in a straight flight, for any filter,
+# so the attitude held "level" leans by b / g for the whole descent, and the vehicle moves by
+# up to b T^2 / 2 more or less (seed 2: b = 0.074 m/s^2 north, 2.5 sigma, flew 35.8 m; the same
+# flight with the bias zeroed flew 41.9 m). Each seed is judged on the band widened by its own
+# bias (the simulator knows it; drag makes the true shift smaller, so this is an upper bound).
+
+
+def bias_allow_m(accel_bias_h_mps2: float, height_m: float = ALT_M,
+                 nav: NavigatorSettings = NAV) -> float:
+    """The most a horizontal accelerometer bias (m/s^2) moves a level Descend from
+    ``height_m``: b T^2 / 2 over its time to touchdown T."""
+    t_s = height_m / nav.land_speed_mps + 1.0 / DESCEND_KV_PER_S
+    return 0.5 * abs(accel_bias_h_mps2) * t_s**2
 
 
 def item(seq: int, cmd: int, north_m: float, alt_m: float) -> MissionItem:
@@ -128,6 +142,7 @@ def gps_off(seed: int) -> dict:
             M.MAV_RESULT_ACCEPTED
         step(p, 15.0, lambda: c.mode == Mode.LAND)
         t_fs = core.t_s
+        bias_h = float(np.hypot(core.sens[3], core.sens[4]))   # accelerometer, body x/y
         drift = float(np.linalg.norm(core.position_ned()[:2] - core.true_position_ned()[:2]))
         at = core.true_position_ned()
         far = tilt = 0.0
@@ -148,7 +163,7 @@ def gps_off(seed: int) -> dict:
         step(p, 60.0, landed)
         return {"descend_s": t_fs - t0, "disarm_s": core.t_s - t0, "drift_m": drift,
                 "descent_travel_m": far, "disarmed": not c.armed, "descend_tilt_deg": tilt,
-                "touchdown_speed_mps": v_touch}
+                "touchdown_speed_mps": v_touch, "bias_allow_m": bias_allow_m(bias_h)}
     finally:
         p.endpoint.close()
 
@@ -189,9 +204,10 @@ def checks(off: list[dict], wrong: list[dict]) -> list[tuple[str, float, str, bo
            ("GPS off: distance flown while descending (m), min..max",
             f"{fmt(min(r['descent_travel_m'] for r in off))}.."
             f"{fmt(max(r['descent_travel_m'] for r in off))}",
-            f"{fmt(DESCEND_COAST_MIN_M)}..{fmt(DESCEND_COAST_MAX_M)}",
-            all(DESCEND_COAST_MIN_M <= r["descent_travel_m"] <= DESCEND_COAST_MAX_M
-                for r in off)),
+            f"{fmt(DESCEND_COAST_MIN_M)}..{fmt(DESCEND_COAST_MAX_M)} +- bT^2/2 (<= "
+            f"{fmt(max(r['bias_allow_m'] for r in off))})",
+            all(DESCEND_COAST_MIN_M - r["bias_allow_m"] <= r["descent_travel_m"]
+                <= DESCEND_COAST_MAX_M + r["bias_allow_m"] for r in off)),
            ("GPS wrong: estimate error (m), max", max(r["est_err_m"] for r in wrong), "<= 2",
             all(r["est_err_m"] <= 2.0 for r in wrong)),
            ("GPS wrong: off the mission line (m), max", max(r["off_line_m"] for r in wrong),

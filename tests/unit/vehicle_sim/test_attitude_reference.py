@@ -16,7 +16,7 @@ from flightplan.trajectory import TrajectoryBuilder
 from vehicle_sim.autopilot import estimation as est_mod
 from vehicle_sim.autopilot.core import CONTROL_DT_S, PHYSICS_RATE_HZ, FlightCore, sd_rows
 from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M
-from vehicle_sim.commander.sources import DESCEND_KV_PER_S, DescendSource
+from vehicle_sim.commander.sources import DescendSource
 from vehicle_sim.commander.types import VehicleStatus
 from vehicle_sim.experiments.scenario import Scenario, run_scenario
 from vehicle_sim.plant.params import DEFAULT_SENSORS, DEFAULT_VEHICLE, GRAVITY_MPS2
@@ -128,8 +128,7 @@ def test_gps_loss_descend_coasts_level_against_drag(seed):
     vp = DEFAULT_VEHICLE
     drag_tilt_deg = math.degrees(math.atan(vp.c_d1 * CRUISE_MPS**2 / (vp.mass_kg * GRAVITY_MPS2)))
     assert r["tilt_deg"] < 0.5 * drag_tilt_deg, f"true tilt {r['tilt_deg']:.2f} deg"
-    t_s = ALT_M / bench_failsafes.NAV.land_speed_mps + 1.0 / DESCEND_KV_PER_S
-    bias_m = 0.5 * abs(r["accel_bias_n"]) * t_s**2
+    bias_m = bench_failsafes.bias_allow_m(r["accel_bias_n"], ALT_M)
     lo = bench_failsafes.DESCEND_COAST_MIN_M - bias_m
     hi = bench_failsafes.DESCEND_COAST_MAX_M + bias_m
     assert lo <= r["far_m"] <= hi, f"flew {r['far_m']:.1f} m descending (level coast {lo:.1f}-" \
