@@ -40,7 +40,7 @@ from flightplan.settings import NavigatorSettings
 from vehicle_sim.commander.sources import DESCEND_KV_PER_S
 from vehicle_sim.commander.types import Mode
 from vehicle_sim.harness import free_udp_port
-from vehicle_sim.plant.params import DEFAULT_VEHICLE, VehicleParams
+from vehicle_sim.plant.params import DEFAULT_VEHICLE, SensorParams, VehicleParams
 from vehicle_sim.process import ProcessConfig, VehicleProcess
 
 M = mavlink
@@ -97,6 +97,10 @@ def bias_allow_m(accel_bias_h_mps2: float, height_m: float = ALT_M,
     ``height_m``: b T^2 / 2 over its time to touchdown T."""
     t_s = height_m / nav.land_speed_mps + 1.0 / DESCEND_KV_PER_S
     return 0.5 * abs(accel_bias_h_mps2) * t_s**2
+
+
+#: for a vehicle whose bias is not read: the allowance of a 3-sigma turn-on bias along the track
+BIAS_3SIGMA_ALLOW_M = bias_allow_m(3.0 * SensorParams().accel_bias_init_mps2)
 
 
 def item(seq: int, cmd: int, north_m: float, alt_m: float) -> MissionItem:

@@ -25,7 +25,11 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))
-from bench_failsafes import DESCEND_COAST_MAX_M, DESCEND_COAST_MIN_M  # noqa: E402
+from bench_failsafes import (  # noqa: E402
+    BIAS_3SIGMA_ALLOW_M,
+    DESCEND_COAST_MAX_M,
+    DESCEND_COAST_MIN_M,
+)
 
 M = mavutil.mavlink
 
@@ -243,11 +247,12 @@ def test_gps_lost_in_a_mission_dead_reckons_then_descends_and_disarms(vehicle):
     assert seen.t_s - t_loss < 30.0, f"disarmed {seen.t_s - t_loss:.1f} s after the loss"
     assert seen.true[2] < 0.5
     # Descend has no horizontal control (PX4's neither): a level coast from 5 m/s at 10 m
-    # against the airframe's drag, 41-50 m (benchmarks/bench_failsafes.py works the band out;
-    # this vehicle's seed-0 accelerometer bias along the track, 0.004 m/s^2, moves it 0.4 m)
-    assert DESCEND_COAST_MIN_M <= far[0] <= DESCEND_COAST_MAX_M, \
-        f"flew {far[0]:.1f} m while descending, not the level coast's " \
-        f"{DESCEND_COAST_MIN_M:.1f}-{DESCEND_COAST_MAX_M:.1f} m"
+    # against the airframe's drag, 41-50 m (benchmarks/bench_failsafes.py works the band out),
+    # widened by what an unobservable accelerometer bias of up to 3 sigma along the track moves
+    # a level hold over the descent (this process's bias is not read here)
+    lo, hi = DESCEND_COAST_MIN_M - BIAS_3SIGMA_ALLOW_M, DESCEND_COAST_MAX_M + BIAS_3SIGMA_ALLOW_M
+    assert lo <= far[0] <= hi, \
+        f"flew {far[0]:.1f} m while descending, not the level coast's {lo:.1f}-{hi:.1f} m"
 
 
 def test_gps_jump_is_gated_and_the_mission_flies_on(vehicle):
