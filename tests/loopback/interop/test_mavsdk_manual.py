@@ -61,6 +61,30 @@ def span_s(samples) -> float:
     return (samples[-1].timestamp_us - samples[0].timestamp_us) / 1e6
 
 
+# A position hold holds the vehicle's own estimate, so the true position wanders by the change
+# of the estimator's horizontal error: sigma = 0.115 m per axis in hover with the default
+# sensors (8 seeds x 75 s, headless), so the distance from a window's first sample has
+# sigma_d = sqrt(2) sigma = 0.16 m per axis. A bound of 0.3 m (1.8 sigma_d) was exceeded in 16 %
+# of 3 s hover windows (0.43 m in CI). Judged instead over HOLD_WINDOW_S: no sample further than
+# 6 sigma_d from the first, and the least-squares drift speed below HOLD_DRIFT_MAX_MPS, which a
+# centred stick that kept a velocity (or a setpoint that crept) exceeds; for a held setpoint it
+# is the slope of the estimator's error over 10 s (hover: 0.07 m/s at most in 104 windows).
+HOLD_WINDOW_S = 10.0
+HOLD_RADIUS_M = 1.0
+HOLD_DRIFT_MAX_MPS = 0.1
+
+
+def assert_holds(samples, home, what: str) -> None:
+    """The true horizontal position holds: within HOLD_RADIUS_M of the first sample and no
+    drift faster than HOLD_DRIFT_MAX_MPS (least squares over the window)."""
+    ne = north_east(samples, home)[:, :2]
+    t = np.array([(g.timestamp_us - samples[0].timestamp_us) / 1e6 for g in samples])
+    radius = float(np.max(np.linalg.norm(ne - ne[0], axis=1)))
+    drift = float(np.hypot(*np.polyfit(t, ne, 1)[0]))
+    assert radius < HOLD_RADIUS_M and drift < HOLD_DRIFT_MAX_MPS, \
+        f"{what}: {radius:.2f} m from the start, drifting {drift:.3f} m/s over {t[-1]:.1f} s"
+
+
 async def yaw_rate_dps(d: Drone, sim_s: float) -> float:
     """The mean yaw rate (deg/s) over the next ``sim_s`` simulated seconds (ATTITUDE)."""
     samples = []
@@ -100,9 +124,7 @@ def test_sticks_fly_position_and_altitude_mode_and_their_loss_returns():
                              lambda m: m == FlightMode.POSCTL, 3.0, "Position mode")
             # centred sticks hold the position (horizontally, as the hold below; the altitude is
             # still settling from the takeoff here and its hold is judged further down)
-            ne = north_east(await d.truth_for(3.0), home)
-            assert np.max(np.linalg.norm(ne[:, :2] - ne[0, :2], axis=1)) < 0.3, \
-                "drifted when centred"
+            assert_holds(await d.truth_for(HOLD_WINDOW_S), home, "drifted when centred")
             # full forward: MPC_VEL_MANUAL along the nose
             stick.value = (1.0, 0.0, 0.5, 0.0)
             await d.truth_for(10.0)
@@ -119,9 +141,8 @@ def test_sticks_fly_position_and_altitude_mode_and_their_loss_returns():
             # makes any hold, HOLD after a goto at that speed alike, wander by up to 1 m for
             # 20-30 s)
             stick.value = CENTRE
-            await d.truth_for(30.0)
-            ne = north_east(await d.truth_for(3.0), home)
-            assert np.max(np.linalg.norm(ne[:, :2] - ne[0, :2], axis=1)) < 0.3, "no hold"
+            await d.truth_for(20.0)
+            assert_holds(await d.truth_for(HOLD_WINDOW_S), home, "no hold")
             # full throttle: MPC_Z_VEL_MAX_UP; centred: the altitude holds
             stick.value = (0.0, 0.0, 1.0, 0.0)
             await d.truth_for(2.0)

@@ -155,6 +155,22 @@ def test_centred_sticks_brake_to_a_stop_and_hold_the_position():
     assert 0.5 * S.acc_hor_mps2 < dec.max() <= math.tan(S.tilt_max_air_rad) * GRAVITY_MPS2 + 1e-6
 
 
+def test_centred_sticks_lock_the_position_so_a_push_is_flown_back():
+    """Centred sticks lock a position (FlightTaskManualPosition), not a zero velocity: a
+    vehicle pushed off the held point (a gust) is brought back to it, where a velocity hold
+    would stay wherever it was pushed."""
+    c, f = in_posctl()
+    f.sticks = ManualInput(pitch=1.0, source="api")
+    f.run(15.0)
+    f.sticks = CENTRE
+    f.run(6.0)
+    held = f.pos.copy()
+    f.pos = held + np.array([2.0, -1.5, 0.0])       # pushed 2.5 m off, still centred
+    f.run(2.0)
+    back = np.array([p for t, p, _v, _y in f.log[-BLOCK:]])
+    assert np.allclose(back[:, :2], held[:2]), "the held point moved with the vehicle"
+
+
 def test_throttle_stick_climbs_and_descends_at_the_px4_limits_then_holds_altitude():
     c, f = in_posctl()
     n0 = len(f.log)
