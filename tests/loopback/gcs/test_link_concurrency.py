@@ -215,9 +215,11 @@ class FakeLink(threading.Thread):
 def start(tmp_path, target_sysid=1, **kw):
     port = free_udp_port()
     fake = FakeLink(port, **kw)
-    fake.start()
+    # the link's socket is bound before the first frame goes out: started the other way round,
+    # a bind between vehicle 1's and vehicle 2's heartbeat of one burst made 2 "the first heard"
     link = VehicleLink(f"udpin:127.0.0.1:{port}", target_sysid=target_sysid,
                        tlog=str(tmp_path / "c.tlog"))
+    fake.start()
     return fake, link
 
 
