@@ -3,14 +3,14 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test bench reproduce lint clean
+.PHONY: install run test test-gcs docs bench reproduce lint clean
 
 install: $(STAMP)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[all,docs,test]'
 	touch $(STAMP)
 
 # The main job: a simulated vehicle on loopback and the paper's 25 m geocentric circle. In a
@@ -36,6 +36,23 @@ reproduce: install
 test: install
 	$(BIN)/python -m pytest -q
 
+# The ground station as its users install it: `pip install .` (no extra: no simulator, sweeps
+# or web face) into a fresh venv, then the tests of flightplan and gcs; those needing the
+# simulator say so and are skipped, tests/test_install.py checks that no extra came along.
+GCS_VENV := .venv-gcs
+test-gcs:
+	rm -rf $(GCS_VENV)
+	$(PYTHON) -m venv $(GCS_VENV)
+	$(GCS_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(GCS_VENV)/bin/python -m pip install --quiet '.[test]'
+	rm -rf build
+	QT_BASE_INSTALL=1 $(GCS_VENV)/bin/python -m pytest -q -m "not loopback" \
+	    tests/test_install.py tests/unit/flightplan tests/unit/gcs
+
+# The documentation site (docs/, mkdocs.yml) into site/; warnings are errors, nothing fetched.
+docs: install
+	$(BIN)/mkdocs build --strict --quiet
+
 # Every benchmark runs (each exits 1 when a target is missed), writes its section of
 # benchmarks/RESULTS.md, and the README's figures are copied from there.
 bench: install
@@ -48,4 +65,4 @@ lint: install
 	$(BIN)/python benchmarks/update_readme.py --check
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) $(GCS_VENV) out .pytest_cache site build

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from flightplan.extras import missing_extra
 from vehicle_sim.plant.params import CONTROLLER_MODES, SENSING_MODES
 
 
@@ -103,6 +104,12 @@ def _process_config(args):
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    missing = missing_extra("sim")                 # a gcs-only install has no simulator
+    if missing is None and args.command == "sweep":
+        missing = missing_extra("sweep", ["pyarrow", *(["distributed"] if args.dask else [])])
+    if missing is not None:
+        print(f"vehicle-sim: error: {missing}", file=sys.stderr)
+        return 2
     if args.command == "reproduce":
         from vehicle_sim.experiments.reproduce import main as reproduce_main
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from flightplan.extras import missing_extra
 from vehicle_sim.sweep.flight import FIGURES, run_one
 from vehicle_sim.sweep.spec import SpecError, SweepSpec
 from vehicle_sim.sweep.store import SweepStore, columns
@@ -177,8 +178,7 @@ def _dask(spec: SweepSpec, pending: list[int], address: str,
     try:
         from distributed import Client, as_completed
     except ImportError as exc:
-        raise SpecError("--dask: needs the 'distributed' package (pip install "
-                        "'dask[distributed]')") from exc
+        raise SpecError(f"--dask: {missing_extra('sweep', ['distributed']) or exc}") from exc
     try:
         client = Client(address, timeout="5s")
     except (OSError, TimeoutError, ValueError) as exc:

@@ -3,10 +3,16 @@
 import math
 
 import numpy as np
+import pytest
 
 from flightplan import angles
-from vehicle_sim.autopilot.control import wrap_pi
-from vehicle_sim.autopilot.estimation import euler_to_quat as euler_to_quat_fast
+from flightplan.extras import missing_extra
+
+if missing_extra("sim"):        # `make test-gcs`: gcs installed without the simulator
+    pytest.skip(missing_extra("sim"), allow_module_level=True)
+
+from vehicle_sim.autopilot.control import wrap_pi  # noqa: E402
+from vehicle_sim.autopilot.estimation import euler_to_quat as euler_to_quat_fast  # noqa: E402
 
 
 def test_wrap_angle_agrees_with_the_numba_wrap_and_keeps_pi():

@@ -25,7 +25,12 @@ from flightplan.component_metadata import (  # noqa: E402
     parse_mftp_uri,
     parse_params,
 )
+from flightplan.extras import missing_extra  # noqa: E402
 from flightplan.ftp import MAX_DATA_LEN, PAYLOAD_LEN, FtpPayload, crc32, nak_error  # noqa: E402
+
+if missing_extra("sim"):        # `make test-gcs`: gcs installed without the simulator
+    pytest.skip(missing_extra("sim"), allow_module_level=True)
+
 from vehicle_sim.mavlink.ftp_server import BURST_MAX_BYTES, FtpServer  # noqa: E402
 from vehicle_sim.mavlink.link import Peer  # noqa: E402
 from vehicle_sim.mavlink.metadata_files import (  # noqa: E402
