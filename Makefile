@@ -39,12 +39,14 @@ test: install
 # The ground station as its users install it: `pip install .` (no extra: no simulator, sweeps
 # or web face) into a fresh venv, then the tests of flightplan and gcs; those needing the
 # simulator say so and are skipped, tests/test_install.py checks that no extra came along.
+# The versions are .venv's (as constraints), so both venvs test the same libraries.
 GCS_VENV := .venv-gcs
-test-gcs:
+test-gcs: install
 	rm -rf $(GCS_VENV)
 	$(PYTHON) -m venv $(GCS_VENV)
+	$(BIN)/python -m pip freeze --exclude-editable > $(GCS_VENV)/constraints.txt
 	$(GCS_VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(GCS_VENV)/bin/python -m pip install --quiet '.[test]'
+	$(GCS_VENV)/bin/python -m pip install --quiet -c $(GCS_VENV)/constraints.txt '.[test]'
 	rm -rf build
 	QT_BASE_INSTALL=1 $(GCS_VENV)/bin/python -m pytest -q -m "not loopback" \
 	    tests/test_install.py tests/unit/flightplan tests/unit/gcs

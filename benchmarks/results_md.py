@@ -2,8 +2,8 @@
 
 Each benchmark writes its own section, between the markers ``<!-- results:NAME begin -->`` and
 ``<!-- results:NAME end -->``, and leaves the other sections alone; ``update_readme.py`` copies
-the sections into README.md between the same markers, so that no measured figure in the README
-is typed by hand.
+the sections into the docs pages (``docs/benchmarks.md``) between the same markers, so that no
+measured figure in the docs is typed by hand.
 """
 
 from __future__ import annotations

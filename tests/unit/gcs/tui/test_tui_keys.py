@@ -1,4 +1,4 @@
-"""The keys the issue asks for are bound, and the README's key table is the app's."""
+"""The keys the issue asks for are bound, and the docs' key table (docs/tui.md) is the app's."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ def test_the_operators_shortcuts_are_bound():
     assert {"a", "d", "t", "m", "p", "h", "l", "r", "o", "c", "f"} <= keys["fly"]
 
 
-def test_the_readme_key_table_is_generated_from_the_bindings():
+def test_the_docs_key_table_is_generated_from_the_bindings():
     table = key_table_markdown()
     assert "| everywhere | `ctrl+w` | Write mission |" in table
-    assert table in (ROOT / "README.md").read_text()
+    assert table in (ROOT / "docs" / "tui.md").read_text()
