@@ -53,7 +53,7 @@ test-gcs: install
 
 # The documentation site (docs/, mkdocs.yml) into site/; warnings are errors, nothing fetched.
 docs: install
-	$(BIN)/mkdocs build --strict --quiet
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
 
 # Every benchmark runs (each exits 1 when a target is missed), writes its section of
 # benchmarks/RESULTS.md, and the README's figures are copied from there.

@@ -110,4 +110,4 @@ def cli_reference_markdown() -> str:
     for prog, parser in parsers():
         for path, summary, sub in walk(prog, parser):
             out.append(command_markdown(path, summary, sub))
-    return "\n".join(out)
+    return "\n".join(out).rstrip("\n") + "\n"

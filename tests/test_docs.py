@@ -33,7 +33,7 @@ def _sections(page: str) -> dict[str, str]:
 
 def test_the_cli_reference_page_is_the_parsers():
     have = read_sections(CLI_MD.read_text())["cli-reference"]
-    assert have == cli_reference.cli_reference_markdown() + "\n", \
+    assert have == cli_reference.cli_reference_markdown(), \
         "docs/cli.md is out of date: run .venv/bin/python benchmarks/update_readme.py"
 
 
@@ -47,6 +47,8 @@ def test_every_flag_of_every_command_is_in_its_section_of_the_cli_reference():
         for path, sub in _commands(prog, parser):
             assert path in sections, f"{path}: no section in docs/cli.md"
             for action in sub._actions:
+                if isinstance(action, argparse._HelpAction):
+                    continue                     # -h, --help: the page says every command has it
                 for flag in action.option_strings:
                     assert f"`{flag}`" in sections[path], f"{path} {flag}: not in docs/cli.md"
                     seen += 1
