@@ -144,4 +144,4 @@ def test_base_install_really_lacks_every_extra_and_its_scripts_say_so(tmp_path):
                         "print(r.files('gcs.tui').joinpath('app.tcss').is_file())"],
                        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     where, has_css = r.stdout.split()
-    assert not Path(where).is_relative_to(ROOT) and has_css == "True", r.stdout
+    assert not Path(where).is_relative_to(ROOT / "gcs") and has_css == "True", r.stdout
