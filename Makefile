@@ -56,7 +56,7 @@ docs: install
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
 
 # Every benchmark runs (each exits 1 when a target is missed), writes its section of
-# benchmarks/RESULTS.md, and the README's figures are copied from there.
+# benchmarks/RESULTS.md, and the docs' figures (docs/benchmarks.md) are copied from there.
 bench: install
 	@status=0; for b in paper vehicle gcs tui sweep tune fleet links commands fuzz parsers signing failsafes mutation; do \
 	    $(BIN)/python benchmarks/bench_$$b.py || status=1; done; \

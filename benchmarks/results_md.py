@@ -19,7 +19,7 @@ SECTIONS = ("paper", "vehicle", "gcs", "tui", "reliability-links", "reliability-
             "reliability-failsafes", "sweep", "tune", "fleet", "mutation")
 # (the order of the sections in the file)
 HEADER = ("# Benchmark results\n\nWritten by the benchmarks (`make bench`); do not edit by "
-          "hand. `benchmarks/update_readme.py` copies each section into README.md.\n")
+          "hand. `benchmarks/update_readme.py` copies each section into the docs.\n")
 
 
 def begin_marker(name: str) -> str:

@@ -1,6 +1,6 @@
-"""The README's screenshots of the terminal ground station (SVG, Textual's own screenshot):
-the fly view during the paper's 25 m geocentric circle, flown by vehicle-sim at --speed 10 and
-started from the TUI (``f``), and the plan view of the same mission.
+"""The README's and the docs' screenshots of the terminal ground station (SVG, Textual's own
+screenshot): the fly view during the paper's 25 m geocentric circle, flown by vehicle-sim at
+--speed 10 and started from the TUI (``f``), and the plan view of the same mission.
 
     .venv/bin/python benchmarks/tui_screenshots.py [OUT_DIR]     # default docs/
 """

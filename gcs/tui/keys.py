@@ -1,5 +1,5 @@
-"""The TUI's key table, read from the app's and the views' bindings (the README's table is
-generated from it, so it cannot drift from the keys the app has)."""
+"""The TUI's key table, read from the app's and the views' bindings (the table of docs/tui.md
+is generated from it, so it cannot drift from the keys the app has)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def key_text(b: Binding) -> str:
 
 
 def views() -> list[tuple[str, list[Binding]]]:
-    """(view, bindings) in the order the README lists them."""
+    """(view, bindings) in the order the docs list them."""
     from .app import GcsApp
     from .screens.dialogs import ConfirmScreen
     from .screens.fly import FlyScreen
