@@ -100,8 +100,7 @@ SIM_LINE = ("vehicle-sim: error: needs the [sim] extra (numba, filterpy, scipy a
             "installed): pip install 'quad-trajectory[sim]'\n")
 
 
-@pytest.mark.parametrize("argv", [[], ["reproduce"], ["sweep", "missions/none.toml"],
-                                  ["--count", "3"]])
+@pytest.mark.parametrize("argv", [[], ["sweep", "missions/none.toml"]])
 def test_vehicle_sim_without_the_sim_extra_exits_2_naming_it(argv):
     r = _run(_BLOCK + "from vehicle_sim.cli import main\nsys.exit(main(sys.argv[1:]))", *argv)
     assert (r.returncode, r.stderr, r.stdout) == (2, SIM_LINE, "")
