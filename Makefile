@@ -3,14 +3,14 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test bench reproduce lint clean
+.PHONY: install run test test-gcs docs bench reproduce lint clean
 
 install: $(STAMP)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[all,docs,test]'
 	touch $(STAMP)
 
 # The main job: a simulated vehicle on loopback and the paper's 25 m geocentric circle. In a
@@ -36,8 +36,27 @@ reproduce: install
 test: install
 	$(BIN)/python -m pytest -q
 
+# The ground station as its users install it: `pip install .` (no extra: no simulator, sweeps
+# or web face) into a fresh venv, then the tests of flightplan and gcs; those needing the
+# simulator say so and are skipped, tests/test_install.py checks that no extra came along.
+# The versions are .venv's (as constraints), so both venvs test the same libraries.
+GCS_VENV := .venv-gcs
+test-gcs: install
+	rm -rf $(GCS_VENV)
+	$(PYTHON) -m venv $(GCS_VENV)
+	$(BIN)/python -m pip freeze --exclude-editable > $(GCS_VENV)/constraints.txt
+	$(GCS_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(GCS_VENV)/bin/python -m pip install --quiet -c $(GCS_VENV)/constraints.txt '.[test]'
+	rm -rf build
+	QT_BASE_INSTALL=1 $(GCS_VENV)/bin/python -m pytest -q -m "not loopback" \
+	    tests/test_install.py tests/unit/flightplan tests/unit/gcs
+
+# The documentation site (docs/, mkdocs.yml) into site/; warnings are errors, nothing fetched.
+docs: install
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
+
 # Every benchmark runs (each exits 1 when a target is missed), writes its section of
-# benchmarks/RESULTS.md, and the README's figures are copied from there.
+# benchmarks/RESULTS.md, and the docs' figures (docs/benchmarks.md) are copied from there.
 bench: install
 	@status=0; for b in paper vehicle gcs tui sweep tune fleet links commands fuzz parsers signing failsafes mutation; do \
 	    $(BIN)/python benchmarks/bench_$$b.py || status=1; done; \
@@ -48,4 +67,4 @@ lint: install
 	$(BIN)/python benchmarks/update_readme.py --check
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) $(GCS_VENV) out .pytest_cache site build

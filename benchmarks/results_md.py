@@ -2,8 +2,8 @@
 
 Each benchmark writes its own section, between the markers ``<!-- results:NAME begin -->`` and
 ``<!-- results:NAME end -->``, and leaves the other sections alone; ``update_readme.py`` copies
-the sections into README.md between the same markers, so that no measured figure in the README
-is typed by hand.
+the sections into the docs pages (``docs/benchmarks.md``) between the same markers, so that no
+measured figure in the docs is typed by hand.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ SECTIONS = ("paper", "vehicle", "gcs", "tui", "reliability-links", "reliability-
             "reliability-failsafes", "sweep", "tune", "fleet", "mutation")
 # (the order of the sections in the file)
 HEADER = ("# Benchmark results\n\nWritten by the benchmarks (`make bench`); do not edit by "
-          "hand. `benchmarks/update_readme.py` copies each section into README.md.\n")
+          "hand. `benchmarks/update_readme.py` copies each section into the docs.\n")
 
 
 def begin_marker(name: str) -> str:
