@@ -37,25 +37,25 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan import transition as tr
-from flightplan.angles import wrap_angle
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.settings import NavigatorSettings
+from flightplan.speed_change import change_trajectory_speed
 from vehicle_sim.commander.failsafe import (
-    ACTION_WORDS,
     Action,
     BatteryMonitor,
     DataLinkMonitor,
     Decision,
+    FailsafeArbiter,
+    GeofenceMonitor,
     ManualControlMonitor,
     PositionMonitor,
-    geofence_action,
-    offboard_land_due,
-    offboard_loss_action,
+    offboard_check,
 )
 from vehicle_sim.commander.geofence import fence_violation
 from vehicle_sim.commander.land_detector import detect_landing
-from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M, Manoeuvres
-from vehicle_sim.commander.manual import MANUAL_MODES, ManualModes
+from vehicle_sim.commander.manual import MANUAL_MODES, ManualSource
+from vehicle_sim.commander.modes import build_modes
+from vehicle_sim.commander.orbit import OrbitLimits
 from vehicle_sim.commander.settings import FailsafeSettings, ManualSettings
 from vehicle_sim.commander.sources import (
     DescendSource,
@@ -68,6 +68,7 @@ from vehicle_sim.commander.types import (
     CommandResult,
     Event,
     LandedState,
+    ManualInput,
     MissionState,
     Mode,
     OffboardSetpoint,
@@ -76,21 +77,20 @@ from vehicle_sim.commander.types import (
 from vehicle_sim.plant.battery import charge_state
 
 OFFBOARD_WALL_GRACE_S = 0.25
-RTL_LANDING_HEIGHT_M = 5.0   # an RTL below this height (m) and descending is landing
-RTL_DESCENDING_MPS = 0.1     # (down speed m/s)
-RATE_TARGET_TILT_MAX_RAD = math.radians(45.0)  # body-rate offboard: roll/pitch target limit
 HOLD_BRAKE_DECEL_MPS2 = 2.5  # without a brake, a hold stops where this deceleration would
 SD_NEAR_M = 1.0              # a brake starts from the current S_d when it is this close to the
 SD_NEAR_MPS = 1.0            # vehicle's estimate (position m, velocity m/s), else from the estimate
 
 
-class Commander(Manoeuvres, ManualModes):
+class Commander:
     """Modes, arming, failsafes and the S_d they produce.
 
     ``settings``, ``failsafe_settings`` and ``manual_settings`` are called whenever fresh
     settings are needed (so param changes apply to the next leg); without the last two the
     defaults apply.
-    ``navigator_factory(items, home, settings)`` builds the mission navigator.
+    ``navigator_factory(items, home, settings)`` builds the mission navigator. Each mode's
+    checks and S_d source live in its own builder (``self.modes``, ``commander.modes``); the
+    failsafes are decided by the detectors and the arbiter of ``commander.failsafe``.
     """
 
     def __init__(self, home: tuple[float, float, float],
@@ -120,13 +120,11 @@ class Commander(Manoeuvres, ManualModes):
         self.speed_override_mps: float | None = None   # DO_CHANGE_SPEED's cruise speed
         self.ground_since_s: float | None = None
         self.armed_since_s: float | None = None
-        self.fence_breached = False
+        self.geofence_monitor = GeofenceMonitor()
         self.fence_circles: list[tuple[np.ndarray, float, bool]] = []   # (centre NE, r, incl.)
         self.fence_polygons: list[tuple[np.ndarray, bool]] = []
         self.rally_points: list = []
         self.status: VehicleStatus | None = None
-        self.failsafe: str | None = None
-        self._rate_target: list[float] | None = None
         self.home_ned: np.ndarray | None = None      # home in the local frame; None = unset
         self.home_yaw_rad = 0.0
         self.home_manual = False
@@ -140,9 +138,14 @@ class Commander(Manoeuvres, ManualModes):
         self.datalink = DataLinkMonitor()
         self.battery_monitor = BatteryMonitor()
         self.position_monitor = PositionMonitor()
-        self._of_fallback_since_s: float | None = None   # when the offboard hold fallback began
-        # (reason, action, mode before, mode the failsafe set) of the failsafe that may clear
-        self._fs_resume: tuple[str, Action, Mode, Mode] | None = None
+        self.failsafes = FailsafeArbiter()      # which failsafe acts, holds and clears
+        self.modes = build_modes()              # one S_d builder per mode
+
+    @property
+    def failsafe(self) -> str | None:
+        """The reason of the last failsafe carried out ("datalink", "offboard", ...), None
+        when none (since arming, or since it cleared)."""
+        return self.failsafes.reason
 
     # ------------------------------------------------------------------ helpers
     def _say(self, text: str, severity: int = mavlink.MAV_SEVERITY_INFO) -> None:
@@ -311,27 +314,15 @@ class Commander(Manoeuvres, ManualModes):
         if not self.home_manual and st is not None and st.estimator_ok:
             self._set_home(st.pos_ned, st.yaw_rad)       # PX4 sets home at arming
         self.armed_since_s = self._now()
-        self.failsafe = None
-        self._fs_resume = None
+        self.failsafes.reset()
         self.took_off = False
-        self.fence_breached = False
+        self.geofence_monitor.breached = False
         if st is not None:
             f = self._fs()
             self.battery_monitor.armed(charge_state(st.battery_remaining, f.bat_low_thr,
                                                     f.bat_crit_thr, f.bat_emergen_thr))
         self._say("Armed by external command")
-        if self.mode in MANUAL_MODES and self.manual_control_ok():
-            self._start_manual()
-        elif self.mode in (Mode.HOLD, Mode.POSCTL, Mode.LAND, Mode.RTL):
-            if self.mode in (Mode.LAND, Mode.RTL):
-                self.mode = Mode.HOLD
-            self._hold_here()
-        elif self.mode == Mode.MISSION:
-            self._start_mission_navigation()
-        elif self.mode == Mode.OFFBOARD and st is not None:
-            # armed again in OFFBOARD (e.g. after an auto-disarm there): fly the setpoints
-            self.source = OffboardSource(st)
-            self.source.sp = self.offboard
+        self.modes[self.mode].on_arm(self)
         return CommandResult.ACCEPTED, ""
 
     def _arm_mission_check(self) -> str:
@@ -355,56 +346,19 @@ class Commander(Manoeuvres, ManualModes):
         self.armed_since_s = None
         self.landed_state = LandedState.ON_GROUND
         self._say(text)
-        if self.mode in (Mode.LAND, Mode.RTL, Mode.TAKEOFF, Mode.ORBIT):
-            self.mode = Mode.HOLD
-        if self.mode == Mode.MISSION and self.mission_state == MissionState.COMPLETE:
-            self.mode = Mode.HOLD
+        self.mode = self.modes[self.mode].on_disarm(self)
         self.source = None
 
     # ------------------------------------------------------------------ modes
     def set_mode(self, mode: Mode) -> tuple[CommandResult, str]:
-        refused = None if mode in (Mode.LAND, self.mode) else \
+        refused = None if mode == self.mode or not self.modes[mode].needs_position else \
             self._no_position(f"Mode {mode.value}")
         if refused:
             return refused           # refused: not a mode change (the failsafe stays)
-        self._fs_resume = None       # a mode command ends a failsafe that could clear
-        st = self.status
+        self.failsafes.takeover()    # a mode command ends the failsafe in force
         if mode == self.mode:
             return CommandResult.ACCEPTED, ""
-        if mode == Mode.OFFBOARD:
-            if not self._offboard_fresh():
-                return CommandResult.TEMPORARILY_REJECTED, "Offboard: no setpoints arriving"
-            self.mode = Mode.OFFBOARD
-            if st is not None:
-                self.source = OffboardSource(st)
-                self.source.sp = self.offboard
-            self._say("Switched to offboard")
-            return CommandResult.ACCEPTED, ""
-        if mode == Mode.MISSION:
-            if not self.mission_items:
-                return CommandResult.TEMPORARILY_REJECTED, "Mission: no mission stored"
-            errors = self.mission_feasibility()
-            if errors:
-                return CommandResult.DENIED, errors[0]
-            self.mode = Mode.MISSION
-            if self.armed:
-                self._start_mission_navigation()
-            return CommandResult.ACCEPTED, ""
-        if mode == Mode.TAKEOFF:
-            return self.takeoff(None)
-        if mode == Mode.LAND:
-            return self.land()
-        if mode == Mode.RTL:
-            return self.rtl()
-        if mode == Mode.ORBIT:
-            return CommandResult.TEMPORARILY_REJECTED, "Orbit needs DO_ORBIT"
-        if mode in MANUAL_MODES:
-            return self._set_manual_mode(mode)
-        # HOLD
-        self.mode = mode
-        if self.armed:
-            self._hold_here()
-        return CommandResult.ACCEPTED, ""
+        return self.modes[mode].activate(self)
 
     # ------------------------------------------------------------------ offboard
     def offboard_setpoint(self, sp: OffboardSetpoint) -> None:
@@ -415,32 +369,16 @@ class Commander(Manoeuvres, ManualModes):
 
     def attitude_override(self) -> tuple[float, float, float, float] | None:
         """The attitude setpoint (roll, pitch, yaw rad, thrust 0..1) to fly instead of S_d, if
-        one is active: offboard attitude or body rates, or a Descend's level attitude.
-        Body-rate setpoints are integrated into an attitude target (small-angle: body rates
-        taken as Euler rates), roll and pitch kept within 45 deg."""
-        sp = self.offboard
+        one is active: offboard attitude or body rates (``modes.offboard``), or a Descend's
+        level attitude."""
+        off = self.modes[Mode.OFFBOARD]
         if self.armed and isinstance(self.source, DescendSource) and self.status is not None:
-            self._rate_target = None
+            off.rate_target = None
             return self.source.attitude(self.status)
         if self.mode != Mode.OFFBOARD or not self.armed:
-            self._rate_target = None
+            off.rate_target = None
             return None
-        if sp.attitude is not None:
-            self._rate_target = None
-            return sp.attitude
-        if sp.attitude_rates is not None and self.status is not None:
-            t = self.status.t_s
-            if getattr(self, "_rate_target", None) is None:
-                self._rate_target = [0.0, 0.0, self.status.yaw_rad, t]
-            roll, pitch, yaw, t_last = self._rate_target
-            dt = max(0.0, t - t_last)
-            lim = RATE_TARGET_TILT_MAX_RAD
-            roll = max(-lim, min(lim, roll + sp.attitude_rates[0] * dt))
-            pitch = max(-lim, min(lim, pitch + sp.attitude_rates[1] * dt))
-            yaw = float(wrap_angle(yaw + sp.attitude_rates[2] * dt))
-            self._rate_target = [roll, pitch, yaw, t]
-            return roll, pitch, yaw, sp.attitude_rates[3]
-        return None
+        return off.attitude(self)
 
     def _offboard_fresh(self) -> bool:
         """Setpoints count as arriving while the last one is younger than COM_OF_LOSS_T of
@@ -483,7 +421,7 @@ class Commander(Manoeuvres, ManualModes):
         if self.mission_state == MissionState.COMPLETE:
             self.mission_state = MissionState.NOT_STARTED
         if self.mode == Mode.MISSION and self.armed:
-            self._start_mission_navigation()
+            self.modes[Mode.MISSION].start(self)
         self.events.append(Event("mission_current", seq=seq))
         return True
 
@@ -502,22 +440,6 @@ class Commander(Manoeuvres, ManualModes):
         self.mode = Mode.HOLD          # force a fresh start
         return self.set_mode(Mode.MISSION)
 
-    def _start_mission_navigation(self) -> None:
-        st = self.status
-        if self.navigator_factory is None or st is None:
-            return
-        if self.mission_state == MissionState.COMPLETE:
-            self.mission_current = 0
-        brake, start, yaw = self._lead_in(st.pos_ned)   # from the old source, before it goes
-        self.navigator = self.navigator_factory(self.mission_items, self.home, self._nav())
-        self.navigator.start(self.mission_current, start, yaw, st.t_s, st.on_ground,
-                             lead_in=tr.with_lead_in(brake, []))
-        self.source = MissionSource(self.navigator)
-        self.mission_state = MissionState.ACTIVE
-        if st.on_ground:
-            self.landed_state = LandedState.TAKEOFF
-        self._say(f"Mission started at item {self.mission_current}")
-
     # ------------------------------------------------------------------ fence
     def set_fence(self, circles: list, polygons: list) -> None:
         self.fence_circles = circles
@@ -531,23 +453,36 @@ class Commander(Manoeuvres, ManualModes):
 
     # ------------------------------------------------------------------ the loop
     def update_status(self, status: VehicleStatus) -> None:
-        """Take the vehicle's state at the start of a block; run detectors and failsafes."""
+        """Take the vehicle's state at the start of a block; run the land detector, the
+        active mode and the failsafe checks."""
         self.status = status
         self._update_home(status)
-        t = status.t_s
         self._nav()                    # as PX4, a commanded speed ends with its mode
+        dl = self._datalink_check(status)
+        if not self.armed:
+            self.ground_since_s = None
+            return
+        if self._land_detector(status):
+            return                     # disarmed
+        self._mode_on_active(status)
+        self._failsafe_checks(status, dl)
+
+    def _datalink_check(self, status: VehicleStatus) -> Decision | None:
+        """The GCS link: announced armed or not, a decision to act on only when flying."""
         s = self._fs()
-        # GCS link: announced armed or not, acted on when flying
-        dl = self.datalink.update(t, status.wall_s, status.gcs_heartbeat_t_s,
+        dl = self.datalink.update(status.t_s, status.wall_s, status.gcs_heartbeat_t_s,
                                   status.gcs_heartbeat_wall_s, s.dl_loss_timeout_s,
                                   s.dl_loss_action, self.mode == Mode.LAND)
         if dl is not None and not (self.armed and not status.on_ground):
             self._say(dl.text, dl.severity)
-            dl = None
-        # land detector and auto-disarm
-        if not self.armed:
-            self.ground_since_s = None
-            return
+            return None
+        return dl
+
+    def _land_detector(self, status: VehicleStatus) -> bool:
+        """The land detector's verdict applied (landed state, texts, the navigator told of a
+        touchdown); True when it disarmed the vehicle."""
+        t = status.t_s
+        s = self._fs()
         ld = detect_landing(t, status.on_ground, -float(status.pos_ned[2]), self.landed_state,
                             self.ground_since_s, self.took_off, self.armed_since_s,
                             self.mode == Mode.TAKEOFF, s.disarm_land_s, s.disarm_preflight_s)
@@ -560,91 +495,67 @@ class Commander(Manoeuvres, ManualModes):
             self.navigator.notify_landed(t)
         if ld.disarm:
             self._disarm(ld.disarm)
-            return
-        # mode completions
-        if self.mode == Mode.TAKEOFF and self.source is not None and self.source.done(t):
-            self.landed_state = LandedState.IN_AIR
-            self.mode = Mode.HOLD
-            self._say("Takeoff complete: holding")
-        if self.mode == Mode.MISSION and self.navigator is not None:
-            if getattr(self.navigator, "landing", False) and not status.on_ground and \
-                    self.landed_state != LandedState.ON_GROUND:
-                self.landed_state = LandedState.LANDING
-        if self.mode in (Mode.LAND, Mode.RTL) and not status.on_ground:
-            if isinstance(self.source, TrajectorySource) and \
-                    -status.pos_ned[2] < RTL_LANDING_HEIGHT_M and self.mode == Mode.RTL and \
-                    status.vel_ned[2] > RTL_DESCENDING_MPS:
-                self.landed_state = LandedState.LANDING
+            return True
+        return False
+
+    def _mode_on_active(self, status: VehicleStatus) -> None:
+        """Each block, the active mode's own work (completions, the landed state)."""
+        self.modes[self.mode].on_active(self, status)
+
+    def _failsafe_checks(self, status: VehicleStatus, dl: Decision | None) -> None:
+        """The failsafe detectors in turn; the arbiter decides what acts."""
+        t = status.t_s
+        s = self._fs()
         # offboard loss: a mode fallback, undone when setpoints arrive again (as PX4); a hold
         # fallback that lasts QT_OBL_LAND_T (> 0; off by default, as PX4) lands
-        fs = self._fs_resume
-        if self.mode == Mode.OFFBOARD and not self._offboard_fresh():
-            act = offboard_loss_action(s.of_loss_action)
-            self._apply_failsafe(Decision(act, "offboard", "Failsafe: offboard setpoints lost, "
-                                          + ACTION_WORDS.get(act, "")))
-            self._of_fallback_since_s = t
-        elif fs is not None and fs[0] == "offboard" and self._offboard_fresh():
-            self._resume(Mode.OFFBOARD, "Offboard setpoints regained")
-        elif fs is not None and fs[0] == "offboard" and self.mode == fs[3] and \
-                self.mode in (Mode.HOLD, Mode.POSCTL) and \
-                offboard_land_due(t, self._of_fallback_since_s, s.of_loss_land_s):
-            self._apply_failsafe(Decision(Action.LAND, "offboard_land", "Failsafe: offboard "
-                                          "setpoints still lost, landing"))
-        if self._fs_resume is None or self._fs_resume[0] != "offboard":
-            self._of_fallback_since_s = None
+        self._failsafe(offboard_check(t, self.mode, self._offboard_fresh(),
+                                      self.failsafes.in_force, s.of_loss_action,
+                                      s.of_loss_land_s))
         # position estimate lost: Land (PX4's mode fallback; Descend is reported as LAND),
-        # back to the mode it interrupted when the estimate returns
+        # back to the mode it interrupted when the estimate returns; on the ground only told
         pd = self.position_monitor.update(status.position_aided, status.position_eph_m,
                                           s.pos_fs_eph_m)
-        if pd is not None and not status.on_ground:
-            if pd.clears:
-                self._say(pd.text, pd.severity)
-                fs = self._fs_resume
-                if fs is not None and fs[0] == "position":
-                    self._resume(fs[2], "")
-            else:
-                self._apply_failsafe(pd)
-        elif pd is not None:
+        if pd is not None and status.on_ground:
             self._say(pd.text, pd.severity)
-        if dl is not None:
-            if dl.clears:
-                self._say(dl.text, dl.severity)
-                fs = self._fs_resume
-                if fs is not None and fs[0] == "datalink" and fs[1] in (Action.HOLD, Action.LAND):
-                    # PX4 v1.14/v1.15: Hold and Land clear when the link returns
-                    self._resume(fs[2], "")
-            else:
-                self._apply_failsafe(dl)
+        else:
+            self._failsafe(pd)
+        self._failsafe(dl)
         self._manual_update(status)    # sticks and their loss (NAV_RCL_ACT)
         if not self.armed or status.on_ground:
             return
-        # battery
         s_chg = charge_state(status.battery_remaining, s.bat_low_thr, s.bat_crit_thr,
                              s.bat_emergen_thr)
-        d = self.battery_monitor.update(s_chg, s.low_bat_action)
-        if d is not None:
-            self._apply_failsafe(d)
-        # geofence
-        why = self._fence_violated(status.pos_ned)
-        if why and not self.fence_breached:
-            self.fence_breached = True
-            if s.gf_action == 0:      # PX4: no geofence checks at all with GF_ACTION 0
-                return
-            self._apply_failsafe(Decision(geofence_action(s.gf_action), "geofence",
-                                          f"Geofence breached: {why}",
-                                          mavlink.MAV_SEVERITY_CRITICAL))
-        elif not why:
-            self.fence_breached = False
+        self._failsafe(self.battery_monitor.update(s_chg, s.low_bat_action))
+        self._failsafe(self.geofence_monitor.update(self._fence_violated(status.pos_ned),
+                                                    s.gf_action))
+        due = self.failsafes.due(t, self.armed)      # a delayed action whose hold is over
+        if due is not None:
+            self._say(due.text, due.severity)
+            self._carry_out(due)
 
-    def _apply_failsafe(self, d: Decision) -> None:
-        """Carry out a failsafe decision (announce it; switch mode as it says). In Land, only
-        Terminate and Disarm act (nothing else is more severe)."""
+    def _failsafe(self, d: Decision | None) -> None:
+        """A detector's decision through the arbiter: announced, and carried out (or the
+        interrupted mode resumed) as the arbiter says."""
+        if d is None:
+            return
         self._say(d.text, d.severity)
+        if d.clears:
+            then = self.failsafes.clears(d.reason, self.mode, self.armed)
+            if isinstance(then, Decision):
+                self._say(then.text, then.severity)
+                self._carry_out(then)
+            elif then is not None and self.modes[then].resumable:
+                self.set_mode(then)
+            return
+        act = self.failsafes.trigger(d, self.mode, self.armed, self._now())
+        if act is not None:
+            if act.text != d.text:                # another failsafe, or a hold delay
+                self._say(act.text, act.severity)
+            self._carry_out(act)
+
+    def _carry_out(self, d: Decision) -> None:
+        """Switch mode as the failsafe decision ``d`` says and record it with the arbiter."""
         act = d.action
-        if act in (Action.NONE, Action.WARN) or not self.armed:
-            return
-        if self.mode == Mode.LAND and act not in (Action.TERMINATE, Action.DISARM):
-            return
         before = self.mode
         if act in (Action.HOLD, Action.POSCTL):
             self.mode = Mode.HOLD if act == Action.HOLD else Mode.POSCTL
@@ -652,37 +563,174 @@ class Commander(Manoeuvres, ManualModes):
         elif act == Action.RTL:
             self.rtl()
         elif act == Action.LAND and d.reason == "position":
-            self._descend()
+            self.modes[Mode.LAND].descend(self)
         elif act == Action.LAND:
             self.land()
         elif act == Action.TERMINATE:
             self._disarm("Flight termination: motors off")
         else:
             self._disarm("Disarmed by failsafe")
-        self.failsafe = d.reason
-        self._fs_resume = (d.reason, act, before, self.mode) if self.armed else None
+        self.failsafes.engage(d, before, self.mode, self.armed, self._now())
 
-    def _descend(self) -> None:
-        """PX4's Descend (Land without a horizontal position; reported as AUTO.LAND): level,
-        sinking at MPC_LAND_SPEED on the barometric height (``DescendSource``)."""
+    # ------------------------------------------------------------------ commands
+    def _no_position(self, what: str) -> tuple[CommandResult, str] | None:
+        """PX4 refuses a mode that cannot run: while the horizontal position estimate is
+        lost in flight only Descend can (TEMPORARILY_REJECTED with the reason); else None."""
+        if self.armed and self.position_monitor.lost:
+            return CommandResult.TEMPORARILY_REJECTED, f"{what}: no position estimate"
+        return None
+
+    def _enter(self, mode: Mode) -> VehicleStatus | None:
+        """Start of a LAND or RTL command: it ends a failsafe that could clear and switches to
+        ``mode``; the status, or None (and no switch) while there is none."""
+        self.failsafes.takeover()
         st = self.status
-        self.mode = Mode.LAND
-        if st is None:
-            return
-        self.source = DescendSource(st, self._nav().land_speed_mps, LAND_BELOW_GROUND_M)
-        self.landed_state = LandedState.LANDING
+        if st is not None:
+            self.mode = mode
+        return st
 
-    def _resume(self, mode: Mode, text: str) -> None:
-        """Undo the failsafe that may clear: back to ``mode`` if the vehicle is still in the
-        mode the failsafe set (no mode change since)."""
-        fs, self._fs_resume = self._fs_resume, None
-        self.failsafe = None
-        if fs is None or not self.armed or self.mode != fs[3]:
+    def takeoff(self, alt_above_home_m: float | None) -> tuple[CommandResult, str]:
+        """NAV_TAKEOFF (``modes.takeoff``): ``alt_above_home_m`` None, NaN or <= 0 takes
+        MIS_TAKEOFF_ALT."""
+        return self.modes[Mode.TAKEOFF].command(self, alt_above_home_m)
+
+    def land(self) -> tuple[CommandResult, str]:
+        """NAV_LAND here (``modes.land``)."""
+        return self.modes[Mode.LAND].command(self)
+
+    def rtl(self) -> tuple[CommandResult, str]:
+        """NAV_RETURN_TO_LAUNCH (``modes.rtl``)."""
+        return self.modes[Mode.RTL].command(self)
+
+    def reposition(self, pos_ned: np.ndarray, yaw_rad: float | None) -> tuple[CommandResult, str]:
+        """DO_REPOSITION to ``pos_ned`` (NED m) in Hold (``modes.hold``)."""
+        return self.modes[Mode.HOLD].reposition(self, pos_ned, yaw_rad)
+
+    def orbit(self, radius_m: float, speed_mps: float, yaw_behaviour: float,
+              centre_ne: np.ndarray | None, centre_down_m: float | None,
+              limits: OrbitLimits | None = None) -> tuple[CommandResult, str]:
+        """DO_ORBIT (``modes.orbit``)."""
+        return self.modes[Mode.ORBIT].command(self, radius_m, speed_mps, yaw_behaviour,
+                                              centre_ne, centre_down_m, limits)
+
+    def change_speed(self, speed_type: float, value_mps: float) -> tuple[CommandResult, str]:
+        """MAV_CMD_DO_CHANGE_SPEED as a command, as PX4 (px4-semantics.md §3): always
+        ACCEPTED. PX4's navigator ignores p1 (``speed_type``) for storing: ``value_mps`` > 0
+        becomes the horizontal cruise speed of the current mode, <= 0 or NaN (the spec's -1
+        "no change" and -2 "default" alike) goes back to MPC_XY_CRUISE
+        (``navigator_main.cpp``). It acts at once only with p1 = 1 (ground speed) and a speed
+        > 0 (``FlightModeManager.cpp`` handleCommand): the leg under way in MISSION, the goto
+        under way in HOLD, ramped over t_alter; otherwise from the next leg or goto on.
+        ORBIT ignores it (PX4's orbit speed comes from DO_ORBIT p2 only). The speed lasts
+        while the mode stays, as PX4's navigator resets it on every mode's activation."""
+        value = value_mps if math.isfinite(value_mps) and value_mps > 0 else None
+        self._nav()                    # drops a speed left from another mode
+        self.speed_override_mps = value
+        self.speed_mode = self.mode if value is not None else None
+        st = self.status
+        immediate = value is not None and math.isfinite(speed_type) and \
+            round(speed_type) == mavlink.SPEED_TYPE_GROUNDSPEED
+        s = self._nav()
+        if self.mode == Mode.MISSION and self.navigator is not None and \
+                hasattr(self.navigator, "change_speed"):
+            self.navigator.change_speed(s, st.t_s if st is not None else 0.0,
+                                        immediate and self.armed)
+        elif immediate and self.armed and st is not None and \
+                self.mode in (Mode.HOLD, Mode.POSCTL) and \
+                isinstance(self.source, TrajectorySource):
+            src = self.source
+            new = change_trajectory_speed(src.traj, st.t_s - src.t0_s, s.v_cr_mps,
+                                          s.climb_rate_mps, s.sink_rate_mps, s.ramp,
+                                          s.t_alter_s)
+            if new is not None:
+                src.traj = new
+        return CommandResult.ACCEPTED, ""
+
+    def set_roi(self, roi_ned: np.ndarray | None) -> tuple[CommandResult, str]:
+        self.roi_ne = None if roi_ned is None else np.array(roi_ned[:2], dtype=float)
+        if self.armed and self.mode in (Mode.HOLD, Mode.POSCTL) and self.status is not None \
+                and not self.status.on_ground:
+            self._hold_at_current_sd()
+        return CommandResult.ACCEPTED, ""
+
+    def _hold_at_current_sd(self) -> None:
+        st = self.status
+        brake = self._brake_here()
+        pos = self._current_sd_position(st) if brake is None else brake.end_position_ned
+        yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
+        self.source = TrajectorySource(
+            self._lead(brake, tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
+
+    def _current_sd_position(self, st: VehicleStatus) -> np.ndarray:
+        if self.source is not None:
+            return self.source.sample(np.array([st.t_s]), st).pos_ned[0].copy()
+        return st.pos_ned.copy()
+
+    # ------------------------------------------------------------------ sticks
+    def manual_control_input(self, inp: ManualInput) -> None:
+        """A MANUAL_CONTROL sample (``vehicle_sim.mavlink.manual_control``), selected as PX4's
+        ManualControlSelector does: ignored with ``COM_RC_IN_MODE`` 0 (RC only; the simulator
+        has no RC) and 4 (stick input disabled); with 1-3 the first link that sends sticks is
+        kept while its input is fresh."""
+        if self._fs().rc_in_mode in (0, 4):
             return
-        if text:
-            self._say(text)
-        if mode in (Mode.HOLD, Mode.POSCTL, Mode.ALTCTL, Mode.MISSION, Mode.OFFBOARD, Mode.RTL):
-            self.set_mode(mode)
+        cur = self.manual
+        if cur is not None and cur.source != inp.source and self.manual_control_ok():
+            return
+        self.manual = inp
+        if isinstance(self.source, ManualSource):
+            self.source.sticks = inp
+
+    def manual_control_ok(self) -> bool:
+        """Whether stick input is present: the last sample is younger than ``COM_RC_LOSS_T``
+        of simulated time, or of wall time (PX4 SITL's rcS multiplies COM_RC_LOSS_T by the
+        speed factor: joysticks send on their own clock)."""
+        m = self.manual
+        if m is None:
+            return False
+        f = self._fs()
+        if f.rc_in_mode in (0, 4):
+            return False
+        st = self.status
+        t_s, wall_s = (st.t_s, st.wall_s) if st is not None else (m.t_s, m.wall_s)
+        limit = f.rc_loss_timeout_s
+        return t_s - m.t_s <= limit or wall_s - m.wall_s <= limit
+
+    def _manual_settings(self) -> ManualSettings:
+        return self.manual_settings()
+
+    def free_horizontal(self) -> bool:
+        """Whether the horizontal channel holds no position: Altitude mode, and Position mode
+        while the sticks fly a velocity (until the position locks). The flight core then
+        keeps the horizontal integrals at zero: they are a position loop's, and what they
+        gather at speed (drag the feedforward misses) would push on after the stop."""
+        src = self.source
+        return self.armed and isinstance(src, ManualSource) and (src.altitude
+                                                                  or not src.xy_locked)
+
+    def _manual_arm_failure(self) -> str:
+        """PX4 refuses to arm in a mode that needs sticks while there are none."""
+        if self.mode in MANUAL_MODES and not self.manual_control_ok():
+            return "Arming denied: no manual control input"
+        return ""
+
+    def _manual_update(self, status: VehicleStatus) -> None:
+        """Each block: sticks that time out are centred (PX4's Sticks), a stick mode entered
+        without sticks (a failsafe fallback) takes them once they come, and the loss detector
+        runs (its decision is applied here; it acts only in the air)."""
+        fresh = self.manual_control_ok()
+        if isinstance(self.source, ManualSource):
+            self.source.sticks = self.manual if fresh else None
+        elif fresh and self.armed and self.mode in MANUAL_MODES:
+            self.modes[self.mode].start(self)
+        f = self._fs()
+        bits = f.rc_loss_except
+        excepted = (self.mode == Mode.MISSION and bits & 1) or \
+            (self.mode in (Mode.HOLD, Mode.TAKEOFF) and bits & 2) or \
+            (self.mode == Mode.OFFBOARD and bits & 4)
+        d = self.manual_monitor.update(status.t_s, fresh, self.armed, bool(excepted),
+                                       f.rc_loss_action, f.rc_in_mode, not status.on_ground)
+        self._failsafe(d)          # Hold and Land clear as the data-link's (PX4 v1.14/1.15)
 
     def sample(self, t: np.ndarray) -> tuple[tj.DesiredState, bool]:
         """S_d for the block's controller times ``t`` (s); plus whether the integrators must

@@ -40,20 +40,49 @@ every action parameter is PX4's (src/modules/commander/commander_params.c, fails
   thrust holding MPC_LAND_SPEED on the estimated vertical speed (``DescendSource``); the
   vehicle coasts against its drag. A mode fallback: it clears when the estimate returns.
 
-Not modelled: PX4's ``COM_FAIL_ACT_T`` delay (the action here runs at once), loss of an RC
-receiver (the simulator has none; MANUAL_CONTROL is its only stick input).
+The arbiter (``FailsafeArbiter``, PX4's src/modules/commander/failsafe/framework.cpp) decides
+which decision is carried out, holds the failsafe in force and clears it:
+
+* Actions are ranked by severity as PX4's ``FailsafeBase::Action`` (``SEVERITY``: Warn, the
+  position fallback, Hold, Return, Land, Disarm, Terminate). Every failsafe whose condition
+  lasts is kept (``active``); when one triggers, the most severe of them is carried out if it
+  is more severe than the one in force, else the new one is only announced (PX4's "subsumed
+  condition"). While the vehicle lands (Land mode) only Disarm and Terminate act (PX4 turns an
+  RTL into a warning in AUTO_LAND; here nothing milder than Land acts there).
+* Clearing (``ClearCondition``, PX4's ``ClearCondition``): a failsafe that clears with its
+  condition (mode fallbacks: offboard and position loss; Hold and Land on data-link or manual
+  control loss, PX4 v1.14/v1.15) takes the vehicle back to the mode it interrupted (PX4's user
+  intended mode) when its condition goes, if the vehicle is still in the mode the failsafe
+  set, unless another failsafe still fails (the most severe of those is carried out then);
+  the others stay until a mode change or disarm.
+* User takeover: a mode command ends the failsafe in force (``takeover``); it does not come
+  back while its condition lasts (the detectors fire once per loss), a new failsafe acts again.
+* Hold delay (PX4's ``COM_FAIL_ACT_T``): with ``delay_s`` > 0 an action that may be delayed
+  (not Hold, Disarm, Terminate) is preceded by Hold for that long (``due`` gives it then); a
+  mode command meanwhile cancels it. The commander runs with 0 (no PX4 param for it yet).
+
+Not as PX4: PX4 re-selects from its table every cycle; here selection runs when a failsafe
+triggers or clears (the detectors report edges), so after a takeover a failing condition acts
+again only when another failsafe triggers or the one in force clears. Loss of an RC receiver
+is not modelled (the simulator has none; MANUAL_CONTROL is its only stick input).
 """
 
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from vehicle_sim.commander.types import Mode
+
 __all__ = [
     "Action",
+    "SEVERITY",
+    "ClearCondition",
     "Decision",
+    "ActiveFailsafe",
+    "FailsafeArbiter",
     "ACTION_WORDS",
     "DLL_WALL_GRACE_S",
     "datalink_action",
@@ -65,6 +94,8 @@ __all__ = [
     "PositionMonitor",
     "ManualControlMonitor",
     "offboard_land_due",
+    "offboard_check",
+    "GeofenceMonitor",
 ]
 
 #: A GCS heartbeat counts as missing only after this much wall time as well (s): ground
@@ -86,15 +117,161 @@ class Action(enum.Enum):
     DISARM = "disarm"
 
 
+#: How severe each action is (PX4 FailsafeBase::Action: "actions further down take
+#: precedence"); a failsafe acts only when its action is more severe than the one in force.
+SEVERITY = {Action.NONE: 0, Action.WARN: 1, Action.POSCTL: 2, Action.HOLD: 3, Action.RTL: 4,
+            Action.LAND: 5, Action.DISARM: 6, Action.TERMINATE: 7}
+
+
+class ClearCondition(enum.Enum):
+    """When a failsafe in force ends (PX4 FailsafeBase::ClearCondition)."""
+
+    WHEN_CONDITION_CLEARS = "when_condition_clears"   # back to the interrupted mode
+    ON_MODE_CHANGE_OR_DISARM = "on_mode_change_or_disarm"
+    NEVER = "never"
+
+
 @dataclass(frozen=True)
 class Decision:
     """An action for the commander, the failsafe it comes from and the text to announce."""
 
     action: Action
-    reason: str                  # "datalink", "battery", "geofence", "offboard"
+    reason: str                  # "datalink", "battery", "geofence", "offboard", "position", ...
     text: str
     severity: int = mavlink.MAV_SEVERITY_WARNING
     clears: bool = False         # the failsafe's condition has gone: undo it if it may clear
+    clear: ClearCondition = ClearCondition.ON_MODE_CHANGE_OR_DISARM   # when the action ends
+
+
+def _clear_for(action: Action, reverts: bool) -> ClearCondition:
+    """PX4's clear condition of a link-loss action: Hold and Land clear with the condition
+    when ``reverts`` (v1.14/v1.15), Terminate never, the rest on a mode change or disarm."""
+    if action == Action.TERMINATE:
+        return ClearCondition.NEVER
+    if reverts and action in (Action.HOLD, Action.LAND):
+        return ClearCondition.WHEN_CONDITION_CLEARS
+    return ClearCondition.ON_MODE_CHANGE_OR_DISARM
+
+
+@dataclass(frozen=True)
+class ActiveFailsafe:
+    """The failsafe in force: its decision, the mode it interrupted (PX4's user intended
+    mode), the mode it set and since when (simulated s)."""
+
+    decision: Decision
+    user_mode: Mode
+    mode: Mode
+    since_s: float
+
+    @property
+    def reason(self) -> str:
+        return self.decision.reason
+
+
+class FailsafeArbiter:
+    """Which failsafe decision acts, the failsafe in force, its hold delay and its clearing
+    (PX4's FailsafeBase; see the module docstring). It never switches a mode: ``trigger``,
+    ``due`` and ``clears`` say what the commander must carry out, ``engage`` records what it
+    did."""
+
+    def __init__(self, delay_s: float = 0.0) -> None:
+        self.delay_s = float(delay_s)
+        self.in_force: ActiveFailsafe | None = None
+        self.reason: str | None = None           # the last failsafe carried out (None: none)
+        self.active: dict[str, Decision] = {}    # every failsafe not cleared, by reason
+        self.failing: set[str] = set()           # ... of those, the ones whose condition lasts
+        self.delayed: Decision | None = None     # the action a hold delay stands in for
+        self.delay_until_s: float | None = None
+        self._user_mode: Mode | None = None      # the interrupted mode the next engage keeps
+
+    @staticmethod
+    def _acts(d: Decision, mode: Mode, armed: bool) -> bool:
+        if d.action in (Action.NONE, Action.WARN) or not armed:
+            return False
+        return mode != Mode.LAND or d.action in (Action.TERMINATE, Action.DISARM)
+
+    def trigger(self, d: Decision, mode: Mode, armed: bool, t_s: float) -> Decision | None:
+        """A detector's failsafe ``d`` (its condition began) in ``mode``: the decision to
+        carry out now (the Hold that precedes it during a delay), or None: only announced (no
+        action, disarmed, landing, or not more severe than the failsafe in force)."""
+        self.active[d.reason] = d
+        self.failing.add(d.reason)
+        if not self._acts(d, mode, armed):
+            return None
+        # as PX4's getSelectedAction: the most severe failing action wins (the first on a tie)
+        d = max((a for r, a in self.active.items() if r in self.failing
+                 and self._acts(a, mode, armed)), key=lambda a: SEVERITY[a.action])
+        held = self.delayed.action if self.delayed is not None else Action.NONE
+        floor = max(SEVERITY[self.in_force.decision.action] if self.in_force else 0,
+                    SEVERITY[held])
+        if SEVERITY[d.action] <= floor:
+            return None
+        if self.delay_s > 0.0 and d.action not in (Action.HOLD, Action.DISARM, Action.TERMINATE):
+            self.delayed, self.delay_until_s = d, t_s + self.delay_s
+            if self.in_force is not None and self.in_force.decision.action == Action.HOLD:
+                return None                      # already holding: wait there
+            return replace(d, action=Action.HOLD,
+                           text=f"{d.text} in {self.delay_s:.0f} s: holding")
+        self.delayed = self.delay_until_s = None
+        return d
+
+    def due(self, t_s: float, armed: bool) -> Decision | None:
+        """The delayed action once its hold has lasted ``delay_s`` (None before, or none)."""
+        if self.delayed is None or self.delay_until_s is None or t_s < self.delay_until_s:
+            return None
+        d, self.delayed, self.delay_until_s = self.delayed, None, None
+        if not armed:
+            return None
+        if self.in_force is not None:
+            self._user_mode = self.in_force.user_mode
+        return d
+
+    def engage(self, d: Decision, user_mode: Mode, mode: Mode, armed: bool,
+               t_s: float) -> None:
+        """Record that ``d`` was carried out: the vehicle went from ``user_mode`` to ``mode``
+        (after a hold delay, or re-selected when another cleared, the failsafe keeps the mode
+        the first one interrupted)."""
+        self.reason = d.reason
+        kept, self._user_mode = self._user_mode, None
+        if not armed:
+            self.in_force, self.delayed, self.delay_until_s = None, None, None
+            return
+        self.in_force = ActiveFailsafe(d, kept if kept is not None else user_mode, mode, t_s)
+
+    def clears(self, reason: str, mode: Mode, armed: bool) -> Mode | Decision | None:
+        """The condition of failsafe ``reason`` has gone. A failsafe that clears with its
+        condition is dropped; if it was the one in force, the most severe failsafe still
+        failing is returned to carry out (PX4 re-selects), else the mode to go back to when
+        the vehicle is still (armed) in the mode the failsafe set. None: nothing to do."""
+        self.failing.discard(reason)
+        d = self.active.get(reason)
+        if d is not None and d.clear == ClearCondition.WHEN_CONDITION_CLEARS:
+            del self.active[reason]
+        f = self.in_force
+        if f is None or f.reason != reason or \
+                f.decision.clear != ClearCondition.WHEN_CONDITION_CLEARS:
+            return None
+        self.in_force, self.reason = None, None
+        self.delayed = self.delay_until_s = None
+        if not armed or mode != f.mode:
+            return None
+        rest = [a for r, a in self.active.items() if r in self.failing
+                and self._acts(a, mode, armed)]
+        if rest:
+            self._user_mode = f.user_mode
+            return max(rest, key=lambda a: SEVERITY[a.action])
+        return f.user_mode
+
+    def takeover(self) -> None:
+        """A mode command (PX4's user takeover): the failsafe in force and a delayed action
+        end, failsafes whose condition has gone are dropped; the last reason stays reported."""
+        self.in_force, self.delayed, self.delay_until_s = None, None, None
+        self.active = {r: a for r, a in self.active.items() if r in self.failing}
+
+    def reset(self) -> None:
+        """Arming: no failsafe."""
+        self.in_force, self.delayed, self.delay_until_s = None, None, None
+        self.active, self.failing, self.reason = {}, set(), None
 
 
 #: How an action is announced ("Failsafe: ..., landing").
@@ -164,7 +341,7 @@ class DataLinkMonitor:
             act = Action.NONE if in_land else datalink_action(nav_dll_act)
             words = f", {ACTION_WORDS[act]}" if act in ACTION_WORDS else ""
             return Decision(act, "datalink", f"GCS connection lost{words}",
-                            mavlink.MAV_SEVERITY_CRITICAL)
+                            mavlink.MAV_SEVERITY_CRITICAL, clear=_clear_for(act, True))
         if not silent and self.lost:
             self.lost = False
             return Decision(Action.NONE, "datalink", "GCS connection regained",
@@ -210,6 +387,49 @@ def offboard_land_due(t_s: float, fallback_since_s: float | None, land_after_s: 
         t_s - fallback_since_s >= land_after_s
 
 
+def offboard_check(t_s: float, mode: Mode, fresh: bool, in_force: ActiveFailsafe | None,
+                   com_obl_rc_act: int, land_after_s: float) -> Decision | None:
+    """The offboard-loss failsafe at ``t_s``: in Offboard without ``fresh`` setpoints the
+    ``COM_OBL_RC_ACT`` fallback (it clears when setpoints return); while that fallback is in
+    force, a ``clears`` decision once they are back, or Land once a hold fallback lasted
+    ``QT_OBL_LAND_T`` = ``land_after_s`` (``offboard_land_due``). None otherwise."""
+    if mode == Mode.OFFBOARD and not fresh:
+        act = offboard_loss_action(com_obl_rc_act)
+        return Decision(act, "offboard", "Failsafe: offboard setpoints lost, "
+                        + ACTION_WORDS.get(act, ""),
+                        clear=ClearCondition.WHEN_CONDITION_CLEARS)
+    if in_force is None or in_force.reason != "offboard":
+        return None
+    if fresh:
+        return Decision(Action.NONE, "offboard", "Offboard setpoints regained",
+                        mavlink.MAV_SEVERITY_INFO, clears=True)
+    if mode == in_force.mode and mode in (Mode.HOLD, Mode.POSCTL) and \
+            offboard_land_due(t_s, in_force.since_s, land_after_s):
+        return Decision(Action.LAND, "offboard_land",
+                        "Failsafe: offboard setpoints still lost, landing")
+    return None
+
+
+class GeofenceMonitor:
+    """Geofence breaches: a decision once per breach (``GF_ACTION``; none at all with 0)."""
+
+    def __init__(self) -> None:
+        self.breached = False
+
+    def update(self, why: str | None, gf_action: int) -> Decision | None:
+        """``why``: the fence broken in words (None: inside)."""
+        if not why:
+            self.breached = False
+            return None
+        if self.breached:
+            return None
+        self.breached = True
+        if gf_action == 0:          # PX4: no geofence checks at all with GF_ACTION 0
+            return None
+        return Decision(geofence_action(gf_action), "geofence", f"Geofence breached: {why}",
+                        mavlink.MAV_SEVERITY_CRITICAL)
+
+
 class PositionMonitor:
     """Loss and return of the horizontal position estimate (the position-loss failsafe)."""
 
@@ -225,7 +445,8 @@ class PositionMonitor:
         if not ok and not self.lost:
             self.lost = True
             return Decision(Action.LAND, "position", "Failsafe: no position estimate, "
-                            "descending", mavlink.MAV_SEVERITY_CRITICAL)
+                            "descending", mavlink.MAV_SEVERITY_CRITICAL,
+                            clear=ClearCondition.WHEN_CONDITION_CLEARS)
         if ok and self.lost:
             self.lost = False
             return Decision(Action.NONE, "position", "Position estimate regained",
@@ -273,7 +494,7 @@ class ManualControlMonitor:
             act = datalink_action(nav_rcl_act)
             words = f", {ACTION_WORDS[act]}" if act in ACTION_WORDS else ""
             out = Decision(act, "manual", f"Manual control lost{words}",
-                           mavlink.MAV_SEVERITY_CRITICAL)
+                           mavlink.MAV_SEVERITY_CRITICAL, clear=_clear_for(act, True))
         elif self.lost and not was_lost and self.seen:
             out = Decision(Action.NONE, "manual", "Manual control lost",
                            mavlink.MAV_SEVERITY_WARNING)

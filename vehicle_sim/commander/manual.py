@@ -29,10 +29,10 @@ PX4 fact used here with its file). Positions NED m in the local frame, yaw compa
   heading (never of an earlier setpoint: a vehicle slower than the stick does not wind up);
   centred, the heading it has is held.
 
-``ManualSource`` is the setpoint source of both modes; ``ManualModes`` is the commander's part
-(a mixin of ``Commander``): which stick input counts (``COM_RC_IN_MODE``, PX4's selector keeps
-the first MAVLink channel), when it is lost (``COM_RC_LOSS_T``), the mode checks and the loss
-failsafe (decided by ``failsafe.ManualControlMonitor``, applied by the commander).
+``ManualSource`` is the setpoint source of both modes; the modes themselves are
+``commander.modes.manual``; the commander selects the stick input (``COM_RC_IN_MODE``, PX4's
+selector keeps the first MAVLink channel) and judges its loss (``COM_RC_LOSS_T``, the failsafe
+decided by ``failsafe.ManualControlMonitor``).
 """
 
 from __future__ import annotations
@@ -44,14 +44,12 @@ import numpy as np
 
 from flightplan import trajectory as tj
 from flightplan.angles import wrap_angle
-from vehicle_sim.commander.failsafe import Action
 from vehicle_sim.commander.settings import ManualSettings
-from vehicle_sim.commander.sources import CARROT_LEASH_M, OffboardSource, Source
-from vehicle_sim.commander.types import CommandResult, ManualInput, Mode, VehicleStatus
+from vehicle_sim.commander.sources import CARROT_LEASH_M, Source
+from vehicle_sim.commander.types import ManualInput, Mode, VehicleStatus
 from vehicle_sim.plant.params import DEFAULT_VEHICLE, GRAVITY_MPS2
 
-__all__ = ["STICK_EXPO", "expo", "deadzone", "expo_deadzone", "ManualSource", "ManualModes",
-           "MANUAL_MODES"]
+__all__ = ["STICK_EXPO", "expo", "deadzone", "expo_deadzone", "ManualSource", "MANUAL_MODES"]
 
 STICK_EXPO = 0.6            # PX4 Sticks.hpp: getPitchExpo() etc. with expo = .6f
 YAW_RATE_TAU_S = 0.08       # PX4 MPC_MAN_Y_TAU default: the yaw-rate input filter
@@ -271,123 +269,3 @@ class ManualSource(Source):
             out.pos_ned[i], out.vel_ned[i], out.acc_ned[i] = self.pos, self.vel, self.acc
             out.yaw_rad[i], out.yaw_rate_radps[i] = self.yaw, self.yaw_rate
         return out
-
-
-# ------------------------------------------------------------------- the commander's part
-class ManualModes:
-    """Stick input, Position/Altitude mode and the manual-control-loss failsafe (mixin of
-    ``Commander``, which holds the state: ``manual``, ``manual_monitor``)."""
-
-    def manual_control_input(self, inp: ManualInput) -> None:
-        """A MANUAL_CONTROL sample (``vehicle_sim.mavlink.manual_control``), selected as PX4's
-        ManualControlSelector does: ignored with ``COM_RC_IN_MODE`` 0 (RC only; the simulator
-        has no RC) and 4 (stick input disabled); with 1-3 the first link that sends sticks is
-        kept while its input is fresh."""
-        if self._fs().rc_in_mode in (0, 4):
-            return
-        cur = self.manual
-        if cur is not None and cur.source != inp.source and self.manual_control_ok():
-            return
-        self.manual = inp
-        if isinstance(self.source, ManualSource):
-            self.source.sticks = inp
-
-    def manual_control_ok(self) -> bool:
-        """Whether stick input is present: the last sample is younger than ``COM_RC_LOSS_T``
-        of simulated time, or of wall time (PX4 SITL's rcS multiplies COM_RC_LOSS_T by the
-        speed factor: joysticks send on their own clock)."""
-        m = self.manual
-        if m is None:
-            return False
-        f = self._fs()
-        if f.rc_in_mode in (0, 4):
-            return False
-        st = self.status
-        t_s, wall_s = (st.t_s, st.wall_s) if st is not None else (m.t_s, m.wall_s)
-        limit = f.rc_loss_timeout_s
-        return t_s - m.t_s <= limit or wall_s - m.wall_s <= limit
-
-    def _manual_settings(self) -> ManualSettings:
-        return self.manual_settings()
-
-    def free_horizontal(self) -> bool:
-        """Whether the horizontal channel holds no position: Altitude mode, and Position mode
-        while the sticks fly a velocity (until the position locks). The flight core then
-        keeps the horizontal integrals at zero: they are a position loop's, and what they
-        gather at speed (drag the feedforward misses) would push on after the stop."""
-        src = self.source
-        return self.armed and isinstance(src, ManualSource) and (src.altitude
-                                                                  or not src.xy_locked)
-
-    def _set_manual_mode(self, mode: Mode) -> tuple[CommandResult, str]:
-        """Switch to POSCTL or ALTCTL. As PX4 (modeCheck.cpp, UserModeIntention): always while
-        disarmed (arming is then refused until sticks arrive), armed only with stick input."""
-        if self.armed and not self.manual_control_ok():
-            name = "Position" if mode == Mode.POSCTL else "Altitude"
-            return CommandResult.TEMPORARILY_REJECTED, f"{name} mode: no manual control input"
-        self.mode = mode
-        if self.armed:
-            self._start_manual()
-        return CommandResult.ACCEPTED, ""
-
-    def _manual_arm_failure(self) -> str:
-        """PX4 refuses to arm in a mode that needs sticks while there are none."""
-        if self.mode in MANUAL_MODES and not self.manual_control_ok():
-            return "Arming denied: no manual control input"
-        return ""
-
-    def _start_manual(self) -> None:
-        """The stick source of the current mode, from the current S_d where it is close to
-        the vehicle (no jump, no swing back), else from the estimate."""
-        st = self.status
-        if st is None:
-            return
-        pos, vel, acc = st.pos_ned.copy(), st.vel_ned.copy(), np.zeros(3)
-        yaw, rate = st.yaw_rad, 0.0
-        src = self.source
-        if src is not None and self.armed and not st.on_ground and \
-                not isinstance(src, OffboardSource):
-            sd = src.sample(np.array([st.t_s]), st)
-            drain = getattr(src, "drain_events", None)
-            if drain is not None:
-                for ev in drain():
-                    self._mission_event(ev)
-            p, v, a = sd.pos_ned[0], sd.vel_ned[0], sd.acc_ned[0]
-            if np.linalg.norm(p - st.pos_ned) < SD_NEAR_M and \
-                    np.linalg.norm(v - st.vel_ned) < SD_NEAR_MPS and np.all(np.isfinite(a)) \
-                    and math.isfinite(sd.yaw_rad[0]) and math.isfinite(sd.yaw_rate_radps[0]):
-                pos, vel, acc = p.copy(), v.copy(), a.copy()
-                yaw, rate = float(sd.yaw_rad[0]), float(sd.yaw_rate_radps[0])
-        if st.on_ground:
-            pos[2], vel[:], acc[:] = 0.0, 0.0, 0.0
-        self.source = ManualSource(st, self._manual_settings, self.mode == Mode.ALTCTL,
-                                   (pos, vel, acc, yaw, rate))
-        self.source.sticks = self.manual if self.manual_control_ok() else None
-
-    def _manual_update(self, status: VehicleStatus) -> None:
-        """Each block: sticks that time out are centred (PX4's Sticks), a stick mode entered
-        without sticks (a failsafe fallback) takes them once they come, and the loss detector
-        runs (its decision is applied here; it acts only in the air)."""
-        fresh = self.manual_control_ok()
-        if isinstance(self.source, ManualSource):
-            self.source.sticks = self.manual if fresh else None
-        elif fresh and self.armed and self.mode in MANUAL_MODES:
-            self._start_manual()
-        f = self._fs()
-        bits = f.rc_loss_except
-        excepted = (self.mode == Mode.MISSION and bits & 1) or \
-            (self.mode in (Mode.HOLD, Mode.TAKEOFF) and bits & 2) or \
-            (self.mode == Mode.OFFBOARD and bits & 4)
-        d = self.manual_monitor.update(status.t_s, fresh, self.armed, bool(excepted),
-                                       f.rc_loss_action, f.rc_in_mode, not status.on_ground)
-        if d is None:
-            return
-        if d.clears:
-            self._say(d.text, d.severity)
-            fs = self._fs_resume
-            if fs is not None and fs[0] == "manual" and fs[1] in (Action.HOLD, Action.LAND):
-                self._resume(fs[2], "")        # as the data-link failsafe (PX4 v1.14/1.15)
-        elif d.action != Action.NONE:
-            self._apply_failsafe(d)
-        else:
-            self._say(d.text, d.severity)
