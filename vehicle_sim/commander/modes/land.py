@@ -30,6 +30,7 @@ class LandMode(FlightMode):
         return self.command(c)
 
     def command(self, c: Commander) -> tuple[CommandResult, str]:
+        """Land where the vehicle comes to rest (a Descend without a position estimate)."""
         if c.armed and c.position_monitor.lost:
             if c.mode != Mode.LAND:     # without a position a landing is a Descend
                 self.descend(c)

@@ -30,6 +30,8 @@ class RtlMode(FlightMode):
         return self.command(c)
 
     def command(self, c: Commander) -> tuple[CommandResult, str]:
+        """Return at RTL_RETURN_ALT (m above home) or higher, then land; on the ground it
+        holds."""
         refused = c._no_position("RTL")
         if refused:
             return refused

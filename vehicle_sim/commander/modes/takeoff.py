@@ -27,6 +27,8 @@ class TakeoffMode(FlightMode):
         return self.command(c, None)
 
     def command(self, c: Commander, alt_above_home_m: float | None) -> tuple[CommandResult, str]:
+        """NAV_TAKEOFF to ``alt_above_home_m`` (m above home; None, NaN or <= 0:
+        MIS_TAKEOFF_ALT); refused disarmed or without a position estimate."""
         refused = c._no_position("Takeoff")
         if refused:
             return refused
