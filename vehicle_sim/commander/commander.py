@@ -589,6 +589,14 @@ class Commander:
             self.mode = mode
         return st
 
+    def _not_flying(self, what: str) -> tuple[CommandResult, str] | None:
+        """A command that needs the vehicle in the air with a position estimate: the refusal
+        (TEMPORARILY_REJECTED with the reason), or None."""
+        st = self.status
+        if not self.armed or st is None or st.on_ground:
+            return CommandResult.TEMPORARILY_REJECTED, f"{what}: not flying"
+        return self._no_position(what)
+
     def takeoff(self, alt_above_home_m: float | None) -> tuple[CommandResult, str]:
         """NAV_TAKEOFF (``modes.takeoff``): ``alt_above_home_m`` None, NaN or <= 0 takes
         MIS_TAKEOFF_ALT."""

@@ -30,12 +30,10 @@ class HoldMode(FlightMode):
                    yaw_rad: float | None) -> tuple[CommandResult, str]:
         """DO_REPOSITION: fly to ``pos_ned`` (NED m) and hold there, blending into the line at
         speed when it lies ahead."""
-        st = c.status
-        if not c.armed or st is None or st.on_ground:
-            return CommandResult.TEMPORARILY_REJECTED, "Reposition: not flying"
-        refused = c._no_position("Reposition")
+        refused = c._not_flying("Reposition")
         if refused:
             return refused
+        st = c.status
         if not np.all(np.isfinite(pos_ned)):
             return CommandResult.DENIED, "Reposition: invalid position"
         s = c._nav()

@@ -49,12 +49,10 @@ class OrbitMode(FlightMode):
         Off the circle the vehicle first flies to its nearest point at the centre's altitude,
         nose to the centre; a radius out of limits is ACCEPTED but not flown (it stays where
         it is, in ORBIT, as PX4's failsafe task)."""
-        st = c.status
-        if not c.armed or st is None or st.on_ground:
-            return CommandResult.TEMPORARILY_REJECTED, "Orbit: not flying"
-        refused = c._no_position("Orbit")
+        refused = c._not_flying("Orbit")
         if refused:
             return refused
+        st = c.status
         lim = limits or OrbitLimits()
         prev = c.orbit_state if c.mode == Mode.ORBIT else None
         base = prev or start_orbit(st.pos_ned, st.yaw_rad, lim)
