@@ -220,22 +220,21 @@ class FailsafeArbiter:
         if self.delayed is None or self.delay_until_s is None or t_s < self.delay_until_s:
             return None
         d, self.delayed, self.delay_until_s = self.delayed, None, None
-        if not armed:
-            return None
-        if self.in_force is not None:
-            self._user_mode = self.in_force.user_mode
-        return d
+        return d if armed else None
 
     def engage(self, d: Decision, user_mode: Mode, mode: Mode, armed: bool,
                t_s: float) -> None:
-        """Record that ``d`` was carried out: the vehicle went from ``user_mode`` to ``mode``
-        (after a hold delay, or re-selected when another cleared, the failsafe keeps the mode
-        the first one interrupted)."""
+        """Record that ``d`` was carried out: the vehicle went from ``user_mode`` to ``mode``.
+        Over a failsafe in force (an escalation, the action after its hold delay) or
+        re-selected when another cleared, it keeps the mode the first one interrupted (PX4's
+        user intended mode does not change with a failsafe)."""
         self.reason = d.reason
         kept, self._user_mode = self._user_mode, None
         if not armed:
             self.in_force, self.delayed, self.delay_until_s = None, None, None
             return
+        if self.in_force is not None:
+            kept = self.in_force.user_mode
         self.in_force = ActiveFailsafe(d, kept if kept is not None else user_mode, mode, t_s)
 
     def clears(self, reason: str, mode: Mode, armed: bool) -> Mode | Decision | None:
@@ -256,7 +255,7 @@ class FailsafeArbiter:
         if not armed or mode != f.mode:
             return None
         rest = [a for r, a in self.active.items() if r in self.failing
-                and self._acts(a, mode, armed)]
+                and self._acts(a, f.user_mode, armed)]     # as if back in the user's mode
         if rest:
             self._user_mode = f.user_mode
             return max(rest, key=lambda a: SEVERITY[a.action])

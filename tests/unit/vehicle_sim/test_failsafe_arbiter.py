@@ -92,6 +92,16 @@ def test_user_takeover_ends_the_failsafe_in_force():
     assert a.trigger(pos, Mode.OFFBOARD, True, 2.0) is pos
 
 
+def test_an_escalation_keeps_the_mode_the_first_failsafe_interrupted():
+    a = FailsafeArbiter()
+    pos = dec(Action.POSCTL, "offboard", REVERTS)
+    carried(a, a.trigger(pos, Mode.OFFBOARD, True, 0.0), Mode.OFFBOARD, Mode.POSCTL)
+    land = dec(Action.LAND, "position", REVERTS)
+    carried(a, a.trigger(land, Mode.POSCTL, True, 1.0), Mode.POSCTL, Mode.LAND)
+    assert a.clears("offboard", Mode.LAND, True) is None       # setpoints back meanwhile
+    assert a.clears("position", Mode.LAND, True) == Mode.OFFBOARD
+
+
 def test_the_most_severe_failing_condition_is_selected_when_one_triggers():
     a = FailsafeArbiter()
     rtl = dec(Action.RTL, "battery")
@@ -166,6 +176,7 @@ def test_hold_delay_is_cancelled_by_a_takeover_or_by_the_condition_clearing():
             Mode.MISSION, Mode.HOLD)
     a.takeover()
     assert a.due(10.0, True) is None
+    a = FailsafeArbiter(delay_s=5.0)
     land = dec(Action.LAND, "position", REVERTS)
     carried(a, a.trigger(land, Mode.MISSION, True, 20.0), Mode.MISSION, Mode.HOLD, 20.0)
     assert a.clears("position", Mode.HOLD, True) == Mode.MISSION
