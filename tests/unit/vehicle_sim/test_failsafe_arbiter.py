@@ -92,12 +92,18 @@ def test_user_takeover_ends_the_failsafe_in_force():
     assert a.trigger(pos, Mode.OFFBOARD, True, 2.0) is pos
 
 
-def test_an_escalation_keeps_the_mode_the_first_failsafe_interrupted():
+def descend_over(first: Decision, user_mode: Mode, first_mode: Mode) -> FailsafeArbiter:
+    """An arbiter with ``first`` carried out in ``user_mode`` (to ``first_mode``), then the
+    position loss's Descend over it."""
     a = FailsafeArbiter()
-    pos = dec(Action.POSCTL, "offboard", REVERTS)
-    carried(a, a.trigger(pos, Mode.OFFBOARD, True, 0.0), Mode.OFFBOARD, Mode.POSCTL)
+    carried(a, a.trigger(first, user_mode, True, 0.0), user_mode, first_mode)
     land = dec(Action.LAND, "position", REVERTS)
-    carried(a, a.trigger(land, Mode.POSCTL, True, 1.0), Mode.POSCTL, Mode.LAND)
+    carried(a, a.trigger(land, first_mode, True, 1.0), first_mode, Mode.LAND)
+    return a
+
+
+def test_an_escalation_keeps_the_mode_the_first_failsafe_interrupted():
+    a = descend_over(dec(Action.POSCTL, "offboard", REVERTS), Mode.OFFBOARD, Mode.POSCTL)
     assert a.clears("offboard", Mode.LAND, True) is None       # setpoints back meanwhile
     assert a.clears("position", Mode.LAND, True) == Mode.OFFBOARD
 
@@ -112,11 +118,8 @@ def test_the_most_severe_failing_condition_is_selected_when_one_triggers():
 
 
 def test_when_the_failsafe_in_force_clears_a_failing_one_takes_over():
-    a = FailsafeArbiter()
     hold = dec(Action.HOLD, "manual", REVERTS)
-    carried(a, a.trigger(hold, Mode.MISSION, True, 0.0), Mode.MISSION, Mode.HOLD)
-    land = dec(Action.LAND, "position", REVERTS)
-    carried(a, a.trigger(land, Mode.HOLD, True, 1.0), Mode.HOLD, Mode.LAND)
+    a = descend_over(hold, Mode.MISSION, Mode.HOLD)
     then = a.clears("position", Mode.LAND, True)
     assert then is hold                          # the sticks are still lost: hold
     carried(a, then, Mode.LAND, Mode.HOLD, 2.0)
