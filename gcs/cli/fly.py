@@ -11,12 +11,14 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..fly.prepare import FlightPlan, Refused, armed_state, prepare_flight
+from ..fly.ranges import OutOfRange
 from ..link.constants import M
 from ..link.errors import CommandError, LinkError
 from ..link.vehicle import VehicleLink
 from .common import EXIT_FAILED, EXIT_OK, EXIT_VEHICLE, InputError, feasibility, load_plan
 from .connect import open_link
-from .mission import check_vehicle_ranges, place
+from .mission import print_placement
 from .report import planned_path, print_summary, summarize_flight
 
 #: streams the flight's figures need, asked for at 10 Hz: ground truth, attitude target
@@ -53,32 +55,6 @@ class ProgressPrinter:
         print(("\r" + line) if self.tty else line, end="" if self.tty else "\n", flush=True)
 
 
-def armed_state(link: VehicleLink) -> str | None:
-    """None for a disarmed vehicle, else how it is ("in the air, mode HOLD, 20 m above home")."""
-    s = link.state
-    if not s.armed:
-        return None
-    where = "on the ground" if s.landed_state == M.MAV_LANDED_STATE_ON_GROUND else "in the air"
-    alt = f", {s.rel_alt_m:.0f} m above home" if math.isfinite(s.rel_alt_m) else ""
-    return f"{where}, mode {s.mode}{alt}"
-
-
-def start_position(link: VehicleLink, in_air: bool = False) -> tuple[float, float, float]:
-    """Where the vehicle stands (NED m from home, on the ground; where it is with
-    ``in_air``): plans start there, as the vehicle's own navigator starts a mission from where
-    it is. LOCAL_POSITION_NED is in the vehicle's local frame, whose origin is not home once
-    home has moved."""
-    link.wait_until(lambda s: math.isfinite(s.local_ned[0]), wall_s=10.0,
-                    what="LOCAL_POSITION_NED")
-    hn, he, hd = link.state.home_local_ned
-    n, e = link.state.local_ned[0] - hn, link.state.local_ned[1] - he
-    if in_air:
-        return (round(n, 2), round(e, 2), round(link.state.local_ned[2] - hd, 2))
-    if math.hypot(n, e) < 1.0:
-        n, e = 0.0, 0.0                      # at home: plan from home exactly
-    return (round(n, 2), round(e, 2), 0.0)
-
-
 @dataclass
 class Flight:
     """One vehicle's flight of ``gcs fly``: its plan, placed at its home, and its result."""
@@ -91,6 +67,11 @@ class Flight:
     takeover: bool = False
     traj: object = None
     result: object = None
+
+    def prepared(self, plan: FlightPlan) -> None:
+        """Take the prepared flight's placed plan, start and trajectory."""
+        self.placement, self.mission = plan.placement, plan.mission
+        self.start, self.takeover, self.traj = plan.start_ned, plan.takeover, plan.trajectory
 
     @property
     def sysid(self) -> int:
@@ -120,16 +101,17 @@ def _prepare(f: Flight, args) -> int | None:
         print(f"gcs fly: refused: vehicle {f.sysid} is already armed ({in_air}); --takeover "
               "flies the plan from where it is", file=sys.stderr)
         return EXIT_VEHICLE
-    check_vehicle_ranges(link, f.mission)
-    f.placement = place(link, f.mission, args.keep_home, "fly")
-    if f.placement is None:
+    try:
+        plan = prepare_flight(link, f.mission, args.keep_home, takeover=bool(in_air))
+    except OutOfRange as exc:
+        raise InputError(str(exc)) from None
+    except Refused as exc:
+        print_placement(exc.placement, "fly")
         return EXIT_FAILED
-    f.mission = f.placement.mission
-    f.takeover = bool(in_air)
-    if f.takeover:
+    print_placement(plan.placement, "fly")
+    if in_air:
         print(f"note: --takeover: taking over the armed vehicle {f.sysid} ({in_air})")
-    f.start = start_position(link, in_air=f.takeover)
-    f.traj = f.mission.trajectory(start_pos_ned=f.start, on_ground=not f.takeover)
+    f.prepared(plan)
     for msg_id, rate in FLIGHT_STREAMS_HZ:
         try:
             link.request_message_interval(msg_id, rate)

@@ -15,10 +15,14 @@ from flightplan.trajectory import Trajectory
 
 from ..link.cancel import CancelToken
 from ..link.constants import LANDED_STATE_NAMES, MISSION_STATE_NAMES, M
-from ..link.errors import Cancelled, CommandError, LinkError, MissionError, ParamError
+from ..link.errors import Cancelled, CommandError, LinkError, MissionError
 from ..link.vehicle import VehicleLink
 from .cancel import cancel_flight
-from .offboard import OffboardStreamer
+from .offboard import engage, open_stream
+from .prepare import FlightPlan
+from .ready import READY_TIMEOUT_S, wait_ready
+from .transfer import Progress as TransferProgress
+from .transfer import Uploaded, apply_params, upload_items, upload_plan
 
 Progress = Callable[[str, VehicleLink, dict], None]
 #: MAV_LANDED_STATE values of a vehicle on the ground (UNDEFINED: it does not say)
@@ -70,22 +74,6 @@ def describe(s) -> str:
             f"at item {s.mission_seq} of {s.mission_total}, {landed}{text}")
 
 
-def apply_params(link: VehicleLink, params: dict[str, float]) -> list[str]:
-    """Set the vehicle params the plan needs; returns one note per param: what it was set to
-    (and from what), or why it was not (a PX4-like vehicle without it flies its own)."""
-    notes = []
-    for name, value in params.items():
-        try:
-            old, ptype = link.param_get(name)
-            got = link.param_set(name, value, param_type=ptype)
-        except ParamError as exc:
-            notes.append(f"{name} not set ({exc}); the vehicle flies its own setting")
-            continue
-        same = math.isclose(float(old), float(got), rel_tol=1e-6, abs_tol=1e-6)
-        notes.append(f"param {name} = {got:g}" + (" (unchanged)" if same else
-                                                  f" (was {old:g})"))
-    return notes
-
 #: how long (wall s) a vehicle may take from the arm command to flying the mission
 ARM_START_WALL_S = 20.0
 #: how long (wall s) a disarmed vehicle is asked for its MISSION_CURRENT before its mission
@@ -94,22 +82,44 @@ MISSION_CURRENT_WAIT_S = 5.0
 #: ... and for its landed state, before a disarm in the air is taken for one
 LANDED_STATE_WAIT_S = 3.0
 
-# Modes whose pre-arm state depends on what the flight itself brings: the setpoint stream
-# (OFFBOARD) or the mission about to replace the stored one (MISSION).
-FLIGHT_DEPENDENT_MODES = ("OFFBOARD", "MISSION")
+
+def start_mission(link: VehicleLink, takeover: bool = False,
+                  ready_timeout_s: float = READY_TIMEOUT_S,
+                  cancel: CancelToken | None = None) -> float:
+    """Fly the vehicle's mission from its first item: once the vehicle is armable
+    (``wait_ready``; ``takeover``: it may be armed already, then it is switched to the mission
+    where it is), MISSION, arm. Returns the vehicle time (s) the mission was seen started:
+    armed (the HEARTBEAT's armed flag, not the arm's ACK, which a lossy link may delay) with
+    the previous mission's COMPLETE gone, or an item reached."""
+    if not (takeover and link.state.armed):
+        wait_ready(link, ready_timeout_s, cancel)
+    link.clear_reached()
+    link.set_current(0)
+    link.set_mode("MISSION")
+    if not link.state.armed:
+        link.arm()
+    # the state of the previous mission (COMPLETE, disarmed) must not end this one at once;
+    # an item reached since says it started even if the armed snapshots went by unseen
+    try:
+        link.wait_until(lambda s: (s.armed and s.mission_state != M.MISSION_STATE_COMPLETE)
+                        or bool(s.reached),
+                        wall_s=ARM_START_WALL_S, cancel=cancel,
+                        what="the vehicle to arm and start the mission")
+    except Cancelled:
+        raise
+    except LinkError as exc:
+        raise LinkError(f"{exc} ({describe(link.state)})") from None
+    return link.vehicle_now()
 
 
-def _ready(link: VehicleLink, timeout_s: float) -> None:
-    """Wait until the vehicle is disarmed and armable. A vehicle left in OFFBOARD or MISSION
-    (by an earlier flight) reports pre-arm failed until it has setpoints or a feasible mission,
-    which this flight is about to give it: there its sensors and home being valid suffice, and
-    the arm's own ACK says if anything else is wrong."""
-    def ready(s) -> bool:
-        if s.armed:
-            return False
-        return s.prearm_ok or (s.health_ok and s.home is not None
-                               and s.mode in FLIGHT_DEPENDENT_MODES)
-    link.wait_until(ready, wall_s=timeout_s, what="the vehicle to be armable (pre-arm checks)")
+def launch_mission(link: VehicleLink, flight: FlightPlan,
+                   progress: TransferProgress | None = None,
+                   cancel: CancelToken | None = None) -> tuple[Uploaded, float]:
+    """Upload the prepared plan (``upload_plan``) and start it (``start_mission``): the
+    vehicle flies it on its own. Returns what was uploaded and the vehicle time (s) the
+    mission was seen started."""
+    up = upload_plan(link, flight.placement, progress, cancel)
+    return up, start_mission(link, flight.takeover, cancel=cancel)
 
 
 def _mission_finished(link: VehicleLink, n: int) -> bool:
@@ -146,7 +156,7 @@ def _fresh_landed_state(link: VehicleLink) -> None:
 def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
                 fence: list[MissionItem] | None = None, rally: list[MissionItem] | None = None,
                 params: dict | None = None, progress: Progress | None = None,
-                ready_timeout_s: float = 60.0, takeover: bool = False,
+                ready_timeout_s: float = READY_TIMEOUT_S, takeover: bool = False,
                 on_cancel: str = "hold") -> FlightResult:
     """Upload, arm, fly the mission on the vehicle, land, disarm.  ``takeover``: the vehicle
     may be armed already (flying): it is switched to the mission where it is.  Ctrl-C
@@ -163,29 +173,8 @@ def fly_mission(link: VehicleLink, items: list[MissionItem], planned_s: float,
 
 def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_timeout_s,
                  takeover, notes) -> FlightResult:
-    notes += apply_params(link, params or {})
-    link.upload(items, 0)
-    if fence:
-        link.upload(fence, M.MAV_MISSION_TYPE_FENCE)
-    if rally:
-        link.upload(rally, M.MAV_MISSION_TYPE_RALLY)
-    if not (takeover and link.state.armed):
-        _ready(link, ready_timeout_s)
-    link.clear_reached()
-    link.set_current(0)
-    link.set_mode("MISSION")
-    if not link.state.armed:
-        link.arm()
-    # the state of the previous mission (COMPLETE, disarmed) must not end this one at once;
-    # an item reached since says it started even if the armed snapshots went by unseen
-    try:
-        link.wait_until(lambda s: (s.armed and s.mission_state != M.MISSION_STATE_COMPLETE)
-                        or bool(s.reached),
-                        wall_s=ARM_START_WALL_S,
-                        what="the vehicle to arm and start the mission")
-    except LinkError as exc:
-        raise LinkError(f"{exc} ({describe(link.state)})") from None
-    t0 = link.vehicle_now()
+    notes += upload_items(link, items, fence, rally, params)
+    t0 = start_mission(link, takeover, ready_timeout_s)
     timeout = 2.0 * planned_s + 120.0
     n = len(items)
     deadline_v = t0 + timeout
@@ -214,7 +203,7 @@ def _fly_mission(link, items, planned_s, fence, rally, params, progress, ready_t
 
 def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None = None,
                  progress: Progress | None = None, rate_hz: float = 50.0,
-                 ready_timeout_s: float = 60.0,
+                 ready_timeout_s: float = READY_TIMEOUT_S,
                  home_local_ned: tuple[float, float, float] | None = None,
                  takeover: bool = False, on_cancel: str = "hold",
                  cancel: CancelToken | None = None) -> FlightResult:
@@ -227,20 +216,10 @@ def fly_offboard(link: VehicleLink, trajectory: Trajectory, params: dict | None 
     once and then puts the vehicle in ``on_cancel`` the same way."""
     token = link.cancel_token(cancel)
     notes = apply_params(link, params or {})
-    if not (takeover and link.state.armed):
-        _ready(link, ready_timeout_s)
-    link.wait_until(lambda s: link.clock_known, wall_s=5.0, what="the vehicle's clock rate")
-    streamer = OffboardStreamer(link, trajectory, rate_hz, home_local_ned, cancel=token)
-    streamer.start()
+    streamer = open_stream(link, trajectory, rate_hz, home_local_ned, takeover,
+                           ready_timeout_s, token)
     try:
-        link.wait_until(lambda s: streamer.sent >= 5, wall_s=5.0, what="the setpoint stream",
-                        cancel=token)
-        link.set_mode("OFFBOARD")
-        streamer.begin_when_armed()          # not after the ACK: it may come late
-        if not link.state.armed:
-            link.arm()
-        link.wait_until(lambda s: streamer.t0_vehicle is not None, wall_s=10.0,
-                        what="the vehicle to arm")
+        engage(link, streamer, token)
         t0 = streamer.t0_vehicle
         while not streamer.finished:
             if progress:

@@ -5,6 +5,11 @@ relative to home, sent in the vehicle's local frame) as SET_POSITION_TARGET_LOCA
 The trajectory is paced by the vehicle's clock (the time_boot_ms of its telemetry, extrapolated
 with the measured speed factor), so a flight against a simulator running at --speed 10 is the
 same flight ten times sooner. The rate is ``rate_hz`` per second of vehicle time (>= 50 Hz).
+
+Starting it (both faces): ``open_stream`` (the vehicle armable, setpoints flowing), then
+``engage`` (OFFBOARD, arm, the trajectory clock from the first snapshot that shows the vehicle
+armed); ``start_offboard`` is the two; ``stop_offboard`` puts the vehicle in a safe mode while
+the setpoints still flow, then ends the stream.
 """
 
 from __future__ import annotations
@@ -19,6 +24,8 @@ from flightplan.trajectory import Trajectory
 from ..link.cancel import CancelToken
 from ..link.constants import AP_COMP, M
 from ..link.vehicle import VehicleLink
+from .cancel import cancel_flight
+from .ready import READY_TIMEOUT_S, wait_ready
 
 #: POSITION_TARGET_TYPEMASK with no field ignored: position, velocity, acceleration, yaw and
 #: yaw rate all used
@@ -120,3 +127,71 @@ class OffboardStreamer:
                                                                  1e-3))
             if self._token.wait(1.0 / wall_rate):
                 break
+
+
+#: how long (wall s) the stream's first setpoints, and the arming after OFFBOARD, may take
+STREAM_START_WALL_S = 5.0
+ARM_WALL_S = 10.0
+
+
+def open_stream(link: VehicleLink, trajectory: Trajectory, rate_hz: float = MIN_RATE_HZ,
+                home_local_ned: tuple[float, float, float] | None = None,
+                takeover: bool = False, ready_timeout_s: float = READY_TIMEOUT_S,
+                cancel: CancelToken | None = None,
+                stream_stops_on_cancel: bool = True) -> OffboardStreamer:
+    """Once the vehicle is armable (``wait_ready``; ``takeover``: it may be armed already) and
+    its clock rate known, a started ``OffboardStreamer`` of ``trajectory`` (its first state
+    repeated until ``engage``). ``cancel`` ends the waits, and the stream itself unless
+    ``stream_stops_on_cancel`` is False (then ``stop()`` or the link's ``cancel_all()`` ends
+    it)."""
+    if not (takeover and link.state.armed):
+        wait_ready(link, ready_timeout_s, cancel)
+    link.wait_until(lambda s: s.clock_known, wall_s=5.0, what="the vehicle's clock rate",
+                    cancel=cancel)
+    streamer = OffboardStreamer(link, trajectory, rate_hz, home_local_ned,
+                                cancel=cancel if stream_stops_on_cancel else None)
+    streamer.start()
+    return streamer
+
+
+def engage(link: VehicleLink, streamer: OffboardStreamer,
+           cancel: CancelToken | None = None) -> float:
+    """With the setpoints flowing: OFFBOARD, arm unless armed; the trajectory clock starts at
+    the first snapshot that shows the vehicle armed (the HEARTBEAT's flag, not the arm's ACK:
+    through a lossy link the ACK may take many resends, and a vehicle armed on the ground
+    without a takeoff disarms again after COM_DISARM_PRFLT). Returns that vehicle time (s)."""
+    link.wait_until(lambda s: streamer.sent >= 5, wall_s=STREAM_START_WALL_S,
+                    what="the setpoint stream", cancel=cancel)
+    link.set_mode("OFFBOARD")
+    streamer.begin_when_armed()          # not after the ACK: it may come late
+    if not link.state.armed:
+        link.arm()
+    link.wait_until(lambda s: streamer.t0_vehicle is not None, wall_s=ARM_WALL_S,
+                    what="the vehicle to arm", cancel=cancel)
+    return float(streamer.t0_vehicle)
+
+
+def stop_offboard(link: VehicleLink, streamer: OffboardStreamer, then: str = "hold") -> str:
+    """Put an armed vehicle in ``then`` (``cancel_flight``: HOLD by default) while the
+    setpoints still flow (no offboard loss), then end the stream; returns what was done."""
+    try:
+        return cancel_flight(link, then)
+    finally:
+        streamer.stop()
+
+
+def start_offboard(link: VehicleLink, trajectory: Trajectory, rate_hz: float = MIN_RATE_HZ,
+                   home_local_ned: tuple[float, float, float] | None = None,
+                   takeover: bool = False, ready_timeout_s: float = READY_TIMEOUT_S,
+                   cancel: CancelToken | None = None) -> OffboardStreamer:
+    """``open_stream`` and ``engage``: the streaming streamer, its ``t0_vehicle`` set. On any
+    failure (or ``cancel``) an armed vehicle is put in HOLD while the setpoints still flow
+    (``stop_offboard``), and the error raised."""
+    streamer = open_stream(link, trajectory, rate_hz, home_local_ned, takeover,
+                           ready_timeout_s, cancel, stream_stops_on_cancel=False)
+    try:
+        engage(link, streamer, cancel)
+    except BaseException:
+        stop_offboard(link, streamer)
+        raise
+    return streamer

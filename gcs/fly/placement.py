@@ -1,13 +1,14 @@
 """Placing a plan where the vehicle is: a plan made of segments (the TOML format: metres from
 its home) is placed at the vehicle's home (HOME_POSITION) unless ``keep_home``; a plan of
 absolute items (.plan, WPL) stays where the file says.  Either way its first waypoint must lie
-within the vehicle's MIS_DIST_1WP of the vehicle's home."""
+within the vehicle's MIS_DIST_1WP of the vehicle's home, and the plan must be feasible where it
+is flown (``place``).  Plans start where the vehicle stands (``start_position``)."""
 
 from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from flightplan.geodesy import geodetic_to_ned
 
@@ -15,6 +16,7 @@ from ..link.constants import M
 from ..link.errors import ParamError
 from ..link.vehicle import VehicleLink
 from ..plan import Mission
+from ..plan.feasibility import check as check_feasibility
 from ..plan.items import cmd_name as _cmd_name
 from ..plan.items import item_has_position
 
@@ -70,6 +72,8 @@ class Placement:
     # the one reference of the flight (the vehicle re-sets home at arming, as PX4 does, a few
     # decimetres off by its estimate)
     vehicle_home_local_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: the feasibility errors of the plan where it is flown (``place``; ``error`` says so)
+    infeasible: list[str] = field(default_factory=list)
 
     def summary(self) -> dict:
         """Fields for the flight summary JSON."""
@@ -129,3 +133,48 @@ def place_plan(mission: Mission, home: tuple[float, float, float], keep_home: bo
                          f"vehicle's home {_fmt_pos(home)}: farther than MIS_DIST_1WP "
                          f"{max_first_wp_m:g} m")
     return out
+
+
+#: ``Placement.error`` of a plan that is not feasible where it is flown
+NOT_FEASIBLE_THERE = "the plan is not feasible where it is flown"
+
+
+def place(link: VehicleLink, mission: Mission, keep_home: bool = False) -> Placement:
+    """``mission`` placed at the vehicle (``place_plan`` at its HOME_POSITION, within its
+    MIS_DIST_1WP, a note first when PX4's default is assumed) and checked where it is flown:
+    ``error`` says why it must not be flown (the first waypoint too far, or not feasible there:
+    the reasons in ``infeasible``)."""
+    home = vehicle_home(link)
+    home_local = link.state.home_local_ned
+    limit, note = first_waypoint_limit(link)
+    placement = place_plan(mission, home, keep_home=keep_home, max_first_wp_m=limit)
+    placement.vehicle_home_local_ned = home_local
+    if note:
+        placement.notes.insert(0, note)
+    if placement.error is None:
+        report = check_feasibility(placement.mission)
+        if not report.ok:
+            placement.infeasible = list(report.errors)
+            placement.error = NOT_FEASIBLE_THERE
+    return placement
+
+
+#: how long (wall s) ``start_position`` waits for the vehicle's LOCAL_POSITION_NED
+POSITION_WAIT_S = 10.0
+
+
+def start_position(link: VehicleLink, in_air: bool = False) -> tuple[float, float, float]:
+    """Where the vehicle stands (NED m from home, on the ground; where it is with
+    ``in_air``), waited for (LOCAL_POSITION_NED, at most ``POSITION_WAIT_S``; LinkError
+    without it): plans start there, as the vehicle's own navigator starts a mission from where
+    it is. LOCAL_POSITION_NED is in the vehicle's local frame, whose origin is not home once
+    home has moved."""
+    link.wait_until(lambda s: math.isfinite(s.local_ned[0]), wall_s=POSITION_WAIT_S,
+                    what="LOCAL_POSITION_NED")
+    hn, he, hd = link.state.home_local_ned
+    n, e = link.state.local_ned[0] - hn, link.state.local_ned[1] - he
+    if in_air:
+        return (round(n, 2), round(e, 2), round(link.state.local_ned[2] - hd, 2))
+    if math.hypot(n, e) < 1.0:
+        n, e = 0.0, 0.0                      # at home: plan from home exactly
+    return (round(n, 2), round(e, 2), 0.0)

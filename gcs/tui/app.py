@@ -13,8 +13,9 @@ from textual.binding import Binding
 from textual.css.query import NoMatches
 from textual.screen import ModalScreen
 
+from gcs.plan import Mission
+
 from .commands import ActionCommands
-from .library import Mission
 from .plan_actions import PlanActions
 from .plan_doc import PlanDocument
 from .screens.dialogs import ConfirmScreen

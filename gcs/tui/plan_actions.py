@@ -7,14 +7,24 @@ import asyncio
 
 from textual import work
 
-from gcs.link import Cancelled, CancelToken
+from gcs.fly.prepare import prepare_upload
+from gcs.fly.transfer import download_plan, upload_plan
+from gcs.formats import MissionFileError
+from gcs.link import Cancelled, CancelToken, VehicleLink
+from gcs.plan import Mission
+from gcs.plan.feasibility import check as check_feasibility
 
-from .library import MissionFileError, check_feasibility
-from .operations import download_plan, upload_plan
 from .screens.dialogs import PathScreen
 from .screens.segment_form import SegmentForm
 from .screens.settings_form import SettingsForm
-from .vehicle_actions import FAILURES
+from .vehicle_actions import FAILURES, failure_text
+
+
+def _upload(link: VehicleLink, mission: Mission, progress, cancel: CancelToken):
+    """The plan checked and placed at the vehicle (``prepare_upload``, as ``gcs upload``),
+    then uploaded: (placement, uploaded)."""
+    placement = prepare_upload(link, mission)
+    return placement, upload_plan(link, placement, progress, cancel)
 
 
 class PlanActions:
@@ -142,25 +152,26 @@ class PlanActions:
             return
         token = self.begin_transfer("upload")
         try:
-            up = await asyncio.to_thread(upload_plan, link, self.doc.mission,
-                                         self.transfer_progress, token)
+            placement, up = await asyncio.to_thread(_upload, link, self.doc.mission,
+                                                    self.transfer_progress, token)
         except Cancelled:
             self.say("upload cancelled: the vehicle keeps its previous mission", "warning")
             return
         except FAILURES as exc:
-            self.say(f"upload: {exc}", "error")
+            self.say(f"upload: {failure_text(exc)}", "error")
             return
         finally:
             self.end_transfer()
-        self.uploaded(up)
+        self.uploaded(placement, up)
         extra = (f", {up.n_fence} fence" if up.n_fence else "") + (
             f", {up.n_rally} rally" if up.n_rally else "")
         self.say(f"uploaded {up.n_items} mission items{extra}")
 
-    def uploaded(self, up) -> None:
-        """An upload done (by write or fly): its mission is the one flown; say its notes."""
+    def uploaded(self, placement, up) -> None:
+        """An upload done (by write or fly): its mission is the one flown; say the notes of
+        its placement and of the params not set (those set show in the params view)."""
         self.flown_mission = up.mission
-        for n in up.notes:
+        for n in placement.notes + [n for n in up.notes if not n.startswith("param ")]:
             self.say(f"note: {n}")
 
     @work(group="transfer", exclusive=True)
@@ -170,7 +181,7 @@ class PlanActions:
             return
         token = self.begin_transfer("download")
         try:
-            m = await asyncio.to_thread(download_plan, link, self.transfer_progress, token)
+            got = await asyncio.to_thread(download_plan, link, self.transfer_progress, token)
         except Cancelled:
             self.say("download cancelled", "warning")
             return
@@ -179,6 +190,10 @@ class PlanActions:
             return
         finally:
             self.end_transfer()
+        if not got.n_items:
+            self.say("download: the vehicle has no mission", "error")
+            return
+        m = got.mission
         self.doc.replace_all(m, "download")
         self.flown_mission = m
         self.say(f"downloaded {len(m.to_items())} items ({len(m.segments)} segments)")

@@ -9,7 +9,8 @@ import copy
 import dataclasses
 from pathlib import Path
 
-from .library import DEFAULT_HOME, Mission, NavigatorSettings, Segment, Takeoff, load, save
+from gcs.formats import load, save
+from gcs.plan import DEFAULT_HOME, Mission, NavigatorSettings, Segment, Takeoff
 
 MAX_UNDO = 200
 

@@ -5,7 +5,7 @@ segment's end) or ``@lat, lon, alt`` (WGS84 deg, m above home)."""
 
 from __future__ import annotations
 
-from .library import GeoPoint, Offset
+from gcs.plan import GeoPoint, Offset
 
 
 def format_point(p: GeoPoint | Offset | None) -> str:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .library import PlannedPath
+from gcs.plan import PlannedPath
 
 
 @dataclass

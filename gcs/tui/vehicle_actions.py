@@ -1,6 +1,8 @@
 """The app's vehicle actions: commands with confirmation and their ACK shown, the one-key
-flight, offboard streaming, mode and vehicle selection, params. Blocking link calls run in
-threads (``asyncio.to_thread`` / thread workers), never on the UI's event loop."""
+flight, offboard streaming, mode and vehicle selection, params. The flights are
+``gcs.fly``'s, as ``gcs fly`` flies them; here the keys, the confirmations and what is shown.
+Blocking link calls run in threads (``asyncio.to_thread`` / thread workers), never on the UI's
+event loop."""
 
 from __future__ import annotations
 
@@ -8,22 +10,66 @@ import asyncio
 
 from textual import work
 
-from gcs.link import PX4_MODES, CancelToken
+from gcs.fly.flight import launch_mission, start_mission
+from gcs.fly.offboard import OffboardStreamer, start_offboard, stop_offboard
+from gcs.fly.placement import start_position
+from gcs.fly.prepare import Refused, prepare_flight
+from gcs.link import PX4_MODES, CancelToken, VehicleLink
+from gcs.plan import Mission
 
-from .operations import Offboard, fly_plan, start_mission
 from .screens.dialogs import ChoiceScreen, ConfirmScreen
+from .tracking import Reference
 
 # what a vehicle operation may raise (CommandError, LinkError, MissionError, ParamError,
-# Refused are RuntimeErrors; a bad value is a ValueError, a socket error an OSError): shown to
-# the operator, never ending the app
+# Refused are RuntimeErrors; a bad value or a plan outside the vehicle's range
+# (``gcs.fly.ranges.OutOfRange``) is a ValueError, a socket error an OSError): shown to the
+# operator, never ending the app
 FAILURES = (RuntimeError, OSError, ValueError)
 MODES = sorted(k for k in PX4_MODES if k != "LOITER")
+
+
+def failure_text(exc: BaseException) -> str:
+    """What went wrong, in one line: a refused plan with its feasibility errors."""
+    if isinstance(exc, Refused) and exc.placement.infeasible:
+        return f"{exc}: " + "; ".join(exc.placement.infeasible)
+    return str(exc)
+
+
+def _start_stored_mission(link: VehicleLink, mission: Mission | None) -> Reference | None:
+    """The vehicle's mission from its first item (``start_mission``; armed if disarmed). With
+    ``mission`` (the plan uploaded) the planned path from where the vehicle stands is the
+    tracking reference."""
+    path = None
+    if mission is not None and mission.segments and not link.state.armed:
+        path = mission.planned_path(start_pos_ned=start_position(link))
+    t0 = start_mission(link, takeover=True)
+    return Reference(path, t0) if path is not None else None
+
+
+def _fly_plan(link: VehicleLink, mission: Mission, progress, cancel: CancelToken):
+    """The one-key flight (``prepare_flight``, ``launch_mission``): (flight, uploaded,
+    tracking reference or None when it took over an armed vehicle)."""
+    flight = prepare_flight(link, mission, takeover=link.state.armed)
+    up, t0 = launch_mission(link, flight, progress, cancel)
+    ref = None if flight.takeover or not flight.mission.segments else \
+        Reference(flight.planned_path(), t0)
+    return flight, up, ref
+
+
+def _start_offboard(link: VehicleLink, mission: Mission,
+                    cancel: CancelToken) -> tuple[OffboardStreamer, Reference]:
+    """The plan streamed as offboard setpoints (``prepare_flight``, ``start_offboard``)."""
+    flight = prepare_flight(link, mission, takeover=link.state.armed)
+    streamer = start_offboard(link, flight.trajectory,
+                              home_local_ned=flight.placement.vehicle_home_local_ned,
+                              takeover=flight.takeover, cancel=cancel)
+    return streamer, Reference(flight.planned_path(), streamer.t0_vehicle)
 
 
 class VehicleActions:
     """Mixed into the app (uses ``session``, ``say``, ``doc``)."""
 
-    offboard: Offboard | None = None
+    offboard: OffboardStreamer | None = None
     offboard_starting: CancelToken | None = None      # while the stream starts (o cancels)
 
     def _link(self):
@@ -84,9 +130,9 @@ class VehicleActions:
             self.say("start mission: not sent")
             return
         try:
-            ref = await asyncio.to_thread(start_mission, link, self.flown_mission)
+            ref = await asyncio.to_thread(_start_stored_mission, link, self.flown_mission)
         except FAILURES as exc:
-            self.say(f"start mission: {exc}", "error")
+            self.say(f"start mission: {failure_text(exc)}", "error")
             return
         if ref is not None:
             self.session.set_reference(ref)
@@ -107,12 +153,15 @@ class VehicleActions:
             self.say(f"mode {mode}: ACCEPTED")
 
     def action_next_vehicle(self) -> None:
+        """Show and command the next vehicle heard on the link (the first one when the one
+        asked for is not heard)."""
         sids = sorted(self.session.vehicles())
-        if len(sids) < 2:
-            self.say("one vehicle on the link")
-            return
         cur = self.session.sysid
-        nxt = sids[(sids.index(cur) + 1) % len(sids)] if cur in sids else sids[0]
+        others = [sid for sid in sids if sid != cur]
+        if not others:
+            self.say("one vehicle on the link" if sids else "no vehicle on the link")
+            return
+        nxt = next((sid for sid in others if sid > cur), others[0])
         self.session.select(nxt)
         self.say(f"showing and commanding vehicle {nxt}")
 
@@ -130,13 +179,14 @@ class VehicleActions:
         self.switch_mode("fly")                       # watch it fly
         token = self.begin_transfer("upload")
         try:
-            up, ref = await asyncio.to_thread(fly_plan, link, m, self.transfer_progress, token)
+            flight, up, ref = await asyncio.to_thread(_fly_plan, link, m,
+                                                      self.transfer_progress, token)
         except FAILURES as exc:
-            self.say(f"fly plan: {exc}", "error")
+            self.say(f"fly plan: {failure_text(exc)}", "error")
             return
         finally:
             self.end_transfer()
-        self.uploaded(up)
+        self.uploaded(flight.placement, up)
         if ref is not None:
             self.session.set_reference(ref)
         self.say(f"fly plan: {up.n_items} items uploaded, MISSION, armed")
@@ -151,32 +201,25 @@ class VehicleActions:
             self.offboard_starting.cancel("stopped by the operator")
             self.say("offboard: stopping the start…")
             return
-        if self.offboard is not None and self.offboard.running:
-            msg = await asyncio.to_thread(self.offboard.stop)
-            self.offboard = None
-            self.say(msg)
+        if self.offboard is not None:
+            streamer, self.offboard = self.offboard, None
+            what = await asyncio.to_thread(stop_offboard, link, streamer)
+            self.say(f"offboard stream stopped: {what}")
             return
         m = self.doc.mission
         if not await self.push_screen_wait(ConfirmScreen(
                 f"Stream {m.name!r} as offboard setpoints (OFFBOARD, arm)?")):
             self.say("offboard: not started")
             return
-        ob = Offboard(link, m)
-        self.offboard = ob
         self.offboard_starting = token = CancelToken()
         try:
-            ref = await asyncio.to_thread(ob.start, token)
+            streamer, ref = await asyncio.to_thread(_start_offboard, link, m, token)
         except FAILURES as exc:
-            self.offboard = None
-            self.say(f"offboard: {exc}", "error")
-            if link.state.mode == "OFFBOARD" and link.state.armed:
-                try:                                  # the stream stopped: hold, not failsafe
-                    await asyncio.to_thread(link.hold)
-                except FAILURES as exc2:
-                    self.say(f"hold: {exc2}", "error")
+            self.say(f"offboard: {failure_text(exc)}", "error")
             return
         finally:
             self.offboard_starting = None
+        self.offboard = streamer
         self.session.set_reference(ref)
         self.say("offboard: streaming (o stops)")
 

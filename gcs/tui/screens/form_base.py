@@ -8,7 +8,8 @@ from textual.containers import Horizontal
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Static
 
-from ..library import Mission, check_feasibility
+from gcs.plan import Mission
+from gcs.plan.feasibility import check as check_feasibility
 
 
 def verdict(m: Mission) -> tuple[bool, str]:

@@ -10,7 +10,8 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import Input, Label, Select
 
-from ..library import OVERRIDE_FIELDS, SEGMENT_TYPES, Mission, Segment
+from gcs.plan import OVERRIDE_FIELDS, SEGMENT_TYPES, Mission, Segment
+
 from ..plan_doc import with_segments
 from ..points import format_point, format_value, parse_number, parse_point
 from .form_base import ValidatedForm, form_footer

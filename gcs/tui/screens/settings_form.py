@@ -9,7 +9,9 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import Input, Label
 
-from ..library import PLAN_KEYS, Mission, NavigatorSettings
+from gcs.plan import Mission, NavigatorSettings
+from gcs.plan.settings import PLAN_KEYS
+
 from ..points import format_value
 from .form_base import ValidatedForm, form_footer
 

@@ -239,7 +239,7 @@ def test_no_vehicle_is_a_clear_error():
 
 
 def test_params_the_vehicle_lacks_are_skipped_and_named(pair):
-    from gcs.fly.flight import apply_params
+    from gcs.fly.transfer import apply_params
 
     fake, link, _ = pair
     notes = apply_params(link, {"TRJ_RAMP": 2, "TRJ_T_ALTER": 6.0})

@@ -16,8 +16,7 @@ import pytest
 from flightplan.mission import MissionItem, MissionResult, validate_mission
 from gcs import formats
 from gcs.cli import main as gcs_main
-from gcs.cli.common import InputError
-from gcs.cli.mission import check_vehicle_ranges
+from gcs.fly.ranges import OutOfRange, check_vehicle_ranges
 from gcs.formats import MissionFileError
 from gcs.plan.feasibility import check
 
@@ -303,13 +302,13 @@ def test_a_planning_speed_above_the_range_warns_and_is_refused_only_at_upload(tm
                "[0.1, 20] m/s" in w for w in m.source.warnings)
     formats.save(m, tmp_path / "b.plan")                  # the file's own speed, written back
     assert json.loads((tmp_path / "b.plan").read_text())["mission"]["hoverSpeed"] == 25
-    with pytest.raises(InputError, match=r"planning speed 25 m/s .*outside the vehicle range"):
+    with pytest.raises(OutOfRange, match=r"planning speed 25 m/s .*outside the vehicle range"):
         check_vehicle_ranges(_Link({}), m)
     from flightplan.component_metadata import ParamMeta
     meta = {"MPC_XY_CRUISE": ParamMeta("MPC_XY_CRUISE", "REAL32", 5.0, 0.5, 30.0, "m/s", "")}
     check_vehicle_ranges(_Link(meta), m)        # a vehicle whose range holds it: not refused
     narrow = {"MPC_XY_CRUISE": ParamMeta("MPC_XY_CRUISE", "REAL32", 5.0, 0.5, 15.0, "m/s", "")}
-    with pytest.raises(InputError, match="outside the vehicle's own range"):
+    with pytest.raises(OutOfRange, match="outside the vehicle's own range"):
         check_vehicle_ranges(_Link(narrow), m)
 
 

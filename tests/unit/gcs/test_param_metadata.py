@@ -265,10 +265,10 @@ class _FakeLink:
 
 
 def test_check_vehicle_ranges_is_silent_without_metadata(capsys):
-    from gcs.cli.mission import check_vehicle_ranges
+    from gcs.fly.ranges import check_vehicle_ranges
 
     link = _FakeLink(None)
-    check_vehicle_ranges(link, _plan())
+    assert check_vehicle_ranges(link, _plan()) == []
     assert link.asked == 1
     assert capsys.readouterr() == ("", "")
 

@@ -12,8 +12,7 @@ import numpy as np
 from textual_plotext import PlotextPlot
 
 from flightplan.geodesy import geodetic_to_ned
-
-from ...library import FenceCircle, Mission
+from gcs.plan import FenceCircle, Mission
 
 
 @dataclass

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from textual.widgets import DataTable
 
-from ...library import Mission, Segment
+from gcs.plan import Mission, Segment
+
 from ...points import format_point
 
 COLUMNS = ("#", "segment", "where", "v_cr", "climb", "sink", "ramp", "t_alter", "corner")

@@ -12,8 +12,8 @@ from dataclasses import astuple
 
 import pytest
 
+from gcs.formats import load
 from gcs.tui.app import GcsApp
-from gcs.tui.library import load
 from gcs.tui.screens.dialogs import ConfirmScreen, PathScreen
 from gcs.tui.screens.params import ParamEdit
 from gcs.tui.session import LiveSession

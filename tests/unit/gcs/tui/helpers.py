@@ -6,8 +6,8 @@ import json
 import math
 from pathlib import Path
 
+from gcs.formats import load
 from gcs.link import VehicleState
-from gcs.tui.library import load
 from gcs.tui.session import Extras, ReplaySession
 from gcs.tui.tracking import Reference
 

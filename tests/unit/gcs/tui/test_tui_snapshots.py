@@ -4,8 +4,8 @@ no clock), so they are deterministic. Update with --snapshot-update."""
 
 from __future__ import annotations
 
+from gcs.formats import load
 from gcs.tui.app import GcsApp
-from gcs.tui.library import load
 from tests.unit.gcs.tui.helpers import CIRCLE, recorded_session
 
 SIZE = (80, 24)

@@ -9,7 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gcs.tui.library import GeoPoint, Offset, load
+from gcs.formats import load
+from gcs.plan import GeoPoint, Offset
 from gcs.tui.plan_doc import PlanDocument
 from gcs.tui.points import format_point, parse_point
 from gcs.tui.session import ReplaySession

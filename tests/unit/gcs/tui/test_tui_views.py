@@ -8,9 +8,9 @@ import math
 import pytest
 from textual.command import CommandList, CommandPalette
 
+from gcs.formats import load
 from gcs.link.quality import LinkQualityMonitor
 from gcs.tui.app import GcsApp
-from gcs.tui.library import load
 from gcs.tui.screens.dialogs import PathScreen
 from tests.unit.gcs.tui.helpers import CIRCLE, recorded_session, wait_for
 
