@@ -79,7 +79,8 @@ class Flight:
 
 
 def _vehicles(args) -> list[int] | None:
-    """The sysids of ``--vehicles`` (None: one vehicle, ``--sysid``)."""
+    """The sysids of ``--vehicles`` (None: one vehicle, ``--sysid`` or the first autopilot
+    heard)."""
     if args.vehicles is None:
         return None
     try:

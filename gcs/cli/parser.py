@@ -22,7 +22,9 @@ def build_parser() -> argparse.ArgumentParser:
     def vehicle_args(sp):
         sp.add_argument("--connect", default=DEFAULT_URL, metavar="URL",
                         help=f"pymavlink connection (default {DEFAULT_URL})")
-        sp.add_argument("--sysid", type=int, default=1, help="the vehicle's system id")
+        sp.add_argument("--sysid", type=int, default=None, metavar="N",
+                        help="the vehicle's system id (default: the first autopilot heard on "
+                        "the link)")
         sp.add_argument("--signing-key-file", metavar="PATH",
                         help="MAVLink 2 signing key: 32 raw bytes, or a passphrase hashed with "
                         "SHA-256 (as MAVProxy's 'signing setup'); signs what is sent, drops "

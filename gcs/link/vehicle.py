@@ -260,6 +260,12 @@ class VehicleLink(ParamsMixin, MissionsMixin, FtpMixin, MetadataMixin):
         except Cancelled:
             raise
         except LinkError:
+            heard = [sid for sid in self._core.autopilots if sid != self._target]
+            if heard:                    # the sysid asked for is absent: offer the others
+                ids = ", ".join(map(str, heard))
+                raise LinkError(f"no vehicle with sysid {self._target} on {self.url} within "
+                                f"{timeout_s:.0f} s; heard: sysid {ids} (--sysid {heard[0]}, "
+                                "or no --sysid for the first autopilot heard)") from None
             raise LinkError(f"no vehicle ({who}) heard on {self.url} within"
                             f" {timeout_s:.0f} s: is vehicle-sim running, and sending there?")\
                 from None

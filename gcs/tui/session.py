@@ -95,6 +95,8 @@ class Session:
 
     url = ""
     tlog_path: str | None = None
+    #: the vehicle asked for (``--sysid``), None: the first autopilot heard
+    asked_sysid: int | None = None
 
     def __init__(self) -> None:
         self.histories: dict[int, History] = {}
@@ -106,6 +108,7 @@ class Session:
         self.events: list[str] = []            # link events since the last poll
         self._liveness: dict[int, VehicleLiveness] = {}
         self._verdicts: dict[int, Verdict] = {}
+        self._absent_said: int | None = None     # the absent vehicle already said so
 
     # to be given by subclasses
     @property
@@ -156,6 +159,8 @@ class Session:
         if self.link is None and not s.seq:
             return "none", "no link"
         if not s.last_heartbeat_wall:
+            if self.asked_absent():
+                return "waiting", f"no vehicle {self.asked_sysid} on {self.url}"
             return "waiting", f"waiting for a vehicle on {self.url}"
         verdict = self._verdicts.get(s.sysid)
         if verdict is None:                     # not polled yet: the rule without hysteresis
@@ -165,6 +170,11 @@ class Session:
         if self.was_lost:
             return "found", "link found again"
         return "ok", "connected"
+
+    def asked_absent(self) -> bool:
+        """True when the vehicle asked for is not heard but others are (``v`` switches)."""
+        return (self.asked_sysid is not None and not self.state.last_heartbeat_wall
+                and any(sid != self.asked_sysid for sid in self.vehicles()))
 
     def poll(self) -> VehicleState:
         """Fold the newest snapshots into the histories; note link loss and recovery."""
@@ -183,6 +193,11 @@ class Session:
         if s.last_heartbeat_wall:
             live = self._liveness.setdefault(s.sysid, VehicleLiveness())
             self._verdicts[s.sysid] = live.update(s, self.now())
+        if self.asked_absent() and self._absent_said != self.asked_sysid:
+            self._absent_said = self.asked_sysid
+            heard = ", ".join(str(sid) for sid in sorted(self.vehicles()))
+            self.events.append(f"vehicle {self.asked_sysid} is not on the link; heard: "
+                               f"{heard} (v switches)")
         kind, _ = self.link_status()
         if kind == "lost" and not self.lost:
             self.lost = True
@@ -203,6 +218,7 @@ class LiveSession(Session):
         super().__init__()
         self.url = url
         self.tlog_path = tlog
+        self.asked_sysid = sysid
         self._root = VehicleLink(url, target_sysid=sysid, tlog=tlog, signing_key=signing_key)
 
         self._view = self._root
@@ -241,6 +257,7 @@ class LiveSession(Session):
 
     def select(self, sysid: int) -> None:
         self._view = self._root.vehicle(sysid)
+        self.asked_sysid = sysid
         self.reference = None
         self.was_lost = self.lost = False
 
