@@ -21,6 +21,7 @@ from flightplan.geodesy import geodetic_to_ned
 from gcs.tui.app import GcsApp
 from gcs.tui.screens.dialogs import ConfirmScreen
 from gcs.tui.session import LiveSession
+from tests.loopback.gcs.test_lossy_cli import HOP as LOSSY_HOP
 from tests.unit.gcs.tui.helpers import wait_for
 from vehicle_sim.harness import vehicle_process
 
@@ -37,33 +38,7 @@ GCS_SYSID = 255
 ITEM_NED_TOL_M = 0.03
 FLIGHT_COMMANDS = {M.MAV_CMD_DO_SET_MODE, M.MAV_CMD_COMPONENT_ARM_DISARM,
                    M.MAV_CMD_DO_SET_MISSION_CURRENT}
-HOP = """name = "hop"
-
-[home]
-lat = 47.397742
-lon = 8.545594
-alt = 488.0
-
-[settings]
-v_cr_mps = 3.0
-climb_rate_mps = 2.0
-sink_rate_mps = 1.5
-ramp = "cos"
-t_alter_s = 2.5
-takeoff_alt_m = 5.0
-land_speed_mps = 0.7
-
-[[segment]]
-type = "takeoff"
-alt_m = 5.0
-
-[[segment]]
-type = "line"
-to = { north_m = 12.0, east_m = 0.0, up_m = 0.0, from = "previous" }
-
-[[segment]]
-type = "land"
-"""
+HOP = LOSSY_HOP.format(seed=0, cruise=3.0, north=12.0)    # takeoff 5 m, 12 m north, land
 
 
 @pytest.fixture(scope="module")
