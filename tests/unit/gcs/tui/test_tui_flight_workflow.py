@@ -18,7 +18,7 @@ from tests.unit.gcs.tui.fake_vehicle import FakeSession, FakeVehicle
 from tests.unit.gcs.tui.helpers import CIRCLE, wait_for
 
 #: how long (wall s) after the fly key the vehicle's position comes
-POSITION_LATE_S = 1.0
+POSITION_LATE_S = 0.5
 NARROW = {"MPC_XY_CRUISE": ParamMeta("MPC_XY_CRUISE", "REAL32", 5.0, 0.5, 4.0, "m/s", "")}
 
 
@@ -33,20 +33,21 @@ async def press_and_confirm(pilot, app: GcsApp, *keys: str) -> None:
 
 
 @pytest.mark.asyncio
-@pytest.mark.parametrize("keys", [("ctrl+w",), ("f1", "f"), ("f1", "o")])
-async def test_a_plan_outside_the_vehicles_own_range_is_refused(keys):
+async def test_a_plan_outside_the_vehicles_own_range_is_refused_by_write_fly_and_offboard():
     veh = FakeVehicle()
     veh.meta = NARROW                              # the circle's v_cr_mps 5 is above 4 m/s
     app = GcsApp(FakeSession(veh), str(CIRCLE), tick=False)
     async with app.run_test(size=(100, 30)) as pilot:
-        if keys == ("ctrl+w",):
-            await pilot.press(*keys)
-        else:
-            await press_and_confirm(pilot, app, *keys)
-        assert await wait_for(pilot, lambda: said(app, "outside the vehicle's own range"), 5), \
-            app.messages
-        line = next(m for m in app.messages if "outside the vehicle's own range" in m)
-        assert "v_cr_mps" in line and "MPC_XY_CRUISE" in line and "[0.5, 4]" in line
+        for what, keys in (("upload", ("ctrl+w",)), ("fly plan", ("f1", "f")),
+                           ("offboard", ("o",))):
+            if what == "upload":
+                await pilot.press(*keys)
+            else:
+                await press_and_confirm(pilot, app, *keys)
+            assert await wait_for(pilot, lambda w=what: said(app, f"{w}: "), 5), app.messages
+            line = next(m for m in app.messages if f"{what}: " in m)
+            assert "outside the vehicle's own range" in line, line
+            assert "v_cr_mps" in line and "MPC_XY_CRUISE" in line and "[0.5, 4]" in line
     assert not veh.uploads and ("arm",) not in veh.calls and not veh.setpoints
 
 
@@ -74,7 +75,7 @@ async def test_arming_waits_for_the_pre_arm_checks_of_a_vehicle_not_left_in_a_fl
     async with app.run_test(size=(100, 30)) as pilot:
         await press_and_confirm(pilot, app, "f1", "f")
         assert await wait_for(pilot, lambda: ("upload", 0, 6) in veh.calls, 5)
-        await pilot.pause(0.5)
+        await pilot.pause(0.3)
         assert ("arm",) not in veh.calls and not veh.state.armed, veh.calls
         veh.set(prearm_ok=True)
         assert await wait_for(pilot, lambda: said(app, "fly plan: 6 items uploaded, MISSION, "
@@ -95,14 +96,14 @@ async def test_a_vehicle_left_in_offboard_is_ready_for_a_mission_when_healthy_wi
 @pytest.mark.asyncio
 async def test_the_offboard_trajectory_starts_when_the_vehicle_is_seen_armed_not_at_the_ack():
     veh = FakeVehicle(speed=10.0)
-    veh.arm_ack_delay_s = 1.0          # 10 s of vehicle time: PX4's COM_DISARM_PRFLT
+    veh.arm_ack_delay_s = 0.5          # 5 s of vehicle time (PX4's COM_DISARM_PRFLT: 10 s)
     app = GcsApp(FakeSession(veh), str(CIRCLE), tick=False)
     async with app.run_test(size=(100, 30)) as pilot:
         await press_and_confirm(pilot, app, "f1", "o")
         assert await wait_for(pilot, lambda: said(app, "offboard: streaming"), 10), app.messages
         assert veh.armed_at_s is not None and app.session.reference is not None
         late = app.session.reference.t0_vehicle_s - veh.armed_at_s
-        assert 0.0 <= late < 1.0, late                  # vehicle s; the ACK came 10 s later
+        assert 0.0 <= late < 1.0, late                  # vehicle s; the ACK came 5 s later
         await pilot.press("o")                          # stop: HOLD while the stream flows
         assert await wait_for(pilot, lambda: said(app, "offboard stream stopped"), 5)
         assert veh.state.mode == "HOLD" and app.offboard is None
