@@ -1,7 +1,10 @@
 """Flying a planned mission: upload it and let the vehicle fly it (mission mode), or stream its
 trajectory as offboard setpoints (offboard mode). Both start on the ground and end landed and
-disarmed; the outcome is a ``FlightResult`` whose ``completed`` is True only then.  Where the
-plan is flown is ``placement``'s; what an interrupted flight leaves the vehicle in, ``cancel``'s.
+disarmed; the outcome is a ``FlightResult`` whose ``completed`` is True only then
+(``fly_mission``, ``fly_offboard``: ``gcs fly``). ``start_mission`` / ``launch_mission`` start a
+mission and leave the vehicle flying it (the TUI's keys). Where the plan is flown is
+``placement``'s; when the vehicle may be armed, ``ready``'s; what an interrupted flight leaves
+the vehicle in, ``cancel``'s.
 """
 
 from __future__ import annotations
