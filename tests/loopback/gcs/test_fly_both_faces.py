@@ -107,6 +107,7 @@ async def test_the_same_plan_through_both_faces_reaches_the_vehicle_the_same(veh
     out = run_gcs("fly", str(plan), "--connect", url, "--tlog", str(tmp_path / "cli.tlog"))
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
     assert "COMPLETED" in out.stdout
+    assert " not set (" not in out.stdout, out.stdout        # every param of the plan set
     app = GcsApp(LiveSession(url, None, str(tmp_path / "tui.tlog")), str(plan))
     async with app.run_test(size=(100, 30)) as pilot:
         ses = app.session
@@ -121,6 +122,7 @@ async def test_the_same_plan_through_both_faces_reaches_the_vehicle_the_same(veh
                               ses.state.landed_state == M.MAV_LANDED_STATE_ON_GROUND, 60), \
             ses.state
         await pilot.pause(0.5)                  # the landed heartbeat into the log
+        assert not any(" not set (" in m for m in app.messages), app.messages
     cli, tui = reached(tmp_path / "cli.tlog"), reached(tmp_path / "tui.tlog")
     assert cli["params"] and cli["params"] == tui["params"]
     assert len(cli["items"]) >= 3 and len(cli["items"]) == len(tui["items"])
