@@ -29,16 +29,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import threading
 import time
 from pathlib import Path
 
-from results_md import fmt, markdown_table, write_section
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+from results_md import fmt, markdown_table, write_section
 
 from gcs.client import VehicleLink  # noqa: E402
 from gcs.link.errors import CommandError  # noqa: E402

@@ -32,7 +32,6 @@ REAL_TIME = 0.98
 
 def clock_ratios(tlog: Path) -> dict[int, tuple[float, float]]:
     """Per sysid: (vehicle seconds / wall seconds, wall seconds) from first to last ATTITUDE."""
-    os.environ["MAVLINK20"] = "1"
     from pymavlink import mavutil
 
     first: dict[int, tuple[float, float]] = {}

@@ -21,14 +21,12 @@ if a bad frame gets through or a valid one is dropped.
 from __future__ import annotations
 
 import hashlib
-import os
 import random
 import struct
 import sys
 import time
 from types import SimpleNamespace
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 from results_md import fmt, markdown_table, write_section  # noqa: E402
 

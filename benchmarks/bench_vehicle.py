@@ -21,12 +21,13 @@ import sys
 import tempfile
 import time
 
+import flightplan  # noqa: F401  (sets MAVLINK20 before pymavlink's mavutil loads)
+
+# isort: split
+from pymavlink import mavutil
 from results_md import fmt, markdown_table, write_section
 
-from vehicle_sim.harness import Gcs, vehicle_process  # sets MAVLINK20 before pymavlink loads
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
+from vehicle_sim.harness import Gcs, vehicle_process
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -22,3 +22,10 @@ One concern per module:
 * ``ftp`` (the MAVLink FTP payload codec and its CRC32) and ``component_metadata`` (the
   COMPONENT_METADATA message and the general / parameter metadata files).
 """
+
+import os
+
+#: MAVLink 2 on every link: pymavlink's ``mavutil`` picks its wire protocol from this variable
+#: when it is first imported. Set here, once: ``gcs`` and ``vehicle_sim`` import this package
+#: first (their ``__init__``), so no module of theirs loads ``mavutil`` before it is set.
+os.environ["MAVLINK20"] = "1"

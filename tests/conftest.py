@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+import flightplan  # noqa: F401  (sets MAVLINK20 before a test module loads pymavlink's mavutil)
+
 LOOPBACK_DIR = Path(__file__).resolve().parent / "loopback"
 
 

@@ -11,6 +11,8 @@ import hashlib
 import os
 from pathlib import Path
 
+import flightplan  # noqa: F401  (sets MAVLINK20 before any module loads pymavlink's mavutil)
+
 _COMPILED_MODULES = (
     "autopilot/control", "autopilot/core", "autopilot/estimation", "autopilot/geo",
     "plant/dynamics", "plant/params", "plant/sensors",

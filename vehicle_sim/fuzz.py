@@ -23,13 +23,11 @@ is judged on its own.
 from __future__ import annotations
 
 import math
-import os
 import random
 import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from vehicle_sim.params.table import PARAM_DEFS  # noqa: E402

@@ -16,7 +16,6 @@ import sys
 import time
 from contextlib import contextmanager
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from flightplan.wire import encode_mission_xy  # noqa: E402

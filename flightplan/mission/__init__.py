@@ -3,15 +3,16 @@
 Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT by
 ``flightplan.wire``; the MAV_CMD / MAV_FRAME numbers are pymavlink's) are turned into legs of
 ``flightplan.trajectory`` segments (Puls & Hein, IROS 2010, section VI.C: lines, arcs and
-(geocentric) circles flown with a velocity ramp).  One leg builder is shared by the
-vehicle's ``vehicle_sim.commander.navigator.MissionNavigator`` (online) and
-``legs_preview`` (offline, the ground station's display); for the same start both
-produce the same desired state S_d.
+(geocentric) circles flown with a velocity ramp).  One leg builder, ``LegBuilder`` (its
+``legs`` generate ``Leg`` s), is shared by the vehicle's
+``vehicle_sim.commander.navigator.MissionNavigator`` (online) and ``legs_preview`` (offline,
+the ground station's display); for the same start both produce the same desired state S_d.
 
 Modules, one concern each: ``items`` (``MissionItem``, ``MissionEvent``, ``MissionResult``,
-``MissionIssue`` and the MAV_CMD / MAV_FRAME vocabulary), ``validation``
-(``validate_mission`` and the item checks), ``planner`` (the leg builder and the behaviour of
-every command), ``preview`` (``legs_preview``).  ``NavigatorSettings`` lives in
+``MissionIssue`` and the MAV_CMD / MAV_FRAME vocabulary), ``geometry`` (an item's NED
+position and altitude above home, ``latlon_given``: one rule for "not given"),
+``validation`` (``validate_mission`` and the item checks), ``planner`` (``LegBuilder`` and
+the behaviour of every command), ``preview`` (``legs_preview``).  ``NavigatorSettings`` lives in
 ``flightplan.settings`` and is re-exported here with the public names of the modules.
 
 Conventions: local NED metres relative to home (x north, y east, z down), compass radians
@@ -21,6 +22,15 @@ Conventions: local NED metres relative to home (x north, y east, z down), compas
 from __future__ import annotations
 
 from ..settings import NavigatorSettings
+from .geometry import (
+    LAND_BELOW_GROUND_M,
+    alt_above_home_m,
+    item_end_ned,
+    item_ned,
+    latlon_given,
+    roi_kind,
+    takeoff_alt_above_home_m,
+)
 from .items import (
     MAV_CMD_CONDITION_GATE,
     MAV_CMD_CONDITION_YAW,
@@ -57,14 +67,10 @@ from .items import (
     MissionItem,
     MissionResult,
     frame_name,
-    latlon_given,
-    roi_kind,
 )
-from .planner import DO_JUMP_FOREVER_CAP, LAND_BELOW_GROUND_M, ROI_CENTRE_TOLERANCE_M
+from .planner import DO_JUMP_FOREVER_CAP, ROI_CENTRE_TOLERANCE_M, Leg, LegBuilder
 from .preview import legs_preview
 from .validation import validate_mission
-
-# the ground station's plan model still calls these by their former private names
 
 __all__ = [
     "MAV_FRAME_GLOBAL",
@@ -108,6 +114,12 @@ __all__ = [
     "NavigatorSettings",
     "validate_mission",
     "legs_preview",
+    "Leg",
+    "LegBuilder",
     "latlon_given",
     "roi_kind",
+    "alt_above_home_m",
+    "item_ned",
+    "item_end_ned",
+    "takeoff_alt_above_home_m",
 ]

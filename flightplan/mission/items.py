@@ -11,7 +11,6 @@ has no terrain data and refuses them, as PX4 does (``TERRAIN_FRAMES``).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import NamedTuple
@@ -218,26 +217,6 @@ class MissionEvent(NamedTuple):
     kind: str
     seq: int
     t_s: float
-
-
-def latlon_given(it: MissionItem) -> bool:
-    """True unless lat/lon are 0/0 or NaN ("use the current position", as PX4 treats it)."""
-    if math.isnan(it.lat_deg) or math.isnan(it.lon_deg):
-        return False
-    return not (it.lat_deg == 0.0 and it.lon_deg == 0.0)
-
-
-def roi_kind(it: MissionItem) -> str:
-    """For ROI commands: "location", "none" or "invalid"."""
-    if it.command == MAV_CMD_DO_SET_ROI_LOCATION:
-        return "location"
-    if it.command == MAV_CMD_DO_SET_ROI_NONE:
-        return "none"
-    if it.param1 == mavlink.MAV_ROI_LOCATION or latlon_given(it):
-        return "location"
-    if it.param1 == mavlink.MAV_ROI_NONE:
-        return "none"
-    return "invalid"
 
 
 #: MAV_CMD id -> its name without the prefix ("NAV_WAYPOINT"), from pymavlink's definitions

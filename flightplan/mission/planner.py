@@ -3,8 +3,8 @@
 Mission items (``MissionItem``, already decoded from MISSION_ITEM_INT by
 ``flightplan.wire``; the MAV_CMD / MAV_FRAME numbers are pymavlink's) are turned into legs of
 ``flightplan.trajectory`` segments (Puls & Hein, IROS 2010, section VI.C: lines, arcs and
-(geocentric) circles flown with a velocity ramp).  One leg builder (``_Planner``, a generator
-of ``_Step``) is shared by
+(geocentric) circles flown with a velocity ramp).  One leg builder (``LegBuilder``, whose
+``legs`` generates ``Leg`` s) is shared by
 
 * ``vehicle_sim.commander.navigator.MissionNavigator``: executes a mission online; the vehicle calls
   ``sample`` at 100 Hz in blocks of increasing times, legs are built lazily when the previous
@@ -15,15 +15,17 @@ For the same start both produce the same desired state S_d (when the vehicle fol
 enough that no acceptance gate has to wait, see below).
 
 Conventions: local NED metres relative to home (x north, y east, z down), compass radians
-(0 = north, clockwise positive), times in seconds of the simulator clock.  Geodetic <-> NED
-with ``flightplan.geodesy`` (pymap3d tangent plane at home).
+(0 = north, clockwise positive), times in seconds of the simulator clock.  Item positions and
+altitudes come from ``flightplan.mission.geometry`` (``item_ned``, ``alt_above_home_m``).
 
 Frames: 0 GLOBAL / 5 GLOBAL_INT (alt AMSL), 3 GLOBAL_RELATIVE_ALT / 6 ..._INT (alt above
 home), 2 MISSION (no position; DO_*/CONDITION_* and NAV items without position), 1 LOCAL_NED:
 then the position fields hold NED metres relative to home: ``lat_deg`` = x north,
 ``lon_deg`` = y east, ``alt_m`` = z DOWN (MAVLink convention for LOCAL_NED).
-Lat/lon 0/0 (or NaN where accepted) on a NAV item means "the current position" (the end of
-the previous leg), as PX4 treats it.
+Lat/lon 0/0 (global frames) or NaN where accepted on a NAV item means "the current position"
+(the end of the previous leg), a NaN altitude "the current altitude", as PX4 treats them
+(``geometry.latlon_given``); in LOCAL_NED x/y 0/0 is home.  Frame MISSION has no altitude: a
+NAV_TAKEOFF in it climbs to takeoff_alt_m.
 
 Behaviour per command (decisions where MAVLink leaves room):
 
@@ -48,12 +50,12 @@ Behaviour per command (decisions where MAVLink leaves room):
   NaN) if below it, else complete at once.  Starting on the ground with no NAV_TAKEOFF as
   first NAV item inserts a takeoff to takeoff_alt_m (no events of its own).
 * NAV_LAND: line to the land point at the current altitude (skipped within the acceptance
-  radius or for lat/lon 0/NaN), then a vertical descent at land_speed_mps to 2 m below the
-  ground (home altitude).  ``wants_land`` is True during the whole land leg, ``landing``
-  from the start of the descent.  The vehicle detects touchdown and calls
-  ``notify_landed``; then "reached" (land item) and "finished" are reported (by the next
-  ``sample``).  NAV_RETURN_TO_LAUNCH: climb vertically to rtl_return_alt_m if lower, line
-  to above home, then land as NAV_LAND.
+  radius or without a position), then a vertical descent at land_speed_mps to
+  ``LAND_BELOW_GROUND_M`` (2 m) below the ground (home altitude).  ``wants_land`` is True
+  during the whole land leg, ``landing`` from the start of the descent.  The vehicle
+  detects touchdown and calls ``notify_landed``; then "reached" (land item) and "finished"
+  are reported (by the next ``sample``).  NAV_RETURN_TO_LAUNCH: climb vertically to
+  rtl_return_alt_m if lower, line to above home, then land as NAV_LAND.
 * NAV_ARC_WAYPOINT: arc from the previous end point to the item position sweeping p1 deg
   (> 0 clockwise), flown as a (helical) ``Arc`` that stops at the end.
 * NAV_DELAY: hold p1 s.
@@ -94,8 +96,14 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from .. import trajectory as tj
 from ..angles import wrap_angle
-from ..geodesy import geodetic_to_ned
 from ..settings import NavigatorSettings
+from .geometry import (
+    LAND_BELOW_GROUND_M,
+    item_ned,
+    latlon_given,
+    roi_kind,
+    takeoff_alt_above_home_m,
+)
 from .items import (
     MAV_CMD_CONDITION_YAW,
     MAV_CMD_DO_CHANGE_SPEED,
@@ -113,22 +121,17 @@ from .items import (
     MAV_CMD_NAV_RETURN_TO_LAUNCH,
     MAV_CMD_NAV_TAKEOFF,
     MAV_CMD_NAV_WAYPOINT,
-    MAV_FRAME_GLOBAL,
-    MAV_FRAME_GLOBAL_INT,
-    MAV_FRAME_LOCAL_NED,
     NAV_COMMANDS,
     YAW_DIRECTION_CCW,
     YAW_RELATIVE,
     MissionItem,
-    latlon_given,
-    roi_kind,
 )
 from .validation import SPEED_DEFAULT
 
+__all__ = ["DO_JUMP_FOREVER_CAP", "ROI_CENTRE_TOLERANCE_M", "Leg", "LegBuilder"]
+
 #: DO_JUMP with repeat count -1 ("forever") jumps at most this many times.
 DO_JUMP_FOREVER_CAP = 100
-#: the land descent aims this far below the ground (home altitude) so the vehicle presses on.
-LAND_BELOW_GROUND_M = 2.0
 #: a ROI this close (horizontally, m) to a loiter centre makes the circle geocentric.
 ROI_CENTRE_TOLERANCE_M = 1.0
 _MAX_DO_ITEMS_PER_ADVANCE = 100_000
@@ -148,13 +151,19 @@ _SPEED_FIELD = {
 
 
 @dataclass
-class _Step:
-    """A piece of the mission timeline: ``segments`` flown from the step start.
+class Leg:
+    """One piece of the mission timeline: ``segments`` (``flightplan.trajectory`` segments,
+    NED m relative to home) flown one after the other from the leg's start time.
 
-    ``pre_events`` are (kind, seq) reported at the step start, ``post_events`` at its end.
-    ``gate`` = (point NED, radius m): online, the step ends only once the vehicle is within
-    the radius.  ``forever``: online the step never ends by itself (desired state holds its
-    end).  ``land``: a land / RTL step, ``descent_index`` its descent segment."""
+    ``seq``: the mission item the leg flies (for an inserted takeoff, the item the mission
+    started at).  ``pre_events`` / ``post_events``: (kind, seq) pairs, kind "current",
+    "reached" or "finished" (``MissionEvent`` without the time), reported at the leg's start
+    / end.  ``gate``: (point NED m, radius m) or None; flown online, the leg ends only once
+    the vehicle is within the radius (3D) of the point.  ``forever``: online the leg never
+    ends by itself (its desired state holds the end).  ``land``: a NAV_LAND / RTL leg, its
+    descent to ``LAND_BELOW_GROUND_M`` below home being ``segments[descent_index]``.
+    ``exit_speed_mps``: horizontal speed at the end (> 0 after a fly-through corner arc).
+    ``auto_takeoff``: the takeoff inserted before a mission started on the ground."""
 
     seq: int
     segments: list[tj.Segment]
@@ -164,8 +173,8 @@ class _Step:
     forever: bool = False
     land: bool = False
     descent_index: int | None = None
-    v_out: float = 0.0  # horizontal speed at the end (> 0 after a fly-through corner arc)
-    auto_takeoff: bool = False  # the takeoff inserted before a mission started on the ground
+    exit_speed_mps: float = 0.0
+    auto_takeoff: bool = False
 
 
 @dataclass
@@ -181,8 +190,15 @@ class _Cursor:
     jumps: dict[int, int] = field(default_factory=dict)
 
 
-class _Planner:
-    """Builds the mission's steps lazily (``steps`` is a generator)."""
+class LegBuilder:
+    """Builds a mission's legs (``Leg``) lazily, each from the end point of the previous one.
+
+    ``items``: a mission that passes ``validate_mission`` (not checked here); ``home`` =
+    (lat deg, lon deg, alt m AMSL), the origin of the NED frame; ``settings``: the
+    navigator's speeds, ramp, radii and altitudes.  ``legs`` generates the legs from an item
+    and a start state; ``set_cruise_speed`` changes the cruise speed of the legs not built
+    yet.  The vehicle's ``MissionNavigator`` flies the legs online, ``legs_preview`` joins
+    them into one trajectory offline."""
 
     def __init__(
         self,
@@ -193,40 +209,19 @@ class _Planner:
         self.items = list(items)
         self.home = (float(home[0]), float(home[1]), float(home[2]))
         self.s = settings
+        self._cursor: _Cursor | None = None
+
+    def set_cruise_speed(self, v_cr_mps: float) -> None:
+        """Legs built from now on cruise at ``v_cr_mps`` (m/s, horizontal) until the next
+        DO_CHANGE_SPEED item (a commanded MAV_CMD_DO_CHANGE_SPEED); no effect before
+        ``legs`` has started."""
+        if self._cursor is not None:
+            self._cursor.v_cr = float(v_cr_mps)
 
     # ---------------------------------------------------------------- geometry helpers
     def _to_ned(self, it: MissionItem, cur: np.ndarray) -> np.ndarray:
-        """Item position in NED m; lat/lon 0/0 or NaN -> current horizontal position, alt NaN
-        -> current down."""
-        if it.frame == MAV_FRAME_LOCAL_NED:
-            n = cur[0] if math.isnan(it.lat_deg) else it.lat_deg
-            e = cur[1] if math.isnan(it.lon_deg) else it.lon_deg
-            d = cur[2] if math.isnan(it.alt_m) else it.alt_m
-            return np.array([n, e, d], dtype=float)
-        lat0, lon0, alt0 = self.home
-        if math.isnan(it.alt_m):
-            alt_amsl = None
-        elif it.frame in (MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT):
-            alt_amsl = it.alt_m
-        else:
-            alt_amsl = alt0 + it.alt_m
-        if latlon_given(it):
-            n, e, d = geodetic_to_ned(
-                it.lat_deg, it.lon_deg, alt0 if alt_amsl is None else alt_amsl, lat0, lon0, alt0
-            )
-            p = np.array([n, e, d])
-        else:
-            p = np.array([cur[0], cur[1], 0.0 if alt_amsl is None else alt0 - alt_amsl])
-        if alt_amsl is None:
-            p[2] = cur[2]
-        return p
-
-    def _alt_above_home(self, it: MissionItem) -> float:
-        if it.frame == MAV_FRAME_LOCAL_NED:
-            return -it.alt_m
-        if it.frame in (MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT):
-            return it.alt_m - self.home[2]
-        return it.alt_m
+        """Item position in NED m, from ``cur`` where the item gives none (``item_ned``)."""
+        return item_ned(it, self.home, cur)
 
     def _limits(self, cur: _Cursor) -> tj.SpeedLimits:
         return tj.SpeedLimits(cur.v_cr, cur.climb, cur.sink)
@@ -326,14 +321,18 @@ class _Planner:
         return (None if idx is None else self.items[idx]), c
 
     # ---------------------------------------------------------------- steps
-    def steps(
+    def legs(
         self, seq: int, pos_ned: Sequence[float], yaw_rad: float, on_ground: bool
-    ) -> Iterator[_Step]:
-        """Generate the mission's steps from item ``seq`` with the vehicle at ``pos_ned``."""
+    ) -> Iterator[Leg]:
+        """Generate the mission's legs from item ``seq`` on, the vehicle at ``pos_ned`` (NED m)
+        with yaw ``yaw_rad`` (compass rad); ``on_ground``: landed, so a takeoff to
+        ``takeoff_alt_m`` is inserted unless the first NAV item is a NAV_TAKEOFF.  The
+        last leg is a land leg or a ``forever`` hold with the "finished" event; DO_JUMP
+        repeats are unrolled as they come (forever at most ``DO_JUMP_FOREVER_CAP`` times)."""
         s = self.s
         pos = np.asarray(pos_ned, dtype=float).reshape(3).copy()
         cur = _Cursor(seq, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, float(yaw_rad))
-        self.cursor = cur  # a commanded speed change (MissionNavigator.change_speed) edits it
+        self._cursor = cur
         v_in = 0.0  # horizontal speed at the end of the previous step (fly-through corners)
         first = True
         last_seq = seq
@@ -345,10 +344,10 @@ class _Planner:
                 target = pos.copy()
                 target[2] = -s.takeoff_alt_m
                 if pos[2] > target[2]:
-                    step = _Step(seq, [self._line(cur, pos, target)], events,
+                    step = Leg(seq, [self._line(cur, pos, target)], events,
                                  gate=(target, self._acc()), auto_takeoff=True)
                 else:
-                    step = _Step(seq, [], events, auto_takeoff=True)
+                    step = Leg(seq, [], events, auto_takeoff=True)
                 yield self._finish_step(step, cur, pos)
                 pos = np.asarray(step.segments[-1].end_position_ned, dtype=float).copy()
                 cur.yaw = float(step.segments[-1].end_yaw_rad)
@@ -356,7 +355,7 @@ class _Planner:
             first = False
             if idx is None:
                 yield self._finish_step(
-                    _Step(last_seq, [], events + [("finished", last_seq)], forever=True), cur, pos
+                    Leg(last_seq, [], events + [("finished", last_seq)], forever=True), cur, pos
                 )
                 return
             it = self.items[idx]
@@ -372,13 +371,13 @@ class _Planner:
                 cur.yaw = float(st.segments[-1].end_yaw_rad)
                 if st.land:
                     return
-            v_in = built[-1].v_out
+            v_in = built[-1].exit_speed_mps
             cur.idx = idx + 1
 
     def _acc(self, p2: float = 0.0) -> float:
         return float(p2) if p2 > 0.0 else self.s.acceptance_radius_m
 
-    def _finish_step(self, st: _Step, cur: _Cursor, pos: np.ndarray) -> _Step:
+    def _finish_step(self, st: Leg, cur: _Cursor, pos: np.ndarray) -> Leg:
         """Give a step without motion a 0 s hold at ``pos`` (each step has >= 1 segment)."""
         if not st.segments:
             st.segments = [self._hold(cur, pos, 0.0)]
@@ -390,7 +389,7 @@ class _Planner:
 
     def _nav_steps(
         self, it: MissionItem, cur: _Cursor, pos: np.ndarray, v_in: float
-    ) -> list[_Step]:
+    ) -> list[Leg]:
         s = self.s
         cmd = it.command
         seq = it.seq
@@ -409,33 +408,32 @@ class _Planner:
                 )
                 if plan.arc is not None:
                     segs = self._leg(cur, pos, target, plan, v_in)
-                    return [_Step(seq, segs, post_events=reached, v_out=plan.speed_mps)]
+                    return [Leg(seq, segs, post_events=reached, exit_speed_mps=plan.speed_mps)]
             segs = self._leg(cur, pos, target, None, v_in)
             gate = (target, self._acc(it.param2))
             if it.param1 > 0.0:
                 return [
-                    _Step(seq, segs, gate=gate),
-                    _Step(seq, [self._hold(cur, target, it.param1)], post_events=reached),
+                    Leg(seq, segs, gate=gate),
+                    Leg(seq, [self._hold(cur, target, it.param1)], post_events=reached),
                 ]
-            return [_Step(seq, segs, post_events=reached, gate=gate)]
+            return [Leg(seq, segs, post_events=reached, gate=gate)]
 
         if cmd == MAV_CMD_NAV_LOITER_TO_ALT:
             # a multicopter flies it as a stopping waypoint (the loiter radius is for
             # fixed wings); PX4's p4 here is the exit cross-track flag, not a yaw
             target = self._to_ned(it, pos)
             segs = self._leg(cur, pos, target, None, v_in)
-            return [_Step(seq, segs, post_events=reached, gate=(target, self._acc()))]
+            return [Leg(seq, segs, post_events=reached, gate=(target, self._acc()))]
 
         if cmd == MAV_CMD_NAV_TAKEOFF:
             self._apply_item_yaw(it, cur)
-            alt = it.alt_m
-            alt = s.takeoff_alt_m if (math.isnan(alt) or alt == 0.0) else self._alt_above_home(it)
+            alt = takeoff_alt_above_home_m(it, self.home[2], s.takeoff_alt_m)
             target = pos.copy()
             target[2] = -alt
             if pos[2] > target[2]:  # below the takeoff altitude: climb
-                return [_Step(seq, [self._line(cur, pos, target)], post_events=reached,
+                return [Leg(seq, [self._line(cur, pos, target)], post_events=reached,
                               gate=(target, self._acc()))]
-            return [_Step(seq, [], post_events=reached)]
+            return [Leg(seq, [], post_events=reached)]
 
         if cmd in (MAV_CMD_NAV_LOITER_UNLIM, MAV_CMD_NAV_LOITER_TIME, MAV_CMD_NAV_LOITER_TURNS):
             self._apply_item_yaw(it, cur)
@@ -445,10 +443,10 @@ class _Planner:
                 line = self._line(cur, pos, centre)
                 gate = (centre, self._acc())
                 if cmd == MAV_CMD_NAV_LOITER_UNLIM:
-                    return [_Step(seq, [line], gate=gate),
-                            _Step(seq, [self._hold(cur, centre, 0.0)], forever=True)]
-                return [_Step(seq, [line], gate=gate),
-                        _Step(seq, [self._hold(cur, centre, it.param1)], post_events=reached)]
+                    return [Leg(seq, [line], gate=gate),
+                            Leg(seq, [self._hold(cur, centre, 0.0)], forever=True)]
+                return [Leg(seq, [line], gate=gate),
+                        Leg(seq, [self._hold(cur, centre, it.param1)], post_events=reached)]
             dir_ = 1 if it.param3 > 0 else -1
             rel = pos[:2] - centre[:2]
             b = tj.bearing_rad(centre[:2], pos[:2]) if float(np.hypot(*rel)) > _CENTRE_M else 0.0
@@ -464,7 +462,7 @@ class _Planner:
                 t_ramps = 0.0 if tj.get_ramp(s.ramp).is_step else 2.0 * s.t_alter_s
                 length = v_circ * max(it.param1 - (1.0 - r1) * t_ramps, 0.0)
                 turns = length / (2.0 * math.pi * radius)
-            steps = [_Step(seq, [line])]
+            steps = [Leg(seq, [line])]
             if turns > _MIN_TURNS:
                 roi = self._roi_ne(cur)
                 kw = dict(v_cr_mps=v_circ, **self._kw(), yaw_rad=cur.yaw)
@@ -477,12 +475,12 @@ class _Planner:
                                      yaw_mode="target", target_ne=roi)
                 else:
                     circ = tj.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw)
-                steps.append(_Step(seq, [circ]))
+                steps.append(Leg(seq, [circ]))
             steps[-1].post_events = reached
             return steps
 
         if cmd == MAV_CMD_NAV_DELAY:
-            return [_Step(seq, [self._hold(cur, pos, it.param1)], post_events=reached)]
+            return [Leg(seq, [self._hold(cur, pos, it.param1)], post_events=reached)]
 
         if cmd == MAV_CMD_NAV_ARC_WAYPOINT:
             end = self._to_ned(it, pos)
@@ -491,7 +489,7 @@ class _Planner:
             chord = end[:2] - pos[:2]
             c_len = float(np.hypot(*chord))
             if c_len < _SAME_POINT_M:
-                return [_Step(seq, [self._line(cur, pos, end)], post_events=reached)]
+                return [Leg(seq, [self._line(cur, pos, end)], post_events=reached)]
             r = c_len / (2.0 * math.sin(0.5 * ang))
             u = chord / c_len
             right = np.array([-u[1], u[0]])
@@ -504,7 +502,7 @@ class _Planner:
                 sink_rate_mps=cur.sink, yaw_mode="fixed" if roi is None else "target",
                 target_ne=roi, yaw_rad=cur.yaw,
             )
-            return [_Step(seq, [arc], post_events=reached, gate=(end, self._acc()))]
+            return [Leg(seq, [arc], post_events=reached, gate=(end, self._acc()))]
 
         if cmd in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_RETURN_TO_LAUNCH):
             segs: list[tj.Segment] = []
@@ -531,6 +529,6 @@ class _Planner:
             ground[2] = LAND_BELOW_GROUND_M
             descent = self._line(cur, p, ground, sink=s.land_speed_mps, climb=s.land_speed_mps)
             segs.append(descent)
-            return [_Step(seq, segs, land=True, forever=True, descent_index=len(segs) - 1)]
+            return [Leg(seq, segs, land=True, forever=True, descent_index=len(segs) - 1)]
 
         raise ValueError(f"command {cmd}: unsupported")  # pragma: no cover - validated

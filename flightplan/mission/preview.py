@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from .. import trajectory as tj
 from ..settings import NavigatorSettings
 from .items import MissionItem
-from .planner import _Planner
+from .planner import LegBuilder
 from .validation import validate_mission
 
 __all__ = ["MAX_PREVIEW_LEGS", "PreviewTooLong", "legs_preview"]
@@ -35,7 +35,8 @@ def legs_preview(
     """The whole mission's nominal trajectory (time 0 = mission start), built by the same
     leg builder as ``MissionNavigator``: DO_JUMP unrolled (forever capped at
     ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
-    satisfied on time, ending with the land descent (at 2 m below ground) or the final hold.
+    satisfied on time, ending with the land descent (to ``LAND_BELOW_GROUND_M`` below home) or
+    the final hold.
     ``PreviewTooLong`` (a ValueError) past ``MAX_PREVIEW_LEGS`` segments.
     ``home`` = (lat deg, lon deg, alt m AMSL).  ``MissionNavigator.start(start_seq,
     start_pos_ned, yaw_rad, t0, on_ground)`` then samples the same S_d at t0 + t.
@@ -46,15 +47,15 @@ def legs_preview(
     if issues:
         raise ValueError(f"items: invalid mission: {issues}")
     s = NavigatorSettings() if settings is None else settings
-    planner = _Planner(items, home, s)
+    builder = LegBuilder(items, home, s)
     segs: list[tj.Segment] = []
     seqs: list[int] = []
-    for step in planner.steps(start_seq, start_pos_ned, yaw_rad, on_ground):
-        segs.extend(step.segments)
-        seqs.extend([-1 if step.auto_takeoff else step.seq] * len(step.segments))
+    for leg in builder.legs(start_seq, start_pos_ned, yaw_rad, on_ground):
+        segs.extend(leg.segments)
+        seqs.extend([-1 if leg.auto_takeoff else leg.seq] * len(leg.segments))
         if len(segs) > MAX_PREVIEW_LEGS:
             raise PreviewTooLong(
-                f"items: more than {MAX_PREVIEW_LEGS} legs to preview (item {step.seq} "
+                f"items: more than {MAX_PREVIEW_LEGS} legs to preview (item {leg.seq} "
                 "reached again and again: DO_JUMP repeat counts); the preview stops there")
     traj = tj.Trajectory(segs)
     traj.segment_item_seq = seqs

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from .geometry import latlon_given, roi_kind
 from .items import (
     _GLOBAL_FRAMES,
     _POSITION_COMMANDS,
@@ -38,8 +39,6 @@ from .items import (
     MissionItem,
     MissionResult,
     frame_name,
-    latlon_given,
-    roi_kind,
 )
 
 #: DO_CHANGE_SPEED param 2 values that are no speed: keep the current one, back to the setting

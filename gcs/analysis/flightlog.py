@@ -36,7 +36,6 @@ from pathlib import Path
 
 import numpy as np
 
-os.environ["MAVLINK20"] = "1"
 from flightplan.mission import MissionItem  # noqa: E402
 
 from .decode import LogBuilder  # noqa: E402

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from flightplan.px4 import PX4_MODES  # noqa: E402

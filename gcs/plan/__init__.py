@@ -16,7 +16,6 @@ from .items import (
     ItemSource,
     describe_item,
     diff_items,
-    item_alt_above_home,
     item_has_position,
     items_same,
     previewable_items,
@@ -43,6 +42,6 @@ __all__ = [
     "DEFAULT_HOME", "OVERRIDE_FIELDS", "SEGMENT_TYPES", "GeoPoint", "Offset", "Point",
     "NavigatorSettings", "Segment", "Takeoff", "Line", "Arc", "Circle", "GeocentricCircle",
     "Loiter", "Land", "ReturnToLaunch", "Items", "ItemSource", "FenceCircle", "FencePolygon",
-    "PlannedPath", "Mission", "describe_item", "diff_items", "item_alt_above_home",
+    "PlannedPath", "Mission", "describe_item", "diff_items",
     "item_has_position", "items_same", "previewable_items",
 ]

@@ -45,7 +45,7 @@ from flightplan import trajectory as tj
 from flightplan.mission.preview import PreviewTooLong
 from flightplan.physics import GRAVITY_MPS2
 
-from .items import cmd_name, item_alt_above_home, item_has_position, previewable_items
+from .items import cmd_name, item_has_position, previewable_items
 from .mission import Mission
 from .path import sample_rate_hz
 from .segments import Arc, Circle, GeocentricCircle, Line
@@ -160,7 +160,7 @@ def _below_ground(mission: Mission, rep: Report) -> None:
         if it.command == vm.MAV_CMD_NAV_LAND or not (
                 item_has_position(it) or it.command == vm.MAV_CMD_NAV_TAKEOFF):
             continue
-        alt = item_alt_above_home(it, home)
+        alt = vm.alt_above_home_m(it, home[2])
         if alt is None or alt >= -_GROUND_TOL_M:
             continue
         rep.findings.append(Finding(

@@ -154,14 +154,12 @@ class Importer:
                             vm.MAV_FRAME_GLOBAL_RELATIVE_ALT,
                             vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
             raise ValueError(f"{self.tag(k, it)}: frame {it.frame} has no position")
-        alt = it.alt_m
-        if it.frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT) and not math.isnan(alt):
-            alt = alt - self.home[2]
+        alt = vm.alt_above_home_m(it, self.home[2])
         if not vm.latlon_given(it):
             prev = self.prev()
-            up = 0.0 if math.isnan(alt) else alt - (-prev[2])
+            up = 0.0 if alt is None else alt - (-prev[2])
             return None if up == 0.0 else Offset(0.0, 0.0, up, "previous")
-        if math.isnan(alt):
+        if alt is None:
             alt = -self.prev()[2]
         return GeoPoint(it.lat_deg, it.lon_deg, alt)
 

@@ -1,8 +1,9 @@
-"""Mission items as the plan sees them: names, comparison, descriptions and diffs, positions
-and altitudes above home, the preview stand-ins, and ``ItemSource`` (a file's own items).
+"""Mission items as the plan sees them: names, comparison, descriptions and diffs, which
+items name a place, the preview stand-ins, and ``ItemSource`` (a file's own items).
 
-Altitudes are metres above home (``home`` = lat deg, lon deg, alt m AMSL); LOCAL_NED items
-carry north / east / down metres from home in their lat / lon / alt fields.
+An item's position and altitude above home come from ``flightplan.mission`` (``item_ned``,
+``alt_above_home_m``); LOCAL_NED items carry north / east / down metres from home in their
+lat / lon / alt fields.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from flightplan.mission.items import cmd_name
 from .altitudes import ItemAltitude
 
 __all__ = ["ItemSource", "cmd_name", "copy_item", "describe_item", "diff_items", "is_nav",
-           "item_alt_above_home", "item_has_position", "items_same", "previewable_items"]
+           "item_has_position", "items_same", "previewable_items"]
 
 _NAN = float("nan")
 #: DO_CHANGE_SPEED param2 / param3: "no change" and "back to the vehicle's default speed"
@@ -117,20 +118,6 @@ GLOBAL_FRAMES = (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT, vm.MAV_FRAME_GLOB
                   vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
 
 
-def item_alt_above_home(it: MissionItem, home: Sequence[float]) -> float | None:
-    """An item's altitude in metres above home (``home`` = lat, lon, alt m AMSL), None if
-    its frame has no altitude or it is NaN."""
-    if math.isnan(float(it.alt_m)):
-        return None
-    if it.frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT):
-        return float(it.alt_m) - float(home[2])
-    if it.frame in (vm.MAV_FRAME_GLOBAL_RELATIVE_ALT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
-        return float(it.alt_m)
-    if it.frame == vm.MAV_FRAME_LOCAL_NED:
-        return -float(it.alt_m)
-    return None
-
-
 def item_has_position(it: MissionItem) -> bool:
     """True for items whose lat/lon (or LOCAL_NED x/y) name a place: NAV items and ROI
     locations with a position given."""
@@ -138,9 +125,7 @@ def item_has_position(it: MissionItem) -> bool:
         vm.roi_kind(it) == "location"
     if not (is_nav(it.command) or roi):
         return False
-    if it.frame == vm.MAV_FRAME_LOCAL_NED:
-        return not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg))
-    return it.frame in GLOBAL_FRAMES and vm.latlon_given(it)
+    return it.frame in (*GLOBAL_FRAMES, vm.MAV_FRAME_LOCAL_NED) and vm.latlon_given(it)
 
 
 def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], list[str]]:

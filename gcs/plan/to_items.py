@@ -21,9 +21,9 @@ from flightplan import mission as vm
 from flightplan import trajectory as tj
 from flightplan.checks import fmt_number as fmt
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
-from flightplan.mission import MissionItem
+from flightplan.mission import MissionItem, item_end_ned
 
-from .items import GLOBAL_FRAMES, SPEED_NO_CHANGE, copy_item, is_nav, item_alt_above_home
+from .items import SPEED_NO_CHANGE, copy_item
 from .points import GeoPoint, Point, check_point
 from .segments import (
     Arc,
@@ -85,32 +85,9 @@ class Resolver:
         return base + np.array([p.north_m, p.east_m, -p.up_m])
 
     def item_end(self, it: MissionItem, pos: np.ndarray) -> np.ndarray:
-        """Where a raw item leaves the vehicle (NED m) when it starts at ``pos``: the
-        position of NAV items that carry one, the take-off altitude, the ground for land,
-        home for RTL; ``pos`` for everything else."""
-        cmd = it.command
-        if cmd == vm.MAV_CMD_NAV_RETURN_TO_LAUNCH:
-            return np.zeros(3)
-        if not is_nav(cmd):
-            return pos
-        alt = item_alt_above_home(it, self.home)
-        out = pos.copy()
-        if it.frame == vm.MAV_FRAME_LOCAL_NED:
-            if not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg)):
-                out[:2] = (it.lat_deg, it.lon_deg)
-        elif it.frame in GLOBAL_FRAMES and vm.latlon_given(it) and \
-                math.isfinite(it.lat_deg) and math.isfinite(it.lon_deg):   # inf: refused
-            lat0, lon0, alt0 = self.home
-            n, e, _ = geodetic_to_ned(it.lat_deg, it.lon_deg, alt0, lat0, lon0, alt0)
-            out[:2] = (n, e)
-        if cmd == vm.MAV_CMD_NAV_LAND:
-            out[2] = 0.0
-        elif cmd == vm.MAV_CMD_NAV_TAKEOFF:
-            a = self.takeoff_alt_m if (alt is None or alt == 0.0) else alt
-            out[2] = min(pos[2], -a)
-        elif alt is not None:
-            out[2] = -alt
-        return out
+        """Where a raw item leaves the vehicle (NED m) when it starts at ``pos``, as the
+        vehicle's navigator flies it (``flightplan.mission.item_end_ned``)."""
+        return item_end_ned(it, self.home, pos, self.takeoff_alt_m)
 
     def _above_home(self, name: str, v: np.ndarray) -> None:
         if -v[2] < -1e-6:

@@ -39,6 +39,7 @@ from flightplan import trajectory as tj
 from flightplan import transition as tr
 from flightplan.angles import wrap_angle
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
+from flightplan.mission import LAND_BELOW_GROUND_M
 from flightplan.settings import NavigatorSettings
 from vehicle_sim.commander.failsafe import (
     ACTION_WORDS,
@@ -54,7 +55,7 @@ from vehicle_sim.commander.failsafe import (
 )
 from vehicle_sim.commander.geofence import fence_violation
 from vehicle_sim.commander.land_detector import detect_landing
-from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M, Manoeuvres
+from vehicle_sim.commander.manoeuvres import Manoeuvres
 from vehicle_sim.commander.manual import MANUAL_MODES, ManualModes
 from vehicle_sim.commander.settings import FailsafeSettings, ManualSettings
 from vehicle_sim.commander.sources import (

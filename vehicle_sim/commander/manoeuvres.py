@@ -12,6 +12,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan import trajectory as tj
 from flightplan import transition as tr
+from flightplan.mission import LAND_BELOW_GROUND_M, latlon_given
 from flightplan.speed_change import change_trajectory_speed
 from vehicle_sim.commander.orbit import (
     YAW_FRONT_TANGENT,
@@ -32,7 +33,6 @@ from vehicle_sim.commander.types import (
     VehicleStatus,
 )
 
-LAND_BELOW_GROUND_M = 2.0    # S_d of a landing descends this far below the ground: it presses on
 LAND_LOOKAHEAD_S = 0.3       # without a brake, a landing starts this far ahead along the velocity
 ORBIT_ON_CIRCLE_M = 1.0      # farther than this from the circle's nearest point: fly there first
 MIN_ORBIT_MPS = 0.05         # an orbit slower than this waits on the circle
@@ -135,9 +135,8 @@ class Manoeuvres:
         """North, east (m, local frame) of the stored rally points with a position."""
         out = []
         for it in self.rally_points:
-            lat, lon = getattr(it, "lat_deg", math.nan), getattr(it, "lon_deg", math.nan)
-            if math.isfinite(lat) and math.isfinite(lon) and not (lat == 0 and lon == 0):
-                out.append(self.ned_of(lat, lon, self.home[2])[:2])
+            if latlon_given(it):
+                out.append(self.ned_of(it.lat_deg, it.lon_deg, self.home[2])[:2])
         return out
 
     def reposition(self, pos_ned: np.ndarray, yaw_rad: float | None) -> tuple[CommandResult, str]:

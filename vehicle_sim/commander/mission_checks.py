@@ -26,6 +26,9 @@ Checks (item numbers in the texts count from 1, as PX4's do):
 * ``takeoff_land_req`` 0..5: a takeoff and / or land item required, as PX4's
   ``MIS_TKO_LAND_REQ`` (no such param on this vehicle yet: 0, nothing required).
 
+Item positions and altitudes come from ``flightplan.mission.geometry``, as the navigator flies
+them: an item without an altitude (NaN) is checked at the altitude the vehicle arrives with.
+
 Params: ``MIS_DIST_1WP`` (default 10000 m, PX4's mission_params.c default), ``NAV_ACC_RAD``,
 ``MIS_TAKEOFF_ALT``; the fence checks follow ``GF_ACTION`` (0: no fence, no check).
 """
@@ -38,7 +41,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flightplan.geodesy import geodetic_to_ned
 from flightplan.mission import (
     MAV_CMD_NAV_ARC_WAYPOINT,
     MAV_CMD_NAV_LAND,
@@ -48,11 +50,12 @@ from flightplan.mission import (
     MAV_CMD_NAV_LOITER_UNLIM,
     MAV_CMD_NAV_TAKEOFF,
     MAV_CMD_NAV_WAYPOINT,
-    MAV_FRAME_GLOBAL,
-    MAV_FRAME_GLOBAL_INT,
-    MAV_FRAME_LOCAL_NED,
-    MAV_FRAME_MISSION,
     MissionItem,
+    alt_above_home_m,
+    item_end_ned,
+    item_ned,
+    latlon_given,
+    takeoff_alt_above_home_m,
 )
 
 __all__ = ["FeasibilitySettings", "Feasibility", "check_mission"]
@@ -95,36 +98,6 @@ class Feasibility:
         return self.errors[0] if self.errors else ""
 
 
-def _latlon_given(it: MissionItem) -> bool:
-    if not (math.isfinite(it.lat_deg) and math.isfinite(it.lon_deg)):
-        return False
-    return it.frame == MAV_FRAME_LOCAL_NED or not (it.lat_deg == 0.0 and it.lon_deg == 0.0)
-
-
-def _alt_above_home_m(it: MissionItem, home_alt_m: float) -> float | None:
-    """The item's altitude above home (m); None if it has none (NaN: current altitude)."""
-    if not math.isfinite(it.alt_m) or it.frame == MAV_FRAME_MISSION:
-        return None
-    if it.frame == MAV_FRAME_LOCAL_NED:
-        return -it.alt_m
-    if it.frame in (MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT):
-        return it.alt_m - home_alt_m
-    return it.alt_m
-
-
-def _ned(it: MissionItem, home: tuple[float, float, float]) -> np.ndarray | None:
-    """The item's position (NED m relative to home); None without a given lat/lon.  A missing
-    altitude counts as home altitude."""
-    if not _latlon_given(it):
-        return None
-    alt = _alt_above_home_m(it, home[2])
-    down = -(alt if alt is not None else 0.0)
-    if it.frame == MAV_FRAME_LOCAL_NED:
-        return np.array([it.lat_deg, it.lon_deg, down])
-    n, e, _ = geodetic_to_ned(it.lat_deg, it.lon_deg, home[2], *home)
-    return np.array([n, e, down])
-
-
 def check_mission(
     items: Sequence[MissionItem],
     home: tuple[float, float, float],
@@ -142,18 +115,18 @@ def check_mission(
     s = FeasibilitySettings() if settings is None else settings
     out = Feasibility()
     here = np.zeros(3) if position_ned is None else np.asarray(position_ned, dtype=float)
+    at = here.copy()      # where the vehicle is when the item starts (NaN fields: "from here")
     first_pos_seen = False
     dist_checked = False
     has_takeoff = has_land = False
     for i, it in enumerate(items):
         n = i + 1
         cmd = it.command
-        ned = _ned(it, home)
+        ned = item_ned(it, home, at) if latlon_given(it) else None
+        at = item_end_ned(it, home, at, s.takeoff_alt_m)
         if cmd == MAV_CMD_NAV_TAKEOFF:
             has_takeoff = True
-            alt = _alt_above_home_m(it, home[2])
-            if alt is None or it.alt_m == 0.0:        # the navigator's default altitude
-                alt = s.takeoff_alt_m
+            alt = takeoff_alt_above_home_m(it, home[2], s.takeoff_alt_m)
             if alt - 1.0 < s.acceptance_radius_m:
                 out.errors.append(f"Mission rejected: Takeoff altitude too low! ({alt:.1f} m)")
             if first_pos_seen:
@@ -177,7 +150,7 @@ def check_mission(
                     out.warnings.append(      # (fits STATUSTEXT's 50 characters)
                         f"First waypoint {int(d)}m from home: > MIS_DIST_1WP")
             if cmd not in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_TAKEOFF):
-                alt = _alt_above_home_m(it, home[2])
+                alt = alt_above_home_m(it, home[2])
                 if alt is not None and alt < 0.0:
                     out.errors.append(f"Mission rejected: Waypoint {n} below home ({alt:.0f} m)")
             if fence is not None and ned is not None:

@@ -1,6 +1,6 @@
 """The mission navigator the vehicle runs: a validated mission flown online at 100 Hz.
 
-``MissionNavigator`` executes the legs that ``flightplan.mission``'s leg builder (``_Planner``)
+``MissionNavigator`` executes the legs that ``flightplan.mission``'s leg builder (``LegBuilder``)
 builds, lazily, each from the end point of the previous one; the ground station previews the
 same legs with ``flightplan.mission.legs_preview``, so for the same start both produce the same
 desired state S_d (Puls & Hein, IROS 2010, section VI.C). Conventions as in
@@ -17,8 +17,14 @@ from typing import Any
 import numpy as np
 
 from flightplan import trajectory as tj
-from flightplan.mission import MissionEvent, MissionItem, NavigatorSettings, validate_mission
-from flightplan.mission.planner import _Planner, _Step
+from flightplan.mission import (
+    Leg,
+    LegBuilder,
+    MissionEvent,
+    MissionItem,
+    NavigatorSettings,
+    validate_mission,
+)
 from flightplan.speed_change import change_trajectory_speed
 
 __all__ = ["MissionNavigator"]
@@ -51,11 +57,11 @@ class MissionNavigator:
             raise ValueError(f"items: invalid mission: {issues}")
         self.items = list(items)
         self.settings = NavigatorSettings() if settings is None else settings
-        self._planner = _Planner(
+        self._builder = LegBuilder(
             self.items, (home_lat_deg, home_lon_deg, home_alt_m), self.settings
         )
-        self._gen: Iterator[_Step] | None = None
-        self._step: _Step | None = None
+        self._gen: Iterator[Leg] | None = None
+        self._step: Leg | None = None
         self._traj: tj.Trajectory | None = None
         self._t0 = 0.0
         self._seg_offset = 0
@@ -77,7 +83,7 @@ class MissionNavigator:
         ``transition.Brake``); they must end at ``pos_ned``, where the first leg starts."""
         if not 0 <= seq <= len(self.items):
             raise ValueError(f"seq: must be in 0..{len(self.items)} (got {seq})")
-        self._gen = self._planner.steps(seq, pos_ned, yaw_rad, on_ground)
+        self._gen = self._builder.legs(seq, pos_ned, yaw_rad, on_ground)
         self._queued = []
         self.current_seq = int(seq)
         self.finished = self.wants_land = self.landing = False
@@ -91,7 +97,7 @@ class MissionNavigator:
                 descent_index=None if first.descent_index is None else first.descent_index + n)
         self._enter(first, float(t_s))
 
-    def _enter(self, step: _Step, t0: float) -> None:
+    def _enter(self, step: Leg, t0: float) -> None:
         if self._step is not None:
             self._seg_offset += len(self._step.segments)
         self._step = step
@@ -172,9 +178,7 @@ class MissionNavigator:
         ``climb_rate_mps``, ``sink_rate_mps``, ``ramp``, ``t_alter_s``) are the speeds to fly
         now. Legs not built yet cruise at ``v_cr_mps`` until the next DO_CHANGE_SPEED item;
         ``immediate``: the leg under way ramps to it at once too (``speed_change``)."""
-        cur = getattr(self._planner, "cursor", None)
-        if cur is not None:
-            cur.v_cr = float(speeds.v_cr_mps)
+        self._builder.set_cruise_speed(float(speeds.v_cr_mps))
         if not immediate or self._traj is None or self._step is None or self._step.forever:
             return
         new = change_trajectory_speed(self._traj, float(t_s) - self._t0,

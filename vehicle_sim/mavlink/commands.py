@@ -23,10 +23,8 @@ retransmissions of COMMAND_LONG.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 M = mavlink

@@ -16,13 +16,11 @@ message sent is signed while a key is set). It does no control math.
 
 from __future__ import annotations
 
-import os
 import socket
 import struct
 import time
 from collections.abc import Callable
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.frames import MSG_ID_UNKNOWN, decode_datagram  # noqa: E402

@@ -3,16 +3,13 @@ included) for a repeat: the vehicle's answer to a resend or a network duplicate,
 call's answer. A vehicle that restarted numbers its frames from 0 again: its new ACK may repeat
 an old one's bytes, and is an answer all the same."""
 
-import os
 import socket
 import threading
 
-from vehicle_sim.harness import free_udp_port
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from gcs.client import VehicleLink  # noqa: E402
+from vehicle_sim.harness import free_udp_port
 
 M = mavutil.mavlink
 SYSID = 9

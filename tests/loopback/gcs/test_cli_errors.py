@@ -5,7 +5,6 @@ names every param it sets. The in-process checks of the other values and errors 
 ``tests/unit/gcs/test_cli.py``."""
 
 import json
-import os
 import random
 import subprocess
 import sys
@@ -13,12 +12,10 @@ import time
 from pathlib import Path
 
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from tests.unit.gcs.test_cli import one_line_error
 from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[3]
 GCS = [sys.executable, "-m", "gcs.cli"]

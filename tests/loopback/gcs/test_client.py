@@ -1,21 +1,17 @@
 """The ground station's MAVLink client against a scripted fake autopilot: retransmission of
 commands, mission transfers with lost messages, the MISSION_REQUEST fallback, params, tlogs."""
 
-import os
 import socket
 import struct
 import threading
 import time
 
 import pytest
-
-from vehicle_sim.harness import free_udp_port
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from flightplan.mission import MissionItem  # noqa: E402
 from gcs.client import CommandError, LinkError, MissionError, VehicleLink  # noqa: E402
+from vehicle_sim.harness import free_udp_port
 
 M = mavutil.mavlink
 

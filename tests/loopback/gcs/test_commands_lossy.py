@@ -4,17 +4,14 @@ three retries when every transmission goes twice as the same frame. Each command
 shot with its own command identity, counted as images on a second, direct link of the vehicle.
 The full 1000-command campaign: ``benchmarks/bench_commands.py``."""
 
-import os
 import threading
 import time
 
-from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from gcs.client import VehicleLink  # noqa: E402
 from gcs.netem.proxy import Impairment, LossyProxy  # noqa: E402
+from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
 
 M = mavutil.mavlink
 COMMANDS = 50

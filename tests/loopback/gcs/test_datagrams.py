@@ -2,18 +2,14 @@
 short, a length one too long, length 255) never swallows the valid frames of the datagrams
 after it, on udpin: and udpout: links, and the .tlog still records every valid frame."""
 
-import os
 import socket
 import time
 
 import pytest
-
-from vehicle_sim.harness import free_udp_port
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from gcs.client import VehicleLink  # noqa: E402
+from vehicle_sim.harness import free_udp_port
 
 M = mavutil.mavlink
 FAKE_SYSID = 7

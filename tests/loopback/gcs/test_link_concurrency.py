@@ -7,21 +7,17 @@ import asyncio
 import dataclasses
 import heapq
 import itertools
-import os
 import socket
 import struct
 import threading
 import time
 
 import pytest
-
-from vehicle_sim.harness import free_udp_port
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from flightplan.mission import MissionItem  # noqa: E402
 from gcs.client import VehicleLink  # noqa: E402
+from vehicle_sim.harness import free_udp_port
 
 M = mavutil.mavlink
 REAL32, INT32 = M.MAV_PARAM_TYPE_REAL32, M.MAV_PARAM_TYPE_INT32

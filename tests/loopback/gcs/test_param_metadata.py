@@ -7,13 +7,10 @@ from __future__ import annotations
 
 import asyncio
 import math
-import os
 import threading
 import time
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from flightplan.component_metadata import (  # noqa: E402

@@ -4,14 +4,12 @@ or with another; it signs every frame; a forged frame with a future timestamp do
 real station out; a new vehicle is provisioned by `gcs signing setup` (SETUP_SIGNING), keeps
 key and timestamp across a restart, and `gcs signing off` turns signing off again."""
 
-import os
+
+from pymavlink import mavutil  # noqa: E402
 
 from flightplan.signing import Verifier, load_key_file, timestamp_now
 from tests.loopback.gcs.test_cli_errors import run_gcs
 from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 

@@ -2,16 +2,14 @@
 leaves a .tlog that holds everything up to at most a second before the kill, that pymavlink
 and `gcs report` read (a record cut short at the end is skipped)."""
 
-import os
 import subprocess
 import time
+
+from pymavlink import mavutil  # noqa: E402
 
 from gcs.analysis.tlog_records import split_records
 from tests.loopback.gcs.test_cli_errors import GCS, ROOT, run_gcs
 from vehicle_sim.harness import vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 #: what the flusher may hold back (its 1 s), plus scheduling slack on a loaded machine
 MAX_LOST_S = 1.0 + 0.3

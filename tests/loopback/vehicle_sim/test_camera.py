@@ -6,15 +6,12 @@ CAMERA_TRIGGER + CAMERA_IMAGE_CAPTURED with consecutive indices at the vehicle's
 from __future__ import annotations
 
 import math
-import os
 
 import pymap3d
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 NAN = float("nan")

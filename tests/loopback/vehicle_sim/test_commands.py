@@ -4,7 +4,6 @@ arming the moment MAVSDK's health rule says ready (20 fresh starts). The pure de
 ``tests/unit/vehicle_sim/test_commands.py``."""
 
 import math
-import os
 import struct
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -12,12 +11,9 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pymap3d
 import pytest
-
-from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
+from vehicle_sim.harness import Gcs, vehicle_process
 from vehicle_sim.mavlink.commands import (  # noqa: E402
     MAV_RESULT_UNSUPPORTED_MAV_FRAME,
 )

@@ -6,20 +6,17 @@ BATTERY_STATUS.charge_state, and a stored MAV_SYS_ID. Bounds are physical and re
 vehicle's messages."""
 
 import math
-import os
 import struct
 import time
 
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.harness import Gcs, free_udp_port, vehicle_process
 from vehicle_sim.params.store import ParamStore
 from vehicle_sim.process import ProcessConfig, VehicleProcess
 
 from .test_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 

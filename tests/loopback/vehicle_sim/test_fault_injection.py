@@ -8,7 +8,6 @@ truth (HIL_STATE_QUATERNION). Times are the vehicle's simulated time (time_boot_
 from __future__ import annotations
 
 import math
-import os
 import struct
 import sys
 import time
@@ -16,13 +15,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.harness import Gcs, vehicle_process
 
 from .test_flight import ALT, DLAT, DLON, LAT, LON, NAN, REL, take_off, upload
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))
 from bench_failsafes import (  # noqa: E402

@@ -3,16 +3,13 @@ mission, offboard control and its failsafe, orbit, RTL. Run at --speed 20; every
 physical one (metres, degrees) checked on the vehicle's own messages."""
 
 import math
-import os
 import struct
 import time
 
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -4,14 +4,11 @@ accepted at upload (as PX4), the reason is sent as STATUSTEXT, and the mission d
 from __future__ import annotations
 
 import math
-import os
 
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -4,11 +4,8 @@ with PX4's STATUSTEXT. The
 pure decoding is in ``tests/unit/vehicle_sim/test_offboard.py``."""
 
 import math
-import os
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink

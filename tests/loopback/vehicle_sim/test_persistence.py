@@ -2,13 +2,11 @@
 seeded random moments, leaves the stored mission as it was before the upload began; a mission
 file damaged while the vehicle was down gives way to its previous good copy."""
 
-import os
 import random
 
-from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
+
+from vehicle_sim.harness import Gcs, vehicle_process
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -3,17 +3,13 @@ port nobody reads): health bits that follow the arming checks, HOME_POSITION onl
 valid, estimator rates in ATTITUDE, the ATTITUDE_TARGET thrust scale and MAV_SYS_ID."""
 
 import math
-import os
 
 import numpy as np
 import pytest
-
-from vehicle_sim.harness import free_udp_port
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as M  # noqa: E402
 
 from vehicle_sim.commander.types import CommandResult, Mode, OffboardSetpoint  # noqa: E402
+from vehicle_sim.harness import free_udp_port
 from vehicle_sim.process import ProcessConfig, VehicleProcess  # noqa: E402
 
 GPS = M.MAV_SYS_STATUS_SENSOR_GPS

@@ -14,15 +14,12 @@ issue's bounds hold as they are (0.5 m, no swing back).
 """
 
 import math
-import os
 
 import numpy as np
 import pytest
+from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.harness import Gcs, vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 NAN = float("nan")

@@ -4,15 +4,12 @@ against the same flight's telemetry, and `gcs report` on it against the report f
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 from pyulog import ULog  # noqa: E402
 

@@ -2,12 +2,9 @@
 malformed one (pymavlink's stream parser trusts a bad frame's length and swallows what
 follows)."""
 
-import os
 import random
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.frames import decode_datagram, frame_length  # noqa: E402

@@ -5,12 +5,9 @@ lock-out that pymavlink's own check falls for does not work."""
 from __future__ import annotations
 
 import hashlib
-import os
 import struct
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.signing import (  # noqa: E402

@@ -3,15 +3,12 @@
 heartbeat rule with its hysteresis, and the try counts from the measured loss."""
 
 import math
-import os
 import random
 import threading
 import time
 from dataclasses import replace
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from gcs.link.errors import LinkError  # noqa: E402

@@ -11,8 +11,6 @@ import zlib
 from types import SimpleNamespace
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.component_metadata import (  # noqa: E402

@@ -381,3 +381,24 @@ def test_one_planned_path_for_the_plan_and_the_flight_figures():
     with pytest.raises(ValueError, match="yaw_rad"):
         PlannedPath(pp.t_s, pp.pos_ned, pp.segment, pp.segment_types, pp.target_ne,
                     yaw_rad=np.zeros(n + 1))
+
+
+def test_raw_items_resolve_as_the_vehicle_flies_them():
+    """The plan's raw-item resolution is the vehicle's (``flightplan.mission.item_end_ned``):
+    a LOCAL_NED land at 0/0 ends at home (0/0 is "here" only in the global frames), a
+    takeoff with a position climbs in place as the navigator flies it."""
+    from flightplan.geodesy import ned_to_geodetic
+    from gcs.plan.items import item_has_position
+    from gcs.plan.to_items import Resolver
+
+    nan = float("nan")
+    here = np.array([7.0, -3.0, -12.0])
+    res = Resolver(HOME, 2.5, None)
+    land = MissionItem(0, vm.MAV_CMD_NAV_LAND, vm.MAV_FRAME_LOCAL_NED, 0, 0, 0, nan,
+                       0.0, 0.0, 0.0)
+    assert res.item_end(land, here.copy()) == pytest.approx([0.0, 0.0, 0.0])
+    assert item_has_position(land)
+    lat, lon, _ = ned_to_geodetic(40.0, 30.0, 0.0, *HOME)
+    to = MissionItem(1, vm.MAV_CMD_NAV_TAKEOFF, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0, nan,
+                     lat, lon, 30.0)
+    assert res.item_end(to, here.copy()) == pytest.approx([here[0], here[1], -30.0])

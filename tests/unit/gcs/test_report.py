@@ -11,13 +11,10 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as M  # noqa: E402
 
 from flightplan.angles import wrap_angle

@@ -5,11 +5,8 @@ switch to a new key once the vehicle uses it."""
 from __future__ import annotations
 
 import hashlib
-import os
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.signing import Verifier, timestamp_now  # noqa: E402

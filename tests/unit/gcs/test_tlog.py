@@ -4,10 +4,8 @@ last interval)."""
 
 from __future__ import annotations
 
-import os
 import time
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from gcs.analysis.tlog_records import split_records  # noqa: E402

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from flightplan.mission import LAND_BELOW_GROUND_M
 from flightplan.trajectory import TrajectoryBuilder
 from vehicle_sim.autopilot import estimation as est_mod
 from vehicle_sim.autopilot.core import CONTROL_DT_S, PHYSICS_RATE_HZ, FlightCore, sd_rows
-from vehicle_sim.commander.manoeuvres import LAND_BELOW_GROUND_M
 from vehicle_sim.commander.sources import DescendSource
 from vehicle_sim.commander.types import VehicleStatus
 from vehicle_sim.experiments.scenario import Scenario, run_scenario

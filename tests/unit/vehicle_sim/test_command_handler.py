@@ -6,12 +6,9 @@ as PX4 reads them (px4-semantics.md §3, §4)."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from tests.unit.vehicle_sim.test_commander import HOME, Flight, airborne  # noqa: E402

@@ -2,11 +2,8 @@
 or are refused, and a resend (``confirmation`` > 0) is recognised only as MAVLink defines it."""
 
 import math
-import os
 
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.mavlink.commands import (  # noqa: E402

@@ -6,12 +6,9 @@ still works afterwards."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from vehicle_sim.fuzz import Fuzzer  # noqa: E402

@@ -8,13 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 
 import numpy as np
 import pytest
-
-os.environ["MAVLINK20"] = "1"
-
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from tests.unit.vehicle_sim.test_commander import BLOCK, Flight, make_commander  # noqa: E402

@@ -6,9 +6,9 @@ outside the fence, a senseless takeoff altitude. The loopback flight is in
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
+import pytest
 
 from flightplan.geodesy import ned_to_geodetic
 from flightplan.mission import (
@@ -21,7 +21,6 @@ from flightplan.mission import (
 )
 from vehicle_sim.commander.mission_checks import FeasibilitySettings, check_mission
 
-os.environ["MAVLINK20"] = "1"
 NAN = float("nan")
 ZURICH = (47.397742, 8.545594, 488.0)      # the README's --home example (PX4 SITL's home)
 OLDENBURG = (53.1467, 8.1811, 10.0)
@@ -133,3 +132,25 @@ def test_takeoff_land_requirement():
 
 # ---------------------------------------------------------------------------- loopback
 LAT, LON, ALT = ZURICH
+
+
+def test_a_nan_altitude_item_is_checked_at_the_altitude_it_is_flown():
+    """The fence check judged a NaN-altitude item at home altitude; the vehicle flies it at the
+    altitude it arrives with (``flightplan.mission.item_ned``, PX4's FlightTaskAuto keeps the
+    current altitude), here the takeoff's 60 m above a 50 m fence."""
+    from flightplan.mission import MAV_CMD_NAV_LOITER_UNLIM
+
+    lat, lon, _ = ned_to_geodetic(20.0, 0.0, 0.0, *ZURICH)
+    items = [MissionItem(0, MAV_CMD_NAV_TAKEOFF, MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0, NAN,
+                         0.0, 0.0, 60.0),
+             MissionItem(1, MAV_CMD_NAV_LOITER_UNLIM, MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0,
+                         NAN, lat, lon, NAN)]
+    seen = []
+
+    def fence(ned):
+        seen.append(np.asarray(ned, dtype=float).copy())
+        return "too high" if -ned[2] > 50.0 else None
+
+    res = check_mission(items, ZURICH, fence=fence)
+    assert seen[-1] == pytest.approx([20.0, 0.0, -60.0], abs=1e-6)
+    assert "Geofence violation for waypoint 2" in res.errors

@@ -5,12 +5,9 @@ NaN axes as PX4's position controller (``vehicle_sim.commander.sources``). The s
 in flight are in ``tests/loopback/vehicle_sim/test_offboard_frames.py``."""
 
 import math
-import os
 
 import numpy as np
 import pytest
-
-os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 
 from vehicle_sim.commander.sources import OffboardSource  # noqa: E402

@@ -5,10 +5,8 @@ output, and the key and timestamp kept in the state directory."""
 from __future__ import annotations
 
 import hashlib
-import os
 from types import SimpleNamespace
 
-os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from flightplan.signing import Verifier, timestamp_now  # noqa: E402

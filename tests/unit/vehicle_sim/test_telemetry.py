@@ -3,12 +3,8 @@ home and the --home flag. The telemetry of a running vehicle process (health bit
 ATTITUDE rates, ATTITUDE_TARGET, MAV_SYS_ID) is in
 ``tests/loopback/vehicle_sim/test_telemetry.py``."""
 
-import os
 
 import numpy as np
-
-os.environ["MAVLINK20"] = "1"
-
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from vehicle_sim.cli import _process_config, build_parser  # noqa: E402
