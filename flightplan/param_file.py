@@ -10,7 +10,6 @@ vehicle does not have, as QGroundControl does with a file from another vehicle.
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import struct
@@ -19,6 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
+
+from . import checks
 
 __all__ = ["ParamEntry", "ParamFileError", "read_param_file", "write_param_file", "split_known",
            "same_value", "MAV_PARAM_TYPE_INT32", "MAV_PARAM_TYPE_REAL32"]
@@ -44,11 +45,9 @@ class ParamEntry:
 
 def _value(text: str, ptype: int | None, where: str) -> float | int:
     try:
-        v = float(text)
-    except ValueError:
-        raise ParamFileError(f"{where}: value {text!r} is not a number") from None
-    if not math.isfinite(v):
-        raise ParamFileError(f"{where}: value {text!r} is not finite")
+        v = checks.finite(f"{where}: value", text)
+    except ValueError as exc:
+        raise ParamFileError(str(exc)) from None
     if ptype == MAV_PARAM_TYPE_INT32:
         if v != int(v):
             raise ParamFileError(f"{where}: value {text!r} of an INT32 param is not an integer")

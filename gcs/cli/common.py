@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 import os
 
+from flightplan import checks
+
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE = 0, 1, 2, 3
 
 
@@ -52,12 +54,9 @@ def feasibility(mission):
 def number(text: str, what: str) -> float:
     """A finite number from the command line, else InputError naming ``what``."""
     try:
-        value = float(text)
-    except ValueError:
-        raise InputError(f"{what} must be a number (got {text!r})") from None
-    if not math.isfinite(value):
-        raise InputError(f"{what} must be a finite number (got {text!r})")
-    return value
+        return checks.finite(what, text)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
 
 
 def print_table(rows: list[dict], cols: list[tuple[str, str, str]]) -> None:

@@ -24,6 +24,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from flightplan import checks
 from flightplan.mission import MissionItem
 
 from ..plan.fence import FenceCircle, FencePolygon, fence_from_items
@@ -63,13 +64,7 @@ def legacy_kind(text: str) -> str | None:
 
 
 def _num(where: str, name: str, s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise ValueError(f"{where}: {name}: not a number ({s!r})") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{where}: {name}: must be finite (got {s!r})")
-    return v
+    return checks.finite(f"{where}: {name}", s)
 
 
 def _mission(name: str, home: tuple[float, float, float], fence: list, rally: list,

@@ -43,6 +43,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
+from flightplan import checks
 from flightplan.trajectory import RAMP_TYPES
 from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
@@ -119,15 +120,15 @@ def _check_value(where: str, name: str, v: Any) -> Any:
             raise SpecError(f"{where}.{name}: {v!r} is not one of "
                             f"{', '.join(map(str, CHOICES[name]))}")
         return v
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise SpecError(f"{where}.{name}: must be a number (got {v!r})")
+    try:
+        value = checks.finite(f"{where}.{name}", v, strict=True)
+    except ValueError as exc:
+        raise SpecError(str(exc)) from None
     if name in INT_KEYS:
-        if float(v) != int(v):
+        if value != int(value):
             raise SpecError(f"{where}.{name}: must be an integer (got {v!r})")
-        return int(v)
-    if not math.isfinite(float(v)):
-        raise SpecError(f"{where}.{name}: must be finite (got {v!r})")
-    return float(v)
+        return int(value)
+    return value
 
 
 @dataclass(frozen=True)

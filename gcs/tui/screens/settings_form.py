@@ -9,6 +9,8 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import Input, Label
 
+from flightplan import checks
+
 from ..library import PLAN_KEYS, Mission, NavigatorSettings
 from ..points import format_value
 from .form_base import ValidatedForm, form_footer
@@ -25,10 +27,7 @@ def build_settings(values: dict[str, str], base: NavigatorSettings) -> Navigator
         if key == "ramp":
             kw[key] = text
             continue
-        try:
-            kw[key] = float(text)
-        except ValueError:
-            raise ValueError(f"{key}: not a number: {text!r}") from None
+        kw[key] = checks.finite(key, text)
     return base._replace(**kw).checked()
 
 

@@ -40,8 +40,8 @@ def test_mavproxy_lines_are_read_too(tmp_path):
 
 
 @pytest.mark.parametrize("text, words", [
-    ("1 1 TRJ_KP_XY abc 9\n", ":1: value 'abc' is not a number"),
-    ("1 1 TRJ_KP_XY nan 9\n", "is not finite"),
+    ("1 1 TRJ_KP_XY abc 9\n", ":1: value: must be a number (got 'abc')"),
+    ("1 1 TRJ_KP_XY nan 9\n", ": value: must be finite"),
     ("1 1 NAV_DLL_ACT 2.5 6\n", "of an INT32 param is not an integer"),
     ("1 1 TRJ_KP_XY 1 4\n", "type 4 is not INT32 (6) or REAL32 (9)"),
     ("# c\nTRJ_KP_XY 1 extra\n", ":2: expected 'sysid compid NAME VALUE TYPE'"),

@@ -116,7 +116,7 @@ def test_plain_flags_set_both_ways_and_directed_ones_override():
 
 @pytest.mark.parametrize("args, needle", [
     (["--loss", "1.5"], "--loss must be a probability"),
-    (["--up-reorder", "x"], "--up-reorder must be a number"),
+    (["--up-reorder", "x"], "--up-reorder: must be a number"),
     (["--down-delay-ms", "-5"], "--down-delay-ms must be >= 0"),
     (["--seed", "1.5"], "--seed must be a whole number"),
     (["--listen", "70000"], "--listen: port out of range"),

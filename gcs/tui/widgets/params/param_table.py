@@ -7,6 +7,7 @@ from collections.abc import Mapping
 
 from textual.widgets import DataTable
 
+from flightplan import checks
 from flightplan.component_metadata import ParamMeta
 from flightplan.nav_params import NAV_PARAM_BY_NAME
 
@@ -50,12 +51,7 @@ def check_value(name: str, old: int | float, text: str, meta: Meta | None = None
         except ValueError:
             raise ValueError(f"{name} is an integer param: {t!r} is not an integer") from None
     else:
-        try:
-            v = float(t)
-        except ValueError:
-            raise ValueError(f"{name}: {t!r} is not a number") from None
-        if not math.isfinite(v):
-            raise ValueError(f"{name}: {t!r} is not a finite number")
+        v = checks.finite(name, t)
     lo, hi, units, _ = param_range(name, meta)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         raise ValueError(f"{name}: {v:g} is outside [{'' if lo is None else f'{lo:g}'}, "

@@ -55,7 +55,7 @@ def test_param_values_are_checked_for_type_and_range():
         check_value("TRJ_RAMP", 5, "2.5")
     with pytest.raises(ValueError, match="outside"):
         check_value("MPC_XY_CRUISE", 5.0, "99")
-    with pytest.raises(ValueError, match="not a number"):
+    with pytest.raises(ValueError, match="MPC_XY_CRUISE: must be a number"):
         check_value("MPC_XY_CRUISE", 5.0, "fast")
     with pytest.raises(ValueError, match="finite"):
         check_value("X_UNKNOWN", 1.0, "nan")
