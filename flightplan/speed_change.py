@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from . import trajectory as tj
+from . import trajectory
 from .trajectory.state import path_speed_mps
 
 __all__ = ["RampedProfile", "change_trajectory_speed"]
@@ -41,7 +41,7 @@ class RampedProfile:
 
     def __init__(self, length_m: float, s0_m: float, v0_mps: float, v1_mps: float,
                  ramp: str, t_alter_s: float, v_end_mps: float = 0.0) -> None:
-        self.ramp = tj.get_ramp(ramp)
+        self.ramp = trajectory.get_ramp(ramp)
         t_a = 0.0 if self.ramp.is_step else max(0.0, float(t_alter_s))
         r1 = self.ramp.integral_1
         self.length_m, self.s0_m = float(length_m), float(s0_m)
@@ -94,7 +94,7 @@ class RampedProfile:
         return s, sd, sdd
 
 
-def _path_speed(seg: tj.Line | tj.Arc, v_cr_mps: float, climb_mps: float,
+def _path_speed(seg: trajectory.Line | trajectory.Arc, v_cr_mps: float, climb_mps: float,
                 sink_mps: float) -> float:
     """Path speed of ``seg`` with horizontal cruise speed ``v_cr_mps``; 0: no horizontal part."""
     if seg.horizontal_fraction < _MIN_HORIZONTAL_FRACTION:
@@ -103,9 +103,9 @@ def _path_speed(seg: tj.Line | tj.Arc, v_cr_mps: float, climb_mps: float,
                           sink_mps)
 
 
-def change_trajectory_speed(traj: tj.Trajectory, t_local_s: float, v_cr_mps: float,
+def change_trajectory_speed(traj: trajectory.Trajectory, t_local_s: float, v_cr_mps: float,
                             climb_mps: float, sink_mps: float, ramp: str,
-                            t_alter_s: float) -> tj.Trajectory | None:
+                            t_alter_s: float) -> trajectory.Trajectory | None:
     """``traj`` with the segment flown at ``t_local_s`` (s from its start) re-timed from then
     on to horizontal cruise speed ``v_cr_mps`` (later segments unchanged). None if there is
     nothing to change: a hold, a vertical line, a segment already ending or ended."""
@@ -119,7 +119,7 @@ def change_trajectory_speed(traj: tj.Trajectory, t_local_s: float, v_cr_mps: flo
     before = seg
     if isinstance(seg, _Shifted):          # changed before: change the changed one again
         seg, t_in = seg.inner, t_seg - seg.t_shift_s
-    if not isinstance(seg, tj.Line | tj.Arc):
+    if not isinstance(seg, trajectory.Line | trajectory.Arc):
         return None
     v1 = _path_speed(seg, v_cr_mps, climb_mps, sink_mps)
     if v1 <= 0.0:
@@ -136,14 +136,15 @@ def change_trajectory_speed(traj: tj.Trajectory, t_local_s: float, v_cr_mps: flo
     # begins at t_seg
     segs = list(traj.segments)
     segs[k] = _Shifted(new, t_seg, before)
-    return tj.Trajectory(segs)
+    return trajectory.Trajectory(segs)
 
 
-class _Shifted(tj.Segment):
+class _Shifted(trajectory.Segment):
     """``before`` (the segment as it was) until local time ``t_shift_s``, ``inner`` (its
     re-timed rest, local time 0 at the change) from then on."""
 
-    def __init__(self, inner: tj.Segment, t_shift_s: float, before: tj.Segment) -> None:
+    def __init__(self, inner: trajectory.Segment, t_shift_s: float,
+                 before: trajectory.Segment) -> None:
         self.inner, self.t_shift_s, self.before = inner, t_shift_s, before
         self.duration_s = t_shift_s + inner.duration_s
         self.start_position_ned = before.start_position_ned
@@ -152,7 +153,7 @@ class _Shifted(tj.Segment):
         self.end_yaw_rad = inner.end_yaw_rad
         self.length_m = inner.length_m
 
-    def sample(self, t_local: np.ndarray) -> tj.DesiredState:
+    def sample(self, t_local: np.ndarray) -> trajectory.DesiredState:
         t = np.atleast_1d(np.asarray(t_local, dtype=float)).reshape(-1)
         out = self.inner.sample(t - self.t_shift_s)
         m = t < self.t_shift_s

@@ -21,8 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import checks
-from . import trajectory as tj
+from . import checks, trajectory
 from .angles import wrap_angle
 from .trajectory.ramps import as_ramp
 from .trajectory.state import sample_times
@@ -48,14 +47,15 @@ def _peak(fn, n: int = _N_CHECK) -> float:
     return float(np.max(np.abs(fn(s))))
 
 
-def _brake_shape(ramp: str | tj.Ramp) -> tj.Ramp:
+def _brake_shape(ramp: str | trajectory.Ramp) -> trajectory.Ramp:
     """The ramp a brake uses: the configured one if it is continuous in acceleration at both
     ends, else the cos ramp."""
     rp = as_ramp(ramp)
-    return rp if rp.name in _SMOOTH_RAMPS else tj.get_ramp("cos")
+    return rp if rp.name in _SMOOTH_RAMPS else trajectory.get_ramp("cos")
 
 
-def brake_limits(ramp: str | tj.Ramp, v_cr_mps: float, t_alter_s: float) -> tuple[float, float]:
+def brake_limits(ramp: str | trajectory.Ramp, v_cr_mps: float, t_alter_s: float) -> tuple[float,
+                                                                                          float]:
     """Peak acceleration (m/s^2) of the configured velocity ramp when it changes the speed by
     ``v_cr_mps`` over ``t_alter_s`` (``FALLBACK_ACC_MPS2`` for a jump ramp or a zero ramp
     time, which have none), and the peak jerk (m/s^3) of the brake's ramp shape
@@ -71,7 +71,7 @@ def brake_limits(ramp: str | tj.Ramp, v_cr_mps: float, t_alter_s: float) -> tupl
     return acc, jerk
 
 
-class Brake(tj.Segment):
+class Brake(trajectory.Segment):
     """From the state (``start_ned``, ``vel_ned``, ``acc_ned``) to rest in ``duration_s``.
 
     With s = t / T: v(t) = v0 r(1 - s) + a0 T s (1 - s)^2, where r is a velocity ramp
@@ -84,7 +84,7 @@ class Brake(tj.Segment):
     """
 
     def __init__(self, start_ned: Sequence[float], vel_ned: Sequence[float],
-                 acc_ned: Sequence[float], duration_s: float, ramp: str | tj.Ramp = "cos",
+                 acc_ned: Sequence[float], duration_s: float, ramp: str | trajectory.Ramp = "cos",
                  yaw_rad: float = 0.0, yaw_rate_radps: float = 0.0) -> None:
         self.start_position_ned = checks.vector("start_ned", start_ned, 3)
         self.v0 = checks.vector("vel_ned", vel_ned, 3)
@@ -117,7 +117,7 @@ class Brake(tj.Segment):
         rate = self.yaw_rate0 * fv
         return pos, vel, acc, yaw, rate
 
-    def sample(self, t_local: np.ndarray) -> tj.DesiredState:
+    def sample(self, t_local: np.ndarray) -> trajectory.DesiredState:
         """Desired state at segment-local times ``t_local`` (s); at rest at the end point
         from ``duration_s`` on, at the start state before 0."""
         t = sample_times(t_local)
@@ -130,7 +130,7 @@ class Brake(tj.Segment):
         rate[after] = 0.0
         pos[after] = self.end_position_ned
         yaw[after] = self.end_yaw_rad
-        st = tj.DesiredState.empty(t.size)
+        st = trajectory.DesiredState.empty(t.size)
         st.t_s = t.copy()
         st.pos_ned, st.vel_ned, st.acc_ned = pos, vel, acc
         st.yaw_rad, st.yaw_rate_radps = yaw, rate
@@ -143,7 +143,7 @@ class Brake(tj.Segment):
 
 
 def plan_brake(pos_ned: Sequence[float], vel_ned: Sequence[float], acc_ned: Sequence[float],
-               yaw_rad: float, yaw_rate_radps: float, ramp: str | tj.Ramp, v_cr_mps: float,
+               yaw_rad: float, yaw_rate_radps: float, ramp: str | trajectory.Ramp, v_cr_mps: float,
                t_alter_s: float) -> Brake | None:
     """The brake from the given state to rest, or None if the state is at rest already
     (speed below ``REST_SPEED_MPS`` and acceleration below ``REST_ACC_MPS2``).
@@ -171,7 +171,8 @@ def plan_brake(pos_ned: Sequence[float], vel_ned: Sequence[float], acc_ned: Sequ
     return b
 
 
-def with_lead_in(brake: Brake | None, segments: Sequence[tj.Segment]) -> list[tj.Segment]:
+def with_lead_in(brake: Brake | None,
+                 segments: Sequence[trajectory.Segment]) -> list[trajectory.Segment]:
     """``segments`` preceded by ``brake`` (when there is one)."""
     return ([brake] if brake is not None else []) + list(segments)
 
@@ -181,8 +182,8 @@ BLEND_MAX_ACC_MPS2 = 0.2     # ... and the state not accelerating more than this
 
 
 def blend_line(brake: Brake, end_ned: Sequence[float], v_cr_mps: float, climb_rate_mps: float,
-               sink_rate_mps: float, ramp: str | tj.Ramp, t_alter_s: float,
-               yaw_rad: float) -> tj.Line | None:
+               sink_rate_mps: float, ramp: str | trajectory.Ramp, t_alter_s: float,
+               yaw_rad: float) -> trajectory.Line | None:
     """A line from the brake's start state straight on to ``end_ned`` (NED m), entered at the
     current speed instead of stopping first, when the line continues the flight: its
     direction within ``BLEND_MAX_SIN`` of the velocity, the state not accelerating (below
@@ -198,11 +199,13 @@ def blend_line(brake: Brake, end_ned: Sequence[float], v_cr_mps: float, climb_ra
     cross = float(np.linalg.norm(np.cross(d / length, v0 / speed)))
     if cross > BLEND_MAX_SIN or float(np.dot(d, v0)) <= 0.0:
         return None
-    line = tj.Line(p0, end, v_cr_mps, climb_rate_mps, sink_rate_mps, ramp, t_alter_s, t_alter_s,
+    line = trajectory.Line(p0, end, v_cr_mps, climb_rate_mps, sink_rate_mps, ramp, t_alter_s,
+                           t_alter_s,
                    yaw_rad=yaw_rad)
     rp = line.profile.ramp
     stop_m = 0.0 if rp.is_step else t_alter_s * rp.integral_1 * speed
     if speed > line.path_speed_mps or length < stop_m:
         return None
-    return tj.Line(p0, end, v_cr_mps, climb_rate_mps, sink_rate_mps, ramp, t_alter_s, t_alter_s,
+    return trajectory.Line(p0, end, v_cr_mps, climb_rate_mps, sink_rate_mps, ramp, t_alter_s,
+                           t_alter_s,
                    yaw_rad=yaw_rad, v_start_mps=speed)

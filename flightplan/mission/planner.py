@@ -94,7 +94,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from .. import trajectory as tj
+from .. import trajectory
 from ..angles import wrap_angle
 from ..settings import NavigatorSettings
 from .geometry import (
@@ -166,7 +166,7 @@ class Leg:
     ``auto_takeoff``: the takeoff inserted before a mission started on the ground."""
 
     seq: int
-    segments: list[tj.Segment]
+    segments: list[trajectory.Segment]
     pre_events: list[tuple[str, int]] = field(default_factory=list)
     post_events: list[tuple[str, int]] = field(default_factory=list)
     gate: tuple[np.ndarray, float] | None = None
@@ -223,8 +223,8 @@ class LegBuilder:
         """Item position in NED m, from ``cur`` where the item gives none (``item_ned``)."""
         return item_ned(it, self.home, cur)
 
-    def _limits(self, cur: _Cursor) -> tj.SpeedLimits:
-        return tj.SpeedLimits(cur.v_cr, cur.climb, cur.sink)
+    def _limits(self, cur: _Cursor) -> trajectory.SpeedLimits:
+        return trajectory.SpeedLimits(cur.v_cr, cur.climb, cur.sink)
 
     def _kw(self) -> dict:
         t = self.s.t_alter_s
@@ -236,12 +236,12 @@ class LegBuilder:
     def _hold_yaw(self, cur: _Cursor, pos: np.ndarray) -> float:
         roi = self._roi_ne(cur)
         if roi is not None and float(np.hypot(*(roi - pos[:2]))) > _SAME_POINT_M:
-            return tj.bearing_rad(pos[:2], roi)
+            return trajectory.bearing_rad(pos[:2], roi)
         return cur.yaw
 
     def _line(self, cur: _Cursor, a: np.ndarray, b: np.ndarray, v_cr: float | None = None,
-              climb: float | None = None, sink: float | None = None) -> tj.Line:
-        return tj.Line(
+              climb: float | None = None, sink: float | None = None) -> trajectory.Line:
+        return trajectory.Line(
             a,
             b,
             v_cr_mps=cur.v_cr if v_cr is None else v_cr,
@@ -252,16 +252,17 @@ class LegBuilder:
             yaw_target_ne=self._roi_ne(cur),
         )
 
-    def _leg(self, cur: _Cursor, a: np.ndarray, b: np.ndarray, plan: tj.CornerPlan | None,
-             v_in: float) -> list[tj.Segment]:
+    def _leg(self, cur: _Cursor, a: np.ndarray, b: np.ndarray, plan: trajectory.CornerPlan | None,
+             v_in: float) -> list[trajectory.Segment]:
         """The segments from ``a`` towards ``b`` entered at horizontal speed ``v_in`` (m/s):
         through the corner of ``plan`` when it has an arc, else stopping at ``b``."""
         t = self.s.t_alter_s
-        return tj.corner_leg_segments(a, b, plan, v_in, self._limits(cur), self.s.ramp, t, t,
+        return trajectory.corner_leg_segments(a, b, plan, v_in, self._limits(cur), self.s.ramp, t,
+                                              t,
                                       cur.yaw, self._roi_ne(cur))
 
-    def _hold(self, cur: _Cursor, pos: np.ndarray, duration: float) -> tj.Hold:
-        return tj.Hold(pos, duration, self._hold_yaw(cur, pos))
+    def _hold(self, cur: _Cursor, pos: np.ndarray, duration: float) -> trajectory.Hold:
+        return trajectory.Hold(pos, duration, self._hold_yaw(cur, pos))
 
     # ---------------------------------------------------------------- DO items
     def _advance(self, cur: _Cursor) -> tuple[int | None, list[tuple[str, int]]]:
@@ -402,7 +403,7 @@ class LegBuilder:
                 nxt, ncur = self._next_waypoint(cur)
             if nxt is not None and nxt.command == MAV_CMD_NAV_WAYPOINT:
                 c_pt = self._to_ned(nxt, target)
-                plan = tj.plan_corner(
+                plan = trajectory.plan_corner(
                     pos, target, c_pt, it.param3, self._limits(cur), self._limits(ncur),
                     s.corner_lat_acc_mps2,
                 )
@@ -449,17 +450,18 @@ class LegBuilder:
                         Leg(seq, [self._hold(cur, centre, it.param1)], post_events=reached)]
             dir_ = 1 if it.param3 > 0 else -1
             rel = pos[:2] - centre[:2]
-            b = tj.bearing_rad(centre[:2], pos[:2]) if float(np.hypot(*rel)) > _CENTRE_M else 0.0
+            b = trajectory.bearing_rad(centre[:2],
+                                       pos[:2]) if float(np.hypot(*rel)) > _CENTRE_M else 0.0
             entry = np.array(
                 [centre[0] + radius * math.cos(b), centre[1] + radius * math.sin(b), centre[2]]
             )
             line = self._line(cur, pos, entry)
-            v_circ = tj.corner_speed_mps(radius, cur.v_cr, s.corner_lat_acc_mps2)
+            v_circ = trajectory.corner_speed_mps(radius, cur.v_cr, s.corner_lat_acc_mps2)
             if cmd == MAV_CMD_NAV_LOITER_TURNS:
                 turns = abs(it.param1)
             else:
-                r1 = tj.get_ramp(s.ramp).integral_1
-                t_ramps = 0.0 if tj.get_ramp(s.ramp).is_step else 2.0 * s.t_alter_s
+                r1 = trajectory.get_ramp(s.ramp).integral_1
+                t_ramps = 0.0 if trajectory.get_ramp(s.ramp).is_step else 2.0 * s.t_alter_s
                 length = v_circ * max(it.param1 - (1.0 - r1) * t_ramps, 0.0)
                 turns = length / (2.0 * math.pi * radius)
             steps = [Leg(seq, [line])]
@@ -469,12 +471,13 @@ class LegBuilder:
                 if roi is not None and float(np.hypot(*(roi - centre[:2]))) <= (
                     ROI_CENTRE_TOLERANCE_M
                 ):
-                    circ = tj.GeocentricCircle(centre[:2], radius, turns, dir_, b, centre[2], **kw)
+                    circ = trajectory.GeocentricCircle(centre[:2], radius, turns, dir_, b,
+                                                       centre[2], **kw)
                 elif roi is not None:
-                    circ = tj.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw,
+                    circ = trajectory.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw,
                                      yaw_mode="target", target_ne=roi)
                 else:
-                    circ = tj.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw)
+                    circ = trajectory.Circle(centre[:2], radius, turns, dir_, b, centre[2], **kw)
                 steps.append(Leg(seq, [circ]))
             steps[-1].post_events = reached
             return steps
@@ -495,9 +498,9 @@ class LegBuilder:
             right = np.array([-u[1], u[0]])
             centre = 0.5 * (pos[:2] + end[:2]) + dir_ * r * math.cos(0.5 * ang) * right
             roi = self._roi_ne(cur)
-            arc = tj.Arc(
+            arc = trajectory.Arc(
                 pos, centre, ang, dir_,
-                v_cr_mps=tj.corner_speed_mps(r, cur.v_cr, s.corner_lat_acc_mps2),
+                v_cr_mps=trajectory.corner_speed_mps(r, cur.v_cr, s.corner_lat_acc_mps2),
                 **self._kw(), end_down_m=float(end[2]), climb_rate_mps=cur.climb,
                 sink_rate_mps=cur.sink, yaw_mode="fixed" if roi is None else "target",
                 target_ne=roi, yaw_rad=cur.yaw,
@@ -505,7 +508,7 @@ class LegBuilder:
             return [Leg(seq, [arc], post_events=reached, gate=(end, self._acc()))]
 
         if cmd in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_RETURN_TO_LAUNCH):
-            segs: list[tj.Segment] = []
+            segs: list[trajectory.Segment] = []
             p = pos.copy()
             if cmd == MAV_CMD_NAV_LAND:
                 self._apply_item_yaw(it, cur)

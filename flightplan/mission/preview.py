@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .. import trajectory as tj
+from .. import trajectory
 from ..settings import NavigatorSettings
 from .items import MissionItem
 from .planner import LegBuilder
@@ -31,7 +31,7 @@ def legs_preview(
     start_seq: int = 0,
     yaw_rad: float = 0.0,
     on_ground: bool = False,
-) -> tj.Trajectory:
+) -> trajectory.Trajectory:
     """The whole mission's nominal trajectory (time 0 = mission start), built by the same
     leg builder as ``MissionNavigator``: DO_JUMP unrolled (forever capped at
     ``DO_JUMP_FOREVER_CAP``), NAV_LOITER_UNLIM a 0 s hold, acceptance gates assumed
@@ -48,7 +48,7 @@ def legs_preview(
         raise ValueError(f"items: invalid mission: {issues}")
     s = NavigatorSettings() if settings is None else settings
     builder = LegBuilder(items, home, s)
-    segs: list[tj.Segment] = []
+    segs: list[trajectory.Segment] = []
     seqs: list[int] = []
     for leg in builder.legs(start_seq, start_pos_ned, yaw_rad, on_ground):
         segs.extend(leg.segments)
@@ -57,6 +57,6 @@ def legs_preview(
             raise PreviewTooLong(
                 f"items: more than {MAX_PREVIEW_LEGS} legs to preview (item {leg.seq} "
                 "reached again and again: DO_JUMP repeat counts); the preview stops there")
-    traj = tj.Trajectory(segs)
+    traj = trajectory.Trajectory(segs)
     traj.segment_item_seq = seqs
     return traj

@@ -31,7 +31,7 @@ Modules, one concern each: ``ramps`` (the ramp shapes of Fig. 5), ``profile``
 segments share), ``segments`` (``Segment``, ``Line``, ``Hold``), ``arcs`` (``Arc``,
 ``Circle``, ``GeocentricCircle``), ``corners`` (fly-through corner blends and their speed),
 ``builder`` (``Trajectory``, ``TrajectoryBuilder``).  The public names are re-exported here
-(``from flightplan import trajectory as tj; tj.Line``).
+(``from flightplan import trajectory; trajectory.Line``).
 """
 
 from __future__ import annotations

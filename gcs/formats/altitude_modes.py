@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from flightplan import mission as vm
+from flightplan import mission
 from flightplan.checks import fmt_number as fmt
 
 from ..plan.altitudes import (
@@ -57,12 +57,12 @@ def _json(x: float) -> float | None:
     return None if math.isnan(x) else x
 
 
-def altitude_keys(it: vm.MissionItem, alt: ItemAltitude | None) -> dict[str, Any]:
+def altitude_keys(it: mission.MissionItem, alt: ItemAltitude | None) -> dict[str, Any]:
     """The altitude keys QGroundControl writes for item ``it``: ``alt`` as the file gave
     them, else from the item's frame and param7 (empty for items without an altitude)."""
     if alt is None:
         mode = mode_of_frame(it.frame)
-        if mode is None or it.command == vm.MAV_CMD_NAV_RETURN_TO_LAUNCH:
+        if mode is None or it.command == mission.MAV_CMD_NAV_RETURN_TO_LAUNCH:
             return {}
         alt = ItemAltitude(mode, float(it.alt_m), math.nan)
     return {"AMSLAltAboveTerrain": _json(alt.amsl_above_terrain_m),

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from flightplan import mission as vm
+from flightplan import mission
 from flightplan.checks import fmt_number as fmt
 
 __all__ = ["ALT_MODE_AMSL", "ALT_MODE_CALC_ABOVE_TERRAIN", "ALT_MODE_RELATIVE",
@@ -66,11 +66,11 @@ class ItemAltitude:
 def mode_of_frame(frame: int) -> int | None:
     """The altitude mode QGroundControl gives an item of MAVLink ``frame`` (None: the frame
     has no altitude)."""
-    if frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT):
+    if frame in (mission.MAV_FRAME_GLOBAL, mission.MAV_FRAME_GLOBAL_INT):
         return ALT_MODE_AMSL
-    if frame in (vm.MAV_FRAME_GLOBAL_RELATIVE_ALT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                 vm.MAV_FRAME_LOCAL_NED):
+    if frame in (mission.MAV_FRAME_GLOBAL_RELATIVE_ALT, mission.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                 mission.MAV_FRAME_LOCAL_NED):
         return ALT_MODE_RELATIVE
-    if frame in vm.TERRAIN_FRAMES:
+    if frame in mission.TERRAIN_FRAMES:
         return ALT_MODE_TERRAIN_FRAME
     return None

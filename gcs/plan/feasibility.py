@@ -40,8 +40,16 @@ from typing import Any
 
 import numpy as np
 
-from flightplan import mission as vm
-from flightplan import trajectory as tj
+from flightplan import trajectory
+from flightplan.mission import (
+    MAV_CMD_DO_JUMP,
+    MAV_CMD_NAV_LAND,
+    MAV_CMD_NAV_RETURN_TO_LAUNCH,
+    MAV_CMD_NAV_TAKEOFF,
+    MissionResult,
+    alt_above_home_m,
+    validate_mission,
+)
 from flightplan.mission.preview import PreviewTooLong
 from flightplan.physics import GRAVITY_MPS2
 
@@ -131,7 +139,7 @@ class Report:
 def ramp_peak_slope(name: str) -> float:
     """max over s in [0, 1] of r'(s) for a ramp of ``trajectory.RAMP_TYPES`` (inf for the
     jump ramp)."""
-    r = tj.get_ramp(name)
+    r = trajectory.get_ramp(name)
     if r.is_step:
         return math.inf
     s = np.linspace(0.0, 1.0, 20001)
@@ -157,10 +165,10 @@ def _below_ground(mission: Mission, rep: Report) -> None:
     home = mission.flight_home or mission.home
     seg_of = mission.segment_of_item()
     for it in mission.to_items():
-        if it.command == vm.MAV_CMD_NAV_LAND or not (
-                item_has_position(it) or it.command == vm.MAV_CMD_NAV_TAKEOFF):
+        if it.command == MAV_CMD_NAV_LAND or not (
+                item_has_position(it) or it.command == MAV_CMD_NAV_TAKEOFF):
             continue
-        alt = vm.alt_above_home_m(it, home[2])
+        alt = alt_above_home_m(it, home[2])
         if alt is None or alt >= -_GROUND_TOL_M:
             continue
         rep.findings.append(Finding(
@@ -173,7 +181,7 @@ def _refused_items(mission: Mission, rep: Report) -> bool:
     """One error per item the vehicle would refuse at upload (its mission validation, on the
     items the preview flies), naming the item, the MAV_MISSION_RESULT and why; True if any."""
     items, _ = previewable_items(mission.to_items())
-    issues = vm.validate_mission(items)
+    issues = validate_mission(items)
     if not issues:
         return False
     seg_of = mission.segment_of_item()
@@ -186,7 +194,7 @@ def _refused_items(mission: Mission, rep: Report) -> bool:
         alt = alts.get(i.seq)
         hint = ""
         if alt is not None and alt.above_terrain and \
-                i.reason == vm.MissionResult.INVALID_PARAM7:
+                i.reason == MissionResult.INVALID_PARAM7:
             hint = (f" ({alt.describe()}: QGroundControl had no terrain data to compute its "
                     "AMSL altitude; open the plan in QGroundControl with terrain data and "
                     "save it again)")
@@ -203,10 +211,10 @@ def _after_the_end(mission: Mission, rep: Report) -> None:
     before leads past it."""
     items = mission.to_items()
     for k, it in enumerate(items):
-        if it.command not in (vm.MAV_CMD_NAV_LAND, vm.MAV_CMD_NAV_RETURN_TO_LAUNCH):
+        if it.command not in (MAV_CMD_NAV_LAND, MAV_CMD_NAV_RETURN_TO_LAUNCH):
             continue
         rest = items[k + 1:]
-        jumped = any(j.command == vm.MAV_CMD_DO_JUMP and j.param1 > k for j in items[:k])
+        jumped = any(j.command == MAV_CMD_DO_JUMP and j.param1 > k for j in items[:k])
         if rest and not jumped:
             names = ", ".join(dict.fromkeys(cmd_name(r.command) for r in rest))
             rep.findings.append(Finding(
@@ -263,7 +271,7 @@ def check(mission: Mission, limits: Limits = Limits()) -> Report:
         max_tilt = 0.0
 
         # requested speed on circles and arcs
-        arcs = [s for s in segs if isinstance(s, tj.Arc)]
+        arcs = [s for s in segs if isinstance(s, trajectory.Arc)]
         if isinstance(model_seg, (Circle, GeocentricCircle, Arc)) and arcs:
             a = arcs[-1]
             r = a.radius_m

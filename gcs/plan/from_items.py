@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import mission as vm
+from flightplan import mission
 from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 from flightplan.settings import NavigatorSettings
@@ -146,16 +146,16 @@ class Importer:
 
     def point(self, k: int, it: MissionItem) -> Point | None:
         """The item's position (None for lat/lon 0/0 or NaN: the current position)."""
-        if it.frame == vm.MAV_FRAME_LOCAL_NED:
+        if it.frame == mission.MAV_FRAME_LOCAL_NED:
             if any(math.isnan(x) for x in (it.lat_deg, it.lon_deg, it.alt_m)):
                 raise ValueError(f"{self.tag(k, it)}: NaN position in frame LOCAL_NED")
             return Offset(it.lat_deg, it.lon_deg, -it.alt_m, "home")
-        if it.frame not in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT,
-                            vm.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                            vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
+        if it.frame not in (mission.MAV_FRAME_GLOBAL, mission.MAV_FRAME_GLOBAL_INT,
+                            mission.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                            mission.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
             raise ValueError(f"{self.tag(k, it)}: frame {it.frame} has no position")
-        alt = vm.alt_above_home_m(it, self.home[2])
-        if not vm.latlon_given(it):
+        alt = mission.alt_above_home_m(it, self.home[2])
+        if not mission.latlon_given(it):
             prev = self.prev()
             up = 0.0 if alt is None else alt - (-prev[2])
             return None if up == 0.0 else Offset(0.0, 0.0, up, "previous")
@@ -184,13 +184,13 @@ class Importer:
     def next_nav(self, k: int) -> MissionItem | None:
         """The first NAV item after item ``k``, or None."""
         for it in self.items[k + 1:]:
-            if it.command in vm.NAV_COMMANDS:
+            if it.command in mission.NAV_COMMANDS:
                 return it
         return None
 
     def run(self) -> list[Segment]:
         """The segments of all items (the vehicle's validation first); fills ``owner``."""
-        issues = vm.validate_mission(self.items)
+        issues = mission.validate_mission(self.items)
         if issues:
             i = issues[0]
             raise ValueError(f"item {i.seq}: {i.reason.mavlink_name}: {i.message}")
@@ -198,8 +198,8 @@ class Importer:
             before = len(self.segs)
             self.one(k, it)
             # DO items belong to the segment they precede; ROI_NONE ends the previous one
-            after_prev = it.command == vm.MAV_CMD_DO_SET_ROI_NONE or (
-                it.command == vm.MAV_CMD_DO_SET_ROI and vm.roi_kind(it) == "none")
+            after_prev = it.command == mission.MAV_CMD_DO_SET_ROI_NONE or (
+                it.command == mission.MAV_CMD_DO_SET_ROI and mission.roi_kind(it) == "none")
             self.owner.append(before - 1 if after_prev else before)
         n = len(self.segs)
         self.owner = [min(max(o, 0), max(n - 1, 0)) for o in self.owner]
@@ -209,7 +209,7 @@ class Importer:
         """Read item ``k``: a NAV item becomes segments, a DO item changes the state."""
         cmd = it.command
         tag = self.tag(k, it)
-        if cmd == vm.MAV_CMD_DO_CHANGE_SPEED:
+        if cmd == mission.MAV_CMD_DO_CHANGE_SPEED:
             key = _KIND_FIELD[int(it.param1)]
             v = it.param2
             if v == SPEED_DEFAULT or v == getattr(self.s, key):
@@ -217,9 +217,9 @@ class Importer:
             elif v > 0.0:
                 self.over[key] = float(v)
             return
-        if cmd in (vm.MAV_CMD_DO_SET_ROI_LOCATION, vm.MAV_CMD_DO_SET_ROI,
-                   vm.MAV_CMD_DO_SET_ROI_NONE):
-            if vm.roi_kind(it) == "location":
+        if cmd in (mission.MAV_CMD_DO_SET_ROI_LOCATION, mission.MAV_CMD_DO_SET_ROI,
+                   mission.MAV_CMD_DO_SET_ROI_NONE):
+            if mission.roi_kind(it) == "location":
                 p = self.point(k, it)
                 if p is None:
                     raise ValueError(f"{tag}: a ROI needs a position")
@@ -228,7 +228,7 @@ class Importer:
             else:
                 self.roi = None
             return
-        if cmd == vm.MAV_CMD_NAV_LOITER_TURNS:
+        if cmd == mission.MAV_CMD_NAV_LOITER_TURNS:
             p = self.point(k, it)
             centre = p if p is not None else Offset(0.0, 0.0, 0.0, "previous")
             r, turns, d = abs(it.param3), abs(it.param1), (1 if it.param3 > 0 else -1)
@@ -239,29 +239,30 @@ class Importer:
             res = self.res or Resolver(self.home, self.s.takeoff_alt_m, None)
             c_ned = res.ned(centre, "centre")
             roi_p, roi_ned, _ = self.roi
-            near = float(np.hypot(*(roi_ned[:2] - c_ned[:2]))) <= vm.ROI_CENTRE_TOLERANCE_M
+            near = float(np.hypot(*(roi_ned[:2] - c_ned[:2]))) <= mission.ROI_CENTRE_TOLERANCE_M
             self.push(GeocentricCircle(centre, r, turns, d, None if near else roi_p), k, it)
             return
-        if cmd in vm.NAV_COMMANDS and self.roi is not None and cmd not in (
-            vm.MAV_CMD_NAV_LAND, vm.MAV_CMD_NAV_RETURN_TO_LAUNCH
+        if cmd in mission.NAV_COMMANDS and self.roi is not None and cmd not in (
+            mission.MAV_CMD_NAV_LAND, mission.MAV_CMD_NAV_RETURN_TO_LAUNCH
         ):
             raise ValueError(
                 f"{tag}: the ROI of item {self.roi[2]} is active here; the model has a ROI "
                 "only on circles (DO_SET_ROI_LOCATION + NAV_LOITER_TURNS = geocentric circle)")
-        if cmd == vm.MAV_CMD_NAV_TAKEOFF:
+        if cmd == mission.MAV_CMD_NAV_TAKEOFF:
             alt = it.alt_m
-            if not math.isnan(alt) and it.frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT):
+            if not math.isnan(alt) and it.frame in (mission.MAV_FRAME_GLOBAL,
+                                                    mission.MAV_FRAME_GLOBAL_INT):
                 alt -= self.home[2]
-            elif it.frame == vm.MAV_FRAME_LOCAL_NED:
+            elif it.frame == mission.MAV_FRAME_LOCAL_NED:
                 alt = -alt
             self.yaw_note(k, it)
             self.push(Takeoff(None if (math.isnan(alt) or alt == 0.0) else float(alt)), k, it)
-        elif cmd == vm.MAV_CMD_NAV_WAYPOINT:
+        elif cmd == mission.MAV_CMD_NAV_WAYPOINT:
             p = self.point(k, it)
             line = Line(p if p is not None else Offset(0.0, 0.0, 0.0, "previous"))
             nxt = self.next_nav(k)
             r = it.param3 if it.param1 == 0.0 else 0.0
-            if nxt is not None and nxt.command == vm.MAV_CMD_NAV_WAYPOINT:
+            if nxt is not None and nxt.command == mission.MAV_CMD_NAV_WAYPOINT:
                 if r != self.s.corner_radius_m:
                     line.corner_radius_m = float(r)
             elif it.param3 > 0.0:
@@ -273,11 +274,11 @@ class Importer:
             self.push(line, k, it)
             if it.param1 > 0.0:
                 self.push(Loiter(float(it.param1)), k, it)
-        elif cmd == vm.MAV_CMD_NAV_ARC_WAYPOINT:
+        elif cmd == mission.MAV_CMD_NAV_ARC_WAYPOINT:
             p = self.point(k, it)
             assert p is not None
             self.push(Arc(abs(it.param1), exit=p, dir=1 if it.param1 > 0 else -1), k, it)
-        elif cmd == vm.MAV_CMD_NAV_LOITER_TIME:
+        elif cmd == mission.MAV_CMD_NAV_LOITER_TIME:
             if it.param3 != 0.0:
                 raise ValueError(f"{tag}: param3: loiter radius {fmt(it.param3)} m cannot be "
                                  "expressed (the model's loiter holds at a point: param3 = 0)")
@@ -288,8 +289,8 @@ class Importer:
                     self.push(Line(p), k, it)
             self.yaw_note(k, it)
             self.push(Loiter(float(it.param1)), k, it)
-        elif cmd == vm.MAV_CMD_NAV_LAND:
-            p = self.point(k, it) if vm.latlon_given(it) else None
+        elif cmd == mission.MAV_CMD_NAV_LAND:
+            p = self.point(k, it) if mission.latlon_given(it) else None
             if p is not None:
                 ned = (self.res or Resolver(self.home, self.s.takeoff_alt_m, None)).ned(p, "at")
                 if float(np.hypot(*(ned[:2] - self.prev()[:2]))) < 1e-3:
@@ -298,7 +299,7 @@ class Importer:
                 self.notes.append(f"{tag}: the ROI of item {self.roi[2]} is ignored on landing")
             self.yaw_note(k, it)
             self.push(Land(p), k, it)
-        elif cmd == vm.MAV_CMD_NAV_RETURN_TO_LAUNCH:
+        elif cmd == mission.MAV_CMD_NAV_RETURN_TO_LAUNCH:
             self.push(ReturnToLaunch(), k, it)
         else:
             raise ValueError(f"{tag}: command {cmd} cannot be expressed in the mission model "
@@ -307,6 +308,6 @@ class Importer:
 
     def yaw_note(self, k: int, it: MissionItem) -> None:
         """Note a yaw (param4) the model ignores."""
-        if not math.isnan(it.param4) and it.command != vm.MAV_CMD_NAV_ARC_WAYPOINT:
+        if not math.isnan(it.param4) and it.command != mission.MAV_CMD_NAV_ARC_WAYPOINT:
             self.notes.append(f"{self.tag(k, it)}: yaw {fmt(it.param4)} deg (param4) ignored")
 

@@ -16,7 +16,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import mission as vm
+from flightplan import mission
 from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 from flightplan.mission.items import cmd_name
@@ -34,7 +34,8 @@ SPEED_DEFAULT = -2.0
 
 def is_nav(cmd: int) -> bool:
     """NAV commands: the vehicle's, and MAVLink's NAV range (NAV_WAYPOINT .. NAV_LAST)."""
-    return cmd in vm.NAV_COMMANDS or mavlink.MAV_CMD_NAV_WAYPOINT <= cmd <= mavlink.MAV_CMD_NAV_LAST
+    return (cmd in mission.NAV_COMMANDS
+            or mavlink.MAV_CMD_NAV_WAYPOINT <= cmd <= mavlink.MAV_CMD_NAV_LAST)
 
 
 def items_same(a: Sequence[MissionItem], b: Sequence[MissionItem]) -> bool:
@@ -114,18 +115,19 @@ class ItemSource:
 # --------------------------------------------------------------------------------------
 
 
-GLOBAL_FRAMES = (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                  vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
+GLOBAL_FRAMES = (mission.MAV_FRAME_GLOBAL, mission.MAV_FRAME_GLOBAL_INT,
+                 mission.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                  mission.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
 
 
 def item_has_position(it: MissionItem) -> bool:
     """True for items whose lat/lon (or LOCAL_NED x/y) name a place: NAV items and ROI
     locations with a position given."""
-    roi = it.command in (vm.MAV_CMD_DO_SET_ROI_LOCATION, vm.MAV_CMD_DO_SET_ROI) and \
-        vm.roi_kind(it) == "location"
+    roi = it.command in (mission.MAV_CMD_DO_SET_ROI_LOCATION, mission.MAV_CMD_DO_SET_ROI) and \
+        mission.roi_kind(it) == "location"
     if not (is_nav(it.command) or roi):
         return False
-    return it.frame in (*GLOBAL_FRAMES, vm.MAV_FRAME_LOCAL_NED) and vm.latlon_given(it)
+    return it.frame in (*GLOBAL_FRAMES, mission.MAV_FRAME_LOCAL_NED) and mission.latlon_given(it)
 
 
 def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], list[str]]:
@@ -136,15 +138,16 @@ def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], 
     out: list[MissionItem] = []
     notes: list[str] = []
     for it in items:
-        if it.command in vm.SUPPORTED_COMMANDS:
+        if it.command in mission.SUPPORTED_COMMANDS:
             out.append(it)
             continue
         if is_nav(it.command) and item_has_position(it):
-            out.append(MissionItem(it.seq, vm.MAV_CMD_NAV_WAYPOINT, it.frame, 0.0, 0.0, 0.0,
+            out.append(MissionItem(it.seq, mission.MAV_CMD_NAV_WAYPOINT, it.frame, 0.0, 0.0, 0.0,
                                    _NAN, it.lat_deg, it.lon_deg, it.alt_m, it.autocontinue))
             notes.append(f"item {it.seq} ({cmd_name(it.command)}): previewed as a waypoint")
         else:
-            out.append(MissionItem(it.seq, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION,
+            out.append(MissionItem(it.seq, mission.MAV_CMD_DO_CHANGE_SPEED,
+                                   mission.MAV_FRAME_MISSION,
                                    float(mavlink.SPEED_TYPE_GROUNDSPEED), SPEED_NO_CHANGE,
                                    SPEED_NO_CHANGE, 0.0, 0.0, 0.0, 0.0, it.autocontinue))
             notes.append(f"item {it.seq} ({cmd_name(it.command)}): no motion in the preview")

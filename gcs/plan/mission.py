@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.geodesy import DEFAULT_HOME
 from flightplan.mission import MissionItem, legs_preview
 from flightplan.settings import NavigatorSettings
@@ -280,7 +280,7 @@ class Mission:
 
     # ------------------------------------------------------------------ trajectory
     def trajectory(self, start_pos_ned: Sequence[float] = (0.0, 0.0, 0.0),
-                   on_ground: bool = True) -> tj.Trajectory:
+                   on_ground: bool = True) -> trajectory.Trajectory:
         """The trajectory the vehicle flies (``legs_preview`` of ``to_items`` with
         ``navigator_settings``) from ``start_pos_ned`` (NED m); time 0 = mission start.
         Carries ``segment_item_seq`` (item seq of each trajectory segment, -1 for the
@@ -312,18 +312,18 @@ class Mission:
                            yaw_rate_radps=st.yaw_rate_radps, item_seq=seqs)
 
     def trajectory_segments_by_model(
-        self, traj: tj.Trajectory | None = None, on_ground: bool = True
-    ) -> dict[int, list[tj.Segment]]:
+        self, traj: trajectory.Trajectory | None = None, on_ground: bool = True
+    ) -> dict[int, list[trajectory.Segment]]:
         """Trajectory segments grouped by model segment index (-1: automatic takeoff);
         ``traj`` defaults to ``trajectory()`` (``on_ground`` must match how it was made)."""
         traj = self.trajectory() if traj is None else traj
         idx = self.model_index_of_segments(traj, on_ground)
-        out: dict[int, list[tj.Segment]] = {}
+        out: dict[int, list[trajectory.Segment]] = {}
         for seg, i in zip(traj.segments, idx, strict=True):
             out.setdefault(int(i), []).append(seg)
         return out
 
-    def model_index_of_segments(self, traj: tj.Trajectory, on_ground: bool = True
+    def model_index_of_segments(self, traj: trajectory.Trajectory, on_ground: bool = True
                                 ) -> np.ndarray:
         """Model segment index of each of ``traj``'s segments (-1: the automatic takeoff the
         vehicle inserts when starting on the ground without a ``Takeoff`` first; its

@@ -13,9 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from flightplan import checks
-from flightplan import mission as vm
-from flightplan import trajectory as tj
+from flightplan import checks, mission, trajectory
 from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 
@@ -61,7 +59,7 @@ class Segment:
             if v is not None:
                 setattr(self, name, checks.positive(name, v, strict=True))
         if self.ramp is not None:
-            checks.choice("ramp", self.ramp, tj.RAMP_TYPES, "ramp")
+            checks.choice("ramp", self.ramp, trajectory.RAMP_TYPES, "ramp")
         if self.t_alter_s is not None:
             self.t_alter_s = checks.non_negative("t_alter_s", self.t_alter_s, strict=True)
         if self.corner_radius_m is not None:
@@ -248,6 +246,6 @@ def starts_on_takeoff(seg: Segment | None) -> bool:
     if isinstance(seg, Items):
         for it in seg.items:
             if is_nav(it.command):
-                return it.command == vm.MAV_CMD_NAV_TAKEOFF
+                return it.command == mission.MAV_CMD_NAV_TAKEOFF
     return False
 

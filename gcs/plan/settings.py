@@ -10,7 +10,7 @@ vehicle's.
 
 from __future__ import annotations
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.settings import SETTING_PARAM, NavigatorSettings
 
 __all__ = ["PLAN_DEFAULTS", "PLAN_KEYS", "PARAM_KEYS", "NavigatorSettings", "vehicle_params"]
@@ -35,5 +35,5 @@ def vehicle_params(s: NavigatorSettings) -> dict[str, int | float]:
     out: dict[str, int | float] = {}
     for key in PARAM_KEYS:
         v = getattr(s, key)
-        out[SETTING_PARAM[key].name] = tj.RAMP_TYPES.index(v) if key == "ramp" else float(v)
+        out[SETTING_PARAM[key].name] = trajectory.RAMP_TYPES.index(v) if key == "ramp" else float(v)
     return out

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.checks import fmt_number as fmt
 from flightplan.settings import NavigatorSettings
 
@@ -62,17 +62,18 @@ def segment_table(m: Mission) -> list[dict[str, Any]]:
 
 
 
-def segment_notes(seg: Segment, segs: list[tj.Segment], eff: NavigatorSettings) -> list[str]:
+def segment_notes(seg: Segment, segs: list[trajectory.Segment],
+                  eff: NavigatorSettings) -> list[str]:
     """Human-readable remarks on how the vehicle flies model segment ``seg`` (its
     trajectory segments ``segs``, the settings ``eff`` in force on it)."""
     notes: list[str] = []
     for ts in segs:
-        if isinstance(ts, tj.Arc) and (isinstance(seg, Line) or ts.profile.v_start_mps > 0):
+        if isinstance(ts, trajectory.Arc) and (isinstance(seg, Line) or ts.profile.v_start_mps > 0):
             v = ts.profile.v_peak_mps * ts.horizontal_fraction
             notes.append(f"fly-through corner r={ts.radius_m:.1f} m at {v:.1f} m/s")
     if isinstance(seg, (Circle, GeocentricCircle, Arc)):
-        arcs = [ts for ts in segs if isinstance(ts, tj.Arc)]
-        lines = [ts for ts in segs if isinstance(ts, tj.Line) and ts.length_m > 1e-6]
+        arcs = [ts for ts in segs if isinstance(ts, trajectory.Arc)]
+        lines = [ts for ts in segs if isinstance(ts, trajectory.Line) and ts.length_m > 1e-6]
         if lines:
             notes.append(f"line of {lines[0].length_m:.1f} m to the circle first")
         for a in arcs:

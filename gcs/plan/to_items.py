@@ -17,8 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import mission as vm
-from flightplan import trajectory as tj
+from flightplan import mission, trajectory
 from flightplan.checks import fmt_number as fmt
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.mission import MissionItem, item_end_ned
@@ -127,7 +126,7 @@ class Resolver:
                 r = float(np.hypot(*(prev[:2] - centre[:2])))
                 if r < 1e-6:
                     raise ValueError("centre: coincides (horizontally) with the start point")
-                b = tj.bearing_rad(centre[:2], prev[:2]) + seg.dir * ang
+                b = trajectory.bearing_rad(centre[:2], prev[:2]) + seg.dir * ang
                 end = np.array([centre[0] + r * math.cos(b), centre[1] + r * math.sin(b),
                                 centre[2]])
             g = Geo(prev, end, centre=centre)
@@ -136,7 +135,8 @@ class Resolver:
             self._above_home("centre", centre)
             r = seg.radius_m
             rel = prev[:2] - centre[:2]
-            b = tj.bearing_rad(centre[:2], prev[:2]) if float(np.hypot(*rel)) > 1e-9 else 0.0
+            b = trajectory.bearing_rad(centre[:2],
+                                       prev[:2]) if float(np.hypot(*rel)) > 1e-9 else 0.0
             entry = np.array([centre[0] + r * math.cos(b), centre[1] + r * math.sin(b),
                               centre[2]])
             be = b + seg.dir * 2.0 * math.pi * seg.turns
@@ -210,11 +210,11 @@ def build_items(m: Mission) -> tuple[list[MissionItem], list[int], list[str]]:
     def speeds_to(i: int, target: dict[str, float]) -> None:
         for k, kind in SPEED_KIND.items():
             if target[k] != cur[k]:
-                add(i, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION, kind, target[k],
+                add(i, mission.MAV_CMD_DO_CHANGE_SPEED, mission.MAV_FRAME_MISSION, kind, target[k],
                     SPEED_NO_CHANGE)
                 cur[k] = target[k]
 
-    rel = vm.MAV_FRAME_GLOBAL_RELATIVE_ALT
+    rel = mission.MAV_FRAME_GLOBAL_RELATIVE_ALT
     n = len(m.segments)
     raw_seq: dict[int, int] = {}       # file seq of raw items -> seq here
     jumps: list[MissionItem] = []
@@ -231,16 +231,17 @@ def build_items(m: Mission) -> tuple[list[MissionItem], list[int], list[str]]:
                            "(TRJ_T_ALTER)")
         if isinstance(seg, Takeoff):
             lat, lon, _ = item_pos(m.home, g.start)
-            add(i, vm.MAV_CMD_NAV_TAKEOFF, rel, 0, 0, 0, _NAN, (lat, lon, -g.end[2]))
+            add(i, mission.MAV_CMD_NAV_TAKEOFF, rel, 0, 0, 0, _NAN, (lat, lon, -g.end[2]))
         elif isinstance(seg, Line):
             nxt = m.segments[i + 1] if i + 1 < n else None
             r = eff.corner_radius_m if isinstance(nxt, Line) else 0.0
             if seg.corner_radius_m and not isinstance(nxt, Line):
                 dropped.append(f"{tag}: corner_radius_m {fmt(seg.corner_radius_m)} m "
                                "unused: the next segment is not a line")
-            add(i, vm.MAV_CMD_NAV_WAYPOINT, rel, 0, 0, r, _NAN, item_pos(m.home, g.end, seg.to))
+            add(i, mission.MAV_CMD_NAV_WAYPOINT, rel, 0, 0, r, _NAN, item_pos(m.home, g.end,
+                                                                              seg.to))
         elif isinstance(seg, Arc):
-            add(i, vm.MAV_CMD_NAV_ARC_WAYPOINT, rel, seg.dir * seg.angle_deg, 0, 0, 0,
+            add(i, mission.MAV_CMD_NAV_ARC_WAYPOINT, rel, seg.dir * seg.angle_deg, 0, 0, 0,
                 item_pos(m.home, g.end, seg.exit))
         elif isinstance(seg, (Circle, GeocentricCircle)):
             assert g.centre is not None
@@ -251,25 +252,25 @@ def build_items(m: Mission) -> tuple[list[MissionItem], list[int], list[str]]:
                 else:
                     assert g.target is not None
                     roi = item_pos(m.home, g.target, seg.target)
-                add(i, vm.MAV_CMD_DO_SET_ROI_LOCATION, rel, pos=roi)
-            add(i, vm.MAV_CMD_NAV_LOITER_TURNS, rel, seg.turns, 0, seg.dir * seg.radius_m,
+                add(i, mission.MAV_CMD_DO_SET_ROI_LOCATION, rel, pos=roi)
+            add(i, mission.MAV_CMD_NAV_LOITER_TURNS, rel, seg.turns, 0, seg.dir * seg.radius_m,
                 _NAN, item_pos(m.home, g.centre, seg.centre))
             if isinstance(seg, GeocentricCircle):
-                add(i, vm.MAV_CMD_DO_SET_ROI_NONE, vm.MAV_FRAME_MISSION)
+                add(i, mission.MAV_CMD_DO_SET_ROI_NONE, mission.MAV_FRAME_MISSION)
         elif isinstance(seg, Loiter):
-            add(i, vm.MAV_CMD_NAV_LOITER_TIME, rel, seg.time_s, 0, 0, _NAN,
+            add(i, mission.MAV_CMD_NAV_LOITER_TIME, rel, seg.time_s, 0, 0, _NAN,
                 item_pos(m.home, g.end))
         elif isinstance(seg, Land):
             lat, lon, _ = item_pos(m.home, g.end, seg.at)
-            add(i, vm.MAV_CMD_NAV_LAND, rel, 0, 0, 0, _NAN, (lat, lon, 0.0))
+            add(i, mission.MAV_CMD_NAV_LAND, rel, 0, 0, 0, _NAN, (lat, lon, 0.0))
         elif isinstance(seg, ReturnToLaunch):
-            add(i, vm.MAV_CMD_NAV_RETURN_TO_LAUNCH, vm.MAV_FRAME_MISSION)
+            add(i, mission.MAV_CMD_NAV_RETURN_TO_LAUNCH, mission.MAV_FRAME_MISSION)
         elif isinstance(seg, Items):
             for it in seg.items:
                 raw_seq[it.seq] = len(items)
                 items.append(copy_item(it, len(items)))
                 owner.append(i)
-                if it.command == vm.MAV_CMD_DO_JUMP:
+                if it.command == mission.MAV_CMD_DO_JUMP:
                     jumps.append(items[-1])
     for it in jumps:                   # DO_JUMP targets follow their items
         if it.param1 in raw_seq:

@@ -18,9 +18,9 @@ import numpy as np
 from numba import njit
 
 from flightplan.geodesy import DEFAULT_HOME
-from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.autopilot import control
 from vehicle_sim.autopilot import estimation as est_mod
-from vehicle_sim.plant import dynamics as dyn
+from vehicle_sim.plant import dynamics
 from vehicle_sim.plant.params import (
     CONTROLLER_MODES,
     DEFAULT_ESTIMATOR,
@@ -88,8 +88,8 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
     zero (the vehicle rests on the ground); ``free_xy`` keeps the horizontal position integrals
     at zero (Altitude mode: the horizontal channel flies the S_d acceleration alone).
     """
-    work = np.empty((5, dyn.N_STATE))
-    dx = np.empty(dyn.N_STATE)
+    work = np.empty((5, dynamics.N_STATE))
+    dx = np.empty(dynamics.N_STATE)
     imu = np.empty(N_IMU)
     scratch = np.empty(3)
     rmat = np.empty((3, 3))
@@ -109,7 +109,7 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
         wind[2] = wp.steady_d_mps + gust[2]
         # --- what the controllers see
         if ideal:
-            dyn.body_rates(x, rates)
+            dynamics.body_rates(x, rates)
             for i in range(3):
                 pos[i] = x[i]
                 vel[i] = x[3 + i]
@@ -125,7 +125,7 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
         if s % CONTROL_DIVIDER == 0:
             if ideal:
                 # the true acceleration is read only here, at 100 Hz
-                dyn.derivatives(x, w_cmd, wind, vp, dx)
+                dynamics.derivatives(x, w_cmd, wind, vp, dx)
                 for i in range(3):
                     acc[i] = dx[3 + i]
             k = s // CONTROL_DIVIDER - k0
@@ -136,28 +136,28 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
                 for i in range(9):
                     ctrl[i] = 0.0
             if free_xy:
-                for i in (ctl.I_XYZ, ctl.I_XYZ + 1, ctl.I_FF, ctl.I_FF + 1):
+                for i in (control.I_XYZ, control.I_XYZ + 1, control.I_FF, control.I_FF + 1):
                     ctrl[i] = 0.0
             if not armed:
                 pass
             elif att_override:
                 # offboard attitude setpoint: roll, pitch, yaw (rad), thrust (N)
-                ctrl[ctl.PHI_D] = att_sp[0]
-                ctrl[ctl.THETA_D] = att_sp[1]
-                ctrl[ctl.PSI_D] = att_sp[2]
-                ctrl[ctl.THR] = att_sp[3]
-                ctrl[ctl.PSI_RATE_D] = 0.0
+                ctrl[control.PHI_D] = att_sp[0]
+                ctrl[control.THETA_D] = att_sp[1]
+                ctrl[control.PSI_D] = att_sp[2]
+                ctrl[control.THR] = att_sp[3]
+                ctrl[control.PSI_RATE_D] = 0.0
             elif mode == MODE_PAPER:
-                ctl.paper_trajectory_control(pos, vel, acc, euler, row, home, g, vp, ctrl,
+                control.paper_trajectory_control(pos, vel, acc, euler, row, home, g, vp, ctrl,
                                              ctrl_dt)
             else:
-                ctl.feedforward_trajectory_control(pos, vel, acc, euler, row, home, g, vp,
+                control.feedforward_trajectory_control(pos, vel, acc, euler, row, home, g, vp,
                                                    ctrl, ctrl_dt)
             if armed and reset_integrators and not att_override:
                 # resting on the ground (waiting to climb, or touched down): level, idle
-                ctrl[ctl.PHI_D] = 0.0
-                ctrl[ctl.THETA_D] = 0.0
-                ctrl[ctl.THR] = g.thr_min_n
+                ctrl[control.PHI_D] = 0.0
+                ctrl[control.THETA_D] = 0.0
+                ctrl[control.THR] = g.thr_min_n
             if k < log.shape[0]:
                 lg = log[k]
                 lg[0] = s * dt_s
@@ -173,20 +173,20 @@ def _run_block(step0: int, step1: int, k0: int, mode: int, ideal: bool, run_est:
                         lg[13 + i] = vel[i]
                         lg[16 + i] = euler[i]
                     lg[24 + i] = wind[i]
-                lg[19] = ctrl[ctl.PHI_D]
-                lg[20] = ctrl[ctl.THETA_D]
-                lg[21] = ctrl[ctl.THR]
-                lg[22] = ctrl[ctl.PSI_D]
-                lg[23] = ctrl[ctl.Z_LOSS]
+                lg[19] = ctrl[control.PHI_D]
+                lg[20] = ctrl[control.THETA_D]
+                lg[21] = ctrl[control.THR]
+                lg[22] = ctrl[control.PSI_D]
+                lg[23] = ctrl[control.Z_LOSS]
         # --- 500 Hz attitude controller, physics, wind
         if armed:
-            ctl.attitude_control(euler, rates, g, vp, ctrl, dt_s, w_cmd)
-            dyn.clamp_rotor_commands(w_cmd, vp)
+            control.attitude_control(euler, rates, g, vp, ctrl, dt_s, w_cmd)
+            dynamics.clamp_rotor_commands(w_cmd, vp)
         else:
             for i in range(4):
                 w_cmd[i] = 0.0
-            ctrl[ctl.D_VALID] = 0.0          # the rate derivative starts afresh when armed
-        dyn.rk4_step(x, w_cmd, wind, vp, dt_s, work)
+            ctrl[control.D_VALID] = 0.0          # the rate derivative starts afresh when armed
+        dynamics.rk4_step(x, w_cmd, wind, vp, dt_s, work)
         for i in range(3):
             gust[i] = a_gust * gust[i] + b_gust * nz[N_IMU_NOISE + i]
         # --- sensors and estimator
@@ -228,12 +228,12 @@ class FlightCore:
         self.run_est = sensing in ("full", "shadow")     # sensors and estimator running
         self.set_controller(controller)
         vp = vehicle
-        self.x = dyn.initial_state(start_pos_ned, start_yaw_rad, hover_rotor_speed_radps(vp))
+        self.x = dynamics.initial_state(start_pos_ned, start_yaw_rad, hover_rotor_speed_radps(vp))
         self.on_ground_start = self.x[2] >= vp.ground_down_m
         if self.on_ground_start:                          # on the ground: rotors stopped
             self.x[2] = vp.ground_down_m
-            self.x[dyn.ROTOR:dyn.ROTOR + 4] = 0.0
-        self.w_cmd = self.x[dyn.ROTOR:dyn.ROTOR + 4].copy()
+            self.x[dynamics.ROTOR:dynamics.ROTOR + 4] = 0.0
+        self.w_cmd = self.x[dynamics.ROTOR:dynamics.ROTOR + 4].copy()
         self.gust = (self.rng.normal(0.0, wind.gust_sigma_mps, 3) if wind.gust_sigma_mps > 0
                      else np.zeros(3))
         self.sens = initial_sensor_state(sensors, self.rng)
@@ -241,9 +241,9 @@ class FlightCore:
                              est_mod.N_BUF_COLS))
         self.est = est_mod.initial_estimate(self.x[0:3].copy(), np.zeros(3), self.x[6:9].copy(),
                                             self.buf)
-        self.ctrl = np.zeros(ctl.N_CTRL)
-        self.ctrl[ctl.THR] = vp.mass_kg * GRAVITY_MPS2
-        self.ctrl[ctl.PSI_D] = start_yaw_rad
+        self.ctrl = np.zeros(control.N_CTRL)
+        self.ctrl[control.THR] = vp.mass_kg * GRAVITY_MPS2
+        self.ctrl[control.PSI_D] = start_yaw_rad
         self.gps = GpsReceiver(sensors, self.dt_s, home, self.rng)
         self.kf = est_mod.DelayedGpsFilter(estimator, self.dt_s, home)
         self.step = 0
@@ -339,7 +339,7 @@ class FlightCore:
 
     def body_rates(self) -> np.ndarray:
         out = np.empty(3)
-        dyn.body_rates(self.x, out)
+        dynamics.body_rates(self.x, out)
         return out
 
     def estimated_body_rates(self) -> np.ndarray:
@@ -349,10 +349,10 @@ class FlightCore:
         return self.est[est_mod.RATES:est_mod.RATES + 3].copy()
 
     def on_ground(self) -> bool:
-        return bool(dyn.on_ground(self.x, self.vehicle))
+        return bool(dynamics.on_ground(self.x, self.vehicle))
 
     def rotor_speeds(self) -> np.ndarray:
-        return self.x[dyn.ROTOR:dyn.ROTOR + 4].copy()
+        return self.x[dynamics.ROTOR:dynamics.ROTOR + 4].copy()
 
     def set_gps_latency(self, latency_s: float) -> None:
         """Change t_p (s): the receiver's latency and, if needed, the estimator's buffer."""
@@ -404,7 +404,8 @@ class FlightCore:
 
     def attitude_setpoint(self) -> np.ndarray:
         """The trajectory controller's output (phi_d, theta_d, psi_d) in rad (NED sign)."""
-        return np.array([self.ctrl[ctl.PHI_D], self.ctrl[ctl.THETA_D], self.ctrl[ctl.PSI_D]])
+        return np.array([self.ctrl[control.PHI_D], self.ctrl[control.THETA_D],
+                         self.ctrl[control.PSI_D]])
 
     def thrust_n(self) -> float:
-        return float(self.ctrl[ctl.THR])
+        return float(self.ctrl[control.THR])

@@ -35,8 +35,7 @@ from collections.abc import Callable
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
-from flightplan import transition as tr
+from flightplan import trajectory, transition
 from flightplan.angles import wrap_angle
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.mission import LAND_BELOW_GROUND_M
@@ -167,8 +166,9 @@ class Commander(Manoeuvres, ManualModes):
         return self.status.t_s if self.status is not None else 0.0
 
     def _builder(self, start: np.ndarray, yaw: float, s: NavigatorSettings,
-                 climb: float | None = None, sink: float | None = None) -> tj.TrajectoryBuilder:
-        return tj.TrajectoryBuilder(tuple(start), yaw_rad=yaw, v_cr_mps=s.v_cr_mps,
+                 climb: float | None = None, sink: float | None = None,
+                 ) -> trajectory.TrajectoryBuilder:
+        return trajectory.TrajectoryBuilder(tuple(start), yaw_rad=yaw, v_cr_mps=s.v_cr_mps,
                                     climb_rate_mps=climb or s.climb_rate_mps,
                                     sink_rate_mps=sink or s.sink_rate_mps, ramp=s.ramp,
                                     t_alter_s=s.t_alter_s)
@@ -182,7 +182,7 @@ class Commander(Manoeuvres, ManualModes):
         if brake is not None:
             stop = brake.end_position_ned.copy()
             yaw = self._roi_yaw(stop, brake.end_yaw_rad)
-            self.source = TrajectorySource(self._lead(brake, tj.Trajectory([tj.Hold(
+            self.source = TrajectorySource(self._lead(brake, trajectory.Trajectory([trajectory.Hold(
                 stop, 0.0, yaw)])), st.t_s)
             return
         v = st.vel_ned.copy()
@@ -191,9 +191,10 @@ class Commander(Manoeuvres, ManualModes):
             stop = st.pos_ned.copy()
             stop[2] = 0.0                      # on the ground: rest there
         yaw = self._roi_yaw(stop, st.yaw_rad)
-        self.source = TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
+        self.source = TrajectorySource(trajectory.Trajectory([trajectory.Hold(stop, 0.0, yaw)]),
+                                       st.t_s)
 
-    def _brake_here(self) -> tr.Brake | None:
+    def _brake_here(self) -> transition.Brake | None:
         """The lead-in of every trajectory started in flight: a brake from the current S_d
         state (position, velocity, acceleration, yaw, yaw rate) to rest within the ramp's
         limits (``transition.plan_brake``), after which the new trajectory starts from rest.
@@ -217,16 +218,19 @@ class Commander(Manoeuvres, ManualModes):
                 yaw, rate = float(sd.yaw_rad[0]), float(sd.yaw_rate_radps[0])
         s = self._nav()
         try:
-            return tr.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
+            return transition.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
         except ValueError:          # a non-finite state: start as before, from the estimate
             return None
 
     @staticmethod
-    def _lead(brake: tr.Brake | None, traj: tj.Trajectory) -> tj.Trajectory:
+    def _lead(brake: transition.Brake | None, traj: trajectory.Trajectory) -> trajectory.Trajectory:
         """``traj`` preceded by ``brake`` (if any)."""
-        return traj if brake is None else tj.Trajectory(tr.with_lead_in(brake, traj.segments))
+        if brake is None:
+            return traj
+        return trajectory.Trajectory(transition.with_lead_in(brake, traj.segments))
 
-    def _lead_in(self, default_start: np.ndarray) -> tuple[tr.Brake | None, np.ndarray, float]:
+    def _lead_in(self, default_start: np.ndarray) -> tuple[transition.Brake | None, np.ndarray,
+                                                           float]:
         """The brake leading into a new trajectory (``_brake_here``), the position (NED m, a
         copy) where it ends and its yaw (rad); without a brake ``default_start`` and the
         vehicle's yaw. Needs a status."""
@@ -512,7 +516,7 @@ class Commander(Manoeuvres, ManualModes):
         brake, start, yaw = self._lead_in(st.pos_ned)   # from the old source, before it goes
         self.navigator = self.navigator_factory(self.mission_items, self.home, self._nav())
         self.navigator.start(self.mission_current, start, yaw, st.t_s, st.on_ground,
-                             lead_in=tr.with_lead_in(brake, []))
+                             lead_in=transition.with_lead_in(brake, []))
         self.source = MissionSource(self.navigator)
         self.mission_state = MissionState.ACTIVE
         if st.on_ground:
@@ -685,7 +689,7 @@ class Commander(Manoeuvres, ManualModes):
         if mode in (Mode.HOLD, Mode.POSCTL, Mode.ALTCTL, Mode.MISSION, Mode.OFFBOARD, Mode.RTL):
             self.set_mode(mode)
 
-    def sample(self, t: np.ndarray) -> tuple[tj.DesiredState, bool]:
+    def sample(self, t: np.ndarray) -> tuple[trajectory.DesiredState, bool]:
         """S_d for the block's controller times ``t`` (s); plus whether the integrators must
         be held at zero (armed but resting on the ground waiting for a climb)."""
         st = self.status
@@ -693,8 +697,8 @@ class Commander(Manoeuvres, ManualModes):
             pos = st.pos_ned.copy() if st is not None else np.zeros(3)
             if st is not None and st.on_ground:
                 pos[2] = 0.0
-            src = TrajectorySource(tj.Trajectory([tj.Hold(pos, 0.0, st.yaw_rad if st else 0.0)]),
-                                    0.0)
+            hold = trajectory.Hold(pos, 0.0, st.yaw_rad if st else 0.0)
+            src = TrajectorySource(trajectory.Trajectory([hold]), 0.0)
             return src.sample(t, st), True
         sd = self.source.sample(t, st)
         if isinstance(self.source, MissionSource):

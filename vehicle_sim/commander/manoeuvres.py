@@ -10,8 +10,7 @@ import math
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
-from flightplan import transition as tr
+from flightplan import trajectory, transition
 from flightplan.mission import LAND_BELOW_GROUND_M, latlon_given
 from flightplan.speed_change import change_trajectory_speed
 from vehicle_sim.commander.orbit import (
@@ -155,9 +154,9 @@ class Manoeuvres:
         yaw = self._roi_yaw(pos_ned, yaw)
         traj = self._builder(start, yaw, s).line_to(tuple(pos_ned), yaw_rad=yaw).build()
         # straight on along the flight: blend into the new line at speed instead of braking
-        blend = None if brake is None else tr.blend_line(
+        blend = None if brake is None else transition.blend_line(
             brake, pos_ned, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s, yaw)
-        traj = tj.Trajectory([blend]) if blend is not None else self._lead(brake, traj)
+        traj = trajectory.Trajectory([blend]) if blend is not None else self._lead(brake, traj)
         self.source = TrajectorySource(traj, st.t_s)
         self.mode = Mode.HOLD
         return CommandResult.ACCEPTED, ""
@@ -240,11 +239,12 @@ class Manoeuvres:
         t0 = st.t_s
         lead = self._lead(brake, self._builder(here, yaw_start, s).line_to(
             tuple(entry), yaw_rad=yaw_start).build()) if approach else (
-            tj.Trajectory([brake]) if brake is not None else None)
+            trajectory.Trajectory([brake]) if brake is not None else None)
         t_entry = t0 + (lead.duration_s if lead is not None else 0.0)
         speed = abs(o.velocity_mps)
         if speed < MIN_ORBIT_MPS:           # a zero speed: wait on the circle
-            ring = TrajectorySource(tj.Trajectory([tj.Hold(entry, 0.0, yaw_start)]), t_entry)
+            ring = TrajectorySource(trajectory.Trajectory([trajectory.Hold(entry, 0.0,
+                                                                           yaw_start)]), t_entry)
         else:
             ring = OrbitSource(centre[:2], o.radius_m, speed, 1 if o.clockwise else -1,
                                centre[2], bearing, t_entry, yaw_mode, s.ramp, s.t_alter_s,
@@ -299,7 +299,8 @@ class Manoeuvres:
         pos = self._current_sd_position(st) if brake is None else brake.end_position_ned
         yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
         self.source = TrajectorySource(
-            self._lead(brake, tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
+            self._lead(brake, trajectory.Trajectory(
+                [trajectory.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
 
     def _current_sd_position(self, st: VehicleStatus) -> np.ndarray:
         if self.source is not None:

@@ -42,7 +42,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.angles import wrap_angle
 from vehicle_sim.commander.failsafe import Action
 from vehicle_sim.commander.settings import ManualSettings
@@ -250,7 +250,7 @@ class ManualSource(Source):
         self.vel[:2], self.acc[:2] = v_new, acc
 
     # ---- Source
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
         s = self.settings()
         if status is not None and self._anchor_t != status.t_s:
             self._anchor_t = status.t_s
@@ -261,7 +261,7 @@ class ManualSource(Source):
                 self.pos[:2] = status.pos_ned[:2]
             if not self.yaw_locked:    # turning: the yaw setpoint leads the vehicle's heading
                 self.yaw = float(status.yaw_rad)
-        out = tj.DesiredState.empty(t.size)
+        out = trajectory.DesiredState.empty(t.size)
         out.t_s = t.copy()
         for i, ti in enumerate(t):
             while ti > self.t_s + 1e-9:

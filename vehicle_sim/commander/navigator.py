@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.mission import (
     Leg,
     LegBuilder,
@@ -62,7 +62,7 @@ class MissionNavigator:
         )
         self._gen: Iterator[Leg] | None = None
         self._step: Leg | None = None
-        self._traj: tj.Trajectory | None = None
+        self._traj: trajectory.Trajectory | None = None
         self._t0 = 0.0
         self._seg_offset = 0
         self._waiting = False
@@ -74,7 +74,7 @@ class MissionNavigator:
 
     def start(
         self, seq: int, pos_ned: np.ndarray, yaw_rad: float, t_s: float, on_ground: bool,
-        lead_in: Sequence[tj.Segment] = (),
+        lead_in: Sequence[trajectory.Segment] = (),
     ) -> None:
         """Start (or restart) the mission at item ``seq`` at time ``t_s`` (s) with the vehicle
         at ``pos_ned`` (NED m), yaw ``yaw_rad`` (compass rad), ``on_ground`` True if landed
@@ -101,7 +101,7 @@ class MissionNavigator:
         if self._step is not None:
             self._seg_offset += len(self._step.segments)
         self._step = step
-        self._traj = tj.Trajectory(step.segments)
+        self._traj = trajectory.Trajectory(step.segments)
         self._t0 = t0
         self._waiting = False
         self.wants_land = step.land
@@ -124,7 +124,7 @@ class MissionNavigator:
 
     def sample(
         self, t_s: np.ndarray, pos_ned: np.ndarray
-    ) -> tuple[tj.DesiredState, list[MissionEvent]]:
+    ) -> tuple[trajectory.DesiredState, list[MissionEvent]]:
         """Desired state at the (increasing) times ``t_s`` (s) and the events that happened
         up to the last of them.  ``pos_ned``: the vehicle's current estimated position (NED
         m), used for the acceptance gates."""
@@ -133,7 +133,7 @@ class MissionNavigator:
         t = np.atleast_1d(np.asarray(t_s, dtype=float)).reshape(-1)
         pos = np.asarray(pos_ned, dtype=float).reshape(3)
         n = t.size
-        out = tj.DesiredState.empty(n)
+        out = trajectory.DesiredState.empty(n)
         out.t_s = t.copy()
         i = 0
         while i < n:
@@ -163,7 +163,7 @@ class MissionNavigator:
         events, self._queued = self._queued, []
         return out, events
 
-    def _fill(self, out: tj.DesiredState, sl: slice, t: np.ndarray) -> None:
+    def _fill(self, out: trajectory.DesiredState, sl: slice, t: np.ndarray) -> None:
         assert self._traj is not None
         st = self._traj.sample(t - self._t0)
         out.pos_ned[sl] = st.pos_ned

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.angles import wrap_angle
 from flightplan.settings import NavigatorSettings
 from flightplan.speed_change import change_trajectory_speed
@@ -23,7 +23,7 @@ ORBIT_ENDLESS_S = 1.0e6       # an orbit's circle lasts at least this long (s): 
 class Source:
     """A provider of S_d for one mode."""
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
         raise NotImplementedError
 
     def done(self, t_s: float) -> bool:
@@ -31,11 +31,11 @@ class Source:
 
 
 class TrajectorySource(Source):
-    def __init__(self, traj: tj.Trajectory, t0_s: float) -> None:
+    def __init__(self, traj: trajectory.Trajectory, t0_s: float) -> None:
         self.traj = traj
         self.t0_s = t0_s
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
         return self.traj.sample(t - self.t0_s)
 
     def done(self, t_s: float) -> bool:
@@ -55,13 +55,14 @@ class OrbitSource(Source):
         # one ramped-up first turn then steady turns: a circle of enough turns to last
         # ORBIT_ENDLESS_S at the speed flown
         turns = max(1000.0, ORBIT_ENDLESS_S * speed_mps / (2.0 * np.pi * radius_m))
-        self.circle = tj.Circle(tuple(centre_ne), radius_m, turns, dir_, start_bearing, down_m,
+        self.circle = trajectory.Circle(tuple(centre_ne), radius_m, turns, dir_, start_bearing,
+                                        down_m,
                                 v_cr_mps=speed_mps, ramp=ramp, t_alter_up_s=t_alter_s,
                                 t_alter_down_s=t_alter_s, yaw_mode=yaw_mode, yaw_rad=yaw_rad)
-        self.traj = tj.Trajectory([self.circle])
+        self.traj = trajectory.Trajectory([self.circle])
         self.t0_s = t0_s
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
         return self.traj.sample(t - self.t0_s)
 
     def change_speed(self, t_s: float, speed_mps: float, s: NavigatorSettings) -> bool:
@@ -100,8 +101,8 @@ class OffboardSource(Source):
         self.last_t = status.t_s
         self.sp: OffboardSetpoint | None = None
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        st = tj.DesiredState.empty(t.size)
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
+        st = trajectory.DesiredState.empty(t.size)
         st.t_s = t.copy()
         sp = self.sp
         dt = CARROT_DT_S
@@ -163,7 +164,7 @@ class ChainSource(Source):
     def __init__(self, first: Source, second: Source, t_switch_s: float) -> None:
         self.first, self.second, self.t_switch_s = first, second, t_switch_s
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
         a = self.first.sample(t, status)
         m = t >= self.t_switch_s
         if np.any(m):
@@ -178,7 +179,7 @@ class MissionSource(Source):
         self.navigator = navigator
         self._events: list = []
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
         sd, events = self.navigator.sample(t, status.pos_ned)
         self._events.extend(events)
         return sd
@@ -202,8 +203,8 @@ class DescendSource(Source):
         self.floor_down_m = floor_down_m
         self.yaw = status.yaw_rad
 
-    def sample(self, t: np.ndarray, status: VehicleStatus) -> tj.DesiredState:
-        st = tj.DesiredState.empty(t.size)
+    def sample(self, t: np.ndarray, status: VehicleStatus) -> trajectory.DesiredState:
+        st = trajectory.DesiredState.empty(t.size)
         st.t_s = t.copy()
         st.pos_ned[:, :2] = status.pos_ned[:2]
         st.vel_ned[:] = 0.0

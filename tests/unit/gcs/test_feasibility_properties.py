@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.mission import MissionItem
 from gcs.plan import (
     Arc,
@@ -58,7 +58,8 @@ POINT = st.one_of(OFFSET, OFFSET, GEO)
 OVR: dict[str, st.SearchStrategy[Any]] = {
     "v_cr_mps": st.none() | span(0.1, 20.0), "climb_rate_mps": st.none() | span(0.1, 8.0),
     "sink_rate_mps": st.none() | span(0.1, 4.0),
-    "ramp": st.none() | st.sampled_from(tj.RAMP_TYPES), "t_alter_s": st.none() | span(0.0, 30.0)}
+    "ramp": st.none() | st.sampled_from(trajectory.RAMP_TYPES), "t_alter_s": st.none() | span(0.0,
+                                                                                              30.0)}
 DIR = st.sampled_from([1, -1])
 SEGMENT = st.one_of(
     st.builds(Takeoff, alt_m=st.none() | span(0.1, 500.0), **OVR),
@@ -76,7 +77,7 @@ END = st.one_of(st.none(), st.builds(Land, at=st.none() | POINT), st.builds(Retu
 SETTINGS = st.fixed_dictionaries({
     "v_cr_mps": span(0.1, 20.0), "climb_rate_mps": span(0.1, 8.0),
     "sink_rate_mps": span(0.1, 4.0), "land_speed_mps": span(0.1, 3.0),
-    "ramp": st.sampled_from(tj.RAMP_TYPES), "t_alter_s": span(0.0, 30.0),
+    "ramp": st.sampled_from(trajectory.RAMP_TYPES), "t_alter_s": span(0.0, 30.0),
     "takeoff_alt_m": span(0.5, 100.0), "corner_radius_m": span(0.0, 100.0),
     "rtl_return_alt_m": span(0.0, 150.0), "acceptance_radius_m": span(0.05, 200.0),
     "corner_lat_acc_mps2": span(0.1, 10.0)}).map(lambda kw: NavigatorSettings(**kw))

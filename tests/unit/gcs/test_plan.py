@@ -7,8 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from flightplan import mission as vm
-from flightplan import trajectory as tj
+from flightplan import mission, trajectory
 from flightplan.mission import MissionItem, legs_preview
 from gcs.plan import (
     Arc,
@@ -148,24 +147,24 @@ def test_to_items_mapping():
     items = m.to_items()
     cmds = [it.command for it in items]
     assert cmds == [
-        vm.MAV_CMD_NAV_TAKEOFF,
-        vm.MAV_CMD_NAV_WAYPOINT,                     # corner flown through (next: line)
-        vm.MAV_CMD_DO_CHANGE_SPEED,                  # 4 m/s for segment 2
-        vm.MAV_CMD_NAV_WAYPOINT,
-        vm.MAV_CMD_DO_CHANGE_SPEED,                  # back to 5 m/s
-        vm.MAV_CMD_NAV_ARC_WAYPOINT,
-        vm.MAV_CMD_DO_CHANGE_SPEED,                  # climb 1 m/s for segment 4
-        vm.MAV_CMD_NAV_WAYPOINT,
-        vm.MAV_CMD_DO_CHANGE_SPEED,                  # climb back to 3 m/s
-        vm.MAV_CMD_DO_SET_ROI_LOCATION,
-        vm.MAV_CMD_NAV_LOITER_TURNS,
-        vm.MAV_CMD_DO_SET_ROI_NONE,
-        vm.MAV_CMD_NAV_LOITER_TURNS,
-        vm.MAV_CMD_NAV_LOITER_TIME,
-        vm.MAV_CMD_NAV_WAYPOINT,
-        vm.MAV_CMD_NAV_LAND,
+        mission.MAV_CMD_NAV_TAKEOFF,
+        mission.MAV_CMD_NAV_WAYPOINT,                     # corner flown through (next: line)
+        mission.MAV_CMD_DO_CHANGE_SPEED,                  # 4 m/s for segment 2
+        mission.MAV_CMD_NAV_WAYPOINT,
+        mission.MAV_CMD_DO_CHANGE_SPEED,                  # back to 5 m/s
+        mission.MAV_CMD_NAV_ARC_WAYPOINT,
+        mission.MAV_CMD_DO_CHANGE_SPEED,                  # climb 1 m/s for segment 4
+        mission.MAV_CMD_NAV_WAYPOINT,
+        mission.MAV_CMD_DO_CHANGE_SPEED,                  # climb back to 3 m/s
+        mission.MAV_CMD_DO_SET_ROI_LOCATION,
+        mission.MAV_CMD_NAV_LOITER_TURNS,
+        mission.MAV_CMD_DO_SET_ROI_NONE,
+        mission.MAV_CMD_NAV_LOITER_TURNS,
+        mission.MAV_CMD_NAV_LOITER_TIME,
+        mission.MAV_CMD_NAV_WAYPOINT,
+        mission.MAV_CMD_NAV_LAND,
     ]
-    assert not vm.validate_mission(items)
+    assert not mission.validate_mission(items)
     assert items[1].param3 == 10.0 and items[3].param3 == 0.0  # next is an arc: no corner
     assert (items[2].param1, items[2].param2) == (1.0, 4.0)
     assert (items[4].param1, items[4].param2) == (1.0, 5.0)
@@ -174,7 +173,7 @@ def test_to_items_mapping():
     assert items[10].param3 == -25.0 and items[10].param1 == 1.0  # ccw: negative radius
     assert items[12].param3 == 10.0 and items[12].param1 == 0.5
     for it in items:
-        want = vm.MAV_FRAME_MISSION if it.command in (178, 197, 20) else 3
+        want = mission.MAV_FRAME_MISSION if it.command in (178, 197, 20) else 3
         assert it.frame == want
     assert items[0].alt_m == 10.0
     seg_of = m.segment_of_item()
@@ -193,7 +192,7 @@ def test_arc_direction_sign_and_centre_form():
     assert items[2].param1 == 90.0 and items[3].param1 == -90.0
     traj = m.trajectory()
     groups = m.trajectory_segments_by_model(traj)
-    arcs = [[s for s in groups[i] if isinstance(s, tj.Arc)][0] for i in (2, 3)]
+    arcs = [[s for s in groups[i] if isinstance(s, trajectory.Arc)][0] for i in (2, 3)]
     np.testing.assert_allclose(arcs[0].center_ne, [-20, 40], atol=1e-4)
     np.testing.assert_allclose(arcs[0].end_position_ned, [-20, 60, -10], atol=1e-4)
     np.testing.assert_allclose(arcs[1].end_position_ned, [-40, 80, -10], atol=1e-4)
@@ -235,14 +234,14 @@ def test_from_items_target_waypoint_hold_and_rtl():
     hold = MissionItem(0, 16, 3, 4.0, 0.0, 0.0, math.nan, 53.1469, 8.1811, 10.0)
     b2 = Mission.from_items([hold], HOME)
     assert [s.TYPE for s in b2.segments] == ["line", "loiter"] and b2.segments[1].time_s == 4.0
-    assert it[0].command == vm.MAV_CMD_NAV_TAKEOFF
+    assert it[0].command == mission.MAV_CMD_NAV_TAKEOFF
 
 
 def test_from_items_refuses_what_the_model_cannot_say():
-    yaw = MissionItem(0, vm.MAV_CMD_CONDITION_YAW, 2, 90.0, 10.0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    yaw = MissionItem(0, mission.MAV_CMD_CONDITION_YAW, 2, 90.0, 10.0, 1.0, 0.0, 0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match=r"item 0 \(CONDITION_YAW\): command 115"):
         Mission.from_items([yaw], HOME)
-    roi = MissionItem(0, vm.MAV_CMD_DO_SET_ROI_LOCATION, 3, 0, 0, 0, 0, 53.147, 8.1811, 0.0)
+    roi = MissionItem(0, mission.MAV_CMD_DO_SET_ROI_LOCATION, 3, 0, 0, 0, 0, 53.147, 8.1811, 0.0)
     wp = MissionItem(1, 16, 3, 0, 0, 0, math.nan, 53.1469, 8.1811, 10.0)
     with pytest.raises(ValueError, match=r"item 1 \(NAV_WAYPOINT\): the ROI of item 0"):
         Mission.from_items([roi, wp], HOME)
@@ -306,7 +305,7 @@ def test_segment_table():
 def test_kept_items_come_back_item_for_item_until_edited():
     m = schedule()
     items = m.to_items()
-    items.insert(1, MissionItem(1, vm.MAV_CMD_DO_CHANGE_SPEED, 2, 1.0, 5.0, -1.0, 0.0, 0.0,
+    items.insert(1, MissionItem(1, mission.MAV_CMD_DO_CHANGE_SPEED, 2, 1.0, 5.0, -1.0, 0.0, 0.0,
                                 0.0, 0.0))          # a speed change to the default: redundant
     for k, it in enumerate(items):
         it.seq = k
@@ -321,11 +320,11 @@ def test_kept_items_come_back_item_for_item_until_edited():
 
 def test_raw_items_keep_do_jump_targets_when_edited():
     items = [
-        MissionItem(0, vm.MAV_CMD_NAV_TAKEOFF, 3, 0, 0, 0, math.nan, *HOME[:2], 10.0),
-        MissionItem(1, vm.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, math.nan, 53.1470, 8.1811, 10.0),
-        MissionItem(2, vm.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, math.nan, 53.1470, 8.1815, 10.0),
-        MissionItem(3, vm.MAV_CMD_DO_JUMP, 2, 1, 2, 0, 0, 0, 0, 0),
-        MissionItem(4, vm.MAV_CMD_NAV_LAND, 3, 0, 0, 0, math.nan, 0, 0, 0),
+        MissionItem(0, mission.MAV_CMD_NAV_TAKEOFF, 3, 0, 0, 0, math.nan, *HOME[:2], 10.0),
+        MissionItem(1, mission.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, math.nan, 53.1470, 8.1811, 10.0),
+        MissionItem(2, mission.MAV_CMD_NAV_WAYPOINT, 3, 0, 0, 0, math.nan, 53.1470, 8.1815, 10.0),
+        MissionItem(3, mission.MAV_CMD_DO_JUMP, 2, 1, 2, 0, 0, 0, 0, 0),
+        MissionItem(4, mission.MAV_CMD_NAV_LAND, 3, 0, 0, 0, math.nan, 0, 0, 0),
     ]
     with pytest.raises(ValueError, match="item 3: MAV_MISSION_UNSUPPORTED|DO_JUMP"):
         Mission.from_items(items, HOME)                  # the segment model has no jumps
@@ -334,9 +333,9 @@ def test_raw_items_keep_do_jump_targets_when_edited():
     assert m.to_items()[3].param1 == 1.0
     m.segments.insert(0, Takeoff(5.0))                   # edited: everything moves by one
     out = m.to_items()
-    assert m.edited and out[4].command == vm.MAV_CMD_DO_JUMP and out[4].param1 == 2.0
-    assert out[2].lat_deg == 53.1470 and out[2].command == vm.MAV_CMD_NAV_WAYPOINT
-    once = [MissionItem(**{**vars(it), "param2": 0.0}) if it.command == vm.MAV_CMD_DO_JUMP
+    assert m.edited and out[4].command == mission.MAV_CMD_DO_JUMP and out[4].param1 == 2.0
+    assert out[2].lat_deg == 53.1470 and out[2].command == mission.MAV_CMD_NAV_WAYPOINT
+    once = [MissionItem(**{**vars(it), "param2": 0.0}) if it.command == mission.MAV_CMD_DO_JUMP
             else it for it in out]
     assert legs_preview(out, HOME).duration_s > legs_preview(once, HOME).duration_s + 10
 
@@ -394,11 +393,12 @@ def test_raw_items_resolve_as_the_vehicle_flies_them():
     nan = float("nan")
     here = np.array([7.0, -3.0, -12.0])
     res = Resolver(HOME, 2.5, None)
-    land = MissionItem(0, vm.MAV_CMD_NAV_LAND, vm.MAV_FRAME_LOCAL_NED, 0, 0, 0, nan,
+    land = MissionItem(0, mission.MAV_CMD_NAV_LAND, mission.MAV_FRAME_LOCAL_NED, 0, 0, 0, nan,
                        0.0, 0.0, 0.0)
     assert res.item_end(land, here.copy()) == pytest.approx([0.0, 0.0, 0.0])
     assert item_has_position(land)
     lat, lon, _ = ned_to_geodetic(40.0, 30.0, 0.0, *HOME)
-    to = MissionItem(1, vm.MAV_CMD_NAV_TAKEOFF, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0, 0, nan,
+    to = MissionItem(1, mission.MAV_CMD_NAV_TAKEOFF, mission.MAV_FRAME_GLOBAL_RELATIVE_ALT, 0, 0,
+                     0, nan,
                      lat, lon, 30.0)
     assert res.item_end(to, here.copy()) == pytest.approx([here[0], here[1], -30.0])

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.autopilot import control
 from vehicle_sim.plant.dynamics import rotor_forces
 from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2
 
@@ -34,10 +34,10 @@ GEO_REL = 1e-4      # d and e_z come through latitude/longitude: metres agree to
 
 def paper(pos, sd_pos, vel=(0.0, 0.0, 0.0), acc=(0.0, 0.0, 0.0), sd_vel=(0.0, 0.0, 0.0),
           sd_acc=(0.0, 0.0, 0.0), euler=(0.0, 0.0, 0.0), sd_yaw=None, gains=OPEN, ctrl=None):
-    ctrl = np.zeros(ctl.N_CTRL) if ctrl is None else ctrl
+    ctrl = np.zeros(control.N_CTRL) if ctrl is None else ctrl
     yaw = euler[2] if sd_yaw is None else sd_yaw
     sd = np.array([*sd_pos, *sd_vel, *sd_acc, yaw, 0.0], float)
-    ctl.paper_trajectory_control(np.array(pos, float), np.array(vel, float),
+    control.paper_trajectory_control(np.array(pos, float), np.array(vel, float),
                                  np.array(acc, float), np.array(euler, float), sd, HOME, gains,
                                  VP, ctrl, DT_S)
     return ctrl
@@ -58,19 +58,19 @@ def test_paper_integrals_take_d_x_d_y_from_the_bearing_and_k_ih_k_il_from_the_mo
     g = OPEN._replace(k_ih=0.05, k_il=0.01, k_ih_z=3.0, k_il_z=0.8, i_xy_limit_rad=1.0,
                       i_z_limit_n=10.0)
     c = paper(pos=(0.0, 0.0, -8.0), sd_pos=(3.0, 4.0, -10.0), vel=(-1.0, 2.0, 0.5), gains=g)
-    assert c[ctl.I_XYZ] == pytest.approx(0.05 * 3.0 * DT_S, rel=GEO_REL)
-    assert c[ctl.I_XYZ + 1] == pytest.approx(0.01 * 4.0 * DT_S, rel=GEO_REL)
-    assert c[ctl.I_XYZ + 2] == pytest.approx(3.0 * 2.0 * DT_S, rel=GEO_REL)
+    assert c[control.I_XYZ] == pytest.approx(0.05 * 3.0 * DT_S, rel=GEO_REL)
+    assert c[control.I_XYZ + 1] == pytest.approx(0.01 * 4.0 * DT_S, rel=GEO_REL)
+    assert c[control.I_XYZ + 2] == pytest.approx(3.0 * 2.0 * DT_S, rel=GEO_REL)
 
 
 def test_paper_integrals_are_limited_on_every_axis():
     g = OPEN._replace(k_ih=1.0, k_il=1.0, k_ih_z=1.0, k_il_z=1.0, i_xy_limit_rad=0.1,
                       i_z_limit_n=2.0)
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_XYZ:ctl.I_XYZ + 3] = (0.099, -0.099, 1.99)
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.I_XYZ:control.I_XYZ + 3] = (0.099, -0.099, 1.99)
     # target 50 m north, 50 m west and 20 m up: every integral grows by far more than the room
     paper(pos=(0.0, 0.0, -10.0), sd_pos=(50.0, -50.0, -30.0), gains=g, ctrl=ctrl)
-    assert list(ctrl[ctl.I_XYZ:ctl.I_XYZ + 3]) == [0.1, -0.1, 2.0]
+    assert list(ctrl[control.I_XYZ:control.I_XYZ + 3]) == [0.1, -0.1, 2.0]
 
 
 def test_paper_position_term_acts_along_the_bearing_seen_from_the_yaw():
@@ -80,26 +80,26 @@ def test_paper_position_term_acts_along_the_bearing_seen_from_the_yaw():
     psi = 0.5
     c = paper(pos=(0.0, 0.0, -10.0), sd_pos=(3.0, 4.0, -10.0), euler=(0.0, 0.0, psi), gains=g)
     fwd, right = body_forward_right(3.0, 4.0, psi)
-    assert c[ctl.THETA_D] == pytest.approx(-0.05 * fwd, rel=GEO_REL)
-    assert c[ctl.PHI_D] == pytest.approx(0.05 * right, rel=GEO_REL)
+    assert c[control.THETA_D] == pytest.approx(-0.05 * fwd, rel=GEO_REL)
+    assert c[control.PHI_D] == pytest.approx(0.05 * right, rel=GEO_REL)
 
 
 def test_paper_integral_parts_are_rotated_by_the_yaw_and_i_z_adds_thrust():
     """sin/cos(psi_c) I_x -/+ cos/sin(psi_c) I_y: the integrals (north, east) seen from the
     vehicle; I_z (N) adds to the hover thrust. The vehicle is on its target (d = 0, e_z = 0)."""
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_XYZ:ctl.I_XYZ + 3] = (0.05, -0.03, 1.5)
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.I_XYZ:control.I_XYZ + 3] = (0.05, -0.03, 1.5)
     psi = 0.6
     paper(pos=(1.0, 2.0, -10.0), sd_pos=(1.0, 2.0, -10.0), euler=(0.0, 0.0, psi), ctrl=ctrl)
     fwd, right = body_forward_right(0.05, -0.03, psi)
-    assert ctrl[ctl.THETA_D] == pytest.approx(-fwd, abs=1e-12)
-    assert ctrl[ctl.PHI_D] == pytest.approx(right, abs=1e-12)
-    assert ctrl[ctl.THR] == pytest.approx(W_N + 1.5, abs=1e-9)
+    assert ctrl[control.THETA_D] == pytest.approx(-fwd, abs=1e-12)
+    assert ctrl[control.PHI_D] == pytest.approx(right, abs=1e-12)
+    assert ctrl[control.THR] == pytest.approx(W_N + 1.5, abs=1e-9)
 
 
 def test_paper_altitude_term_k_p_z_e_z():
     c = paper(pos=(0.0, 0.0, -8.0), sd_pos=(0.0, 0.0, -10.0), gains=OPEN._replace(k_p_z=4.0))
-    assert c[ctl.THR] == pytest.approx(W_N + 4.0 * 2.0, rel=1e-6)
+    assert c[control.THR] == pytest.approx(W_N + 4.0 * 2.0, rel=1e-6)
 
 
 def test_paper_velocity_and_acceleration_damping_on_every_axis_rotated_by_the_yaw():
@@ -114,11 +114,11 @@ def test_paper_velocity_and_acceleration_damping_on_every_axis_rotated_by_the_ya
     north = 0.1 * (sd_vel[0] - vel[0]) + 0.05 * (sd_acc[0] - acc[0])
     east = 0.1 * (sd_vel[1] - vel[1]) + 0.05 * (sd_acc[1] - acc[1])
     fwd, right = body_forward_right(north, east, psi)
-    assert c[ctl.THETA_D] == pytest.approx(-fwd, abs=1e-12)
-    assert c[ctl.PHI_D] == pytest.approx(right, abs=1e-12)
+    assert c[control.THETA_D] == pytest.approx(-fwd, abs=1e-12)
+    assert c[control.PHI_D] == pytest.approx(right, abs=1e-12)
     climb_d, climb_c = -sd_vel[2], -vel[2]
     climb_acc_d, climb_acc_c = -sd_acc[2], -acc[2]
-    assert c[ctl.THR] == pytest.approx(
+    assert c[control.THR] == pytest.approx(
         W_N + 2.0 * (climb_d - climb_c) + 0.5 * (climb_acc_d - climb_acc_c), abs=1e-9)
 
 
@@ -126,8 +126,8 @@ def test_paper_thrust_tilt_compensation_with_roll_and_pitch():
     """thr^new = thr / (cos phi_c cos theta_c), with the vehicle rolled and pitched."""
     level = paper(pos=(0.0, 0.0, -10.0), sd_pos=(0.0, 0.0, -10.0))
     tilted = paper(pos=(0.0, 0.0, -10.0), sd_pos=(0.0, 0.0, -10.0), euler=(0.3, -0.2, 0.4))
-    assert level[ctl.THR] == pytest.approx(W_N, rel=1e-12)
-    assert tilted[ctl.THR] == pytest.approx(W_N / (math.cos(0.3) * math.cos(-0.2)), rel=1e-12)
+    assert level[control.THR] == pytest.approx(W_N, rel=1e-12)
+    assert tilted[control.THR] == pytest.approx(W_N / (math.cos(0.3) * math.cos(-0.2)), rel=1e-12)
 
 
 def test_paper_tilt_compensation_is_at_most_five_times():
@@ -135,24 +135,25 @@ def test_paper_tilt_compensation_is_at_most_five_times():
     1/0.2 (cos(1.3) cos(0.9) = 0.166 here)."""
     c = paper(pos=(0.0, 0.0, -10.0), sd_pos=(0.0, 0.0, -10.0), euler=(1.3, 0.9, 0.0))
     assert math.cos(1.3) * math.cos(0.9) < 0.2
-    assert c[ctl.THR] == pytest.approx(W_N / 0.2, rel=1e-12)
+    assert c[control.THR] == pytest.approx(W_N / 0.2, rel=1e-12)
 
 
 def test_paper_thrust_is_limited_at_both_ends():
     g = G._replace(thr_min_n=3.0, thr_max_n=20.0)
     too_high = paper(pos=(0.0, 0.0, -60.0), sd_pos=(0.0, 0.0, -10.0), gains=g)
     too_low = paper(pos=(0.0, 0.0, 40.0), sd_pos=(0.0, 0.0, -10.0), gains=g)
-    assert too_high[ctl.THR] == 3.0
-    assert too_low[ctl.THR] == 20.0
+    assert too_high[control.THR] == 3.0
+    assert too_low[control.THR] == 20.0
 
 
 def test_paper_tilt_limit_keeps_the_direction_of_a_diagonal_demand():
     g = OPEN._replace(alpha_max_rad=0.3, k_p_xy=0.1)
     c = paper(pos=(0.0, 0.0, -10.0), sd_pos=(30.0, -40.0, -10.0), gains=g)
     fwd, right = body_forward_right(30.0, -40.0, 0.0)
-    assert c[ctl.ALPHA] == pytest.approx(0.1 * 50.0, rel=GEO_REL)       # before the limit
-    assert math.hypot(c[ctl.PHI_D], c[ctl.THETA_D]) == pytest.approx(0.3, rel=1e-9)
-    assert math.atan2(c[ctl.PHI_D], -c[ctl.THETA_D]) == pytest.approx(math.atan2(right, fwd),
+    assert c[control.ALPHA] == pytest.approx(0.1 * 50.0, rel=GEO_REL)       # before the limit
+    assert math.hypot(c[control.PHI_D], c[control.THETA_D]) == pytest.approx(0.3, rel=1e-9)
+    assert math.atan2(c[control.PHI_D], -c[control.THETA_D]) == pytest.approx(math.atan2(right,
+                                                                                         fwd),
                                                                       rel=GEO_REL)
 
 
@@ -163,16 +164,16 @@ def test_paper_z_loss_scales_roll_and_pitch(e_z_err_m):
     level = paper(pos=(0.0, 0.0, -10.0), sd_pos=(3.0, 4.0, -10.0), gains=g)
     low = paper(pos=(0.0, 0.0, -7.0), sd_pos=(3.0, 4.0, -10.0), gains=g)
     z_loss = 1.0 / (3.0 - (e_z_err_m - 1.0))
-    assert low[ctl.Z_LOSS] == pytest.approx(z_loss, rel=GEO_REL)
-    assert low[ctl.PHI_D] == pytest.approx(level[ctl.PHI_D] * z_loss, rel=GEO_REL)
-    assert low[ctl.THETA_D] == pytest.approx(level[ctl.THETA_D] * z_loss, rel=GEO_REL)
+    assert low[control.Z_LOSS] == pytest.approx(z_loss, rel=GEO_REL)
+    assert low[control.PHI_D] == pytest.approx(level[control.PHI_D] * z_loss, rel=GEO_REL)
+    assert low[control.THETA_D] == pytest.approx(level[control.THETA_D] * z_loss, rel=GEO_REL)
 
 
 def test_paper_yaw_setpoint_is_the_trajectory_yaw():
     c = paper(pos=(0.0, 0.0, -10.0), sd_pos=(0.0, 0.0, -10.0), euler=(0.0, 0.0, 0.3),
               sd_yaw=1.2)
-    assert c[ctl.PSI_D] == 1.2
-    assert c[ctl.PSI_RATE_D] == 0.0
+    assert c[control.PSI_D] == 1.2
+    assert c[control.PSI_RATE_D] == 0.0
 
 
 # ------------------------------------------------------------------ the feedforward controller
@@ -185,9 +186,9 @@ NO_DRAG = VP._replace(c_d1=0.0, c_d2=0.0, c_d3=0.0)
 def feedforward(pos=(0.0, 0.0, -10.0), vel=(0.0, 0.0, 0.0), sd_pos=(0.0, 0.0, -10.0),
                 sd_vel=(0.0, 0.0, 0.0), sd_acc=(0.0, 0.0, 0.0), euler=(0.0, 0.0, 0.0),
                 sd_yaw=0.0, sd_yaw_rate=0.0, gains=FF, vp=VP, ctrl=None):
-    ctrl = np.zeros(ctl.N_CTRL) if ctrl is None else ctrl
+    ctrl = np.zeros(control.N_CTRL) if ctrl is None else ctrl
     sd = np.array([*sd_pos, *sd_vel, *sd_acc, sd_yaw, sd_yaw_rate], float)
-    ctl.feedforward_trajectory_control(np.array(pos, float), np.array(vel, float), np.zeros(3),
+    control.feedforward_trajectory_control(np.array(pos, float), np.array(vel, float), np.zeros(3),
                                        np.array(euler, float), sd, HOME, gains, vp, ctrl, DT_S)
     return ctrl
 
@@ -204,7 +205,7 @@ def body_z_ned(phi: float, theta: float, psi: float) -> np.ndarray:
 
 def thrust_force_ned(c: np.ndarray, psi: float) -> np.ndarray:
     """The force (N, NED) the rotors give at the commanded attitude and thrust."""
-    return -c[ctl.THR] * body_z_ned(c[ctl.PHI_D], c[ctl.THETA_D], psi)
+    return -c[control.THR] * body_z_ned(c[control.PHI_D], c[control.THETA_D], psi)
 
 
 def weight_free(a_ned) -> np.ndarray:
@@ -217,7 +218,7 @@ def test_ff_thrust_vector_gives_the_desired_acceleration_at_any_yaw():
     psi = 0.7
     c = feedforward(sd_acc=a, euler=(0.0, 0.0, psi), sd_yaw=0.9)
     assert thrust_force_ned(c, psi) == pytest.approx(weight_free(a), abs=1e-9)
-    assert c[ctl.PSI_D] == 0.9
+    assert c[control.PSI_D] == 0.9
 
 
 def test_ff_drag_is_compensated_at_the_desired_velocity():
@@ -234,8 +235,8 @@ def test_ff_pid_feedback_on_position_velocity_and_integral_per_axis():
     pos, sd_pos = (1.0, 2.0, -10.0), (2.0, 1.5, -10.4)
     vel, sd_vel = (0.5, -0.4, 0.2), (0.3, 0.2, -0.1)
     i0 = np.array([0.1, -0.2, 0.05])
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_FF:ctl.I_FF + 3] = i0
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.I_FF:control.I_FF + 3] = i0
     psi = -0.4
     feedforward(pos=pos, vel=vel, sd_pos=sd_pos, sd_vel=sd_vel, euler=(0.0, 0.0, psi),
                 gains=g, vp=NO_DRAG, ctrl=ctrl)
@@ -243,24 +244,24 @@ def test_ff_pid_feedback_on_position_velocity_and_integral_per_axis():
     kp, kv, ki = np.array([2.0, 2.0, 3.0]), np.array([1.5, 1.5, 2.5]), np.array([0.7, 0.7, 0.9])
     i1 = i0 + ki * e * DT_S
     a = kp * e + kv * np.subtract(sd_vel, vel) + i1
-    assert ctrl[ctl.I_FF:ctl.I_FF + 3] == pytest.approx(i1, abs=1e-12)
+    assert ctrl[control.I_FF:control.I_FF + 3] == pytest.approx(i1, abs=1e-12)
     assert thrust_force_ned(ctrl, psi) == pytest.approx(weight_free(a), abs=1e-9)
 
 
 def test_ff_integral_is_limited():
     g = FF._replace(ff_k_i_xy=1.0, ff_k_i_z=1.0, ff_i_limit_mps2=2.0)
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_FF:ctl.I_FF + 3] = (1.99, -1.99, 1.99)
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.I_FF:control.I_FF + 3] = (1.99, -1.99, 1.99)
     feedforward(pos=(0.0, 0.0, -10.0), sd_pos=(10.0, -10.0, 0.0), gains=g, ctrl=ctrl)
-    assert list(ctrl[ctl.I_FF:ctl.I_FF + 3]) == [2.0, -2.0, 2.0]
+    assert list(ctrl[control.I_FF:control.I_FF + 3]) == [2.0, -2.0, 2.0]
 
 
 def test_ff_never_asks_to_be_pulled_down():
     """A desired acceleration of more than g downward: the rotors cannot pull, so the vehicle
     stays level with a tenth of its weight instead of turning over."""
     c = feedforward(sd_acc=(0.0, 0.0, 15.0))
-    assert c[ctl.THR] == pytest.approx(0.1 * W_N, rel=1e-12)
-    assert c[ctl.PHI_D] == 0.0 and c[ctl.THETA_D] == 0.0
+    assert c[control.THR] == pytest.approx(0.1 * W_N, rel=1e-12)
+    assert c[control.PHI_D] == 0.0 and c[control.THETA_D] == 0.0
 
 
 def test_ff_altitude_first_when_the_tilt_is_cut():
@@ -270,8 +271,9 @@ def test_ff_altitude_first_when_the_tilt_is_cut():
     psi = 0.3
     c = feedforward(sd_acc=(20.0, 10.0, 0.0), euler=(0.0, 0.0, psi), gains=g)
     f = thrust_force_ned(c, psi)
-    assert c[ctl.ALPHA] > g.alpha_max_rad
-    assert math.hypot(c[ctl.PHI_D], c[ctl.THETA_D]) == pytest.approx(g.alpha_max_rad, rel=1e-9)
+    assert c[control.ALPHA] > g.alpha_max_rad
+    assert math.hypot(c[control.PHI_D], c[control.THETA_D]) == pytest.approx(g.alpha_max_rad,
+                                                                             rel=1e-9)
     assert -f[2] == pytest.approx(W_N, rel=1e-9)
     # the limit scales (phi, theta) together: the force turns by 0.03 rad from the demand
     assert math.atan2(f[1], f[0]) == pytest.approx(math.atan2(10.0, 20.0), abs=0.05)
@@ -282,13 +284,13 @@ def test_ff_altitude_first_thrust_is_at_most_five_times_the_weight():
     takes 1/0.2."""
     g = FF._replace(alpha_max_rad=math.radians(83.0))
     c = feedforward(sd_acc=(200.0, 0.0, 0.0), gains=g)
-    assert c[ctl.THR] == pytest.approx(W_N / 0.2, rel=1e-9)
+    assert c[control.THR] == pytest.approx(W_N / 0.2, rel=1e-9)
 
 
 def test_ff_thrust_is_limited_at_both_ends():
     g = FF._replace(thr_min_n=3.0, thr_max_n=20.0)
-    assert feedforward(sd_acc=(0.0, 0.0, 15.0), gains=g)[ctl.THR] == 3.0      # 0.1 m g below
-    assert feedforward(sd_acc=(0.0, 0.0, -30.0), gains=g)[ctl.THR] == 20.0
+    assert feedforward(sd_acc=(0.0, 0.0, 15.0), gains=g)[control.THR] == 3.0      # 0.1 m g below
+    assert feedforward(sd_acc=(0.0, 0.0, -30.0), gains=g)[control.THR] == 20.0
 
 
 def test_ff_z_loss_scales_roll_and_pitch():
@@ -296,10 +298,10 @@ def test_ff_z_loss_scales_roll_and_pitch():
     full = feedforward(pos=(0.0, 0.0, -7.0), sd_acc=a, euler=(0.0, 0.0, 0.5))
     low = feedforward(pos=(0.0, 0.0, -7.0), sd_acc=a, euler=(0.0, 0.0, 0.5),
                       gains=FF._replace(e_z_err_m=1.0))
-    assert low[ctl.Z_LOSS] == pytest.approx(1.0 / 3.0)
-    assert full[ctl.PHI_D] != 0.0 and full[ctl.THETA_D] != 0.0
-    assert low[ctl.PHI_D] == pytest.approx(full[ctl.PHI_D] / 3.0, rel=1e-12)
-    assert low[ctl.THETA_D] == pytest.approx(full[ctl.THETA_D] / 3.0, rel=1e-12)
+    assert low[control.Z_LOSS] == pytest.approx(1.0 / 3.0)
+    assert full[control.PHI_D] != 0.0 and full[control.THETA_D] != 0.0
+    assert low[control.PHI_D] == pytest.approx(full[control.PHI_D] / 3.0, rel=1e-12)
+    assert low[control.THETA_D] == pytest.approx(full[control.THETA_D] / 3.0, rel=1e-12)
 
 
 # ------------------------------------------------------------------ 500 Hz attitude and rates
@@ -323,12 +325,12 @@ LEVEL_STILL = (0.0, 0.0, 0.0, 0.0)
 def attitude_steps(steps, gains=ATT, ctrl=None):
     """500 Hz steps, each (euler, rates, setpoint (phi_d, theta_d, psi_d, psi_rate_d)): the
     torques (N m about x, y, z) the rotors give after each step, the last thrust (N), ctrl."""
-    ctrl = np.zeros(ctl.N_CTRL) if ctrl is None else ctrl
+    ctrl = np.zeros(control.N_CTRL) if ctrl is None else ctrl
     torques, w = [], np.empty(4)
     for euler, rates, setpoint in steps:
-        ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D], ctrl[ctl.PSI_RATE_D] = setpoint
-        ctrl[ctl.THR] = W_N
-        ctl.attitude_control(np.array(euler, float), np.array(rates, float), gains, VP, ctrl,
+        ctrl[[control.PHI_D, control.THETA_D, control.PSI_D, control.PSI_RATE_D]] = setpoint
+        ctrl[control.THR] = W_N
+        control.attitude_control(np.array(euler, float), np.array(rates, float), gains, VP, ctrl,
                              DT_ATT_S, w)
         u1, u2, u3, u4 = rotor_forces(w, VP)
         torques.append(np.array([u2 * VP.arm_length_m, u3 * VP.arm_length_m, u4]))
@@ -381,7 +383,7 @@ def test_attitude_and_rate_loop_tilted_and_turning():
     ref = px4_rate_control(ATT)
     expected = ref.update(rates, rate_sp, np.zeros(3), DT_ATT_S) * TORQUE_PER_UNIT_NM
     assert tau == pytest.approx(expected, rel=1e-9)
-    assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
+    assert ctrl[control.I_RATE:control.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
     assert thrust == pytest.approx(W_N, rel=1e-9)
 
 
@@ -440,25 +442,25 @@ def test_rate_integral_is_k_times_i_scaled_by_i_factor_and_used_from_the_next_st
     assert torques[0] == pytest.approx(np.zeros(3), abs=1e-12)
     for n in (1, 2):
         assert torques[n] == pytest.approx(n * np.array(step) * TORQUE_PER_UNIT_NM, rel=1e-9)
-    assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(3 * np.array(step), rel=1e-12)
+    assert ctrl[control.I_RATE:control.I_RATE + 3] == pytest.approx(3 * np.array(step), rel=1e-12)
 
 
 def test_rate_integral_stops_beyond_400_deg_s():
     """i_factor is at least 0: an error beyond 400 deg/s (6.98 rad/s) leaves the integral as it
     is, it never integrates backwards."""
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_RATE:ctl.I_RATE + 3] = (0.1, -0.1, 0.05)
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.I_RATE:control.I_RATE + 3] = (0.1, -0.1, 0.05)
     attitude_steps([((0.0, 0.0, 0.0), (-8.0, 7.5, -9.0), LEVEL_STILL)], ctrl=ctrl)
-    assert list(ctrl[ctl.I_RATE:ctl.I_RATE + 3]) == [0.1, -0.1, 0.05]
+    assert list(ctrl[control.I_RATE:control.I_RATE + 3]) == [0.1, -0.1, 0.05]
 
 
 def test_rate_integrals_are_limited():
     """MC_RR_INT_LIM, MC_PR_INT_LIM, MC_YR_INT_LIM: PX4's default 0.3 normalized torque."""
     g = ATT._replace(rate_i_roll=50.0, rate_i_pitch=50.0, rate_i_yaw=50.0)
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.I_RATE:ctl.I_RATE + 3] = (0.29, -0.29, 0.29)
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.I_RATE:control.I_RATE + 3] = (0.29, -0.29, 0.29)
     attitude_steps([((0.0, 0.0, 0.0), (-1.0, 1.0, -1.0), LEVEL_STILL)], gains=g, ctrl=ctrl)
-    assert list(ctrl[ctl.I_RATE:ctl.I_RATE + 3]) == [px4.RATE_INT_LIM, -px4.RATE_INT_LIM,
+    assert list(ctrl[control.I_RATE:control.I_RATE + 3]) == [px4.RATE_INT_LIM, -px4.RATE_INT_LIM,
                                                      px4.RATE_INT_LIM]
 
 
@@ -474,7 +476,7 @@ def test_rate_d_term_on_the_low_passed_angular_acceleration_roll_and_pitch():
         expected = ref.update(rates, np.zeros(3), w_dot, DT_ATT_S) * TORQUE_PER_UNIT_NM
         assert torques[n] == pytest.approx(expected, rel=1e-9), f"step {n}"
     assert list(px4.AngularAcceleration(DT_ATT_S).update(seq[0])) == [0.0, 0.0, 0.0]
-    assert ctrl[ctl.ANG_ACC:ctl.ANG_ACC + 2] == pytest.approx(w_dot[:2], rel=1e-12)
+    assert ctrl[control.ANG_ACC:control.ANG_ACC + 2] == pytest.approx(w_dot[:2], rel=1e-12)
     assert abs(w_dot[0]) > 5.0 and abs(w_dot[1]) > 5.0          # the D parts are not small
 
 
@@ -490,7 +492,7 @@ def test_mixer_gives_up_yaw_first(yaw_nm):
     the yaw share grows until the first rotor reaches its limit."""
     u1, u2, u3 = W_N, 2.0, -1.5
     w = np.empty(4)
-    ctl.mix(u1, u2, u3, yaw_nm, VP, w)
+    control.mix(u1, u2, u3, yaw_nm, VP, w)
     got = rotor_forces(w, VP)
     assert got[:3] == pytest.approx((u1, u2, u3), rel=1e-9)
     # rotor thrusts without yaw (rotor i carries u1/4, +-u3/2 on 1/3, -+u2/2 on 2/4); the yaw
@@ -508,5 +510,5 @@ def test_mixer_gives_up_yaw_first(yaw_nm):
                                                (0.0, VP.rotor_speed_min_radps)])
 def test_mixer_saturates_rotor_speeds(u1_n, speed_radps):
     w = np.empty(4)
-    ctl.mix(u1_n, 0.0, 0.0, 0.0, VP, w)
+    control.mix(u1_n, 0.0, 0.0, 0.0, VP, w)
     assert list(w) == pytest.approx([speed_radps] * 4, rel=1e-12)

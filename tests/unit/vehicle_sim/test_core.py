@@ -5,15 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from vehicle_sim.autopilot.core import CONTROL_DT_S, FlightCore, sd_rows
 from vehicle_sim.experiments.scenario import LOG_COLUMNS, Scenario, run_scenario
 from vehicle_sim.params.store import ParamStore
 from vehicle_sim.plant.params import DEFAULT_GAINS, DEFAULT_VEHICLE, GRAVITY_MPS2, WindParams
 
 
-def short() -> tj.TrajectoryBuilder:
-    return tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=3)
+def short() -> trajectory.TrajectoryBuilder:
+    return trajectory.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=3)
 
 
 @pytest.mark.parametrize("controller,bound_m", [("paper", 0.6), ("feedforward", 0.05)])
@@ -34,7 +34,7 @@ def test_z_loss_recovers_altitude_before_the_horizontal_error(controller):
     cuts the tilt, so the altitude error falls below e_z^err before the horizontal error has
     stopped growing (with the 30 deg tilt limit this was written for; PX4's 45 deg default
     lets the horizontal error peak sooner)."""
-    traj = tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="jump", t_alter_s=6).line_by(
+    traj = trajectory.TrajectoryBuilder((0, 0, -10), v_cr_mps=5, ramp="jump", t_alter_s=6).line_by(
         60, 0, 0).build()
     t = np.arange(int(6.0 / CONTROL_DT_S)) * CONTROL_DT_S
     s = traj.sample(t)
@@ -53,7 +53,7 @@ def test_z_loss_recovers_altitude_before_the_horizontal_error(controller):
 
 
 def test_geocentric_circle_keeps_the_nose_on_the_centre():
-    traj = tj.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=4).circle(
+    traj = trajectory.TrajectoryBuilder((0, 0, -10), v_cr_mps=3, ramp="cos", t_alter_s=4).circle(
         (15.0, 0.0), turns=0.5, dir=1, geocentric=True).build()
     res = run_scenario(Scenario(traj, controller="feedforward", sensing="ideal"))
     m = res.during_trajectory()
@@ -75,7 +75,7 @@ def test_same_seed_same_flight_other_seed_other_flight():
 
 
 def test_wind_pushes_and_the_integral_brings_it_back():
-    traj = tj.Trajectory([tj.Hold((0.0, 0.0, -10.0), 40.0)])
+    traj = trajectory.Trajectory([trajectory.Hold((0.0, 0.0, -10.0), 40.0)])
     wind = WindParams(steady_e_mps=4.0, gust_sigma_mps=0.5)
     res = run_scenario(Scenario(traj, controller="paper", sensing="ideal", wind=wind, seed=2))
     t = res.t_s - res.t_traj0_s
@@ -85,7 +85,7 @@ def test_wind_pushes_and_the_integral_brings_it_back():
 
 
 def test_take_off_from_the_ground():
-    traj = tj.TrajectoryBuilder((0, 0, 0), climb_rate_mps=1.5, ramp="cos",
+    traj = trajectory.TrajectoryBuilder((0, 0, 0), climb_rate_mps=1.5, ramp="cos",
                                 t_alter_s=2).line_by(0, 0, 5).build()
     res = run_scenario(Scenario(traj, controller="feedforward", sensing="ideal", t_pre_s=1.0))
     assert res.true_pos[0, 2] == 0.0
@@ -94,7 +94,7 @@ def test_take_off_from_the_ground():
 
 @pytest.mark.parametrize("build,field", [
     (lambda: short().line_by(10, 0, 0, v_cr_mps=-1.0), "v_cr_mps"),
-    (lambda: tj.Circle((0, 0), 0.0, 1, 1, 0.0, -10.0), "radius_m"),
+    (lambda: trajectory.Circle((0, 0), 0.0, 1, 1, 0.0, -10.0), "radius_m"),
     (lambda: short().line_to((float("nan"), 0.0, -10.0)), "end_ned"),
     (lambda: short().line_by(10, 0, 0, ramp="sigmoid"), "ramp"),
 ])

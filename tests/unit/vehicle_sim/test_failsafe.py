@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from flightplan.speed_change import RampedProfile, change_trajectory_speed
 from vehicle_sim.commander.failsafe import (
     DLL_WALL_GRACE_S,
@@ -122,8 +122,9 @@ def test_ramped_profile_lowers_the_speed_on_a_short_rest_and_gives_up_when_endin
 
 
 def test_change_trajectory_speed_keeps_the_path_and_the_past():
-    line = tj.Line((0, 0, -10), (200, 0, -10), v_cr_mps=5.0, t_alter_up_s=3, t_alter_down_s=3)
-    traj = tj.Trajectory([line, tj.Hold((200, 0, -10), 2.0, 0.0)])
+    line = trajectory.Line((0, 0, -10), (200, 0, -10), v_cr_mps=5.0, t_alter_up_s=3,
+                           t_alter_down_s=3)
+    traj = trajectory.Trajectory([line, trajectory.Hold((200, 0, -10), 2.0, 0.0)])
     new = change_trajectory_speed(traj, 10.0, 8.0, 2.0, 1.5, "cos", 3.0)
     t = np.arange(0.0, 10.0, 0.01)
     assert np.allclose(new.sample(t).pos_ned, traj.sample(t).pos_ned)   # the past is kept
@@ -138,7 +139,7 @@ def test_change_trajectory_speed_keeps_the_path_and_the_past():
     assert np.linalg.norm(again.sample(np.array([20.0])).vel_ned[0]) == pytest.approx(3.0)
     # nothing to change on a hold or a vertical line
     assert change_trajectory_speed(traj, traj.duration_s - 1.0, 8.0, 2, 1.5, "cos", 3) is None
-    up = tj.Trajectory([tj.Line((0, 0, 0), (0, 0, -20))])
+    up = trajectory.Trajectory([trajectory.Line((0, 0, 0), (0, 0, -20))])
     assert change_trajectory_speed(up, 2.0, 8.0, 2.0, 1.5, "cos", 3.0) is None
 
 

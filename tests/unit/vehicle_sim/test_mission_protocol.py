@@ -10,7 +10,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from flightplan.wire import MISSION_PROTOCOL_TIMEOUT_S, encode_mission_xy
 from gcs.netem.campaign import random_mission, wire_bytes
-from vehicle_sim.mavlink import mission_protocol as mp
+from vehicle_sim.mavlink import mission_protocol
 from vehicle_sim.mavlink.link import Peer
 
 M = mavlink
@@ -27,7 +27,7 @@ class Clock:
         return self.t
 
 
-class Endpoint(mp.MissionProtocol):
+class Endpoint(mission_protocol.MissionProtocol):
     """What ``MissionProtocol`` needs of ``MavlinkEndpoint``; records what it sends."""
 
     def __init__(self) -> None:
@@ -57,7 +57,7 @@ class Endpoint(mp.MissionProtocol):
 @pytest.fixture
 def ep(monkeypatch):
     clock = Clock()
-    monkeypatch.setattr(mp, "time", SimpleNamespace(monotonic=clock))
+    monkeypatch.setattr(mission_protocol, "time", SimpleNamespace(monotonic=clock))
     e = Endpoint()
     e.clock = clock
     return e
@@ -168,7 +168,8 @@ def test_requests_are_resent_while_quiet_and_cancelled_only_after_5_s_without_a_
         ep.service_transfers()
         resent += len(ep.take())
     assert 0 in ep.transfers
-    assert resent >= MISSION_PROTOCOL_TIMEOUT_S / mp.MISSION_ITEM_TIMEOUT_S - 1  # 0.25 s at most
+    # 0.25 s at most
+    assert resent >= MISSION_PROTOCOL_TIMEOUT_S / mission_protocol.MISSION_ITEM_TIMEOUT_S - 1
     ep.clock.t += 0.02
     ep.service_transfers()
     assert ep.take() == [("MISSION_ACK", M.MAV_MISSION_OPERATION_CANCELLED)]

@@ -8,8 +8,8 @@ import struct
 
 import pytest
 
-from flightplan import wire as fw
 from flightplan.trajectory import RAMP_TYPES
+from flightplan.wire import MAV_PARAM_TYPE, decode_bytes, decode_value, encode_bytes, encode_value
 from vehicle_sim import persist
 from vehicle_sim.params.store import ParamError, ParamStore
 from vehicle_sim.params.table import INT32, NAV_KEYS, PARAM_DEFS, REAL32
@@ -283,8 +283,8 @@ def test_float32_round_trips_keep_exact_values():
     changes = []
     store.on_change(lambda n, v: changes.append(n))
     for d in PARAM_DEFS:
-        wire = fw.encode_value(d.type, store.get(d.name))
-        assert store.set(d.name, fw.decode_value(d.type, wire)) == d.default
+        wire = encode_value(d.type, store.get(d.name))
+        assert store.set(d.name, decode_value(d.type, wire)) == d.default
     assert changes == []
     # float32 copies of a bound are the bound (0.01 rounds below 0.01 in float32)
     assert f32(0.01) < 0.01
@@ -431,46 +431,46 @@ QNAN_BITS = 0x7FC00001  # exponent all ones, quiet bit set, payload 1
 
 @pytest.mark.parametrize("value", [-1, 0, 1, 2**31 - 1, -(2**31), 255, QNAN_BITS, -4194304])
 def test_int32_travels_bit_for_bit(value):
-    wire = fw.encode_value(INT32, value)
+    wire = encode_value(INT32, value)
     assert isinstance(wire, float)
     assert struct.pack("<f", wire) == struct.pack("<i", value)
-    back = fw.decode_value(INT32, wire)
+    back = decode_value(INT32, wire)
     assert back == value and type(back) is int
-    assert fw.decode_value(6, fw.encode_value(6, value)) == value  # MAV_PARAM_TYPE_INT32
+    assert decode_value(6, encode_value(6, value)) == value  # MAV_PARAM_TYPE_INT32
 
 
 def test_int32_nan_patterns():
-    assert math.isnan(fw.encode_value(INT32, QNAN_BITS))
-    assert math.isnan(fw.encode_value(INT32, -1))  # 0xFFFFFFFF is a NaN too
-    assert fw.encode_value(INT32, 1) == struct.unpack("<f", b"\x01\x00\x00\x00")[0]  # denormal
+    assert math.isnan(encode_value(INT32, QNAN_BITS))
+    assert math.isnan(encode_value(INT32, -1))  # 0xFFFFFFFF is a NaN too
+    assert encode_value(INT32, 1) == struct.unpack("<f", b"\x01\x00\x00\x00")[0]  # denormal
 
 
 @pytest.mark.parametrize("bits", [0x7F800001, 0x7FBFFFFF, 0xFF800001 - 2**32])
 def test_signalling_nan_patterns_never_corrupt_silently(bits):
-    raw = fw.encode_bytes(INT32, bits)
-    assert fw.decode_bytes(INT32, raw) == bits
+    raw = encode_bytes(INT32, bits)
+    assert decode_bytes(INT32, raw) == bits
     try:
-        wire = fw.encode_value(INT32, bits)
+        wire = encode_value(INT32, bits)
     except ValueError as exc:  # this interpreter quiets signalling NaNs in floats
         assert "encode_bytes" in str(exc)
     else:
-        assert fw.decode_value(INT32, wire) == bits
+        assert decode_value(INT32, wire) == bits
 
 
 def test_real32_encoding():
-    assert fw.encode_value(REAL32, 2.5) == 2.5
-    assert fw.decode_value(REAL32, 0.1) == f32(0.1)
-    assert fw.decode_value(9, fw.encode_value(9, 0.7)) == f32(0.7)
-    assert fw.decode_bytes(REAL32, fw.encode_bytes(REAL32, 30.0)) == 30.0
+    assert encode_value(REAL32, 2.5) == 2.5
+    assert decode_value(REAL32, 0.1) == f32(0.1)
+    assert decode_value(9, encode_value(9, 0.7)) == f32(0.7)
+    assert decode_bytes(REAL32, encode_bytes(REAL32, 30.0)) == 30.0
 
 
 @pytest.mark.parametrize("call", [
-    lambda: fw.encode_value("INT64", 1),
-    lambda: fw.encode_value(INT32, 2**31),
-    lambda: fw.encode_value(INT32, 1.5),
-    lambda: fw.encode_value(REAL32, 1e300),
-    lambda: fw.decode_value("x", 0.0),
-    lambda: fw.decode_bytes(INT32, b"\x00\x00"),
+    lambda: encode_value("INT64", 1),
+    lambda: encode_value(INT32, 2**31),
+    lambda: encode_value(INT32, 1.5),
+    lambda: encode_value(REAL32, 1e300),
+    lambda: decode_value("x", 0.0),
+    lambda: decode_bytes(INT32, b"\x00\x00"),
 ])
 def test_encoding_errors(call):
     with pytest.raises(ValueError):
@@ -479,7 +479,7 @@ def test_encoding_errors(call):
 
 def test_mav_param_type_values_match_pymavlink():
     mavlink = pytest.importorskip("pymavlink.dialects.v20.common")
-    assert fw.MAV_PARAM_TYPE == {INT32: mavlink.MAV_PARAM_TYPE_INT32,
+    assert MAV_PARAM_TYPE == {INT32: mavlink.MAV_PARAM_TYPE_INT32,
                                  REAL32: mavlink.MAV_PARAM_TYPE_REAL32}
 
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_sim.autopilot import control as ctl
+from vehicle_sim.autopilot import control
 from vehicle_sim.autopilot.core import FlightCore
 from vehicle_sim.experiments.scenario import LOG_COLUMNS
 from vehicle_sim.params.store import ParamStore
@@ -23,7 +23,7 @@ def test_one_unit_of_normalized_torque_is_what_px4s_allocation_makes_of_it():
     """The torque of one unit of roll, pitch and yaw torque: PX4's normalized allocation moves
     the rotors' outputs, an output moves a rotor between its speed limits (thrust slope at
     hover), and the plant's rotor forces give the torque back (px4_reference)."""
-    roll_nm, yaw_nm = ctl.torque_scale_nm(V)
+    roll_nm, yaw_nm = control.torque_scale_nm(V)
     assert px4.torque_per_unit_nm(V) == pytest.approx([roll_nm, roll_nm, yaw_nm], rel=1e-9)
     mix = px4.normalized_allocation(px4.actuator_effectiveness(V))
     assert np.abs(mix[:, 0]).max() == pytest.approx(1 / math.sqrt(2))   # +-0.707 output
@@ -31,12 +31,12 @@ def test_one_unit_of_normalized_torque_is_what_px4s_allocation_makes_of_it():
 
 
 def _torques(euler_sp, rates, gains, steps=1):
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.THR] = HOVER_N
-    ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D] = euler_sp
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.THR] = HOVER_N
+    ctrl[control.PHI_D], ctrl[control.THETA_D], ctrl[control.PSI_D] = euler_sp
     w = np.empty(4)
     for _ in range(steps):
-        ctl.attitude_control(np.zeros(3), np.array(rates, float), gains, V, ctrl, 0.002, w)
+        control.attitude_control(np.zeros(3), np.array(rates, float), gains, V, ctrl, 0.002, w)
     u = rotor_forces(w, V)
     return np.array([u[1] * V.arm_length_m, u[2] * V.arm_length_m, u[3]]), ctrl
 
@@ -46,7 +46,7 @@ def test_rate_p_gains_are_normalized_torque_per_rad_s_per_axis_and_k_scales_them
     normalized torque per rad/s of it; pitch and yaw have their own gains."""
     g = DEFAULT_GAINS._replace(rate_i_roll=0.0, rate_i_pitch=0.0, rate_i_yaw=0.0,
                                rate_d_roll=0.0, rate_d_pitch=0.0)
-    roll_nm, yaw_nm = ctl.torque_scale_nm(V)
+    roll_nm, yaw_nm = control.torque_scale_nm(V)
     tau, _ = _torques((0.02, 0.0, 0.0), (0.0, 0.0, 0.0), g)
     assert tau[0] == pytest.approx(0.15 * 6.5 * 0.02 * roll_nm, rel=1e-6)
     assert tau[1] == pytest.approx(0.0, abs=1e-9) and tau[2] == pytest.approx(0.0, abs=1e-9)
@@ -64,10 +64,10 @@ def test_rate_integral_is_normalized_torque_held_within_px4s_limit():
     g = DEFAULT_GAINS._replace(rate_d_roll=0.0)
     _, ctrl = _torques((0.0, 0.0, 0.0), (-0.5, 0.0, 0.0), g, steps=10)
     i_factor = 1.0 - (0.5 / math.radians(400.0)) ** 2
-    assert ctrl[ctl.I_RATE] == pytest.approx(10 * i_factor * 0.2 * 0.5 * 0.002, rel=1e-9)
+    assert ctrl[control.I_RATE] == pytest.approx(10 * i_factor * 0.2 * 0.5 * 0.002, rel=1e-9)
     _, ctrl = _torques((0.0, 0.0, 0.0), (-2.0, 0.0, 0.0), g._replace(rate_i_roll=50.0),
                        steps=200)
-    assert ctrl[ctl.I_RATE] == pytest.approx(ctl.RATE_INT_LIM)
+    assert ctrl[control.I_RATE] == pytest.approx(control.RATE_INT_LIM)
 
 
 def test_each_step_adds_its_integral_after_its_torque_as_px4s_rate_control():
@@ -82,16 +82,16 @@ def test_each_step_adds_its_integral_after_its_torque_as_px4s_rate_control():
                           k=(g.rate_k_roll, g.rate_k_pitch, g.rate_k_yaw))
     scale = px4.torque_per_unit_nm(V)
     rates = np.array([-0.8, 0.6, -0.5])                   # the setpoint is level and still
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.THR] = HOVER_N
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.THR] = HOVER_N
     w = np.empty(4)
     for _ in range(3):
-        ctl.attitude_control(np.zeros(3), rates, g, V, ctrl, 0.002, w)
+        control.attitude_control(np.zeros(3), rates, g, V, ctrl, 0.002, w)
         u = rotor_forces(w, V)
         tau = np.array([u[1] * V.arm_length_m, u[2] * V.arm_length_m, u[3]])
         expected = ref.update(rates, np.zeros(3), np.zeros(3), 0.002) * scale
         assert tau == pytest.approx(expected, rel=1e-9)
-        assert ctrl[ctl.I_RATE:ctl.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
+        assert ctrl[control.I_RATE:control.I_RATE + 3] == pytest.approx(ref.integral, rel=1e-12)
 
 
 def test_rate_limits_cap_the_body_rate_setpoint_as_px4s_attitude_control():
@@ -108,11 +108,11 @@ def test_rate_limits_cap_the_body_rate_setpoint_as_px4s_attitude_control():
     limits = (g.rate_max_radps, g.pitch_rate_max_radps, g.yaw_rate_max_radps)
     rate_sp = px4.attitude_rate_setpoint(q, q, (g.k_att, g.k_att_pitch, g.k_att_yaw), 1.4, limits)
     assert list(np.abs(rate_sp)) == pytest.approx(limits)
-    ctrl = np.zeros(ctl.N_CTRL)
-    ctrl[ctl.THR] = HOVER_N
-    ctrl[ctl.PHI_D], ctrl[ctl.THETA_D], ctrl[ctl.PSI_D], ctrl[ctl.PSI_RATE_D] = (*euler, 1.4)
+    ctrl = np.zeros(control.N_CTRL)
+    ctrl[control.THR] = HOVER_N
+    ctrl[[control.PHI_D, control.THETA_D, control.PSI_D, control.PSI_RATE_D]] = (*euler, 1.4)
     w = np.empty(4)
-    ctl.attitude_control(np.array(euler), np.zeros(3), g, V, ctrl, 0.002, w)
+    control.attitude_control(np.array(euler), np.zeros(3), g, V, ctrl, 0.002, w)
     u = rotor_forces(w, V)
     kp = np.array([g.rate_k_roll * g.rate_p_roll, g.rate_k_pitch * g.rate_p_pitch,
                    g.rate_k_yaw * g.rate_p_yaw])

@@ -19,8 +19,7 @@ import numpy as np
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
-from flightplan import transition as tr
+from flightplan import trajectory, transition
 from flightplan.geodesy import DEFAULT_HOME
 from flightplan.mission import MissionItem
 from flightplan.settings import NavigatorSettings
@@ -40,8 +39,8 @@ SWING_TOL_M = 0.2
 @pytest.mark.parametrize("ramp", ["cos", "x3", "jerk", "x", "jump"])
 def test_brake_is_continuous_monotonic_and_within_the_ramp_limit(ramp):
     v0, a0 = np.array([5.0, 0.0, 0.0]), np.array([0.0, 25.0 / 15.0, 0.0])   # on a circle
-    b = tr.plan_brake([1.0, 2.0, -10.0], v0, a0, 0.3, 1.0 / 3.0, ramp, 5.0, 3.0)
-    a_lim, _ = tr.brake_limits(ramp, 5.0, 3.0)
+    b = transition.plan_brake([1.0, 2.0, -10.0], v0, a0, 0.3, 1.0 / 3.0, ramp, 5.0, 3.0)
+    a_lim, _ = transition.brake_limits(ramp, 5.0, 3.0)
     t = np.linspace(0.0, b.duration_s, 2001)
     st = b.sample(t)
     # starts at the given state, ends at rest at its end point
@@ -67,14 +66,15 @@ def test_brake_is_continuous_monotonic_and_within_the_ramp_limit(ramp):
 
 
 def test_brake_from_rest_is_none_and_a_hover_start_is_unchanged():
-    assert tr.plan_brake([0, 0, -5], [0.01, 0, 0], [0, 0, 0.01], 0.0, 0.0, "cos", 5, 3) is None
-    b = tr.plan_brake([0, 0, -5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.5], 0.0, 0.0, "cos", 5, 3)
+    assert transition.plan_brake([0, 0, -5], [0.01, 0, 0], [0, 0, 0.01], 0.0, 0.0, "cos", 5,
+                                 3) is None
+    b = transition.plan_brake([0, 0, -5], [0.0, 0.0, 0.0], [0.0, 0.0, 0.5], 0.0, 0.0, "cos", 5, 3)
     assert b is not None and b.duration_s > 0
-    assert tr.with_lead_in(None, []) == []
+    assert transition.with_lead_in(None, []) == []
 
 
 def test_straight_brake_at_cruise_speed_takes_t_alter():
-    b = tr.plan_brake([0, 0, -5], [0.0, 5.0, 0.0], [0, 0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
+    b = transition.plan_brake([0, 0, -5], [0.0, 5.0, 0.0], [0, 0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
     assert b.duration_s == pytest.approx(3.0, rel=1e-6)
     # distance of a cos ramp down from 5 m/s over 3 s: 5 * 3 * R(1) = 7.5 m
     assert b.end_position_ned == pytest.approx([0.0, 7.5, -5.0])
@@ -82,9 +82,9 @@ def test_straight_brake_at_cruise_speed_takes_t_alter():
 
 def test_brake_rejects_bad_input_by_name():
     with pytest.raises(ValueError, match="vel_ned"):
-        tr.plan_brake([0, 0, 0], [1, float("nan"), 0], [0, 0, 0], 0, 0, "cos", 5, 3)
+        transition.plan_brake([0, 0, 0], [1, float("nan"), 0], [0, 0, 0], 0, 0, "cos", 5, 3)
     with pytest.raises(ValueError, match="ramp"):
-        tr.plan_brake([0, 0, 0], [1, 0, 0], [0, 0, 0], 0, 0, "nope", 5, 3)
+        transition.plan_brake([0, 0, 0], [1, 0, 0], [0, 0, 0], 0, 0, "nope", 5, 3)
 
 
 # --------------------------------------------------------------------------- headless flight
@@ -317,8 +317,8 @@ def test_mission_from_hover_has_no_brake_and_unchanged_timing():
     f.cmd.set_mission(items)
     f.cmd.start_mission(0)
     nav = f.cmd.navigator
-    assert not any(isinstance(s, tr.Brake) for s in nav._traj.segments)
-    assert isinstance(nav._traj.segments[0], tj.Line)
+    assert not any(isinstance(s, transition.Brake) for s in nav._traj.segments)
+    assert isinstance(nav._traj.segments[0], trajectory.Line)
     plain = Flight._navigator(items, DEFAULT_HOME, nav.settings)
     plain.start(0, st.pos_ned.copy(), st.yaw_rad, st.t_s, on_ground=False)
     t = st.t_s + np.arange(0.0, nav._traj.duration_s + 1.0, 0.05)
@@ -331,19 +331,20 @@ def test_mission_from_hover_has_no_brake_and_unchanged_timing():
 
 
 def test_blend_line_only_straight_on_and_with_room_to_stop():
-    b = tr.plan_brake([0, 0, -10], [5.0, 0, 0], [0, 0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
+    b = transition.plan_brake([0, 0, -10], [5.0, 0, 0], [0, 0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
     kw = dict(v_cr_mps=5.0, climb_rate_mps=2.0, sink_rate_mps=1.5, ramp="cos", t_alter_s=3.0,
               yaw_rad=0.0)
-    line = tr.blend_line(b, [100.0, 0.5, -10.0], **kw)
+    line = transition.blend_line(b, [100.0, 0.5, -10.0], **kw)
     assert line is not None
     st = line.sample(np.array([0.0]))
     assert np.allclose(st.pos_ned[0], [0, 0, -10])
     assert np.linalg.norm(st.vel_ned[0]) == pytest.approx(5.0)
-    assert tr.blend_line(b, [100.0, 10.0, -10.0], **kw) is None       # a turn: brake
-    assert tr.blend_line(b, [-100.0, 0.0, -10.0], **kw) is None       # behind: brake
-    assert tr.blend_line(b, [5.0, 0.0, -10.0], **kw) is None          # too close to stop
-    turning = tr.plan_brake([0, 0, -10], [5.0, 0, 0], [0, 1.0, 0], 0.0, 0.0, "cos", 5.0, 3.0)
-    assert tr.blend_line(turning, [100.0, 0.0, -10.0], **kw) is None
+    assert transition.blend_line(b, [100.0, 10.0, -10.0], **kw) is None       # a turn: brake
+    assert transition.blend_line(b, [-100.0, 0.0, -10.0], **kw) is None       # behind: brake
+    assert transition.blend_line(b, [5.0, 0.0, -10.0], **kw) is None          # too close to stop
+    turning = transition.plan_brake([0, 0, -10], [5.0, 0, 0], [0, 1.0, 0], 0.0, 0.0, "cos", 5.0,
+                                    3.0)
+    assert transition.blend_line(turning, [100.0, 0.0, -10.0], **kw) is None
 
 
 def test_goto_straight_on_at_speed_blends_without_slowing_down():
