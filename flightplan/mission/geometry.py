@@ -7,9 +7,9 @@ the ground station all share.
 "Not given" follows PX4's navigator: a non-finite horizontal target is replaced by the
 vehicle's current horizontal position and a non-finite altitude by its current altitude
 (src/modules/flight_mode_manager/tasks/Auto/FlightTaskAuto.cpp, ``_evaluateTriplets``).  In the
-global frames lat/lon 0/0 also means "here" (QGroundControl and MAVProxy write 0/0 for a
-NAV_LAND / loiter without a position); in LOCAL_NED, x/y 0/0 is a real point, home itself,
-and only NaN means "here".  Frame MISSION carries no coordinates (PX4 reads its x/y/z as
+global frames lat/lon 0/0 also means "here" (this library's convention for a NAV_LAND or
+loiter without a position); in LOCAL_NED, x/y 0/0 is a real point, home itself, and only NaN
+means "here".  Frame MISSION carries no coordinates (PX4 reads its x/y/z as
 params: src/modules/mavlink/mavlink_mission.cpp, ``parse_mavlink_mission_item``), so an item
 in it has neither position nor altitude.
 """
