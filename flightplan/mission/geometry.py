@@ -81,18 +81,24 @@ def takeoff_alt_above_home_m(it: MissionItem, home_alt_m: float, default_m: floa
 def item_ned(it: MissionItem, home: Sequence[float], current_ned: Sequence[float]) -> np.ndarray:
     """The item's position (NED m relative to ``home``) for a vehicle at ``current_ned``: the
     current north/east where the item gives no lat/lon (``latlon_given``), the current down
-    where it gives no altitude (``alt_above_home_m``)."""
+    where it gives no altitude (``alt_above_home_m``).  A global item with both is converted
+    exactly (WGS84 -> the tangent plane at home, ``geodesy.geodetic_to_ned``), so that its
+    down includes the plane's rise over the curved earth (0.08 m at 1 km)."""
     out = np.asarray(current_ned, dtype=float).reshape(3).copy()
-    if latlon_given(it):
-        if it.frame == MAV_FRAME_LOCAL_NED:
-            out[:2] = (it.lat_deg, it.lon_deg)
-        elif it.frame in _GLOBAL_FRAMES:
-            lat0, lon0, alt0 = (float(v) for v in home)
-            n, e, _ = geodetic_to_ned(it.lat_deg, it.lon_deg, alt0, lat0, lon0, alt0)
-            out[:2] = (n, e)
-    alt = alt_above_home_m(it, float(home[2]))
+    lat0, lon0, alt0 = (float(v) for v in home)
+    alt = alt_above_home_m(it, alt0)
     if alt is not None:
         out[2] = -alt
+    if not latlon_given(it):
+        return out
+    if it.frame == MAV_FRAME_LOCAL_NED:
+        out[:2] = (it.lat_deg, it.lon_deg)
+    elif it.frame in _GLOBAL_FRAMES:
+        h = alt0 if alt is None else alt0 + alt
+        n, e, d = geodetic_to_ned(it.lat_deg, it.lon_deg, h, lat0, lon0, alt0)
+        out[:2] = (n, e)
+        if alt is not None:
+            out[2] = d
     return out
 
 

@@ -37,7 +37,8 @@ S = NavigatorSettings()
 
 
 def wp(seq, n, e, alt=10.0, p1=0.0, p2=0.0, p3=0.0, cmd=MAV_CMD_NAV_WAYPOINT):
-    """A GLOBAL_RELATIVE_ALT item at (n, e) m from home, ``alt`` m above home."""
+    """A GLOBAL_RELATIVE_ALT item at (n, e) m from home, ``alt`` m above home (flown in the
+    tangent plane at home: within 1 mm of (n, e, -alt) this close to home)."""
     lat, lon, _ = ned_to_geodetic(n, e, 0.0, *HOME)
     return MissionItem(seq, cmd, MAV_FRAME_GLOBAL_RELATIVE_ALT, p1, p2, p3, NAN, lat, lon, alt)
 
@@ -59,9 +60,9 @@ def test_a_stopping_waypoint_is_one_gated_leg_reported_reached_at_its_end():
     out = legs([wp(0, 30.0, 0.0, p2=4.0)])
     first, last = out
     assert isinstance(first.segments[0], Line)
-    assert end(first) == pytest.approx([30.0, 0.0, -10.0], abs=1e-6)
+    assert end(first) == pytest.approx([30.0, 0.0, -10.0], abs=1e-3)
     gate_pt, gate_r = first.gate
-    assert gate_pt == pytest.approx([30.0, 0.0, -10.0], abs=1e-6) and gate_r == 4.0
+    assert gate_pt == pytest.approx([30.0, 0.0, -10.0], abs=1e-3) and gate_r == 4.0
     assert first.pre_events == [("current", 0)] and first.post_events == [("reached", 0)]
     # the end of the mission: a hold there forever, "finished"
     assert last.forever and last.pre_events == [("finished", 0)]
@@ -127,13 +128,16 @@ def test_do_items_are_reported_at_the_start_of_the_next_leg():
     items = [do(0, MAV_CMD_DO_CHANGE_SPEED, 1.0, 3.0, -1.0), wp(1, 30.0, 0.0)]
     first = legs(items, n=1)[0]
     assert first.pre_events == [("current", 0), ("reached", 0), ("current", 1)]
-    assert first.segments[0].path_speed_mps == 3.0
+    assert first.segments[0].path_speed_mps == pytest.approx(3.0)
 
 
 def test_do_jump_unrolls_its_repeats():
     items = [wp(0, 10.0, 0.0), wp(1, 20.0, 0.0), do(2, MAV_CMD_DO_JUMP, 0.0, 2.0)]
-    seqs = [leg.seq for leg in legs(items)]
-    assert seqs == [0, 1, 0, 1, 0, 1, 2]
+    out = legs(items)
+    assert [leg.seq for leg in out[:-1]] == [0, 1, 0, 1, 0, 1]
+    # the jump is passed a third time: the end, reported by the last NAV item
+    assert out[-1].forever and out[-1].pre_events == [("current", 2), ("reached", 2),
+                                                      ("finished", 1)]
 
 
 def test_do_jump_forever_is_capped():
@@ -147,9 +151,9 @@ def test_set_cruise_speed_changes_the_legs_not_built_yet():
     builder.set_cruise_speed(2.0)          # before legs(): nothing to change
     gen = builder.legs(0, (0.0, 0.0, -10.0), 0.0, False)
     first = next(gen)
-    assert first.segments[0].path_speed_mps == S.v_cr_mps
+    assert first.segments[0].path_speed_mps == pytest.approx(S.v_cr_mps)
     builder.set_cruise_speed(2.0)
-    assert next(gen).segments[0].path_speed_mps == 2.0
+    assert next(gen).segments[0].path_speed_mps == pytest.approx(2.0)
 
 
 def test_starting_at_a_later_item_flies_from_the_vehicle_position():

@@ -70,7 +70,8 @@ def test_alt_above_home(frame, alt, above_home):
 def test_item_ned_takes_what_is_missing_from_the_current_position():
     lat, lon, _ = ned_to_geodetic(40.0, 30.0, 0.0, *HOME)
     full = item_ned(item(MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, 20.0), HOME, HERE)
-    assert full == pytest.approx([40.0, 30.0, -20.0], abs=1e-6)
+    assert full == pytest.approx([40.0, 30.0, -20.0], abs=1e-3)   # exact: the plane's rise
+    assert full[2] > -20.0
     no_alt = item_ned(item(MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, NAN), HOME, HERE)
     assert no_alt == pytest.approx([40.0, 30.0, HERE[2]], abs=1e-6)
     no_pos = item_ned(item(MAV_FRAME_GLOBAL, 0.0, 0.0, HOME[2] + 5.0), HOME, HERE)
