@@ -1,8 +1,9 @@
-"""Mission items as the plan sees them: names, comparison, descriptions and diffs, positions
-and altitudes above home, the preview stand-ins, and ``ItemSource`` (a file's own items).
+"""Mission items as the plan sees them: names, comparison, descriptions and diffs, which
+items name a place, the preview stand-ins, and ``ItemSource`` (a file's own items).
 
-Altitudes are metres above home (``home`` = lat deg, lon deg, alt m AMSL); LOCAL_NED items
-carry north / east / down metres from home in their lat / lon / alt fields.
+An item's position and altitude above home come from ``flightplan.mission`` (``item_ned``,
+``alt_above_home_m``); LOCAL_NED items carry north / east / down metres from home in their
+lat / lon / alt fields.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import mission as vm
+from flightplan import mission
 from flightplan.checks import fmt_number as fmt
 from flightplan.mission import MissionItem
 from flightplan.mission.items import cmd_name
@@ -23,7 +24,7 @@ from flightplan.mission.items import cmd_name
 from .altitudes import ItemAltitude
 
 __all__ = ["ItemSource", "cmd_name", "copy_item", "describe_item", "diff_items", "is_nav",
-           "item_alt_above_home", "item_has_position", "items_same", "previewable_items"]
+           "item_has_position", "items_same", "previewable_items"]
 
 _NAN = float("nan")
 #: DO_CHANGE_SPEED param2 / param3: "no change" and "back to the vehicle's default speed"
@@ -33,7 +34,8 @@ SPEED_DEFAULT = -2.0
 
 def is_nav(cmd: int) -> bool:
     """NAV commands: the vehicle's, and MAVLink's NAV range (NAV_WAYPOINT .. NAV_LAST)."""
-    return cmd in vm.NAV_COMMANDS or mavlink.MAV_CMD_NAV_WAYPOINT <= cmd <= mavlink.MAV_CMD_NAV_LAST
+    return (cmd in mission.NAV_COMMANDS
+            or mavlink.MAV_CMD_NAV_WAYPOINT <= cmd <= mavlink.MAV_CMD_NAV_LAST)
 
 
 def items_same(a: Sequence[MissionItem], b: Sequence[MissionItem]) -> bool:
@@ -113,34 +115,19 @@ class ItemSource:
 # --------------------------------------------------------------------------------------
 
 
-GLOBAL_FRAMES = (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                  vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
-
-
-def item_alt_above_home(it: MissionItem, home: Sequence[float]) -> float | None:
-    """An item's altitude in metres above home (``home`` = lat, lon, alt m AMSL), None if
-    its frame has no altitude or it is NaN."""
-    if math.isnan(float(it.alt_m)):
-        return None
-    if it.frame in (vm.MAV_FRAME_GLOBAL, vm.MAV_FRAME_GLOBAL_INT):
-        return float(it.alt_m) - float(home[2])
-    if it.frame in (vm.MAV_FRAME_GLOBAL_RELATIVE_ALT, vm.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
-        return float(it.alt_m)
-    if it.frame == vm.MAV_FRAME_LOCAL_NED:
-        return -float(it.alt_m)
-    return None
+GLOBAL_FRAMES = (mission.MAV_FRAME_GLOBAL, mission.MAV_FRAME_GLOBAL_INT,
+                 mission.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                  mission.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
 
 
 def item_has_position(it: MissionItem) -> bool:
     """True for items whose lat/lon (or LOCAL_NED x/y) name a place: NAV items and ROI
     locations with a position given."""
-    roi = it.command in (vm.MAV_CMD_DO_SET_ROI_LOCATION, vm.MAV_CMD_DO_SET_ROI) and \
-        vm.roi_kind(it) == "location"
+    roi = it.command in (mission.MAV_CMD_DO_SET_ROI_LOCATION, mission.MAV_CMD_DO_SET_ROI) and \
+        mission.roi_kind(it) == "location"
     if not (is_nav(it.command) or roi):
         return False
-    if it.frame == vm.MAV_FRAME_LOCAL_NED:
-        return not any(math.isnan(x) for x in (it.lat_deg, it.lon_deg))
-    return it.frame in GLOBAL_FRAMES and vm.latlon_given(it)
+    return it.frame in (*GLOBAL_FRAMES, mission.MAV_FRAME_LOCAL_NED) and mission.latlon_given(it)
 
 
 def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], list[str]]:
@@ -151,15 +138,16 @@ def previewable_items(items: Sequence[MissionItem]) -> tuple[list[MissionItem], 
     out: list[MissionItem] = []
     notes: list[str] = []
     for it in items:
-        if it.command in vm.SUPPORTED_COMMANDS:
+        if it.command in mission.SUPPORTED_COMMANDS:
             out.append(it)
             continue
         if is_nav(it.command) and item_has_position(it):
-            out.append(MissionItem(it.seq, vm.MAV_CMD_NAV_WAYPOINT, it.frame, 0.0, 0.0, 0.0,
+            out.append(MissionItem(it.seq, mission.MAV_CMD_NAV_WAYPOINT, it.frame, 0.0, 0.0, 0.0,
                                    _NAN, it.lat_deg, it.lon_deg, it.alt_m, it.autocontinue))
             notes.append(f"item {it.seq} ({cmd_name(it.command)}): previewed as a waypoint")
         else:
-            out.append(MissionItem(it.seq, vm.MAV_CMD_DO_CHANGE_SPEED, vm.MAV_FRAME_MISSION,
+            out.append(MissionItem(it.seq, mission.MAV_CMD_DO_CHANGE_SPEED,
+                                   mission.MAV_FRAME_MISSION,
                                    float(mavlink.SPEED_TYPE_GROUNDSPEED), SPEED_NO_CHANGE,
                                    SPEED_NO_CHANGE, 0.0, 0.0, 0.0, 0.0, it.autocontinue))
             notes.append(f"item {it.seq} ({cmd_name(it.command)}): no motion in the preview")

@@ -35,8 +35,7 @@ from collections.abc import Callable
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
-from flightplan import transition as tr
+from flightplan import trajectory, transition
 from flightplan.geodesy import geodetic_to_ned, ned_to_geodetic
 from flightplan.settings import NavigatorSettings
 from flightplan.speed_change import change_trajectory_speed
@@ -169,8 +168,9 @@ class Commander:
         return self.status.t_s if self.status is not None else 0.0
 
     def _builder(self, start: np.ndarray, yaw: float, s: NavigatorSettings,
-                 climb: float | None = None, sink: float | None = None) -> tj.TrajectoryBuilder:
-        return tj.TrajectoryBuilder(tuple(start), yaw_rad=yaw, v_cr_mps=s.v_cr_mps,
+                 climb: float | None = None, sink: float | None = None,
+                 ) -> trajectory.TrajectoryBuilder:
+        return trajectory.TrajectoryBuilder(tuple(start), yaw_rad=yaw, v_cr_mps=s.v_cr_mps,
                                     climb_rate_mps=climb or s.climb_rate_mps,
                                     sink_rate_mps=sink or s.sink_rate_mps, ramp=s.ramp,
                                     t_alter_s=s.t_alter_s)
@@ -184,7 +184,7 @@ class Commander:
         if brake is not None:
             stop = brake.end_position_ned.copy()
             yaw = self._roi_yaw(stop, brake.end_yaw_rad)
-            self.source = TrajectorySource(self._lead(brake, tj.Trajectory([tj.Hold(
+            self.source = TrajectorySource(self._lead(brake, trajectory.Trajectory([trajectory.Hold(
                 stop, 0.0, yaw)])), st.t_s)
             return
         v = st.vel_ned.copy()
@@ -193,9 +193,10 @@ class Commander:
             stop = st.pos_ned.copy()
             stop[2] = 0.0                      # on the ground: rest there
         yaw = self._roi_yaw(stop, st.yaw_rad)
-        self.source = TrajectorySource(tj.Trajectory([tj.Hold(stop, 0.0, yaw)]), st.t_s)
+        self.source = TrajectorySource(trajectory.Trajectory([trajectory.Hold(stop, 0.0, yaw)]),
+                                       st.t_s)
 
-    def _brake_here(self) -> tr.Brake | None:
+    def _brake_here(self) -> transition.Brake | None:
         """The lead-in of every trajectory started in flight: a brake from the current S_d
         state (position, velocity, acceleration, yaw, yaw rate) to rest within the ramp's
         limits (``transition.plan_brake``), after which the new trajectory starts from rest.
@@ -219,16 +220,19 @@ class Commander:
                 yaw, rate = float(sd.yaw_rad[0]), float(sd.yaw_rate_radps[0])
         s = self._nav()
         try:
-            return tr.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
+            return transition.plan_brake(pos, vel, acc, yaw, rate, s.ramp, s.v_cr_mps, s.t_alter_s)
         except ValueError:          # a non-finite state: start as before, from the estimate
             return None
 
     @staticmethod
-    def _lead(brake: tr.Brake | None, traj: tj.Trajectory) -> tj.Trajectory:
+    def _lead(brake: transition.Brake | None, traj: trajectory.Trajectory) -> trajectory.Trajectory:
         """``traj`` preceded by ``brake`` (if any)."""
-        return traj if brake is None else tj.Trajectory(tr.with_lead_in(brake, traj.segments))
+        if brake is None:
+            return traj
+        return trajectory.Trajectory(transition.with_lead_in(brake, traj.segments))
 
-    def _lead_in(self, default_start: np.ndarray) -> tuple[tr.Brake | None, np.ndarray, float]:
+    def _lead_in(self, default_start: np.ndarray) -> tuple[transition.Brake | None, np.ndarray,
+                                                           float]:
         """The brake leading into a new trajectory (``_brake_here``), the position (NED m, a
         copy) where it ends and its yaw (rad); without a brake ``default_start`` and the
         vehicle's yaw. Needs a status."""
@@ -667,7 +671,8 @@ class Commander:
         pos = self._current_sd_position(st) if brake is None else brake.end_position_ned
         yaw = st.yaw_rad if brake is None else brake.end_yaw_rad
         self.source = TrajectorySource(
-            self._lead(brake, tj.Trajectory([tj.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
+            self._lead(brake, trajectory.Trajectory(
+                [trajectory.Hold(pos, 0.0, self._roi_yaw(pos, yaw))])), st.t_s)
 
     def _current_sd_position(self, st: VehicleStatus) -> np.ndarray:
         if self.source is not None:
@@ -740,7 +745,7 @@ class Commander:
                                        f.rc_loss_action, f.rc_in_mode, not status.on_ground)
         self._failsafe(d)          # Hold and Land clear as the data-link's (PX4 v1.14/1.15)
 
-    def sample(self, t: np.ndarray) -> tuple[tj.DesiredState, bool]:
+    def sample(self, t: np.ndarray) -> tuple[trajectory.DesiredState, bool]:
         """S_d for the block's controller times ``t`` (s); plus whether the integrators must
         be held at zero (armed but resting on the ground waiting for a climb)."""
         st = self.status
@@ -748,8 +753,8 @@ class Commander:
             pos = st.pos_ned.copy() if st is not None else np.zeros(3)
             if st is not None and st.on_ground:
                 pos[2] = 0.0
-            src = TrajectorySource(tj.Trajectory([tj.Hold(pos, 0.0, st.yaw_rad if st else 0.0)]),
-                                    0.0)
+            hold = trajectory.Hold(pos, 0.0, st.yaw_rad if st else 0.0)
+            src = TrajectorySource(trajectory.Trajectory([hold]), 0.0)
             return src.sample(t, st), True
         sd = self.source.sample(t, st)
         if isinstance(self.source, MissionSource):

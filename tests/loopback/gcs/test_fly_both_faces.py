@@ -9,13 +9,13 @@ with an absent `--sysid N` names the one heard."""
 from __future__ import annotations
 
 import math
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from pymavlink import mavutil  # noqa: E402 (flightplan, imported above, sets MAVLINK20)
 
 from flightplan.geodesy import geodetic_to_ned
 from gcs.tui.app import GcsApp
@@ -24,9 +24,6 @@ from gcs.tui.session import LiveSession
 from tests.loopback.gcs.test_lossy_cli import HOP as LOSSY_HOP
 from tests.unit.gcs.tui.helpers import wait_for
 from vehicle_sim.harness import vehicle_process
-
-os.environ["MAVLINK20"] = "1"
-from pymavlink import mavutil  # noqa: E402
 
 M = mavutil.mavlink
 ROOT = Path(__file__).resolve().parents[3]

@@ -8,8 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from flightplan import trajectory as tj
-from flightplan import transition as tr
+from flightplan import trajectory, transition
 from vehicle_sim.commander.modes.base import FlightMode
 from vehicle_sim.commander.sources import TrajectorySource
 from vehicle_sim.commander.types import CommandResult, Mode
@@ -43,9 +42,9 @@ class HoldMode(FlightMode):
         yaw = c._roi_yaw(pos_ned, yaw)
         traj = c._builder(start, yaw, s).line_to(tuple(pos_ned), yaw_rad=yaw).build()
         # straight on along the flight: blend into the new line at speed instead of braking
-        blend = None if brake is None else tr.blend_line(
+        blend = None if brake is None else transition.blend_line(
             brake, pos_ned, s.v_cr_mps, s.climb_rate_mps, s.sink_rate_mps, s.ramp, s.t_alter_s, yaw)
-        traj = tj.Trajectory([blend]) if blend is not None else c._lead(brake, traj)
+        traj = trajectory.Trajectory([blend]) if blend is not None else c._lead(brake, traj)
         c.source = TrajectorySource(traj, st.t_s)
         c.mode = Mode.HOLD
         return CommandResult.ACCEPTED, ""

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from flightplan import transition as tr
+from flightplan import transition
 from vehicle_sim.commander.modes.base import FlightMode
 from vehicle_sim.commander.sources import MissionSource
 from vehicle_sim.commander.types import (
@@ -50,7 +50,7 @@ class MissionMode(FlightMode):
         brake, start, yaw = c._lead_in(st.pos_ned)   # from the old source, before it goes
         c.navigator = c.navigator_factory(c.mission_items, c.home, c._nav())
         c.navigator.start(c.mission_current, start, yaw, st.t_s, st.on_ground,
-                             lead_in=tr.with_lead_in(brake, []))
+                             lead_in=transition.with_lead_in(brake, []))
         c.source = MissionSource(c.navigator)
         c.mission_state = MissionState.ACTIVE
         if st.on_ground:

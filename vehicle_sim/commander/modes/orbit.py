@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from flightplan import trajectory as tj
+from flightplan import trajectory
 from vehicle_sim.commander.modes.base import FlightMode
 from vehicle_sim.commander.orbit import (
     YAW_FRONT_TANGENT,
@@ -117,11 +117,12 @@ class OrbitMode(FlightMode):
         t0 = st.t_s
         lead = c._lead(brake, c._builder(here, yaw_start, s).line_to(
             tuple(entry), yaw_rad=yaw_start).build()) if approach else (
-            tj.Trajectory([brake]) if brake is not None else None)
+            trajectory.Trajectory([brake]) if brake is not None else None)
         t_entry = t0 + (lead.duration_s if lead is not None else 0.0)
         speed = abs(o.velocity_mps)
         if speed < MIN_ORBIT_MPS:           # a zero speed: wait on the circle
-            ring = TrajectorySource(tj.Trajectory([tj.Hold(entry, 0.0, yaw_start)]), t_entry)
+            ring = TrajectorySource(
+                trajectory.Trajectory([trajectory.Hold(entry, 0.0, yaw_start)]), t_entry)
         else:
             ring = OrbitSource(centre[:2], o.radius_m, speed, 1 if o.clockwise else -1,
                                centre[2], bearing, t_entry, yaw_mode, s.ramp, s.t_alter_s,

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from flightplan.mission import LAND_BELOW_GROUND_M
+from flightplan.mission import LAND_BELOW_GROUND_M, latlon_given
 from vehicle_sim.commander.modes.base import FlightMode
 from vehicle_sim.commander.rtl import rtl_destination_ne
 from vehicle_sim.commander.sources import TrajectorySource
@@ -68,9 +68,8 @@ class RtlMode(FlightMode):
         """North, east (m, local frame) of the stored rally points with a position."""
         out = []
         for it in c.rally_points:
-            lat, lon = getattr(it, "lat_deg", math.nan), getattr(it, "lon_deg", math.nan)
-            if math.isfinite(lat) and math.isfinite(lon) and not (lat == 0 and lon == 0):
-                out.append(c.ned_of(lat, lon, c.home[2])[:2])
+            if latlon_given(it):
+                out.append(c.ned_of(it.lat_deg, it.lon_deg, c.home[2])[:2])
         return out
 
     def on_arm(self, c: Commander) -> None:
