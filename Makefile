@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test bench reproduce lint clean
+.PHONY: install browser run test bench reproduce lint clean
 
 install: $(STAMP)
 
@@ -11,7 +11,19 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@$(MAKE) --no-print-directory browser
 	touch $(STAMP)
+
+# The web face's browser test (tests/loopback/gcs/tui/test_tui_web.py) drives Debian's
+# chromium through Playwright (Playwright's own browser download cannot work offline): as
+# root it is installed with apt-get when missing; otherwise a line says what to install.
+CHROMIUM ?= /usr/bin/chromium
+browser:
+	@if [ ! -x $(CHROMIUM) ]; then \
+	    if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	        apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; \
+	    else echo "make: $(CHROMIUM) missing (the browser test fails without it): apt-get install chromium" >&2; fi; \
+	fi
 
 # The main job: a simulated vehicle on loopback and the paper's 25 m geocentric circle. In a
 # terminal: the terminal ground station (gcs tui) with the plan loaded; `f` flies it, ctrl+q
@@ -33,7 +45,7 @@ run: install
 reproduce: install
 	$(BIN)/vehicle-sim reproduce --plots out/reproduce
 
-test: install
+test: install browser
 	$(BIN)/python -m pytest -q
 
 # Every benchmark runs (each exits 1 when a target is missed), writes its section of

@@ -9,6 +9,7 @@ import sys
 from ..fly.cancel import ON_CANCEL
 from ..link.constants import DEFAULT_URL
 from ..link.errors import CommandError, LinkError, MissionError, ParamError
+from ..tui.web import DEFAULT_WEB_HOST
 from . import fly, mission, proxy, report, signing, tui, vehicle
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_VEHICLE, InputError
 
@@ -97,6 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("input", metavar="FILE", nargs="?", help="a mission file to open")
     sp.add_argument("--tlog", metavar="PATH", help="telemetry log (default logs/tui-*.tlog)")
     sp.add_argument("--web", type=int, metavar="PORT", help="serve the app in a browser")
+    sp.add_argument("--web-host", default=DEFAULT_WEB_HOST, metavar="HOST",
+                    help=f"address --web listens on (default {DEFAULT_WEB_HOST}, this machine "
+                    "only; 0.0.0.0 for every network, with a warning: the page has no login)")
     vehicle_args(sp)
     sp.set_defaults(fn=tui.cmd_tui)
     sp = sub.add_parser("signing", help="set up or turn off the vehicle's MAVLink 2 signing")

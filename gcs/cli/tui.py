@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 from ..link.urls import check_port_free
+from .common import InputError
 
 
 def cmd_tui(args) -> int:
     """Open the Textual app on ``args.connect`` (or serve it in a browser with ``--web``)."""
-    if args.web is None:
-        check_port_free(args.connect)
-    from ..tui import run
     from .connect import signing_key
 
-    return run(args.input, args.connect, args.sysid, args.tlog, args.web,
-               signing_key=signing_key(args.signing_key_file))
+    key = signing_key(args.signing_key_file)
+    if args.web is not None:
+        from ..tui.web import serve
+        try:
+            return serve(args.input, args.connect, args.sysid, args.tlog, args.web,
+                         host=args.web_host, signing_key_file=args.signing_key_file)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+    check_port_free(args.connect)
+    from ..tui import run
+
+    return run(args.input, args.connect, args.sysid, args.tlog, signing_key=key)

@@ -7,11 +7,9 @@ __all__ = ["run"]
 
 
 def run(file: str | None, connect: str, sysid: int | None, tlog: str | None = None,
-        web_port: int | None = None, signing_key: bytes | None = None) -> int:
-    """Open the app (or serve it on ``web_port`` through textual-serve); returns an exit code."""
-    if web_port is not None:
-        from .web import serve
-        return serve(file, connect, sysid, tlog, web_port)
+        signing_key: bytes | None = None) -> int:
+    """Open the app in this terminal (``gcs.tui.web.serve`` serves it in a browser); returns
+    an exit code."""
     from pathlib import Path
 
     from .app import GcsApp, tlog_name

@@ -10,6 +10,7 @@ from pathlib import Path
 from textual import work
 from textual.app import App
 from textual.binding import Binding
+from textual.command import CommandPalette, SearchIcon
 from textual.css.query import NoMatches
 from textual.screen import ModalScreen
 
@@ -28,6 +29,7 @@ from .widgets.fly.status_log import new_texts
 TICK_S = 0.1                  # redraw of the figures (10 Hz)
 SLOW_EVERY = 2                # the map every 2nd tick (5 Hz), the plots between
 MAX_MESSAGES = 2000
+PALETTE_ICON = "⌕"            # the palette's search icon, in every monospace font (not 🔎)
 GLOBAL_ACTIONS = {"open", "save", "upload", "download", "undo", "redo", "switch_mode"}
 
 
@@ -98,6 +100,11 @@ class GcsApp(VehicleActions, PlanActions, App):
         if action in GLOBAL_ACTIONS and isinstance(self.screen, ModalScreen):
             return False
         return True
+
+    def on_command_palette_opened(self, event: CommandPalette.Opened) -> None:
+        """The palette's icon in a glyph the web face's font has (Textual's is an emoji)."""
+        for icon in self.screen.query(SearchIcon):
+            icon.icon = PALETTE_ICON
 
     def say(self, text: str, severity: str = "information") -> None:
         """A message in the log and, unless routine, as a notification."""

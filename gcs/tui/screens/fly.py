@@ -7,8 +7,8 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer
 
+from ..widgets.fit_footer import FitFooter
 from ..widgets.fly.flight_numbers import FlightNumbers
 from ..widgets.fly.live_plots import LivePlots
 from ..widgets.fly.map_view import MapLayers, MapView, plan_layers
@@ -58,7 +58,7 @@ class FlyScreen(Screen):
                 yield MapView(id="map")
                 yield LivePlots(id="plots")
                 yield StatusLog(id="log")
-        yield Footer()
+        yield FitFooter()
 
     _ready = False
 

@@ -7,8 +7,9 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen, Screen
-from textual.widgets import DataTable, Footer, Input, Label, Static
+from textual.widgets import DataTable, Input, Label, Static
 
+from ..widgets.fit_footer import FitFooter
 from ..widgets.link_status import LinkStatus
 from ..widgets.params.param_table import ParamTable, check_value, describe
 
@@ -63,7 +64,7 @@ class ParamsScreen(Screen):
         yield Input(placeholder="search (/)", id="search")
         yield Static("", id="params-info")
         yield ParamTable(id="params")
-        yield Footer()
+        yield FitFooter()
 
     _ready = False
 

@@ -7,8 +7,9 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer, ProgressBar, Static
+from textual.widgets import DataTable, ProgressBar, Static
 
+from ..widgets.fit_footer import FitFooter
 from ..widgets.fly.map_view import MapLayers, MapView, plan_layers
 from ..widgets.link_status import LinkStatus
 from ..widgets.plan.segment_table import SegmentTable
@@ -43,7 +44,7 @@ class PlanScreen(Screen):
                 yield Static("", id="plan-verdict")
                 yield ProgressBar(id="transfer", show_eta=False)
             yield MapView(id="preview")
-        yield Footer()
+        yield FitFooter()
 
     _ready = False
 

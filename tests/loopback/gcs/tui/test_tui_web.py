@@ -1,74 +1,210 @@
-"""``gcs tui --web PORT`` serves the app in a browser through textual-serve: the page is
-served, and an app starts behind its websocket and draws the fly view."""
+"""``gcs tui --web PORT`` in a real browser: Debian's Chromium, driven by Playwright, loads the
+page, the app behind its websocket connects to a vehicle-sim and draws it; the screen is read
+from xterm.js's own buffer. At 142 columns the footer holds only whole keys, the page asks no
+other host for anything (offline: its font is served here) and every glyph on the screen is in
+that font; `f` flies the plan, and its "fly plan: ... armed" line stays in the log while the
+vehicle's texts follow it."""
 
 from __future__ import annotations
 
-import asyncio
+import os
+import shutil
+import socket
 import subprocess
 import sys
 import time
+from urllib.parse import urlsplit
 
-import aiohttp
+import pytest
+from fontTools.ttLib import TTFont
+from playwright.sync_api import sync_playwright
 
-from tests.unit.gcs.tui.helpers import ROOT
-from vehicle_sim.harness import free_udp_port
+from gcs.tui.app import GcsApp
+from gcs.tui.screens.fly import FlyScreen
+from gcs.tui.web import FONTS_DIR
+from tests.unit.gcs.tui.helpers import CIRCLE, ROOT
+from vehicle_sim.harness import vehicle_process
+
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+# As this machine's browser tests run it: no sandbox as root, nothing fetched in the background
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync"]
+COLUMNS = 142
+ROWS = 40
+SPEED = 10.0
+
+# textual.js keeps its terminal in a closure: catch the object when its constructor sets
+# `websocket_url` (a setter on Object.prototype, removed at once), so the test can read
+# xterm.js's buffer.
+CATCH_TERMINAL = """
+Object.defineProperty(Object.prototype, "websocket_url", {
+  configurable: true,
+  set(value) {
+    delete Object.prototype.websocket_url;
+    Object.defineProperty(this, "websocket_url", {value, writable: true, enumerable: true});
+    window.__gcsTerminal = this;
+  },
+});
+"""
+SCREEN_ROWS = """() => {
+  const t = window.__gcsTerminal && window.__gcsTerminal.terminal;
+  if (!t) return null;
+  const b = t.buffer.active, rows = [];
+  for (let y = 0; y < t.rows; y++) rows.push(b.getLine(b.viewportY + y).translateToString(true));
+  return {cols: t.cols, rows};
+}"""
+CELL = """() => window.__gcsTerminal.terminal._core._renderService.dimensions.css.cell"""
 
 
 def free_tcp_port() -> int:
-    import socket
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
 
 
-async def _get_page(url: str, timeout_s: float = 20.0) -> str:
+def wait_screen(page, cond, timeout_s: float, what: str) -> list[str]:
+    """The screen's rows once ``cond(rows)``; AssertionError naming ``what`` after the timeout."""
     deadline = time.monotonic() + timeout_s
-    async with aiohttp.ClientSession() as http:
-        while True:
-            try:
-                async with http.get(url) as r:
-                    if r.status == 200:
-                        return await r.text()
-            except aiohttp.ClientError:
-                pass
-            if time.monotonic() > deadline:
-                raise AssertionError(f"{url}: not served within {timeout_s} s")
-            await asyncio.sleep(0.3)
+    got = None
+    while time.monotonic() < deadline:
+        got = page.evaluate(SCREEN_ROWS)
+        if got and cond(got["rows"]):
+            return got["rows"]
+        page.wait_for_timeout(200)
+    shown = "\n".join(got["rows"]) if got else "(no terminal)"
+    raise AssertionError(f"{what} not on the screen within {timeout_s} s:\n{shown}")
 
 
-async def _app_output(ws_url: str, want: bytes, timeout_s: float = 30.0) -> bytes:
-    got = b""
-    async with aiohttp.ClientSession() as http, http.ws_connect(ws_url) as ws:
-        deadline = time.monotonic() + timeout_s
-        while want not in got and time.monotonic() < deadline:
-            try:
-                msg = await ws.receive(timeout=1.0)
-            except asyncio.TimeoutError:
-                continue
-            if msg.type == aiohttp.WSMsgType.BINARY:
-                got += msg.data
-            elif msg.type == aiohttp.WSMsgType.TEXT:
-                got += msg.data.encode()
-            elif msg.type in (aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR):
-                break
-    return got
+def on_screen(text: str):
+    return lambda rows: any(text in r for r in rows)
 
 
-def test_the_page_is_served_and_the_app_starts_behind_it(tmp_path):
+def footer_entries() -> list[str]:
+    """The fly view's footer keys as Textual draws them (`` key description ``), in order."""
+    app = GcsApp()
+    out = []
+    for b in [*FlyScreen.BINDINGS, *GcsApp.BINDINGS]:
+        if b.show and b.description:
+            out.append(f" {app.get_key_display(b)} {b.description} ")
+    return out
+
+
+def font_chars() -> set[int]:
+    chars: set[int] = set()
+    for f in FONTS_DIR.glob("*.ttf"):
+        chars |= set(TTFont(f).getBestCmap())
+    return chars
+
+
+# xterm.js draws these itself (its custom glyphs): box drawing and block elements
+CUSTOM_GLYPHS = set(range(0x2500, 0x25A0))
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    with vehicle_process(speed=SPEED, seed=5) as (proc, ports):
+        yield f"udpin:127.0.0.1:{ports[0]}"
+
+
+@pytest.fixture(scope="module")
+def web(vehicle, tmp_path_factory):
+    """The web face on 127.0.0.1, serving the TUI with the 25 m circle loaded."""
     port = free_tcp_port()
-    url = f"udpin:127.0.0.1:{free_udp_port()}"
-    proc = subprocess.Popen([sys.executable, "-m", "gcs.cli", "tui", "--web", str(port),
-                             "--connect", url, "--tlog", str(tmp_path / "web.tlog")],
+    tlog = tmp_path_factory.mktemp("web") / "web.tlog"
+    proc = subprocess.Popen([sys.executable, "-m", "gcs.cli", "tui", str(CIRCLE), "--web",
+                             str(port), "--connect", vehicle, "--tlog", str(tlog)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
-        page = asyncio.run(_get_page(f"http://localhost:{port}/"))
-        assert "<html" in page.lower() and "/ws" in page
-        out = asyncio.run(_app_output(f"ws://localhost:{port}/ws?width=100&height=30",
-                                      b"waiting for a vehicle"))
-        assert b"waiting for a vehicle" in out, out[-2000:]
+        deadline = time.monotonic() + 20
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    raise AssertionError(f"gcs tui --web not listening: "
+                                         f"{proc.stdout.read().decode(errors='replace')}") from None
+                time.sleep(0.1)
+        yield port
     finally:
         proc.terminate()
         try:
             proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
+
+
+def test_chromium_is_installed():
+    """`make install` installs Debian's chromium (the browser test needs it, and must not
+    skip without it)."""
+    assert shutil.which(CHROMIUM) or os.path.exists(CHROMIUM), \
+        f"{CHROMIUM} missing: `make install` installs it (apt-get install chromium) as root"
+
+
+def test_the_web_face_in_a_browser_shows_the_vehicle_and_flies(web):
+    port = web
+    # "localhost", not the 127.0.0.1 the server was given: the page must use its own origin
+    origin = f"http://localhost:{port}"
+    foreign: list[str] = []
+    sockets: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 720})
+
+            def only_here(route):
+                u = urlsplit(route.request.url)
+                if f"{u.scheme}://{u.netloc}" == origin or u.scheme == "data":
+                    route.continue_()
+                else:                                   # offline: nothing from elsewhere
+                    foreign.append(route.request.url)
+                    route.abort()
+            page.route("**/*", only_here)
+            page.on("websocket", lambda ws: sockets.append(ws.url))
+            page.add_init_script(CATCH_TERMINAL)
+            page.goto(origin + "/")
+            page.wait_for_function("() => window.__gcsTerminal && window.__gcsTerminal.terminal")
+            cell = page.evaluate(CELL)                     # the cell of the served font
+            page.set_viewport_size({"width": int(COLUMNS * cell["width"] + 30),
+                                    "height": int(ROWS * cell["height"] + 10)})
+            rows = wait_screen(page, on_screen("sysid 1"), 40, "the vehicle (sysid 1)")
+            got = page.evaluate(SCREEN_ROWS)
+            assert got["cols"] == COLUMNS, got["cols"]
+            assert sockets and all(urlsplit(s).netloc == f"localhost:{port}" and
+                                   urlsplit(s).path == "/ws" for s in sockets), sockets
+
+            # the footer: whole keys from the first, as many as fit before the palette key
+            footer = rows[-1]
+            assert footer.rstrip().endswith("palette"), footer
+            keys_part = footer[:footer.rindex("^p")].rstrip(" ▏│")
+            entries = footer_entries()
+            n = 0
+            while n < len(entries) and keys_part.startswith("".join(entries[:n + 1])):
+                n += 1
+            assert n >= 5 and keys_part.rstrip() == "".join(entries[:n]).rstrip(), \
+                (footer, n)
+            room = COLUMNS - len(" ^p palette ") - 2           # its padding and border
+            assert len("".join(entries[:n + 1])) > room, (footer, "a key more would fit")
+
+            # a key works: f flies the plan (one confirmation)
+            page.keyboard.press("f")
+            wait_screen(page, on_screen("switch to MISSION and arm?"), 10, "the confirmation")
+            page.keyboard.press("y")
+            armed = "fly plan: 6 items uploaded, MISSION, armed"
+            wait_screen(page, on_screen(armed), 60, armed)
+            rows = wait_screen(page, on_screen("Takeoff detected"), 30, "the takeoff")
+            rows = wait_screen(page, on_screen("MISSION ARMED"), 5, "MISSION ARMED")
+            assert any(armed in r for r in rows), "\n".join(rows)
+            fly_rows = rows
+
+            # every glyph drawn is in the served font (or drawn by xterm.js itself)
+            page.keyboard.press("control+p")
+            rows = wait_screen(page, on_screen("Search for commands"), 10, "the palette")
+            have = font_chars() | CUSTOM_GLYPHS
+            drawn = "".join(fly_rows + rows)
+            missing = {c for c in drawn if ord(c) > 0x7E and ord(c) not in have}
+            assert not missing, (missing, "\n".join(fly_rows + rows))
+        finally:
+            browser.close()
+    assert not foreign, f"the page asked other hosts: {foreign}"

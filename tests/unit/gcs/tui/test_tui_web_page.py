@@ -1,0 +1,137 @@
+"""The web face without a browser: its page (served in-process by aiohttp's test server) names
+no host, so the websocket and the font come from wherever the page was loaded; `--web-host`
+defaults to loopback and warns otherwise; a server that cannot listen is one line, exit 2; the
+footer holds only whole keys at every width; the log grows with the window; the palette's icon
+is in the served font."""
+
+from __future__ import annotations
+
+import re
+import socket
+
+import pytest
+from aiohttp.test_utils import TestClient, TestServer
+from fontTools.ttLib import TTFont
+from textual.command import CommandPalette, SearchIcon
+from textual.widgets._footer import FooterKey
+
+from gcs.cli import main
+from gcs.cli.parser import build_parser
+from gcs.tui.app import PALETTE_ICON, GcsApp
+from gcs.tui.web import FONTS_DIR, WEBPAGE_DIR, _server_class, exposure_warning, tui_command
+from gcs.tui.widgets.fit_footer import FitFooter, fitting, key_width
+from tests.unit.gcs.tui.helpers import recorded_session, wait_for
+
+
+@pytest.mark.asyncio
+async def test_the_page_names_no_host_and_everything_it_loads_is_served_here():
+    server = _server_class()("true", host="127.0.0.1", port=0, title="gcs",
+                             templates_path=WEBPAGE_DIR)
+    async with TestClient(TestServer(await server._make_app())) as client:
+        r = await client.get("/")
+        assert r.status == 200
+        page = await r.text()
+        assert "://" not in page and "localhost" not in page and "127.0.0.1" not in page
+        assert 'new URL("ws", window.location.href)' in page     # the page's own origin
+        refs = re.findall(r'(?:href|src)="([^"]+)"|url\("([^"]+)"\)', page)
+        refs = [a or b for a, b in refs]
+        assert len(refs) >= 4, refs                 # the css, textual.js and two font faces
+        for ref in refs:
+            got = await client.get("/" + ref)
+            assert got.status == 200, ref
+            assert len(await got.read()) > 1000, ref
+
+
+def test_web_host_defaults_to_loopback_and_warns_otherwise():
+    args = build_parser().parse_args(["tui", "--web", "8000"])
+    assert args.web_host == "127.0.0.1" and exposure_warning(args.web_host, 8000) is None
+    assert exposure_warning("localhost", 8000) is None
+    assert exposure_warning("::1", 8000) is None
+    for host in ("0.0.0.0", "192.168.1.20", "::"):
+        w = exposure_warning(host, 8000)
+        assert w and "not loopback" in w and "8000" in w and "\n" not in w
+
+
+def test_a_web_port_that_cannot_be_used_is_one_line_exit_2(capsys):
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen(1)
+        port = busy.getsockname()[1]
+        assert main(["tui", "--web", str(port), "--web-host", "127.0.0.1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "already in use" in err and str(port) in err, err
+    assert main(["tui", "--web", "70000"]) == 2
+    assert "not a TCP port" in capsys.readouterr().err
+
+
+def test_each_session_gets_the_signing_key_file():
+    cmd = tui_command("plan.toml", "udpin:0.0.0.0:14550", 2, "x.tlog", "key.bin")
+    assert "--signing-key-file key.bin" in cmd and "--sysid 2" in cmd
+    assert cmd.endswith("plan.toml")
+
+
+def test_fitting_takes_keys_in_order_while_they_fit():
+    assert key_width("f", "Fly plan") == 12 and key_width("^p", "palette", palette=True) == 14
+    assert fitting([5, 5, 5], 14) == 2 and fitting([5, 20, 1], 30) == 2 and fitting([9], 8) == 0
+
+
+def shown_keys(app: GcsApp) -> tuple[list[FooterKey], FooterKey | None, int]:
+    footer = app.screen.query_one(FitFooter)
+    keys = list(footer.query(FooterKey))
+    palette = [k for k in keys if k.has_class("-command-palette")]
+    return [k for k in keys if k not in palette], (palette or [None])[0], footer.size.width
+
+
+def whole_and_as_many_as_fit(app: GcsApp) -> bool:
+    keys, palette, width = shown_keys(app)
+    if palette is None or not keys:
+        return False
+    bindings = [b for _, b, _, _ in app.screen.active_bindings.values()
+                if b.show and b.description and b.action != "app.command_palette"
+                and b.key != app.COMMAND_PALETTE_BINDING]
+    wanted = [(app.get_key_display(b), b.description) for b in bindings]
+    shown = [(k.key_display, k.description) for k in keys]
+    if shown != wanted[:len(shown)] or not all(k.region.width == key_width(*s)
+                                               for k, s in zip(keys, shown, strict=True)):
+        return False
+    inside = all(k.region.right <= palette.region.x for k in keys)
+    room = width - palette.region.width
+    more = len(shown) < len(wanted) and \
+        sum(key_width(*s) for s in wanted[:len(shown) + 1]) <= room
+    return inside and not more and palette.region.right == width
+
+
+@pytest.mark.asyncio
+@pytest.mark.parametrize("size", [(142, 40), (80, 24), (200, 50)])
+async def test_the_footer_holds_whole_keys_and_follows_the_width(size):
+    app = GcsApp(recorded_session(), tick=False)
+    async with app.run_test(size=size) as pilot:
+        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), \
+            [(k.key_display, k.description, k.region) for k in shown_keys(app)[0]]
+        await pilot.resize_terminal(100, 30)
+        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5)
+        await pilot.press("f2")                               # the plan view's own keys
+        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5)
+
+
+@pytest.mark.asyncio
+async def test_the_log_grows_with_the_window():
+    app = GcsApp(recorded_session(), tick=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        assert app.screen.query_one("#log").size.height == 3     # as before at 80x24
+        await pilot.resize_terminal(142, 40)
+        assert await wait_for(pilot, lambda: app.screen.query_one("#log").size.height >= 7)
+        assert app.screen.query_one("#map").size.height >= 16
+
+
+@pytest.mark.asyncio
+async def test_the_palette_icon_is_in_the_served_font():
+    font = TTFont(FONTS_DIR / "DejaVuSansMono.ttf").getBestCmap()
+    assert all(ord(c) in font for c in PALETTE_ICON)
+    app = GcsApp(recorded_session(), tick=False)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("ctrl+p")
+        assert await wait_for(pilot, lambda: isinstance(app.screen, CommandPalette))
+        assert await wait_for(pilot, lambda: app.screen.query_one(SearchIcon).icon
+                              == PALETTE_ICON)
