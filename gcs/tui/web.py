@@ -84,7 +84,8 @@ def _server_class():
     from textual_serve.server import Server
 
     class GcsWebServer(Server):
-        """textual-serve's server with our page (``webpage/index.html``) and its fonts."""
+        """textual-serve's server with our page (``webpage/app_index.html``: the template
+        name its index handler renders) and the page's fonts under ``/font``."""
 
         async def _make_app(self):
             app = await super()._make_app()

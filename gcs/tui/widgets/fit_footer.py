@@ -3,21 +3,9 @@ the command palette's key stays at the right and the palette lists every action.
 
 from __future__ import annotations
 
-from rich.cells import cell_len
-from textual.app import ComposeResult
-from textual.events import Resize
+from textual.geometry import Size
 from textual.widgets import Footer
 from textual.widgets._footer import FooterKey
-
-PALETTE_EXTRA = 2          # the palette key's own right padding and its left border
-
-
-def key_width(key_display: str, description: str, palette: bool = False) -> int:
-    """Columns a (non-compact) footer key takes: `` key `` then ``description ``."""
-    width = cell_len(key_display) + 2
-    if description:
-        width += cell_len(description) + 1
-    return width + (PALETTE_EXTRA if palette else 0)
 
 
 def fitting(widths: list[int], room: int) -> int:
@@ -31,27 +19,36 @@ def fitting(widths: list[int], room: int) -> int:
     return n
 
 
+def key_width(key: FooterKey) -> int:
+    """Columns a mounted footer key takes (its text, padding, border and margin, as styled)."""
+    text = key.get_content_width(Size(0, 0), Size(0, 0))
+    return text + key.styles.gutter.width + key.styles.margin.width
+
+
 class FitFooter(Footer):
-    """Textual's footer keeping only the keys that fit (the app's bindings have no groups, so
-    every key is a plain ``FooterKey``)."""
+    """Textual's footer, its keys past the width hidden rather than cut (after every layout)."""
 
-    _fitted_width = -1
+    def palette_key(self) -> FooterKey | None:
+        return next((k for k in self.query(FooterKey) if k.has_class("-command-palette")), None)
 
-    def compose(self) -> ComposeResult:
-        items = list(super().compose())
-        width = self.size.width or self.screen.size.width
-        self._fitted_width = width
-        palette = [w for w in items if w.has_class("-command-palette")]
-        keys = [w for w in items if w not in palette]
-        if any(not isinstance(w, FooterKey) for w in keys):
-            yield from items                        # grouped keys: as Textual lays them out
+    def keys(self) -> list[FooterKey]:
+        """The keys in the footer's order, the palette's excepted (shown or not)."""
+        return [k for k in self.query(FooterKey) if not k.has_class("-command-palette")]
+
+    def fit(self) -> None:
+        """Show the keys that fit before the palette's, in order; hide the rest."""
+        if not self.is_attached or not self.size.width:
             return
-        room = width - sum(key_width(p.key_display, p.description, palette=True)
-                           for p in palette)
-        n = fitting([key_width(k.key_display, k.description) for k in keys], room)
-        yield from keys[:n]
-        yield from palette
+        palette = self.palette_key()
+        room = self.size.width - (key_width(palette) if palette is not None else 0)
+        keys = self.keys()
+        n = fitting([key_width(k) for k in keys], room)
+        for i, k in enumerate(keys):
+            k.display = i < n
 
-    def on_resize(self, event: Resize) -> None:
-        if self._bindings_ready and event.size.width != self._fitted_width:
-            self.call_after_refresh(self.recompose)
+    def on_resize(self) -> None:
+        self.fit()
+
+    async def recompose(self) -> None:
+        await super().recompose()
+        self.fit()

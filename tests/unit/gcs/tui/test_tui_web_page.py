@@ -13,13 +13,13 @@ import pytest
 from aiohttp.test_utils import TestClient, TestServer
 from fontTools.ttLib import TTFont
 from textual.command import CommandPalette, SearchIcon
+from textual.widgets import Footer
 from textual.widgets._footer import FooterKey
 
 from gcs.cli import main
 from gcs.cli.parser import build_parser
 from gcs.tui.app import PALETTE_ICON, GcsApp
 from gcs.tui.web import FONTS_DIR, WEBPAGE_DIR, _server_class, exposure_warning, tui_command
-from gcs.tui.widgets.fit_footer import FitFooter, fitting, key_width
 from tests.unit.gcs.tui.helpers import recorded_session, wait_for
 
 
@@ -71,66 +71,63 @@ def test_each_session_gets_the_signing_key_file():
 
 
 def test_fitting_takes_keys_in_order_while_they_fit():
-    assert key_width("f", "Fly plan") == 12 and key_width("^p", "palette", palette=True) == 14
-    assert fitting([5, 5, 5], 14) == 2 and fitting([5, 20, 1], 30) == 2 and fitting([9], 8) == 0
+    from gcs.tui.widgets.fit_footer import fitting
 
-
-def shown_keys(app: GcsApp) -> tuple[list[FooterKey], FooterKey | None, int]:
-    footer = app.screen.query_one(FitFooter)
-    keys = list(footer.query(FooterKey))
-    palette = [k for k in keys if k.has_class("-command-palette")]
-    return [k for k in keys if k not in palette], (palette or [None])[0], footer.size.width
+    assert fitting([5, 5, 5], 14) == 2 and fitting([5, 20, 1], 24) == 1 and fitting([9], 8) == 0
+    assert fitting([], 10) == 0 and fitting([3, 3], 6) == 2
 
 
 def whole_and_as_many_as_fit(app: GcsApp) -> bool:
-    keys, palette, width = shown_keys(app)
-    if palette is None or not keys:
+    """Every footer key shown is whole (its full text drawn), the shown ones are the first in
+    the view's order (one per action, as Textual's footer), and the next would not fit."""
+    footer = app.screen.query_one(Footer)
+    palette = next((k for k in footer.query(FooterKey) if k.has_class("-command-palette")), None)
+    keys = [k for k in footer.query(FooterKey) if k is not palette]
+    if palette is None or not keys or palette.region.right != footer.size.width:
         return False
-    bindings = [b for _, b, _, _ in app.screen.active_bindings.values()
-                if b.show and b.description and b.action != "app.command_palette"
-                and b.key != app.COMMAND_PALETTE_BINDING]
-    wanted = [(app.get_key_display(b), b.description) for b in bindings]
-    shown = [(k.key_display, k.description) for k in keys]
-    if shown != wanted[:len(shown)] or not all(k.region.width == key_width(*s)
-                                               for k, s in zip(keys, shown, strict=True)):
+    actions: dict[str, tuple[str, str]] = {}
+    for _, b, _, _ in app.screen.active_bindings.values():
+        if b.show and b.description:
+            actions.setdefault(b.action, (app.get_key_display(b), b.description))
+    if [(k.key_display, k.description) for k in keys] != list(actions.values()):
         return False
-    inside = all(k.region.right <= palette.region.x for k in keys)
-    room = width - palette.region.width
-    more = len(shown) < len(wanted) and \
-        sum(key_width(*s) for s in wanted[:len(shown) + 1]) <= room
-    return inside and not more and palette.region.right == width
+    shown = [k for k in keys if k.display]
+    if keys[:len(shown)] != shown or not shown:
+        return False
+    x = 0
+    for k in shown:                    # side by side from the left, each as wide as its text
+        text = f" {k.key_display} {k.description} "
+        if k.region.x != x or k.region.width != len(text):
+            return False
+        x = k.region.right
+    if x > palette.region.x:
+        return False
+    nxt = keys[len(shown):len(shown) + 1]
+    return not nxt or x + len(f" {nxt[0].key_display} {nxt[0].description} ") > palette.region.x
 
 
 @pytest.mark.asyncio
-@pytest.mark.parametrize("size", [(142, 40), (80, 24), (200, 50)])
-async def test_the_footer_holds_whole_keys_and_follows_the_width(size):
-    app = GcsApp(recorded_session(), tick=False)
-    async with app.run_test(size=size) as pilot:
-        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), \
-            [(k.key_display, k.description, k.region) for k in shown_keys(app)[0]]
-        await pilot.resize_terminal(100, 30)
-        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5)
-        await pilot.press("f2")                               # the plan view's own keys
-        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5)
-
-
-@pytest.mark.asyncio
-async def test_the_log_grows_with_the_window():
-    app = GcsApp(recorded_session(), tick=False)
-    async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.pause()
-        assert app.screen.query_one("#log").size.height == 3     # as before at 80x24
-        await pilot.resize_terminal(142, 40)
-        assert await wait_for(pilot, lambda: app.screen.query_one("#log").size.height >= 7)
-        assert app.screen.query_one("#map").size.height >= 16
-
-
-@pytest.mark.asyncio
-async def test_the_palette_icon_is_in_the_served_font():
+async def test_footer_log_and_palette_fit_the_window():
+    """One app through the sizes: at 142x40 (a 1280 px browser) the footer holds whole keys
+    and the log 7 lines; at 80x24 the log keeps its 3; the plan view's footer at 200x50; the
+    palette's icon is a glyph of the served font."""
     font = TTFont(FONTS_DIR / "DejaVuSansMono.ttf").getBestCmap()
     assert all(ord(c) in font for c in PALETTE_ICON)
     app = GcsApp(recorded_session(), tick=False)
-    async with app.run_test(size=(100, 30)) as pilot:
+
+    def keys() -> list:
+        return [(k.key_display, k.description, k.display, k.region)
+                for k in app.screen.query_one(Footer).query(FooterKey)]
+    async with app.run_test(size=(142, 40)) as pilot:
+        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
+        assert app.screen.query_one("#log").size.height >= 7
+        assert app.screen.query_one("#map").size.height >= 16
+        await pilot.resize_terminal(80, 24)
+        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
+        assert app.screen.query_one("#log").size.height == 3       # as it was at 80x24
+        await pilot.resize_terminal(200, 50)
+        await pilot.press("f2")                                     # the plan view's keys
+        assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
         await pilot.press("ctrl+p")
         assert await wait_for(pilot, lambda: isinstance(app.screen, CommandPalette))
         assert await wait_for(pilot, lambda: app.screen.query_one(SearchIcon).icon
