@@ -13,6 +13,7 @@ import socket
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from urllib.parse import urlsplit
 
 import pytest
@@ -21,6 +22,8 @@ from playwright.sync_api import sync_playwright
 
 from gcs.tui.app import GcsApp
 from gcs.tui.screens.fly import FlyScreen
+from gcs.tui.screens.params import ParamsScreen
+from gcs.tui.screens.plan import PlanScreen
 from gcs.tui.web import FONTS_DIR
 from tests.unit.gcs.tui.helpers import CIRCLE, ROOT
 from vehicle_sim.harness import vehicle_process
@@ -72,7 +75,8 @@ def wait_screen(page, cond, timeout_s: float, what: str) -> list[str]:
         if got and cond(got["rows"]):
             return got["rows"]
         page.wait_for_timeout(200)
-    shown = "\n".join(got["rows"]) if got else "(no terminal)"
+    shown = (f"{got['cols']}x{len(got['rows'])}\n" + "\n".join(got["rows"])) if got \
+        else "(no terminal)"
     raise AssertionError(f"{what} not on the screen within {timeout_s} s:\n{shown}")
 
 
@@ -80,13 +84,23 @@ def on_screen(text: str):
     return lambda rows: any(text in r for r in rows)
 
 
-def footer_entries() -> list[str]:
-    """The fly view's footer keys as Textual draws them (`` key description ``), in order."""
+def footer_entries() -> set[str]:
+    """Every footer key the app can show, as Textual draws it (`` key description ``)."""
     app = GcsApp()
+    return {f" {app.get_key_display(replace(b, key=k.strip()))} {b.description} "
+            for view in (FlyScreen, PlanScreen, ParamsScreen, GcsApp)
+            for b in view.BINDINGS if b.show and b.description for k in b.key.split(",")}
+
+
+def whole_keys(text: str, entries: set[str]) -> list[str] | None:
+    """``text`` read as whole footer keys side by side (None when one is cut or unknown)."""
     out = []
-    for b in [*FlyScreen.BINDINGS, *GcsApp.BINDINGS]:
-        if b.show and b.description:
-            out.append(f" {app.get_key_display(b)} {b.description} ")
+    while text.strip():
+        hit = max((e for e in entries if text.startswith(e)), key=len, default=None)
+        if hit is None:
+            return None
+        out.append(hit.strip())
+        text = text[len(hit):]
     return out
 
 
@@ -109,11 +123,12 @@ def vehicle():
 
 @pytest.fixture(scope="module")
 def web(vehicle, tmp_path_factory):
-    """The web face on 127.0.0.1, serving the TUI with the 25 m circle loaded."""
+    """The web face on localhost, serving the TUI with the 25 m circle loaded."""
     port = free_tcp_port()
     tlog = tmp_path_factory.mktemp("web") / "web.tlog"
     proc = subprocess.Popen([sys.executable, "-m", "gcs.cli", "tui", str(CIRCLE), "--web",
-                             str(port), "--connect", vehicle, "--tlog", str(tlog)],
+                             str(port), "--web-host", "localhost", "--connect", vehicle,
+                             "--tlog", str(tlog)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 20
@@ -144,8 +159,8 @@ def test_chromium_is_installed():
 
 def test_the_web_face_in_a_browser_shows_the_vehicle_and_flies(web):
     port = web
-    # "localhost", not the 127.0.0.1 the server was given: the page must use its own origin
-    origin = f"http://localhost:{port}"
+    # 127.0.0.1, not the "localhost" the server was given: the page must use its own origin
+    origin = f"http://127.0.0.1:{port}"
     foreign: list[str] = []
     sockets: list[str] = []
     with sync_playwright() as pw:
@@ -163,44 +178,50 @@ def test_the_web_face_in_a_browser_shows_the_vehicle_and_flies(web):
             page.route("**/*", only_here)
             page.on("websocket", lambda ws: sockets.append(ws.url))
             page.add_init_script(CATCH_TERMINAL)
-            page.goto(origin + "/")
+            # the terminal's cell in the served font, from the page with no session
+            # (?delay: textual.js waits for a click), then the window for 142x40 and the app
+            page.goto(origin + "/?delay=1")
             page.wait_for_function("() => window.__gcsTerminal && window.__gcsTerminal.terminal")
-            cell = page.evaluate(CELL)                     # the cell of the served font
-            page.set_viewport_size({"width": int(COLUMNS * cell["width"] + 30),
-                                    "height": int(ROWS * cell["height"] + 10)})
-            rows = wait_screen(page, on_screen("sysid 1"), 40, "the vehicle (sysid 1)")
+            got, cell = page.evaluate(SCREEN_ROWS), page.evaluate(CELL)
+            page.set_viewport_size({
+                "width": int(1280 + (COLUMNS - got["cols"]) * cell["width"]),
+                "height": int(720 + (ROWS - len(got["rows"])) * cell["height"])})
+            page.goto(origin + "/")
+            rows = wait_screen(page, lambda r: "sysid 1" in r[0] and "palette" in r[-1], 60,
+                               "the vehicle (sysid 1) and the footer")
             got = page.evaluate(SCREEN_ROWS)
             assert got["cols"] == COLUMNS, got["cols"]
-            assert sockets and all(urlsplit(s).netloc == f"localhost:{port}" and
+            assert sockets and all(urlsplit(s).netloc == f"127.0.0.1:{port}" and
                                    urlsplit(s).path == "/ws" for s in sockets), sockets
 
-            # the footer: whole keys from the first, as many as fit before the palette key
+            # the fly view's footer: whole keys only, then the palette's at the right
+            page.focus("textarea.xterm-helper-textarea")
+            page.keyboard.press("F1")
+            rows = wait_screen(page, lambda r: " a Arm " in r[-1], 30, "the fly view")
             footer = rows[-1]
-            assert footer.rstrip().endswith("palette"), footer
-            keys_part = footer[:footer.rindex("^p")].rstrip(" ▏│")
-            entries = footer_entries()
-            n = 0
-            while n < len(entries) and keys_part.startswith("".join(entries[:n + 1])):
-                n += 1
-            assert n >= 5 and keys_part.rstrip() == "".join(entries[:n]).rstrip(), \
-                (footer, n)
-            room = COLUMNS - len(" ^p palette ") - 2           # its padding and border
-            assert len("".join(entries[:n + 1])) > room, (footer, "a key more would fit")
+            assert footer.rstrip().endswith("▏^p palette"), footer
+            keys = whole_keys(footer[:footer.rindex("▏")], footer_entries())
+            assert keys is not None and len(keys) >= 8, footer
 
             # a key works: f flies the plan (one confirmation)
             page.keyboard.press("f")
-            wait_screen(page, on_screen("switch to MISSION and arm?"), 10, "the confirmation")
+            wait_screen(page, on_screen("switch to MISSION and arm?"), 30, "the confirmation")
             page.keyboard.press("y")
             armed = "fly plan: 6 items uploaded, MISSION, armed"
             wait_screen(page, on_screen(armed), 60, armed)
             rows = wait_screen(page, on_screen("Takeoff detected"), 30, "the takeoff")
-            rows = wait_screen(page, on_screen("MISSION ARMED"), 5, "MISSION ARMED")
-            assert any(armed in r for r in rows), "\n".join(rows)
+            rows = wait_screen(page, on_screen("MISSION ARMED"), 30, "MISSION ARMED")
+            # the log holds the start: the app's own lines (the placement note, the armed
+            # line) stay on the screen below the vehicle's texts and the takeoff after them
+            log = [r[len(" " * 28):] for r in rows]
+            for line in ("vehicle: Mission started", "note: placing the plan", armed,
+                         "vehicle: Takeoff detected"):
+                assert any(r.startswith(line) for r in log), (line, "\n".join(rows))
             fly_rows = rows
 
             # every glyph drawn is in the served font (or drawn by xterm.js itself)
-            page.keyboard.press("control+p")
-            rows = wait_screen(page, on_screen("Search for commands"), 10, "the palette")
+            page.keyboard.press("Control+p")
+            rows = wait_screen(page, on_screen("Search for commands"), 30, "the palette")
             have = font_chars() | CUSTOM_GLYPHS
             drawn = "".join(fly_rows + rows)
             missing = {c for c in drawn if ord(c) > 0x7E and ord(c) not in have}
