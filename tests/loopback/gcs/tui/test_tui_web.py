@@ -1,9 +1,10 @@
 """``gcs tui --web PORT`` in a real browser: Debian's Chromium, driven by Playwright, loads the
 page, the app behind its websocket connects to a vehicle-sim and draws it; the screen is read
-from xterm.js's own buffer. At 142 columns the footer holds only whole keys, the page asks no
-other host for anything (offline: its font is served here) and every glyph on the screen is in
-that font; `f` flies the plan, and its "fly plan: ... armed" line stays in the log while the
-vehicle's texts follow it."""
+from xterm.js's own buffer. Served on "localhost" and opened at 127.0.0.1, the page's websocket
+follows its own origin; it asks no other host for anything (offline: its font is served here)
+and every glyph on the screen is in that font. At 142x40, `f` flies the plan from the plan view
+and the fly view's log keeps the start's lines (the app's "fly plan: ... armed" among them)
+together with the vehicle's texts; its footer holds whole keys only."""
 
 from __future__ import annotations
 
@@ -194,30 +195,27 @@ def test_the_web_face_in_a_browser_shows_the_vehicle_and_flies(web):
             assert sockets and all(urlsplit(s).netloc == f"127.0.0.1:{port}" and
                                    urlsplit(s).path == "/ws" for s in sockets), sockets
 
-            # the fly view's footer: whole keys only, then the palette's at the right
+            # a key works: f flies the plan (one confirmation) and shows the fly view
             page.focus("textarea.xterm-helper-textarea")
-            page.keyboard.press("F1")
-            rows = wait_screen(page, lambda r: " a Arm " in r[-1], 30, "the fly view")
-            footer = rows[-1]
-            assert footer.rstrip().endswith("▏^p palette"), footer
-            keys = whole_keys(footer[:footer.rindex("▏")], footer_entries())
-            assert keys is not None and len(keys) >= 8, footer
-
-            # a key works: f flies the plan (one confirmation)
             page.keyboard.press("f")
             wait_screen(page, on_screen("switch to MISSION and arm?"), 30, "the confirmation")
             page.keyboard.press("y")
             armed = "fly plan: 6 items uploaded, MISSION, armed"
             wait_screen(page, on_screen(armed), 60, armed)
-            rows = wait_screen(page, on_screen("Takeoff detected"), 30, "the takeoff")
-            rows = wait_screen(page, on_screen("MISSION ARMED"), 30, "MISSION ARMED")
             # the log holds the start: the app's own lines (the placement note, the armed
-            # line) stay on the screen below the vehicle's texts and the takeoff after them
-            log = [r[len(" " * 28):] for r in rows]
-            for line in ("vehicle: Mission started", "note: placing the plan", armed,
-                         "vehicle: Takeoff detected"):
-                assert any(r.startswith(line) for r in log), (line, "\n".join(rows))
+            # line) stay on the screen with the vehicle's texts and the takeoff after them
+            start = ("note: placing the plan", armed, "vehicle: Armed by external command",
+                     "vehicle: Mission started", "vehicle: Takeoff detected")
+            rows = wait_screen(page, lambda r: all(any(x[28:].startswith(line) for x in r)
+                                                   for line in start) and
+                               "MISSION ARMED" in r[0], 30, "the start's log lines together")
             fly_rows = rows
+
+            # the fly view's footer: whole keys only, then the palette's at the right
+            footer = rows[-1]
+            assert footer.rstrip().endswith("▏^p palette"), footer
+            keys = whole_keys(footer[:footer.rindex("▏")], footer_entries())
+            assert keys is not None and len(keys) >= 8 and "a Arm" in keys, footer
 
             # every glyph drawn is in the served font (or drawn by xterm.js itself)
             page.keyboard.press("Control+p")

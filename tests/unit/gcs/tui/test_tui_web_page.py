@@ -109,8 +109,8 @@ def whole_and_as_many_as_fit(app: GcsApp) -> bool:
 @pytest.mark.asyncio
 async def test_footer_log_and_palette_fit_the_window():
     """One app through the sizes: at 142x40 (a 1280 px browser) the footer holds whole keys
-    and the log 7 lines; at 80x24 the log keeps its 3; the plan view's footer at 200x50; the
-    palette's icon is a glyph of the served font."""
+    and the log 9 lines or more; at 80x24 log and map keep their 3 and 12; the plan view's
+    footer at 200x50; the palette's icon is a glyph of the served font."""
     font = TTFont(FONTS_DIR / "DejaVuSansMono.ttf").getBestCmap()
     assert all(ord(c) in font for c in PALETTE_ICON)
     app = GcsApp(recorded_session(), tick=False)
@@ -120,11 +120,12 @@ async def test_footer_log_and_palette_fit_the_window():
                 for k in app.screen.query_one(Footer).query(FooterKey)]
     async with app.run_test(size=(142, 40)) as pilot:
         assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
-        assert app.screen.query_one("#log").size.height >= 7
+        assert app.screen.query_one("#log").size.height >= 9    # a flight start's 7 and more
         assert app.screen.query_one("#map").size.height >= 16
         await pilot.resize_terminal(80, 24)
         assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
-        assert app.screen.query_one("#log").size.height == 3       # as it was at 80x24
+        assert app.screen.query_one("#log").size.height == 3       # as before at 80x24
+        assert app.screen.query_one("#map").size.height == 12
         await pilot.resize_terminal(200, 50)
         await pilot.press("f2")                                     # the plan view's keys
         assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
