@@ -60,7 +60,8 @@ def test_bad_param_files_are_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.params"
     bad.write_text("1 1 TRJ_KP_XY fast 9\n")
     one_line_error(run("gcs.cli", "param", "load", str(bad), "--connect",
-                       "udpin:127.0.0.1:1", "--timeout", "1"), 2, "bad.params:1: value 'fast'")
+                       "udpin:127.0.0.1:1", "--timeout", "1"), 2,
+                   "bad.params:1: value: must be a number (got 'fast')")
     out = run("vehicle_sim.cli", "--param-file", str(bad), "--duration", "1")
     one_line_error(out, 2, "bad.params:1: value: must be a number (got 'fast')")
     far = tmp_path / "far.params"
