@@ -10,7 +10,7 @@ def cmd_tui(args) -> int:
     """Open the Textual app on ``args.connect`` (or serve it in a browser with ``--web``)."""
     from .connect import signing_key
 
-    key = signing_key(args.signing_key_file)
+    key = signing_key(args.signing_key_file)          # a bad key file: exit 2 before serving
     if args.web is not None:
         from ..tui.web import serve
         try:

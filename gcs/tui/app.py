@@ -29,7 +29,7 @@ from .widgets.fly.status_log import new_texts
 TICK_S = 0.1                  # redraw of the figures (10 Hz)
 SLOW_EVERY = 2                # the map every 2nd tick (5 Hz), the plots between
 MAX_MESSAGES = 2000
-PALETTE_ICON = "⌕"            # the palette's search icon, in every monospace font (not 🔎)
+PALETTE_ICON = "⌕"            # the palette's search icon: a glyph of the web face's font
 GLOBAL_ACTIONS = {"open", "save", "upload", "download", "undo", "redo", "switch_mode"}
 
 
