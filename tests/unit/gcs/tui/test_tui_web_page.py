@@ -10,17 +10,23 @@ import re
 import socket
 
 import pytest
-from aiohttp.test_utils import TestClient, TestServer
-from fontTools.ttLib import TTFont
-from textual.command import CommandPalette, SearchIcon
-from textual.widgets import Footer
-from textual.widgets._footer import FooterKey
 
-from gcs.cli import main
-from gcs.cli.parser import build_parser
-from gcs.tui.app import PALETTE_ICON, GcsApp
-from gcs.tui.web import FONTS_DIR, WEBPAGE_DIR, _server_class, exposure_warning, tui_command
-from tests.unit.gcs.tui.helpers import recorded_session, wait_for
+from flightplan.extras import missing_extra
+
+if missing_extra("web"):        # `make test-gcs`: gcs installed without textual-serve
+    pytest.skip(missing_extra("web"), allow_module_level=True)
+
+from aiohttp.test_utils import TestClient, TestServer  # noqa: E402
+from fontTools.ttLib import TTFont  # noqa: E402
+from textual.command import CommandPalette, SearchIcon  # noqa: E402
+from textual.widgets import Footer  # noqa: E402
+from textual.widgets._footer import FooterKey  # noqa: E402
+
+from gcs.cli import main  # noqa: E402
+from gcs.cli.parser import build_parser  # noqa: E402
+from gcs.tui.app import PALETTE_ICON, GcsApp  # noqa: E402
+from gcs.tui.web import FONTS_DIR, WEBPAGE_DIR, _server_class, exposure_warning, tui_command  # noqa: E402
+from tests.unit.gcs.tui.helpers import recorded_session, wait_for  # noqa: E402
 
 
 @pytest.mark.asyncio
@@ -123,9 +129,11 @@ async def test_footer_log_and_palette_fit_the_window():
         assert app.screen.query_one("#log").size.height >= 9    # a flight start's 7 and more
         assert app.screen.query_one("#map").size.height >= 16
         await pilot.resize_terminal(80, 24)
+        # the footer may already fit before the new size is laid out: wait for the layout
+        assert await wait_for(pilot, lambda: app.screen.query_one("#log").size.height == 3
+                              and app.screen.query_one("#map").size.height == 12, 5), \
+            (app.screen.query_one("#log").size, app.screen.query_one("#map").size)  # as before
         assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
-        assert app.screen.query_one("#log").size.height == 3       # as before at 80x24
-        assert app.screen.query_one("#map").size.height == 12
         await pilot.resize_terminal(200, 50)
         await pilot.press("f2")                                     # the plan view's keys
         assert await wait_for(pilot, lambda: whole_and_as_many_as_fit(app), 5), keys()
